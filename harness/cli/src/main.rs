@@ -1,0 +1,74 @@
+//! `harness`: the simulation-validation harness for the task-dependent grasp
+//! metric. See the README for the commands and exit codes.
+
+mod solve_cmd;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Exit codes (documented in the README).
+pub mod exit {
+    /// Everything ran; every check that was expected to pass passed.
+    pub const OK: u8 = 0;
+    /// A check that was expected to pass failed.
+    pub const CHECK_FAILED: u8 = 1;
+    /// Bad input: a file that cannot be read or is not valid.
+    pub const BAD_INPUT: u8 = 2;
+    /// An internal error (a bug, or an output that could not be written).
+    pub const INTERNAL: u8 = 3;
+}
+
+/// An error that is the user's input's fault (exit code 2).
+#[derive(Debug)]
+pub struct BadInput(pub anyhow::Error);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:#}", self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+#[derive(Parser)]
+#[command(name = "harness", version, about = "Task-dependent grasp metric (SOCP) with simulation validation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Solve one instantaneous problem file (SPEC section 7).
+    Solve {
+        /// The problem file (TOML, or JSON for a .json extension).
+        file: PathBuf,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn run(cli: Cli) -> anyhow::Result<u8> {
+    match cli.command {
+        Command::Solve { file, json } => solve_cmd::run(&file, json),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            if let Some(bad) = e.downcast_ref::<BadInput>() {
+                eprintln!("error: {bad}");
+                ExitCode::from(exit::BAD_INPUT)
+            } else {
+                eprintln!("internal error: {e:#}");
+                ExitCode::from(exit::INTERNAL)
+            }
+        }
+    }
+}

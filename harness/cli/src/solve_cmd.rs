@@ -1,0 +1,87 @@
+//! `harness solve FILE [--json]`.
+
+use std::path::Path;
+
+use grasp_metric::{read_problem, GraspProblem, MetricError, MetricSettings, MetricStatus, Solution};
+use serde_json::json;
+
+use crate::{exit, BadInput};
+
+/// Solves one problem file and prints the solution. Exit 0 whatever the
+/// status; a bad file is a [`BadInput`].
+pub fn run(file: &Path, as_json: bool) -> anyhow::Result<u8> {
+    let problem = read_problem(file).map_err(|e| match e {
+        MetricError::Clarabel(_) | MetricError::Solver(_) => anyhow::Error::new(e),
+        other => anyhow::Error::new(BadInput(anyhow::Error::new(other))),
+    })?;
+    let solution = grasp_metric::solve(&problem, &MetricSettings::default())?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&solution_json(&solution))?);
+    } else {
+        print_human(&problem, &solution);
+    }
+    Ok(exit::OK)
+}
+
+/// The JSON object of SPEC section 7.
+pub fn solution_json(s: &Solution) -> serde_json::Value {
+    let mut v = json!({
+        "status": s.status.as_str(),
+        "eta": s.eta,
+        "fingers": s.fingers,
+        "environment": s.environment,
+        "joint_torques": s.joint_torques,
+        "iterations": s.iterations,
+        "solve_us": s.solve_us,
+    });
+    match &s.status {
+        MetricStatus::Unbounded { supports } => v["supports"] = json!(supports),
+        MetricStatus::SolverFailure { solver_status } => v["solver_status"] = json!(solver_status),
+        _ => {}
+    }
+    v
+}
+
+fn print_human(problem: &GraspProblem, s: &Solution) {
+    match (&s.status, s.eta) {
+        (MetricStatus::Optimal, Some(eta)) => {
+            let unit = if problem.task.pitch.finite().is_some() { "N" } else { "N·m" };
+            println!("status: optimal   eta = {eta:.6} {unit}");
+        }
+        (MetricStatus::Infeasible, _) => {
+            println!("status: infeasible (no admissible contact forces balance the external wrench)")
+        }
+        (MetricStatus::Unbounded { supports }, _) => println!(
+            "status: unbounded: {} can produce an unlimited wrench along the task screw (check their free components)",
+            supports.join(", ")
+        ),
+        (MetricStatus::SolverFailure { solver_status }, _) => println!("status: solver_failure (clarabel: {solver_status})"),
+        (MetricStatus::Optimal, None) => println!("status: optimal"),
+    }
+    println!("iterations: {}   solve time: {:.1} us", s.iterations, s.solve_us);
+    if !s.is_optimal() {
+        return;
+    }
+    println!();
+    println!("{:<14} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}", "contact", "f_t", "f_o", "f_n", "m_t", "m_o", "m_n");
+    println!("{:<14} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10}", "(own frame)", "N", "N", "N", "N·m", "N·m", "N·m");
+    for (section, list) in [("finger", &s.fingers), ("env", &s.environment)] {
+        for c in list {
+            let w = c.wrench_contact;
+            println!(
+                "{:<14} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
+                format!("{section}:{}", c.name),
+                w[0],
+                w[1],
+                w[2],
+                w[3],
+                w[4],
+                w[5]
+            );
+        }
+    }
+    for jt in &s.joint_torques {
+        let t: Vec<String> = jt.torque_nm.iter().map(|v| format!("{v:.4}")).collect();
+        println!("joint torques of the manipulator on {}: [{}] N·m", jt.finger, t.join(", "));
+    }
+}

@@ -1,0 +1,53 @@
+//! The task-dependent grasp metric of Fakhari, Patankar, Xie and Chakraborty,
+//! "Computing a Task-Dependent Grasp Metric Using Second Order Cone Programs",
+//! computed with clarabel.
+//!
+//! `eta` is the largest magnitude of a wrench along the task screw `S` that the
+//! fingers, the environment supports and the external wrench can produce
+//! together, subject to every contact model, force bound and joint-torque
+//! limit. Everything fed to the solver is expressed in the body frame `{b}`.
+//!
+//! ```
+//! use grasp_metric::prelude::*;
+//! use nalgebra::Vector3;
+//!
+//! // Two antipodal soft fingers on a door handle, a hinge at the origin whose
+//! // spring holds 0.1 N·m about +z; the task is a moment about -z.
+//! let task = Screw::new(-Vector3::z(), Vector3::zeros(), Pitch::Infinite).unwrap();
+//! let friction = Friction { mu: 0.2, e_t: 1.0, e_o: 1.0, e_n_m: 0.03 };
+//! let finger = |name: &str, y: f64, n: f64| {
+//!     let frame = contact_frame(Vector3::new(0.1, y, 0.0), Vector3::new(0.0, n, 0.0), Some(Vector3::x())).unwrap();
+//!     Contact::new(name, frame, ContactModel::Sfce(friction)).with_fn_max(20.0)
+//! };
+//! let mut hinge = [Component::Free; 6];
+//! hinge[5] = Component::Value(0.1);
+//! let mut problem = GraspProblem::new(task);
+//! problem.fingers = vec![finger("c1", 0.02, -1.0), finger("c2", -0.02, 1.0)];
+//! problem.environment = vec![Contact::new("hinge", nalgebra::Isometry3::identity(), ContactModel::Fixed(hinge))];
+//! let solution = solve(&problem, &MetricSettings::default()).unwrap();
+//! // 20 N * (0.1 m + 0.2 * 0.02 m) - 0.1 N·m
+//! assert!((solution.eta.unwrap() - 1.98).abs() < 1e-6);
+//! ```
+#![warn(missing_docs)]
+
+mod contact;
+mod error;
+mod problem;
+mod problem_file;
+mod screw;
+mod socp;
+
+pub use contact::{contact_frame, default_tangent_hint, Component, Contact, ContactModel, Friction, FrameError, COMPONENT_NAMES};
+pub use error::MetricError;
+pub use problem::{GraspProblem, Manipulator};
+pub use problem_file::{parse_problem, problem_to_toml, read_problem, ProblemFormat};
+pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
+pub use socp::{solve, ContactWrench, JointTorques, MetricSettings, MetricSolver, MetricStatus, Solution};
+
+/// The types most users need.
+pub mod prelude {
+    pub use crate::{
+        contact_frame, solve, Component, Contact, ContactModel, Friction, GraspProblem, Manipulator, MetricSettings,
+        MetricSolver, MetricStatus, Pitch, Screw, Solution, Wrench,
+    };
+}

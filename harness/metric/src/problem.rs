@@ -1,0 +1,200 @@
+//! One instantaneous grasp problem, everything expressed in `{b}`, and its
+//! validation.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::contact::{Component, Contact, ContactModel, COMPONENT_NAMES};
+use crate::error::MetricError;
+use crate::screw::{Pitch, Screw, Wrench};
+
+/// Joint-torque limits of the serial manipulator that holds one finger:
+/// `tau = J^T f_c + g`, `torque_min <= tau <= torque_max` (SPEC section 2,
+/// the physical sign convention).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Manipulator {
+    /// Index of the finger in [`GraspProblem::fingers`].
+    pub finger: usize,
+    /// `J` (6 x k): joint rates to the twist `[v; omega]` of the contact point,
+    /// expressed in the contact frame `{c}`.
+    pub jacobian: DMatrix<f64>,
+    /// `g` (k): the joint torques that hold the links against gravity, N·m.
+    pub gravity_torque_nm: DVector<f64>,
+    /// Lower joint-torque limits (k), N·m; `-inf` for none.
+    pub torque_min_nm: DVector<f64>,
+    /// Upper joint-torque limits (k), N·m; `+inf` for none.
+    pub torque_max_nm: DVector<f64>,
+}
+
+impl Manipulator {
+    /// Number of joints `k`.
+    #[must_use]
+    pub fn joints(&self) -> usize {
+        self.jacobian.ncols()
+    }
+
+    /// The joint torques `J^T f + g` for a finger wrench `f` in the contact frame.
+    #[must_use]
+    pub fn joint_torques(&self, wrench_contact: &[f64; 6]) -> DVector<f64> {
+        let f = DVector::from_column_slice(wrench_contact);
+        self.jacobian.transpose() * f + &self.gravity_torque_nm
+    }
+}
+
+/// The instantaneous problem of SPEC section 7.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspProblem {
+    /// The task screw `S` in `{b}`.
+    pub task: Screw,
+    /// The manipulator contacts `f_c`.
+    pub fingers: Vec<Contact>,
+    /// The environment contacts and supports `f_e`.
+    pub environment: Vec<Contact>,
+    /// The external wrench `f_ext` in `{b}` (moment about the origin of `{b}`).
+    pub external: Wrench,
+    /// Joint-torque limits, at most one per finger.
+    pub manipulators: Vec<Manipulator>,
+}
+
+impl GraspProblem {
+    /// A problem with only a task (add contacts to it).
+    #[must_use]
+    pub fn new(task: Screw) -> Self {
+        Self { task, fingers: Vec::new(), environment: Vec::new(), external: Wrench::zero(), manipulators: Vec::new() }
+    }
+
+    /// All contacts, fingers first, with the file section each belongs to.
+    pub fn contacts(&self) -> impl Iterator<Item = (&'static str, usize, &Contact)> {
+        self.fingers
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ("finger", i, c))
+            .chain(self.environment.iter().enumerate().map(|(i, c)| ("environment", i, c)))
+    }
+
+    /// Checks every number and relation the SOCP relies on. The error names
+    /// the field as a path (`finger[1].mu`).
+    pub fn validate(&self) -> Result<(), MetricError> {
+        let bad = |field: String, message: String| Err(MetricError::Invalid { field, message });
+        let d = self.task.direction.into_inner();
+        if !d.iter().all(|v| v.is_finite()) || (d.norm() - 1.0).abs() > 1e-9 {
+            return bad("task.direction".into(), "must be a finite, non-zero vector".into());
+        }
+        if !self.task.point_m.iter().all(|v| v.is_finite()) {
+            return bad("task.point".into(), "must be finite".into());
+        }
+        if let Pitch::Finite(h) = self.task.pitch {
+            if !h.is_finite() {
+                return bad("task.pitch".into(), "must be a finite number or \"inf\"".into());
+            }
+        }
+        let ext = self.external.to_vector();
+        if !ext.iter().all(|v| v.is_finite()) {
+            return bad("external".into(), "must be finite".into());
+        }
+        let mut names = std::collections::HashSet::new();
+        for (section, i, c) in self.contacts() {
+            let at = |f: &str| format!("{section}[{i}].{f}");
+            if !names.insert(c.name.as_str()) {
+                return bad(at("name"), format!("duplicate contact name {:?}; names must be unique", c.name));
+            }
+            let t = c.body_from_contact.translation.vector;
+            if !t.iter().all(|v| v.is_finite()) {
+                return bad(at("position"), "must be finite".into());
+            }
+            if !c.body_from_contact.rotation.coords.iter().all(|v| v.is_finite()) {
+                return bad(at("normal"), "must be finite and non-zero".into());
+            }
+            for (name, value) in [("fn_min", c.fn_min_n), ("fn_max", c.fn_max_n)] {
+                if let Some(v) = value {
+                    if !v.is_finite() {
+                        return bad(at(name), format!("must be a finite number, got {v}"));
+                    }
+                }
+            }
+            if let Some(max) = c.fn_max_n {
+                if max < 0.0 {
+                    return bad(at("fn_max"), format!("must be >= 0, got {max}"));
+                }
+            }
+            if let (Some(min), Some(max)) = (c.fn_min_n, c.fn_max_n) {
+                if min > max {
+                    return bad(at("fn_min"), format!("fn_min ({min}) must not exceed fn_max ({max})"));
+                }
+            }
+            match &c.model {
+                ContactModel::Sfce(fr) | ContactModel::Pcwf(fr) => {
+                    if !(fr.mu.is_finite() && fr.mu > 0.0) {
+                        return bad(at("mu"), format!("must be a finite number > 0, got {}", fr.mu));
+                    }
+                    let n_e = if matches!(c.model, ContactModel::Sfce(_)) { 3 } else { 2 };
+                    for (k, e) in [fr.e_t, fr.e_o, fr.e_n_m].iter().take(n_e).enumerate() {
+                        if !(e.is_finite() && *e > 0.0) {
+                            return bad(format!("{section}[{i}].e[{k}]"), format!("must be a finite number > 0, got {e}"));
+                        }
+                    }
+                }
+                ContactModel::Frictionless => {}
+                ContactModel::Fixed(components) => {
+                    for (k, comp) in components.iter().enumerate() {
+                        let field = || format!("{section}[{i}].{}", COMPONENT_NAMES[k]);
+                        match *comp {
+                            Component::Free => {}
+                            Component::Value(v) if !v.is_finite() => {
+                                return bad(field(), format!("a fixed value must be finite, got {v}"))
+                            }
+                            Component::Value(_) => {}
+                            Component::Boxed { min, max } => {
+                                if min.is_nan() || max.is_nan() || min > max || min == f64::INFINITY || max == f64::NEG_INFINITY {
+                                    return bad(field(), format!("bounds must satisfy min <= max, got [{min}, {max}]"));
+                                }
+                            }
+                        }
+                    }
+                    if (c.fn_min_n.is_some() || c.fn_max_n.is_some()) && matches!(components[2], Component::Value(_)) {
+                        return bad(at("fn_max"), "a fixed support whose fz is held at a value cannot also bound fz".into());
+                    }
+                }
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        for (j, m) in self.manipulators.iter().enumerate() {
+            let at = |f: &str| format!("manipulator[{j}].{f}");
+            if m.finger >= self.fingers.len() {
+                return bad(at("finger"), format!("finger index {} out of range ({} fingers)", m.finger, self.fingers.len()));
+            }
+            if !seen.insert(m.finger) {
+                return bad(at("finger"), format!("finger {:?} already has a manipulator", self.fingers[m.finger].name));
+            }
+            let k = m.jacobian.ncols();
+            if m.jacobian.nrows() != 6 || k == 0 {
+                return bad(
+                    at("jacobian"),
+                    format!("must have 6 rows (twist v then omega) and at least one column, got {}x{k}", m.jacobian.nrows()),
+                );
+            }
+            if !m.jacobian.iter().all(|v| v.is_finite()) {
+                return bad(at("jacobian"), "must be finite".into());
+            }
+            for (name, v) in [("gravity_torque", &m.gravity_torque_nm), ("torque_min", &m.torque_min_nm), ("torque_max", &m.torque_max_nm)] {
+                if v.len() != k {
+                    return bad(at(name), format!("must have {k} entries (one per Jacobian column), got {}", v.len()));
+                }
+                if v.iter().any(|x| x.is_nan()) {
+                    return bad(at(name), "must not be NaN".into());
+                }
+            }
+            if !m.gravity_torque_nm.iter().all(|v| v.is_finite()) {
+                return bad(at("gravity_torque"), "must be finite".into());
+            }
+            for q in 0..k {
+                if m.torque_min_nm[q] > m.torque_max_nm[q] {
+                    return bad(
+                        at("torque_min"),
+                        format!("joint {q}: torque_min ({}) exceeds torque_max ({})", m.torque_min_nm[q], m.torque_max_nm[q]),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+}

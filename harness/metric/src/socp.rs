@@ -1,0 +1,790 @@
+//! The SOCP of SPEC section 3, assembled for clarabel.
+//!
+//! # Formulation handed to the solver
+//! Variables are `eta` followed by the *active* components of every contact:
+//! `sfce` gives `(f_t, f_o, f_n, m_n)`, `pcwf` `(f_t, f_o, f_n)`,
+//! `frictionless` `f_n`, and a `fixed` support one variable per boxed
+//! component. Components held at a value are constants (they move to the
+//! right-hand side). Free components of `fixed` supports that no other
+//! constraint touches are eliminated: the equilibrium
+//! `G_c f_c + G_e f_e + f_ext = eta w_S` is projected onto the orthogonal
+//! complement of the span `F` of their columns, so a hinge with five free
+//! components leaves one equality row. After the solve, the free components
+//! are recovered by least squares on the full six rows.
+//!
+//! Rows: the projected equilibrium (zero cone), then the non-negative rows
+//! (normal-force bounds, boxes, frictionless `f_n >= 0`, joint torques), then
+//! one second-order cone per frictional contact.
+//!
+//! # Outcomes
+//! The solve does not fail on a well-formed problem: the outcome is a
+//! [`MetricStatus`]. Clarabel's reduced-accuracy and slow-progress statuses
+//! are never passed through as a value: a phase-one problem (minimise the
+//! equilibrium residual over admissible forces and any `eta`) decides whether
+//! the grasp can hold the object at all, and only a feasible problem on which
+//! the solver still fails is a `solver_failure`.
+//!
+//! # Structure reuse
+//! [`MetricSolver`] keeps the clarabel solver of the last problem. When the
+//! next problem has the same structure (same contacts, models, bounded
+//! components and projected row count), only the values of `A` and `b` are
+//! updated (clarabel's data-update API) and the symbolic factorisation is kept.
+
+use std::time::Instant;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus,
+    SupportedConeT, ZeroConeT,
+};
+use nalgebra::{DMatrix, DVector, Matrix6, SymmetricEigen, Vector6};
+use serde::Serialize;
+
+use crate::contact::{Component, Contact, ContactModel};
+use crate::error::MetricError;
+use crate::problem::GraspProblem;
+use crate::screw::wrench_adjoint;
+
+/// Tolerances and limits of the metric solve. Build with `Default` and the
+/// `with_*` setters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MetricSettings {
+    /// Interior-point iteration limit. Default 100.
+    pub max_iter: u32,
+    /// Clarabel's gap and feasibility tolerances (absolute and relative). Default 1e-8.
+    pub tolerance: f64,
+    /// Relative residual of the phase-one problem below which the grasp
+    /// counts as able to hold the object. Default 1e-6.
+    pub feasibility_tolerance: f64,
+    /// Relative eigenvalue threshold that decides the rank of the free
+    /// support components. Default 1e-10.
+    pub rank_tolerance: f64,
+    /// Time limit per clarabel call, s. Default unlimited.
+    pub time_limit_s: f64,
+    /// Print clarabel's progress. Default false.
+    pub verbose: bool,
+}
+
+impl Default for MetricSettings {
+    fn default() -> Self {
+        Self {
+            max_iter: 100,
+            tolerance: 1e-8,
+            feasibility_tolerance: 1e-6,
+            rank_tolerance: 1e-10,
+            time_limit_s: f64::INFINITY,
+            verbose: false,
+        }
+    }
+}
+
+impl MetricSettings {
+    /// With an iteration limit.
+    #[must_use]
+    pub fn with_max_iter(mut self, max_iter: u32) -> Self {
+        self.max_iter = max_iter;
+        self
+    }
+
+    /// With clarabel's tolerances.
+    #[must_use]
+    pub fn with_tolerance(mut self, tolerance: f64) -> Self {
+        self.tolerance = tolerance;
+        self
+    }
+
+    /// With verbose solver output.
+    #[must_use]
+    pub fn with_verbose(mut self, verbose: bool) -> Self {
+        self.verbose = verbose;
+        self
+    }
+
+    /// Checks the settings.
+    pub fn validate(&self) -> Result<(), MetricError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if self.max_iter == 0 {
+            return Err(MetricError::Settings("max_iter must be at least 1".into()));
+        }
+        if !positive(self.tolerance) || !positive(self.feasibility_tolerance) || !positive(self.rank_tolerance) {
+            return Err(MetricError::Settings("tolerances must be finite and > 0".into()));
+        }
+        if self.time_limit_s.is_nan() || self.time_limit_s <= 0.0 {
+            return Err(MetricError::Settings("time_limit_s must be > 0".into()));
+        }
+        Ok(())
+    }
+
+    fn clarabel(&self, max_iter: u32) -> DefaultSettings<f64> {
+        DefaultSettingsBuilder::default()
+            .verbose(self.verbose)
+            .max_iter(max_iter)
+            .time_limit(self.time_limit_s)
+            .tol_gap_abs(self.tolerance)
+            .tol_gap_rel(self.tolerance)
+            .tol_feas(self.tolerance)
+            .tol_infeas_abs(self.tolerance)
+            .tol_infeas_rel(self.tolerance)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .build()
+            .expect("metric settings map to valid clarabel settings")
+    }
+}
+
+/// What one solve found.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum MetricStatus {
+    /// `eta` and the wrenches are optimal.
+    Optimal,
+    /// No admissible forces balance the external wrench for any `eta`.
+    Infeasible,
+    /// The supports (named) can produce an unlimited wrench along the task.
+    Unbounded {
+        /// The contacts or supports whose components make `eta` unbounded.
+        supports: Vec<String>,
+    },
+    /// Numerical trouble on a problem that can hold the object.
+    SolverFailure {
+        /// Clarabel's own status.
+        solver_status: String,
+    },
+}
+
+impl MetricStatus {
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`.
+    #[must_use]
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            MetricStatus::Optimal => "optimal",
+            MetricStatus::Infeasible => "infeasible",
+            MetricStatus::Unbounded { .. } => "unbounded",
+            MetricStatus::SolverFailure { .. } => "solver_failure",
+        }
+    }
+}
+
+/// The wrench of one contact or support at the optimum.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ContactWrench {
+    /// The contact's name.
+    pub name: String,
+    /// `[f_t, f_o, f_n, m_t, m_o, m_n]` in the contact frame.
+    pub wrench_contact: [f64; 6],
+    /// The same wrench in `{b}` (`G wrench_contact`).
+    pub wrench_body: [f64; 6],
+}
+
+/// Joint torques of one manipulator at the optimum, `J^T f_c + g`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointTorques {
+    /// The finger the manipulator holds.
+    pub finger: String,
+    /// One torque per joint, N·m.
+    pub torque_nm: Vec<f64>,
+}
+
+/// The outcome of one solve.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Solution {
+    /// What the solve found.
+    #[serde(flatten)]
+    pub status: MetricStatus,
+    /// The metric; `Some` exactly when optimal.
+    pub eta: Option<f64>,
+    /// Finger wrenches (empty unless optimal).
+    pub fingers: Vec<ContactWrench>,
+    /// Environment wrenches (empty unless optimal).
+    pub environment: Vec<ContactWrench>,
+    /// Joint torques per manipulator (empty unless optimal).
+    pub joint_torques: Vec<JointTorques>,
+    /// Interior-point iterations over every clarabel call of this solve.
+    pub iterations: u32,
+    /// Wall time of the whole solve (assembly, clarabel, recovery), microseconds.
+    pub solve_us: f64,
+}
+
+impl Solution {
+    /// True when optimal.
+    #[must_use]
+    pub fn is_optimal(&self) -> bool {
+        self.status == MetricStatus::Optimal
+    }
+}
+
+/// How one wrench component of one contact enters the SOCP.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Slot {
+    /// Always zero in this model.
+    Zero,
+    /// An SOCP variable in this column.
+    Var(usize),
+    /// Held at this value.
+    Value(f64),
+    /// Eliminated free component: index into the free list.
+    Free(usize),
+}
+
+/// The structure of the SOCP: equal structures share a sparsity pattern.
+#[derive(Clone, Debug, PartialEq)]
+struct Layout {
+    /// Per contact (fingers then environment) and component.
+    slots: Vec<[Slot; 6]>,
+    /// `(contact, component)` of each eliminated free component.
+    free: Vec<(usize, usize)>,
+    n_vars: usize,
+    n_eq: usize,
+    n_nonneg: usize,
+    socs: Vec<usize>,
+    /// `(finger, joints, finite upper bound per joint, finite lower bound per joint)`.
+    manipulators: Vec<(usize, Vec<bool>, Vec<bool>)>,
+}
+
+impl Layout {
+    fn new(problem: &GraspProblem) -> Self {
+        let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
+        let with_manipulator: Vec<usize> = problem.manipulators.iter().map(|m| m.finger).collect();
+        let mut n_vars = 1; // eta
+        let mut slots = Vec::with_capacity(contacts.len());
+        let mut free = Vec::new();
+        let mut n_nonneg = 0;
+        let mut socs = Vec::new();
+        for (ci, c) in contacts.iter().enumerate() {
+            let mut s = [Slot::Zero; 6];
+            let mut var = |k: usize, s: &mut [Slot; 6]| {
+                s[k] = Slot::Var(n_vars);
+                n_vars += 1;
+            };
+            let fn_bounds = usize::from(c.fn_min_n.is_some()) + usize::from(c.fn_max_n.is_some());
+            match &c.model {
+                ContactModel::Sfce(_) => {
+                    for k in [0, 1, 2, 5] {
+                        var(k, &mut s);
+                    }
+                    socs.push(4);
+                    n_nonneg += fn_bounds;
+                }
+                ContactModel::Pcwf(_) => {
+                    for k in [0, 1, 2] {
+                        var(k, &mut s);
+                    }
+                    socs.push(3);
+                    n_nonneg += fn_bounds;
+                }
+                ContactModel::Frictionless => {
+                    var(2, &mut s);
+                    n_nonneg += 1 + fn_bounds;
+                }
+                ContactModel::Fixed(components) => {
+                    let pinned = with_manipulator.contains(&ci);
+                    for (k, comp) in components.iter().enumerate() {
+                        match *comp {
+                            Component::Value(v) => s[k] = Slot::Value(v),
+                            Component::Boxed { min, max } => {
+                                var(k, &mut s);
+                                n_nonneg += usize::from(min.is_finite()) + usize::from(max.is_finite());
+                            }
+                            Component::Free if pinned || (k == 2 && fn_bounds > 0) => var(k, &mut s),
+                            Component::Free => {
+                                s[k] = Slot::Free(free.len());
+                                free.push((ci, k));
+                            }
+                        }
+                    }
+                    n_nonneg += fn_bounds;
+                }
+            }
+            slots.push(s);
+        }
+        let manipulators = problem
+            .manipulators
+            .iter()
+            .map(|m| {
+                let hi: Vec<bool> = m.torque_max_nm.iter().map(|v| v.is_finite()).collect();
+                let lo: Vec<bool> = m.torque_min_nm.iter().map(|v| v.is_finite()).collect();
+                n_nonneg += hi.iter().chain(lo.iter()).filter(|b| **b).count();
+                (m.finger, hi, lo)
+            })
+            .collect();
+        Self { slots, free, n_vars, n_eq: 6, n_nonneg, socs, manipulators }
+    }
+
+    fn n_rows(&self) -> usize {
+        self.n_eq + self.n_nonneg + self.socs.iter().sum::<usize>()
+    }
+
+    fn cones(&self) -> Vec<SupportedConeT<f64>> {
+        let mut cones = Vec::with_capacity(2 + self.socs.len());
+        if self.n_eq > 0 {
+            cones.push(ZeroConeT(self.n_eq));
+        }
+        if self.n_nonneg > 0 {
+            cones.push(NonnegativeConeT(self.n_nonneg));
+        }
+        cones.extend(self.socs.iter().map(|d| SecondOrderConeT(*d)));
+        cones
+    }
+}
+
+/// The numbers of one SOCP instance.
+struct Assembled {
+    layout: Layout,
+    /// Adjoint of every contact.
+    adjoints: Vec<Matrix6<f64>>,
+    /// `-f_ext - sum of held components`, in `{b}`, unprojected.
+    rhs_body: Vector6<f64>,
+    a: CscMatrix<f64>,
+    b: Vec<f64>,
+}
+
+/// Triplet collector with a fixed, value-independent order.
+struct Triplets {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+}
+
+impl Triplets {
+    fn push(&mut self, row: usize, col: usize, val: f64) {
+        self.rows.push(row);
+        self.cols.push(col);
+        self.vals.push(val);
+    }
+}
+
+fn assemble(problem: &GraspProblem, settings: &MetricSettings) -> Result<Assembled, Unbounded> {
+    let mut layout = Layout::new(problem);
+    let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
+    let adjoints: Vec<Matrix6<f64>> = contacts.iter().map(|c| wrench_adjoint(&c.body_from_contact)).collect();
+    let unit = problem.task.unit_wrench().to_vector();
+
+    // Projection onto the complement of the free components' span.
+    let projection = if layout.free.is_empty() {
+        DMatrix::identity(6, 6)
+    } else {
+        let f = free_matrix(&layout, &adjoints);
+        let m = &f * f.transpose();
+        let eig = SymmetricEigen::new(m);
+        let max = eig.eigenvalues.max().max(1.0);
+        let mut order: Vec<usize> = (0..6).filter(|&i| eig.eigenvalues[i] <= settings.rank_tolerance * max).collect();
+        order.sort_by(|a, b| eig.eigenvalues[*a].total_cmp(&eig.eigenvalues[*b]));
+        let mut p = DMatrix::zeros(order.len(), 6);
+        for (r, &i) in order.iter().enumerate() {
+            p.row_mut(r).copy_from(&eig.eigenvectors.column(i).transpose());
+        }
+        // The task along the free span: unbounded, name the supports.
+        let pu = &p * DVector::from_column_slice(unit.as_slice());
+        if pu.norm() <= 1e-9 * unit.norm() {
+            let coeffs = least_squares(&f, &DVector::from_column_slice(unit.as_slice()));
+            let mut names: Vec<String> = Vec::new();
+            for (j, &(ci, _)) in layout.free.iter().enumerate() {
+                if coeffs[j].abs() > 1e-9 && !names.contains(&contacts[ci].name) {
+                    names.push(contacts[ci].name.clone());
+                }
+            }
+            return Err(Unbounded { supports: names });
+        }
+        p
+    };
+    layout.n_eq = projection.nrows();
+
+    let mut rhs_body = -problem.external.to_vector();
+    for (ci, s) in layout.slots.iter().enumerate() {
+        for (k, slot) in s.iter().enumerate() {
+            if let Slot::Value(v) = slot {
+                rhs_body -= adjoints[ci].column(k) * *v;
+            }
+        }
+    }
+
+    let n_rows = layout.n_rows();
+    let mut t = Triplets { rows: Vec::new(), cols: Vec::new(), vals: Vec::new() };
+    let mut b = vec![0.0; n_rows];
+    let n_eq = layout.n_eq;
+    // Equilibrium rows: P (G x - w_S eta) = P rhs.
+    let pu = &projection * DVector::from_column_slice(unit.as_slice());
+    for r in 0..n_eq {
+        t.push(r, 0, -pu[r]);
+    }
+    for (ci, s) in layout.slots.iter().enumerate() {
+        for (k, slot) in s.iter().enumerate() {
+            if let Slot::Var(col) = slot {
+                let g = DVector::from_column_slice(adjoints[ci].column(k).as_slice());
+                let pg = &projection * g;
+                for r in 0..n_eq {
+                    t.push(r, *col, pg[r]);
+                }
+            }
+        }
+    }
+    let prhs = &projection * DVector::from_column_slice(rhs_body.as_slice());
+    b[..n_eq].copy_from_slice(prhs.as_slice());
+
+    // Non-negative rows: s = b - A x >= 0.
+    let mut row = n_eq;
+    let mut nonneg = |t: &mut Triplets, b: &mut [f64], col: usize, a: f64, rhs: f64| {
+        t.push(row, col, a);
+        b[row] = rhs;
+        row += 1;
+    };
+    for (ci, c) in contacts.iter().enumerate() {
+        let s = &layout.slots[ci];
+        let fn_col = match s[2] {
+            Slot::Var(col) => Some(col),
+            _ => None,
+        };
+        if let ContactModel::Frictionless = c.model {
+            nonneg(&mut t, &mut b, fn_col.expect("frictionless f_n is a variable"), -1.0, 0.0);
+        }
+        if let ContactModel::Fixed(components) = &c.model {
+            for (k, comp) in components.iter().enumerate() {
+                if let (Component::Boxed { min, max }, Slot::Var(col)) = (comp, s[k]) {
+                    if max.is_finite() {
+                        nonneg(&mut t, &mut b, col, 1.0, *max);
+                    }
+                    if min.is_finite() {
+                        nonneg(&mut t, &mut b, col, -1.0, -*min);
+                    }
+                }
+            }
+        }
+        if let Some(max) = c.fn_max_n {
+            nonneg(&mut t, &mut b, fn_col.expect("bounded f_n is a variable"), 1.0, max);
+        }
+        if let Some(min) = c.fn_min_n {
+            nonneg(&mut t, &mut b, fn_col.expect("bounded f_n is a variable"), -1.0, -min);
+        }
+    }
+    // Joint torques: tau_min <= J^T f + g <= tau_max.
+    for m in &problem.manipulators {
+        let s = &layout.slots[m.finger];
+        for q in 0..m.joints() {
+            let mut held = m.gravity_torque_nm[q];
+            for (k, slot) in s.iter().enumerate() {
+                if let Slot::Value(v) = slot {
+                    held += m.jacobian[(k, q)] * v;
+                }
+            }
+            for (sign, bound) in [(1.0, m.torque_max_nm[q]), (-1.0, m.torque_min_nm[q])] {
+                if !bound.is_finite() {
+                    continue;
+                }
+                for (k, slot) in s.iter().enumerate() {
+                    if let Slot::Var(col) = slot {
+                        t.push(row, *col, sign * m.jacobian[(k, q)]);
+                    }
+                }
+                b[row] = sign * (bound - held);
+                row += 1;
+            }
+        }
+    }
+    debug_assert_eq!(row, n_eq + layout.n_nonneg);
+    // Second-order cones: (mu f_n, f_t / e_t, f_o / e_o [, m_n / e_n]).
+    for (ci, c) in contacts.iter().enumerate() {
+        let s = &layout.slots[ci];
+        let (fr, comps): (_, &[usize]) = match &c.model {
+            ContactModel::Sfce(fr) => (fr, &[0, 1, 5]),
+            ContactModel::Pcwf(fr) => (fr, &[0, 1]),
+            _ => continue,
+        };
+        let col = |k: usize| match s[k] {
+            Slot::Var(col) => col,
+            _ => unreachable!("frictional components are variables"),
+        };
+        t.push(row, col(2), -fr.mu);
+        row += 1;
+        for &k in comps {
+            let e = match k {
+                0 => fr.e_t,
+                1 => fr.e_o,
+                _ => fr.e_n_m,
+            };
+            t.push(row, col(k), -1.0 / e);
+            row += 1;
+        }
+    }
+    debug_assert_eq!(row, n_rows);
+    let a = CscMatrix::new_from_triplets(n_rows, layout.n_vars, t.rows, t.cols, t.vals);
+    Ok(Assembled { layout, adjoints, rhs_body, a, b })
+}
+
+/// A task along the span of free support components.
+struct Unbounded {
+    supports: Vec<String>,
+}
+
+fn free_matrix(layout: &Layout, adjoints: &[Matrix6<f64>]) -> DMatrix<f64> {
+    let mut f = DMatrix::zeros(6, layout.free.len());
+    for (j, &(ci, k)) in layout.free.iter().enumerate() {
+        f.column_mut(j).copy_from(&adjoints[ci].column(k));
+    }
+    f
+}
+
+/// Minimum-norm least-squares solution of `f x = r`.
+fn least_squares(f: &DMatrix<f64>, r: &DVector<f64>) -> DVector<f64> {
+    let svd = f.clone().svd(true, true);
+    svd.solve(r, 1e-12 * svd.singular_values.max().max(1.0)).unwrap_or_else(|_| DVector::zeros(f.ncols()))
+}
+
+/// Solves the metric SOCP, reusing the solver's structure between calls with
+/// equal structure (see the module documentation).
+pub struct MetricSolver {
+    settings: MetricSettings,
+    cached: Option<(Layout, DefaultSolver<f64>)>,
+    reuse: bool,
+}
+
+impl MetricSolver {
+    /// A solver that reuses structure between calls.
+    pub fn new(settings: MetricSettings) -> Result<Self, MetricError> {
+        settings.validate()?;
+        Ok(Self { settings, cached: None, reuse: true })
+    }
+
+    /// A solver that builds every problem from scratch (for comparisons).
+    pub fn without_reuse(settings: MetricSettings) -> Result<Self, MetricError> {
+        Ok(Self { reuse: false, ..Self::new(settings)? })
+    }
+
+    /// The settings in use.
+    #[must_use]
+    pub fn settings(&self) -> &MetricSettings {
+        &self.settings
+    }
+
+    /// Solves one problem. `Err` only for an invalid problem; every solver
+    /// outcome is a [`MetricStatus`].
+    pub fn solve(&mut self, problem: &GraspProblem) -> Result<Solution, MetricError> {
+        problem.validate()?;
+        let start = Instant::now();
+        let assembled = match assemble(problem, &self.settings) {
+            Ok(a) => a,
+            Err(Unbounded { supports }) => {
+                return Ok(empty(MetricStatus::Unbounded { supports }, 0, start));
+            }
+        };
+        let (status, x, iterations) = self.run_main(&assembled)?;
+        let mut iterations = iterations;
+        let outcome = match status {
+            SolverStatus::Solved => Some(x),
+            SolverStatus::PrimalInfeasible => return Ok(empty(MetricStatus::Infeasible, iterations, start)),
+            SolverStatus::DualInfeasible => {
+                let supports = ray_supports(problem, &assembled.layout, &x);
+                return Ok(empty(MetricStatus::Unbounded { supports }, iterations, start));
+            }
+            other => {
+                // Never pass a slow-progress or reduced-accuracy status through:
+                // decide feasibility first.
+                let (feasible, it) = phase_one(&assembled, &self.settings)?;
+                iterations += it;
+                if !feasible {
+                    return Ok(empty(MetricStatus::Infeasible, iterations, start));
+                }
+                let retry = self.settings.clarabel(self.settings.max_iter.max(100) * 4);
+                let mut solver = DefaultSolver::new(&zero_p(&assembled), &objective(&assembled), &assembled.a, &assembled.b, &assembled.layout.cones(), retry)?;
+                solver.solve();
+                iterations += solver.solution.iterations;
+                match solver.solution.status {
+                    SolverStatus::Solved | SolverStatus::AlmostSolved => Some(solver.solution.x.clone()),
+                    SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                        let supports = ray_supports(problem, &assembled.layout, &solver.solution.x);
+                        return Ok(empty(MetricStatus::Unbounded { supports }, iterations, start));
+                    }
+                    _ => {
+                        return Ok(empty(
+                            MetricStatus::SolverFailure { solver_status: format!("{other:?}") },
+                            iterations,
+                            start,
+                        ))
+                    }
+                }
+            }
+        };
+        let x = outcome.expect("optimal solution present");
+        Ok(recover(problem, &assembled, &x, iterations, start))
+    }
+
+    fn run_main(&mut self, asm: &Assembled) -> Result<(SolverStatus, Vec<f64>, u32), MetricError> {
+        let reusable = self.reuse && matches!(&self.cached, Some((layout, _)) if *layout == asm.layout);
+        if reusable {
+            let (_, solver) = self.cached.as_mut().expect("cached solver");
+            solver.update_A(&asm.a).map_err(|e| MetricError::Solver(e.to_string()))?;
+            solver.update_b(&asm.b).map_err(|e| MetricError::Solver(e.to_string()))?;
+            solver.solve();
+            let s = &solver.solution;
+            return Ok((s.status, s.x.clone(), s.iterations));
+        }
+        let mut solver = DefaultSolver::new(
+            &zero_p(asm),
+            &objective(asm),
+            &asm.a,
+            &asm.b,
+            &asm.layout.cones(),
+            self.settings.clarabel(self.settings.max_iter),
+        )?;
+        solver.solve();
+        let out = (solver.solution.status, solver.solution.x.clone(), solver.solution.iterations);
+        if self.reuse {
+            self.cached = Some((asm.layout.clone(), solver));
+        }
+        Ok(out)
+    }
+}
+
+/// Solves one problem from scratch with the given settings.
+pub fn solve(problem: &GraspProblem, settings: &MetricSettings) -> Result<Solution, MetricError> {
+    MetricSolver::without_reuse(settings.clone())?.solve(problem)
+}
+
+fn zero_p(asm: &Assembled) -> CscMatrix<f64> {
+    CscMatrix::zeros((asm.layout.n_vars, asm.layout.n_vars))
+}
+
+fn objective(asm: &Assembled) -> Vec<f64> {
+    let mut q = vec![0.0; asm.layout.n_vars];
+    q[0] = -1.0;
+    q
+}
+
+fn empty(status: MetricStatus, iterations: u32, start: Instant) -> Solution {
+    Solution {
+        status,
+        eta: None,
+        fingers: Vec::new(),
+        environment: Vec::new(),
+        joint_torques: Vec::new(),
+        iterations,
+        solve_us: start.elapsed().as_secs_f64() * 1e6,
+    }
+}
+
+/// Contacts whose variables move along clarabel's certificate of unboundedness.
+fn ray_supports(problem: &GraspProblem, layout: &Layout, ray: &[f64]) -> Vec<String> {
+    let scale = ray.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let names: Vec<&str> = problem.contacts().map(|(_, _, c)| c.name.as_str()).collect();
+    let mut out = Vec::new();
+    for (ci, s) in layout.slots.iter().enumerate() {
+        let moves = s.iter().any(|slot| matches!(slot, Slot::Var(col) if ray[*col].abs() > 1e-6 * scale));
+        if moves {
+            out.push(names[ci].to_string());
+        }
+    }
+    out
+}
+
+/// Phase one: minimise `||r||` subject to `P (G x - w eta) + r = P rhs` and
+/// every cone and bound, with `|eta| <= 1e9`. Returns whether the minimum is
+/// within the feasibility tolerance, and the iterations used.
+fn phase_one(asm: &Assembled, settings: &MetricSettings) -> Result<(bool, u32), MetricError> {
+    let l = &asm.layout;
+    let n_eq = l.n_eq;
+    let n = l.n_vars + 1 + n_eq; // x, t, r
+    let (t_col, r_col) = (l.n_vars, l.n_vars + 1);
+    let rows_main = asm.a.m;
+    let m = rows_main + 2 + 1 + n_eq;
+    let (mut ri, mut ci, mut vi) = (Vec::new(), Vec::new(), Vec::new());
+    for col in 0..asm.a.n {
+        for idx in asm.a.colptr[col]..asm.a.colptr[col + 1] {
+            ri.push(asm.a.rowval[idx]);
+            ci.push(col);
+            vi.push(asm.a.nzval[idx]);
+        }
+    }
+    for r in 0..n_eq {
+        ri.push(r);
+        ci.push(r_col + r);
+        vi.push(1.0);
+    }
+    let mut b = asm.b.clone();
+    // Extra non-negative block after the main rows: |eta| <= 1e9.
+    let big = 1e9;
+    ri.extend([rows_main, rows_main + 1]);
+    ci.extend([0, 0]);
+    vi.extend([1.0, -1.0]);
+    b.extend([big, big]);
+    // SOC (t, r).
+    let soc0 = rows_main + 2;
+    ri.push(soc0);
+    ci.push(t_col);
+    vi.push(-1.0);
+    b.push(0.0);
+    for r in 0..n_eq {
+        ri.push(soc0 + 1 + r);
+        ci.push(r_col + r);
+        vi.push(-1.0);
+        b.push(0.0);
+    }
+    let a = CscMatrix::new_from_triplets(m, n, ri, ci, vi);
+    let mut cones = l.cones();
+    cones.push(NonnegativeConeT(2));
+    cones.push(SecondOrderConeT(1 + n_eq));
+    let mut q = vec![0.0; n];
+    q[t_col] = 1.0;
+    let mut solver = DefaultSolver::new(&CscMatrix::zeros((n, n)), &q, &a, &b, &cones, settings.clarabel(settings.max_iter.max(100) * 4))?;
+    solver.solve();
+    let sol = &solver.solution;
+    let scale = 1.0 + asm.rhs_body.norm();
+    let feasible = match sol.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => sol.x[t_col] <= settings.feasibility_tolerance * scale,
+        _ => false,
+    };
+    Ok((feasible, sol.iterations))
+}
+
+/// Builds the solution from the optimal `x`, recovering free components.
+fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterations: u32, start: Instant) -> Solution {
+    let l = &asm.layout;
+    let eta = x[0];
+    let n_contacts = l.slots.len();
+    let mut wrenches = vec![[0.0; 6]; n_contacts];
+    for (ci, s) in l.slots.iter().enumerate() {
+        for (k, slot) in s.iter().enumerate() {
+            wrenches[ci][k] = match *slot {
+                Slot::Var(col) => x[col],
+                Slot::Value(v) => v,
+                Slot::Zero | Slot::Free(_) => 0.0,
+            };
+        }
+    }
+    if !l.free.is_empty() {
+        let mut residual = problem.task.unit_wrench().to_vector() * eta - problem.external.to_vector();
+        for (ci, w) in wrenches.iter().enumerate() {
+            residual -= asm.adjoints[ci] * Vector6::from_column_slice(w);
+        }
+        let f = free_matrix(l, &asm.adjoints);
+        let coeffs = least_squares(&f, &DVector::from_column_slice(residual.as_slice()));
+        for (j, &(ci, k)) in l.free.iter().enumerate() {
+            wrenches[ci][k] = coeffs[j];
+        }
+    }
+    let names: Vec<&str> = problem.contacts().map(|(_, _, c)| c.name.as_str()).collect();
+    let mut all: Vec<ContactWrench> = wrenches
+        .iter()
+        .enumerate()
+        .map(|(ci, w)| {
+            let body = asm.adjoints[ci] * Vector6::from_column_slice(w);
+            ContactWrench { name: names[ci].to_string(), wrench_contact: *w, wrench_body: body.into() }
+        })
+        .collect();
+    let environment = all.split_off(problem.fingers.len());
+    let joint_torques = problem
+        .manipulators
+        .iter()
+        .map(|m| JointTorques {
+            finger: problem.fingers[m.finger].name.clone(),
+            torque_nm: m.joint_torques(&all[m.finger].wrench_contact).iter().copied().collect(),
+        })
+        .collect();
+    Solution {
+        status: MetricStatus::Optimal,
+        eta: Some(eta),
+        fingers: all,
+        environment,
+        joint_torques,
+        iterations,
+        solve_us: start.elapsed().as_secs_f64() * 1e6,
+    }
+}
