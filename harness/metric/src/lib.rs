@@ -40,7 +40,7 @@ mod socp;
 pub use contact::{contact_frame, default_tangent_hint, Component, Contact, ContactModel, Friction, FrameError, COMPONENT_NAMES};
 pub use error::MetricError;
 pub use problem::{GraspProblem, Manipulator};
-pub use problem_file::{parse_problem, problem_to_toml, read_problem, ProblemFormat};
+pub use problem_file::{parse_problem, problem_to_toml, read_problem, toml_field_at, toml_locate_field, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use socp::{solve, ContactWrench, JointTorques, MetricSettings, MetricSolver, MetricStatus, Solution};
 

@@ -91,10 +91,10 @@ impl GraspProblem {
         if !ext.iter().all(|v| v.is_finite()) {
             return bad("external".into(), "must be finite".into());
         }
-        let mut names = std::collections::HashSet::new();
-        for (section, i, c) in self.contacts() {
+        for (n, (section, i, c)) in self.contacts().enumerate() {
             let at = |f: &str| format!("{section}[{i}].{f}");
-            if !names.insert(c.name.as_str()) {
+            // Quadratic on purpose: a handful of contacts, no allocation.
+            if self.contacts().take(n).any(|(_, _, other)| other.name == c.name) {
                 return bad(at("name"), format!("duplicate contact name {:?}; names must be unique", c.name));
             }
             let t = c.body_from_contact.translation.vector;
@@ -156,13 +156,12 @@ impl GraspProblem {
                 }
             }
         }
-        let mut seen = std::collections::HashSet::new();
         for (j, m) in self.manipulators.iter().enumerate() {
             let at = |f: &str| format!("manipulator[{j}].{f}");
             if m.finger >= self.fingers.len() {
                 return bad(at("finger"), format!("finger index {} out of range ({} fingers)", m.finger, self.fingers.len()));
             }
-            if !seen.insert(m.finger) {
+            if self.manipulators[..j].iter().any(|o| o.finger == m.finger) {
                 return bad(at("finger"), format!("finger {:?} already has a manipulator", self.fingers[m.finger].name));
             }
             let k = m.jacobian.ncols();

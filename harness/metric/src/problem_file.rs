@@ -407,6 +407,23 @@ pub fn parse_problem(text: &str, file: &str, format: ProblemFormat) -> Result<Gr
     Ok(problem)
 }
 
+/// Locates a field path (`finger[1].mu`, `object.shape.size[2]`) in TOML text:
+/// the 1-based line and column of the deepest key or array element along the
+/// path that exists, `(0, 0)` when nothing matches. Shared with the scenario
+/// files of `grasp-scene` so that every file error names its place the same way.
+#[must_use]
+pub fn toml_locate_field(text: &str, path: &str) -> (usize, usize) {
+    toml_span_of(text, path).map(|s| line_col(text, s.start)).unwrap_or((0, 0))
+}
+
+/// The field path and 1-based line and column of a byte offset in TOML text
+/// (for a `toml::de::Error`'s span): the deepest key or value containing it.
+#[must_use]
+pub fn toml_field_at(text: &str, offset: usize) -> (String, usize, usize) {
+    let (line, column) = line_col(text, offset);
+    (toml_path_at(text, offset), line, column)
+}
+
 /// 1-based line and column of a byte offset.
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];

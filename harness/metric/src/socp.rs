@@ -61,6 +61,13 @@ pub struct MetricSettings {
     pub rank_tolerance: f64,
     /// Time limit per clarabel call, s. Default unlimited.
     pub time_limit_s: f64,
+    /// Iterative-refinement steps per KKT solve inside clarabel (0 turns
+    /// refinement off). Default 0: on these small, well-scaled problems
+    /// refinement costs a third of the solve time and changes `eta` by less
+    /// than 1e-10 (see `examples/settings_probe.rs`).
+    pub refinement_steps: u32,
+    /// Let clarabel equilibrate (rescale) the data. Default true.
+    pub equilibrate: bool,
     /// Print clarabel's progress. Default false.
     pub verbose: bool,
 }
@@ -73,6 +80,8 @@ impl Default for MetricSettings {
             feasibility_tolerance: 1e-6,
             rank_tolerance: 1e-10,
             time_limit_s: f64::INFINITY,
+            refinement_steps: 0,
+            equilibrate: true,
             verbose: false,
         }
     }
@@ -125,6 +134,9 @@ impl MetricSettings {
             .tol_feas(self.tolerance)
             .tol_infeas_abs(self.tolerance)
             .tol_infeas_rel(self.tolerance)
+            .iterative_refinement_enable(self.refinement_steps > 0)
+            .iterative_refinement_max_iter(self.refinement_steps.max(1))
+            .equilibrate_enable(self.equilibrate)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .build()
@@ -220,8 +232,9 @@ enum Slot {
     Zero,
     /// An SOCP variable in this column.
     Var(usize),
-    /// Held at this value.
-    Value(f64),
+    /// Held at the value the contact's model gives (see [`held_value`]); the
+    /// value is data, not structure.
+    Held,
     /// Eliminated free component: index into the free list.
     Free(usize),
 }
@@ -280,7 +293,7 @@ impl Layout {
                     let pinned = with_manipulator.contains(&ci);
                     for (k, comp) in components.iter().enumerate() {
                         match *comp {
-                            Component::Value(v) => s[k] = Slot::Value(v),
+                            Component::Value(_) => s[k] = Slot::Held,
                             Component::Boxed { min, max } => {
                                 var(k, &mut s);
                                 n_nonneg += usize::from(min.is_finite()) + usize::from(max.is_finite());
@@ -392,8 +405,8 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings) -> Result<Assembl
     let mut rhs_body = -problem.external.to_vector();
     for (ci, s) in layout.slots.iter().enumerate() {
         for (k, slot) in s.iter().enumerate() {
-            if let Slot::Value(v) = slot {
-                rhs_body -= adjoints[ci].column(k) * *v;
+            if *slot == Slot::Held {
+                rhs_body -= adjoints[ci].column(k) * held_value(contacts[ci], k);
             }
         }
     }
@@ -462,8 +475,8 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings) -> Result<Assembl
         for q in 0..m.joints() {
             let mut held = m.gravity_torque_nm[q];
             for (k, slot) in s.iter().enumerate() {
-                if let Slot::Value(v) = slot {
-                    held += m.jacobian[(k, q)] * v;
+                if *slot == Slot::Held {
+                    held += m.jacobian[(k, q)] * held_value(&problem.fingers[m.finger], k);
                 }
             }
             for (sign, bound) in [(1.0, m.torque_max_nm[q]), (-1.0, m.torque_min_nm[q])] {
@@ -508,6 +521,17 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings) -> Result<Assembl
     debug_assert_eq!(row, n_rows);
     let a = CscMatrix::new_from_triplets(n_rows, layout.n_vars, t.rows, t.cols, t.vals);
     Ok(Assembled { layout, adjoints, rhs_body, a, b })
+}
+
+/// The value a `fixed` support holds component `k` at.
+fn held_value(c: &Contact, k: usize) -> f64 {
+    match c.model {
+        ContactModel::Fixed(comps) => match comps[k] {
+            Component::Value(v) => v,
+            _ => unreachable!("component {k} of {} is not held", c.name),
+        },
+        _ => unreachable!("{} is not a fixed support", c.name),
+    }
 }
 
 /// A task along the span of free support components.
@@ -740,11 +764,12 @@ fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterations: u32, 
     let eta = x[0];
     let n_contacts = l.slots.len();
     let mut wrenches = vec![[0.0; 6]; n_contacts];
+    let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
     for (ci, s) in l.slots.iter().enumerate() {
         for (k, slot) in s.iter().enumerate() {
             wrenches[ci][k] = match *slot {
                 Slot::Var(col) => x[col],
-                Slot::Value(v) => v,
+                Slot::Held => held_value(contacts[ci], k),
                 Slot::Zero | Slot::Free(_) => 0.0,
             };
         }

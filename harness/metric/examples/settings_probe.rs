@@ -1,0 +1,48 @@
+//! Times single solves of the paper's problem kinds under several clarabel
+//! settings (a quick look; the criterion benchmarks are the reference):
+//! `cargo run --release -p grasp-metric --example settings_probe`.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::time::Instant;
+
+use common::*;
+use grasp_metric::prelude::*;
+
+fn main() {
+    let kinds = [
+        ("door", door(0.05, 0.3)),
+        ("pivot", cuboid(f64::to_radians(50.0), 0.12, CuboidTask::Lift)),
+        ("slide", cuboid(f64::to_radians(50.0), 0.12, CuboidTask::MinusX)),
+    ];
+    let variants: Vec<(&str, MetricSettings)> = vec![
+        ("default", MetricSettings::default()),
+        ("refine 3", MetricSettings { refinement_steps: 3, ..Default::default() }),
+        ("refine 1", MetricSettings { refinement_steps: 1, ..Default::default() }),
+        ("no refine", MetricSettings { refinement_steps: 0, ..Default::default() }),
+        ("no equil", MetricSettings { equilibrate: false, ..Default::default() }),
+    ];
+    for (name, p) in &kinds {
+        let reference = solve(p, &MetricSettings::default()).unwrap().eta.unwrap();
+        for (label, s) in &variants {
+            let n = 3000;
+            let mut solver = MetricSolver::new(s.clone()).unwrap();
+            let mut eta = 0.0;
+            let mut it = 0;
+            let t = Instant::now();
+            for _ in 0..n {
+                let sol = solver.solve(p).unwrap();
+                eta = sol.eta.unwrap();
+                it = sol.iterations;
+            }
+            let reused = t.elapsed().as_secs_f64() * 1e6 / n as f64;
+            let t = Instant::now();
+            for _ in 0..n {
+                let _ = solve(p, s).unwrap();
+            }
+            let fresh = t.elapsed().as_secs_f64() * 1e6 / n as f64;
+            println!("{name:6} {label:10} fresh {fresh:6.1} us  reused {reused:6.1} us  it {it:2}  |eta - ref| {:.1e}", (eta - reference).abs());
+        }
+    }
+}

@@ -1,0 +1,176 @@
+//! Problem files (SPEC section 7): round trips, and bad input that must come
+//! back as a typed error naming the field and the line.
+
+mod common;
+
+use common::*;
+use grasp_metric::{parse_problem, problem_to_toml, solve, MetricError, MetricSettings, ProblemFormat};
+
+const DOOR: &str = r#"
+[task]
+direction = [0.0, 0.0, -1.0]
+point = [0.0, 0.0, 0.0]
+pitch = "inf"
+
+[[finger]]
+name = "c1"
+position = [0.05, 0.02, 0.0]
+normal = [0.0, -1.0, 0.0]
+tangent = [1.0, 0.0, 0.0]
+model = "sfce"
+mu = 0.2
+e = [1.0, 1.0, 0.03]
+fn_max = 20.0
+
+[[finger]]
+name = "c2"
+position = [0.05, -0.02, 0.0]
+normal = [0.0, 1.0, 0.0]
+tangent = [1.0, 0.0, 0.0]
+model = "sfce"
+mu = 0.2
+e = [1.0, 1.0, 0.03]
+fn_max = 20.0
+
+[[environment]]
+name = "hinge"
+model = "fixed"
+position = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+tangent = [1.0, 0.0, 0.0]
+fixed = { mz = 0.1047 }
+"#;
+
+fn parse(text: &str) -> Result<grasp_metric::GraspProblem, MetricError> {
+    parse_problem(text, "p.toml", ProblemFormat::Toml)
+}
+
+/// Parses `text` and expects an error naming `field` on `line`.
+fn expect_error(text: &str, field: &str, line: usize) -> String {
+    match parse(text) {
+        Ok(_) => panic!("accepted a bad file (expected an error at {field})"),
+        Err(MetricError::File { file, line: l, column, field: f, message }) => {
+            assert_eq!(file, "p.toml");
+            assert_eq!(f, field, "field of: {message}");
+            assert_eq!(l, line, "line of {field}: {message}");
+            assert!(column >= 1);
+            message
+        }
+        Err(other) => panic!("wrong error kind: {other}"),
+    }
+}
+
+#[test]
+fn the_spec_example_solves_to_the_closed_form() {
+    let p = parse(DOOR).unwrap();
+    let s = solve(&p, &MetricSettings::default()).unwrap();
+    assert!((s.eta.unwrap() - (1.08 - 0.1047)).abs() < 1e-6);
+}
+
+#[test]
+fn json_with_the_same_fields_is_accepted() {
+    let json = r#"{"task": {"direction": [0, 0, -1], "pitch": "inf"},
+        "finger": [{"name": "c1", "position": [0.05, 0.02, 0], "normal": [0, -1, 0], "tangent": [1, 0, 0],
+                    "model": "sfce", "mu": 0.2, "e": [1, 1, 0.03], "fn_max": 20}],
+        "environment": [{"name": "hinge", "model": "fixed", "position": [0, 0, 0], "fixed": {"mz": 0.0}}]}"#;
+    let p = parse_problem(json, "p.json", ProblemFormat::Json).unwrap();
+    let s = solve(&p, &MetricSettings::default()).unwrap();
+    assert!((s.eta.unwrap() - 1.08).abs() < 1e-6);
+}
+
+#[test]
+fn written_problems_read_back_to_the_same_solution() {
+    for p in [door(0.1, 0.4), cuboid(0.7, 0.06, CuboidTask::Lower), cuboid(0.3, 0.12, CuboidTask::MinusX)] {
+        let text = problem_to_toml(&p);
+        let q = parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let a = solve(&p, &MetricSettings::default()).unwrap();
+        let b = solve(&q, &MetricSettings::default()).unwrap();
+        assert_eq!(a.status, b.status);
+        assert!((a.eta.unwrap() - b.eta.unwrap()).abs() < 1e-9, "{:?} vs {:?}", a.eta, b.eta);
+    }
+}
+
+#[test]
+fn non_finite_numbers_are_rejected_with_their_field() {
+    let m = expect_error(&DOOR.replace("mu = 0.2\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n\n[[finger]]\nname = \"c2\"", "mu = nan\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n\n[[finger]]\nname = \"c2\""), "finger[0].mu", 13);
+    assert!(m.contains("finite"), "{m}");
+    expect_error(&DOOR.replace("position = [0.05, -0.02, 0.0]", "position = [0.05, inf, 0.0]"), "finger[1].position[1]", 19);
+    expect_error(&DOOR.replace("fixed = { mz = 0.1047 }", "fixed = { mz = -inf }"), "environment[0].fixed.mz", 33);
+}
+
+#[test]
+fn a_zero_task_direction_is_rejected() {
+    let m = expect_error(&DOOR.replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, 0.0]"), "task.direction", 3);
+    assert!(m.contains("non-zero"), "{m}");
+}
+
+#[test]
+fn a_zero_normal_is_rejected() {
+    expect_error(&DOOR.replace("normal = [0.0, -1.0, 0.0]", "normal = [0.0, 0.0, 0.0]"), "finger[0].normal", 10);
+}
+
+#[test]
+fn a_tangent_parallel_to_the_normal_is_rejected() {
+    expect_error(&DOOR.replace("normal = [0.0, -1.0, 0.0]\ntangent = [1.0, 0.0, 0.0]", "normal = [0.0, -1.0, 0.0]\ntangent = [0.0, 2.0, 0.0]"), "finger[0].tangent", 11);
+}
+
+#[test]
+fn non_positive_friction_parameters_are_rejected() {
+    let m = expect_error(&DOOR.replacen("mu = 0.2", "mu = 0.0", 1), "finger[0].mu", 13);
+    assert!(m.contains("> 0"), "{m}");
+    expect_error(&DOOR.replacen("mu = 0.2", "mu = -1.0", 2).replacen("mu = -1.0", "mu = 0.2", 1), "finger[1].mu", 23);
+    expect_error(&DOOR.replacen("e = [1.0, 1.0, 0.03]", "e = [1.0, 0.0, 0.03]", 1), "finger[0].e[1]", 14);
+    expect_error(&DOOR.replacen("e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0]", 1), "finger[0].e", 14);
+}
+
+#[test]
+fn fn_min_above_fn_max_is_rejected() {
+    let m = expect_error(&DOOR.replacen("fn_max = 20.0", "fn_max = 20.0\nfn_min = 25.0", 1), "finger[0].fn_min", 16);
+    assert!(m.contains("exceed"), "{m}");
+}
+
+#[test]
+fn unknown_fields_and_models_are_rejected_with_their_line() {
+    let m = expect_error(&DOOR.replacen("fn_max = 20.0", "fn_max = 20.0\nfriction = 0.3", 1), "finger[0].friction", 16);
+    assert!(m.contains("unknown field"), "{m}");
+    let m = expect_error(&DOOR.replacen("model = \"sfce\"", "model = \"soft\"", 1), "finger[0].model", 12);
+    assert!(m.contains("sfce") && m.contains("frictionless"), "names the valid models: {m}");
+}
+
+#[test]
+fn wrong_types_and_missing_fields_are_rejected() {
+    let m = expect_error(&DOOR.replacen("fn_max = 20.0", "fn_max = \"lots\"", 1), "finger[0].fn_max", 15);
+    assert!(!m.is_empty());
+    match parse(&DOOR.replacen("name = \"c1\"\n", "", 1)) {
+        Err(MetricError::File { message, line, .. }) => {
+            assert!(message.contains("name"), "{message}");
+            assert!(line >= 1);
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn manipulators_are_checked() {
+    let manip = |finger: &str, rows: usize, cols: usize, extra: &str| {
+        let row = format!("[{}]", vec!["0.0"; cols].join(", "));
+        let jac = vec![row; rows].join(", ");
+        format!("{DOOR}\n[[manipulator]]\nfinger = \"{finger}\"\njacobian = [{jac}]\n{extra}")
+    };
+    let ok = manip("c1", 6, 2, "torque_max = [1.0, 2.0]\ntorque_min = [-1.0, -2.0]");
+    parse(&ok).unwrap();
+    let m = expect_error(&manip("c9", 6, 2, ""), "manipulator[0].finger", 36);
+    assert!(m.contains("c1"), "lists the fingers: {m}");
+    let m = expect_error(&manip("c1", 5, 2, ""), "manipulator[0].jacobian", 37);
+    assert!(m.contains("6 rows"), "{m}");
+    expect_error(&manip("c1", 6, 2, "torque_max = [1.0]"), "manipulator[0].torque_max", 38);
+    expect_error(&manip("c1", 6, 2, "torque_max = [1.0, 1.0]\ntorque_min = [2.0, 0.0]"), "manipulator[0].torque_min", 39);
+}
+
+#[test]
+fn syntax_errors_name_the_line() {
+    match parse("[task]\ndirection = [0.0, 0.0,\n") {
+        Err(MetricError::File { line, .. }) => assert!(line >= 2),
+        other => panic!("{other:?}"),
+    }
+}
