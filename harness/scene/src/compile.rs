@@ -1,0 +1,207 @@
+//! Compiling one pose into the instantaneous problem of SPEC section 7: the
+//! fingers' contacts as they are in `{b}`, environment contacts found anew,
+//! joints as `fixed` supports whose spring component comes from the joint
+//! coordinate, gravity rotated into `{b}`, the task screw in `{b}`.
+
+use grasp_metric::{
+    contact_frame, Component, Contact, ContactModel, GraspProblem, Pitch, Screw, Wrench,
+};
+use nalgebra::{Point3, Vector3};
+
+use crate::convert::transform_point;
+use crate::extract::{contact_points, contact_points_ground, support_contacts};
+use crate::model::{JointKind, SceneModel, SupportModel, TaskFrame, TaskModel};
+use crate::motion::MotionPose;
+
+/// Why a pose could not be compiled (a modelling problem of the scenario).
+#[derive(Debug, Clone)]
+pub struct CompileError {
+    /// The field most related to the problem (e.g. `support[0]`).
+    pub field: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// The task screw in `{b}` at a pose.
+pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Screw {
+    let body_from_world = pose.world_from_body.inverse();
+    let origin_world = pose.world_from_body.translation.vector;
+    match task.direction {
+        Some(d) => {
+            let pitch = task.pitch.unwrap_or(Pitch::Infinite);
+            match task.frame {
+                TaskFrame::Body => Screw::new(
+                    d.into_inner(),
+                    task.point_m.unwrap_or_else(Vector3::zeros),
+                    pitch,
+                )
+                .expect("unit direction"),
+                TaskFrame::World => {
+                    let p = task.point_m.unwrap_or(origin_world);
+                    Screw::new(
+                        body_from_world.rotation * d.into_inner(),
+                        transform_point(&body_from_world, &p),
+                        pitch,
+                    )
+                    .expect("unit direction")
+                }
+            }
+        }
+        None => {
+            let seg = &model.segments[pose.segment];
+            let l = body_from_world.rotation * seg.twist.direction.into_inner();
+            match seg.twist.pitch {
+                // a translation: a pure force along it through the segment's point ({b} origin by default)
+                Pitch::Infinite => {
+                    Screw::new(l, Vector3::zeros(), Pitch::Finite(0.0)).expect("unit")
+                }
+                Pitch::Finite(h) => {
+                    let q = transform_point(&body_from_world, &seg.twist.point_m);
+                    let pitch = if h == 0.0 {
+                        Pitch::Infinite
+                    } else {
+                        seg.wrench_pitch.unwrap_or(Pitch::Infinite)
+                    };
+                    Screw::new(l, q, pitch).expect("unit")
+                }
+            }
+        }
+    }
+}
+
+/// Compiles the problem at one pose for one task.
+pub fn compile_pose(
+    model: &SceneModel,
+    task: &TaskModel,
+    pose: &MotionPose,
+) -> Result<GraspProblem, CompileError> {
+    let body_from_world = pose.world_from_body.inverse();
+    let mut problem = GraspProblem::new(task_in_body(model, task, pose));
+    for (i, f) in model.fingers.iter().enumerate() {
+        problem.fingers.push(f.contact.clone());
+        if let Some(m) = &f.manipulator {
+            let mut m = m.clone();
+            m.finger = i;
+            problem.manipulators.push(m);
+        }
+    }
+    let world_from_object = pose.world_from_body * model.object.shape.owner_from_shape;
+    let start_inv = model.object.world_from_body_start.inverse();
+    // displacement of the object since the start of the motion, world
+    let moved = pose.world_from_body * start_inv;
+    let seg = &model.segments[pose.segment];
+    for (k, s) in model.supports.iter().enumerate() {
+        let field = format!("support[{k}]");
+        let err = |message: String| CompileError {
+            field: field.clone(),
+            message,
+        };
+        match s {
+            SupportModel::Ground { name, contact, .. }
+            | SupportModel::Static { name, contact, .. } => {
+                let tol = model.contact_tolerance_m;
+                let object_shape = model.object.shape.shape.as_ref();
+                let points = match s {
+                    SupportModel::Ground {
+                        point_m, normal, ..
+                    } => contact_points_ground(
+                        point_m,
+                        normal,
+                        object_shape,
+                        &world_from_object,
+                        tol,
+                    ),
+                    SupportModel::Static { shape, .. } => contact_points(
+                        shape.shape.as_ref(),
+                        &shape.owner_from_shape,
+                        object_shape,
+                        &world_from_object,
+                        tol,
+                    ),
+                    SupportModel::Joint { .. } => Ok(Vec::new()),
+                }
+                .map_err(err)?;
+                if let Some(deep) = points.iter().find(|p| p.dist_m < -tol) {
+                    return Err(err(format!(
+                        "the object penetrates support {name:?} by {:.6} m at pose {} (s = {:.6}); check the motion and the object's initial pose",
+                        -deep.dist_m, pose.index, pose.s
+                    )));
+                }
+                let kept: Vec<_> = points
+                    .into_iter()
+                    .filter(|p| {
+                        !contact.keep_motion_axis || {
+                            let l = seg.twist.direction.into_inner();
+                            let d = p.point_m - seg.twist.point_m;
+                            (d - l * l.dot(&d)).norm() <= tol.max(1e-9)
+                        }
+                    })
+                    .collect();
+                problem
+                    .environment
+                    .extend(support_contacts(name, &kept, &body_from_world, contact).map_err(err)?);
+            }
+            SupportModel::Joint {
+                name,
+                kind,
+                point_m,
+                axis,
+                stiffness,
+                rest,
+                friction_n,
+                ..
+            } => {
+                let point_now = (moved * Point3::from(*point_m)).coords;
+                let position = transform_point(&body_from_world, &point_now);
+                let axis_b = body_from_world.rotation * axis.into_inner();
+                let hint = if axis_b.cross(&Vector3::x()).norm() > 1e-6 {
+                    Vector3::x()
+                } else {
+                    Vector3::y()
+                };
+                let frame = contact_frame(position, axis_b, Some(hint))
+                    .map_err(|e| err(format!("bad joint frame ({e:?})")))?;
+                let mut comps = [Component::Free; 6];
+                match kind {
+                    JointKind::Hinge => {
+                        let q = moved.rotation.quaternion();
+                        let angle = 2.0 * q.imag().dot(&axis.into_inner()).atan2(q.w);
+                        comps[5] = Component::Value(-stiffness * (angle - rest));
+                    }
+                    JointKind::Slide => {
+                        let q = (point_now - point_m).dot(&axis.into_inner());
+                        let spring = -stiffness * (q - rest);
+                        let along = match seg.twist.pitch {
+                            Pitch::Infinite => {
+                                seg.twist.direction.dot(axis) * seg.magnitude.signum()
+                            }
+                            Pitch::Finite(_) => 0.0,
+                        };
+                        comps[2] = if *friction_n == 0.0 {
+                            Component::Value(spring)
+                        } else if along.abs() > 1e-9 {
+                            Component::Value(spring - friction_n * along.signum())
+                        } else {
+                            Component::Boxed {
+                                min: spring - friction_n,
+                                max: spring + friction_n,
+                            }
+                        };
+                    }
+                    JointKind::Weld => {}
+                }
+                problem.environment.push(Contact::new(
+                    name.clone(),
+                    frame,
+                    ContactModel::Fixed(comps),
+                ));
+            }
+        }
+    }
+    if !model.object.weight_neglected {
+        let weight_b = body_from_world.rotation * (model.gravity_mps2 * model.object.mass_kg);
+        problem.external =
+            Wrench::from_force_at_point(weight_b, model.object.center_of_mass_m, Vector3::zeros());
+    }
+    Ok(problem)
+}

@@ -1,0 +1,138 @@
+//! The local `eta` at every pose of a case and the global `eta*` (SPEC
+//! section 4): the minimum over the poses, where it is, and the first
+//! infeasible pose, which makes the whole motion infeasible.
+
+use std::collections::BTreeMap;
+
+use grasp_metric::{GraspProblem, MetricSolver, MetricStatus, Solution};
+
+use crate::compile::compile_pose;
+use crate::error::SceneError;
+use crate::scenario::{Case, Scenario};
+
+/// The result at one pose.
+#[derive(Clone, Debug)]
+pub struct PoseResult {
+    /// Pose index.
+    pub index: usize,
+    /// Motion coordinate, rad or m, cumulative.
+    pub s: f64,
+    /// The compiled problem (what `--dump-problems` writes).
+    pub problem: GraspProblem,
+    /// The solve.
+    pub solution: Solution,
+}
+
+/// The global outcome of a case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GlobalResult {
+    /// `eta* = min_k eta_k` (`None` unless every pose is optimal).
+    pub eta: Option<f64>,
+    /// `optimal`, or the status of the first pose that is not.
+    pub status: &'static str,
+    /// The pose of the minimum.
+    pub argmin: Option<usize>,
+    /// The first pose that is not optimal (infeasible first if any), and its status.
+    pub first_infeasible: Option<usize>,
+    /// Where `eta` first crosses zero from above, linearly interpolated, in the motion coordinate.
+    pub zero_crossing_s: Option<f64>,
+}
+
+/// Every pose of a case and its global result.
+#[derive(Clone, Debug)]
+pub struct CaseResult {
+    /// The case id.
+    pub id: String,
+    /// The swept parameters' values.
+    pub params: BTreeMap<String, f64>,
+    /// The task's name.
+    pub task: String,
+    /// Per pose.
+    pub poses: Vec<PoseResult>,
+    /// Global.
+    pub global: GlobalResult,
+}
+
+/// Solves every pose of a case with one solver (its clarabel structure is
+/// reused between poses of equal structure).
+pub fn evaluate_case(
+    scenario: &Scenario,
+    case: &Case,
+    solver: &mut MetricSolver,
+) -> Result<CaseResult, SceneError> {
+    let model = scenario.model(case);
+    let task = &model.tasks[case.task];
+    let mut poses = Vec::new();
+    for pose in scenario.poses(case.variant) {
+        let problem = compile_pose(model, task, &pose).map_err(|e| {
+            let (line, column) = scenario.locate(&e.field);
+            SceneError::File {
+                file: scenario.path.display().to_string(),
+                line,
+                column,
+                field: e.field,
+                message: e.message,
+            }
+        })?;
+        let solution = solver.solve(&problem)?;
+        poses.push(PoseResult {
+            index: pose.index,
+            s: pose.s,
+            problem,
+            solution,
+        });
+    }
+    let global = global_result(&poses);
+    Ok(CaseResult {
+        id: case.id.clone(),
+        params: model.params.clone(),
+        task: task.name.clone(),
+        poses,
+        global,
+    })
+}
+
+/// The global metric of a list of pose results.
+#[must_use]
+pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
+    let first_bad =
+        |pred: &dyn Fn(&MetricStatus) -> bool| poses.iter().find(|p| pred(&p.solution.status));
+    let mut zero_crossing_s = None;
+    for w in poses.windows(2) {
+        if let (Some(a), Some(b)) = (w[0].solution.eta, w[1].solution.eta) {
+            if a > 0.0 && b <= 0.0 {
+                zero_crossing_s = Some(w[0].s + (w[1].s - w[0].s) * a / (a - b));
+                break;
+            }
+        }
+    }
+    if poses
+        .first()
+        .and_then(|p| p.solution.eta)
+        .is_some_and(|e| e <= 0.0)
+    {
+        zero_crossing_s = poses.first().map(|p| p.s);
+    }
+    let not_optimal = first_bad(&|s| *s == MetricStatus::Infeasible)
+        .or_else(|| first_bad(&|s| *s != MetricStatus::Optimal));
+    if let Some(p) = not_optimal {
+        return GlobalResult {
+            eta: None,
+            status: p.solution.status.as_str(),
+            argmin: None,
+            first_infeasible: Some(p.index),
+            zero_crossing_s,
+        };
+    }
+    let best = poses
+        .iter()
+        .filter_map(|p| p.solution.eta.map(|e| (p.index, e)))
+        .min_by(|a, b| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal));
+    GlobalResult {
+        eta: best.map(|b| b.1),
+        status: "optimal",
+        argmin: best.map(|b| b.0),
+        first_infeasible: None,
+        zero_crossing_s,
+    }
+}

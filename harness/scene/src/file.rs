@@ -1,0 +1,273 @@
+//! The scenario file as written (serde, unknown fields rejected). Semantic
+//! checks and parameter substitution happen in `scenario.rs`; this file only
+//! fixes the syntax. The README documents every field with an example.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use crate::expr::Num;
+
+/// A 3-vector whose entries may be expressions over parameters.
+pub(crate) type Vec3 = [Num; 3];
+
+/// The whole scenario file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ScenarioFile {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    /// World gravity, m/s^2 (default `[0, 0, -9.81]`).
+    pub gravity: Option<Vec3>,
+    /// How far a finger or support may be from the surface and still touch, m.
+    pub contact_tolerance: Option<f64>,
+    #[serde(default)]
+    pub parameters: BTreeMap<String, ParamValue>,
+    pub object: ObjectFile,
+    #[serde(default)]
+    pub finger: Vec<FingerFile>,
+    #[serde(default)]
+    pub support: Vec<SupportFile>,
+    #[serde(default)]
+    pub motion: Vec<SegmentFile>,
+    #[serde(default)]
+    pub task: Vec<TaskFile>,
+    pub validation: Option<ValidationFile>,
+    pub output: Option<OutputFile>,
+}
+
+/// A parameter: one value (a constant) or a list (swept: one curve per value).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum ParamValue {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+/// An orientation: a rotation by an angle about an axis.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RotationFile {
+    pub axis: Vec3,
+    pub angle: Option<Num>,
+    pub angle_deg: Option<Num>,
+}
+
+/// A shape, tagged by `type`. Lengths in m; `center`/`rotation` place the
+/// shape in the frame of its owner (the object's `{b}`, a fingertip's frame,
+/// the world for static supports, the compound for parts).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ShapeFile {
+    #[serde(rename = "type")]
+    pub kind: ShapeKind,
+    /// Full edge lengths of a box (NOT half-extents), m.
+    pub size: Option<Vec3>,
+    pub radius: Option<Num>,
+    /// Full length of a cylinder or of a capsule's segment, m.
+    pub length: Option<Num>,
+    /// The axis of a cylinder or capsule: "x", "y" or "z" (default "z").
+    pub axis: Option<String>,
+    /// Mesh file, relative to the scenario's directory or the workspace's `assets/`.
+    pub file: Option<String>,
+    /// Uniform scale applied to mesh vertices (default 1).
+    pub scale: Option<f64>,
+    pub center: Option<Vec3>,
+    pub rotation: Option<RotationFile>,
+    pub parts: Option<Vec<ShapeFile>>,
+}
+
+/// The shape kinds.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum ShapeKind {
+    Box,
+    Sphere,
+    Cylinder,
+    Capsule,
+    ConvexMesh,
+    TriMesh,
+    Compound,
+}
+
+/// The manipulated object.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ObjectFile {
+    pub shape: ShapeFile,
+    /// kg; must be > 0 (the simulation needs an inertia even when the weight is neglected).
+    pub mass: Num,
+    /// In `{b}`, m (default: the shape's centroid).
+    pub center_of_mass: Option<Vec3>,
+    /// Ignore the object's weight in the metric and in the simulation.
+    #[serde(default)]
+    pub weight_neglected: bool,
+    /// `{b}` in the world at the start of the motion, m.
+    pub position: Option<Vec3>,
+    pub rotation: Option<RotationFile>,
+}
+
+/// The contact models (SPEC section 2).
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum ModelFile {
+    Sfce,
+    Pcwf,
+    Frictionless,
+}
+
+/// A finger: where its tip touches the object and its contact model.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct FingerFile {
+    pub name: String,
+    /// The point of the object's surface the fingertip touches, in `{b}`, m.
+    pub at: Vec3,
+    /// The direction the finger pushes (into the object), in `{b}`; default:
+    /// the surface normal at `at`.
+    pub approach: Option<Vec3>,
+    /// Tangent hint for the contact frame's `t` axis, in `{b}`.
+    pub tangent: Option<Vec3>,
+    /// The fingertip's shape (default a sphere of radius 5 mm).
+    pub fingertip: Option<ShapeFile>,
+    pub model: ModelFile,
+    pub mu: Option<Num>,
+    pub e: Option<Vec<Num>>,
+    pub fn_max: Option<Num>,
+    pub fn_min: Option<Num>,
+    pub manipulator: Option<ManipulatorFile>,
+}
+
+/// A serial manipulator holding a finger (product of exponentials, world frame).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ManipulatorFile {
+    /// One revolute joint per entry: its axis and a point on it in the home pose (world).
+    pub joints: Vec<JointFile>,
+    /// Joint angles at the grasp, rad (default all zero = the home pose).
+    pub angles: Option<Vec<Num>>,
+    pub torque_min: Option<Vec<Num>>,
+    pub torque_max: Option<Vec<Num>>,
+    /// Links for the gravity torques: link `i` moves with joints `0..=i`.
+    #[serde(default)]
+    pub link: Vec<LinkFile>,
+}
+
+/// One revolute joint of a manipulator.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct JointFile {
+    pub axis: Vec3,
+    pub point: Vec3,
+}
+
+/// One link of a manipulator (its mass and centre of mass in the home pose, world).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct LinkFile {
+    pub mass: Num,
+    pub center_of_mass: Vec3,
+}
+
+/// The support kinds.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum SupportKind {
+    Ground,
+    Static,
+    Hinge,
+    Slide,
+    Weld,
+}
+
+/// An environment support: a ground plane, a static shape, or a joint.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SupportFile {
+    pub name: String,
+    #[serde(rename = "type")]
+    pub kind: SupportKind,
+    /// Ground: a point on the plane; joints: a point on the axis; world, m.
+    pub point: Option<Vec3>,
+    /// Ground: the plane's normal (out of the ground, default +z).
+    pub normal: Option<Vec3>,
+    /// Joints: the axis, world.
+    pub axis: Option<Vec3>,
+    /// Static: the shape, placed by `position`/`rotation` in the world.
+    pub shape: Option<ShapeFile>,
+    pub position: Option<Vec3>,
+    pub rotation: Option<RotationFile>,
+    /// Contact model of ground and static contacts (default pcwf).
+    pub model: Option<ModelFile>,
+    pub mu: Option<Num>,
+    pub e: Option<Vec<Num>>,
+    pub tangent: Option<Vec3>,
+    pub fn_max: Option<Num>,
+    pub fn_min: Option<Num>,
+    /// Ground/static: which manifold points to keep: "all" or "motion_axis".
+    pub keep: Option<String>,
+    /// Joints: spring stiffness (N·m/rad or N/m), rest coordinate, damping, limits.
+    pub stiffness: Option<Num>,
+    pub rest: Option<Num>,
+    pub damping: Option<Num>,
+    pub limits: Option<[Num; 2]>,
+    /// Slide: Coulomb friction force opposing the motion along the axis, N.
+    pub friction: Option<Num>,
+}
+
+/// One constant screw motion of the object, world frame.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct SegmentFile {
+    pub axis: Vec3,
+    /// A point on the twist axis (default the world origin).
+    pub point: Option<Vec3>,
+    /// Twist pitch, m/rad: 0 a pure rotation (default), "inf" a translation.
+    pub pitch: Option<Num>,
+    /// Rad for rotations and screws, m for translations.
+    pub magnitude: Option<Num>,
+    /// Degrees, for rotations and screws.
+    pub angle_deg: Option<Num>,
+    pub steps: usize,
+    /// Wrench pitch of the default task screw for a general screw motion, m.
+    pub wrench_pitch: Option<Num>,
+}
+
+/// A named task wrench screw.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct TaskFile {
+    pub name: String,
+    pub direction: Option<Vec3>,
+    pub point: Option<Vec3>,
+    pub pitch: Option<Num>,
+    /// "world" (default) or "body".
+    pub frame: Option<String>,
+}
+
+/// Settings of the simulation check (used by later issues; validated now).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ValidationFile {
+    pub simulate: Option<bool>,
+    pub stride: Option<usize>,
+    pub poses: Option<Vec<usize>>,
+    pub horizon_s: Option<f64>,
+    pub expect: Option<String>,
+    #[serde(default)]
+    pub expect_cases: BTreeMap<String, String>,
+    pub rollout: Option<bool>,
+    pub acceleration_tolerance: Option<f64>,
+    pub slip_tolerance_m: Option<f64>,
+}
+
+/// Output settings (recorders; used by later issues; validated now).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct OutputFile {
+    pub record: Option<bool>,
+    pub mcap: Option<bool>,
+    pub rerun: Option<bool>,
+    pub plots: Option<bool>,
+    pub dump_problems: Option<bool>,
+}

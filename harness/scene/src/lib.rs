@@ -1,0 +1,86 @@
+//! Scenarios for the task-dependent grasp metric: the scenario file (TOML),
+//! shapes through parry, contact frames extracted from the geometry, the
+//! motion discretised into poses, each pose compiled into a
+//! [`grasp_metric::GraspProblem`], and the local and global `eta`.
+//!
+//! Data flow: [`Scenario::load`] (file -> checked [`SceneModel`] per
+//! parameter variant) -> [`poses`] -> [`compile_pose`] -> the metric ->
+//! [`evaluate_case`] (local `eta`, global `eta*`).
+//!
+//! Frames: `{b}` is the object's body frame, the world is fixed; transforms
+//! are named `a_from_b`. Contact normals point INTO the object. Boxes take
+//! full edge lengths (`size`), not half-extents.
+//!
+//! ```
+//! use grasp_scene::{evaluate_case, Scenario};
+//! use grasp_metric::{MetricSettings, MetricSolver};
+//!
+//! let text = r#"
+//! [parameters]
+//! x_c = [0.05]
+//! [object]
+//! mass = 0.3
+//! weight_neglected = true
+//! shape = { type = "box", size = [0.2, 0.04, 0.03], center = [0.1, 0.0, 0.0] }
+//! [[finger]]
+//! name = "c1"
+//! at = ["x_c", 0.02, 0.0]
+//! approach = [0.0, -1.0, 0.0]
+//! tangent = [1.0, 0.0, 0.0]
+//! model = "sfce"
+//! mu = 0.2
+//! e = [1.0, 1.0, 0.03]
+//! fn_max = 20.0
+//! [[support]]
+//! name = "hinge"
+//! type = "hinge"
+//! axis = [0.0, 0.0, 1.0]
+//! stiffness = 0.6
+//! [[motion]]
+//! axis = [0.0, 0.0, -1.0]
+//! angle_deg = 10.0
+//! steps = 10
+//! [[task]]
+//! name = "turn"
+//! "#;
+//! let scenario = Scenario::parse(text, std::path::Path::new("door.toml")).unwrap();
+//! let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
+//! let result = evaluate_case(&scenario, &scenario.cases[0], &mut solver).unwrap();
+//! // one finger: 20 N * (x_c + mu H / 2) - k theta at theta = 10 degrees
+//! let expected = 20.0 * (0.05 + 0.2 * 0.02) - 0.6 * 10f64.to_radians();
+//! assert!((result.global.eta.unwrap() - expected).abs() < 1e-5);
+//! ```
+#![warn(missing_docs)]
+
+mod build;
+mod compile;
+mod convert;
+mod error;
+mod evaluate;
+mod expr;
+mod extract;
+mod file;
+mod manipulator;
+mod mesh;
+mod model;
+mod motion;
+mod resolve;
+mod scenario;
+mod settings;
+mod shape;
+
+pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};
+pub use compile::{compile_pose, task_in_body, CompileError};
+pub use error::SceneError;
+pub use evaluate::{evaluate_case, global_result, CaseResult, GlobalResult, PoseResult};
+pub use expr::Num;
+pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
+pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
+pub use model::{
+    FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel,
+    TaskFrame, TaskModel,
+};
+pub use motion::{poses, MotionPose};
+pub use scenario::{format_value, Case, Parameter, Scenario};
+pub use settings::{Expectation, OutputSettings, ValidationSettings};
+pub use shape::PlacedShape;

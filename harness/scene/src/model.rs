@@ -1,0 +1,183 @@
+//! The resolved scene of one assignment of the swept parameters: everything
+//! checked, in SI units, frames named by what they map.
+
+use std::collections::BTreeMap;
+
+use grasp_metric::{Contact, ContactModel, Manipulator, Pitch, Screw};
+use nalgebra::{Isometry3, Unit, Vector3};
+
+use crate::shape::PlacedShape;
+
+/// The manipulated object.
+#[derive(Clone, Debug)]
+pub struct ObjectModel {
+    /// The object's shape in `{b}`.
+    pub shape: PlacedShape,
+    /// Mass, kg (> 0).
+    pub mass_kg: f64,
+    /// Centre of mass in `{b}`, m.
+    pub center_of_mass_m: Vector3<f64>,
+    /// When true gravity acts on the object neither in the metric nor in the simulation.
+    pub weight_neglected: bool,
+    /// `{b}` in the world at the start of the motion.
+    pub world_from_body_start: Isometry3<f64>,
+}
+
+/// A finger: its contact in `{b}` (fixed in `{b}`: fingers move rigidly with
+/// the object) and the fingertip that locates it.
+#[derive(Clone, Debug)]
+pub struct FingerModel {
+    /// The contact, frame in `{b}`, with model and bounds.
+    pub contact: Contact,
+    /// The fingertip shape in its own frame.
+    pub fingertip: PlacedShape,
+    /// The fingertip frame in `{b}` (it touches the object at the contact).
+    pub body_from_fingertip: Isometry3<f64>,
+    /// The distance parry measured between fingertip and object, m (within tolerance).
+    pub gap_m: f64,
+    /// Joint-torque limits of the manipulator holding this finger (finger index filled in by the compiler).
+    pub manipulator: Option<Manipulator>,
+}
+
+/// Contact parameters of a ground or static support.
+#[derive(Clone, Copy, Debug)]
+pub struct SupportContact {
+    /// The model (sfce, pcwf or frictionless) with its friction.
+    pub model: ContactModel,
+    /// Tangent hint in the world, if any.
+    pub tangent_world: Option<Vector3<f64>>,
+    /// Optional normal-force bounds, N.
+    pub fn_min_n: Option<f64>,
+    /// Optional normal-force bounds, N.
+    pub fn_max_n: Option<f64>,
+    /// Keep only manifold points on the current motion segment's axis.
+    pub keep_motion_axis: bool,
+}
+
+/// The kind of a joint support.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Revolute about `axis`: the spring moment about the axis is `-k (q - q_rest)`.
+    Hinge,
+    /// Prismatic along `axis`: the spring force is `-k (q - q_rest)`, plus
+    /// Coulomb friction opposing the motion.
+    Slide,
+    /// Rigid: every component free.
+    Weld,
+}
+
+/// An environment support.
+#[derive(Clone, Debug)]
+pub enum SupportModel {
+    /// A static plane: contacts found anew at each pose from contact manifolds.
+    Ground {
+        /// Name (contacts are named `name1`, `name2`, ...).
+        name: String,
+        /// A point of the plane, world.
+        point_m: Vector3<f64>,
+        /// The plane's normal out of the ground, world.
+        normal: Unit<Vector3<f64>>,
+        /// Contact parameters.
+        contact: SupportContact,
+    },
+    /// A static shape: contacts found anew at each pose.
+    Static {
+        /// Name (contacts are named `name1`, `name2`, ...).
+        name: String,
+        /// The shape, in the world.
+        shape: PlacedShape,
+        /// Contact parameters.
+        contact: SupportContact,
+    },
+    /// A joint between the world and the object.
+    Joint {
+        /// Name of the support.
+        name: String,
+        /// What kind.
+        kind: JointKind,
+        /// A point on the axis, world (at the start of the motion).
+        point_m: Vector3<f64>,
+        /// The axis, world.
+        axis: Unit<Vector3<f64>>,
+        /// Spring stiffness, N·m/rad (hinge) or N/m (slide).
+        stiffness: f64,
+        /// The spring's rest coordinate, rad or m.
+        rest: f64,
+        /// Damping, N·m·s/rad or N·s/m (simulation only).
+        damping: f64,
+        /// Joint limits, rad or m (simulation only).
+        limits: Option<[f64; 2]>,
+        /// Slide: Coulomb friction force, N.
+        friction_n: f64,
+    },
+}
+
+impl SupportModel {
+    /// The support's name.
+    #[must_use]
+    pub fn name(&self) -> &str {
+        match self {
+            SupportModel::Ground { name, .. }
+            | SupportModel::Static { name, .. }
+            | SupportModel::Joint { name, .. } => name,
+        }
+    }
+}
+
+/// One constant screw motion of the object in the world.
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    /// The twist axis in the world; `Pitch::Infinite` is a pure translation.
+    pub twist: Screw,
+    /// Rad (rotations, screws) or m (translations).
+    pub magnitude: f64,
+    /// Number of steps (poses after the segment's start).
+    pub steps: usize,
+    /// Wrench pitch of the default task screw of a general screw motion.
+    pub wrench_pitch: Option<Pitch>,
+}
+
+/// Where a task screw is given.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TaskFrame {
+    /// World coordinates (rotated into `{b}` at each pose).
+    World,
+    /// Body coordinates (fixed in `{b}`).
+    Body,
+}
+
+/// A named task wrench screw; `None` fields default from the motion segment.
+#[derive(Clone, Debug)]
+pub struct TaskModel {
+    /// Name.
+    pub name: String,
+    /// Direction `l`.
+    pub direction: Option<Unit<Vector3<f64>>>,
+    /// A point on the axis (default: the origin of `{b}` at the pose).
+    pub point_m: Option<Vector3<f64>>,
+    /// Wrench pitch.
+    pub pitch: Option<Pitch>,
+    /// The frame of `direction` and `point`.
+    pub frame: TaskFrame,
+}
+
+/// Everything of one assignment of the swept parameters.
+#[derive(Clone, Debug)]
+pub struct SceneModel {
+    /// The swept parameters' values of this variant.
+    pub params: BTreeMap<String, f64>,
+    /// The object.
+    pub object: ObjectModel,
+    /// The fingers.
+    pub fingers: Vec<FingerModel>,
+    /// The supports.
+    pub supports: Vec<SupportModel>,
+    /// The motion.
+    pub segments: Vec<Segment>,
+    /// The tasks.
+    pub tasks: Vec<TaskModel>,
+    /// World gravity, m/s^2.
+    pub gravity_mps2: Vector3<f64>,
+    /// Contact distance tolerance, m.
+    pub contact_tolerance_m: f64,
+}

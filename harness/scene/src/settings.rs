@@ -1,0 +1,187 @@
+//! Validation (simulation check) and output settings of a scenario. Later
+//! stages read them; they are parsed and checked now so that files written
+//! today keep working.
+
+use std::collections::BTreeMap;
+
+use crate::error::{field_err, FieldError};
+use crate::file::{OutputFile, ValidationFile};
+
+/// What a case's simulation check is expected to conclude.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Expectation {
+    /// The metric and the simulation agree (the default).
+    Pass,
+    /// A known disagreement (e.g. a sliding contact the metric treats as sticking).
+    Fail,
+    /// Not checked.
+    Skip,
+}
+
+impl Expectation {
+    fn parse(s: &str, path: &str) -> Result<Self, FieldError> {
+        match s {
+            "pass" => Ok(Expectation::Pass),
+            "fail" => Ok(Expectation::Fail),
+            "skip" => Ok(Expectation::Skip),
+            other => field_err(
+                path,
+                format!("must be \"pass\", \"fail\" or \"skip\", got {other:?}"),
+            ),
+        }
+    }
+}
+
+/// `[validation]`: the simulation check.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidationSettings {
+    /// Run the simulation check at all (default true; `--no-sim` overrides).
+    pub simulate: bool,
+    /// Check every `stride`-th pose (default 10).
+    pub stride: usize,
+    /// Or exactly these poses (indices), overriding `stride`.
+    pub poses: Option<Vec<usize>>,
+    /// Simulated horizon per pose, s (default 0.05).
+    pub horizon_s: f64,
+    /// Default expectation of every case (default pass).
+    pub expect: Expectation,
+    /// Per-case expectations by case id.
+    pub expect_cases: BTreeMap<String, Expectation>,
+    /// Run the whole-task rollout (default true).
+    pub rollout: bool,
+    /// Relative tolerance on the acceleration along the screw (default 0.1).
+    pub acceleration_tolerance: f64,
+    /// Largest slip or separation of sticking contacts, m (default 1e-3).
+    pub slip_tolerance_m: f64,
+}
+
+impl ValidationSettings {
+    pub(crate) fn from_file(
+        f: Option<&ValidationFile>,
+        n_poses: usize,
+        case_ids: &[&str],
+    ) -> Result<Self, FieldError> {
+        let mut s = ValidationSettings {
+            simulate: true,
+            stride: 10,
+            poses: None,
+            horizon_s: 0.05,
+            expect: Expectation::Pass,
+            expect_cases: BTreeMap::new(),
+            rollout: true,
+            acceleration_tolerance: 0.1,
+            slip_tolerance_m: 1e-3,
+        };
+        let Some(f) = f else { return Ok(s) };
+        s.simulate = f.simulate.unwrap_or(true);
+        s.rollout = f.rollout.unwrap_or(true);
+        if let Some(st) = f.stride {
+            if st == 0 {
+                return field_err("validation.stride", "must be >= 1");
+            }
+            s.stride = st;
+        }
+        if let Some(p) = &f.poses {
+            for (i, &k) in p.iter().enumerate() {
+                if k >= n_poses {
+                    return field_err(
+                        format!("validation.poses[{i}]"),
+                        format!(
+                            "pose {k} does not exist (the motion has {n_poses} poses, 0..{})",
+                            n_poses - 1
+                        ),
+                    );
+                }
+            }
+            s.poses = Some(p.clone());
+        }
+        for (name, v, target) in [
+            ("horizon_s", f.horizon_s, &mut s.horizon_s),
+            (
+                "acceleration_tolerance",
+                f.acceleration_tolerance,
+                &mut s.acceleration_tolerance,
+            ),
+            (
+                "slip_tolerance_m",
+                f.slip_tolerance_m,
+                &mut s.slip_tolerance_m,
+            ),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return field_err(
+                        format!("validation.{name}"),
+                        format!("must be a finite number > 0, got {v}"),
+                    );
+                }
+                *target = v;
+            }
+        }
+        if let Some(e) = &f.expect {
+            s.expect = Expectation::parse(e, "validation.expect")?;
+        }
+        for (id, e) in &f.expect_cases {
+            let path = format!("validation.expect_cases.{id}");
+            if !case_ids.contains(&id.as_str()) {
+                return field_err(path, format!("no case {id:?}; cases are {case_ids:?}"));
+            }
+            s.expect_cases
+                .insert(id.clone(), Expectation::parse(e, &path)?);
+        }
+        Ok(s)
+    }
+
+    /// The expectation of a case.
+    #[must_use]
+    pub fn expectation(&self, case_id: &str) -> Expectation {
+        self.expect_cases
+            .get(case_id)
+            .copied()
+            .unwrap_or(self.expect)
+    }
+
+    /// The pose indices to simulate, out of `n_poses`.
+    #[must_use]
+    pub fn poses_to_check(&self, n_poses: usize) -> Vec<usize> {
+        match &self.poses {
+            Some(p) => p.clone(),
+            None => (0..n_poses).step_by(self.stride).collect(),
+        }
+    }
+}
+
+/// `[output]`: recorders and files.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutputSettings {
+    /// Record logs at all (default true; `--no-log` overrides).
+    pub record: bool,
+    /// Write an MCAP file (default true).
+    pub mcap: bool,
+    /// Write a Rerun recording (default false).
+    pub rerun: bool,
+    /// Draw plots (default true).
+    pub plots: bool,
+    /// Write each pose's problem file (default false; `--dump-problems` forces it).
+    pub dump_problems: bool,
+}
+
+impl OutputSettings {
+    pub(crate) fn from_file(f: Option<&OutputFile>) -> Self {
+        let d = OutputSettings {
+            record: true,
+            mcap: true,
+            rerun: false,
+            plots: true,
+            dump_problems: false,
+        };
+        let Some(f) = f else { return d };
+        OutputSettings {
+            record: f.record.unwrap_or(d.record),
+            mcap: f.mcap.unwrap_or(d.mcap),
+            rerun: f.rerun.unwrap_or(d.rerun),
+            plots: f.plots.unwrap_or(d.plots),
+            dump_problems: f.dump_problems.unwrap_or(d.dump_problems),
+        }
+    }
+}
