@@ -1,0 +1,70 @@
+//! Simulation check of the task-dependent grasp metric (SPEC section 6), on
+//! rapier (`rapier3d-f64`, glam-based; nalgebra at this crate's boundary).
+//!
+//! For one pose, [`validate_pose`] spawns the object as a dynamic body (mass
+//! and the inertia of its shape), the environment supports as static
+//! colliders and joints (springs as force-based joint motors), and applies
+//! the optimal finger wrenches of the pose's solve at the contact points as
+//! the object moves (the fingers do not collide). From rest, over a short
+//! horizon (default 50 ms at 1 kHz) it measures the displacement along the
+//! task screw, the acceleration along it against `eta / I_eff` where the
+//! supports constrain the motion, and the slip and separation of the
+//! environment contacts the metric treated as sticking. [`rollout`] drives
+//! the object along the task with forces recomputed at the simulated pose
+//! and compares its stop with the predicted zero crossing of `eta`.
+//!
+//! Everything here is in the WORLD frame at the pose, except finger loads,
+//! which are fixed in the body frame `{b}` (`body_from_contact`, wrench in
+//! the contact frame). Wrench `[f; tau]`, twist `[v; omega]`, SI units.
+//!
+//! ```
+//! use grasp_sim::prelude::*;
+//! use nalgebra::{Isometry3, Vector3};
+//!
+//! // A 1 kg ball hanging on nothing, pushed by 2 N along +x: eta = 2 N,
+//! // no support constrains it, so only the direction is checked.
+//! let ball = SimObject::new(SimShape::Sphere { radius_m: 0.05 }, 1.0, Isometry3::identity()).with_weight_neglected(true);
+//! let push = FingerLoad::new("f", Isometry3::identity(), [2.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+//! let task = TaskScrew::force(Vector3::x(), Vector3::zeros()).unwrap();
+//! let report = validate_pose(&PoseCheck::new(ball, vec![push], task, 2.0), &SimSettings::default()).unwrap();
+//! assert_eq!(report.verdict.kind, VerdictKind::Pass);
+//! assert!((report.accel_measured - 2.0).abs() < 1e-9);
+//! ```
+//!
+//! Naming: transforms are named by the frames they map (`world_from_body`),
+//! quantities carry their unit (`_m`, `_n`, `_rad`, `_s`).
+#![warn(missing_docs)]
+
+mod convert;
+mod error;
+mod load;
+mod object;
+mod rollout;
+mod settings;
+mod support;
+mod twist;
+mod validate;
+mod verdict;
+mod world;
+
+pub use error::SimError;
+pub use load::{resultant, FingerLoad};
+pub use object::{MassModel, SimObject, SimShape};
+pub use rollout::{
+    rollout, zero_crossing, RolloutReport, RolloutSample, RolloutSettings, RolloutSpec,
+};
+pub use settings::{SimSettings, Tolerances};
+pub use support::{CombineRule, StickingContact, Support};
+pub use twist::{SpatialTwist, TaskScrew};
+pub use validate::{
+    validate_pose, Constraint, Disagreement, PoseCheck, PoseReport, StickingReport,
+};
+pub use verdict::{Verdict, VerdictKind};
+
+/// The types most users need.
+pub mod prelude {
+    pub use crate::{
+        rollout, validate_pose, FingerLoad, PoseCheck, RolloutSettings, RolloutSpec, SimObject,
+        SimSettings, SimShape, StickingContact, Support, TaskScrew, VerdictKind,
+    };
+}

@@ -1,0 +1,133 @@
+//! Time stepping and the tolerances of the checks (SPEC section 6). Every
+//! field's doc states its default.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use crate::error::SimError;
+
+/// Tolerances of the checks; printed with every report.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Tolerances {
+    /// Largest relative error of the acceleration along the task against
+    /// `eta / I_eff` where the supports constrain the motion. Default 0.05.
+    pub accel_rel: f64,
+    /// Largest tangential slip of a sticking environment contact over the horizon, m. Default 1e-3.
+    pub slip_m: f64,
+    /// Largest separation (motion along the contact normal, out of contact) over the horizon, m. Default 1e-3.
+    pub separation_m: f64,
+    /// Displacement along the task below which the object "did not move in
+    /// the task direction" (rad for a pure-moment task, m otherwise). Default 1e-6.
+    pub motion: f64,
+    /// Largest error of a rollout's stop against the predicted zero crossing
+    /// of `eta`, rad (pure-moment tasks). Default 0.5 degree.
+    pub stop_rad: f64,
+    /// The same for force and screw tasks, m. Default 1e-3.
+    pub stop_m: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            accel_rel: 0.05,
+            slip_m: 1e-3,
+            separation_m: 1e-3,
+            motion: 1e-6,
+            stop_rad: 0.5_f64.to_radians(),
+            stop_m: 1e-3,
+        }
+    }
+}
+
+/// Settings of one pose's validation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SimSettings {
+    /// Fixed time step, s. Default 1e-3 (1 kHz).
+    pub dt_s: f64,
+    /// Horizon over which the loads are applied from rest, s. Default 0.05.
+    pub horizon_s: f64,
+    /// The acceleration along the task is measured as the task-coordinate
+    /// rate at this time divided by it (from rest), s. Default 0.005.
+    pub accel_window_s: f64,
+    /// Gravity in the world frame, m/s². Default `(0, 0, -9.81)`.
+    pub gravity_world: Vector3<f64>,
+    /// Rapier substeps per step (`num_solver_iterations`). Default 4.
+    pub solver_iterations: usize,
+    /// The tolerances.
+    pub tolerances: Tolerances,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            dt_s: 1e-3,
+            horizon_s: 0.05,
+            accel_window_s: 0.005,
+            gravity_world: Vector3::new(0.0, 0.0, -9.81),
+            solver_iterations: 4,
+            tolerances: Tolerances::default(),
+        }
+    }
+}
+
+impl SimSettings {
+    /// With another horizon, s.
+    #[must_use]
+    pub fn with_horizon_s(mut self, horizon_s: f64) -> Self {
+        self.horizon_s = horizon_s;
+        self
+    }
+
+    /// With another time step, s.
+    #[must_use]
+    pub fn with_dt_s(mut self, dt_s: f64) -> Self {
+        self.dt_s = dt_s;
+        self
+    }
+
+    /// With other tolerances.
+    #[must_use]
+    pub fn with_tolerances(mut self, tolerances: Tolerances) -> Self {
+        self.tolerances = tolerances;
+        self
+    }
+
+    /// Checks the settings; returns the step counts of the horizon and of the acceleration window.
+    pub fn validate(&self) -> Result<(usize, usize), SimError> {
+        let bad = |field: &str, message: String| {
+            Err(SimError::Invalid {
+                field: format!("settings.{field}"),
+                message,
+            })
+        };
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0) {
+            return bad("dt_s", format!("must be finite and > 0, got {}", self.dt_s));
+        }
+        if !(self.horizon_s.is_finite() && self.horizon_s >= self.dt_s) {
+            return bad(
+                "horizon_s",
+                format!(
+                    "must be at least one step ({} s), got {}",
+                    self.dt_s, self.horizon_s
+                ),
+            );
+        }
+        if !(self.accel_window_s.is_finite()
+            && self.accel_window_s >= self.dt_s
+            && self.accel_window_s <= self.horizon_s)
+        {
+            return bad(
+                "accel_window_s",
+                format!("must lie in [dt_s, horizon_s], got {}", self.accel_window_s),
+            );
+        }
+        if self.solver_iterations == 0 {
+            return bad("solver_iterations", "must be at least 1".into());
+        }
+        if !self.gravity_world.iter().all(|v| v.is_finite()) {
+            return bad("gravity_world", "must be finite".into());
+        }
+        let steps = |t: f64| ((t / self.dt_s).round() as usize).max(1);
+        Ok((steps(self.horizon_s), steps(self.accel_window_s)))
+    }
+}

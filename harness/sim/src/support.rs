@@ -1,0 +1,219 @@
+//! Environment supports: static colliders and joints to the world.
+//!
+//! Everything here is in the WORLD frame at the pose being checked. Springs
+//! are rapier joint motors in the force-based model, so the stiffness is in
+//! N·m/rad (hinge) or N/m (slide), not scaled by the body's inertia:
+//! torque `= stiffness (rest - coordinate) - damping * rate`.
+
+use nalgebra::{Isometry3, Vector3};
+use serde::Serialize;
+
+use crate::object::SimShape;
+use crate::twist::SpatialTwist;
+
+/// How two friction coefficients combine (rapier's rules; when the two
+/// colliders' rules differ, the stronger wins:
+/// geometric_mean > clamped_sum > max > multiply > min > average).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CombineRule {
+    /// `(a + b) / 2`.
+    Average,
+    /// `min(a, b)`.
+    Min,
+    /// `a b`.
+    Multiply,
+    /// `max(a, b)` (default: with the object's friction 0 the support's coefficient is used as is).
+    #[default]
+    Max,
+    /// `clamp(a + b, 0, 1)`.
+    ClampedSum,
+    /// `sqrt(a b)`.
+    GeometricMean,
+}
+
+impl CombineRule {
+    pub(crate) fn to_rapier(self) -> rapier3d_f64::dynamics::CoefficientCombineRule {
+        use rapier3d_f64::dynamics::CoefficientCombineRule as R;
+        match self {
+            CombineRule::Average => R::Average,
+            CombineRule::Min => R::Min,
+            CombineRule::Multiply => R::Multiply,
+            CombineRule::Max => R::Max,
+            CombineRule::ClampedSum => R::ClampedSum,
+            CombineRule::GeometricMean => R::GeometricMean,
+        }
+    }
+
+    /// The combined coefficient of `a` (with this rule) and `b` (with `other`).
+    #[must_use]
+    pub fn combine(self, a: f64, other: CombineRule, b: f64) -> f64 {
+        let rank = |r: CombineRule| match r {
+            CombineRule::Average => 0,
+            CombineRule::Min => 1,
+            CombineRule::Multiply => 2,
+            CombineRule::Max => 3,
+            CombineRule::ClampedSum => 4,
+            CombineRule::GeometricMean => 5,
+        };
+        let rule = if rank(self) >= rank(other) {
+            self
+        } else {
+            other
+        };
+        match rule {
+            CombineRule::Average => (a + b) / 2.0,
+            CombineRule::Min => a.min(b).abs(),
+            CombineRule::Multiply => a * b,
+            CombineRule::Max => a.max(b),
+            CombineRule::ClampedSum => (a + b).clamp(0.0, 1.0),
+            CombineRule::GeometricMean => (a * b).max(0.0).sqrt(),
+        }
+    }
+}
+
+/// An environment support.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Support {
+    /// A static ground plane through `point_m` with outward `normal` (the
+    /// solid is on the `-normal` side).
+    Ground {
+        /// A point of the plane, m.
+        point_m: Vector3<f64>,
+        /// Outward normal (normalised when built).
+        normal: Vector3<f64>,
+        /// Friction coefficient.
+        friction: f64,
+        /// Combine rule.
+        combine_rule: CombineRule,
+    },
+    /// A static collider of any shape.
+    StaticShape {
+        /// Its shape.
+        shape: SimShape,
+        /// Its pose in the world.
+        world_from_shape: Isometry3<f64>,
+        /// Friction coefficient.
+        friction: f64,
+        /// Combine rule.
+        combine_rule: CombineRule,
+    },
+    /// A revolute joint to the world with a torsion spring (a joint motor).
+    Hinge {
+        /// A point on the axis, m (world).
+        anchor_m: Vector3<f64>,
+        /// Axis (world); the coordinate is the right-handed angle about it.
+        axis: Vector3<f64>,
+        /// The joint coordinate at this pose, rad.
+        angle_rad: f64,
+        /// Spring rest angle, rad.
+        rest_angle_rad: f64,
+        /// Spring stiffness, N·m/rad.
+        stiffness_nm_per_rad: f64,
+        /// Damping, N·m·s/rad.
+        damping_nms_per_rad: f64,
+        /// Joint limits `[min, max]` on the coordinate, rad.
+        limits_rad: Option<[f64; 2]>,
+    },
+    /// A prismatic joint to the world with a linear spring (a joint motor).
+    Slide {
+        /// A point on the axis, m (world).
+        anchor_m: Vector3<f64>,
+        /// Axis (world); the coordinate is the displacement along it.
+        axis: Vector3<f64>,
+        /// The joint coordinate at this pose, m.
+        position_m: f64,
+        /// Spring rest position, m.
+        rest_position_m: f64,
+        /// Spring stiffness, N/m.
+        stiffness_n_per_m: f64,
+        /// Damping, N·s/m.
+        damping_ns_per_m: f64,
+        /// Joint limits `[min, max]` on the coordinate, m.
+        limits_m: Option<[f64; 2]>,
+        /// Friction of the slide: not simulated (rapier joints have none);
+        /// kept so that the report can say so.
+        friction_note: Option<String>,
+    },
+    /// The object welded to the world at its current pose.
+    Weld,
+}
+
+impl Support {
+    /// A ground plane with the default combine rule.
+    #[must_use]
+    pub fn ground(point_m: Vector3<f64>, normal: Vector3<f64>, friction: f64) -> Self {
+        Support::Ground {
+            point_m,
+            normal,
+            friction,
+            combine_rule: CombineRule::default(),
+        }
+    }
+
+    /// A hinge with a torsion spring and no damping or limits.
+    #[must_use]
+    pub fn hinge(
+        anchor_m: Vector3<f64>,
+        axis: Vector3<f64>,
+        angle_rad: f64,
+        stiffness_nm_per_rad: f64,
+        rest_angle_rad: f64,
+    ) -> Self {
+        Support::Hinge {
+            anchor_m,
+            axis,
+            angle_rad,
+            rest_angle_rad,
+            stiffness_nm_per_rad,
+            damping_nms_per_rad: 0.0,
+            limits_rad: None,
+        }
+    }
+
+    /// A short name for reports.
+    #[must_use]
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Support::Ground { .. } => "ground",
+            Support::StaticShape { .. } => "static_shape",
+            Support::Hinge { .. } => "hinge",
+            Support::Slide { .. } => "slide",
+            Support::Weld => "weld",
+        }
+    }
+
+    /// For a joint: the unit twist of its free coordinate (world) and the
+    /// coordinate at this pose. `Some((None, 0))` for a weld (no motion).
+    pub(crate) fn joint_motion(&self) -> Option<(Option<SpatialTwist>, f64)> {
+        match self {
+            Support::Hinge {
+                anchor_m,
+                axis,
+                angle_rad,
+                ..
+            } => Some((
+                Some(SpatialTwist::rotation_about(*axis, *anchor_m)),
+                *angle_rad,
+            )),
+            Support::Slide {
+                axis, position_m, ..
+            } => Some((Some(SpatialTwist::translation_along(*axis)), *position_m)),
+            Support::Weld => Some((None, 0.0)),
+            _ => None,
+        }
+    }
+}
+
+/// An environment contact the metric treated as sticking (a friction cone):
+/// a point fixed in the object whose world motion is tracked.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StickingContact {
+    /// Name (as in the problem).
+    pub name: String,
+    /// The contact point in `{b}`, m.
+    pub body_point_m: Vector3<f64>,
+    /// The environment's normal at the contact, pointing INTO the object (world).
+    pub normal_world: Vector3<f64>,
+}
