@@ -30,8 +30,7 @@ fn single_solves(c: &mut Criterion) {
 }
 
 fn door_sweep(c: &mut Criterion) {
-    let poses: Vec<GraspProblem> =
-        (0..1000).map(|k| door(0.05, f64::to_radians(60.0) * k as f64 / 999.0)).collect();
+    let poses: Vec<GraspProblem> = (0..1000).map(|k| door(0.05, f64::to_radians(60.0) * k as f64 / 999.0)).collect();
     let mut group = c.benchmark_group("door_sweep_1000");
     group.sample_size(20);
     group.bench_function("reused", |b| {

@@ -42,7 +42,10 @@ fn main() {
                 let _ = solve(p, s).unwrap();
             }
             let fresh = t.elapsed().as_secs_f64() * 1e6 / n as f64;
-            println!("{name:6} {label:10} fresh {fresh:6.1} us  reused {reused:6.1} us  it {it:2}  |eta - ref| {:.1e}", (eta - reference).abs());
+            println!(
+                "{name:6} {label:10} fresh {fresh:6.1} us  reused {reused:6.1} us  it {it:2}  |eta - ref| {:.1e}",
+                (eta - reference).abs()
+            );
         }
     }
 }

@@ -185,8 +185,12 @@ mod tests {
 
     #[test]
     fn frame_is_right_handed_with_projected_hint() {
-        let f = contact_frame(Vector3::new(0.1, 0.02, 0.0), Vector3::new(0.0, -2.0, 0.0), Some(Vector3::new(1.0, 0.5, 0.0)))
-            .unwrap();
+        let f = contact_frame(
+            Vector3::new(0.1, 0.02, 0.0),
+            Vector3::new(0.0, -2.0, 0.0),
+            Some(Vector3::new(1.0, 0.5, 0.0)),
+        )
+        .unwrap();
         let r = f.rotation.to_rotation_matrix();
         let (t, o, n) = (r * Vector3::x(), r * Vector3::y(), r * Vector3::z());
         assert!((n - Vector3::new(0.0, -1.0, 0.0)).norm() < 1e-12);
@@ -207,6 +211,9 @@ mod tests {
     fn degenerate_frames_are_rejected() {
         assert_eq!(contact_frame(Vector3::zeros(), Vector3::zeros(), None), Err(FrameError::BadNormal));
         assert_eq!(contact_frame(Vector3::zeros(), Vector3::new(f64::NAN, 0.0, 1.0), None), Err(FrameError::BadNormal));
-        assert_eq!(contact_frame(Vector3::zeros(), Vector3::z(), Some(Vector3::z() * 3.0)), Err(FrameError::BadTangent));
+        assert_eq!(
+            contact_frame(Vector3::zeros(), Vector3::z(), Some(Vector3::z() * 3.0)),
+            Err(FrameError::BadTangent)
+        );
     }
 }

@@ -37,7 +37,9 @@ mod problem_file;
 mod screw;
 mod socp;
 
-pub use contact::{contact_frame, default_tangent_hint, Component, Contact, ContactModel, Friction, FrameError, COMPONENT_NAMES};
+pub use contact::{
+    contact_frame, default_tangent_hint, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES,
+};
 pub use error::MetricError;
 pub use problem::{GraspProblem, Manipulator};
 pub use problem_file::{parse_problem, problem_to_toml, read_problem, toml_field_at, toml_locate_field, ProblemFormat};

@@ -129,7 +129,10 @@ impl GraspProblem {
                     let n_e = if matches!(c.model, ContactModel::Sfce(_)) { 3 } else { 2 };
                     for (k, e) in [fr.e_t, fr.e_o, fr.e_n_m].iter().take(n_e).enumerate() {
                         if !(e.is_finite() && *e > 0.0) {
-                            return bad(format!("{section}[{i}].e[{k}]"), format!("must be a finite number > 0, got {e}"));
+                            return bad(
+                                format!("{section}[{i}].e[{k}]"),
+                                format!("must be a finite number > 0, got {e}"),
+                            );
                         }
                     }
                 }
@@ -144,14 +147,22 @@ impl GraspProblem {
                             }
                             Component::Value(_) => {}
                             Component::Boxed { min, max } => {
-                                if min.is_nan() || max.is_nan() || min > max || min == f64::INFINITY || max == f64::NEG_INFINITY {
+                                if min.is_nan()
+                                    || max.is_nan()
+                                    || min > max
+                                    || min == f64::INFINITY
+                                    || max == f64::NEG_INFINITY
+                                {
                                     return bad(field(), format!("bounds must satisfy min <= max, got [{min}, {max}]"));
                                 }
                             }
                         }
                     }
                     if (c.fn_min_n.is_some() || c.fn_max_n.is_some()) && matches!(components[2], Component::Value(_)) {
-                        return bad(at("fn_max"), "a fixed support whose fz is held at a value cannot also bound fz".into());
+                        return bad(
+                            at("fn_max"),
+                            "a fixed support whose fz is held at a value cannot also bound fz".into(),
+                        );
                     }
                 }
             }
@@ -159,22 +170,35 @@ impl GraspProblem {
         for (j, m) in self.manipulators.iter().enumerate() {
             let at = |f: &str| format!("manipulator[{j}].{f}");
             if m.finger >= self.fingers.len() {
-                return bad(at("finger"), format!("finger index {} out of range ({} fingers)", m.finger, self.fingers.len()));
+                return bad(
+                    at("finger"),
+                    format!("finger index {} out of range ({} fingers)", m.finger, self.fingers.len()),
+                );
             }
             if self.manipulators[..j].iter().any(|o| o.finger == m.finger) {
-                return bad(at("finger"), format!("finger {:?} already has a manipulator", self.fingers[m.finger].name));
+                return bad(
+                    at("finger"),
+                    format!("finger {:?} already has a manipulator", self.fingers[m.finger].name),
+                );
             }
             let k = m.jacobian.ncols();
             if m.jacobian.nrows() != 6 || k == 0 {
                 return bad(
                     at("jacobian"),
-                    format!("must have 6 rows (twist v then omega) and at least one column, got {}x{k}", m.jacobian.nrows()),
+                    format!(
+                        "must have 6 rows (twist v then omega) and at least one column, got {}x{k}",
+                        m.jacobian.nrows()
+                    ),
                 );
             }
             if !m.jacobian.iter().all(|v| v.is_finite()) {
                 return bad(at("jacobian"), "must be finite".into());
             }
-            for (name, v) in [("gravity_torque", &m.gravity_torque_nm), ("torque_min", &m.torque_min_nm), ("torque_max", &m.torque_max_nm)] {
+            for (name, v) in [
+                ("gravity_torque", &m.gravity_torque_nm),
+                ("torque_min", &m.torque_min_nm),
+                ("torque_max", &m.torque_max_nm),
+            ] {
                 if v.len() != k {
                     return bad(at(name), format!("must have {k} entries (one per Jacobian column), got {}", v.len()));
                 }
@@ -189,7 +213,10 @@ impl GraspProblem {
                 if m.torque_min_nm[q] > m.torque_max_nm[q] {
                     return bad(
                         at("torque_min"),
-                        format!("joint {q}: torque_min ({}) exceeds torque_max ({})", m.torque_min_nm[q], m.torque_max_nm[q]),
+                        format!(
+                            "joint {q}: torque_min ({}) exceeds torque_max ({})",
+                            m.torque_min_nm[q], m.torque_max_nm[q]
+                        ),
                     );
                 }
             }

@@ -226,7 +226,10 @@ impl FileProblem {
             }
             for (r, row) in m.jacobian.iter().enumerate() {
                 if row.len() != k {
-                    return field_err(format!("{}[{r}]", at("jacobian")), format!("has {} columns, row 0 has {k}", row.len()));
+                    return field_err(
+                        format!("{}[{r}]", at("jacobian")),
+                        format!("has {} columns, row 0 has {k}", row.len()),
+                    );
                 }
                 for (q, x) in row.iter().enumerate() {
                     finite(&format!("{}[{r}][{q}]", at("jacobian")), *x)?;
@@ -263,7 +266,9 @@ impl FileContact {
         let normal = match self.normal {
             Some(n) => finite3(&field("normal"), n)?,
             None if is_fixed => Vector3::z(),
-            None => return field_err(field("normal"), "is required for this model (the surface normal into the object)"),
+            None => {
+                return field_err(field("normal"), "is required for this model (the surface normal into the object)")
+            }
         };
         let tangent = match (tangent, is_fixed) {
             (None, true) => Some(if normal.cross(&Vector3::x()).norm() > 1e-6 { Vector3::x() } else { Vector3::y() }),
@@ -271,7 +276,9 @@ impl FileContact {
         };
         let frame = contact_frame(position, normal, tangent).or_else(|e| match e {
             FrameError::BadNormal => field_err(field("normal"), "must be finite and non-zero"),
-            FrameError::BadTangent => field_err(field("tangent"), "must be finite, non-zero and not parallel to the normal"),
+            FrameError::BadTangent => {
+                field_err(field("tangent"), "must be finite, non-zero and not parallel to the normal")
+            }
         })?;
         let not_read = |name: &str, present: bool| -> Result<(), FieldError> {
             if present {
@@ -294,11 +301,15 @@ impl FileContact {
                 let sfce = self.model == FileModel::Sfce;
                 let e = match (&self.e, sfce) {
                     (Some(e), _) => e.clone(),
-                    (None, true) => return field_err(field("e"), "is required for sfce: [e_t, e_o, e_n] with e_n a length in m"),
+                    (None, true) => {
+                        return field_err(field("e"), "is required for sfce: [e_t, e_o, e_n] with e_n a length in m")
+                    }
                     (None, false) => vec![1.0, 1.0],
                 };
-                let (need, what) = if sfce { (3, "[e_t, e_o, e_n]") } else { (2, "[e_t, e_o] (a third entry is ignored)") };
-                if e.len() != need && !(e.len() == 3 && !sfce) {
+                let (need, what) =
+                    if sfce { (3, "[e_t, e_o, e_n]") } else { (2, "[e_t, e_o] (a third entry is ignored)") };
+                let accepted = e.len() == need || (!sfce && e.len() == 3);
+                if !accepted {
                     return field_err(field("e"), format!("must be {what}, got {} entries", e.len()));
                 }
                 for (k, x) in e.iter().enumerate() {
@@ -331,7 +342,10 @@ impl FileContact {
                     let name = COMPONENT_NAMES[k];
                     comps[k] = match (values[k], bounds[k]) {
                         (Some(_), Some(_)) => {
-                            return field_err(format!("{at}.bounds.{name}"), format!("{name} is already held by fixed.{name}"))
+                            return field_err(
+                                format!("{at}.bounds.{name}"),
+                                format!("{name} is already held by fixed.{name}"),
+                            )
                         }
                         (Some(v), None) => Component::Value(finite(&format!("{at}.fixed.{name}"), v)?),
                         (None, Some([lo, hi])) => {
@@ -366,7 +380,8 @@ impl FileContact {
 
 /// Reads a problem file (TOML, or JSON for a `.json` extension).
 pub fn read_problem(path: &Path) -> Result<GraspProblem, MetricError> {
-    let text = std::fs::read_to_string(path).map_err(|source| MetricError::Io { path: path.display().to_string(), source })?;
+    let text =
+        std::fs::read_to_string(path).map_err(|source| MetricError::Io { path: path.display().to_string(), source })?;
     parse_problem(&text, &path.display().to_string(), ProblemFormat::from_path(path))
 }
 

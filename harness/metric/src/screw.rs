@@ -203,7 +203,11 @@ impl Screw {
     #[must_use]
     pub fn new(direction: Vector3<f64>, point_m: Vector3<f64>, pitch: Pitch) -> Option<Self> {
         let n = direction.norm();
-        (n.is_finite() && n > SCREW_ZERO_TOL).then(|| Self { direction: Unit::new_unchecked(direction / n), point_m, pitch })
+        (n.is_finite() && n > SCREW_ZERO_TOL).then(|| Self {
+            direction: Unit::new_unchecked(direction / n),
+            point_m,
+            pitch,
+        })
     }
 
     /// The unit wrench along this screw: `[l; q x l + h l]` for finite pitch,
@@ -239,7 +243,11 @@ impl Screw {
     /// This screw (given in `{b}`) expressed in `{a}`.
     #[must_use]
     pub fn transformed(&self, a_from_b: &Isometry3<f64>) -> Self {
-        Self { direction: a_from_b.rotation * self.direction, point_m: (a_from_b * nalgebra::Point3::from(self.point_m)).coords, pitch: self.pitch }
+        Self {
+            direction: a_from_b.rotation * self.direction,
+            point_m: (a_from_b * nalgebra::Point3::from(self.point_m)).coords,
+            pitch: self.pitch,
+        }
     }
 
     /// The rigid displacement of moving by `magnitude` along this screw (rad

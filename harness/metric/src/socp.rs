@@ -608,7 +608,14 @@ impl MetricSolver {
                     return Ok(empty(MetricStatus::Infeasible, iterations, start));
                 }
                 let retry = self.settings.clarabel(self.settings.max_iter.max(100) * 4);
-                let mut solver = DefaultSolver::new(&zero_p(&assembled), &objective(&assembled), &assembled.a, &assembled.b, &assembled.layout.cones(), retry)?;
+                let mut solver = DefaultSolver::new(
+                    &zero_p(&assembled),
+                    &objective(&assembled),
+                    &assembled.a,
+                    &assembled.b,
+                    &assembled.layout.cones(),
+                    retry,
+                )?;
                 solver.solve();
                 iterations += solver.solution.iterations;
                 match solver.solution.status {
@@ -747,7 +754,14 @@ fn phase_one(asm: &Assembled, settings: &MetricSettings) -> Result<(bool, u32), 
     cones.push(SecondOrderConeT(1 + n_eq));
     let mut q = vec![0.0; n];
     q[t_col] = 1.0;
-    let mut solver = DefaultSolver::new(&CscMatrix::zeros((n, n)), &q, &a, &b, &cones, settings.clarabel(settings.max_iter.max(100) * 4))?;
+    let mut solver = DefaultSolver::new(
+        &CscMatrix::zeros((n, n)),
+        &q,
+        &a,
+        &b,
+        &cones,
+        settings.clarabel(settings.max_iter.max(100) * 4),
+    )?;
     solver.solve();
     let sol = &solver.solution;
     let scale = 1.0 + asm.rhs_body.norm();

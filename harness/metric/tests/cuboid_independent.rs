@@ -177,8 +177,11 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
                 }
             }
             Approx::Outer => {
-                let comps: Vec<(usize, f64)> =
-                    if *dim == 3 { vec![(0, fr.e_t), (1, fr.e_o), (5, fr.e_n_m)] } else { vec![(0, fr.e_t), (1, fr.e_o)] };
+                let comps: Vec<(usize, f64)> = if *dim == 3 {
+                    vec![(0, fr.e_t), (1, fr.e_o), (5, fr.e_n_m)]
+                } else {
+                    vec![(0, fr.e_t), (1, fr.e_o)]
+                };
                 for dir in d {
                     // d . u - mu f_n <= 0
                     for (j, &(k, e)) in comps.iter().enumerate() {

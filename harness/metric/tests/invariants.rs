@@ -38,9 +38,8 @@ fn contact(name: String) -> impl Strategy<Value = Contact> {
 }
 
 fn task() -> impl Strategy<Value = Screw> {
-    (unit_vec(), point(), prop_oneof![Just(None), (-0.1..0.1f64).prop_map(Some)]).prop_map(|(l, q, h)| {
-        Screw::new(l, q, h.map_or(Pitch::Infinite, Pitch::Finite)).unwrap()
-    })
+    (unit_vec(), point(), prop_oneof![Just(None), (-0.1..0.1f64).prop_map(Some)])
+        .prop_map(|(l, q, h)| Screw::new(l, q, h.map_or(Pitch::Infinite, Pitch::Finite)).unwrap())
 }
 
 fn problem() -> impl Strategy<Value = GraspProblem> {
@@ -55,7 +54,8 @@ fn problem() -> impl Strategy<Value = GraspProblem> {
 }
 
 fn isometry() -> impl Strategy<Value = nalgebra::Isometry3<f64>> {
-    (point(), unit_vec(), -3.0..3.0f64).prop_map(|(t, axis, angle)| iso([t.x * 5.0, t.y * 5.0, t.z * 5.0], axis.into(), angle))
+    (point(), unit_vec(), -3.0..3.0f64)
+        .prop_map(|(t, axis, angle)| iso([t.x * 5.0, t.y * 5.0, t.z * 5.0], axis.into(), angle))
 }
 
 fn eta_of(p: &GraspProblem) -> (MetricStatus, f64) {
@@ -65,7 +65,12 @@ fn eta_of(p: &GraspProblem) -> (MetricStatus, f64) {
 
 /// Checks cones, bounds and equilibrium of a solution to 1e-6 relative.
 fn check_solution(p: &GraspProblem, s: &Solution) {
-    let scale = 1.0 + s.fingers.iter().chain(s.environment.iter()).map(|c| c.wrench_contact.iter().fold(0.0f64, |m, v| m.max(v.abs()))).fold(0.0, f64::max);
+    let scale = 1.0
+        + s.fingers
+            .iter()
+            .chain(s.environment.iter())
+            .map(|c| c.wrench_contact.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+            .fold(0.0, f64::max);
     let tol = 1e-6 * scale;
     let mut total = p.external.to_vector();
     for (c, w) in p.fingers.iter().chain(p.environment.iter()).zip(s.fingers.iter().chain(s.environment.iter())) {

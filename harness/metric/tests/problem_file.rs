@@ -92,15 +92,27 @@ fn written_problems_read_back_to_the_same_solution() {
 
 #[test]
 fn non_finite_numbers_are_rejected_with_their_field() {
-    let m = expect_error(&DOOR.replace("mu = 0.2\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n\n[[finger]]\nname = \"c2\"", "mu = nan\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n\n[[finger]]\nname = \"c2\""), "finger[0].mu", 13);
+    let m = expect_error(
+        &DOOR.replace(
+            "mu = 0.2\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n\n[[finger]]\nname = \"c2\"",
+            "mu = nan\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n\n[[finger]]\nname = \"c2\"",
+        ),
+        "finger[0].mu",
+        13,
+    );
     assert!(m.contains("finite"), "{m}");
-    expect_error(&DOOR.replace("position = [0.05, -0.02, 0.0]", "position = [0.05, inf, 0.0]"), "finger[1].position[1]", 19);
+    expect_error(
+        &DOOR.replace("position = [0.05, -0.02, 0.0]", "position = [0.05, inf, 0.0]"),
+        "finger[1].position[1]",
+        19,
+    );
     expect_error(&DOOR.replace("fixed = { mz = 0.1047 }", "fixed = { mz = -inf }"), "environment[0].fixed.mz", 33);
 }
 
 #[test]
 fn a_zero_task_direction_is_rejected() {
-    let m = expect_error(&DOOR.replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, 0.0]"), "task.direction", 3);
+    let m =
+        expect_error(&DOOR.replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, 0.0]"), "task.direction", 3);
     assert!(m.contains("non-zero"), "{m}");
 }
 
@@ -111,7 +123,14 @@ fn a_zero_normal_is_rejected() {
 
 #[test]
 fn a_tangent_parallel_to_the_normal_is_rejected() {
-    expect_error(&DOOR.replace("normal = [0.0, -1.0, 0.0]\ntangent = [1.0, 0.0, 0.0]", "normal = [0.0, -1.0, 0.0]\ntangent = [0.0, 2.0, 0.0]"), "finger[0].tangent", 11);
+    expect_error(
+        &DOOR.replace(
+            "normal = [0.0, -1.0, 0.0]\ntangent = [1.0, 0.0, 0.0]",
+            "normal = [0.0, -1.0, 0.0]\ntangent = [0.0, 2.0, 0.0]",
+        ),
+        "finger[0].tangent",
+        11,
+    );
 }
 
 #[test]
@@ -164,7 +183,11 @@ fn manipulators_are_checked() {
     let m = expect_error(&manip("c1", 5, 2, ""), "manipulator[0].jacobian", 37);
     assert!(m.contains("6 rows"), "{m}");
     expect_error(&manip("c1", 6, 2, "torque_max = [1.0]"), "manipulator[0].torque_max", 38);
-    expect_error(&manip("c1", 6, 2, "torque_max = [1.0, 1.0]\ntorque_min = [2.0, 0.0]"), "manipulator[0].torque_min", 39);
+    expect_error(
+        &manip("c1", 6, 2, "torque_max = [1.0, 1.0]\ntorque_min = [2.0, 0.0]"),
+        "manipulator[0].torque_min",
+        39,
+    );
 }
 
 #[test]

@@ -1,0 +1,135 @@
+//! End-to-end tests of `harness solve FILE [--json]` (SPEC section 7): the
+//! JSON fields, the exit codes, and bad files that must end with exit code 2
+//! and a message naming the file, the line and the field, never a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn harness() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_harness"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn door_file() -> PathBuf {
+    repo().join("tests/problems/door_handle_x005_t10.toml")
+}
+
+fn write_temp(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("harness-solve-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn solve_json_has_the_spec_fields_and_the_closed_form_value() {
+    let out = harness().arg("solve").arg(door_file()).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "optimal");
+    // eta = 20 (0.05 + 0.2 * 0.02) - 0.6 * 10 deg
+    let expected = 20.0 * 0.054 - 0.6 * 10f64.to_radians();
+    assert!((v["eta"].as_f64().unwrap() - expected).abs() < 1e-6, "{}", v["eta"]);
+    for key in ["fingers", "environment", "joint_torques", "iterations", "solve_us"] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    let c1 = &v["fingers"][0];
+    assert_eq!(c1["name"], "c1");
+    assert_eq!(c1["wrench_contact"].as_array().unwrap().len(), 6);
+    assert_eq!(c1["wrench_body"].as_array().unwrap().len(), 6);
+    assert_eq!(v["environment"][0]["name"], "hinge");
+}
+
+#[test]
+fn solve_prints_a_table_for_a_person() {
+    let out = harness().arg("solve").arg(door_file()).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("optimal") && text.contains("eta = 0.97528"), "{text}");
+    assert!(text.contains("finger:c1") && text.contains("env:hinge"), "{text}");
+}
+
+#[test]
+fn an_infeasible_problem_exits_zero_with_a_null_eta() {
+    // Two fingers whose friction lifts at most 2 * 0.15 * 25 = 7.5 N hold a
+    // 9.81 N weight; the task (a moment about z) cannot absorb the difference.
+    let text = r#"
+[task]
+direction = [0.0, 0.0, 1.0]
+pitch = "inf"
+
+[[finger]]
+name = "left"
+position = [0.0, 0.1, 0.0]
+normal = [0.0, -1.0, 0.0]
+model = "pcwf"
+mu = 0.15
+fn_max = 25.0
+
+[[finger]]
+name = "right"
+position = [0.0, -0.1, 0.0]
+normal = [0.0, 1.0, 0.0]
+model = "pcwf"
+mu = 0.15
+fn_max = 25.0
+
+[external]
+force = [0.0, 0.0, -9.81]
+"#;
+    let path = write_temp("weak.toml", text);
+    let out = harness().arg("solve").arg(&path).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "infeasible");
+    assert!(v["eta"].is_null());
+}
+
+#[test]
+fn bad_files_exit_2_with_file_line_and_field() {
+    let door = std::fs::read_to_string(door_file()).unwrap();
+    let cases = [
+        ("nan.toml", door.replacen("mu = 0.2", "mu = nan", 1), "finger[0].mu"),
+        ("zero_dir.toml", door.replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, 0.0]"), "task.direction"),
+        ("zero_normal.toml", door.replacen("normal = [0.0, -1.0, 0.0]", "normal = [0.0, 0.0, 0.0]", 1), "finger[0].normal"),
+        ("mu.toml", door.replacen("mu = 0.2", "mu = -0.2", 1), "finger[0].mu"),
+        ("e.toml", door.replacen("e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0, 0.0]", 1), "finger[0].e[2]"),
+        ("fn.toml", door.replacen("fn_max = 20.0", "fn_max = 20.0\nfn_min = 30.0", 1), "finger[0].fn_min"),
+        ("unknown.toml", door.replacen("fn_max = 20.0", "fn_max = 20.0\nstiffness = 3.0", 1), "finger[0].stiffness"),
+        ("model.toml", door.replacen("model = \"sfce\"", "model = \"rigid\"", 1), "finger[0].model"),
+        (
+            "jacobian.toml",
+            format!("{door}\n[[manipulator]]\nfinger = \"c1\"\njacobian = [[1.0], [0.0], [0.0]]\n"),
+            "manipulator[0].jacobian",
+        ),
+        (
+            "missing_finger.toml",
+            format!("{door}\n[[manipulator]]\nfinger = \"thumb\"\njacobian = [[1.0], [0.0], [0.0], [0.0], [0.0], [0.0]]\n"),
+            "manipulator[0].finger",
+        ),
+    ];
+    for (name, text, field) in cases {
+        let path = write_temp(name, &text);
+        let out = harness().arg("solve").arg(&path).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(&path.display().to_string()), "{name}: names the file: {err}");
+        assert!(err.contains(field), "{name}: names {field}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        // file:line:column: field
+        let after = err.split(&path.display().to_string()).nth(1).unwrap_or("");
+        let line: usize = after.trim_start_matches(':').split(':').next().unwrap_or("0").parse().unwrap_or(0);
+        assert!(line >= 1, "{name}: a line number: {err}");
+    }
+}
+
+#[test]
+fn a_missing_file_exits_2() {
+    let out = harness().arg("solve").arg("/nonexistent/problem.toml").output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/problem.toml"));
+}
