@@ -1,7 +1,11 @@
 //! `harness`: the simulation-validation harness for the task-dependent grasp
 //! metric. See the README for the commands and exit codes.
 
+mod plot;
+mod run_cmd;
+mod sim_hook;
 mod solve_cmd;
+mod table;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -49,11 +53,38 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run scenarios: eta along the motion, results.json, eta.csv, plots.
+    Run {
+        /// Scenario files or directories (default: every scenario under scenarios/).
+        inputs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Skip the simulation check.
+        #[arg(long)]
+        no_sim: bool,
+        /// Skip the recorders (MCAP, Rerun).
+        #[arg(long)]
+        no_log: bool,
+        /// Write each pose's problem file under OUT/<scenario>/problems/.
+        #[arg(long)]
+        dump_problems: bool,
+    },
+    /// Check scenario files without solving.
+    Validate {
+        /// Scenario files or directories.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+    },
 }
 
 fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Solve { file, json } => solve_cmd::run(&file, json),
+        Command::Run { inputs, out, no_sim, no_log, dump_problems } => {
+            run_cmd::run(&run_cmd::RunOptions { inputs, out, no_sim, no_log, dump_problems })
+        }
+        Command::Validate { inputs } => run_cmd::validate(&inputs),
     }
 }
 

@@ -55,7 +55,9 @@ fn print_human(problem: &GraspProblem, s: &Solution) {
             "status: unbounded: {} can produce an unlimited wrench along the task screw (check their free components)",
             supports.join(", ")
         ),
-        (MetricStatus::SolverFailure { solver_status }, _) => println!("status: solver_failure (clarabel: {solver_status})"),
+        (MetricStatus::SolverFailure { solver_status }, _) => {
+            println!("status: solver_failure (clarabel: {solver_status})")
+        }
         (MetricStatus::Optimal, None) => println!("status: optimal"),
     }
     println!("iterations: {}   solve time: {:.1} us", s.iterations, s.solve_us);
