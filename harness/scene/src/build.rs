@@ -12,9 +12,7 @@ use crate::expr::Num;
 use crate::extract::finger_contact;
 use crate::file::{FingerFile, ModelFile, ScenarioFile, SupportFile, SupportKind};
 use crate::manipulator::build_manipulator;
-use crate::model::{
-    JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
-};
+use crate::model::{JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel};
 use crate::resolve::Resolver;
 use crate::shape::build_shape;
 
@@ -32,63 +30,33 @@ pub(crate) fn friction_model(
 ) -> Result<ContactModel, FieldError> {
     if model == ModelFile::Frictionless {
         if mu.is_some() {
-            return field_err(
-                format!("{at}.mu"),
-                "is not read by the frictionless model; remove it",
-            );
+            return field_err(format!("{at}.mu"), "is not read by the frictionless model; remove it");
         }
         if e.is_some() {
-            return field_err(
-                format!("{at}.e"),
-                "is not read by the frictionless model; remove it",
-            );
+            return field_err(format!("{at}.e"), "is not read by the frictionless model; remove it");
         }
         return Ok(ContactModel::Frictionless);
     }
     let Some(mu) = mu else {
-        return field_err(
-            format!("{at}.mu"),
-            "is required for a frictional model (a number > 0)",
-        );
+        return field_err(format!("{at}.mu"), "is required for a frictional model (a number > 0)");
     };
     let mu = r.positive(mu, &format!("{at}.mu"))?;
     let sfce = model == ModelFile::Sfce;
     let e: Vec<f64> = match e {
-        Some(e) => e
-            .iter()
-            .enumerate()
-            .map(|(k, x)| r.positive(x, &format!("{at}.e[{k}]")))
-            .collect::<Result<_, _>>()?,
+        Some(e) => {
+            e.iter().enumerate().map(|(k, x)| r.positive(x, &format!("{at}.e[{k}]"))).collect::<Result<_, _>>()?
+        }
         None if sfce => {
-            return field_err(
-                format!("{at}.e"),
-                "is required for sfce: [e_t, e_o, e_n] with e_n a length in m",
-            )
+            return field_err(format!("{at}.e"), "is required for sfce: [e_t, e_o, e_n] with e_n a length in m")
         }
         None => vec![1.0, 1.0],
     };
     if (sfce && e.len() != 3) || (!sfce && !(e.len() == 2 || e.len() == 3)) {
-        let what = if sfce {
-            "[e_t, e_o, e_n]"
-        } else {
-            "[e_t, e_o]"
-        };
-        return field_err(
-            format!("{at}.e"),
-            format!("must be {what}, got {} entries", e.len()),
-        );
+        let what = if sfce { "[e_t, e_o, e_n]" } else { "[e_t, e_o]" };
+        return field_err(format!("{at}.e"), format!("must be {what}, got {} entries", e.len()));
     }
-    let fr = Friction {
-        mu,
-        e_t: e[0],
-        e_o: e[1],
-        e_n_m: if sfce { e[2] } else { 1.0 },
-    };
-    Ok(if sfce {
-        ContactModel::Sfce(fr)
-    } else {
-        ContactModel::Pcwf(fr)
-    })
+    let fr = Friction { mu, e_t: e[0], e_o: e[1], e_n_m: if sfce { e[2] } else { 1.0 } };
+    Ok(if sfce { ContactModel::Sfce(fr) } else { ContactModel::Pcwf(fr) })
 }
 
 fn bounds(
@@ -97,20 +65,11 @@ fn bounds(
     fn_max: &Option<Num>,
     at: &str,
 ) -> Result<(Option<f64>, Option<f64>), FieldError> {
-    let lo = fn_min
-        .as_ref()
-        .map(|v| r.non_negative(v, &format!("{at}.fn_min")))
-        .transpose()?;
-    let hi = fn_max
-        .as_ref()
-        .map(|v| r.non_negative(v, &format!("{at}.fn_max")))
-        .transpose()?;
+    let lo = fn_min.as_ref().map(|v| r.non_negative(v, &format!("{at}.fn_min"))).transpose()?;
+    let hi = fn_max.as_ref().map(|v| r.non_negative(v, &format!("{at}.fn_max"))).transpose()?;
     if let (Some(lo), Some(hi)) = (lo, hi) {
         if lo > hi {
-            return field_err(
-                format!("{at}.fn_min"),
-                format!("fn_min ({lo}) must not exceed fn_max ({hi})"),
-            );
+            return field_err(format!("{at}.fn_min"), format!("fn_min ({lo}) must not exceed fn_max ({hi})"));
         }
     }
     Ok((lo, hi))
@@ -124,14 +83,9 @@ pub(crate) fn build_model(
     asset_dirs: &[PathBuf],
 ) -> Result<SceneModel, FieldError> {
     let r = Resolver { params, asset_dirs };
-    let tol = file
-        .contact_tolerance
-        .unwrap_or(DEFAULT_CONTACT_TOLERANCE_M);
+    let tol = file.contact_tolerance.unwrap_or(DEFAULT_CONTACT_TOLERANCE_M);
     if !(tol.is_finite() && tol > 0.0) {
-        return field_err(
-            "contact_tolerance",
-            format!("must be a finite number > 0 (m), got {tol}"),
-        );
+        return field_err("contact_tolerance", format!("must be a finite number > 0 (m), got {tol}"));
     }
     let gravity = r.vec3_or(&file.gravity, "gravity", Vector3::new(0.0, 0.0, -9.81))?;
 
@@ -155,10 +109,7 @@ pub(crate) fn build_model(
         if !names.insert(f.name.clone()) {
             return field_err(
                 format!("{at}.name"),
-                format!(
-                    "duplicate name {:?}; finger and support names must be unique",
-                    f.name
-                ),
+                format!("duplicate name {:?}; finger and support names must be unique", f.name),
             );
         }
         fingers.push(build_finger(&r, f, &object, tol, &at)?);
@@ -170,17 +121,17 @@ pub(crate) fn build_model(
         if !names.insert(s.name.clone()) {
             return field_err(
                 format!("{at}.name"),
-                format!(
-                    "duplicate name {:?}; finger and support names must be unique",
-                    s.name
-                ),
+                format!("duplicate name {:?}; finger and support names must be unique", s.name),
             );
         }
         supports.push(build_support(&r, s, &at)?);
     }
 
     if file.motion.is_empty() {
-        return field_err("motion", "the motion is empty: give at least one [[motion]] segment (axis, magnitude or angle_deg, steps)");
+        return field_err(
+            "motion",
+            "the motion is empty: give at least one [[motion]] segment (axis, magnitude or angle_deg, steps)",
+        );
     }
     let mut segments = Vec::new();
     for (i, m) in file.motion.iter().enumerate() {
@@ -193,48 +144,24 @@ pub(crate) fn build_model(
         };
         let magnitude = match (&m.magnitude, &m.angle_deg) {
             (Some(v), None) => r.num(v, &format!("{at}.magnitude"))?,
-            (None, Some(v)) if pitch.is_some() => {
-                r.num(v, &format!("{at}.angle_deg"))?.to_radians()
-            }
+            (None, Some(v)) if pitch.is_some() => r.num(v, &format!("{at}.angle_deg"))?.to_radians(),
             (None, Some(_)) => {
-                return field_err(
-                    format!("{at}.angle_deg"),
-                    "a translation (pitch = \"inf\") takes `magnitude` in m",
-                )
+                return field_err(format!("{at}.angle_deg"), "a translation (pitch = \"inf\") takes `magnitude` in m")
             }
-            (None, None) => {
-                return field_err(
-                    &at,
-                    "needs `magnitude` (rad, or m for a translation) or `angle_deg`",
-                )
-            }
+            (None, None) => return field_err(&at, "needs `magnitude` (rad, or m for a translation) or `angle_deg`"),
             (Some(_), Some(_)) => {
-                return field_err(
-                    format!("{at}.angle_deg"),
-                    "give `magnitude` or `angle_deg`, not both",
-                )
+                return field_err(format!("{at}.angle_deg"), "give `magnitude` or `angle_deg`, not both")
             }
         };
         if m.steps == 0 {
             return field_err(format!("{at}.steps"), "must be >= 1");
         }
         if magnitude == 0.0 {
-            return field_err(
-                format!("{at}.magnitude"),
-                "the segment does not move (magnitude 0)",
-            );
+            return field_err(format!("{at}.magnitude"), "the segment does not move (magnitude 0)");
         }
-        let wrench_pitch = m
-            .wrench_pitch
-            .as_ref()
-            .map(|p| r.pitch(p, &format!("{at}.wrench_pitch")))
-            .transpose()?;
-        let twist = Screw::new(
-            axis.into_inner(),
-            point,
-            pitch.map_or(Pitch::Infinite, Pitch::Finite),
-        )
-        .expect("unit axis");
+        let wrench_pitch = m.wrench_pitch.as_ref().map(|p| r.pitch(p, &format!("{at}.wrench_pitch"))).transpose()?;
+        let twist =
+            Screw::new(axis.into_inner(), point, pitch.map_or(Pitch::Infinite, Pitch::Finite)).expect("unit axis");
         segments.push(Segment {
             twist,
             magnitude,
@@ -244,9 +171,7 @@ pub(crate) fn build_model(
     }
     for (i, s) in supports.iter().enumerate() {
         let keep = match s {
-            SupportModel::Ground { contact, .. } | SupportModel::Static { contact, .. } => {
-                contact.keep_motion_axis
-            }
+            SupportModel::Ground { contact, .. } | SupportModel::Static { contact, .. } => contact.keep_motion_axis,
             SupportModel::Joint { .. } => false,
         };
         if keep && segments.iter().any(|g| g.twist.pitch == Pitch::Infinite) {
@@ -268,37 +193,18 @@ pub(crate) fn build_model(
     for (i, t) in file.task.iter().enumerate() {
         let at = format!("task[{i}]");
         if !task_names.insert(t.name.clone()) {
-            return field_err(
-                format!("{at}.name"),
-                format!("duplicate task name {:?}", t.name),
-            );
+            return field_err(format!("{at}.name"), format!("duplicate task name {:?}", t.name));
         }
         if t.name.is_empty() || t.name.contains(['/', '\\']) {
-            return field_err(
-                format!("{at}.name"),
-                "must be non-empty and contain no '/' (it names output files)",
-            );
+            return field_err(format!("{at}.name"), "must be non-empty and contain no '/' (it names output files)");
         }
         let frame = match t.frame.as_deref().unwrap_or("world") {
             "world" => TaskFrame::World,
             "body" => TaskFrame::Body,
-            other => {
-                return field_err(
-                    format!("{at}.frame"),
-                    format!("must be \"world\" or \"body\", got {other:?}"),
-                )
-            }
+            other => return field_err(format!("{at}.frame"), format!("must be \"world\" or \"body\", got {other:?}")),
         };
-        let direction = t
-            .direction
-            .as_ref()
-            .map(|d| r.direction(d, &format!("{at}.direction")))
-            .transpose()?;
-        let point = t
-            .point
-            .as_ref()
-            .map(|p| r.vec3(p, &format!("{at}.point")))
-            .transpose()?;
+        let direction = t.direction.as_ref().map(|d| r.direction(d, &format!("{at}.direction"))).transpose()?;
+        let point = t.point.as_ref().map(|p| r.vec3(p, &format!("{at}.point"))).transpose()?;
         let pitch = t
             .pitch
             .as_ref()
@@ -313,14 +219,10 @@ pub(crate) fn build_model(
         }
         if direction.is_none() {
             if pitch.is_some() || point.is_some() {
-                return field_err(
-                    format!("{at}.direction"),
-                    "is required when `pitch` or `point` is given",
-                );
+                return field_err(format!("{at}.direction"), "is required when `pitch` or `point` is given");
             }
             for (k, g) in segments.iter().enumerate() {
-                if matches!(g.twist.pitch, Pitch::Finite(h) if h != 0.0) && g.wrench_pitch.is_none()
-                {
+                if matches!(g.twist.pitch, Pitch::Finite(h) if h != 0.0) && g.wrench_pitch.is_none() {
                     return field_err(
                         format!("motion[{k}].wrench_pitch"),
                         format!("task {:?} defaults from the motion, and a general screw motion must state its wrench pitch", t.name),
@@ -328,13 +230,7 @@ pub(crate) fn build_model(
                 }
             }
         }
-        tasks.push(TaskModel {
-            name: t.name.clone(),
-            direction,
-            point_m: point,
-            pitch,
-            frame,
-        });
+        tasks.push(TaskModel { name: t.name.clone(), direction, point_m: point, pitch, frame });
     }
 
     Ok(SceneModel {
@@ -359,21 +255,11 @@ fn build_finger(
     let model = friction_model(r, f.model, &f.mu, &f.e, at)?;
     let (fn_min, fn_max) = bounds(r, &f.fn_min, &f.fn_max, at)?;
     let point = r.vec3(&f.at, &format!("{at}.at"))?;
-    let approach = f
-        .approach
-        .as_ref()
-        .map(|a| r.direction(a, &format!("{at}.approach")))
-        .transpose()?;
-    let tangent = f
-        .tangent
-        .as_ref()
-        .map(|t| r.vec3(t, &format!("{at}.tangent")))
-        .transpose()?;
+    let approach = f.approach.as_ref().map(|a| r.direction(a, &format!("{at}.approach"))).transpose()?;
+    let tangent = f.tangent.as_ref().map(|t| r.vec3(t, &format!("{at}.tangent"))).transpose()?;
     let tip = match &f.fingertip {
         Some(s) => {
-            if s.kind == crate::file::ShapeKind::Compound
-                || s.kind == crate::file::ShapeKind::TriMesh
-            {
+            if s.kind == crate::file::ShapeKind::Compound || s.kind == crate::file::ShapeKind::TriMesh {
                 return field_err(
                     format!("{at}.fingertip.type"),
                     "a fingertip must be convex (box, sphere, cylinder, capsule, convex_mesh)",
@@ -389,20 +275,12 @@ fn build_finger(
         },
     };
     let mut finger = finger_contact(&f.name, object, tip, point, approach, tangent, model, tol)
-        .map_err(|m| FieldError {
-            path: format!("{at}.at"),
-            message: m,
-        })?;
+        .map_err(|m| FieldError { path: format!("{at}.at"), message: m })?;
     finger.contact.fn_min_n = fn_min;
     finger.contact.fn_max_n = fn_max;
     if let Some(m) = &f.manipulator {
         let world_from_contact = object.world_from_body_start * finger.contact.body_from_contact;
-        finger.manipulator = Some(build_manipulator(
-            r,
-            m,
-            &world_from_contact,
-            &format!("{at}.manipulator"),
-        )?);
+        finger.manipulator = Some(build_manipulator(r, m, &world_from_contact, &format!("{at}.manipulator"))?);
     }
     Ok(finger)
 }
@@ -428,16 +306,11 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
         ("damping", s.damping.is_some()),
     ];
     let allowed: &[&str] = match s.kind {
-        SupportKind::Ground => &[
-            "point", "normal", "model", "mu", "e", "tangent", "fn_max", "fn_min", "keep",
-        ],
-        SupportKind::Static => &[
-            "shape", "position", "rotation", "model", "mu", "e", "tangent", "fn_max", "fn_min",
-            "keep",
-        ],
-        SupportKind::Hinge | SupportKind::Slide => {
-            &["point", "axis", "stiffness", "rest", "damping"]
+        SupportKind::Ground => &["point", "normal", "model", "mu", "e", "tangent", "fn_max", "fn_min", "keep"],
+        SupportKind::Static => {
+            &["shape", "position", "rotation", "model", "mu", "e", "tangent", "fn_max", "fn_min", "keep"]
         }
+        SupportKind::Hinge | SupportKind::Slide => &["point", "axis", "stiffness", "rest", "damping"],
         SupportKind::Weld => &["point"],
     };
     let mut extra: Vec<(&str, bool)> = present.to_vec();
@@ -450,50 +323,29 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     };
     for (f, p) in extra {
         if p && !allowed.contains(&f) && !allowed_extra.contains(&f) {
-            return field_err(
-                format!("{at}.{f}"),
-                format!("is not read by a {:?} support", s.kind).to_lowercase(),
-            );
+            return field_err(format!("{at}.{f}"), format!("is not read by a {:?} support", s.kind).to_lowercase());
         }
     }
     let name = s.name.clone();
     if is_contact {
         let model = friction_model(r, s.model.unwrap_or(ModelFile::Pcwf), &s.mu, &s.e, at)?;
         let (fn_min_n, fn_max_n) = bounds(r, &s.fn_min, &s.fn_max, at)?;
-        let tangent_world = s
-            .tangent
-            .as_ref()
-            .map(|t| r.vec3(t, &format!("{at}.tangent")))
-            .transpose()?;
+        let tangent_world = s.tangent.as_ref().map(|t| r.vec3(t, &format!("{at}.tangent"))).transpose()?;
         let keep_motion_axis = match s.keep.as_deref().unwrap_or("all") {
             "all" => false,
             "motion_axis" => true,
             other => {
-                return field_err(
-                    format!("{at}.keep"),
-                    format!("must be \"all\" or \"motion_axis\", got {other:?}"),
-                )
+                return field_err(format!("{at}.keep"), format!("must be \"all\" or \"motion_axis\", got {other:?}"))
             }
         };
-        let contact = SupportContact {
-            model,
-            tangent_world,
-            fn_min_n,
-            fn_max_n,
-            keep_motion_axis,
-        };
+        let contact = SupportContact { model, tangent_world, fn_min_n, fn_max_n, keep_motion_axis };
         if s.kind == SupportKind::Ground {
             let point_m = r.vec3_or(&s.point, &format!("{at}.point"), Vector3::zeros())?;
             let normal = match &s.normal {
                 Some(n) => r.direction(n, &format!("{at}.normal"))?,
                 None => Vector3::z_axis(),
             };
-            return Ok(SupportModel::Ground {
-                name,
-                point_m,
-                normal,
-                contact,
-            });
+            return Ok(SupportModel::Ground { name, point_m, normal, contact });
         }
         let Some(sf) = &s.shape else {
             return field_err(format!("{at}.shape"), "is required for a static support");
@@ -502,11 +354,7 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
         let world_from_owner = r.pose(&s.position, &s.rotation, at)?;
         shape.owner_from_shape = world_from_owner * shape.owner_from_shape;
         shape.centroid_m = crate::convert::transform_point(&world_from_owner, &shape.centroid_m);
-        return Ok(SupportModel::Static {
-            name,
-            shape,
-            contact,
-        });
+        return Ok(SupportModel::Static { name, shape, contact });
     }
     let point_m = r.vec3_or(&s.point, &format!("{at}.point"), Vector3::zeros())?;
     let kind = match s.kind {
@@ -517,38 +365,17 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     let axis = match (&s.axis, kind) {
         (Some(a), _) => r.direction(a, &format!("{at}.axis"))?,
         (None, JointKind::Weld) => Vector3::z_axis(),
-        (None, _) => {
-            return field_err(
-                format!("{at}.axis"),
-                "is required for a hinge or a slide (world frame)",
-            )
-        }
+        (None, _) => return field_err(format!("{at}.axis"), "is required for a hinge or a slide (world frame)"),
     };
-    let stiffness = s
-        .stiffness
-        .as_ref()
-        .map(|v| r.non_negative(v, &format!("{at}.stiffness")))
-        .transpose()?
-        .unwrap_or(0.0);
+    let stiffness =
+        s.stiffness.as_ref().map(|v| r.non_negative(v, &format!("{at}.stiffness"))).transpose()?.unwrap_or(0.0);
     let rest = r.opt(&s.rest, &format!("{at}.rest"))?.unwrap_or(0.0);
-    let damping = s
-        .damping
-        .as_ref()
-        .map(|v| r.non_negative(v, &format!("{at}.damping")))
-        .transpose()?
-        .unwrap_or(0.0);
-    let friction_n = s
-        .friction
-        .as_ref()
-        .map(|v| r.non_negative(v, &format!("{at}.friction")))
-        .transpose()?
-        .unwrap_or(0.0);
+    let damping = s.damping.as_ref().map(|v| r.non_negative(v, &format!("{at}.damping"))).transpose()?.unwrap_or(0.0);
+    let friction_n =
+        s.friction.as_ref().map(|v| r.non_negative(v, &format!("{at}.friction"))).transpose()?.unwrap_or(0.0);
     let limits = match &s.limits {
         Some([lo, hi]) => {
-            let (lo, hi) = (
-                r.num(lo, &format!("{at}.limits[0]"))?,
-                r.num(hi, &format!("{at}.limits[1]"))?,
-            );
+            let (lo, hi) = (r.num(lo, &format!("{at}.limits[0]"))?, r.num(hi, &format!("{at}.limits[1]"))?);
             if lo >= hi {
                 return field_err(
                     format!("{at}.limits"),

@@ -3,9 +3,7 @@
 //! joints as `fixed` supports whose spring component comes from the joint
 //! coordinate, gravity rotated into `{b}`, the task screw in `{b}`.
 
-use grasp_metric::{
-    contact_frame, Component, Contact, ContactModel, GraspProblem, Pitch, Screw, Wrench,
-};
+use grasp_metric::{contact_frame, Component, Contact, ContactModel, GraspProblem, Pitch, Screw, Wrench};
 use nalgebra::{Point3, Vector3};
 
 use crate::convert::transform_point;
@@ -30,20 +28,12 @@ pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
         Some(d) => {
             let pitch = task.pitch.unwrap_or(Pitch::Infinite);
             match task.frame {
-                TaskFrame::Body => Screw::new(
-                    d.into_inner(),
-                    task.point_m.unwrap_or_else(Vector3::zeros),
-                    pitch,
-                )
-                .expect("unit direction"),
+                TaskFrame::Body => Screw::new(d.into_inner(), task.point_m.unwrap_or_else(Vector3::zeros), pitch)
+                    .expect("unit direction"),
                 TaskFrame::World => {
                     let p = task.point_m.unwrap_or(origin_world);
-                    Screw::new(
-                        body_from_world.rotation * d.into_inner(),
-                        transform_point(&body_from_world, &p),
-                        pitch,
-                    )
-                    .expect("unit direction")
+                    Screw::new(body_from_world.rotation * d.into_inner(), transform_point(&body_from_world, &p), pitch)
+                        .expect("unit direction")
                 }
             }
         }
@@ -52,16 +42,10 @@ pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
             let l = body_from_world.rotation * seg.twist.direction.into_inner();
             match seg.twist.pitch {
                 // a translation: a pure force along it through the segment's point ({b} origin by default)
-                Pitch::Infinite => {
-                    Screw::new(l, Vector3::zeros(), Pitch::Finite(0.0)).expect("unit")
-                }
+                Pitch::Infinite => Screw::new(l, Vector3::zeros(), Pitch::Finite(0.0)).expect("unit"),
                 Pitch::Finite(h) => {
                     let q = transform_point(&body_from_world, &seg.twist.point_m);
-                    let pitch = if h == 0.0 {
-                        Pitch::Infinite
-                    } else {
-                        seg.wrench_pitch.unwrap_or(Pitch::Infinite)
-                    };
+                    let pitch = if h == 0.0 { Pitch::Infinite } else { seg.wrench_pitch.unwrap_or(Pitch::Infinite) };
                     Screw::new(l, q, pitch).expect("unit")
                 }
             }
@@ -70,11 +54,7 @@ pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
 }
 
 /// Compiles the problem at one pose for one task.
-pub fn compile_pose(
-    model: &SceneModel,
-    task: &TaskModel,
-    pose: &MotionPose,
-) -> Result<GraspProblem, CompileError> {
+pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Result<GraspProblem, CompileError> {
     let body_from_world = pose.world_from_body.inverse();
     let mut problem = GraspProblem::new(task_in_body(model, task, pose));
     for (i, f) in model.fingers.iter().enumerate() {
@@ -92,25 +72,15 @@ pub fn compile_pose(
     let seg = &model.segments[pose.segment];
     for (k, s) in model.supports.iter().enumerate() {
         let field = format!("support[{k}]");
-        let err = |message: String| CompileError {
-            field: field.clone(),
-            message,
-        };
+        let err = |message: String| CompileError { field: field.clone(), message };
         match s {
-            SupportModel::Ground { name, contact, .. }
-            | SupportModel::Static { name, contact, .. } => {
+            SupportModel::Ground { name, contact, .. } | SupportModel::Static { name, contact, .. } => {
                 let tol = model.contact_tolerance_m;
                 let object_shape = model.object.shape.shape.as_ref();
                 let points = match s {
-                    SupportModel::Ground {
-                        point_m, normal, ..
-                    } => contact_points_ground(
-                        point_m,
-                        normal,
-                        object_shape,
-                        &world_from_object,
-                        tol,
-                    ),
+                    SupportModel::Ground { point_m, normal, .. } => {
+                        contact_points_ground(point_m, normal, object_shape, &world_from_object, tol)
+                    }
                     SupportModel::Static { shape, .. } => contact_points(
                         shape.shape.as_ref(),
                         &shape.owner_from_shape,
@@ -137,30 +107,15 @@ pub fn compile_pose(
                         }
                     })
                     .collect();
-                problem
-                    .environment
-                    .extend(support_contacts(name, &kept, &body_from_world, contact).map_err(err)?);
+                problem.environment.extend(support_contacts(name, &kept, &body_from_world, contact).map_err(err)?);
             }
-            SupportModel::Joint {
-                name,
-                kind,
-                point_m,
-                axis,
-                stiffness,
-                rest,
-                friction_n,
-                ..
-            } => {
+            SupportModel::Joint { name, kind, point_m, axis, stiffness, rest, friction_n, .. } => {
                 let point_now = (moved * Point3::from(*point_m)).coords;
                 let position = transform_point(&body_from_world, &point_now);
                 let axis_b = body_from_world.rotation * axis.into_inner();
-                let hint = if axis_b.cross(&Vector3::x()).norm() > 1e-6 {
-                    Vector3::x()
-                } else {
-                    Vector3::y()
-                };
-                let frame = contact_frame(position, axis_b, Some(hint))
-                    .map_err(|e| err(format!("bad joint frame ({e:?})")))?;
+                let hint = if axis_b.cross(&Vector3::x()).norm() > 1e-6 { Vector3::x() } else { Vector3::y() };
+                let frame =
+                    contact_frame(position, axis_b, Some(hint)).map_err(|e| err(format!("bad joint frame ({e:?})")))?;
                 let mut comps = [Component::Free; 6];
                 match kind {
                     JointKind::Hinge => {
@@ -172,9 +127,7 @@ pub fn compile_pose(
                         let q = (point_now - point_m).dot(&axis.into_inner());
                         let spring = -stiffness * (q - rest);
                         let along = match seg.twist.pitch {
-                            Pitch::Infinite => {
-                                seg.twist.direction.dot(axis) * seg.magnitude.signum()
-                            }
+                            Pitch::Infinite => seg.twist.direction.dot(axis) * seg.magnitude.signum(),
                             Pitch::Finite(_) => 0.0,
                         };
                         comps[2] = if *friction_n == 0.0 {
@@ -182,26 +135,18 @@ pub fn compile_pose(
                         } else if along.abs() > 1e-9 {
                             Component::Value(spring - friction_n * along.signum())
                         } else {
-                            Component::Boxed {
-                                min: spring - friction_n,
-                                max: spring + friction_n,
-                            }
+                            Component::Boxed { min: spring - friction_n, max: spring + friction_n }
                         };
                     }
                     JointKind::Weld => {}
                 }
-                problem.environment.push(Contact::new(
-                    name.clone(),
-                    frame,
-                    ContactModel::Fixed(comps),
-                ));
+                problem.environment.push(Contact::new(name.clone(), frame, ContactModel::Fixed(comps)));
             }
         }
     }
     if !model.object.weight_neglected {
         let weight_b = body_from_world.rotation * (model.gravity_mps2 * model.object.mass_kg);
-        problem.external =
-            Wrench::from_force_at_point(weight_b, model.object.center_of_mass_m, Vector3::zeros());
+        problem.external = Wrench::from_force_at_point(weight_b, model.object.center_of_mass_m, Vector3::zeros());
     }
     Ok(problem)
 }

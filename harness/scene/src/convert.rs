@@ -17,10 +17,7 @@ pub(crate) fn from_parry_vec(v: Vector) -> Vector3<f64> {
 /// nalgebra isometry to parry pose.
 pub(crate) fn to_parry_pose(iso: &Isometry3<f64>) -> Pose {
     let q = iso.rotation.quaternion();
-    Pose::from_parts(
-        to_parry_vec(&iso.translation.vector),
-        Rotation::from_xyzw(q.i, q.j, q.k, q.w),
-    )
+    Pose::from_parts(to_parry_vec(&iso.translation.vector), Rotation::from_xyzw(q.i, q.j, q.k, q.w))
 }
 
 /// parry pose to nalgebra isometry.

@@ -41,10 +41,9 @@ impl SceneError {
     pub fn is_bad_input(&self) -> bool {
         match self {
             SceneError::File { .. } | SceneError::Io { .. } => true,
-            SceneError::Metric(e) => matches!(
-                e,
-                grasp_metric::MetricError::Invalid { .. } | grasp_metric::MetricError::File { .. }
-            ),
+            SceneError::Metric(e) => {
+                matches!(e, grasp_metric::MetricError::Invalid { .. } | grasp_metric::MetricError::File { .. })
+            }
         }
     }
 }
@@ -57,12 +56,6 @@ pub(crate) struct FieldError {
 }
 
 /// Shorthand for a [`FieldError`].
-pub(crate) fn field_err<T>(
-    path: impl Into<String>,
-    message: impl Into<String>,
-) -> Result<T, FieldError> {
-    Err(FieldError {
-        path: path.into(),
-        message: message.into(),
-    })
+pub(crate) fn field_err<T>(path: impl Into<String>, message: impl Into<String>) -> Result<T, FieldError> {
+    Err(FieldError { path: path.into(), message: message.into() })
 }

@@ -55,11 +55,7 @@ pub struct CaseResult {
 
 /// Solves every pose of a case with one solver (its clarabel structure is
 /// reused between poses of equal structure).
-pub fn evaluate_case(
-    scenario: &Scenario,
-    case: &Case,
-    solver: &mut MetricSolver,
-) -> Result<CaseResult, SceneError> {
+pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver) -> Result<CaseResult, SceneError> {
     let model = scenario.model(case);
     let task = &model.tasks[case.task];
     let mut poses = Vec::new();
@@ -75,28 +71,16 @@ pub fn evaluate_case(
             }
         })?;
         let solution = solver.solve(&problem)?;
-        poses.push(PoseResult {
-            index: pose.index,
-            s: pose.s,
-            problem,
-            solution,
-        });
+        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution });
     }
     let global = global_result(&poses);
-    Ok(CaseResult {
-        id: case.id.clone(),
-        params: model.params.clone(),
-        task: task.name.clone(),
-        poses,
-        global,
-    })
+    Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })
 }
 
 /// The global metric of a list of pose results.
 #[must_use]
 pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
-    let first_bad =
-        |pred: &dyn Fn(&MetricStatus) -> bool| poses.iter().find(|p| pred(&p.solution.status));
+    let first_bad = |pred: &dyn Fn(&MetricStatus) -> bool| poses.iter().find(|p| pred(&p.solution.status));
     let mut zero_crossing_s = None;
     for w in poses.windows(2) {
         if let (Some(a), Some(b)) = (w[0].solution.eta, w[1].solution.eta) {
@@ -106,15 +90,11 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
             }
         }
     }
-    if poses
-        .first()
-        .and_then(|p| p.solution.eta)
-        .is_some_and(|e| e <= 0.0)
-    {
+    if poses.first().and_then(|p| p.solution.eta).is_some_and(|e| e <= 0.0) {
         zero_crossing_s = poses.first().map(|p| p.s);
     }
-    let not_optimal = first_bad(&|s| *s == MetricStatus::Infeasible)
-        .or_else(|| first_bad(&|s| *s != MetricStatus::Optimal));
+    let not_optimal =
+        first_bad(&|s| *s == MetricStatus::Infeasible).or_else(|| first_bad(&|s| *s != MetricStatus::Optimal));
     if let Some(p) = not_optimal {
         return GlobalResult {
             eta: None,

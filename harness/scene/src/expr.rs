@@ -24,15 +24,14 @@ impl Num {
         match self {
             Num::Value(v) => Ok(*v),
             Num::Expr(s) => {
-                let mut p = Parser {
-                    s: s.as_bytes(),
-                    i: 0,
-                    params,
-                };
+                let mut p = Parser { s: s.as_bytes(), i: 0, params };
                 let v = p.expr()?;
                 p.ws();
                 if p.i != p.s.len() {
-                    return Err(format!("cannot read {s:?} past column {} (a number, a parameter name, + - * / and parentheses)", p.i + 1));
+                    return Err(format!(
+                        "cannot read {s:?} past column {} (a number, a parameter name, + - * / and parentheses)",
+                        p.i + 1
+                    ));
                 }
                 Ok(v)
             }
@@ -103,20 +102,16 @@ impl Parser<'_> {
                     && (self.s[self.i].is_ascii_digit()
                         || self.s[self.i] == b'.'
                         || matches!(self.s[self.i], b'e' | b'E')
-                        || (matches!(self.s[self.i], b'+' | b'-')
-                            && matches!(self.s[self.i - 1], b'e' | b'E')))
+                        || (matches!(self.s[self.i], b'+' | b'-') && matches!(self.s[self.i - 1], b'e' | b'E')))
                 {
                     self.i += 1;
                 }
                 let text = std::str::from_utf8(&self.s[start..self.i]).unwrap_or("");
-                text.parse()
-                    .map_err(|_| format!("{text:?} is not a number"))
+                text.parse().map_err(|_| format!("{text:?} is not a number"))
             }
             Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
                 let start = self.i;
-                while self.i < self.s.len()
-                    && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_')
-                {
+                while self.i < self.s.len() && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_') {
                     self.i += 1;
                 }
                 let name = std::str::from_utf8(&self.s[start..self.i]).unwrap_or("");

@@ -13,9 +13,7 @@
 
 use grasp_metric::{contact_frame, Contact, ContactModel, FrameError};
 use nalgebra::{Isometry3, Translation3, Unit, Vector3};
-use parry3d_f64::query::{
-    self, ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher,
-};
+use parry3d_f64::query::{self, ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
 use parry3d_f64::shape::{HalfSpace, Shape};
 
 use crate::convert::{from_parry_vec, to_parry_pose, to_parry_vec, transform_point};
@@ -66,17 +64,13 @@ pub(crate) fn finger_contact(
             format!("finger {name:?}: cannot tell the surface normal at {at:?} (an edge or a corner?): give `approach`")
         })?,
     };
-    let support_map = fingertip
-        .shape
-        .as_support_map()
-        .ok_or_else(|| format!("finger {name:?}: the fingertip must be convex"))?;
+    let support_map =
+        fingertip.shape.as_support_map().ok_or_else(|| format!("finger {name:?}: the fingertip must be convex"))?;
     let local_dir = fingertip.owner_from_shape.rotation.inverse() * push;
     let tip_local = from_parry_vec(support_map.local_support_point(to_parry_vec(&local_dir)));
     let tip_in_tip_frame = transform_point(&fingertip.owner_from_shape, &tip_local);
-    let body_from_fingertip = Isometry3::from_parts(
-        Translation3::from(at - tip_in_tip_frame),
-        nalgebra::UnitQuaternion::identity(),
-    );
+    let body_from_fingertip =
+        Isometry3::from_parts(Translation3::from(at - tip_in_tip_frame), nalgebra::UnitQuaternion::identity());
     let body_from_tip_shape = body_from_fingertip * fingertip.owner_from_shape;
     let found = query::contact(
         &to_parry_pose(&object.shape.owner_from_shape),
@@ -85,11 +79,11 @@ pub(crate) fn finger_contact(
         fingertip.shape.as_ref(),
         1.0,
     )
-    .map_err(|_| format!("finger {name:?}: parry cannot compute contacts between this fingertip and the object's shape"))?;
+    .map_err(|_| {
+        format!("finger {name:?}: parry cannot compute contacts between this fingertip and the object's shape")
+    })?;
     let Some(c) = found else {
-        return Err(format!(
-            "finger {name:?} at {at:?} is more than 1 m from the object's surface"
-        ));
+        return Err(format!("finger {name:?} at {at:?} is more than 1 m from the object's surface"));
     };
     if c.dist > tolerance_m {
         return Err(format!(
@@ -146,17 +140,9 @@ pub fn contact_points(
     let pos12 = pos1.inv_mul(&pos2);
     let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
     DefaultQueryDispatcher
-        .contact_manifolds(
-            &pos12,
-            support,
-            object,
-            prediction_m,
-            &mut manifolds,
-            &mut None,
-        )
+        .contact_manifolds(&pos12, support, object, prediction_m, &mut manifolds, &mut None)
         .map_err(|_| {
-            "parry cannot compute contact manifolds between this support and the object's shape"
-                .to_string()
+            "parry cannot compute contact manifolds between this support and the object's shape".to_string()
         })?;
     let mut out: Vec<ManifoldPoint> = Vec::new();
     for m in &manifolds {
@@ -173,11 +159,7 @@ pub fn contact_points(
             if out.iter().any(|q| (q.point_m - point).norm() < 1e-9) {
                 continue;
             }
-            out.push(ManifoldPoint {
-                point_m: point,
-                normal,
-                dist_m: p.dist,
-            });
+            out.push(ManifoldPoint { point_m: point, normal, dist_m: p.dist });
         }
     }
     Ok(out)
@@ -191,18 +173,9 @@ pub fn contact_points_ground(
     world_from_object: &Isometry3<f64>,
     prediction_m: f64,
 ) -> Result<Vec<ManifoldPoint>, String> {
-    let world_from_plane = Isometry3::from_parts(
-        Translation3::from(*point_m),
-        nalgebra::UnitQuaternion::identity(),
-    );
+    let world_from_plane = Isometry3::from_parts(Translation3::from(*point_m), nalgebra::UnitQuaternion::identity());
     let half_space = HalfSpace::new(to_parry_vec(normal).normalize());
-    contact_points(
-        &half_space,
-        &world_from_plane,
-        object,
-        world_from_object,
-        prediction_m,
-    )
+    contact_points(&half_space, &world_from_plane, object, world_from_object, prediction_m)
 }
 
 /// Environment contacts in `{b}` from manifold points, named `name1`,
@@ -215,33 +188,18 @@ pub fn support_contacts(
 ) -> Result<Vec<Contact>, String> {
     let mut in_body: Vec<(Vector3<f64>, Vector3<f64>)> = points
         .iter()
-        .map(|p| {
-            (
-                transform_point(body_from_world, &p.point_m),
-                body_from_world.rotation * p.normal,
-            )
-        })
+        .map(|p| (transform_point(body_from_world, &p.point_m), body_from_world.rotation * p.normal))
         .collect();
-    let key = |v: &Vector3<f64>| {
-        [
-            (v.x * 1e9).round(),
-            (v.y * 1e9).round(),
-            (v.z * 1e9).round(),
-        ]
-    };
-    in_body.sort_by(|a, b| {
-        key(&a.0)
-            .partial_cmp(&key(&b.0))
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
+    let key = |v: &Vector3<f64>| [(v.x * 1e9).round(), (v.y * 1e9).round(), (v.z * 1e9).round()];
+    in_body.sort_by(|a, b| key(&a.0).partial_cmp(&key(&b.0)).unwrap_or(std::cmp::Ordering::Equal));
     let hint = params.tangent_world.map(|t| body_from_world.rotation * t);
     in_body
         .iter()
         .enumerate()
         .map(|(k, (p, n))| {
             let hint = hint.filter(|h| h.cross(n).norm() > 1e-6 * h.norm());
-            let frame = contact_frame(*p, *n, hint)
-                .map_err(|e| format!("support {name:?}: bad contact frame ({e:?})"))?;
+            let frame =
+                contact_frame(*p, *n, hint).map_err(|e| format!("support {name:?}: bad contact frame ({e:?})"))?;
             let mut c = Contact::new(format!("{name}{}", k + 1), frame, params.model);
             c.fn_min_n = params.fn_min_n;
             c.fn_max_n = params.fn_max_n;

@@ -77,8 +77,7 @@ pub use expr::Num;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
-    FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel,
-    TaskFrame, TaskModel,
+    FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
 };
 pub use motion::{poses, MotionPose};
 pub use scenario::{format_value, Case, Parameter, Scenario};

@@ -37,16 +37,12 @@ pub(crate) fn build_manipulator(
     if k == 0 {
         return field_err(format!("{at}.joints"), "needs at least one joint");
     }
-    let list = |v: &Option<Vec<crate::expr::Num>>,
-                name: &str,
-                default: f64|
-     -> Result<DVector<f64>, FieldError> {
+    let list = |v: &Option<Vec<crate::expr::Num>>, name: &str, default: f64| -> Result<DVector<f64>, FieldError> {
         match v {
             None => Ok(DVector::from_element(k, default)),
-            Some(v) if v.len() != k => field_err(
-                format!("{at}.{name}"),
-                format!("must have {k} entries (one per joint), got {}", v.len()),
-            ),
+            Some(v) if v.len() != k => {
+                field_err(format!("{at}.{name}"), format!("must have {k} entries (one per joint), got {}", v.len()))
+            }
             Some(v) => Ok(DVector::from_iterator(
                 k,
                 v.iter()
@@ -68,10 +64,7 @@ pub(crate) fn build_manipulator(
         }
     }
     if m.link.len() > k {
-        return field_err(
-            format!("{at}.link"),
-            format!("at most one link per joint ({k}), got {}", m.link.len()),
-        );
+        return field_err(format!("{at}.link"), format!("at most one link per joint ({k}), got {}", m.link.len()));
     }
     let mut home = Vec::with_capacity(k);
     for (i, j) in m.joints.iter().enumerate() {
@@ -85,10 +78,7 @@ pub(crate) fn build_manipulator(
     let mut current = Vec::with_capacity(k);
     let mut link_frames = Vec::with_capacity(k);
     for (i, a) in home.iter().enumerate() {
-        current.push(Axis {
-            omega: t.rotation * a.omega,
-            point: (t * Point3::from(a.point)).coords,
-        });
+        current.push(Axis { omega: t.rotation * a.omega, point: (t * Point3::from(a.point)).coords });
         t *= exp_revolute(a, angles[i]);
         link_frames.push(t);
     }
@@ -108,21 +98,12 @@ pub(crate) fn build_manipulator(
     let mut g = DVector::zeros(k);
     for (li, link) in m.link.iter().enumerate() {
         let mass = r.non_negative(&link.mass, &format!("{at}.link[{li}].mass"))?;
-        let com_home = r.vec3(
-            &link.center_of_mass,
-            &format!("{at}.link[{li}].center_of_mass"),
-        )?;
+        let com_home = r.vec3(&link.center_of_mass, &format!("{at}.link[{li}].center_of_mass"))?;
         let com = (link_frames[li] * Point3::from(com_home)).coords;
         let weight = mass * Vector3::new(0.0, 0.0, -9.81);
         for (j, a) in current.iter().enumerate().take(li + 1) {
             g[j] -= (com - a.point).cross(&weight).dot(&a.omega);
         }
     }
-    Ok(Manipulator {
-        finger: 0,
-        jacobian: jac,
-        gravity_torque_nm: g,
-        torque_min_nm: tmin,
-        torque_max_nm: tmax,
-    })
+    Ok(Manipulator { finger: 0, jacobian: jac, gravity_torque_nm: g, torque_min_nm: tmin, torque_max_nm: tmax })
 }

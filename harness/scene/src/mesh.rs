@@ -16,22 +16,12 @@ pub struct MeshData {
 /// Reads an OBJ or STL file (by extension). The error is a message for the
 /// file's field.
 pub fn read_mesh(path: &Path) -> Result<MeshData, String> {
-    let bytes =
-        std::fs::read(path).map_err(|e| format!("cannot read mesh {}: {e}", path.display()))?;
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read mesh {}: {e}", path.display()))?;
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let mesh = match ext.as_str() {
         "obj" => parse_obj(&String::from_utf8_lossy(&bytes))?,
         "stl" => parse_stl(&bytes)?,
-        _ => {
-            return Err(format!(
-                "unknown mesh extension {ext:?} of {}: use .obj or .stl",
-                path.display()
-            ))
-        }
+        _ => return Err(format!("unknown mesh extension {ext:?} of {}: use .obj or .stl", path.display())),
     };
     if mesh.triangles.is_empty() {
         return Err(format!("mesh {} has no triangles", path.display()));
@@ -52,10 +42,7 @@ pub fn parse_obj(text: &str) -> Result<MeshData, String> {
             Some("v") => {
                 let v: Vec<f64> = it
                     .take(3)
-                    .map(|t| {
-                        t.parse()
-                            .map_err(|_| format!("line {}: bad vertex {t:?}", ln + 1))
-                    })
+                    .map(|t| t.parse().map_err(|_| format!("line {}: bad vertex {t:?}", ln + 1)))
                     .collect::<Result<_, _>>()?;
                 if v.len() != 3 {
                     return Err(format!("line {}: a vertex needs three coordinates", ln + 1));
@@ -66,24 +53,16 @@ pub fn parse_obj(text: &str) -> Result<MeshData, String> {
                 let mut idx = Vec::new();
                 for t in it {
                     let first = t.split('/').next().unwrap_or("");
-                    let i: i64 = first
-                        .parse()
-                        .map_err(|_| format!("line {}: bad face index {t:?}", ln + 1))?;
+                    let i: i64 = first.parse().map_err(|_| format!("line {}: bad face index {t:?}", ln + 1))?;
                     let n = m.vertices.len() as i64;
                     let k = if i < 0 { n + i } else { i - 1 };
                     if k < 0 || k >= n {
-                        return Err(format!(
-                            "line {}: face index {i} out of range ({n} vertices so far)",
-                            ln + 1
-                        ));
+                        return Err(format!("line {}: face index {i} out of range ({n} vertices so far)", ln + 1));
                     }
                     idx.push(k as u32);
                 }
                 if idx.len() < 3 {
-                    return Err(format!(
-                        "line {}: a face needs at least three vertices",
-                        ln + 1
-                    ));
+                    return Err(format!("line {}: a face needs at least three vertices", ln + 1));
                 }
                 for k in 1..idx.len() - 1 {
                     m.triangles.push([idx[0], idx[k], idx[k + 1]]);
@@ -97,8 +76,7 @@ pub fn parse_obj(text: &str) -> Result<MeshData, String> {
 
 /// Parses an STL file, ASCII (`solid ... facet ... vertex x y z`) or binary.
 pub fn parse_stl(bytes: &[u8]) -> Result<MeshData, String> {
-    let is_ascii = bytes.starts_with(b"solid")
-        && std::str::from_utf8(bytes).is_ok_and(|s| s.contains("facet"));
+    let is_ascii = bytes.starts_with(b"solid") && std::str::from_utf8(bytes).is_ok_and(|s| s.contains("facet"));
     let mut soup: Vec<[f64; 3]> = Vec::new();
     if is_ascii {
         let text = std::str::from_utf8(bytes).unwrap_or("");
@@ -121,10 +99,7 @@ pub fn parse_stl(bytes: &[u8]) -> Result<MeshData, String> {
         }
         let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
         if bytes.len() < 84 + 50 * n {
-            return Err(format!(
-                "binary STL announces {n} triangles but is {} bytes long",
-                bytes.len()
-            ));
+            return Err(format!("binary STL announces {n} triangles but is {} bytes long", bytes.len()));
         }
         for t in 0..n {
             let base = 84 + 50 * t + 12;
@@ -132,12 +107,7 @@ pub fn parse_stl(bytes: &[u8]) -> Result<MeshData, String> {
                 let mut p = [0.0; 3];
                 for (c, pc) in p.iter_mut().enumerate() {
                     let o = base + 12 * v + 4 * c;
-                    *pc = f64::from(f32::from_le_bytes([
-                        bytes[o],
-                        bytes[o + 1],
-                        bytes[o + 2],
-                        bytes[o + 3],
-                    ]));
+                    *pc = f64::from(f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]));
                 }
                 soup.push(p);
             }

@@ -23,24 +23,14 @@ pub struct MotionPose {
 /// Every pose of the motion.
 #[must_use]
 pub fn poses(segments: &[Segment], world_from_body_start: &Isometry3<f64>) -> Vec<MotionPose> {
-    let mut out = vec![MotionPose {
-        index: 0,
-        s: 0.0,
-        segment: 0,
-        world_from_body: *world_from_body_start,
-    }];
+    let mut out = vec![MotionPose { index: 0, s: 0.0, segment: 0, world_from_body: *world_from_body_start }];
     let mut start = *world_from_body_start;
     let mut s0 = 0.0;
     for (k, seg) in segments.iter().enumerate() {
         for step in 1..=seg.steps {
             let ds = seg.magnitude * step as f64 / seg.steps as f64;
             let world_from_body = seg.twist.displacement(ds) * start;
-            out.push(MotionPose {
-                index: out.len(),
-                s: s0 + ds.abs(),
-                segment: k,
-                world_from_body,
-            });
+            out.push(MotionPose { index: out.len(), s: s0 + ds.abs(), segment: k, world_from_body });
         }
         start = seg.twist.displacement(seg.magnitude) * start;
         s0 += seg.magnitude.abs();

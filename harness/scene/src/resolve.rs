@@ -20,10 +20,7 @@ pub(crate) struct Resolver<'a> {
 impl Resolver<'_> {
     /// A finite number.
     pub fn num(&self, n: &Num, path: &str) -> Result<f64, FieldError> {
-        let v = n.eval(self.params).map_err(|m| FieldError {
-            path: path.into(),
-            message: m,
-        })?;
+        let v = n.eval(self.params).map_err(|m| FieldError { path: path.into(), message: m })?;
         if v.is_finite() {
             Ok(v)
         } else {
@@ -66,12 +63,7 @@ impl Resolver<'_> {
     }
 
     /// A finite 3-vector, or the default.
-    pub fn vec3_or(
-        &self,
-        v: &Option<Vec3>,
-        path: &str,
-        default: Vector3<f64>,
-    ) -> Result<Vector3<f64>, FieldError> {
+    pub fn vec3_or(&self, v: &Option<Vec3>, path: &str, default: Vector3<f64>) -> Result<Vector3<f64>, FieldError> {
         v.as_ref().map_or(Ok(default), |v| self.vec3(v, path))
     }
 
@@ -85,11 +77,7 @@ impl Resolver<'_> {
     }
 
     /// A rotation (identity when absent).
-    pub fn rotation(
-        &self,
-        r: &Option<RotationFile>,
-        path: &str,
-    ) -> Result<UnitQuaternion<f64>, FieldError> {
+    pub fn rotation(&self, r: &Option<RotationFile>, path: &str) -> Result<UnitQuaternion<f64>, FieldError> {
         let Some(r) = r else {
             return Ok(UnitQuaternion::identity());
         };
@@ -99,10 +87,7 @@ impl Resolver<'_> {
             (None, Some(a)) => self.num(a, &format!("{path}.angle_deg"))?.to_radians(),
             (None, None) => return field_err(path, "needs `angle` (rad) or `angle_deg`"),
             (Some(_), Some(_)) => {
-                return field_err(
-                    format!("{path}.angle_deg"),
-                    "give `angle` (rad) or `angle_deg`, not both",
-                )
+                return field_err(format!("{path}.angle_deg"), "give `angle` (rad) or `angle_deg`, not both")
             }
         };
         Ok(UnitQuaternion::from_axis_angle(&axis, angle))
@@ -123,14 +108,7 @@ impl Resolver<'_> {
     /// A pitch: a finite number, or "inf" (also TOML's `inf`). `None` for infinite.
     pub fn pitch(&self, n: &Num, path: &str) -> Result<Option<f64>, FieldError> {
         match n {
-            Num::Expr(s)
-                if matches!(
-                    s.trim().to_ascii_lowercase().as_str(),
-                    "inf" | "+inf" | "infinity"
-                ) =>
-            {
-                Ok(None)
-            }
+            Num::Expr(s) if matches!(s.trim().to_ascii_lowercase().as_str(), "inf" | "+inf" | "infinity") => Ok(None),
             Num::Value(v) if *v == f64::INFINITY => Ok(None),
             n => self.num(n, path).map(Some),
         }

@@ -65,10 +65,8 @@ pub fn format_value(v: f64) -> String {
 impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| SceneError::Io { path: path.display().to_string(), source })?;
         Self::parse(&text, path)
     }
 
@@ -76,60 +74,33 @@ impl Scenario {
     pub fn parse(text: &str, path: &Path) -> Result<Self, SceneError> {
         let file_name = path.display().to_string();
         let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let (field, line, column) = e
-                .span()
-                .map_or((String::new(), 0, 0), |s| toml_field_at(text, s.start));
-            SceneError::File {
-                file: file_name.clone(),
-                line,
-                column,
-                field,
-                message: e.message().trim().to_string(),
-            }
+            let (field, line, column) = e.span().map_or((String::new(), 0, 0), |s| toml_field_at(text, s.start));
+            SceneError::File { file: file_name.clone(), line, column, field, message: e.message().trim().to_string() }
         })?;
-        let locate = |FieldError {
-                          path: field,
-                          message,
-                      }: FieldError| {
+        let locate = |FieldError { path: field, message }: FieldError| {
             let (line, column) = toml_locate_field(text, &field);
-            SceneError::File {
-                file: file_name.clone(),
-                line,
-                column,
-                field,
-                message,
-            }
+            SceneError::File { file: file_name.clone(), line, column, field, message }
         };
         let name = match &file.name {
             Some(n) => n.clone(),
-            None => path
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .unwrap_or("scenario")
-                .to_string(),
+            None => path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario").to_string(),
         };
         if name.is_empty() || name.contains(['/', '\\']) {
             return Err(locate(FieldError {
                 path: "name".into(),
-                message: "must be non-empty and contain no '/' (it names the output directory)"
-                    .into(),
+                message: "must be non-empty and contain no '/' (it names the output directory)".into(),
             }));
         }
         let mut constants = BTreeMap::new();
         let mut parameters = Vec::new();
         for (k, v) in &file.parameters {
             let at = format!("parameters.{k}");
-            let valid_name = k
-                .chars()
-                .next()
-                .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+            let valid_name = k.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
                 && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
             if !valid_name {
                 return Err(locate(FieldError {
                     path: at,
-                    message:
-                        "a parameter name is letters, digits and '_' (not starting with a digit)"
-                            .into(),
+                    message: "a parameter name is letters, digits and '_' (not starting with a digit)".into(),
                 }));
             }
             let values = match v {
@@ -143,29 +114,19 @@ impl Scenario {
                 }));
             }
             if let Some(bad) = values.iter().find(|x| !x.is_finite()) {
-                return Err(locate(FieldError {
-                    path: at,
-                    message: format!("must be finite numbers, got {bad}"),
-                }));
+                return Err(locate(FieldError { path: at, message: format!("must be finite numbers, got {bad}") }));
             }
             match v {
                 ParamValue::One(x) => {
                     constants.insert(k.clone(), *x);
                 }
-                ParamValue::Many(_) => parameters.push(Parameter {
-                    name: k.clone(),
-                    values,
-                }),
+                ParamValue::Many(_) => parameters.push(Parameter { name: k.clone(), values }),
             }
         }
         // file order of the swept parameters (BTreeMap sorted them): recover it from the text
         parameters.sort_by_key(|p| toml_locate_field(text, &format!("parameters.{}", p.name)));
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let mut asset_dirs = vec![
-            base.clone(),
-            base.join("..").join("assets"),
-            PathBuf::from("assets"),
-        ];
+        let mut asset_dirs = vec![base.clone(), base.join("..").join("assets"), PathBuf::from("assets")];
         asset_dirs.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets"));
         let mut variants = Vec::new();
         let n_variants: usize = parameters.iter().map(|p| p.values.len()).product();
@@ -180,10 +141,8 @@ impl Scenario {
             all.extend(swept.clone());
             let model = build_model(&file, &all, &swept, &asset_dirs).map_err(|mut e| {
                 if !swept.is_empty() {
-                    let vals: Vec<String> = parameters
-                        .iter()
-                        .map(|p| format!("{}={}", p.name, format_value(swept[&p.name])))
-                        .collect();
+                    let vals: Vec<String> =
+                        parameters.iter().map(|p| format!("{}={}", p.name, format_value(swept[&p.name]))).collect();
                     e.message = format!("{} (with {})", e.message, vals.join(", "));
                 }
                 locate(e)
@@ -192,29 +151,16 @@ impl Scenario {
         }
         let mut cases = Vec::new();
         for (vi, m) in variants.iter().enumerate() {
-            let prefix: Vec<String> = parameters
-                .iter()
-                .map(|p| format!("{}={}", p.name, format_value(m.params[&p.name])))
-                .collect();
+            let prefix: Vec<String> =
+                parameters.iter().map(|p| format!("{}={}", p.name, format_value(m.params[&p.name]))).collect();
             for (ti, t) in m.tasks.iter().enumerate() {
-                let id = if prefix.is_empty() {
-                    t.name.clone()
-                } else {
-                    format!("{}/{}", prefix.join(","), t.name)
-                };
-                cases.push(Case {
-                    id,
-                    variant: vi,
-                    task: ti,
-                });
+                let id = if prefix.is_empty() { t.name.clone() } else { format!("{}/{}", prefix.join(","), t.name) };
+                cases.push(Case { id, variant: vi, task: ti });
             }
         }
-        let n_poses = variants.first().map_or(0, |m| {
-            poses(&m.segments, &m.object.world_from_body_start).len()
-        });
+        let n_poses = variants.first().map_or(0, |m| poses(&m.segments, &m.object.world_from_body_start).len());
         let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
-        let validation = ValidationSettings::from_file(file.validation.as_ref(), n_poses, &ids)
-            .map_err(locate)?;
+        let validation = ValidationSettings::from_file(file.validation.as_ref(), n_poses, &ids).map_err(locate)?;
         let output = OutputSettings::from_file(file.output.as_ref());
         let mut scenario = Scenario {
             name,
@@ -232,12 +178,8 @@ impl Scenario {
         for (vi, m) in scenario.variants.iter().enumerate() {
             for pose in scenario.poses(vi) {
                 for t in &m.tasks {
-                    crate::compile::compile_pose(m, t, &pose).map_err(|e| {
-                        locate(FieldError {
-                            path: e.field,
-                            message: e.message,
-                        })
-                    })?;
+                    crate::compile::compile_pose(m, t, &pose)
+                        .map_err(|e| locate(FieldError { path: e.field, message: e.message }))?;
                 }
             }
         }

@@ -24,10 +24,7 @@ impl Expectation {
             "pass" => Ok(Expectation::Pass),
             "fail" => Ok(Expectation::Fail),
             "skip" => Ok(Expectation::Skip),
-            other => field_err(
-                path,
-                format!("must be \"pass\", \"fail\" or \"skip\", got {other:?}"),
-            ),
+            other => field_err(path, format!("must be \"pass\", \"fail\" or \"skip\", got {other:?}")),
         }
     }
 }
@@ -56,11 +53,7 @@ pub struct ValidationSettings {
 }
 
 impl ValidationSettings {
-    pub(crate) fn from_file(
-        f: Option<&ValidationFile>,
-        n_poses: usize,
-        case_ids: &[&str],
-    ) -> Result<Self, FieldError> {
+    pub(crate) fn from_file(f: Option<&ValidationFile>, n_poses: usize, case_ids: &[&str]) -> Result<Self, FieldError> {
         let mut s = ValidationSettings {
             simulate: true,
             stride: 10,
@@ -86,10 +79,7 @@ impl ValidationSettings {
                 if k >= n_poses {
                     return field_err(
                         format!("validation.poses[{i}]"),
-                        format!(
-                            "pose {k} does not exist (the motion has {n_poses} poses, 0..{})",
-                            n_poses - 1
-                        ),
+                        format!("pose {k} does not exist (the motion has {n_poses} poses, 0..{})", n_poses - 1),
                     );
                 }
             }
@@ -97,23 +87,12 @@ impl ValidationSettings {
         }
         for (name, v, target) in [
             ("horizon_s", f.horizon_s, &mut s.horizon_s),
-            (
-                "acceleration_tolerance",
-                f.acceleration_tolerance,
-                &mut s.acceleration_tolerance,
-            ),
-            (
-                "slip_tolerance_m",
-                f.slip_tolerance_m,
-                &mut s.slip_tolerance_m,
-            ),
+            ("acceleration_tolerance", f.acceleration_tolerance, &mut s.acceleration_tolerance),
+            ("slip_tolerance_m", f.slip_tolerance_m, &mut s.slip_tolerance_m),
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
-                    return field_err(
-                        format!("validation.{name}"),
-                        format!("must be a finite number > 0, got {v}"),
-                    );
+                    return field_err(format!("validation.{name}"), format!("must be a finite number > 0, got {v}"));
                 }
                 *target = v;
             }
@@ -126,8 +105,7 @@ impl ValidationSettings {
             if !case_ids.contains(&id.as_str()) {
                 return field_err(path, format!("no case {id:?}; cases are {case_ids:?}"));
             }
-            s.expect_cases
-                .insert(id.clone(), Expectation::parse(e, &path)?);
+            s.expect_cases.insert(id.clone(), Expectation::parse(e, &path)?);
         }
         Ok(s)
     }
@@ -135,10 +113,7 @@ impl ValidationSettings {
     /// The expectation of a case.
     #[must_use]
     pub fn expectation(&self, case_id: &str) -> Expectation {
-        self.expect_cases
-            .get(case_id)
-            .copied()
-            .unwrap_or(self.expect)
+        self.expect_cases.get(case_id).copied().unwrap_or(self.expect)
     }
 
     /// The pose indices to simulate, out of `n_poses`.
@@ -168,13 +143,7 @@ pub struct OutputSettings {
 
 impl OutputSettings {
     pub(crate) fn from_file(f: Option<&OutputFile>) -> Self {
-        let d = OutputSettings {
-            record: true,
-            mcap: true,
-            rerun: false,
-            plots: true,
-            dump_problems: false,
-        };
+        let d = OutputSettings { record: true, mcap: true, rerun: false, plots: true, dump_problems: false };
         let Some(f) = f else { return d };
         OutputSettings {
             record: f.record.unwrap_or(d.record),

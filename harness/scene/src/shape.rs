@@ -41,26 +41,15 @@ fn axis_rotation(axis: &Option<String>, path: &str) -> Result<UnitQuaternion<f64
     // parry's cylinders and capsules lie along their local y axis.
     match axis.as_deref().unwrap_or("z") {
         "y" => Ok(UnitQuaternion::identity()),
-        "z" => Ok(UnitQuaternion::from_axis_angle(
-            &Vector3::x_axis(),
-            std::f64::consts::FRAC_PI_2,
-        )),
-        "x" => Ok(UnitQuaternion::from_axis_angle(
-            &Vector3::z_axis(),
-            -std::f64::consts::FRAC_PI_2,
-        )),
-        other => field_err(
-            format!("{path}.axis"),
-            format!("must be \"x\", \"y\" or \"z\", got {other:?}"),
-        ),
+        "z" => Ok(UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2)),
+        "x" => Ok(UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -std::f64::consts::FRAC_PI_2)),
+        other => field_err(format!("{path}.axis"), format!("must be \"x\", \"y\" or \"z\", got {other:?}")),
     }
 }
 
 fn need<'a, T>(v: &'a Option<T>, path: &str, field: &str, kind: &str) -> Result<&'a T, FieldError> {
-    v.as_ref().ok_or_else(|| FieldError {
-        path: format!("{path}.{field}"),
-        message: format!("is required for a {kind}"),
-    })
+    v.as_ref()
+        .ok_or_else(|| FieldError { path: format!("{path}.{field}"), message: format!("is required for a {kind}") })
 }
 
 fn find_asset(r: &Resolver, file: &str, path: &str) -> Result<PathBuf, FieldError> {
@@ -74,23 +63,12 @@ fn find_asset(r: &Resolver, file: &str, path: &str) -> Result<PathBuf, FieldErro
             return Ok(c);
         }
     }
-    let dirs: Vec<String> = r
-        .asset_dirs
-        .iter()
-        .map(|d| d.display().to_string())
-        .collect();
-    field_err(
-        format!("{path}.file"),
-        format!("asset {file:?} not found (looked in {dirs:?})"),
-    )
+    let dirs: Vec<String> = r.asset_dirs.iter().map(|d| d.display().to_string()).collect();
+    field_err(format!("{path}.file"), format!("asset {file:?} not found (looked in {dirs:?})"))
 }
 
 /// Builds a shape from its file description; `path` names the field.
-pub(crate) fn build_shape(
-    r: &Resolver,
-    s: &ShapeFile,
-    path: &str,
-) -> Result<PlacedShape, FieldError> {
+pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<PlacedShape, FieldError> {
     let kind = s.kind;
     let name = match kind {
         ShapeKind::Box => "box",
@@ -119,10 +97,7 @@ pub(crate) fn build_shape(
     ];
     for (f, p) in present {
         if p && !allowed.contains(&f) {
-            return field_err(
-                format!("{path}.{f}"),
-                format!("is not read for a {name} (it reads {allowed:?})"),
-            );
+            return field_err(format!("{path}.{f}"), format!("is not read for a {name} (it reads {allowed:?})"));
         }
     }
     let mut placement = Isometry3::from_parts(
@@ -142,19 +117,12 @@ pub(crate) fn build_shape(
             }
             SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
         }
-        ShapeKind::Sphere => SharedShape::ball(r.positive(
-            need(&s.radius, path, "radius", name)?,
-            &format!("{path}.radius"),
-        )?),
+        ShapeKind::Sphere => {
+            SharedShape::ball(r.positive(need(&s.radius, path, "radius", name)?, &format!("{path}.radius"))?)
+        }
         ShapeKind::Cylinder | ShapeKind::Capsule => {
-            let radius = r.positive(
-                need(&s.radius, path, "radius", name)?,
-                &format!("{path}.radius"),
-            )?;
-            let length = r.positive(
-                need(&s.length, path, "length", name)?,
-                &format!("{path}.length"),
-            )?;
+            let radius = r.positive(need(&s.radius, path, "radius", name)?, &format!("{path}.radius"))?;
+            let length = r.positive(need(&s.length, path, "length", name)?, &format!("{path}.length"))?;
             placement.rotation *= axis_rotation(&s.axis, path)?;
             if kind == ShapeKind::Cylinder {
                 SharedShape::new(Cylinder::new(length / 2.0, radius))
@@ -165,27 +133,17 @@ pub(crate) fn build_shape(
         ShapeKind::ConvexMesh | ShapeKind::TriMesh => {
             let file = need(&s.file, path, "file", name)?;
             let found = find_asset(r, file, path)?;
-            let mesh = read_mesh(&found).map_err(|m| FieldError {
-                path: format!("{path}.file"),
-                message: m,
-            })?;
+            let mesh = read_mesh(&found).map_err(|m| FieldError { path: format!("{path}.file"), message: m })?;
             let scale = s.scale.unwrap_or(1.0);
             if !(scale.is_finite() && scale > 0.0) {
-                return field_err(
-                    format!("{path}.scale"),
-                    format!("must be a finite number > 0, got {scale}"),
-                );
+                return field_err(format!("{path}.scale"), format!("must be a finite number > 0, got {scale}"));
             }
-            let pts: Vec<Vector> = mesh
-                .vertices
-                .iter()
-                .map(|v| Vector::new(v[0] * scale, v[1] * scale, v[2] * scale))
-                .collect();
+            let pts: Vec<Vector> =
+                mesh.vertices.iter().map(|v| Vector::new(v[0] * scale, v[1] * scale, v[2] * scale)).collect();
             if kind == ShapeKind::ConvexMesh {
                 SharedShape::convex_hull(&pts).ok_or_else(|| FieldError {
                     path: format!("{path}.file"),
-                    message: "the mesh's convex hull is degenerate (flat or fewer than 4 points)"
-                        .into(),
+                    message: "the mesh's convex hull is degenerate (flat or fewer than 4 points)".into(),
                 })?
             } else {
                 SharedShape::trimesh(pts, mesh.triangles.clone()).map_err(|e| FieldError {
@@ -197,16 +155,16 @@ pub(crate) fn build_shape(
         ShapeKind::Compound => {
             let parts = need(&s.parts, path, "parts", name)?;
             if parts.is_empty() {
-                return field_err(
-                    format!("{path}.parts"),
-                    "a compound needs at least one part",
-                );
+                return field_err(format!("{path}.parts"), "a compound needs at least one part");
             }
             let mut list = Vec::new();
             for (i, p) in parts.iter().enumerate() {
                 let pp = format!("{path}.parts[{i}]");
                 if p.kind == ShapeKind::Compound || p.kind == ShapeKind::TriMesh {
-                    return field_err(format!("{pp}.type"), "compound parts must be convex (box, sphere, cylinder, capsule, convex_mesh)");
+                    return field_err(
+                        format!("{pp}.type"),
+                        "compound parts must be convex (box, sphere, cylinder, capsule, convex_mesh)",
+                    );
                 }
                 let placed = build_shape(r, p, &pp)?;
                 list.push((to_parry_pose(&placed.owner_from_shape), placed.shape));

@@ -23,12 +23,7 @@ fn door_handle_matches_the_closed_form_at_every_pose() {
         for p in &r.poses {
             let want = closed_form(x_c, p.s);
             let got = p.solution.eta.unwrap();
-            assert!(
-                (got - want).abs() < 1e-5,
-                "{} pose {}: eta {got} vs closed form {want}",
-                r.id,
-                p.index
-            );
+            assert!((got - want).abs() < 1e-5, "{} pose {}: eta {got} vs closed form {want}", r.id, p.index);
         }
     }
 }
@@ -36,13 +31,7 @@ fn door_handle_matches_the_closed_form_at_every_pose() {
 #[test]
 fn door_handle_eta_grows_with_x_c_and_falls_with_theta() {
     let (_, results) = run_all("door_handle.toml");
-    let ids = [
-        "x_c=0/turn",
-        "x_c=0.05/turn",
-        "x_c=0.1/turn",
-        "x_c=0.15/turn",
-        "x_c=0.2/turn",
-    ];
+    let ids = ["x_c=0/turn", "x_c=0.05/turn", "x_c=0.1/turn", "x_c=0.15/turn", "x_c=0.2/turn"];
     for k in [0, 30, 60] {
         for w in ids.windows(2) {
             assert!(
@@ -56,16 +45,9 @@ fn door_handle_eta_grows_with_x_c_and_falls_with_theta() {
     for id in ids {
         let r = case(&results, id);
         for k in 1..r.poses.len() {
-            assert!(
-                eta(r, k) < eta(r, k - 1),
-                "{id}: eta must fall with theta at pose {k}"
-            );
+            assert!(eta(r, k) < eta(r, k - 1), "{id}: eta must fall with theta at pose {k}");
         }
-        assert_eq!(
-            r.global.argmin,
-            Some(60),
-            "{id}: the minimum is at the end of the turn"
-        );
+        assert_eq!(r.global.argmin, Some(60), "{id}: the minimum is at the end of the turn");
     }
 }
 
@@ -76,13 +58,7 @@ fn door_handle_c2_carries_no_normal_force_for_positive_x_c() {
         for p in &r.poses {
             let c2 = p.solution.fingers.iter().find(|f| f.name == "c2").unwrap();
             let c1 = p.solution.fingers.iter().find(|f| f.name == "c1").unwrap();
-            assert!(
-                c2.wrench_contact[2].abs() < 1e-4,
-                "{} pose {}: c2 f_n = {}",
-                r.id,
-                p.index,
-                c2.wrench_contact[2]
-            );
+            assert!(c2.wrench_contact[2].abs() < 1e-4, "{} pose {}: c2 f_n = {}", r.id, p.index, c2.wrench_contact[2]);
             assert!(
                 (c1.wrench_contact[2] - 20.0).abs() < 1e-4,
                 "{} pose {}: c1 f_n = {}",
@@ -95,34 +71,20 @@ fn door_handle_c2_carries_no_normal_force_for_positive_x_c() {
     // at x_c = 0 both fingers contribute equally (the door-knob case)
     let r = case(&results, "x_c=0/turn");
     let f = &r.poses[0].solution.fingers;
-    assert!(
-        (f[0].wrench_contact[2] - 20.0).abs() < 1e-4
-            && (f[1].wrench_contact[2] - 20.0).abs() < 1e-4
-    );
+    assert!((f[0].wrench_contact[2] - 20.0).abs() < 1e-4 && (f[1].wrench_contact[2] - 20.0).abs() < 1e-4);
 }
 
 #[test]
 fn door_handle_at_the_hinge_fails_early_near_15_3_degrees() {
     let (_, results) = run_all("door_handle.toml");
     let r = case(&results, "x_c=0/turn");
-    let crossing = r
-        .global
-        .zero_crossing_s
-        .expect("eta crosses zero")
-        .to_degrees();
+    let crossing = r.global.zero_crossing_s.expect("eta crosses zero").to_degrees();
     let exact = (20.0 * MU * H / K_T).to_degrees(); // 0.16 / 0.6 rad = 15.28 deg
-    assert!(
-        (crossing - exact).abs() < 0.01,
-        "crossing at {crossing} deg, closed form {exact} deg"
-    );
+    assert!((crossing - exact).abs() < 0.01, "crossing at {crossing} deg, closed form {exact} deg");
     assert!(eta(r, 15) > 0.0 && eta(r, 16) < 0.0);
     assert!(r.global.eta.unwrap() < 0.0);
     for other in results.iter().filter(|r| r.params["x_c"] > 0.0) {
-        assert!(
-            other.global.zero_crossing_s.is_none(),
-            "{} never fails over 60 degrees",
-            other.id
-        );
+        assert!(other.global.zero_crossing_s.is_none(), "{} never fails over 60 degrees", other.id);
     }
 }
 
@@ -135,30 +97,15 @@ fn pivot_lifting_eases_lowering_hardens_with_alpha_and_both_improve_with_x_e() {
         let lower = case(&results, &format!("x_E={x}/lower"));
         assert_eq!(lift.poses.len(), 91);
         for (a, b) in [(0, 30), (30, 60), (60, 89)] {
-            assert!(
-                eta(lift, b) > eta(lift, a),
-                "x_E={x}: lift {a}->{b}: {} -> {}",
-                eta(lift, a),
-                eta(lift, b)
-            );
-            assert!(
-                eta(lower, b) < eta(lower, a),
-                "x_E={x}: lower {a}->{b}: {} -> {}",
-                eta(lower, a),
-                eta(lower, b)
-            );
+            assert!(eta(lift, b) > eta(lift, a), "x_E={x}: lift {a}->{b}: {} -> {}", eta(lift, a), eta(lift, b));
+            assert!(eta(lower, b) < eta(lower, a), "x_E={x}: lower {a}->{b}: {} -> {}", eta(lower, a), eta(lower, b));
         }
     }
     for task in ["lift", "lower"] {
         for k in [0, 45, 89] {
-            let e: Vec<f64> = ["0", "0.06", "0.12"]
-                .iter()
-                .map(|x| eta(case(&results, &format!("x_E={x}/{task}")), k))
-                .collect();
-            assert!(
-                e[1] > e[0] && e[2] > e[1],
-                "{task} at alpha = {k} deg must improve with x_E: {e:?}"
-            );
+            let e: Vec<f64> =
+                ["0", "0.06", "0.12"].iter().map(|x| eta(case(&results, &format!("x_E={x}/{task}")), k)).collect();
+            assert!(e[1] > e[0] && e[2] > e[1], "{task} at alpha = {k} deg must improve with x_E: {e:?}");
         }
     }
 }

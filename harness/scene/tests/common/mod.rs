@@ -8,9 +8,7 @@ use grasp_scene::{evaluate_case, CaseResult, Scenario};
 
 /// The workspace's scenarios directory.
 pub fn scenario_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name)
 }
 
 /// Loads a scenario and evaluates every case.
@@ -29,18 +27,13 @@ pub fn run_all(name: &str) -> (Scenario, Vec<CaseResult>) {
 
 /// The case with this id.
 pub fn case<'a>(results: &'a [CaseResult], id: &str) -> &'a CaseResult {
-    results.iter().find(|r| r.id == id).unwrap_or_else(|| {
-        panic!(
-            "no case {id}; have {:?}",
-            results.iter().map(|r| &r.id).collect::<Vec<_>>()
-        )
-    })
+    results
+        .iter()
+        .find(|r| r.id == id)
+        .unwrap_or_else(|| panic!("no case {id}; have {:?}", results.iter().map(|r| &r.id).collect::<Vec<_>>()))
 }
 
 /// eta at pose k (panics unless optimal).
 pub fn eta(r: &CaseResult, k: usize) -> f64 {
-    r.poses[k]
-        .solution
-        .eta
-        .unwrap_or_else(|| panic!("{} pose {k}: {:?}", r.id, r.poses[k].solution.status))
+    r.poses[k].solution.eta.unwrap_or_else(|| panic!("{} pose {k}: {:?}", r.id, r.poses[k].solution.status))
 }
