@@ -22,17 +22,11 @@ pub(crate) fn rot_from_glam(q: &Rotation) -> UnitQuaternion<f64> {
 }
 
 pub(crate) fn pose_to_glam(iso: &Isometry3<f64>) -> Pose {
-    Pose::from_parts(
-        vec_to_glam(&iso.translation.vector),
-        rot_to_glam(&iso.rotation),
-    )
+    Pose::from_parts(vec_to_glam(&iso.translation.vector), rot_to_glam(&iso.rotation))
 }
 
 pub(crate) fn pose_from_glam(p: &Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::from(vec_from_glam(p.translation)),
-        rot_from_glam(&p.rotation),
-    )
+    Isometry3::from_parts(Translation3::from(vec_from_glam(p.translation)), rot_from_glam(&p.rotation))
 }
 
 pub(crate) fn mat_to_glam(m: &Matrix3<f64>) -> Mat3 {
@@ -44,11 +38,7 @@ pub(crate) fn mat_to_glam(m: &Matrix3<f64>) -> Mat3 {
 }
 
 pub(crate) fn mat_from_glam(m: &Mat3) -> Matrix3<f64> {
-    Matrix3::from_columns(&[
-        vec_from_glam(m.x_axis),
-        vec_from_glam(m.y_axis),
-        vec_from_glam(m.z_axis),
-    ])
+    Matrix3::from_columns(&[vec_from_glam(m.x_axis), vec_from_glam(m.y_axis), vec_from_glam(m.z_axis)])
 }
 
 #[cfg(test)]
@@ -59,10 +49,7 @@ mod tests {
     fn pose_round_trip_acts_the_same_on_points() {
         let iso = Isometry3::from_parts(
             Translation3::new(0.1, -0.2, 0.3),
-            UnitQuaternion::from_axis_angle(
-                &nalgebra::Unit::new_normalize(Vector3::new(1.0, 2.0, -0.5)),
-                0.7,
-            ),
+            UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::new(1.0, 2.0, -0.5)), 0.7),
         );
         let p = Vector3::new(0.3, 0.4, -0.9);
         let by_na = iso * nalgebra::Point3::from(p);

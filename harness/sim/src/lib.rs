@@ -50,21 +50,17 @@ mod world;
 pub use error::SimError;
 pub use load::{resultant, FingerLoad};
 pub use object::{MassModel, SimObject, SimShape};
-pub use rollout::{
-    rollout, zero_crossing, RolloutReport, RolloutSample, RolloutSettings, RolloutSpec,
-};
+pub use rollout::{rollout, zero_crossing, RolloutReport, RolloutSample, RolloutSettings, RolloutSpec};
 pub use settings::{SimSettings, Tolerances};
 pub use support::{CombineRule, StickingContact, Support};
 pub use twist::{SpatialTwist, TaskScrew};
-pub use validate::{
-    validate_pose, Constraint, Disagreement, PoseCheck, PoseReport, StickingReport,
-};
+pub use validate::{validate_pose, Constraint, Disagreement, PoseCheck, PoseReport, StickingReport};
 pub use verdict::{Verdict, VerdictKind};
 
 /// The types most users need.
 pub mod prelude {
     pub use crate::{
-        rollout, validate_pose, FingerLoad, PoseCheck, RolloutSettings, RolloutSpec, SimObject,
-        SimSettings, SimShape, StickingContact, Support, TaskScrew, VerdictKind,
+        rollout, validate_pose, FingerLoad, PoseCheck, RolloutSettings, RolloutSpec, SimObject, SimSettings, SimShape,
+        StickingContact, Support, TaskScrew, VerdictKind,
     };
 }

@@ -19,25 +19,14 @@ pub struct FingerLoad {
 impl FingerLoad {
     /// A load.
     #[must_use]
-    pub fn new(
-        name: impl Into<String>,
-        body_from_contact: Isometry3<f64>,
-        wrench_contact: [f64; 6],
-    ) -> Self {
-        Self {
-            name: name.into(),
-            body_from_contact,
-            wrench_contact,
-        }
+    pub fn new(name: impl Into<String>, body_from_contact: Isometry3<f64>, wrench_contact: [f64; 6]) -> Self {
+        Self { name: name.into(), body_from_contact, wrench_contact }
     }
 
     /// At the object pose `world_from_body`: the contact point (world), the
     /// force and the free moment (world axes).
     #[must_use]
-    pub fn world(
-        &self,
-        world_from_body: &Isometry3<f64>,
-    ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    pub fn world(&self, world_from_body: &Isometry3<f64>) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
         let world_from_contact = world_from_body * self.body_from_contact;
         let w = &self.wrench_contact;
         let point = (world_from_contact * Point3::origin()).coords;
@@ -54,10 +43,8 @@ pub fn resultant(
     world_from_body: &Isometry3<f64>,
     about_m: &Vector3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
-    loads
-        .iter()
-        .fold((Vector3::zeros(), Vector3::zeros()), |(f, m), load| {
-            let (p, force, moment) = load.world(world_from_body);
-            (f + force, m + (p - about_m).cross(&force) + moment)
-        })
+    loads.iter().fold((Vector3::zeros(), Vector3::zeros()), |(f, m), load| {
+        let (p, force, moment) = load.world(world_from_body);
+        (f + force, m + (p - about_m).cross(&force) + moment)
+    })
 }

@@ -53,9 +53,7 @@ impl SimShape {
     /// A box from its full dimensions, m.
     #[must_use]
     pub fn cuboid(size_x_m: f64, size_y_m: f64, size_z_m: f64) -> Self {
-        SimShape::Box {
-            half_extents_m: Vector3::new(size_x_m, size_y_m, size_z_m) / 2.0,
-        }
+        SimShape::Box { half_extents_m: Vector3::new(size_x_m, size_y_m, size_z_m) / 2.0 }
     }
 
     pub(crate) fn shared_shape(&self) -> Result<SharedShape, SimError> {
@@ -75,21 +73,13 @@ impl SimShape {
                 positive("half_extents_m.y", h.y)?,
                 positive("half_extents_m.z", h.z)?,
             ),
-            SimShape::Cylinder {
-                half_height_m,
-                radius_m,
-            } => SharedShape::cylinder(
-                positive("half_height_m", *half_height_m)?,
-                positive("radius_m", *radius_m)?,
-            ),
+            SimShape::Cylinder { half_height_m, radius_m } => {
+                SharedShape::cylinder(positive("half_height_m", *half_height_m)?, positive("radius_m", *radius_m)?)
+            }
             SimShape::Sphere { radius_m } => SharedShape::ball(positive("radius_m", *radius_m)?),
-            SimShape::Capsule {
-                half_height_m,
-                radius_m,
-            } => SharedShape::capsule_y(
-                positive("half_height_m", *half_height_m)?,
-                positive("radius_m", *radius_m)?,
-            ),
+            SimShape::Capsule { half_height_m, radius_m } => {
+                SharedShape::capsule_y(positive("half_height_m", *half_height_m)?, positive("radius_m", *radius_m)?)
+            }
             SimShape::ConvexHull { points_m } => {
                 let pts: Vec<_> = points_m.iter().map(vec_to_glam).collect();
                 SharedShape::convex_hull(&pts).ok_or_else(|| SimError::Invalid {
@@ -181,18 +171,11 @@ impl SimObject {
         let unit = shape.mass_properties(1.0);
         let unit_mass = unit.mass();
         if !(unit_mass.is_finite() && unit_mass > 0.0) {
-            return Err(SimError::Invalid {
-                field: "object.shape".into(),
-                message: "the shape has no volume".into(),
-            });
+            return Err(SimError::Invalid { field: "object.shape".into(), message: "the shape has no volume".into() });
         }
         let scale = self.mass_kg / unit_mass;
         let inertia_shape = mat_from_glam(&unit.reconstruct_inertia_matrix()) * scale;
-        let r = self
-            .body_from_shape
-            .rotation
-            .to_rotation_matrix()
-            .into_inner();
+        let r = self.body_from_shape.rotation.to_rotation_matrix().into_inner();
         let centroid_body = self.body_from_shape * Point3::from(vec_from_glam(unit.local_com));
         Ok(MassModel {
             mass_kg: self.mass_kg,
@@ -227,11 +210,7 @@ impl MassModel {
     /// (twice the kinetic energy). For a unit rotation about an axis this is
     /// the moment of inertia about that axis (parallel-axis theorem included).
     #[must_use]
-    pub fn effective_inertia(
-        &self,
-        world_from_body: &Isometry3<f64>,
-        twist_world: &SpatialTwist,
-    ) -> f64 {
+    pub fn effective_inertia(&self, world_from_body: &Isometry3<f64>, twist_world: &SpatialTwist) -> f64 {
         let com_world = (world_from_body * Point3::from(self.com_body)).coords;
         let r = world_from_body.rotation.to_rotation_matrix().into_inner();
         let inertia_world = r * self.inertia_com_body * r.transpose();
@@ -255,15 +234,8 @@ mod tests {
         let edge = SpatialTwist::rotation_about(Vector3::y(), Vector3::new(-0.15, 0.0, -0.05));
         assert!((mm.effective_inertia(&Isometry3::identity(), &edge) - 0.1 / 3.0).abs() < 1e-12);
         // door handle: box x in [0, 0.2], about the z axis through the origin
-        let handle = SimObject::new(
-            SimShape::cuboid(0.2, 0.04, 0.03),
-            0.3,
-            Isometry3::identity(),
-        )
-        .with_body_from_shape(Isometry3::from_parts(
-            Translation3::new(0.1, 0.0, 0.0),
-            Default::default(),
-        ));
+        let handle = SimObject::new(SimShape::cuboid(0.2, 0.04, 0.03), 0.3, Isometry3::identity())
+            .with_body_from_shape(Isometry3::from_parts(Translation3::new(0.1, 0.0, 0.0), Default::default()));
         let mm = handle.mass_model().unwrap();
         let hinge = SpatialTwist::rotation_about(-Vector3::z(), Vector3::zeros());
         let expected = 0.3 * (0.04 + 0.0016) / 12.0 + 0.3 * 0.01;

@@ -87,7 +87,7 @@ pub struct RolloutSpec {
 pub struct RolloutSample {
     /// Simulated time, s.
     pub t_s: f64,
-    /// Motion coordinate.
+    /// Motion coordinate (from the pose, [`TaskScrew::displacement`]).
     pub s: f64,
     /// Its rate.
     pub s_rate: f64,
@@ -135,22 +135,14 @@ pub fn zero_crossing(samples: &[(f64, f64)]) -> Option<f64> {
 }
 
 /// The joint coordinate of the first hinge or slide at `pose`, from the start pose.
-fn joint_coordinate(
-    supports: &[Support],
-    pose0: &Isometry3<f64>,
-    pose: &Isometry3<f64>,
-) -> Option<f64> {
+fn joint_coordinate(supports: &[Support], pose0: &Isometry3<f64>, pose: &Isometry3<f64>) -> Option<f64> {
     supports.iter().find_map(|s| match s {
-        Support::Hinge {
-            axis, angle_rad, ..
-        } => {
+        Support::Hinge { axis, angle_rad, .. } => {
             let q: UnitQuaternion<f64> = pose.rotation * pose0.rotation.inverse();
             let a = axis.normalize();
             Some(angle_rad + 2.0 * q.imag().dot(&a).atan2(q.w))
         }
-        Support::Slide {
-            axis, position_m, ..
-        } => {
+        Support::Slide { axis, position_m, .. } => {
             let d = (pose * Point3::origin()) - (pose0 * Point3::origin());
             Some(position_m + d.dot(&axis.normalize()))
         }
@@ -162,11 +154,7 @@ fn joint_coordinate(
 /// solve at the simulated pose: `coordinate` is the first hinge's or slide's
 /// joint coordinate, or the task coordinate `s` without joints; `None` (no
 /// admissible loads) ends the rollout.
-pub fn rollout<F>(
-    spec: &RolloutSpec,
-    settings: &RolloutSettings,
-    mut loads_at: F,
-) -> Result<RolloutReport, SimError>
+pub fn rollout<F>(spec: &RolloutSpec, settings: &RolloutSettings, mut loads_at: F) -> Result<RolloutReport, SimError>
 where
     F: FnMut(&Isometry3<f64>, f64) -> Option<Vec<FingerLoad>>,
 {
@@ -208,11 +196,7 @@ where
     let mut loads: Vec<FingerLoad> = Vec::new();
     let (mut solves, mut slow_for, mut steps) = (0usize, 0usize, 0usize);
     let mut ended_by = "max_duration";
-    let mut samples = vec![RolloutSample {
-        t_s: 0.0,
-        s,
-        s_rate: 0.0,
-    }];
+    let mut samples = vec![RolloutSample { t_s: 0.0, s, s_rate: 0.0 }];
     let mut stop_s = s;
     while steps < max_steps {
         if steps % settings.resolve_every_steps == 0 {
@@ -231,19 +215,11 @@ where
         world.step()?;
         steps += 1;
         let rate = spec.task.power(&world.twist());
-        s += rate * dt;
+        s = spec.s_start + spec.task.displacement(&pose0, &world.pose());
         if steps % sample_steps == 0 {
-            samples.push(RolloutSample {
-                t_s: steps as f64 * dt,
-                s,
-                s_rate: rate,
-            });
+            samples.push(RolloutSample { t_s: steps as f64 * dt, s, s_rate: rate });
         }
-        slow_for = if rate.abs() < settings.stop_speed {
-            slow_for + 1
-        } else {
-            0
-        };
+        slow_for = if rate.abs() < settings.stop_speed { slow_for + 1 } else { 0 };
         if slow_for == 1 {
             stop_s = s;
         }
@@ -256,11 +232,7 @@ where
         stop_s = s;
     }
     let unit = spec.task.coordinate_unit();
-    let tol = if spec.task.pitch_m.is_none() {
-        settings.tolerances.stop_rad
-    } else {
-        settings.tolerances.stop_m
-    };
+    let tol = if spec.task.pitch_m.is_none() { settings.tolerances.stop_rad } else { settings.tolerances.stop_m };
     let stop_error = spec.predicted_stop_s.map(|p| stop_s - p);
     let (kind, reason) = match (ended_by, spec.predicted_stop_s, stop_error) {
         ("settled", Some(p), Some(e)) if e.abs() <= tol => {

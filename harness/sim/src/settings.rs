@@ -16,8 +16,10 @@ pub struct Tolerances {
     pub slip_m: f64,
     /// Largest separation (motion along the contact normal, out of contact) over the horizon, m. Default 1e-3.
     pub separation_m: f64,
-    /// Displacement along the task below which the object "did not move in
-    /// the task direction" (rad for a pure-moment task, m otherwise). Default 1e-6.
+    /// Displacement along the task over the horizon below which the object
+    /// "did not move in the task direction" (rad for a pure-moment task, m
+    /// otherwise). Default 1e-4: above the settling of rapier's soft contacts
+    /// under the finger loads (about 2e-5 rad seen on the cuboid lying flat).
     pub motion: f64,
     /// Largest error of a rollout's stop against the predicted zero crossing
     /// of `eta`, rad (pure-moment tasks). Default 0.5 degree.
@@ -32,7 +34,7 @@ impl Default for Tolerances {
             accel_rel: 0.05,
             slip_m: 1e-3,
             separation_m: 1e-3,
-            motion: 1e-6,
+            motion: 1e-4,
             stop_rad: 0.5_f64.to_radians(),
             stop_m: 1e-3,
         }
@@ -94,32 +96,18 @@ impl SimSettings {
 
     /// Checks the settings; returns the step counts of the horizon and of the acceleration window.
     pub fn validate(&self) -> Result<(usize, usize), SimError> {
-        let bad = |field: &str, message: String| {
-            Err(SimError::Invalid {
-                field: format!("settings.{field}"),
-                message,
-            })
-        };
+        let bad = |field: &str, message: String| Err(SimError::Invalid { field: format!("settings.{field}"), message });
         if !(self.dt_s.is_finite() && self.dt_s > 0.0) {
             return bad("dt_s", format!("must be finite and > 0, got {}", self.dt_s));
         }
         if !(self.horizon_s.is_finite() && self.horizon_s >= self.dt_s) {
-            return bad(
-                "horizon_s",
-                format!(
-                    "must be at least one step ({} s), got {}",
-                    self.dt_s, self.horizon_s
-                ),
-            );
+            return bad("horizon_s", format!("must be at least one step ({} s), got {}", self.dt_s, self.horizon_s));
         }
         if !(self.accel_window_s.is_finite()
             && self.accel_window_s >= self.dt_s
             && self.accel_window_s <= self.horizon_s)
         {
-            return bad(
-                "accel_window_s",
-                format!("must lie in [dt_s, horizon_s], got {}", self.accel_window_s),
-            );
+            return bad("accel_window_s", format!("must lie in [dt_s, horizon_s], got {}", self.accel_window_s));
         }
         if self.solver_iterations == 0 {
             return bad("solver_iterations", "must be at least 1".into());

@@ -56,11 +56,7 @@ impl CombineRule {
             CombineRule::ClampedSum => 4,
             CombineRule::GeometricMean => 5,
         };
-        let rule = if rank(self) >= rank(other) {
-            self
-        } else {
-            other
-        };
+        let rule = if rank(self) >= rank(other) { self } else { other };
         match rule {
             CombineRule::Average => (a + b) / 2.0,
             CombineRule::Min => a.min(b).abs(),
@@ -144,12 +140,7 @@ impl Support {
     /// A ground plane with the default combine rule.
     #[must_use]
     pub fn ground(point_m: Vector3<f64>, normal: Vector3<f64>, friction: f64) -> Self {
-        Support::Ground {
-            point_m,
-            normal,
-            friction,
-            combine_rule: CombineRule::default(),
-        }
+        Support::Ground { point_m, normal, friction, combine_rule: CombineRule::default() }
     }
 
     /// A hinge with a torsion spring and no damping or limits.
@@ -188,18 +179,12 @@ impl Support {
     /// coordinate at this pose. `Some((None, 0))` for a weld (no motion).
     pub(crate) fn joint_motion(&self) -> Option<(Option<SpatialTwist>, f64)> {
         match self {
-            Support::Hinge {
-                anchor_m,
-                axis,
-                angle_rad,
-                ..
-            } => Some((
-                Some(SpatialTwist::rotation_about(*axis, *anchor_m)),
-                *angle_rad,
-            )),
-            Support::Slide {
-                axis, position_m, ..
-            } => Some((Some(SpatialTwist::translation_along(*axis)), *position_m)),
+            Support::Hinge { anchor_m, axis, angle_rad, .. } => {
+                Some((Some(SpatialTwist::rotation_about(*axis, *anchor_m)), *angle_rad))
+            }
+            Support::Slide { axis, position_m, .. } => {
+                Some((Some(SpatialTwist::translation_along(*axis)), *position_m))
+            }
             Support::Weld => Some((None, 0.0)),
             _ => None,
         }
@@ -216,4 +201,6 @@ pub struct StickingContact {
     pub body_point_m: Vector3<f64>,
     /// The environment's normal at the contact, pointing INTO the object (world).
     pub normal_world: Vector3<f64>,
+    /// The friction coefficient the metric used for it (its cone `|f_t| <= mu f_n`).
+    pub friction: f64,
 }

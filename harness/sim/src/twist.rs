@@ -25,19 +25,13 @@ impl SpatialTwist {
     #[must_use]
     pub fn rotation_about(axis: Vector3<f64>, point_m: Vector3<f64>) -> Self {
         let a = axis.normalize();
-        Self {
-            linear: point_m.cross(&a),
-            angular: a,
-        }
+        Self { linear: point_m.cross(&a), angular: a }
     }
 
     /// A unit translation along `axis` (normalised).
     #[must_use]
     pub fn translation_along(axis: Vector3<f64>) -> Self {
-        Self {
-            linear: axis.normalize(),
-            angular: Vector3::zeros(),
-        }
+        Self { linear: axis.normalize(), angular: Vector3::zeros() }
     }
 
     /// The velocity of the point `x_m` (world) moving with this twist.
@@ -49,10 +43,7 @@ impl SpatialTwist {
     /// This twist scaled by `k`.
     #[must_use]
     pub fn scaled(&self, k: f64) -> Self {
-        Self {
-            linear: self.linear * k,
-            angular: self.angular * k,
-        }
+        Self { linear: self.linear * k, angular: self.angular * k }
     }
 }
 
@@ -70,26 +61,17 @@ pub struct TaskScrew {
 
 impl TaskScrew {
     /// A task screw; the direction is normalised.
-    pub fn new(
-        direction: Vector3<f64>,
-        point_m: Vector3<f64>,
-        pitch_m: Option<f64>,
-    ) -> Result<Self, SimError> {
+    pub fn new(direction: Vector3<f64>, point_m: Vector3<f64>, pitch_m: Option<f64>) -> Result<Self, SimError> {
         let n = direction.norm();
-        if !(n.is_finite() && n > 1e-12)
-            || !point_m.iter().all(|v| v.is_finite())
-            || pitch_m.is_some_and(|h| !h.is_finite())
-        {
+        let valid =
+            n.is_finite() && n > 1e-12 && point_m.iter().all(|v| v.is_finite()) && pitch_m.is_none_or(f64::is_finite);
+        if !valid {
             return Err(SimError::Invalid {
                 field: "task".into(),
                 message: "direction must be finite and non-zero, point and pitch finite".into(),
             });
         }
-        Ok(Self {
-            direction: direction / n,
-            point_m,
-            pitch_m,
-        })
+        Ok(Self { direction: direction / n, point_m, pitch_m })
     }
 
     /// A pure moment about `direction` (`h = inf`); `point_m` locates the axis
@@ -121,6 +103,29 @@ impl TaskScrew {
         f.dot(&twist.linear) + m.dot(&twist.angular)
     }
 
+    /// The task coordinate of the rigid displacement from `world_from_body0`
+    /// to `world_from_body`: `l·d_q + h l·phi` (`l·phi` for `h = inf`), with
+    /// `phi` the rotation vector and `d_q` the displacement of the body point
+    /// that started at `q`. Exact for rotations about the task axis (pure
+    /// moment) and for translations (pure force); first order otherwise.
+    #[must_use]
+    pub fn displacement(
+        &self,
+        world_from_body0: &nalgebra::Isometry3<f64>,
+        world_from_body: &nalgebra::Isometry3<f64>,
+    ) -> f64 {
+        let l = self.direction;
+        let phi = (world_from_body.rotation * world_from_body0.rotation.inverse()).scaled_axis();
+        match self.pitch_m {
+            None => l.dot(&phi),
+            Some(h) => {
+                let q = nalgebra::Point3::from(self.point_m);
+                let d_q = (world_from_body * (world_from_body0.inverse() * q)) - q;
+                l.dot(&d_q) + h * l.dot(&phi)
+            }
+        }
+    }
+
     /// Unit of the motion coordinate: `"rad"` for a pure moment, `"m"` otherwise.
     #[must_use]
     pub fn coordinate_unit(&self) -> &'static str {
@@ -140,13 +145,10 @@ impl TaskScrew {
         let l = self.direction;
         let raw = match self.pitch_m {
             None => SpatialTwist::rotation_about(l, self.point_m),
-            Some(h) if h == 0.0 => SpatialTwist::translation_along(l),
+            Some(0.0) => SpatialTwist::translation_along(l),
             Some(h) => {
                 let r = SpatialTwist::rotation_about(l, self.point_m);
-                SpatialTwist {
-                    linear: r.linear + l * h,
-                    angular: r.angular,
-                }
+                SpatialTwist { linear: r.linear + l * h, angular: r.angular }
             }
         };
         normalise_to_unit_power(self, raw)
@@ -154,10 +156,7 @@ impl TaskScrew {
 }
 
 /// Scales `twist` so that the unit task wrench does unit power on it.
-pub(crate) fn normalise_to_unit_power(
-    task: &TaskScrew,
-    twist: SpatialTwist,
-) -> Option<SpatialTwist> {
+pub(crate) fn normalise_to_unit_power(task: &TaskScrew, twist: SpatialTwist) -> Option<SpatialTwist> {
     let p = task.power(&twist);
     let size = twist.linear.norm().max(twist.angular.norm());
     (p.abs() > 1e-9 * size.max(1e-12)).then(|| twist.scaled(1.0 / p))
@@ -170,8 +169,7 @@ mod tests {
     #[test]
     fn power_of_a_moment_is_the_rotation_rate_about_its_axis() {
         let t = TaskScrew::moment(-Vector3::z(), Vector3::zeros()).unwrap();
-        let tw =
-            SpatialTwist::rotation_about(Vector3::z(), Vector3::new(0.3, 0.0, 0.0)).scaled(2.0);
+        let tw = SpatialTwist::rotation_about(Vector3::z(), Vector3::new(0.3, 0.0, 0.0)).scaled(2.0);
         assert!((t.power(&tw) + 2.0).abs() < 1e-12);
         let f = TaskScrew::force(Vector3::x(), Vector3::new(0.0, 0.0, 0.05)).unwrap();
         // rotation about y through the origin moves the point q = (0, 0, 0.05) along +x

@@ -121,6 +121,27 @@ pub struct StickingReport {
     pub max_separation_m: f64,
 }
 
+/// The environment force that the sticking contacts must supply for the
+/// object to accelerate from rest at `eta / I_eff` along the constrained
+/// motion (Newton: `m a_com - f_fingers - m g`). The metric balances forces
+/// quasi-statically: this force differs from the metric's by the inertial
+/// term `m a_com`, and may leave the friction cone the metric kept it in.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DynamicReaction {
+    /// The required total environment force (world), N.
+    pub force_world_n: Vector3<f64>,
+    /// Its component along the contacts' normal (into the object), N.
+    pub normal_n: f64,
+    /// Its tangential magnitude, N.
+    pub tangential_n: f64,
+    /// `tangential / normal` (infinite when the normal force is not positive).
+    pub friction_ratio: f64,
+    /// The smallest friction coefficient of the sticking contacts.
+    pub friction: f64,
+    /// The same ratio of the metric's environment force, when given.
+    pub model_friction_ratio: Option<f64>,
+}
+
 /// The figures of a disagreement between the metric's model and the physics.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Disagreement {
@@ -138,6 +159,10 @@ pub struct Disagreement {
     pub model_environment_force_along_task_n: Option<f64>,
     /// The simulated environment force along the task direction (momentum balance over the window), N.
     pub sim_environment_force_along_task_n: f64,
+    /// For a quasi-static disagreement: `|f_t| / f_n` the sticking contacts need to follow the motion.
+    pub required_friction_ratio: Option<f64>,
+    /// Their friction coefficient.
+    pub friction: Option<f64>,
 }
 
 /// The report of one pose.
@@ -181,6 +206,8 @@ pub struct PoseReport {
     pub max_separation_m: f64,
     /// Environment force over the window (momentum balance), world, N.
     pub sim_environment_force_world_n: Vector3<f64>,
+    /// Where sticking contacts hold a constrained motion: the reaction they must supply.
+    pub dynamic_reaction: Option<DynamicReaction>,
     /// Present for `model_disagrees`, and for sliding contacts whatever the verdict.
     pub disagreement: Option<Disagreement>,
     /// Wall time of the simulation, µs.
@@ -195,10 +222,7 @@ pub(crate) fn constraint_of(
     world_from_body: &Isometry3<f64>,
     motion: Option<SpatialTwist>,
 ) -> (Constraint, Option<SpatialTwist>) {
-    if let Some((joint, twist)) = supports
-        .iter()
-        .find_map(|s| s.joint_motion().map(|(t, _)| (s, t)))
-    {
+    if let Some((joint, twist)) = supports.iter().find_map(|s| s.joint_motion().map(|(t, _)| (s, t))) {
         let kind = match joint {
             Support::Hinge { .. } => Constraint::Hinge,
             Support::Slide { .. } => Constraint::Slide,
@@ -206,22 +230,14 @@ pub(crate) fn constraint_of(
         };
         return (kind, twist.and_then(|t| normalise_to_unit_power(task, t)));
     }
-    let points: Vec<Vector3<f64>> = sticking
-        .iter()
-        .map(|c| (world_from_body * Point3::from(c.body_point_m)).coords)
-        .collect();
-    let motion = motion
-        .and_then(|m| normalise_to_unit_power(task, m))
-        .or_else(|| {
-            edge_of(&points)
-                .filter(|(_, dir)| {
-                    task.pitch_m.is_none() && dir.cross(&task.direction).norm() < 1e-9
-                })
-                .and_then(|(p, dir)| {
-                    normalise_to_unit_power(task, SpatialTwist::rotation_about(dir, p))
-                })
-                .or_else(|| task.default_motion())
-        });
+    let points: Vec<Vector3<f64>> =
+        sticking.iter().map(|c| (world_from_body * Point3::from(c.body_point_m)).coords).collect();
+    let motion = motion.and_then(|m| normalise_to_unit_power(task, m)).or_else(|| {
+        edge_of(&points)
+            .filter(|(_, dir)| task.pitch_m.is_none() && dir.cross(&task.direction).norm() < 1e-9)
+            .and_then(|(p, dir)| normalise_to_unit_power(task, SpatialTwist::rotation_about(dir, p)))
+            .or_else(|| task.default_motion())
+    });
     let Some(m) = motion else {
         return (Constraint::Free, None);
     };
@@ -229,34 +245,19 @@ pub(crate) fn constraint_of(
         return (Constraint::Free, Some(m));
     }
     let scale = m.angular.norm() + m.linear.norm();
-    let all_fixed = points
-        .iter()
-        .all(|p| m.velocity_at(p).norm() <= 1e-9 * scale.max(1e-12) * (1.0 + p.norm()));
-    (
-        if all_fixed {
-            Constraint::StickingAxis
-        } else {
-            Constraint::SlidingContacts
-        },
-        Some(m),
-    )
+    let all_fixed = points.iter().all(|p| m.velocity_at(p).norm() <= 1e-9 * scale.max(1e-12) * (1.0 + p.norm()));
+    (if all_fixed { Constraint::StickingAxis } else { Constraint::SlidingContacts }, Some(m))
 }
 
 /// The line through the points when there are at least two and they are collinear.
 fn edge_of(points: &[Vector3<f64>]) -> Option<(Vector3<f64>, Vector3<f64>)> {
     let first = *points.first()?;
-    let far = points
-        .iter()
-        .map(|p| p - first)
-        .max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
+    let far = points.iter().map(|p| p - first).max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
     if far.norm() < 1e-9 {
         return None;
     }
     let dir = far.normalize();
-    points
-        .iter()
-        .all(|p| (p - first).cross(&dir).norm() < 1e-9)
-        .then_some((first, dir))
+    points.iter().all(|p| (p - first).cross(&dir).norm() < 1e-9).then_some((first, dir))
 }
 
 /// The rotation vector of a unit quaternion, rad.
@@ -270,10 +271,7 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
     let started = Instant::now();
     let (n_steps, n_window) = settings.validate()?;
     if !check.eta.is_finite() {
-        return Err(SimError::Invalid {
-            field: "eta".into(),
-            message: format!("must be finite, got {}", check.eta),
-        });
+        return Err(SimError::Invalid { field: "eta".into(), message: format!("must be finite, got {}", check.eta) });
     }
     let tol = settings.tolerances;
     let params = WorldParams {
@@ -286,31 +284,19 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
     let mut world = SimWorld::build(&check.object, &check.supports, &params)?;
     let pose0 = check.object.world_from_body;
     let com0 = world.com_world(&pose0);
-    let (constraint, motion) = constraint_of(
-        &check.task,
-        &check.supports,
-        &check.sticking,
-        &pose0,
-        check.motion,
-    );
+    let (constraint, motion) = constraint_of(&check.task, &check.supports, &check.sticking, &pose0, check.motion);
     let i_eff = motion.map(|m| world.mass.effective_inertia(&pose0, &m));
 
-    let start_points: Vec<Vector3<f64>> = check
-        .sticking
-        .iter()
-        .map(|c| (pose0 * Point3::from(c.body_point_m)).coords)
-        .collect();
+    let start_points: Vec<Vector3<f64>> =
+        check.sticking.iter().map(|c| (pose0 * Point3::from(c.body_point_m)).coords).collect();
     let mut sticking: Vec<StickingReport> = check
         .sticking
         .iter()
-        .map(|c| StickingReport {
-            name: c.name.clone(),
-            max_slip_m: 0.0,
-            max_separation_m: 0.0,
-        })
+        .map(|c| StickingReport { name: c.name.clone(), max_slip_m: 0.0, max_separation_m: 0.0 })
         .collect();
-    let (mut s, mut s_rate_window) = (0.0, 0.0);
+    let (mut s, mut s_rate_window) = (0.0_f64, 0.0);
     let mut finger_impulse = Vector3::zeros();
+    let finger_force0 = crate::load::resultant(&check.loads, &pose0, &com0).0;
     let mut v_com_window = Vector3::zeros();
     for k in 1..=n_steps {
         let f = world.apply(&check.loads);
@@ -320,18 +306,13 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         world.step()?;
         let tw = world.twist();
         let rate = check.task.power(&tw);
-        s += rate * settings.dt_s;
         let pose = world.pose();
+        s = check.task.displacement(&pose0, &pose);
         if k == n_window {
             s_rate_window = rate;
             v_com_window = tw.velocity_at(&world.com_world(&pose));
         }
-        for ((c, p0), rep) in check
-            .sticking
-            .iter()
-            .zip(&start_points)
-            .zip(sticking.iter_mut())
-        {
+        for ((c, p0), rep) in check.sticking.iter().zip(&start_points).zip(sticking.iter_mut()) {
             let d = (pose * Point3::from(c.body_point_m)).coords - p0;
             let n = c.normal_world.normalize();
             let along = d.dot(&n);
@@ -343,26 +324,37 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
     let t_window = n_window as f64 * settings.dt_s;
     let horizon = n_steps as f64 * settings.dt_s;
     let accel_measured = s_rate_window / t_window;
-    let gravity_force = if world.gravity_on {
-        settings.gravity_world * world.mass.mass_kg
-    } else {
-        Vector3::zeros()
-    };
-    let sim_env_force =
-        world.mass.mass_kg * v_com_window / t_window - finger_impulse / t_window - gravity_force;
+    let gravity_force = if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
+    let sim_env_force = world.mass.mass_kg * v_com_window / t_window - finger_impulse / t_window - gravity_force;
     let max_slip_m = sticking.iter().map(|r| r.max_slip_m).fold(0.0, f64::max);
-    let max_separation_m = sticking
-        .iter()
-        .map(|r| r.max_separation_m)
-        .fold(0.0, f64::max);
+    let max_separation_m = sticking.iter().map(|r| r.max_separation_m).fold(0.0, f64::max);
 
     let model_accel = i_eff.filter(|i| *i > 0.0).map(|i| check.eta / i);
-    let constrained = matches!(
-        constraint,
-        Constraint::Hinge | Constraint::Slide | Constraint::StickingAxis
-    );
+    let constrained = matches!(constraint, Constraint::Hinge | Constraint::Slide | Constraint::StickingAxis);
     let accel_predicted = if constrained { model_accel } else { None };
     let rel = |pred: f64| (accel_measured - pred).abs() / pred.abs().max(1e-12);
+    let dynamic_reaction = match (constraint, motion, accel_predicted) {
+        (Constraint::StickingAxis, Some(m), Some(a)) => {
+            let a_com = m.velocity_at(&com0) * a;
+            let force = world.mass.mass_kg * a_com - finger_force0 - gravity_force;
+            let n = check.sticking[0].normal_world.normalize();
+            let ratio = |f: &Vector3<f64>| {
+                let fn_ = f.dot(&n);
+                let ft = (f - n * fn_).norm();
+                (fn_, ft, if fn_ > 0.0 { ft / fn_ } else { f64::INFINITY })
+            };
+            let (normal_n, tangential_n, friction_ratio) = ratio(&force);
+            Some(DynamicReaction {
+                force_world_n: force,
+                normal_n,
+                tangential_n,
+                friction_ratio,
+                friction: check.sticking.iter().map(|c| c.friction).fold(f64::INFINITY, f64::min),
+                model_friction_ratio: check.model_environment_force_world_n.map(|f| ratio(&f).2),
+            })
+        }
+        _ => None,
+    };
     let accel_rel_error = accel_predicted.map(rel);
     let moved = s > tol.motion;
     let unit = check.task.coordinate_unit();
@@ -381,6 +373,8 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
             sim_displacement: s,
             model_environment_force_along_task_n: check.model_environment_force_world_n.map(|f| f.dot(&check.task.direction)),
             sim_environment_force_along_task_n: sim_env_force.dot(&check.task.direction),
+            required_friction_ratio: None,
+            friction: None,
         };
         let figures = format!(
             "model: eta/I = {model:.4} {unit}/s², displacement {:.3e} {unit}; simulation: {accel_measured:.4} {unit}/s², {s:.3e} {unit}; \
@@ -390,23 +384,11 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
             d.sim_environment_force_along_task_n
         );
         disagreement = Some(d);
-        let agrees = if eta > 0.0 {
-            moved && rel(model) <= tol.accel_rel
-        } else {
-            !moved
-        };
+        let agrees = if eta > 0.0 { moved && rel(model) <= tol.accel_rel } else { !moved };
         if agrees {
-            (
-                VerdictKind::Pass,
-                format!(
-                    "sliding contacts, yet the simulation agrees with eta = {eta:.4}: {figures}"
-                ),
-            )
+            (VerdictKind::Pass, format!("sliding contacts, yet the simulation agrees with eta = {eta:.4}: {figures}"))
         } else {
-            (
-                VerdictKind::ModelDisagrees,
-                format!("eta = {eta:.4} but the contacts must slide: {figures}"),
-            )
+            (VerdictKind::ModelDisagrees, format!("eta = {eta:.4} but the contacts must slide: {figures}"))
         }
     } else if eta > 0.0 {
         let mut problems = Vec::new();
@@ -426,11 +408,7 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
             }
         }
         if max_slip_m > tol.slip_m {
-            problems.push(format!(
-                "sticking contacts slipped {:.3} mm > {:.3} mm",
-                max_slip_m * 1e3,
-                tol.slip_m * 1e3
-            ));
+            problems.push(format!("sticking contacts slipped {:.3} mm > {:.3} mm", max_slip_m * 1e3, tol.slip_m * 1e3));
         }
         if max_separation_m > tol.separation_m {
             problems.push(format!(
@@ -441,10 +419,9 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         }
         if problems.is_empty() {
             let accel = match (accel_predicted, accel_rel_error) {
-                (Some(p), Some(e)) => format!(
-                    ", acceleration {accel_measured:.4} vs eta/I = {p:.4} {unit}/s² ({:.2}%)",
-                    e * 100.0
-                ),
+                (Some(p), Some(e)) => {
+                    format!(", acceleration {accel_measured:.4} vs eta/I = {p:.4} {unit}/s² ({:.2}%)", e * 100.0)
+                }
                 _ => String::new(),
             };
             (
@@ -455,16 +432,48 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
                     max_separation_m * 1e3
                 ),
             )
-        } else {
+        } else if let Some(dr) = dynamic_reaction.as_ref().filter(|d| d.friction_ratio > d.friction) {
+            let model = model_accel.unwrap_or(0.0);
+            disagreement = Some(Disagreement {
+                assumption: "the metric balances forces quasi-statically; accelerating at eta/I from rest adds the inertial force \
+                             m a_com, which takes the sticking contacts' force out of their friction cone"
+                    .into(),
+                model_accel: model,
+                sim_accel: accel_measured,
+                model_displacement: 0.5 * model * horizon * horizon,
+                sim_displacement: s,
+                model_environment_force_along_task_n: check.model_environment_force_world_n.map(|f| f.dot(&check.task.direction)),
+                sim_environment_force_along_task_n: sim_env_force.dot(&check.task.direction),
+                required_friction_ratio: Some(dr.friction_ratio),
+                friction: Some(dr.friction),
+            });
             (
-                VerdictKind::Fail,
-                format!("eta = {eta:.4} > 0 but {}", problems.join("; ")),
+                VerdictKind::ModelDisagrees,
+                format!(
+                    "eta = {eta:.4} > 0 but {}: following the motion at eta/I needs |f_t|/f_n = {:.3} at the sticking contacts \
+                     (the metric's quasi-static forces: {}) > mu = {:.3}",
+                    problems.join("; "),
+                    dr.friction_ratio,
+                    dr.model_friction_ratio.map_or("n/a".to_string(), |r| format!("{r:.3}")),
+                    dr.friction
+                ),
             )
+        } else {
+            (VerdictKind::Fail, format!("eta = {eta:.4} > 0 but {}", problems.join("; ")))
         }
     } else if moved {
-        (VerdictKind::Fail, format!("eta = {eta:.4} <= 0 but the object moved {s:.3e} {unit} in the task direction (> {:.1e})", tol.motion))
+        (
+            VerdictKind::Fail,
+            format!(
+                "eta = {eta:.4} <= 0 but the object moved {s:.3e} {unit} in the task direction (> {:.1e})",
+                tol.motion
+            ),
+        )
     } else {
-        (VerdictKind::Pass, format!("eta = {eta:.4} <= 0 and the object did not move in the task direction ({s:.3e} {unit})"))
+        (
+            VerdictKind::Pass,
+            format!("eta = {eta:.4} <= 0 and the object did not move in the task direction ({s:.3e} {unit})"),
+        )
     };
 
     Ok(PoseReport {
@@ -487,6 +496,7 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         max_slip_m,
         max_separation_m,
         sim_environment_force_world_n: sim_env_force,
+        dynamic_reaction,
         disagreement,
         wall_us: started.elapsed().as_secs_f64() * 1e6,
     })

@@ -45,11 +45,6 @@ pub struct Verdict {
 impl Verdict {
     pub(crate) fn new(kind: VerdictKind, reason: String, expected: Option<VerdictKind>) -> Self {
         let as_expected = kind == expected.unwrap_or(VerdictKind::Pass);
-        Self {
-            kind,
-            reason,
-            expected,
-            as_expected,
-        }
+        Self { kind, reason, expected, as_expected }
     }
 }

@@ -14,8 +14,8 @@
 
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use rapier3d_f64::dynamics::{
-    FrictionModel, GenericJointBuilder, JointAxesMask, JointAxis, MassProperties, MotorModel,
-    RigidBodyBuilder, RigidBodyHandle,
+    FrictionModel, GenericJointBuilder, JointAxesMask, JointAxis, MassProperties, MotorModel, RigidBodyBuilder,
+    RigidBodyHandle,
 };
 use rapier3d_f64::geometry::{ColliderBuilder, SharedShape};
 use rapier3d_f64::pipeline::PhysicsWorld;
@@ -46,9 +46,8 @@ pub(crate) struct SimWorld {
 
 /// The rotation taking `+x` to `axis` (the joint frames' principal axis is x).
 fn frame_rotation(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
-    })
+    UnitQuaternion::rotation_between(&Vector3::x(), axis)
+        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
 }
 
 fn unit_axis(axis: &Vector3<f64>, field: String) -> Result<Vector3<f64>, SimError> {
@@ -56,19 +55,12 @@ fn unit_axis(axis: &Vector3<f64>, field: String) -> Result<Vector3<f64>, SimErro
     if n.is_finite() && n > 1e-12 {
         Ok(axis / n)
     } else {
-        Err(SimError::Invalid {
-            field,
-            message: "must be a finite, non-zero vector".into(),
-        })
+        Err(SimError::Invalid { field, message: "must be a finite, non-zero vector".into() })
     }
 }
 
 impl SimWorld {
-    pub fn build(
-        object: &SimObject,
-        supports: &[Support],
-        params: &WorldParams,
-    ) -> Result<Self, SimError> {
+    pub fn build(object: &SimObject, supports: &[Support], params: &WorldParams) -> Result<Self, SimError> {
         let mass = object.mass_model()?;
         let mut world = PhysicsWorld::new();
         world.gravity = vec_to_glam(&params.gravity_world);
@@ -104,8 +96,7 @@ impl SimWorld {
 
         let mut anchor = None;
         for (i, support) in supports.iter().enumerate() {
-            let mut anchor_body =
-                || *anchor.get_or_insert_with(|| world.insert_body(RigidBodyBuilder::fixed()));
+            let mut anchor_body = || *anchor.get_or_insert_with(|| world.insert_body(RigidBodyBuilder::fixed()));
             let friction_ok = |mu: f64| {
                 if mu.is_finite() && mu >= 0.0 {
                     Ok(mu)
@@ -117,12 +108,7 @@ impl SimWorld {
                 }
             };
             match support {
-                Support::Ground {
-                    point_m,
-                    normal,
-                    friction,
-                    combine_rule,
-                } => {
+                Support::Ground { point_m, normal, friction, combine_rule } => {
                     let n = unit_axis(normal, format!("supports[{i}].normal"))?;
                     let collider = ColliderBuilder::new(SharedShape::halfspace(vec_to_glam(&n)))
                         .position(pose_to_glam(&Isometry3::from_parts(
@@ -135,12 +121,7 @@ impl SimWorld {
                     let parent = anchor_body();
                     world.insert_collider(collider, Some(parent));
                 }
-                Support::StaticShape {
-                    shape,
-                    world_from_shape,
-                    friction,
-                    combine_rule,
-                } => {
+                Support::StaticShape { shape, world_from_shape, friction, combine_rule } => {
                     let collider = ColliderBuilder::new(shape.shared_shape()?)
                         .position(pose_to_glam(world_from_shape))
                         .friction(friction_ok(*friction)?)
@@ -159,8 +140,7 @@ impl SimWorld {
                     limits_rad,
                 } => {
                     let a = unit_axis(axis, format!("supports[{i}].axis"))?;
-                    let world_from_frame1 =
-                        Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
+                    let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
                     // frame 2 is frame 1 turned by the current angle: rapier then reads the coordinate as `angle_rad`.
                     let turn = Isometry3::rotation_wrt_point(
                         UnitQuaternion::from_axis_angle(&Unit::new_unchecked(a), *angle_rad),
@@ -171,14 +151,12 @@ impl SimWorld {
                         .local_frame1(pose_to_glam(&world_from_frame1))
                         .local_frame2(pose_to_glam(&body_from_frame2));
                     if *stiffness_nm_per_rad != 0.0 || *damping_nms_per_rad != 0.0 {
-                        joint = joint
-                            .motor_model(JointAxis::AngX, MotorModel::ForceBased)
-                            .motor_position(
-                                JointAxis::AngX,
-                                *rest_angle_rad,
-                                *stiffness_nm_per_rad,
-                                *damping_nms_per_rad,
-                            );
+                        joint = joint.motor_model(JointAxis::AngX, MotorModel::ForceBased).motor_position(
+                            JointAxis::AngX,
+                            *rest_angle_rad,
+                            *stiffness_nm_per_rad,
+                            *damping_nms_per_rad,
+                        );
                     }
                     if let Some(l) = limits_rad {
                         joint = joint.limits(JointAxis::AngX, *l);
@@ -197,25 +175,19 @@ impl SimWorld {
                     ..
                 } => {
                     let a = unit_axis(axis, format!("supports[{i}].axis"))?;
-                    let world_from_frame1 =
-                        Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
-                    let shift = Isometry3::from_parts(
-                        Translation3::from(a * *position_m),
-                        UnitQuaternion::identity(),
-                    );
+                    let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
+                    let shift = Isometry3::from_parts(Translation3::from(a * *position_m), UnitQuaternion::identity());
                     let body_from_frame2 = world_from_body.inverse() * shift * world_from_frame1;
                     let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
                         .local_frame1(pose_to_glam(&world_from_frame1))
                         .local_frame2(pose_to_glam(&body_from_frame2));
                     if *stiffness_n_per_m != 0.0 || *damping_ns_per_m != 0.0 {
-                        joint = joint
-                            .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-                            .motor_position(
-                                JointAxis::LinX,
-                                *rest_position_m,
-                                *stiffness_n_per_m,
-                                *damping_ns_per_m,
-                            );
+                        joint = joint.motor_model(JointAxis::LinX, MotorModel::ForceBased).motor_position(
+                            JointAxis::LinX,
+                            *rest_position_m,
+                            *stiffness_n_per_m,
+                            *damping_ns_per_m,
+                        );
                     }
                     if let Some(l) = limits_m {
                         joint = joint.limits(JointAxis::LinX, *l);
@@ -232,13 +204,7 @@ impl SimWorld {
                 }
             }
         }
-        Ok(Self {
-            world,
-            body,
-            mass,
-            gravity_on,
-            time_s: 0.0,
-        })
+        Ok(Self { world, body, mass, gravity_on, time_s: 0.0 })
     }
 
     /// The object's pose.
@@ -257,10 +223,7 @@ impl SimWorld {
         let v_com = vec_from_glam(rb.linvel());
         let w = vec_from_glam(rb.angvel());
         let c = self.com_world(&self.pose());
-        SpatialTwist {
-            linear: v_com - w.cross(&c),
-            angular: w,
-        }
+        SpatialTwist { linear: v_com - w.cross(&c), angular: w }
     }
 
     /// Replaces the applied loads by `loads` at the current pose; returns the
@@ -286,20 +249,9 @@ impl SimWorld {
         self.world.step();
         self.time_s += self.world.integration_parameters.dt;
         let pose = self.pose();
-        let finite = pose
-            .translation
-            .vector
-            .iter()
-            .chain(pose.rotation.coords.iter())
-            .all(|v| v.is_finite());
+        let finite = pose.translation.vector.iter().chain(pose.rotation.coords.iter()).all(|v| v.is_finite());
         let tw = self.twist();
-        if !finite
-            || !tw
-                .linear
-                .iter()
-                .chain(tw.angular.iter())
-                .all(|v| v.is_finite())
-        {
+        if !finite || !tw.linear.iter().chain(tw.angular.iter()).all(|v| v.is_finite()) {
             return Err(SimError::Diverged {
                 time_s: self.time_s,
                 message: "the object's pose or velocity is not finite".into(),

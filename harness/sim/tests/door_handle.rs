@@ -1,0 +1,135 @@
+//! Door handle (SPEC section 5): a hinge at the origin of `{b}`, a torsion
+//! spring `k_t = 0.6 N·m/rad` as a force-based joint motor, weight neglected.
+//! The SOCP's optimal finger wrenches balance the spring exactly and add
+//! `eta` about `-z`, so the hinge sees `eta`: `theta'' = eta / I_hinge`.
+
+mod common;
+
+use common::*;
+use grasp_metric::prelude::*;
+use grasp_sim::*;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+#[test]
+fn eta_matches_the_closed_form_used_below() {
+    for x_c in [0.0, 0.05, 0.10, 0.15, 0.20] {
+        for deg in [0.0, 15.0, 30.0, 60.0] {
+            let (_, eta) = door_check(x_c, f64::to_radians(deg));
+            assert!((eta - door_eta_closed_form(x_c, deg.to_radians())).abs() < 1e-5, "x_c {x_c} theta {deg}: {eta}");
+        }
+    }
+}
+
+#[test]
+fn positive_eta_turns_the_handle_about_minus_z_at_eta_over_i_hinge() {
+    let settings = SimSettings::default();
+    let mut checked = 0;
+    for x_c in [0.0, 0.05, 0.10, 0.15, 0.20] {
+        for deg in (0..=60).step_by(5) {
+            let theta = f64::from(deg).to_radians();
+            let (check, eta) = door_check(x_c, theta);
+            if eta <= 0.0 {
+                continue;
+            }
+            let r = validate_pose(&check, &settings).unwrap();
+            assert_eq!(r.constraint, Constraint::Hinge);
+            assert!((r.effective_inertia.unwrap() - i_hinge()).abs() < 1e-12);
+            assert_eq!(r.verdict.kind, VerdictKind::Pass, "x_c {x_c} theta {deg}: {}", r.verdict.reason);
+            // turned about -z: the rotation vector points along -z
+            assert!(r.rotation_rad.z < 0.0 && r.rotation_rad.xy().norm() < 1e-9 * r.rotation_rad.z.abs().max(1.0));
+            let err = (r.accel_measured - eta / i_hinge()).abs() / (eta / i_hinge());
+            assert!(
+                err < 2e-3, // far inside the 5% tolerance: the force-based motor is the spring exactly
+                "x_c {x_c} theta {deg}: accel {} vs {}",
+                r.accel_measured,
+                eta / i_hinge()
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 50);
+}
+
+#[test]
+fn negative_eta_does_not_turn_the_handle_in_the_task_direction() {
+    // x_c = 0 crosses zero at 15.28 degrees
+    for deg in [16.0, 20.0, 40.0, 60.0] {
+        let (check, eta) = door_check(0.0, f64::to_radians(deg));
+        assert!(eta < 0.0);
+        let r = validate_pose(&check, &SimSettings::default()).unwrap();
+        assert_eq!(r.verdict.kind, VerdictKind::Pass, "{}", r.verdict.reason);
+        assert!(r.task_displacement < 0.0, "the spring wins: it turns back");
+    }
+}
+
+/// Negative control: the check can fail. The same optimal wrenches applied in
+/// the wrong frame (contact frames mirrored through the x-z plane, as if the
+/// fingers' `t` axis were flipped), or the spring given the wrong sign.
+#[test]
+fn wrong_frame_or_sign_fails_the_check() {
+    let (check, _) = door_check(0.10, 0.2);
+    // mirrored tangential force: each finger pushes the handle the wrong way
+    let mut mirrored = check.clone();
+    for load in &mut mirrored.loads {
+        load.wrench_contact[0] = -load.wrench_contact[0];
+    }
+    let r = validate_pose(&mirrored, &SimSettings::default()).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+    // wrench given in {b} instead of the contact frame
+    let mut wrong_frame = check.clone();
+    for load in &mut wrong_frame.loads {
+        load.body_from_contact = Isometry3::from_parts(load.body_from_contact.translation, UnitQuaternion::identity());
+    }
+    let r = validate_pose(&wrong_frame, &SimSettings::default()).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+    // the hinge spring pulling the wrong way: the acceleration is off by 2 k theta / I
+    let mut wrong_spring = check.clone();
+    wrong_spring.supports = vec![Support::hinge(Vector3::zeros(), -Vector3::z(), 0.2, -K_T, 0.0)];
+    let r = validate_pose(&wrong_spring, &SimSettings::default()).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+    assert!(r.accel_rel_error.unwrap() > 0.05);
+}
+
+#[test]
+fn the_x_c_0_rollout_stops_at_the_zero_crossing_of_eta() {
+    let predicted = 0.16 / K_T; // 15.28 degrees
+    let spec = RolloutSpec {
+        object: handle_object(0.0),
+        supports: vec![hinge_support(0.0)],
+        task: door_task(),
+        s_start: 0.0,
+        predicted_stop_s: Some(predicted),
+        expected: None,
+    };
+    let settings = MetricSettings::default();
+    let report = rollout(&spec, &RolloutSettings::default(), |_pose, theta| {
+        let problem = door_problem(0.0, theta);
+        let solution = solve(&problem, &settings).ok()?;
+        solution.eta?;
+        Some(loads_of(&solution, &problem))
+    })
+    .unwrap();
+    println!(
+        "rollout: stop {:.4} deg vs predicted {:.4} deg, {} after {:.3} s, {} solves, {:.0} ms wall",
+        report.simulated_stop_s.to_degrees(),
+        predicted.to_degrees(),
+        report.ended_by,
+        report.duration_s,
+        report.solves,
+        report.wall_us / 1e3
+    );
+    assert_eq!(report.verdict.kind, VerdictKind::Pass, "{}", report.verdict.reason);
+    assert_eq!(report.ended_by, "settled");
+    assert!(report.stop_error.unwrap().abs() < 0.5_f64.to_radians());
+    // the motion was monotone towards the stop: quasi-static, no overshoot beyond the tolerance
+    let max_s = report.samples.iter().map(|s| s.s).fold(f64::MIN, f64::max);
+    assert!(max_s < predicted + 0.5_f64.to_radians(), "overshoot to {} deg", max_s.to_degrees());
+}
+
+#[test]
+fn a_handle_shape_placed_off_the_body_origin_keeps_its_inertia() {
+    // the shape sits at x in [0, L]: its centroid is at L/2 from the hinge
+    let mm = handle_object(0.0).mass_model().unwrap();
+    assert!((mm.com_body - Vector3::new(0.1, 0.0, 0.0)).norm() < 1e-12);
+    let _ = Translation3::new(0.0, 0.0, 0.0);
+}
