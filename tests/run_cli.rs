@@ -1,1 +1,149 @@
-//! End-to-end tests of the harness binary.
+//! End-to-end tests of the `harness` binary: `run` and `validate` on the
+//! paper's scenarios, bad scenario files (exit 2 with file:line:column: field),
+//! no complete-looking results file after a failure, and the speed budget.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_harness"));
+    c.current_dir(root());
+    c
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("harness-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const DOOR: &str = "scenarios/door_handle.toml";
+
+/// Writes the door scenario with one textual replacement and runs it.
+fn run_bad(name: &str, from: &str, to: &str) -> (i32, String, PathBuf) {
+    let dir = tmp(name);
+    let text = std::fs::read_to_string(root().join(DOOR)).unwrap();
+    assert!(text.contains(from), "{from:?} not in the door scenario");
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, text.replacen(from, to, 1)).unwrap();
+    let out = dir.join("out");
+    let o = bin().args(["run", "--no-sim", "--no-log", "--out"]).arg(&out).arg(&file).output().unwrap();
+    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).to_string(), out)
+}
+
+fn assert_bad(name: &str, from: &str, to: &str, field: &str, line: usize) {
+    let (code, err, out) = run_bad(name, from, to);
+    assert_eq!(code, 2, "{name}: exit code {code}, stderr: {err}");
+    assert!(!err.contains("panicked"), "{name}: {err}");
+    let want = format!("bad.toml:{line}:");
+    assert!(err.contains(&want), "{name}: expected {want} in {err}");
+    assert!(err.contains(field), "{name}: expected field {field} in {err}");
+    assert!(!out.join("door_handle").join("results.json").exists(), "{name}: a results file was left");
+}
+
+fn line_of(pattern: &str) -> usize {
+    let text = std::fs::read_to_string(root().join(DOOR)).unwrap();
+    text.lines().position(|l| l.contains(pattern)).unwrap() + 1
+}
+
+#[test]
+fn bad_files_exit_2_naming_file_line_column_and_field() {
+    assert_bad("unknown", "mass = 0.3 ", "masss = 0.3 ", "object", line_of("mass = 0.3"));
+    assert_bad("type", "stiffness = 0.6 ", "stiffness = [0.6] ", "support[0].stiffness", line_of("stiffness = 0.6"));
+    assert_bad("missing", "steps = 60 ", "", "motion[0]", line_of("[[motion]]"));
+    assert_bad("negative_mass", "mass = 0.3 ", "mass = -0.3 ", "object.mass", line_of("mass = 0.3"));
+    assert_bad(
+        "off_surface",
+        "at = [\"x_c\", \"H/2\", 0.0]",
+        "at = [\"x_c\", 0.03, 0.0]",
+        "finger[0].at",
+        line_of("at = [\"x_c\", \"H/2\""),
+    );
+    assert_bad("non_finite", "fn_max = 20.0", "fn_max = nan", "finger[0].fn_max", line_of("fn_max = 20.0"));
+    assert_bad("empty_motion", "angle_deg = 60.0", "angle_deg = 0.0", "motion[0]", line_of("angle_deg = 60.0"));
+    assert_bad(
+        "asset",
+        "shape = { type = \"box\", size = [\"L\", \"H\", \"W\"], center = [\"L/2\", 0.0, 0.0] }",
+        "shape = { type = \"convex_mesh\", file = \"no_such_mesh.obj\" }",
+        "object.shape.file",
+        line_of("shape = { type = \"box\""),
+    );
+}
+
+#[test]
+fn no_motion_at_all_is_bad_input() {
+    let dir = tmp("nomotion");
+    let text = std::fs::read_to_string(root().join(DOOR)).unwrap();
+    let start = text.find("[[motion]]").unwrap();
+    let end = text.find("[[task]]").unwrap();
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, format!("{}{}", &text[..start], &text[end..])).unwrap();
+    let o = bin().arg("validate").arg(&file).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("bad.toml:") && err.contains("motion") && err.contains("empty"), "{err}");
+}
+
+#[test]
+fn run_writes_results_csv_plots_and_problems() {
+    let out = tmp("run");
+    let o =
+        bin().args(["run", "--no-sim", "--no-log", "--dump-problems", "--out"]).arg(&out).arg(DOOR).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("x_c=0.05/turn") && stdout.contains("global eta"), "{stdout}");
+    let dir = out.join("door_handle");
+    for f in ["results.json", "eta.csv", "eta.svg", "eta.png"] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    assert!(!out.join(".door_handle.partial").exists());
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    assert_eq!(v["scenario"], "door_handle");
+    let case = v["cases"].as_array().unwrap().iter().find(|c| c["id"] == "x_c=0.05/turn").unwrap();
+    assert_eq!(case["params"]["x_c"], 0.05);
+    assert_eq!(case["task"], "turn");
+    assert_eq!(case["poses"].as_array().unwrap().len(), 61);
+    assert_eq!(case["global"]["argmin"], 60);
+    assert_eq!(case["global"]["status"], "optimal");
+    let eta = case["global"]["eta"].as_f64().unwrap();
+    let want = 20.0 * (0.05 + 0.004) - 0.6 * 60f64.to_radians();
+    assert!((eta - want).abs() < 1e-5, "{eta} vs {want}");
+    // a dumped problem solves through `harness solve` to the same eta
+    let pose10 = dir.join("problems").join("x_c_0.05_turn").join("pose_010.toml");
+    let o = bin().args(["solve", "--json"]).arg(&pose10).output().unwrap();
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let from_file = s["eta"].as_f64().unwrap();
+    let from_run = case["poses"][10]["eta"].as_f64().unwrap();
+    assert!((from_file - from_run).abs() < 1e-9, "{from_file} vs {from_run}");
+    let png = std::fs::read(dir.join("eta.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+#[test]
+fn the_paper_scenarios_run_in_under_two_seconds() {
+    let out = tmp("speed");
+    let t = std::time::Instant::now();
+    let o = bin()
+        .args(["run", "--no-sim", "--no-log", "--out"])
+        .arg(&out)
+        .args([DOOR, "scenarios/cuboid_pivot.toml", "scenarios/cuboid_slide.toml"])
+        .output()
+        .unwrap();
+    let secs = t.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(0));
+    println!("harness run --no-sim --no-log over the three paper scenarios: {secs:.3} s");
+    assert!(secs < 2.0, "{secs} s");
+}
+
+#[test]
+fn validate_accepts_every_shipped_scenario() {
+    let o = bin().args(["validate", "scenarios"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(Path::new(&root().join("scenarios/drawer.toml")).is_file());
+}

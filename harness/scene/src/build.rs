@@ -157,7 +157,11 @@ pub(crate) fn build_model(
             return field_err(format!("{at}.steps"), "must be >= 1");
         }
         if magnitude == 0.0 {
-            return field_err(format!("{at}.magnitude"), "the segment does not move (magnitude 0)");
+            let field = if m.angle_deg.is_some() { "angle_deg" } else { "magnitude" };
+            return field_err(
+                format!("{at}.{field}"),
+                "the segment does not move (0): an empty motion has no poses to evaluate",
+            );
         }
         let wrench_pitch = m.wrench_pitch.as_ref().map(|p| r.pitch(p, &format!("{at}.wrench_pitch"))).transpose()?;
         let twist =

@@ -36,10 +36,19 @@ fn cuboid_edge_gives_its_two_vertices_and_the_ground_normal() {
     for k in [0usize, 1, 30, 50, 89, 90] {
         let alpha = (k as f64).to_radians();
         let p = compile_pose(m, &m.tasks[0], &poses[k]).unwrap();
-        assert_eq!(p.environment.len(), 2, "alpha = {k} deg: {:?}", p.environment.iter().map(|c| c.position()).collect::<Vec<_>>());
+        assert_eq!(
+            p.environment.len(),
+            2,
+            "alpha = {k} deg: {:?}",
+            p.environment.iter().map(|c| c.position()).collect::<Vec<_>>()
+        );
         assert_eq!((p.environment[0].name.as_str(), p.environment[1].name.as_str()), ("e1", "e2"));
         // the vertices of the pivot edge, in {b}, sorted by y
-        assert!(close(p.environment[0].position(), Vector3::new(-0.15, -0.1, -0.05)), "{}", p.environment[0].position());
+        assert!(
+            close(p.environment[0].position(), Vector3::new(-0.15, -0.1, -0.05)),
+            "{}",
+            p.environment[0].position()
+        );
         assert!(close(p.environment[1].position(), Vector3::new(-0.15, 0.1, -0.05)));
         // the ground normal +z (world) seen from {b}: the +x end is up, so world up
         // leans toward +x in {b}: R_bw z = Ry(alpha) z = (sin a, 0, cos a)
@@ -55,7 +64,8 @@ fn cuboid_edge_gives_its_two_vertices_and_the_ground_normal() {
 
 #[test]
 fn without_keep_the_resting_face_gives_four_points() {
-    let text = std::fs::read_to_string(scenario_path("cuboid_pivot.toml")).unwrap().replace("keep = \"motion_axis\"", "");
+    let text =
+        std::fs::read_to_string(scenario_path("cuboid_pivot.toml")).unwrap().replace("keep = \"motion_axis\"", "");
     let s = Scenario::parse(&text, &scenario_path("cuboid_pivot.toml")).unwrap();
     let m = &s.variants[0];
     let poses = s.poses(0);
@@ -65,7 +75,9 @@ fn without_keep_the_resting_face_gives_four_points() {
 
 #[test]
 fn dumped_problems_solve_to_the_same_numbers() {
-    for (file, poses) in [("door_handle.toml", vec![0, 10, 60]), ("cuboid_pivot.toml", vec![0, 50, 90]), ("cuboid_slide.toml", vec![50])] {
+    for (file, poses) in
+        [("door_handle.toml", vec![0, 10, 60]), ("cuboid_pivot.toml", vec![0, 50, 90]), ("cuboid_slide.toml", vec![50])]
+    {
         let s = Scenario::load(&scenario_path(file)).unwrap();
         let dir = std::env::temp_dir().join(format!("grasp-scene-roundtrip-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
