@@ -7,7 +7,7 @@ use grasp_scene::CaseResult;
 pub fn print_summary(scenario: &str, results: &[CaseResult], s_in_degrees: bool) {
     let unit = |s: f64| if s_in_degrees { format!("{:.1} deg", s.to_degrees()) } else { format!("{s:.4} m") };
     println!("{scenario}");
-    println!("  {:<28} {:>12} {:>20} {:<14} {}", "case", "global eta", "where", "status", "eta = 0 at");
+    println!("  {:<28} {:>12} {:>20} {:<14} eta = 0 at", "case", "global eta", "where", "status");
     for r in results {
         let (eta, at) = match (r.global.eta, r.global.argmin, r.global.first_infeasible) {
             (Some(e), Some(k), _) => (format!("{e:.4}"), format!("pose {k} ({})", unit(r.poses[k].s))),

@@ -242,6 +242,8 @@ enum Slot {
 /// The structure of the SOCP: equal structures share a sparsity pattern.
 #[derive(Clone, Debug, PartialEq)]
 struct Layout {
+    /// Task columns (1 for the metric: `eta`).
+    n_task: usize,
     /// Per contact (fingers then environment) and component.
     slots: Vec<[Slot; 6]>,
     /// `(contact, component)` of each eliminated free component.
@@ -255,10 +257,10 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(problem: &GraspProblem) -> Self {
+    fn new(problem: &GraspProblem, n_task: usize) -> Self {
         let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
         let with_manipulator: Vec<usize> = problem.manipulators.iter().map(|m| m.finger).collect();
-        let mut n_vars = 1; // eta
+        let mut n_vars = n_task; // eta (or the task coefficients)
         let mut slots = Vec::with_capacity(contacts.len());
         let mut free = Vec::new();
         let mut n_nonneg = 0;
@@ -320,7 +322,7 @@ impl Layout {
                 (m.finger, hi, lo)
             })
             .collect();
-        Self { slots, free, n_vars, n_eq: 6, n_nonneg, socs, manipulators }
+        Self { n_task, slots, free, n_vars, n_eq: 6, n_nonneg, socs, manipulators }
     }
 
     fn n_rows(&self) -> usize {
@@ -340,13 +342,39 @@ impl Layout {
     }
 }
 
+/// What is maximised: `objective . c` over wrenches `sum_j c_j basis_j`
+/// that the grasp can produce. The metric is one basis wrench (the task's
+/// unit wrench) with objective 1, so `c_0 = eta`.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct TaskSpec {
+    pub(crate) basis: Vec<Vector6<f64>>,
+    pub(crate) objective: Vec<f64>,
+}
+
+impl TaskSpec {
+    fn metric(problem: &GraspProblem) -> Self {
+        Self { basis: vec![problem.task.unit_wrench().to_vector()], objective: vec![1.0] }
+    }
+}
+
+/// How one task solve ended.
+pub(crate) enum Outcome {
+    /// The optimal `x` and the instance it solves.
+    Optimal(Vec<f64>, Box<Assembled>),
+    Infeasible,
+    Unbounded(Vec<String>),
+    Failure(String),
+}
+
 /// The numbers of one SOCP instance.
-struct Assembled {
+pub(crate) struct Assembled {
     layout: Layout,
     /// Adjoint of every contact.
     adjoints: Vec<Matrix6<f64>>,
     /// `-f_ext - sum of held components`, in `{b}`, unprojected.
     rhs_body: Vector6<f64>,
+    /// Objective weights of the task columns.
+    objective: Vec<f64>,
     a: CscMatrix<f64>,
     b: Vec<f64>,
 }
@@ -366,11 +394,13 @@ impl Triplets {
     }
 }
 
-fn assemble(problem: &GraspProblem, settings: &MetricSettings) -> Result<Assembled, Unbounded> {
-    let mut layout = Layout::new(problem);
+fn assemble(problem: &GraspProblem, settings: &MetricSettings, task: &TaskSpec) -> Result<Assembled, Unbounded> {
+    let mut layout = Layout::new(problem, task.basis.len());
     let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
     let adjoints: Vec<Matrix6<f64>> = contacts.iter().map(|c| wrench_adjoint(&c.body_from_contact)).collect();
-    let unit = problem.task.unit_wrench().to_vector();
+    // The direction the pre-check tests against the free span: the metric's
+    // unit wrench, or the objective's combination of the basis.
+    let unit: Vector6<f64> = task.basis.iter().zip(&task.objective).map(|(b, d)| b * *d).sum();
 
     // Projection onto the complement of the free components' span.
     let projection = if layout.free.is_empty() {
@@ -415,10 +445,12 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings) -> Result<Assembl
     let mut t = Triplets { rows: Vec::new(), cols: Vec::new(), vals: Vec::new() };
     let mut b = vec![0.0; n_rows];
     let n_eq = layout.n_eq;
-    // Equilibrium rows: P (G x - w_S eta) = P rhs.
-    let pu = &projection * DVector::from_column_slice(unit.as_slice());
-    for r in 0..n_eq {
-        t.push(r, 0, -pu[r]);
+    // Equilibrium rows: P (G x - sum_j basis_j c_j) = P rhs.
+    for (j, basis) in task.basis.iter().enumerate() {
+        let pb = &projection * DVector::from_column_slice(basis.as_slice());
+        for r in 0..n_eq {
+            t.push(r, j, -pb[r]);
+        }
     }
     for (ci, s) in layout.slots.iter().enumerate() {
         for (k, slot) in s.iter().enumerate() {
@@ -520,7 +552,7 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings) -> Result<Assembl
     }
     debug_assert_eq!(row, n_rows);
     let a = CscMatrix::new_from_triplets(n_rows, layout.n_vars, t.rows, t.cols, t.vals);
-    Ok(Assembled { layout, adjoints, rhs_body, a, b })
+    Ok(Assembled { layout, adjoints, rhs_body, objective: task.objective.clone(), a, b })
 }
 
 /// The value a `fixed` support holds component `k` at.
@@ -584,28 +616,34 @@ impl MetricSolver {
     pub fn solve(&mut self, problem: &GraspProblem) -> Result<Solution, MetricError> {
         problem.validate()?;
         let start = Instant::now();
-        let assembled = match assemble(problem, &self.settings) {
+        let (outcome, iterations) = self.run_task(problem, &TaskSpec::metric(problem))?;
+        Ok(match outcome {
+            Outcome::Optimal(x, asm) => recover(problem, &asm, &x, iterations, start),
+            Outcome::Infeasible => empty(MetricStatus::Infeasible, iterations, start),
+            Outcome::Unbounded(supports) => empty(MetricStatus::Unbounded { supports }, iterations, start),
+            Outcome::Failure(solver_status) => empty(MetricStatus::SolverFailure { solver_status }, iterations, start),
+        })
+    }
+
+    /// Assembles and solves one task, classifying the outcome (see the module
+    /// documentation). The problem must be valid.
+    pub(crate) fn run_task(&mut self, problem: &GraspProblem, task: &TaskSpec) -> Result<(Outcome, u32), MetricError> {
+        let assembled = match assemble(problem, &self.settings, task) {
             Ok(a) => a,
-            Err(Unbounded { supports }) => {
-                return Ok(empty(MetricStatus::Unbounded { supports }, 0, start));
-            }
+            Err(Unbounded { supports }) => return Ok((Outcome::Unbounded(supports), 0)),
         };
-        let (status, x, iterations) = self.run_main(&assembled)?;
-        let mut iterations = iterations;
+        let (status, x, mut iterations) = self.run_main(&assembled)?;
         let outcome = match status {
-            SolverStatus::Solved => Some(x),
-            SolverStatus::PrimalInfeasible => return Ok(empty(MetricStatus::Infeasible, iterations, start)),
-            SolverStatus::DualInfeasible => {
-                let supports = ray_supports(problem, &assembled.layout, &x);
-                return Ok(empty(MetricStatus::Unbounded { supports }, iterations, start));
-            }
+            SolverStatus::Solved => Outcome::Optimal(x, Box::new(assembled)),
+            SolverStatus::PrimalInfeasible => Outcome::Infeasible,
+            SolverStatus::DualInfeasible => Outcome::Unbounded(ray_supports(problem, &assembled.layout, &x)),
             other => {
                 // Never pass a slow-progress or reduced-accuracy status through:
                 // decide feasibility first.
                 let (feasible, it) = phase_one(&assembled, &self.settings)?;
                 iterations += it;
                 if !feasible {
-                    return Ok(empty(MetricStatus::Infeasible, iterations, start));
+                    return Ok((Outcome::Infeasible, iterations));
                 }
                 let retry = self.settings.clarabel(self.settings.max_iter.max(100) * 4);
                 let mut solver = DefaultSolver::new(
@@ -619,23 +657,17 @@ impl MetricSolver {
                 solver.solve();
                 iterations += solver.solution.iterations;
                 match solver.solution.status {
-                    SolverStatus::Solved | SolverStatus::AlmostSolved => Some(solver.solution.x.clone()),
+                    SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                        Outcome::Optimal(solver.solution.x.clone(), Box::new(assembled))
+                    }
                     SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
-                        let supports = ray_supports(problem, &assembled.layout, &solver.solution.x);
-                        return Ok(empty(MetricStatus::Unbounded { supports }, iterations, start));
+                        Outcome::Unbounded(ray_supports(problem, &assembled.layout, &solver.solution.x))
                     }
-                    _ => {
-                        return Ok(empty(
-                            MetricStatus::SolverFailure { solver_status: format!("{other:?}") },
-                            iterations,
-                            start,
-                        ))
-                    }
+                    _ => Outcome::Failure(format!("{other:?}")),
                 }
             }
         };
-        let x = outcome.expect("optimal solution present");
-        Ok(recover(problem, &assembled, &x, iterations, start))
+        Ok((outcome, iterations))
     }
 
     fn run_main(&mut self, asm: &Assembled) -> Result<(SolverStatus, Vec<f64>, u32), MetricError> {
@@ -644,6 +676,7 @@ impl MetricSolver {
             let (_, solver) = self.cached.as_mut().expect("cached solver");
             solver.update_A(&asm.a).map_err(|e| MetricError::Solver(e.to_string()))?;
             solver.update_b(&asm.b).map_err(|e| MetricError::Solver(e.to_string()))?;
+            solver.update_q(&objective(asm)).map_err(|e| MetricError::Solver(e.to_string()))?;
             solver.solve();
             let s = &solver.solution;
             return Ok((s.status, s.x.clone(), s.iterations));
@@ -676,7 +709,9 @@ fn zero_p(asm: &Assembled) -> CscMatrix<f64> {
 
 fn objective(asm: &Assembled) -> Vec<f64> {
     let mut q = vec![0.0; asm.layout.n_vars];
-    q[0] = -1.0;
+    for (qj, dj) in q.iter_mut().zip(&asm.objective) {
+        *qj = -dj;
+    }
     q
 }
 
@@ -715,7 +750,8 @@ fn phase_one(asm: &Assembled, settings: &MetricSettings) -> Result<(bool, u32), 
     let n = l.n_vars + 1 + n_eq; // x, t, r
     let (t_col, r_col) = (l.n_vars, l.n_vars + 1);
     let rows_main = asm.a.m;
-    let m = rows_main + 2 + 1 + n_eq;
+    let n_task = l.n_task;
+    let m = rows_main + 2 * n_task + 1 + n_eq;
     let (mut ri, mut ci, mut vi) = (Vec::new(), Vec::new(), Vec::new());
     for col in 0..asm.a.n {
         for idx in asm.a.colptr[col]..asm.a.colptr[col + 1] {
@@ -730,14 +766,16 @@ fn phase_one(asm: &Assembled, settings: &MetricSettings) -> Result<(bool, u32), 
         vi.push(1.0);
     }
     let mut b = asm.b.clone();
-    // Extra non-negative block after the main rows: |eta| <= 1e9.
+    // Extra non-negative block after the main rows: |c_j| <= 1e9.
     let big = 1e9;
-    ri.extend([rows_main, rows_main + 1]);
-    ci.extend([0, 0]);
-    vi.extend([1.0, -1.0]);
-    b.extend([big, big]);
+    for j in 0..n_task {
+        ri.extend([rows_main + 2 * j, rows_main + 2 * j + 1]);
+        ci.extend([j, j]);
+        vi.extend([1.0, -1.0]);
+        b.extend([big, big]);
+    }
     // SOC (t, r).
-    let soc0 = rows_main + 2;
+    let soc0 = rows_main + 2 * n_task;
     ri.push(soc0);
     ci.push(t_col);
     vi.push(-1.0);
@@ -750,7 +788,7 @@ fn phase_one(asm: &Assembled, settings: &MetricSettings) -> Result<(bool, u32), 
     }
     let a = CscMatrix::new_from_triplets(m, n, ri, ci, vi);
     let mut cones = l.cones();
-    cones.push(NonnegativeConeT(2));
+    cones.push(NonnegativeConeT(2 * n_task));
     cones.push(SecondOrderConeT(1 + n_eq));
     let mut q = vec![0.0; n];
     q[t_col] = 1.0;
@@ -776,6 +814,7 @@ fn phase_one(asm: &Assembled, settings: &MetricSettings) -> Result<(bool, u32), 
 fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterations: u32, start: Instant) -> Solution {
     let l = &asm.layout;
     let eta = x[0];
+    debug_assert_eq!(l.n_task, 1, "recover builds the metric's solution");
     let n_contacts = l.slots.len();
     let mut wrenches = vec![[0.0; 6]; n_contacts];
     let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();

@@ -51,7 +51,8 @@ pub(crate) fn friction_model(
         }
         None => vec![1.0, 1.0],
     };
-    if (sfce && e.len() != 3) || (!sfce && !(e.len() == 2 || e.len() == 3)) {
+    let ok = if sfce { e.len() == 3 } else { e.len() == 2 || e.len() == 3 };
+    if !ok {
         let what = if sfce { "[e_t, e_o, e_n]" } else { "[e_t, e_o]" };
         return field_err(format!("{at}.e"), format!("must be {what}, got {} entries", e.len()));
     }

@@ -113,7 +113,7 @@ pub fn parse_stl(bytes: &[u8]) -> Result<MeshData, String> {
             }
         }
     }
-    if soup.len() % 3 != 0 {
+    if !soup.len().is_multiple_of(3) {
         return Err("STL vertices do not form whole triangles".into());
     }
     // Weld identical vertices so the mesh is connected.

@@ -198,6 +198,11 @@ pub struct PoseReport {
     pub effective_inertia: Option<f64>,
     /// `|measured - predicted| / |predicted|`.
     pub accel_rel_error: Option<f64>,
+    /// The power of the applied loads (fingers, weight, joint springs) on the
+    /// unit constrained motion at the start: the generalized force, which the
+    /// metric's balance says is `eta` (N·m or N). A frame or sign error in the
+    /// loads shows here before any simulation.
+    pub applied_generalized_force: Option<f64>,
     /// The sticking contacts.
     pub sticking: Vec<StickingReport>,
     /// Largest slip of any sticking contact, m.
@@ -263,6 +268,26 @@ fn edge_of(points: &[Vector3<f64>]) -> Option<(Vector3<f64>, Vector3<f64>)> {
 /// The rotation vector of a unit quaternion, rad.
 pub(crate) fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
     q.scaled_axis()
+}
+
+/// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
+fn applied_power(check: &PoseCheck, gravity_force: &Vector3<f64>, com0: &Vector3<f64>, motion: &SpatialTwist) -> f64 {
+    let pose0 = &check.object.world_from_body;
+    let (f, m_origin) = crate::load::resultant(&check.loads, pose0, &Vector3::zeros());
+    let mut power =
+        f.dot(&motion.linear) + m_origin.dot(&motion.angular) + gravity_force.dot(&motion.velocity_at(com0));
+    for support in &check.supports {
+        match support {
+            Support::Hinge { axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad, .. } => {
+                power += -stiffness_nm_per_rad * (angle_rad - rest_angle_rad) * axis.normalize().dot(&motion.angular);
+            }
+            Support::Slide { axis, position_m, rest_position_m, stiffness_n_per_m, .. } => {
+                power += -stiffness_n_per_m * (position_m - rest_position_m) * axis.normalize().dot(&motion.linear);
+            }
+            _ => {}
+        }
+    }
+    power
 }
 
 /// Runs one pose's check. Errors only on bad input or a diverging simulation;
@@ -333,6 +358,10 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
     let constrained = matches!(constraint, Constraint::Hinge | Constraint::Slide | Constraint::StickingAxis);
     let accel_predicted = if constrained { model_accel } else { None };
     let rel = |pred: f64| (accel_measured - pred).abs() / pred.abs().max(1e-12);
+    let applied_generalized_force =
+        motion.filter(|_| constrained).map(|m| applied_power(check, &gravity_force, &com0, &m));
+    let loads_consistent =
+        applied_generalized_force.is_some_and(|q| (q - check.eta).abs() <= tol.accel_rel * check.eta.abs());
     let dynamic_reaction = match (constraint, motion, accel_predicted) {
         (Constraint::StickingAxis, Some(m), Some(a)) => {
             let a_com = m.velocity_at(&com0) * a;
@@ -417,6 +446,9 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
                 tol.separation_m * 1e3
             ));
         }
+        if let Some(q) = applied_generalized_force.filter(|_| !loads_consistent) {
+            problems.push(format!("the loads' generalized force along the constrained motion is {q:.4}, not eta (a frame or sign error in the loads?)"));
+        }
         if problems.is_empty() {
             let accel = match (accel_predicted, accel_rel_error) {
                 (Some(p), Some(e)) => {
@@ -432,7 +464,8 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
                     max_separation_m * 1e3
                 ),
             )
-        } else if let Some(dr) = dynamic_reaction.as_ref().filter(|d| d.friction_ratio > d.friction) {
+        } else if let Some(dr) = dynamic_reaction.as_ref().filter(|d| loads_consistent && d.friction_ratio > d.friction)
+        {
             let model = model_accel.unwrap_or(0.0);
             disagreement = Some(Disagreement {
                 assumption: "the metric balances forces quasi-statically; accelerating at eta/I from rest adds the inertial force \
@@ -492,6 +525,7 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         accel_predicted,
         effective_inertia: i_eff,
         accel_rel_error,
+        applied_generalized_force,
         sticking,
         max_slip_m,
         max_separation_m,

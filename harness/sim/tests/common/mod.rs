@@ -117,7 +117,7 @@ pub fn cuboid_problem(alpha: f64, x_e: f64, task: Screw) -> GraspProblem {
         .map(|(i, p)| {
             Contact::new(
                 format!("e{}", i + 1),
-                contact_frame(*p, up_body, Some(Vector3::x())).unwrap(),
+                contact_frame(*p, up_body, Some(Vector3::y())).unwrap(),
                 ContactModel::Pcwf(ground),
             )
         })
