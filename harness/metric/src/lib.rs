@@ -32,6 +32,7 @@
 
 mod contact;
 mod error;
+mod gws;
 mod problem;
 mod problem_file;
 mod screw;
@@ -41,6 +42,7 @@ pub use contact::{
     contact_frame, default_tangent_hint, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES,
 };
 pub use error::MetricError;
+pub use gws::{even_directions, Probe, WRENCH_AXES};
 pub use problem::{GraspProblem, Manipulator};
 pub use problem_file::{parse_problem, problem_to_toml, read_problem, toml_field_at, toml_locate_field, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};

@@ -418,7 +418,7 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings, task: &TaskSpec) 
         }
         // The task along the free span: unbounded, name the supports.
         let pu = &p * DVector::from_column_slice(unit.as_slice());
-        if pu.norm() <= 1e-9 * unit.norm() {
+        if unit.norm() > 0.0 && pu.norm() <= 1e-9 * unit.norm() {
             let coeffs = least_squares(&f, &DVector::from_column_slice(unit.as_slice()));
             let mut names: Vec<String> = Vec::new();
             for (j, &(ci, _)) in layout.free.iter().enumerate() {
