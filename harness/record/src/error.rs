@@ -1,0 +1,35 @@
+//! The crate's one error type.
+
+/// What can go wrong writing or reading a log.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// A file could not be read, written or renamed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The mcap crate refused to write.
+    #[error("MCAP: {0}")]
+    Mcap(#[from] mcap::McapError),
+    /// A message could not be encoded.
+    #[error("JSON: {0}")]
+    Json(#[from] serde_json::Error),
+    /// The record is inconsistent (for example a case naming a missing variant).
+    #[error("invalid record: {message}")]
+    Invalid {
+        /// What is wrong.
+        message: String,
+    },
+    /// Nothing of the run could be recovered (not an MCAP file, or its `/scenario` message is lost).
+    #[error("{path}: unreadable log: {message}")]
+    Unreadable {
+        /// The file.
+        path: String,
+        /// What was found.
+        message: String,
+    },
+}

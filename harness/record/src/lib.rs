@@ -1,0 +1,72 @@
+//! Recording a run of the grasp-metric harness: a plain record model
+//! ([`RunRecord`]: the resolved scenario, per pose the problem, the solution
+//! and the object's pose, the simulation's states and verdicts) and its MCAP
+//! log (JSON messages with JSON Schemas; Foxglove's `FrameTransform` and
+//! `SceneUpdate` for the 3D panel), written deterministically and read back
+//! even when the file is damaged.
+//!
+//! ```
+//! use grasp_record::{read_mcap, to_mcap_bytes, RunRecord};
+//! use grasp_metric::{MetricSettings, MetricSolver};
+//! use grasp_scene::{evaluate_case, Scenario};
+//!
+//! let text = r#"
+//! [object]
+//! mass = 0.3
+//! weight_neglected = true
+//! shape = { type = "box", size = [0.2, 0.04, 0.03], center = [0.1, 0.0, 0.0] }
+//! [[finger]]
+//! name = "c1"
+//! at = [0.05, 0.02, 0.0]
+//! approach = [0.0, -1.0, 0.0]
+//! model = "sfce"
+//! mu = 0.2
+//! e = [1.0, 1.0, 0.03]
+//! fn_max = 20.0
+//! [[support]]
+//! name = "hinge"
+//! type = "hinge"
+//! axis = [0.0, 0.0, 1.0]
+//! stiffness = 0.6
+//! [[motion]]
+//! axis = [0.0, 0.0, -1.0]
+//! angle_deg = 10.0
+//! steps = 2
+//! [[task]]
+//! name = "turn"
+//! "#;
+//! let scenario = Scenario::parse(text, std::path::Path::new("door.toml")).unwrap();
+//! let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
+//! let result = evaluate_case(&scenario, &scenario.cases[0], &mut solver).unwrap();
+//! let record = RunRecord::from_results(&scenario, &[result]);
+//! let bytes = to_mcap_bytes(&record).unwrap();
+//! let back = read_mcap(&bytes).unwrap();
+//! assert!(back.damage.is_none());
+//! assert_eq!(back.record, record);
+//! ```
+//!
+//! Names: transforms are named by the frames they map (`world_from_body`,
+//! `body_from_contact`); quantities carry their unit (`_m`, `_n`, `_s`,
+//! `_us`); one message type per topic, named `<Topic>Msg`, with schema
+//! `grasp.<Topic>`. See [`messages`] for the topics and the log's clock, and
+//! [`scene`] for the Foxglove frames and drawings.
+#![warn(missing_docs)]
+
+mod error;
+pub mod foxglove;
+mod from_results;
+pub mod messages;
+mod model;
+mod read;
+pub mod scene;
+mod write;
+
+pub use error::RecordError;
+pub use from_results::{problem_record, scene_record, screw_record, solution_record};
+pub use messages::{NS_PER_POSE, TOPICS};
+pub use model::*;
+pub use read::{read_mcap, read_run, Damage, ReadOutcome};
+pub use write::{
+    case_starts_ns, to_mcap_bytes, wall_clock_metadata, write_mcap, write_run, CHUNK_SIZE_BYTES, MCAP_FILE_NAME,
+    METADATA_RUN, METADATA_WALL_CLOCK,
+};
