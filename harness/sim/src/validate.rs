@@ -27,6 +27,11 @@ use crate::twist::{normalise_to_unit_power, SpatialTwist, TaskScrew};
 use crate::verdict::{Verdict, VerdictKind};
 use crate::world::{SimWorld, WorldParams};
 
+/// A `model_disagrees` explained by friction needs the sticking contacts to
+/// have visibly slid: more than this fraction of the slip tolerance (the
+/// poses that hold slide at most about 0.05 mm in 50 ms).
+const SLIP_EVIDENCE: f64 = 0.1;
+
 /// Everything one pose's check needs, in the world frame at that pose.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PoseCheck {
@@ -464,7 +469,9 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
                     max_separation_m * 1e3
                 ),
             )
-        } else if let Some(dr) = dynamic_reaction.as_ref().filter(|d| loads_consistent && d.friction_ratio > d.friction)
+        } else if let Some(dr) = dynamic_reaction
+            .as_ref()
+            .filter(|d| loads_consistent && max_slip_m > SLIP_EVIDENCE * tol.slip_m && d.friction_ratio > d.friction)
         {
             let model = model_accel.unwrap_or(0.0);
             disagreement = Some(Disagreement {

@@ -1,0 +1,69 @@
+//! Cuboid sliding on the ground (SPEC section 5), tasks `+X` and `-X`: a force
+//! along world X through the centroid. The metric treats the edge vertices as
+//! sticking friction cones, so it lets the ground's friction push the cuboid
+//! along the task; physics slides the edge and kinetic friction opposes the
+//! motion. The harness must report that disagreement with its figures.
+
+mod common;
+
+use common::*;
+use grasp_sim::*;
+
+#[test]
+fn every_feasible_slide_pose_reports_the_sticking_cone_disagreement() {
+    let (mut reported, mut infeasible) = (0, 0);
+    for x_e in [0.06, 0.12] {
+        for deg in (0..=90).step_by(10) {
+            for dir in [1.0, -1.0] {
+                let (check, eta) = slide_check(f64::from(deg).to_radians(), x_e, dir);
+                let Some(eta) = eta else {
+                    infeasible += 1;
+                    continue;
+                };
+                let r = validate_pose(&check, &SimSettings::default()).unwrap();
+                assert_eq!(r.constraint, Constraint::SlidingContacts);
+                let d = r.disagreement.as_ref().expect("sliding contacts always carry the figures");
+                println!(
+                    "x_E {x_e:.2} alpha {deg:2} {:+}X: eta {eta:.3} model {:.3} m/s² sim {:.3} m/s², ground along task: model {:+.3} N sim {:+.3} N -> {}",
+                    dir,
+                    d.model_accel,
+                    d.sim_accel,
+                    d.model_environment_force_along_task_n.unwrap(),
+                    d.sim_environment_force_along_task_n,
+                    r.verdict.kind.as_str()
+                );
+                if eta > 0.0 {
+                    assert_eq!(r.verdict.kind, VerdictKind::ModelDisagrees, "{}", r.verdict.reason);
+                    assert!(r.verdict.reason.contains("sticking") || r.verdict.reason.contains("slide"));
+                    reported += 1;
+                }
+            }
+        }
+    }
+    println!("{reported} disagreements reported, {infeasible} infeasible poses");
+    assert!(reported >= 10);
+}
+
+/// The figures at `x_E = 0.4 L`, `alpha = 50 deg`, `+X` (the paper's GWS pose), pinned.
+#[test]
+fn the_slide_disagreement_at_the_gws_pose_is_pinned() {
+    let (check, eta) = slide_check(50_f64.to_radians(), 0.12, 1.0);
+    let eta = eta.unwrap();
+    let r = validate_pose(&check.expecting(VerdictKind::ModelDisagrees), &SimSettings::default()).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::ModelDisagrees);
+    assert!(r.verdict.as_expected, "a known disagreement stated by the scenario is as expected");
+    let d = r.disagreement.unwrap();
+    // the model: eta / m, helped by the ground's friction along +X
+    assert!((d.model_accel - eta / CUBOID_MASS).abs() < 1e-9);
+    assert!((eta - 6.207).abs() < 0.01, "{eta}");
+    let model_ground = d.model_environment_force_along_task_n.unwrap();
+    assert!((model_ground - 1.44).abs() < 0.02, "{model_ground}");
+    // physics: the ground opposes the motion and the cuboid accelerates about a third less
+    assert!(d.sim_environment_force_along_task_n < -0.3, "{}", d.sim_environment_force_along_task_n);
+    assert!(d.sim_accel > 0.0 && d.sim_accel < 0.8 * d.model_accel, "{} vs {}", d.sim_accel, d.model_accel);
+    assert!((d.sim_accel - 4.03).abs() < 0.2, "{}", d.sim_accel);
+    // the gap in acceleration is the gap in the ground's force along X
+    let gap_n = CUBOID_MASS * (d.model_accel - d.sim_accel);
+    assert!((gap_n - (model_ground - d.sim_environment_force_along_task_n)).abs() < 0.05 * gap_n);
+    assert!(r.verdict.reason.contains("N") && r.verdict.reason.contains("m/s²"));
+}
