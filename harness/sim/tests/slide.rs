@@ -67,3 +67,16 @@ fn the_slide_disagreement_at_the_gws_pose_is_pinned() {
     assert!((gap_n - (model_ground - d.sim_environment_force_along_task_n)).abs() < 0.05 * gap_n);
     assert!(r.verdict.reason.contains("N") && r.verdict.reason.contains("m/s²"));
 }
+
+/// Reports go into results.json: the verdict kind and the figures are there by name.
+#[test]
+fn reports_serialize_with_their_verdict_and_figures() {
+    let (check, _) = slide_check(50_f64.to_radians(), 0.12, 1.0);
+    let r = validate_pose(&check, &SimSettings::default()).unwrap();
+    let v = serde_json::to_value(&r).unwrap();
+    assert_eq!(v["verdict"]["kind"], "model_disagrees");
+    assert_eq!(v["constraint"], "sliding_contacts");
+    assert!(v["disagreement"]["sim_environment_force_along_task_n"].is_number());
+    assert_eq!(v["tolerances"]["accel_rel"], 0.05);
+    assert_eq!(v["horizon_s"], 0.05);
+}
