@@ -1,6 +1,9 @@
 //! `harness`: the simulation-validation harness for the task-dependent grasp
 //! metric. See the README for the commands and exit codes.
 
+mod check_cmd;
+mod golden;
+mod gws_cmd;
 mod plot;
 mod run_cmd;
 mod sim_hook;
@@ -76,6 +79,46 @@ enum Command {
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
     },
+    /// Regression check: run scenarios headless and compare with the golden baselines.
+    Check {
+        /// Scenario files or directories (default: every scenario under scenarios/).
+        inputs: Vec<PathBuf>,
+        /// Write or update the goldens (and print what changed) instead of comparing.
+        #[arg(long)]
+        bless: bool,
+        /// A scenario without a golden fails the check.
+        #[arg(long)]
+        strict: bool,
+        /// Write JUnit XML (one test case per scenario case) to this file.
+        #[arg(long)]
+        junit: Option<PathBuf>,
+        /// Write a Markdown summary to this file.
+        #[arg(long)]
+        summary: Option<PathBuf>,
+    },
+    /// The grasp wrench space at one pose, restricted to 2 or 3 wrench axes.
+    Gws {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// Case id, as in results.json (e.g. "x_E=0.12/lift").
+        #[arg(long)]
+        case: String,
+        /// Pose index along the motion.
+        #[arg(long)]
+        pose: usize,
+        /// Wrench axes of {b}: fx, fy, fz, tx, ty, tz.
+        #[arg(long, default_value = "fx,fz,ty")]
+        axes: String,
+        /// Number of directions (even angles in 2D, a Fibonacci sphere in 3D).
+        #[arg(long, default_value_t = 2000)]
+        directions: usize,
+        /// Restrict to the plane AXIS=VALUE (e.g. ty=0).
+        #[arg(long)]
+        slice: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
 }
 
 fn run(cli: Cli) -> anyhow::Result<u8> {
@@ -85,6 +128,12 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             run_cmd::run(&run_cmd::RunOptions { inputs, out, no_sim, no_log, dump_problems })
         }
         Command::Validate { inputs } => run_cmd::validate(&inputs),
+        Command::Check { inputs, bless, strict, junit, summary } => {
+            check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary })
+        }
+        Command::Gws { scenario, case, pose, axes, directions, slice, out } => {
+            gws_cmd::run(&gws_cmd::GwsOptions { scenario, case, pose, axes, directions, slice, out })
+        }
     }
 }
 

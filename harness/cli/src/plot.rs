@@ -11,7 +11,8 @@ use plotters::prelude::*;
 
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 
-fn register_font() {
+/// Registers the bundled font once (plots of every command use it).
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
@@ -124,10 +125,15 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, results: &[CaseResult], degr
     let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
     draw(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area(), scenario, results, degrees)
         .context("drawing eta.png")?;
-    let file = std::fs::File::create(dir.join("eta.png")).context("creating eta.png")?;
+    write_png(&dir.join("eta.png"), size, &buf)
+}
+
+/// Writes an RGB buffer drawn by plotters' bitmap backend as a PNG file.
+pub(crate) fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> anyhow::Result<()> {
+    let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
-    enc.write_header()?.write_image_data(&buf)?;
+    enc.write_header()?.write_image_data(rgb)?;
     Ok(())
 }

@@ -33,7 +33,8 @@ pub struct RunOptions {
     pub dump_problems: bool,
 }
 
-fn bad(e: SceneError) -> anyhow::Error {
+/// A scenario error as a bad-input error (exit 2) when it is the file's fault.
+pub(crate) fn bad(e: SceneError) -> anyhow::Error {
     if e.is_bad_input() {
         anyhow::Error::new(BadInput(anyhow::Error::new(e)))
     } else {
@@ -42,7 +43,7 @@ fn bad(e: SceneError) -> anyhow::Error {
 }
 
 /// The scenario files named by the inputs (directories: their `*.toml`, sorted).
-fn scenario_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+pub(crate) fn scenario_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     let inputs = if inputs.is_empty() { vec![PathBuf::from("scenarios")] } else { inputs.to_vec() };
     let mut files = Vec::new();
     for i in inputs {
@@ -82,6 +83,67 @@ fn degrees(s: &Scenario) -> bool {
     s.variants[0].segments.iter().all(|g| g.twist.pitch != Pitch::Infinite)
 }
 
+/// One scenario's metric results and simulation verdicts.
+pub(crate) struct Evaluated {
+    /// Per case.
+    pub results: Vec<CaseResult>,
+    /// Per case, in the same order.
+    pub verdicts: Vec<CaseVerdict>,
+    /// A check that was expected to pass failed.
+    pub fails_run: bool,
+    /// `results.json` of the scenario (without recording status).
+    pub results_json: Value,
+}
+
+/// Evaluates every case of a scenario (metric, then simulation unless
+/// `no_sim`), with the built-in checker.
+pub(crate) fn evaluate_scenario(scenario: &Scenario, no_sim: bool) -> anyhow::Result<Evaluated> {
+    let mut checker = if no_sim { None } else { default_checker() };
+    evaluate_scenario_with(scenario, no_sim, &mut checker, None)
+}
+
+fn evaluate_scenario_with(
+    scenario: &Scenario,
+    no_sim: bool,
+    checker: &mut Option<Box<dyn CaseCheck>>,
+    bar: Option<&indicatif::ProgressBar>,
+) -> anyhow::Result<Evaluated> {
+    let mut results = Vec::new();
+    let mut verdicts = Vec::new();
+    let mut fails_run = false;
+    for case in &scenario.cases {
+        if let Some(b) = bar {
+            b.set_message(format!("{}: {}", scenario.name, case.id));
+        }
+        let mut solver = MetricSolver::new(MetricSettings::default())?;
+        let r = evaluate_case(scenario, case, &mut solver).map_err(bad)?;
+        let verdict = match (checker.as_mut(), no_sim || !scenario.validation.simulate) {
+            (_, true) => not_run("simulation disabled (--no-sim or validation.simulate = false)", "not_run"),
+            (Some(c), false) => c.validate_case(scenario, case, &r)?,
+            (None, false) => not_run("no simulation checker is built into this harness yet", "not_available"),
+        };
+        fails_run |= verdict.fails_run;
+        if let Some(supports) = r.poses.iter().find_map(|p| match &p.solution.status {
+            grasp_metric::MetricStatus::Unbounded { supports } => Some(supports),
+            _ => None,
+        }) {
+            eprintln!(
+                "warning: {} {}: unbounded: {} can produce an unlimited wrench along the task",
+                scenario.name,
+                case.id,
+                supports.join(", ")
+            );
+        }
+        results.push(r);
+        verdicts.push(verdict);
+        if let Some(b) = bar {
+            b.inc(1);
+        }
+    }
+    let results_json = results_json(scenario, &results, &verdicts, true);
+    Ok(Evaluated { results, verdicts, fails_run, results_json })
+}
+
 /// `harness run`.
 pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
     let files = scenario_files(&opts.inputs)?;
@@ -98,47 +160,15 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
     let mut checker: Option<Box<dyn CaseCheck>> = if opts.no_sim { None } else { default_checker() };
     let mut code = exit::OK;
     for scenario in &scenarios {
-        let mut results = Vec::new();
-        let mut verdicts = Vec::new();
-        for case in &scenario.cases {
-            if let Some(b) = &bar {
-                b.set_message(format!("{}: {}", scenario.name, case.id));
-            }
-            let mut solver = MetricSolver::new(MetricSettings::default())?;
-            let r = evaluate_case(scenario, case, &mut solver).map_err(bad)?;
-            let verdict = match (&mut checker, opts.no_sim || !scenario.validation.simulate) {
-                (_, true) => not_run("simulation disabled (--no-sim or validation.simulate = false)", "not_run"),
-                (Some(c), false) => c.validate_case(scenario, case, &r)?,
-                (None, false) => not_run("no simulation checker is built into this harness yet", "not_available"),
-            };
-            if verdict.fails_run {
-                code = exit::CHECK_FAILED;
-            }
-            if let grasp_metric::MetricStatus::Unbounded { supports } = &r
-                .poses
-                .iter()
-                .find(|p| p.solution.status.as_str() == "unbounded")
-                .map(|p| p.solution.status.clone())
-                .unwrap_or(grasp_metric::MetricStatus::Optimal)
-            {
-                eprintln!(
-                    "warning: {} {}: unbounded: {} can produce an unlimited wrench along the task",
-                    scenario.name,
-                    case.id,
-                    supports.join(", ")
-                );
-            }
-            results.push(r);
-            verdicts.push(verdict);
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
+        let evaluated = evaluate_scenario_with(scenario, opts.no_sim, &mut checker, bar.as_ref())?;
+        if evaluated.fails_run {
+            code = exit::CHECK_FAILED;
         }
-        write_outputs(&opts.out, scenario, &results, &verdicts, opts)?;
+        write_outputs(&opts.out, scenario, &evaluated.results, &evaluated.verdicts, opts)?;
         if let Some(b) = &bar {
-            b.suspend(|| table::print_summary(&scenario.name, &results, degrees(scenario)));
+            b.suspend(|| table::print_summary(&scenario.name, &evaluated.results, degrees(scenario)));
         } else {
-            table::print_summary(&scenario.name, &results, degrees(scenario));
+            table::print_summary(&scenario.name, &evaluated.results, degrees(scenario));
         }
     }
     if let Some(b) = bar {
