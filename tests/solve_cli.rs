@@ -94,8 +94,16 @@ fn bad_files_exit_2_with_file_line_and_field() {
     let door = std::fs::read_to_string(door_file()).unwrap();
     let cases = [
         ("nan.toml", door.replacen("mu = 0.2", "mu = nan", 1), "finger[0].mu"),
-        ("zero_dir.toml", door.replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, 0.0]"), "task.direction"),
-        ("zero_normal.toml", door.replacen("normal = [0.0, -1.0, 0.0]", "normal = [0.0, 0.0, 0.0]", 1), "finger[0].normal"),
+        (
+            "zero_dir.toml",
+            door.replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, 0.0]"),
+            "task.direction",
+        ),
+        (
+            "zero_normal.toml",
+            door.replacen("normal = [0.0, -1.0, 0.0]", "normal = [0.0, 0.0, 0.0]", 1),
+            "finger[0].normal",
+        ),
         ("mu.toml", door.replacen("mu = 0.2", "mu = -0.2", 1), "finger[0].mu"),
         ("e.toml", door.replacen("e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0, 0.0]", 1), "finger[0].e[2]"),
         ("fn.toml", door.replacen("fn_max = 20.0", "fn_max = 20.0\nfn_min = 30.0", 1), "finger[0].fn_min"),
@@ -108,7 +116,9 @@ fn bad_files_exit_2_with_file_line_and_field() {
         ),
         (
             "missing_finger.toml",
-            format!("{door}\n[[manipulator]]\nfinger = \"thumb\"\njacobian = [[1.0], [0.0], [0.0], [0.0], [0.0], [0.0]]\n"),
+            format!(
+                "{door}\n[[manipulator]]\nfinger = \"thumb\"\njacobian = [[1.0], [0.0], [0.0], [0.0], [0.0], [0.0]]\n"
+            ),
             "manipulator[0].finger",
         ),
     ];

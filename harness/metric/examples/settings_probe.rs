@@ -11,6 +11,23 @@ use common::*;
 use grasp_metric::prelude::*;
 
 fn main() {
+    // `settings_probe KIND N`: only N reused solves of one kind (for perf stat).
+    let args: Vec<String> = std::env::args().collect();
+    if args.len() == 3 {
+        let p = match args[1].as_str() {
+            "door" => door(0.05, 0.3),
+            "pivot" => cuboid(f64::to_radians(50.0), 0.12, CuboidTask::Lift),
+            _ => cuboid(f64::to_radians(50.0), 0.12, CuboidTask::MinusX),
+        };
+        let n: usize = args[2].parse().unwrap();
+        let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
+        let t = Instant::now();
+        for _ in 0..n {
+            std::hint::black_box(solver.solve(&p).unwrap());
+        }
+        println!("{:.1} us per reused solve", t.elapsed().as_secs_f64() * 1e6 / n as f64);
+        return;
+    }
     let kinds = [
         ("door", door(0.05, 0.3)),
         ("pivot", cuboid(f64::to_radians(50.0), 0.12, CuboidTask::Lift)),
