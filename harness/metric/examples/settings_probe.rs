@@ -39,6 +39,8 @@ fn main() {
         ("refine 1", MetricSettings { refinement_steps: 1, ..Default::default() }),
         ("no refine", MetricSettings { refinement_steps: 0, ..Default::default() }),
         ("no equil", MetricSettings { equilibrate: false, ..Default::default() }),
+        ("tol 1e-7", MetricSettings { tolerance: 1e-7, ..Default::default() }),
+        ("tol 1e-6", MetricSettings { tolerance: 1e-6, ..Default::default() }),
     ];
     for (name, p) in &kinds {
         let reference = solve(p, &MetricSettings::default()).unwrap().eta.unwrap();
