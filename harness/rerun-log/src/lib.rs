@@ -1,1 +1,363 @@
-//! placeholder
+//! Rerun recordings (`.rrd`) of grasp-harness runs, drawn from the
+//! [`grasp_record::RunRecord`] alone, so that a live run and a replay of its
+//! MCAP log give the same recording.
+//!
+//! ```no_run
+//! # fn demo(record: &grasp_record::RunRecord) -> Result<(), grasp_rerun::RerunError> {
+//! grasp_rerun::write_rrd(std::path::Path::new("out/door_handle/run.rrd"), record)?;
+//! # Ok(()) }
+//! ```
+//!
+//! Entity paths (`<case>` is the case id with every character outside
+//! `[A-Za-z0-9_.-]` replaced by `_`, e.g. `x_c_0.05_turn`):
+//!
+//! | path | what | timeline |
+//! | --- | --- | --- |
+//! | `world` | `ViewCoordinates` right-handed, z up | static |
+//! | `scenario` | `TextDocument`: the scenario file | static |
+//! | `world/<case>/object` | `Transform3D` world_from_body | `pose` |
+//! | `world/<case>/object/shape` | the object's shapes (`Boxes3D`, `Ellipsoids3D`, `Cylinders3D`, `Capsules3D`, `Mesh3D`) in `{b}` | static |
+//! | `world/<case>/object/fingers/<finger>` | `Transform3D` body_from_fingertip, and `/shape` | static |
+//! | `world/<case>/object/contacts/<contact>` | `Transform3D` body_from_contact and `TransformAxes3D` (t, o, n = x, y, z) | `pose` |
+//! | `world/<case>/object/forces/fingers` | `Arrows3D`: optimal finger forces in `{b}`, 0.01 m/N, from the contact points | `pose` |
+//! | `world/<case>/object/forces/environment` | `Arrows3D`: support reactions, same scale | `pose` |
+//! | `world/<case>/object/task_screw/axis` | `LineStrips3D`: the task screw's axis through `q` | `pose` |
+//! | `world/<case>/object/task_screw/direction` | `Arrows3D`: `l` at `q`, labelled with `eta` | `pose` |
+//! | `world/<case>/supports/<support>` | `Transform3D` world_from_support, and `/shape` (ground: a 1 m square; joints: an axis arrow) | static |
+//! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape` | `sim_time` (and `pose` for pose checks) |
+//! | `world/<case>/sim/<check>/applied` | `Arrows3D`: forces the harness applies, world, 0.01 m/N | `sim_time` |
+//! | `world/<case>/sim/<check>/environment` | `Arrows3D`: environment contact forces, world | `sim_time` |
+//! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id) | `pose` |
+//! | `verdicts` | `TextLog`: the simulation verdicts and non-optimal poses | `pose` |
+//!
+//! Timelines: `pose` (sequence: the pose index) and `sim_time` (duration, s,
+//! from the start of each simulation check). The default blueprint: a 3D
+//! view per case in tabs on the left; the `eta` curves over the verdict log
+//! on the right.
+#![warn(missing_docs)]
+
+use std::path::{Path, PathBuf};
+
+use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
+use rerun::blueprint::{
+    Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextLogView, TimeSeriesView, Vertical,
+};
+use rerun::{RecordingStream, RecordingStreamBuilder};
+
+/// The application id of every recording.
+pub const APPLICATION_ID: &str = "grasp-harness";
+/// The Rerun SDK version these recordings are written with; the viewer must be the same version.
+pub const RERUN_VERSION: &str = "0.36.3";
+/// File name of the recording in a run's output directory.
+pub const RRD_FILE_NAME: &str = "run.rrd";
+/// Length of a force arrow per newton, m/N.
+pub const FORCE_SCALE_M_PER_N: f64 = 0.01;
+/// Length of the contact-frame axes, m.
+pub const AXIS_LENGTH_M: f32 = 0.02;
+/// Half-length of the drawn task-screw axis, m.
+pub const SCREW_HALF_LENGTH_M: f64 = 0.2;
+
+/// What can go wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum RerunError {
+    /// The recording stream failed (sink, serialisation, spawn).
+    #[error("rerun: {0}")]
+    Stream(#[from] rerun::RecordingStreamError),
+    /// Flushing the file sink failed.
+    #[error("rerun: flushing {path}: {message}")]
+    Flush {
+        /// The file.
+        path: String,
+        /// The sink's message.
+        message: String,
+    },
+    /// A file could not be renamed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The entity-path part of a case id.
+#[must_use]
+pub fn case_part(id: &str) -> String {
+    id.chars().map(|c| if c.is_ascii_alphanumeric() || "_.-".contains(c) { c } else { '_' }).collect()
+}
+
+fn f3(v: [f64; 3]) -> [f32; 3] {
+    v.map(|x| x as f32)
+}
+
+fn quat(t: &TransformRecord) -> rerun::Quaternion {
+    rerun::Quaternion::from_xyzw(t.rotation_xyzw.map(|x| x as f32))
+}
+
+fn transform(t: &TransformRecord) -> rerun::Transform3D {
+    rerun::Transform3D::from_translation_rotation(f3(t.translation_m), quat(t))
+}
+
+const OBJECT: [u8; 4] = [140, 153, 178, 200];
+const FINGER: [u8; 4] = [230, 153, 51, 230];
+const SUPPORT: [u8; 4] = [102, 102, 102, 128];
+const SIM: [u8; 4] = [204, 77, 204, 128];
+const FINGER_FORCE: [u8; 4] = [230, 25, 25, 255];
+const ENV_FORCE: [u8; 4] = [25, 102, 230, 255];
+const TASK: [u8; 4] = [25, 178, 51, 255];
+
+fn col([r, g, b, a]: [u8; 4]) -> rerun::Color {
+    rerun::Color::from_unmultiplied_rgba(r, g, b, a)
+}
+
+/// Logs shapes as static children `path/0`, `path/1`, ... of `path`.
+fn log_shapes(rec: &RecordingStream, path: &str, shapes: &[ShapeRecord], rgba: [u8; 4]) -> Result<(), RerunError> {
+    let color = col(rgba);
+    for (i, s) in shapes.iter().enumerate() {
+        let p = format!("{path}/{i}");
+        let center = f3(s.owner_from_shape.translation_m);
+        let q = quat(&s.owner_from_shape);
+        match &s.geometry {
+            Geometry::Box { size_m } => rec.log_static(
+                p,
+                &rerun::Boxes3D::from_centers_and_sizes([center], [f3(*size_m)])
+                    .with_quaternions([q])
+                    .with_colors([color])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            )?,
+            Geometry::Sphere { radius_m } => rec.log_static(
+                p,
+                &rerun::Ellipsoids3D::from_centers_and_radii([center], [*radius_m as f32])
+                    .with_colors([color])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            )?,
+            Geometry::Cylinder { radius_m, length_m } => rec.log_static(
+                p,
+                &rerun::Cylinders3D::from_lengths_and_radii([*length_m as f32], [*radius_m as f32])
+                    .with_centers([center])
+                    .with_quaternions([q])
+                    .with_colors([color])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            )?,
+            Geometry::Capsule { radius_m, length_m } => {
+                // rerun's capsules start at their origin and extend along +z: start at -length/2
+                let start = s.owner_from_shape.transform_point([0.0, 0.0, -length_m / 2.0]);
+                rec.log_static(
+                    p,
+                    &rerun::Capsules3D::from_lengths_and_radii([*length_m as f32], [*radius_m as f32])
+                        .with_translations([f3(start)])
+                        .with_quaternions([q])
+                        .with_colors([color]),
+                )?
+            }
+            Geometry::Mesh { vertices_m, triangles } => {
+                let positions: Vec<[f32; 3]> =
+                    vertices_m.iter().map(|v| f3(s.owner_from_shape.transform_point(*v))).collect();
+                rec.log_static(
+                    p,
+                    &rerun::Mesh3D::new(positions).with_triangle_indices(triangles.clone()).with_albedo_factor(
+                        rerun::datatypes::Rgba32::from_unmultiplied_rgba(rgba[0], rgba[1], rgba[2], rgba[3]),
+                    ),
+                )?
+            }
+            Geometry::Plane => rec.log_static(
+                p,
+                &rerun::Boxes3D::from_centers_and_sizes([center], [[1.0, 1.0, 0.001]])
+                    .with_quaternions([q])
+                    .with_colors([color])
+                    .with_fill_mode(rerun::FillMode::Solid),
+            )?,
+        }
+    }
+    Ok(())
+}
+
+/// The default layout: a 3D view per case (tabs) | the eta curves over the verdict log.
+#[must_use]
+pub fn blueprint(record: &RunRecord) -> Blueprint {
+    let views: Vec<ContainerLike> = record
+        .cases
+        .iter()
+        .map(|c| Spatial3DView::new(c.id.clone()).with_origin(format!("world/{}", case_part(&c.id))).into())
+        .collect();
+    Blueprint::new(Horizontal::new([
+        Tabs::new(views).into(),
+        Vertical::new([
+            TimeSeriesView::new("eta along the motion").with_origin("eta").into(),
+            TextLogView::new("verdicts").with_origin("verdicts").into(),
+        ])
+        .into(),
+    ]))
+}
+
+fn builder(record: &RunRecord) -> RecordingStreamBuilder {
+    RecordingStreamBuilder::new(APPLICATION_ID)
+        .recording_id(format!("{}-{}", APPLICATION_ID, record.scenario.name))
+        .recording_name(record.scenario.name.clone())
+        .with_default_blueprint(blueprint(record))
+}
+
+fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, rgba: [u8; 4]) -> rerun::Arrows3D {
+    rerun::Arrows3D::from_vectors(vectors).with_origins(origins).with_labels(labels).with_colors([col(rgba)])
+}
+
+/// Logs the whole run into a recording stream.
+pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunError> {
+    rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    let mut doc = format!("# {}\n\n", record.scenario.name);
+    if let Some(d) = &record.scenario.description {
+        doc.push_str(&format!("{d}\n\n"));
+    }
+    doc.push_str(&format!("file: `{}`\n\n", record.scenario.file));
+    if let Some(src) = &record.scenario.source {
+        doc.push_str(&format!("```toml\n{src}\n```\n"));
+    }
+    rec.log_static("scenario", &rerun::TextDocument::from_markdown(doc))?;
+    for case in &record.cases {
+        let cp = case_part(&case.id);
+        let root = format!("world/{cp}");
+        let Some(scene) = record.scenario.variants.get(case.variant) else { continue };
+        rec.reset_time();
+        log_shapes(rec, &format!("{root}/object/shape"), &scene.object.shapes, OBJECT)?;
+        for f in &scene.fingers {
+            let p = format!("{root}/object/fingers/{}", f.name);
+            rec.log_static(p.clone(), &transform(&f.body_from_fingertip))?;
+            log_shapes(rec, &format!("{p}/shape"), &f.shapes, FINGER)?;
+        }
+        for s in &scene.supports {
+            let p = format!("{root}/supports/{}", s.name);
+            rec.log_static(p.clone(), &transform(&s.world_from_support))?;
+            if s.shapes.is_empty() {
+                rec.log_static(
+                    format!("{p}/axis"),
+                    &rerun::Arrows3D::from_vectors([[0.0, 0.0, 0.1]])
+                        .with_origins([[0.0, 0.0, -0.05]])
+                        .with_labels([format!("{} ({})", s.name, s.kind)])
+                        .with_colors([col(SUPPORT)]),
+                )?;
+            } else {
+                log_shapes(rec, &format!("{p}/shape"), &s.shapes, SUPPORT)?;
+            }
+        }
+        rec.log_static(format!("eta/{cp}"), &rerun::SeriesLines::new().with_names([case.id.clone()]))?;
+        for pose in &case.poses {
+            rec.set_time_sequence("pose", pose.index as i64);
+            rec.log(format!("{root}/object"), &transform(&pose.world_from_body))?;
+            for c in pose.problem.fingers.iter().chain(&pose.problem.environment) {
+                let p = format!("{root}/object/contacts/{}", c.name);
+                rec.log(p.clone(), &transform(&c.body_from_contact))?;
+                rec.log(p, &rerun::TransformAxes3D::new(AXIS_LENGTH_M))?;
+            }
+            for (group, contacts, wrenches, color) in [
+                ("fingers", &pose.problem.fingers, &pose.solution.fingers, FINGER_FORCE),
+                ("environment", &pose.problem.environment, &pose.solution.environment, ENV_FORCE),
+            ] {
+                let (mut o, mut v, mut l) = (Vec::new(), Vec::new(), Vec::new());
+                for w in wrenches.iter() {
+                    if let Some(c) = contacts.iter().find(|c| c.name == w.name) {
+                        o.push(f3(c.body_from_contact.translation_m));
+                        v.push(f3(
+                            [w.wrench_body[0], w.wrench_body[1], w.wrench_body[2]].map(|x| x * FORCE_SCALE_M_PER_N)
+                        ));
+                        l.push(w.name.clone());
+                    }
+                }
+                rec.log(format!("{root}/object/forces/{group}"), &arrows(o, v, l, color))?;
+            }
+            let s = &pose.problem.task;
+            let at = |k: f64| f3([0, 1, 2].map(|i| s.point_m[i] + k * s.direction[i]));
+            rec.log(
+                format!("{root}/object/task_screw/axis"),
+                &rerun::LineStrips3D::new([[at(-SCREW_HALF_LENGTH_M), at(SCREW_HALF_LENGTH_M)]])
+                    .with_colors([col(TASK)]),
+            )?;
+            let label = match pose.solution.eta {
+                Some(eta) => format!("eta = {eta:.4}"),
+                None => pose.solution.status.clone(),
+            };
+            rec.log(
+                format!("{root}/object/task_screw/direction"),
+                &arrows(vec![f3(s.point_m)], vec![f3(s.direction.map(|x| 0.1 * x))], vec![label], TASK),
+            )?;
+            match pose.solution.eta {
+                Some(eta) => rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?,
+                None => rec.log(
+                    "verdicts",
+                    &rerun::TextLog::new(format!("{} pose {}: {}", case.id, pose.index, pose.solution.status))
+                        .with_level(rerun::TextLogLevel::WARN),
+                )?,
+            }
+        }
+        if let Some(sim) = &case.simulation {
+            for check in &sim.checks {
+                rec.reset_time();
+                let name = check.pose.map_or("rollout".to_string(), |k| format!("pose_{k}"));
+                let p = format!("{root}/sim/{name}");
+                log_shapes(rec, &format!("{p}/object/shape"), &scene.object.shapes, SIM)?;
+                if let Some(k) = check.pose {
+                    rec.set_time_sequence("pose", k as i64);
+                }
+                for step in &check.steps {
+                    rec.set_duration_secs("sim_time", step.t_s);
+                    rec.log(format!("{p}/object"), &transform(&step.world_from_body))?;
+                    let scaled = |f: [f64; 3]| f3(f.map(|x| x * FORCE_SCALE_M_PER_N));
+                    let a = &step.applied;
+                    rec.log(
+                        format!("{p}/applied"),
+                        &arrows(
+                            a.iter().map(|x| f3(x.point_world_m)).collect(),
+                            a.iter().map(|x| scaled(x.force_world_n)).collect(),
+                            a.iter().map(|x| x.name.clone()).collect(),
+                            FINGER_FORCE,
+                        ),
+                    )?;
+                    let e = &step.environment_contacts;
+                    rec.log(
+                        format!("{p}/environment"),
+                        &arrows(
+                            e.iter().map(|x| f3(x.point_world_m)).collect(),
+                            e.iter().map(|x| scaled(x.force_world_n)).collect(),
+                            e.iter().map(|x| x.name.clone()).collect(),
+                            ENV_FORCE,
+                        ),
+                    )?;
+                }
+                if let Some(v) = &check.verdict {
+                    let level = if v.as_expected { rerun::TextLogLevel::INFO } else { rerun::TextLogLevel::ERROR };
+                    rec.log(
+                        "verdicts",
+                        &rerun::TextLog::new(format!("{} {name}: {} ({})", case.id, v.kind, v.reason))
+                            .with_level(level),
+                    )?;
+                }
+            }
+        }
+    }
+    rec.reset_time();
+    Ok(())
+}
+
+/// Writes `path` (first as `.<name>.partial` beside it, renamed when complete).
+pub fn write_rrd(path: &Path, record: &RunRecord) -> Result<PathBuf, RerunError> {
+    let name = path.file_name().map_or_else(|| "run.rrd".into(), |n| n.to_string_lossy().to_string());
+    let partial = path.with_file_name(format!(".{name}.partial"));
+    {
+        let rec = builder(record).save(&partial)?;
+        log_run(&rec, record)?;
+        rec.flush_blocking()
+            .map_err(|e| RerunError::Flush { path: partial.display().to_string(), message: e.to_string() })?;
+    }
+    std::fs::rename(&partial, path).map_err(|source| RerunError::Io { path: path.display().to_string(), source })?;
+    Ok(path.to_path_buf())
+}
+
+/// Streams the run to a Rerun viewer it starts (`rerun` must be on `PATH`,
+/// version [`RERUN_VERSION`]); fails when no viewer can be started.
+pub fn spawn(record: &RunRecord) -> Result<(), RerunError> {
+    let rec = builder(record).spawn()?;
+    log_run(&rec, record)?;
+    rec.flush_blocking().map_err(|e| RerunError::Flush { path: "viewer".into(), message: e.to_string() })?;
+    Ok(())
+}

@@ -1,0 +1,151 @@
+//! The `.rrd` read back with the SDK's own decoder (`re_log_encoding`, as
+//! re-exported by `rerun`): the expected entity paths are there, and a
+//! recording replayed from the MCAP log carries the same poses and `eta`
+//! values as the live one.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use grasp_metric::{MetricSettings, MetricSolver};
+use grasp_record::*;
+use grasp_scene::{evaluate_case, Scenario};
+use rerun::external::re_log_encoding::DecoderApp;
+use rerun::log::{Chunk, LogMsg};
+
+fn record() -> RunRecord {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle.toml");
+    let scenario = Scenario::load(&path).unwrap();
+    let results: Vec<_> = scenario
+        .cases
+        .iter()
+        .map(|c| evaluate_case(&scenario, c, &mut MetricSolver::new(MetricSettings::default()).unwrap()).unwrap())
+        .collect();
+    let mut r = RunRecord::from_results(&scenario, &results);
+    let step = |t_s: f64| SimStepRecord {
+        t_s,
+        world_from_body: TransformRecord::IDENTITY,
+        twist_world: [0.0; 6],
+        applied: vec![AppliedForceRecord {
+            name: "c1".into(),
+            point_world_m: [0.05, 0.02, 0.0],
+            force_world_n: [0.0, -20.0, 0.0],
+            moment_world_nm: [0.0; 3],
+        }],
+        environment_contacts: Vec::new(),
+    };
+    r.cases[0].simulation = Some(SimRecord {
+        status: "passed".into(),
+        details: serde_json::json!({}),
+        checks: vec![SimCheckRecord {
+            pose: Some(2),
+            steps: (1..=10).map(|i| step(0.001 * i as f64)).collect(),
+            verdict: Some(VerdictRecord {
+                kind: "pass".into(),
+                expected: None,
+                as_expected: true,
+                reason: "synthetic".into(),
+                details: serde_json::json!({}),
+            }),
+        }],
+    });
+    r
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("grasp-rerun-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// `eta` per entity: `(pose, eta)`.
+type EtaSeries = BTreeMap<String, Vec<(i64, f64)>>;
+
+/// Entity paths, and `eta/<case>` scalars per `pose`, of a recording.
+fn decode(path: &Path) -> (BTreeSet<String>, EtaSeries) {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut paths = BTreeSet::new();
+    let mut eta = EtaSeries::new();
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    for msg in DecoderApp::decode_eager(file).unwrap() {
+        let msg = msg.unwrap();
+        let LogMsg::ArrowMsg(store, arrow) = msg else { continue };
+        if store.kind() != rerun::StoreKind::Recording {
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        let entity = chunk.entity_path().to_string();
+        paths.insert(entity.clone());
+        if entity.starts_with("/eta/") {
+            let times: Vec<i64> =
+                chunk.iter_component_indices("pose".into(), scalars).map(|(t, _)| t.as_i64()).collect();
+            let values: Vec<f64> =
+                chunk.iter_component::<rerun::components::Scalar>(scalars).map(|s| s[0].0 .0).collect();
+            assert_eq!(times.len(), values.len());
+            eta.entry(entity).or_default().extend(times.into_iter().zip(values));
+        }
+    }
+    for v in eta.values_mut() {
+        v.sort_by_key(|a| a.0);
+    }
+    (paths, eta)
+}
+
+#[test]
+fn the_recording_has_the_expected_entities() {
+    let r = record();
+    let path = tmp("live.rrd");
+    write_rrd_checked(&path, &r);
+    let (paths, eta) = decode(&path);
+    let c0 = grasp_rerun::case_part(&r.cases[0].id);
+    assert_eq!(c0, "x_c_0_turn");
+    for p in [
+        "/world".to_string(),
+        "/scenario".to_string(),
+        format!("/world/{c0}/object"),
+        format!("/world/{c0}/object/shape/0"),
+        format!("/world/{c0}/object/fingers/c1"),
+        format!("/world/{c0}/object/fingers/c1/shape/0"),
+        format!("/world/{c0}/object/contacts/c1"),
+        format!("/world/{c0}/object/contacts/c2"),
+        format!("/world/{c0}/object/contacts/hinge"),
+        format!("/world/{c0}/object/forces/fingers"),
+        format!("/world/{c0}/object/forces/environment"),
+        format!("/world/{c0}/object/task_screw/axis"),
+        format!("/world/{c0}/object/task_screw/direction"),
+        format!("/world/{c0}/supports/hinge"),
+        format!("/world/{c0}/supports/hinge/axis"),
+        format!("/world/{c0}/sim/pose_2/object"),
+        format!("/world/{c0}/sim/pose_2/applied"),
+        format!("/eta/{c0}"),
+        "/verdicts".to_string(),
+    ] {
+        assert!(paths.contains(&p), "{p} missing from {paths:#?}");
+    }
+    assert_eq!(eta.len(), 5, "one eta series per case");
+    let live = &eta[&format!("/eta/{c0}")];
+    let expected: Vec<(i64, f64)> =
+        r.cases[0].poses.iter().map(|p| (p.index as i64, p.solution.eta.unwrap())).collect();
+    assert_eq!(live, &expected, "eta per pose as solved");
+}
+
+fn write_rrd_checked(path: &Path, r: &RunRecord) {
+    let written = grasp_rerun::write_rrd(path, r).unwrap();
+    assert_eq!(written, path);
+    assert!(!path.with_file_name(format!(".{}.partial", path.file_name().unwrap().to_string_lossy())).exists());
+}
+
+#[test]
+fn a_replay_of_the_mcap_log_carries_the_same_poses_and_eta() {
+    let r = record();
+    let live = tmp("roundtrip-live.rrd");
+    write_rrd_checked(&live, &r);
+    let replayed = read_mcap(&to_mcap_bytes(&r).unwrap()).unwrap();
+    assert!(replayed.damage.is_none());
+    let replay = tmp("roundtrip-replay.rrd");
+    write_rrd_checked(&replay, &replayed.record);
+    let (pl, el) = decode(&live);
+    let (pr, er) = decode(&replay);
+    assert_eq!(pl, pr, "same entities");
+    assert_eq!(el, er, "same poses and eta values");
+    assert_eq!(el.values().map(Vec::len).sum::<usize>(), 5 * 61);
+}
