@@ -6,6 +6,7 @@ mod golden;
 mod gws_cmd;
 mod plot;
 mod run_cmd;
+mod sim_bridge;
 mod sim_hook;
 mod solve_cmd;
 mod table;

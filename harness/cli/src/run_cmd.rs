@@ -166,9 +166,11 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
         }
         write_outputs(&opts.out, scenario, &evaluated.results, &evaluated.verdicts, opts)?;
         if let Some(b) = &bar {
-            b.suspend(|| table::print_summary(&scenario.name, &evaluated.results, degrees(scenario)));
+            b.suspend(|| {
+                table::print_summary(&scenario.name, &evaluated.results, &evaluated.verdicts, degrees(scenario))
+            });
         } else {
-            table::print_summary(&scenario.name, &evaluated.results, degrees(scenario));
+            table::print_summary(&scenario.name, &evaluated.results, &evaluated.verdicts, degrees(scenario));
         }
     }
     if let Some(b) = bar {

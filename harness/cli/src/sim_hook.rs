@@ -1,7 +1,6 @@
 //! Where the simulation check plugs into `harness run`: one call per case,
-//! after the metric. The simulation crate (a later issue) provides a
-//! [`CaseCheck`] that spawns the poses in rapier; until then no checker is
-//! available and each case records `"simulation": {"status": "not_available"}`.
+//! after the metric. The built-in checker is [`crate::sim_bridge::SimBridge`]
+//! (grasp-sim on the case's poses and one rollout).
 
 use grasp_scene::{Case, CaseResult, Scenario};
 use serde_json::{json, Value};
@@ -9,7 +8,8 @@ use serde_json::{json, Value};
 /// The outcome of checking one case in simulation.
 #[derive(Debug, Clone)]
 pub struct CaseVerdict {
-    /// `passed`, `failed`, `not_run` or `not_available`.
+    /// `passed`, `failed`, `model_disagrees` (only documented, expected
+    /// non-passes), `not_run` or `not_available`.
     pub status: &'static str,
     /// Whether this outcome fails the run (a check that was expected to pass failed).
     pub fails_run: bool,
@@ -23,9 +23,9 @@ pub trait CaseCheck {
     fn validate_case(&mut self, scenario: &Scenario, case: &Case, result: &CaseResult) -> anyhow::Result<CaseVerdict>;
 }
 
-/// The checker to use, if one is built in. `None` for now.
+/// The checker to use: the simulation bridge.
 pub fn default_checker() -> Option<Box<dyn CaseCheck>> {
-    None
+    Some(Box::new(crate::sim_bridge::SimBridge))
 }
 
 /// The verdict recorded when no check runs.

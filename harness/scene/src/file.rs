@@ -259,6 +259,18 @@ pub(crate) struct ValidationFile {
     pub rollout: Option<bool>,
     pub acceleration_tolerance: Option<f64>,
     pub slip_tolerance_m: Option<f64>,
+    #[serde(default)]
+    pub known: Vec<KnownFile>,
+}
+
+/// `[[validation.known]]`: a documented outcome of some cases' poses.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct KnownFile {
+    pub cases: Option<Vec<String>>,
+    pub poses: Option<Vec<usize>>,
+    pub expect: String,
+    pub why: String,
 }
 
 /// Output settings (recorders; used by later issues; validated now).

@@ -81,5 +81,5 @@ pub use model::{
 };
 pub use motion::{poses, MotionPose};
 pub use scenario::{format_value, Case, Parameter, Scenario};
-pub use settings::{Expectation, OutputSettings, ValidationSettings};
+pub use settings::{Expectation, KnownOutcome, OutputSettings, ValidationSettings};
 pub use shape::PlacedShape;

@@ -1,18 +1,24 @@
-//! Validation (simulation check) and output settings of a scenario. Later
-//! stages read them; they are parsed and checked now so that files written
-//! today keep working.
+//! Validation (simulation check) and output settings of a scenario. The
+//! harness's simulation bridge reads `[validation]`: which poses to check,
+//! the tolerances, and what each case (or some of its poses) is expected to
+//! show, so that a known disagreement is documented rather than silent.
 
 use std::collections::BTreeMap;
 
 use crate::error::{field_err, FieldError};
-use crate::file::{OutputFile, ValidationFile};
+use crate::file::{KnownFile, OutputFile, ValidationFile};
 
 /// What a case's simulation check is expected to conclude.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Expectation {
     /// The metric and the simulation agree (the default).
     Pass,
-    /// A known disagreement (e.g. a sliding contact the metric treats as sticking).
+    /// A known disagreement between the metric's model and the physics,
+    /// reported with figures by the check (e.g. a sliding contact the metric
+    /// treats as a sticking cone).
+    ModelDisagrees,
+    /// A known failure of the check that the metric's model does not explain
+    /// (e.g. geometry the scenario does not model blocks the motion).
     Fail,
     /// Not checked.
     Skip,
@@ -22,10 +28,44 @@ impl Expectation {
     fn parse(s: &str, path: &str) -> Result<Self, FieldError> {
         match s {
             "pass" => Ok(Expectation::Pass),
+            "model_disagrees" => Ok(Expectation::ModelDisagrees),
             "fail" => Ok(Expectation::Fail),
             "skip" => Ok(Expectation::Skip),
-            other => field_err(path, format!("must be \"pass\", \"fail\" or \"skip\", got {other:?}")),
+            other => {
+                field_err(path, format!("must be \"pass\", \"model_disagrees\", \"fail\" or \"skip\", got {other:?}"))
+            }
         }
+    }
+
+    /// The file name: `pass`, `model_disagrees`, `fail`, `skip`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Expectation::Pass => "pass",
+            Expectation::ModelDisagrees => "model_disagrees",
+            Expectation::Fail => "fail",
+            Expectation::Skip => "skip",
+        }
+    }
+}
+
+/// `[[validation.known]]`: a documented outcome for some poses of some cases.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KnownOutcome {
+    /// The case ids it applies to (`None`: every case).
+    pub cases: Option<Vec<String>>,
+    /// The pose indices it applies to (`None`: every pose).
+    pub poses: Option<Vec<usize>>,
+    /// What the check is expected to show there.
+    pub expect: Expectation,
+    /// Why (copied into the results).
+    pub why: String,
+}
+
+impl KnownOutcome {
+    fn applies(&self, case_id: &str, pose: usize) -> bool {
+        self.cases.as_ref().is_none_or(|c| c.iter().any(|id| id == case_id))
+            && self.poses.as_ref().is_none_or(|p| p.contains(&pose))
     }
 }
 
@@ -34,7 +74,7 @@ impl Expectation {
 pub struct ValidationSettings {
     /// Run the simulation check at all (default true; `--no-sim` overrides).
     pub simulate: bool,
-    /// Check every `stride`-th pose (default 10).
+    /// Check every `stride`-th pose (default 1: every pose).
     pub stride: usize,
     /// Or exactly these poses (indices), overriding `stride`.
     pub poses: Option<Vec<usize>>,
@@ -46,24 +86,27 @@ pub struct ValidationSettings {
     pub expect_cases: BTreeMap<String, Expectation>,
     /// Run the whole-task rollout (default true).
     pub rollout: bool,
-    /// Relative tolerance on the acceleration along the screw (default 0.1).
+    /// Relative tolerance on the acceleration along the screw (default 0.05).
     pub acceleration_tolerance: f64,
     /// Largest slip or separation of sticking contacts, m (default 1e-3).
     pub slip_tolerance_m: f64,
+    /// Documented outcomes of particular poses (override the case's expectation; the first that applies wins).
+    pub known: Vec<KnownOutcome>,
 }
 
 impl ValidationSettings {
     pub(crate) fn from_file(f: Option<&ValidationFile>, n_poses: usize, case_ids: &[&str]) -> Result<Self, FieldError> {
         let mut s = ValidationSettings {
             simulate: true,
-            stride: 10,
+            stride: 1,
             poses: None,
             horizon_s: 0.05,
             expect: Expectation::Pass,
             expect_cases: BTreeMap::new(),
             rollout: true,
-            acceleration_tolerance: 0.1,
+            acceleration_tolerance: 0.05,
             slip_tolerance_m: 1e-3,
+            known: Vec::new(),
         };
         let Some(f) = f else { return Ok(s) };
         s.simulate = f.simulate.unwrap_or(true);
@@ -107,7 +150,20 @@ impl ValidationSettings {
             }
             s.expect_cases.insert(id.clone(), Expectation::parse(e, &path)?);
         }
+        for (i, k) in f.known.iter().enumerate() {
+            s.known.push(known_from_file(k, &format!("validation.known[{i}]"), n_poses, case_ids)?);
+        }
         Ok(s)
+    }
+
+    /// The expectation at one pose of a case, with the documented reason when
+    /// a `[[validation.known]]` entry sets it.
+    #[must_use]
+    pub fn expectation_at(&self, case_id: &str, pose: usize) -> (Expectation, Option<&str>) {
+        match self.known.iter().find(|k| k.applies(case_id, pose)) {
+            Some(k) => (k.expect, Some(k.why.as_str())),
+            None => (self.expectation(case_id), None),
+        }
     }
 
     /// The expectation of a case.
@@ -124,6 +180,38 @@ impl ValidationSettings {
             None => (0..n_poses).step_by(self.stride).collect(),
         }
     }
+}
+
+fn known_from_file(k: &KnownFile, path: &str, n_poses: usize, case_ids: &[&str]) -> Result<KnownOutcome, FieldError> {
+    if k.why.trim().is_empty() {
+        return field_err(format!("{path}.why"), "say why this outcome is expected (it goes into the results)");
+    }
+    if let Some(cases) = &k.cases {
+        for (j, id) in cases.iter().enumerate() {
+            if !case_ids.contains(&id.as_str()) {
+                return field_err(format!("{path}.cases[{j}]"), format!("no case {id:?}; cases are {case_ids:?}"));
+            }
+        }
+    }
+    if let Some(poses) = &k.poses {
+        for (j, &p) in poses.iter().enumerate() {
+            if p >= n_poses {
+                return field_err(
+                    format!("{path}.poses[{j}]"),
+                    format!(
+                        "pose {p} does not exist (the motion has {n_poses} poses, 0..{})",
+                        n_poses.saturating_sub(1)
+                    ),
+                );
+            }
+        }
+    }
+    Ok(KnownOutcome {
+        cases: k.cases.clone(),
+        poses: k.poses.clone(),
+        expect: Expectation::parse(&k.expect, &format!("{path}.expect"))?,
+        why: k.why.trim().to_string(),
+    })
 }
 
 /// `[output]`: recorders and files.
