@@ -5,6 +5,7 @@ mod check_cmd;
 mod golden;
 mod gws_cmd;
 mod plot;
+mod replay_cmd;
 mod run_cmd;
 mod sim_bridge;
 mod sim_hook;
@@ -26,6 +27,9 @@ pub mod exit {
     pub const BAD_INPUT: u8 = 2;
     /// An internal error (a bug, or an output that could not be written).
     pub const INTERNAL: u8 = 3;
+    /// `harness replay`: the MCAP log is damaged (cut short or unreadable in
+    /// part); what could be read was replayed and the loss reported on stderr.
+    pub const DAMAGED_LOG: u8 = 4;
 }
 
 /// An error that is the user's input's fault (exit code 2).
@@ -97,6 +101,17 @@ enum Command {
         #[arg(long)]
         summary: Option<PathBuf>,
     },
+    /// Rebuild the Rerun recording of a run from its MCAP log (exit 4: damaged log).
+    Replay {
+        /// The run's log (OUT/<scenario>/run.mcap).
+        log: PathBuf,
+        /// Write the recording to this .rrd file.
+        #[arg(long, required_unless_present = "spawn")]
+        rrd: Option<PathBuf>,
+        /// Stream it to a Rerun viewer started from PATH (needs the viewer installed).
+        #[arg(long)]
+        spawn: bool,
+    },
     /// The grasp wrench space at one pose, restricted to 2 or 3 wrench axes.
     Gws {
         /// The scenario file.
@@ -132,6 +147,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Check { inputs, bless, strict, junit, summary } => {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary })
         }
+        Command::Replay { log, rrd, spawn } => replay_cmd::run(&log, rrd.as_deref(), spawn),
         Command::Gws { scenario, case, pose, axes, directions, slice, out } => {
             gws_cmd::run(&gws_cmd::GwsOptions { scenario, case, pose, axes, directions, slice, out })
         }

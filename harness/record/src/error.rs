@@ -24,6 +24,12 @@ pub enum RecordError {
         /// What is wrong.
         message: String,
     },
+    /// The file is not an MCAP file (it does not start with the MCAP magic).
+    #[error("{path}: not an MCAP file")]
+    NotMcap {
+        /// The file.
+        path: String,
+    },
     /// Nothing of the run could be recovered (not an MCAP file, or its `/scenario` message is lost).
     #[error("{path}: unreadable log: {message}")]
     Unreadable {

@@ -246,9 +246,12 @@ fn ranges(missing: &[usize]) -> String {
 /// was written (with its solve times and creation time from the
 /// `wall_clock` metadata); a damaged one gives back every case, pose and
 /// simulation step that could be read, in order, with a [`Damage`] report.
-/// Fails only when not even the `/scenario` message can be read.
+/// Fails when the bytes are not MCAP, or when not even the `/scenario` message can be read.
 pub fn read_mcap(buf: &[u8]) -> Result<ReadOutcome, RecordError> {
     let unreadable = |message: String| RecordError::Unreadable { path: "<memory>".into(), message };
+    if !buf.starts_with(mcap::MAGIC) {
+        return Err(RecordError::NotMcap { path: "<memory>".into() });
+    }
     let reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into())
         .map_err(|e| unreadable(format!("not an MCAP file: {e}")))?;
     let mut c = Collector::default();

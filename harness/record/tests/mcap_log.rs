@@ -237,8 +237,12 @@ fn a_log_cut_in_the_middle_of_a_chunk_gives_back_what_it_holds() {
 }
 
 #[test]
-fn a_log_that_is_not_mcap_is_unreadable() {
+fn a_log_that_is_not_mcap_or_lost_its_scenario_is_an_error() {
     let err = read_mcap(b"not an mcap file at all").unwrap_err();
+    assert!(matches!(err, RecordError::NotMcap { .. }), "{err}");
+    // an MCAP cut right after its header: no /scenario message
+    let bytes = to_mcap_bytes(&door().0).unwrap();
+    let err = read_mcap(&bytes[..40]).unwrap_err();
     assert!(matches!(err, RecordError::Unreadable { .. }), "{err}");
 }
 

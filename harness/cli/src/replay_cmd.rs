@@ -1,0 +1,66 @@
+//! `harness replay RUN.mcap (--rrd OUT.rrd | --spawn)`: rebuilds the Rerun
+//! recording of a run from its MCAP log alone.
+//!
+//! A damaged log (cut short, or with unreadable records) is replayed as far
+//! as it can be read; what it lost is reported on stderr and the exit code is
+//! [`exit::DAMAGED_LOG`] (4), even though the recording was written.
+
+use std::path::Path;
+
+use crate::{exit, BadInput};
+
+/// Runs the command; returns the exit code.
+pub fn run(log: &Path, rrd: Option<&Path>, spawn: bool) -> anyhow::Result<u8> {
+    let outcome = match grasp_record::read_run(log) {
+        Ok(o) => o,
+        Err(e @ grasp_record::RecordError::Unreadable { .. }) => {
+            eprintln!("error: {e}");
+            return Ok(exit::DAMAGED_LOG);
+        }
+        Err(e) => return Err(BadInput(anyhow::Error::new(e)).into()),
+    };
+    let record = &outcome.record;
+    let poses: usize = record.cases.iter().map(|c| c.poses.len()).sum();
+    let steps: usize =
+        record.cases.iter().flat_map(|c| &c.simulation).flat_map(|s| &s.checks).map(|k| k.steps.len()).sum();
+    println!(
+        "{}: scenario {}, {} cases, {} poses, {} simulation steps",
+        log.display(),
+        record.scenario.name,
+        record.cases.len(),
+        poses,
+        steps
+    );
+    if let Some(d) = &outcome.damage {
+        eprint!("{}: {d}", log.display());
+    }
+    render(record, rrd, spawn)?;
+    Ok(if outcome.damage.is_some() { exit::DAMAGED_LOG } else { exit::OK })
+}
+
+#[cfg(feature = "rerun")]
+fn render(record: &grasp_record::RunRecord, rrd: Option<&Path>, spawn: bool) -> anyhow::Result<()> {
+    if let Some(path) = rrd {
+        grasp_rerun::write_rrd(path, record)?;
+        println!("wrote {} (open it with the Rerun viewer {})", path.display(), grasp_rerun::RERUN_VERSION);
+    }
+    if spawn {
+        grasp_rerun::spawn(record).map_err(|e| {
+            anyhow::anyhow!(
+                "could not stream to a Rerun viewer ({e}). --spawn starts `rerun` from PATH: install the viewer \
+                 {v} with `cargo install rerun-cli --version {v} --locked` or `pip install rerun-sdk=={v}`, \
+                 or write a file with --rrd",
+                v = grasp_rerun::RERUN_VERSION
+            )
+        })?;
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "rerun"))]
+fn render(_: &grasp_record::RunRecord, _: Option<&Path>, _: bool) -> anyhow::Result<()> {
+    Err(BadInput(anyhow::anyhow!(
+        "this harness was built without the `rerun` feature; rebuild with default features to replay into Rerun"
+    ))
+    .into())
+}

@@ -1,0 +1,89 @@
+//! `harness replay`: an intact log replays with exit 0; a log cut in the
+//! middle of a chunk replays what it holds, reports the loss on stderr and
+//! exits 4; bad arguments and files that are not MCAP exit 2. (Without the
+//! `rerun` feature only the last holds: replay then refuses with exit 2.)
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use grasp_metric::{MetricSettings, MetricSolver};
+use grasp_record::{write_run, RunRecord};
+use grasp_scene::{evaluate_case, Scenario};
+
+fn harness(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().expect("the harness runs")
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("harness-replay-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn door_log(d: &Path) -> PathBuf {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle.toml");
+    let scenario = Scenario::load(&path).unwrap();
+    let results: Vec<_> = scenario
+        .cases
+        .iter()
+        .map(|c| evaluate_case(&scenario, c, &mut MetricSolver::new(MetricSettings::default()).unwrap()).unwrap())
+        .collect();
+    write_run(d, &RunRecord::from_results(&scenario, &results)).unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).to_string()
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn an_intact_log_replays_with_exit_0() {
+    let d = dir("intact");
+    let log = door_log(&d);
+    let rrd = d.join("replay.rrd");
+    let out = harness(&["replay", log.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0), "stderr: {}", text(&out.stderr));
+    assert!(text(&out.stdout).contains("scenario door_handle, 5 cases, 305 poses"), "{}", text(&out.stdout));
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
+    assert!(out.stderr.is_empty(), "{}", text(&out.stderr));
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn a_log_cut_in_the_middle_of_a_chunk_replays_what_it_holds_and_exits_4() {
+    let d = dir("cut");
+    let log = door_log(&d);
+    let bytes = std::fs::read(&log).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let chunk = &summary.chunk_indexes[1];
+    let cut = (chunk.chunk_start_offset + chunk.chunk_length / 2) as usize;
+    let cut_log = d.join("cut.mcap");
+    std::fs::write(&cut_log, &bytes[..cut]).unwrap();
+    let rrd = d.join("cut.rrd");
+    let out = harness(&["replay", cut_log.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(4), "stderr: {err}");
+    assert!(err.contains(&format!("unreadable from byte {}", chunk.chunk_start_offset)), "{err}");
+    assert!(err.contains("missing: case"), "{err}");
+    assert!(err.contains("wall_clock"), "{err}");
+    assert!(rrd.exists(), "what was read is replayed");
+    let stdout = text(&out.stdout);
+    assert!(stdout.contains("scenario door_handle") && !stdout.contains("305 poses"), "{stdout}");
+}
+
+#[test]
+fn bad_arguments_and_files_exit_2() {
+    let d = dir("bad");
+    let log = door_log(&d);
+    // neither --rrd nor --spawn
+    assert_eq!(harness(&["replay", log.to_str().unwrap()]).status.code(), Some(2));
+    let not_mcap = d.join("x.mcap");
+    std::fs::write(&not_mcap, "not a log").unwrap();
+    let rrd = d.join("x.rrd");
+    let out = harness(&["replay", not_mcap.to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("not an MCAP file"));
+    let out = harness(&["replay", d.join("none.mcap").to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+}
