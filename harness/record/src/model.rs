@@ -452,6 +452,29 @@ pub struct SimRecord {
     pub checks: Vec<SimCheckRecord>,
 }
 
+impl SimRecord {
+    /// A case's simulation summary without per-step data, from the status and
+    /// the details written to results.json; wall-clock figures (keys
+    /// containing `wall`, at any depth) are dropped so that the log stays
+    /// deterministic.
+    #[must_use]
+    pub fn summary(status: &str, details: &serde_json::Value) -> SimRecord {
+        SimRecord { status: status.to_string(), details: without_wall_clock(details), checks: Vec::new() }
+    }
+}
+
+/// `value` without the object keys that contain `wall` (wall-clock timings), at any depth.
+#[must_use]
+pub fn without_wall_clock(value: &serde_json::Value) -> serde_json::Value {
+    match value {
+        serde_json::Value::Object(m) => serde_json::Value::Object(
+            m.iter().filter(|(k, _)| !k.contains("wall")).map(|(k, v)| (k.clone(), without_wall_clock(v))).collect(),
+        ),
+        serde_json::Value::Array(a) => serde_json::Value::Array(a.iter().map(without_wall_clock).collect()),
+        v => v.clone(),
+    }
+}
+
 /// One case: one value of every swept parameter and one task.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct CaseRecord {

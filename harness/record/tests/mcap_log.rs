@@ -259,3 +259,12 @@ fn write_run_renames_a_complete_file() {
     assert_eq!(back.record.cases.len(), 5);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn simulation_summaries_drop_wall_clock_figures() {
+    let details =
+        serde_json::json!({ "poses": 3, "wall_ms": 12.5, "checks": [{ "max_pose_wall_us": 1.0, "eta": 2.0 }] });
+    let s = SimRecord::summary("passed", &details);
+    assert_eq!(s.details, serde_json::json!({ "poses": 3, "checks": [{ "eta": 2.0 }] }));
+    assert_eq!(s.status, "passed");
+}
