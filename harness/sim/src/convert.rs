@@ -29,6 +29,7 @@ pub(crate) fn pose_from_glam(p: &Pose) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::from(vec_from_glam(p.translation)), rot_from_glam(&p.rotation))
 }
 
+#[cfg(test)]
 pub(crate) fn mat_to_glam(m: &Matrix3<f64>) -> Mat3 {
     Mat3::from_cols(
         vec_to_glam(&m.column(0).into_owned()),

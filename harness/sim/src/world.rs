@@ -20,7 +20,7 @@ use rapier3d_f64::dynamics::{
 use rapier3d_f64::geometry::{ColliderBuilder, SharedShape};
 use rapier3d_f64::pipeline::PhysicsWorld;
 
-use crate::convert::{mat_to_glam, pose_from_glam, pose_to_glam, vec_from_glam, vec_to_glam};
+use crate::convert::{pose_from_glam, pose_to_glam, rot_to_glam, vec_from_glam, vec_to_glam};
 use crate::error::SimError;
 use crate::load::FingerLoad;
 use crate::object::{MassModel, SimObject};
@@ -50,6 +50,36 @@ fn frame_rotation(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
         .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
 }
 
+/// Rapier's mass properties of the object, in the frame of its collider
+/// (`body_from_shape`). The principal axes are found here with nalgebra:
+/// parry's `MassProperties::with_inertia_matrix` (glamx's symmetric
+/// eigensolver) mis-assigns them for some diagonal tensors, e.g. a box or
+/// cylinder whose largest moment is about `x`, which then turns about `x` as
+/// if its moment were a transverse one (1.6-1.7 times too fast). Rapier calls
+/// it whenever it adds two non-zero mass properties (a body's additional mass
+/// properties and a collider's, even a massless one placed off the body
+/// origin), so the whole mass is given to the one collider, whose props
+/// rapier only moves into the body frame.
+fn mass_properties(mass: &MassModel, body_from_shape: &Isometry3<f64>) -> MassProperties {
+    let shape_from_body = body_from_shape.inverse();
+    let r = shape_from_body.rotation.to_rotation_matrix().into_inner();
+    let inertia_shape = r * mass.inertia_com_body * r.transpose();
+    let com_shape = shape_from_body * Point3::from(mass.com_body);
+    let eigen = nalgebra::SymmetricEigen::new(inertia_shape);
+    let (mut vectors, mut values) = (eigen.eigenvectors, eigen.eigenvalues);
+    if vectors.determinant() < 0.0 {
+        vectors.swap_columns(1, 2);
+        values.swap_rows(1, 2);
+    }
+    let frame = UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(vectors));
+    MassProperties::with_principal_inertia_frame(
+        vec_to_glam(&com_shape.coords),
+        mass.mass_kg,
+        vec_to_glam(&values.map(|e| e.max(0.0))),
+        rot_to_glam(&frame),
+    )
+}
+
 fn unit_axis(axis: &Vector3<f64>, field: String) -> Result<Vector3<f64>, SimError> {
     let n = axis.norm();
     if n.is_finite() && n > 1e-12 {
@@ -72,14 +102,11 @@ impl SimWorld {
 
         let world_from_body = object.world_from_body;
         let gravity_on = !object.weight_neglected;
-        let mprops = MassProperties::with_inertia_matrix(
-            vec_to_glam(&mass.com_body),
-            mass.mass_kg,
-            mat_to_glam(&mass.inertia_com_body),
-        );
+        // the mass lives in the collider, in the collider's frame: rapier then moves it into the body
+        // frame without re-diagonalising the inertia (see `mass_properties`)
+        let mprops = mass_properties(&mass, &object.body_from_shape);
         let body = RigidBodyBuilder::dynamic()
             .pose(pose_to_glam(&world_from_body))
-            .additional_mass_properties(mprops)
             .gravity_scale(if gravity_on { 1.0 } else { 0.0 })
             .linear_damping(params.linear_damping_per_s)
             .angular_damping(params.angular_damping_per_s)
@@ -87,7 +114,7 @@ impl SimWorld {
             .build();
         let collider = ColliderBuilder::new(object.shared_shape()?)
             .position(object.shape_pose_glam())
-            .density(0.0)
+            .mass_properties(mprops)
             .friction(object.friction)
             .friction_combine_rule(rapier3d_f64::dynamics::CoefficientCombineRule::Average)
             .restitution(0.0)
