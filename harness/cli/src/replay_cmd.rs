@@ -4,6 +4,7 @@
 //! A damaged log (cut short, or with unreadable records) is replayed as far
 //! as it can be read; what it lost is reported on stderr and the exit code is
 //! [`exit::DAMAGED_LOG`] (4), even though the recording was written.
+//! `--spawn` without a `rerun` viewer on `PATH` is refused with exit 2.
 
 use std::path::Path;
 
@@ -46,12 +47,13 @@ fn render(record: &grasp_record::RunRecord, rrd: Option<&Path>, spawn: bool) -> 
     }
     if spawn {
         grasp_rerun::spawn(record).map_err(|e| {
-            anyhow::anyhow!(
+            // not a bug of the harness: the machine has no viewer (exit 2)
+            BadInput(anyhow::anyhow!(
                 "could not stream to a Rerun viewer ({e}). --spawn starts `rerun` from PATH: install the viewer \
                  {v} with `cargo install rerun-cli --version {v} --locked` or `pip install rerun-sdk=={v}`, \
                  or write a file with --rrd",
                 v = grasp_rerun::RERUN_VERSION
-            )
+            ))
         })?;
     }
     Ok(())
