@@ -34,6 +34,12 @@ use serde_json::json;
 
 use crate::sim_hook::{CaseCheck, CaseVerdict};
 
+/// The contact tolerance of the problems re-solved at the simulated poses of
+/// a rollout, m: rapier's soft contacts rest up to about a millimetre inside
+/// a support, which the scenario's own tolerance (1 µm by default) would
+/// reject as a penetration.
+const ROLLOUT_CONTACT_TOLERANCE_M: f64 = 2e-3;
+
 /// The built-in checker: grasp-sim on the scenario's poses.
 #[derive(Default)]
 pub struct SimBridge;
@@ -514,6 +520,11 @@ impl CaseCheck for SimBridge {
                     };
                     let mut solver = MetricSolver::new(MetricSettings::default())?;
                     let pose0 = motion[0].world_from_body;
+                    // rapier's contacts rest slightly inside the ground: find the environment
+                    // contacts of the simulated pose within a simulation-sized tolerance
+                    let mut rollout_model = model.clone();
+                    rollout_model.contact_tolerance_m = model.contact_tolerance_m.max(ROLLOUT_CONTACT_TOLERANCE_M);
+                    let model = &rollout_model;
                     let mut compile_error = None;
                     let report = rollout(&spec, &rs, |pose, _coordinate| {
                         let s = spec.s_start + spec.task.displacement(&pose0, pose);
@@ -538,8 +549,11 @@ impl CaseCheck for SimBridge {
                                 documented = true;
                             }
                             let mut j = serde_json::to_value(&r)?;
-                            if let (Some(o), Some(e)) = (j.as_object_mut(), compile_error) {
-                                o.insert("compile_error".into(), json!(e));
+                            if let Some(o) = j.as_object_mut() {
+                                o.insert("contact_tolerance_m".into(), json!(model.contact_tolerance_m));
+                                if let Some(e) = compile_error {
+                                    o.insert("compile_error".into(), json!(e));
+                                }
                             }
                             json!({ "status": kind.as_str(), "report": j })
                         }
