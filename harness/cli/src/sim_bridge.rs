@@ -59,14 +59,14 @@ fn iso_from_parry(p: &parry3d_f64::math::Pose) -> Isometry3<f64> {
     )
 }
 
-/// Points on the surface of a convex shape: its support points in 258 directions (and the axes).
+/// Points on the surface of a convex shape: its support points in 102 directions (and the axes).
 fn support_points(
     shape: &dyn parry3d_f64::shape::Shape,
     owner_from_part: &Isometry3<f64>,
     out: &mut Vec<Vector3<f64>>,
 ) -> bool {
     let Some(sm) = shape.as_support_map() else { return false };
-    let n = 256;
+    let n = 96;
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let mut dirs: Vec<Vector3<f64>> = (0..n)
         .map(|i| {

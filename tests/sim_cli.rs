@@ -1,0 +1,198 @@
+//! End-to-end tests of the simulation check in `harness run` (issue 4): the
+//! figures in results.json for the door handle, the pivot and the slide, and
+//! the exit code when a check that a scenario expects to pass fails.
+
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::OnceLock;
+
+use serde_json::Value;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("harness-sim-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str], out: &PathBuf) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .current_dir(root())
+        .args(["run", "--no-log", "--out"])
+        .arg(out)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr),
+    )
+}
+
+/// The three paper scenarios, run once for all tests.
+fn paper() -> &'static (i32, PathBuf) {
+    static RUN: OnceLock<(i32, PathBuf)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let out = tmp("paper");
+        let (code, text) =
+            run(&["scenarios/door_handle.toml", "scenarios/cuboid_pivot.toml", "scenarios/cuboid_slide.toml"], &out);
+        assert_eq!(code, 0, "{text}");
+        (code, out)
+    })
+}
+
+fn results(name: &str) -> Value {
+    let (_, out) = paper();
+    serde_json::from_str(&std::fs::read_to_string(out.join(name).join("results.json")).unwrap()).unwrap()
+}
+
+fn f(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+#[test]
+fn door_handle_poses_with_positive_eta_turn_at_eta_over_i_hinge() {
+    let r = results("door_handle");
+    // I about the hinge: box about its centroid plus m (L/2)^2
+    let i_hinge = 0.3 * (0.2f64.powi(2) + 0.04f64.powi(2)) / 12.0 + 0.3 * 0.1f64.powi(2);
+    let (mut positive, mut negative) = (0, 0);
+    for c in r["cases"].as_array().unwrap() {
+        let sim = &c["simulation"];
+        assert_eq!(sim["status"], "passed", "{}", c["id"]);
+        let poses = sim["details"]["poses"].as_array().unwrap();
+        assert_eq!(poses.len(), 61, "every pose is validated");
+        assert_eq!(sim["details"]["settings"]["tolerances"]["accel_rel"], 0.05);
+        for p in poses {
+            let eta = f(&p["eta"]);
+            assert_eq!(p["verdict"]["kind"], "pass", "{} pose {}: {}", c["id"], p["index"], p["verdict"]["reason"]);
+            assert_eq!(p["constraint"], "hinge");
+            assert!((f(&p["effective_inertia"]) - i_hinge).abs() < 1e-9);
+            if eta > 0.0 {
+                let predicted = eta / i_hinge;
+                let err = (f(&p["accel_measured"]) - predicted).abs() / predicted;
+                assert!(err < 0.05, "{} pose {}: accel {} vs {predicted}", c["id"], p["index"], p["accel_measured"]);
+                assert!(f(&p["task_displacement"]) > 0.0);
+                positive += 1;
+            } else {
+                assert!(f(&p["task_displacement"]) <= 1e-4, "eta <= 0 does not turn in the task direction");
+                negative += 1;
+            }
+        }
+    }
+    assert!(positive > 250 && negative > 40, "{positive} {negative}");
+}
+
+#[test]
+fn door_handle_x_c_0_rollout_stops_at_the_zero_crossing() {
+    let r = results("door_handle");
+    let c = &r["cases"][0];
+    assert_eq!(c["id"], "x_c=0/turn");
+    let predicted = f(&c["global"]["zero_crossing_s"]);
+    assert!((predicted.to_degrees() - 15.28).abs() < 0.01, "{}", predicted.to_degrees());
+    let rollout = &c["simulation"]["details"]["rollout"];
+    assert_eq!(rollout["status"], "pass", "{rollout}");
+    let rep = &rollout["report"];
+    assert_eq!(rep["ended_by"], "settled");
+    let stop = f(&rep["simulated_stop_s"]);
+    assert!((stop - predicted).abs() < 0.5f64.to_radians(), "stop {} deg", stop.to_degrees());
+    assert!(f(&rep["solves"]) > 100.0, "loads re-solved along the way");
+    // the other cases' eta stays positive: no stop to compare, and the results say why
+    for c in &r["cases"].as_array().unwrap()[1..] {
+        let ro = &c["simulation"]["details"]["rollout"];
+        assert_eq!(ro["status"], "not_run");
+        assert!(ro["reason"].as_str().unwrap().contains("does not cross zero"));
+    }
+}
+
+#[test]
+fn pivot_passing_poses_hold_the_edge_and_turn_at_eta_over_i_edge() {
+    let r = results("cuboid_pivot");
+    let i_edge = 1.0 * (0.3f64.powi(2) + 0.1f64.powi(2)) / 3.0;
+    let mut passed = 0;
+    for c in r["cases"].as_array().unwrap() {
+        assert_ne!(c["simulation"]["status"], "failed", "{}", c["id"]);
+        for p in c["simulation"]["details"]["poses"].as_array().unwrap() {
+            let v = &p["verdict"];
+            if v["kind"] != "pass" {
+                assert_eq!(v["as_expected"], true, "{p}");
+                assert!(v["kind"] != "fail" || p["why"].is_string(), "an expected fail says why: {p}");
+                continue;
+            }
+            assert_eq!(p["constraint"], "sticking_axis");
+            let eta = f(&p["eta"]);
+            if eta > 0.0 {
+                // turned about the edge in the task direction without slipping
+                assert!(f(&p["task_displacement"]) > 0.0);
+                assert!(f(&p["max_slip_m"]) < 1e-3 && f(&p["max_separation_m"]) < 1e-3, "{p}");
+                assert!((f(&p["effective_inertia"]) - i_edge).abs() < 1e-9);
+                let err = (f(&p["accel_measured"]) - eta / i_edge).abs() / (eta / i_edge);
+                assert!(err < 0.05, "{} pose {}: {err}", c["id"], p["index"]);
+                passed += 1;
+            }
+        }
+    }
+    assert!(passed > 250, "{passed}");
+    // the documented disagreement at x_E = 0.4 L, alpha = 50 deg, with its figures
+    let c = r["cases"].as_array().unwrap().iter().find(|c| c["id"] == "x_E=0.12/lift").unwrap();
+    let p = &c["simulation"]["details"]["poses"][50];
+    assert_eq!(p["verdict"]["kind"], "model_disagrees");
+    assert_eq!(p["verdict"]["as_expected"], true);
+    assert!((f(&p["disagreement"]["required_friction_ratio"]) - 0.438).abs() < 0.01, "{p}");
+}
+
+#[test]
+fn slide_reports_model_disagrees_with_figures() {
+    let r = results("cuboid_slide");
+    for c in r["cases"].as_array().unwrap() {
+        let sim = &c["simulation"];
+        assert_eq!(sim["status"], "model_disagrees", "{}", c["id"]);
+        assert_eq!(sim["details"]["expectation"], "model_disagrees");
+        let poses = sim["details"]["poses"].as_array().unwrap();
+        assert!(!poses.is_empty());
+        for p in poses {
+            assert_eq!(p["verdict"]["kind"], "model_disagrees");
+            assert_eq!(p["constraint"], "sliding_contacts");
+            let d = &p["disagreement"];
+            // the model lets the ground push along the task; physics accelerates slower
+            assert!(f(&d["sim_accel"]) < f(&d["model_accel"]), "{d}");
+            assert!(f(&d["model_environment_force_along_task_n"]).is_finite());
+            assert!(f(&d["sim_environment_force_along_task_n"]).is_finite());
+            let reason = p["verdict"]["reason"].as_str().unwrap();
+            assert!(reason.contains("m/s²") && reason.contains(" N"), "{reason}");
+        }
+    }
+    // the paper's GWS pose: x_E = 0.4 L, alpha = 50 deg, +X
+    let c = &r["cases"][2];
+    assert_eq!(c["id"], "x_E=0.12/+X");
+    let d = &c["simulation"]["details"]["poses"][50]["disagreement"];
+    assert!((f(&d["model_accel"]) - 6.207).abs() < 0.01, "{d}");
+    assert!((f(&d["model_environment_force_along_task_n"]) - 1.44).abs() < 0.02, "{d}");
+    assert!(f(&d["sim_environment_force_along_task_n"]) < -0.3, "{d}");
+}
+
+#[test]
+fn a_scenario_expecting_a_pass_that_the_simulation_fails_exits_1() {
+    let dir = tmp("wrong-expect");
+    let text = std::fs::read_to_string(root().join("scenarios/cuboid_slide.toml")).unwrap();
+    let from = "expect = \"model_disagrees\"";
+    assert!(text.contains(from));
+    let file = dir.join("slide_expects_pass.toml");
+    std::fs::write(&file, text.replacen(from, "expect = \"pass\"\nposes = [50]", 1)).unwrap();
+    let out = dir.join("out");
+    let (code, text) = run(&[file.to_str().unwrap()], &out);
+    assert_eq!(code, 1, "{text}");
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("cuboid_slide").join("results.json")).unwrap()).unwrap();
+    for c in r["cases"].as_array().unwrap() {
+        assert_eq!(c["simulation"]["status"], "failed");
+        assert_eq!(c["simulation"]["details"]["counts"]["not_as_expected"], 1);
+    }
+    assert!(text.contains("failed"), "the summary table shows the verdict: {text}");
+    // the same run without the simulation passes: the exit code comes from the check
+    let (code, _) = run(&["--no-sim", file.to_str().unwrap()], &dir.join("out2"));
+    assert_eq!(code, 0);
+}
