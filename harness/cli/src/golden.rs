@@ -355,7 +355,7 @@ mod tests {
     fn text_round_trips_within_ten_digits() {
         let g = sample();
         let back = Golden::parse(&g.to_text(), "g").unwrap();
-        assert_eq!(back.cases[0].poses[1], g.cases[0].poses[1].clone_with_s(0.0174532925));
+        assert_eq!(back.cases[0].poses[1], g.cases[0].poses[1].clone_with_s(0.01745329252));
         assert!((back.cases[0].eta.unwrap() - g.cases[0].eta.unwrap()).abs() < 1e-9);
         assert!(compare(&g, &back).is_empty());
     }
