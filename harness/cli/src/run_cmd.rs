@@ -186,7 +186,13 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
 
 fn results_json(scenario: &Scenario, results: &[CaseResult], verdicts: &[CaseVerdict], no_log: bool) -> Value {
     // the recorders come in a later issue: say whether they were asked for
-    let recording = if no_log || !scenario.output.record { "disabled" } else { "not_available" };
+    let recording = if no_log || !scenario.output.record {
+        "disabled"
+    } else if cfg!(feature = "rerun") || !scenario.output.rerun {
+        "written"
+    } else {
+        "mcap_only: this harness was built without the rerun feature"
+    };
     let cases: Vec<Value> = results
         .iter()
         .zip(verdicts)
@@ -266,6 +272,19 @@ fn write_outputs(
                 let head = format!("# {} case {} pose {} (s = {})\n", scenario.name, r.id, p.index, p.s);
                 std::fs::write(dir.join(format!("pose_{:03}.toml", p.index)), head + &problem_to_toml(&p.problem))?;
             }
+        }
+    }
+    if !opts.no_log && scenario.output.record {
+        let mut record = grasp_record::RunRecord::from_results(scenario, results);
+        for (case, v) in record.cases.iter_mut().zip(verdicts) {
+            case.simulation = Some(grasp_record::SimRecord::summary(v.status, &v.details));
+        }
+        if scenario.output.mcap {
+            grasp_record::write_run(&partial, &record)?;
+        }
+        #[cfg(feature = "rerun")]
+        if scenario.output.rerun {
+            grasp_rerun::write_rrd(&partial.join(grasp_rerun::RRD_FILE_NAME), &record)?;
         }
     }
     // results.json last: its presence means the directory is complete

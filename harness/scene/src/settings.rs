@@ -221,7 +221,7 @@ pub struct OutputSettings {
     pub record: bool,
     /// Write an MCAP file (default true).
     pub mcap: bool,
-    /// Write a Rerun recording (default false).
+    /// Write a Rerun recording (default true; needs the binary's `rerun` feature).
     pub rerun: bool,
     /// Draw plots (default true).
     pub plots: bool,
@@ -231,7 +231,7 @@ pub struct OutputSettings {
 
 impl OutputSettings {
     pub(crate) fn from_file(f: Option<&OutputFile>) -> Self {
-        let d = OutputSettings { record: true, mcap: true, rerun: false, plots: true, dump_problems: false };
+        let d = OutputSettings { record: true, mcap: true, rerun: true, plots: true, dump_problems: false };
         let Some(f) = f else { return d };
         OutputSettings {
             record: f.record.unwrap_or(d.record),

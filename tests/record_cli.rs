@@ -1,0 +1,110 @@
+//! End-to-end tests of the recorders through `harness run`: `run.mcap` and
+//! `run.rrd` next to `results.json`, the MCAP read back with the `mcap` crate
+//! and its values equal to `results.json`, two runs giving the same MCAP
+//! content apart from wall-clock metadata, `--no-log` writing neither, and a
+//! replay of the recorded log.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn run(out: &Path, extra: &[&str]) {
+    let _ = std::fs::remove_dir_all(out);
+    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--no-sim", "--out", out.to_str().unwrap()])
+        .args(extra)
+        .arg("scenarios/door_handle.toml")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("harness-record-{name}-{}", std::process::id()))
+}
+
+/// Every message of a log as (topic, log time, data), wall-clock metadata excluded.
+fn messages(bytes: &[u8]) -> Vec<(String, u64, Vec<u8>)> {
+    mcap::MessageStream::new(bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (m.channel.topic.clone(), m.log_time, m.data.to_vec())
+        })
+        .collect()
+}
+
+#[test]
+fn run_writes_mcap_and_rrd_whose_values_equal_results_json() {
+    let out = tmp("values");
+    run(&out, &[]);
+    let dir = out.join("door_handle");
+    assert!(dir.join("run.mcap").exists() && dir.join("run.rrd").exists());
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    assert_eq!(results["recording"]["status"], "written");
+
+    let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
+    assert!(!summary.chunk_indexes.is_empty(), "chunk index present");
+    let stats = summary.stats.expect("statistics present");
+    let msgs = messages(&bytes);
+    assert_eq!(stats.message_count as usize, msgs.len());
+    let solutions: Vec<serde_json::Value> = msgs
+        .iter()
+        .filter(|(t, _, _)| t == "/pose/solution")
+        .map(|(_, _, d)| serde_json::from_slice(d).unwrap())
+        .collect();
+    let poses: usize = results["cases"].as_array().unwrap().iter().map(|c| c["poses"].as_array().unwrap().len()).sum();
+    assert_eq!(solutions.len(), poses, "one /pose/solution per pose");
+    // The eta of every pose equals results.json.
+    let read = grasp_record::read_run(&dir.join("run.mcap")).unwrap();
+    assert!(read.damage.is_none());
+    for (case, rc) in results["cases"].as_array().unwrap().iter().zip(&read.record.cases) {
+        assert_eq!(case["id"], rc.id.as_str());
+        for (p, rp) in case["poses"].as_array().unwrap().iter().zip(&rc.poses) {
+            assert_eq!(p["eta"].as_f64(), rp.solution.eta, "{} pose {}", rc.id, rp.index);
+            assert_eq!(p["status"], rp.solution.status.as_str());
+        }
+    }
+}
+
+#[test]
+fn two_runs_give_the_same_mcap_content() {
+    let (a, b) = (tmp("det-a"), tmp("det-b"));
+    run(&a, &[]);
+    run(&b, &[]);
+    let ma = messages(&std::fs::read(a.join("door_handle/run.mcap")).unwrap());
+    let mb = messages(&std::fs::read(b.join("door_handle/run.mcap")).unwrap());
+    assert!(!ma.is_empty());
+    assert_eq!(ma, mb, "same topics, log times and payloads");
+}
+
+#[test]
+fn no_log_writes_no_recording() {
+    let out = tmp("nolog");
+    run(&out, &["--no-log"]);
+    let dir = out.join("door_handle");
+    assert!(dir.join("results.json").exists());
+    assert!(!dir.join("run.mcap").exists() && !dir.join("run.rrd").exists());
+}
+
+#[test]
+fn a_recorded_run_replays() {
+    let out = tmp("replay");
+    run(&out, &[]);
+    let rrd = out.join("replayed.rrd");
+    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["replay"])
+        .arg(out.join("door_handle/run.mcap"))
+        .arg("--rrd")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
+}
