@@ -375,6 +375,8 @@ pub(crate) struct Assembled {
     rhs_body: Vector6<f64>,
     /// Objective weights of the task columns.
     objective: Vec<f64>,
+    /// The eliminated free components' span, if any.
+    span: Option<FreeSpan>,
     a: CscMatrix<f64>,
     b: Vec<f64>,
 }
@@ -394,7 +396,12 @@ impl Triplets {
     }
 }
 
-fn assemble(problem: &GraspProblem, settings: &MetricSettings, task: &TaskSpec) -> Result<Assembled, Unbounded> {
+fn assemble(
+    problem: &GraspProblem,
+    settings: &MetricSettings,
+    task: &TaskSpec,
+    span_cache: &mut Option<FreeSpan>,
+) -> Result<Assembled, Unbounded> {
     let mut layout = Layout::new(problem, task.basis.len());
     let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
     let adjoints: Vec<Matrix6<f64>> = contacts.iter().map(|c| wrench_adjoint(&c.body_from_contact)).collect();
@@ -403,33 +410,30 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings, task: &TaskSpec) 
     let unit: Vector6<f64> = task.basis.iter().zip(&task.objective).map(|(b, d)| b * *d).sum();
 
     // Projection onto the complement of the free components' span.
-    let projection = if layout.free.is_empty() {
-        DMatrix::identity(6, 6)
+    let span = if layout.free.is_empty() {
+        None
     } else {
         let f = free_matrix(&layout, &adjoints);
-        let m = &f * f.transpose();
-        let eig = SymmetricEigen::new(m);
-        let max = eig.eigenvalues.max().max(1.0);
-        let mut order: Vec<usize> = (0..6).filter(|&i| eig.eigenvalues[i] <= settings.rank_tolerance * max).collect();
-        order.sort_by(|a, b| eig.eigenvalues[*a].total_cmp(&eig.eigenvalues[*b]));
-        let mut p = DMatrix::zeros(order.len(), 6);
-        for (r, &i) in order.iter().enumerate() {
-            p.row_mut(r).copy_from(&eig.eigenvectors.column(i).transpose());
-        }
+        let span = match span_cache.take() {
+            Some(cached) if cached.f == f => cached,
+            _ => FreeSpan::new(f, settings.rank_tolerance),
+        };
         // The task along the free span: unbounded, name the supports.
-        let pu = &p * DVector::from_column_slice(unit.as_slice());
+        let pu = &span.projection * DVector::from_column_slice(unit.as_slice());
         if unit.norm() > 0.0 && pu.norm() <= 1e-9 * unit.norm() {
-            let coeffs = least_squares(&f, &DVector::from_column_slice(unit.as_slice()));
+            let coeffs = span.coefficients(&unit);
             let mut names: Vec<String> = Vec::new();
             for (j, &(ci, _)) in layout.free.iter().enumerate() {
                 if coeffs[j].abs() > 1e-9 && !names.contains(&contacts[ci].name) {
                     names.push(contacts[ci].name.clone());
                 }
             }
+            *span_cache = Some(span);
             return Err(Unbounded { supports: names });
         }
-        p
+        Some(span)
     };
+    let projection = span.as_ref().map_or_else(|| DMatrix::identity(6, 6), |s| s.projection.clone());
     layout.n_eq = projection.nrows();
 
     let mut rhs_body = -problem.external.to_vector();
@@ -442,7 +446,12 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings, task: &TaskSpec) 
     }
 
     let n_rows = layout.n_rows();
-    let mut t = Triplets { rows: Vec::new(), cols: Vec::new(), vals: Vec::new() };
+    let capacity = layout.n_eq * layout.n_vars + 2 * n_rows;
+    let mut t = Triplets {
+        rows: Vec::with_capacity(capacity),
+        cols: Vec::with_capacity(capacity),
+        vals: Vec::with_capacity(capacity),
+    };
     let mut b = vec![0.0; n_rows];
     let n_eq = layout.n_eq;
     // Equilibrium rows: P (G x - sum_j basis_j c_j) = P rhs.
@@ -453,12 +462,15 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings, task: &TaskSpec) 
         }
     }
     for (ci, s) in layout.slots.iter().enumerate() {
+        // One product per contact: P G_i (n_eq x 6); without free components P = I.
+        let pg: DMatrix<f64> = match &span {
+            Some(sp) => &sp.projection * DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
+            None => DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
+        };
         for (k, slot) in s.iter().enumerate() {
             if let Slot::Var(col) = slot {
-                let g = DVector::from_column_slice(adjoints[ci].column(k).as_slice());
-                let pg = &projection * g;
                 for r in 0..n_eq {
-                    t.push(r, *col, pg[r]);
+                    t.push(r, *col, pg[(r, k)]);
                 }
             }
         }
@@ -552,7 +564,7 @@ fn assemble(problem: &GraspProblem, settings: &MetricSettings, task: &TaskSpec) 
     }
     debug_assert_eq!(row, n_rows);
     let a = CscMatrix::new_from_triplets(n_rows, layout.n_vars, t.rows, t.cols, t.vals);
-    Ok(Assembled { layout, adjoints, rhs_body, objective: task.objective.clone(), a, b })
+    Ok(Assembled { layout, adjoints, rhs_body, objective: task.objective.clone(), span, a, b })
 }
 
 /// The value a `fixed` support holds component `k` at.
@@ -563,6 +575,40 @@ fn held_value(c: &Contact, k: usize) -> f64 {
             _ => unreachable!("component {k} of {} is not held", c.name),
         },
         _ => unreachable!("{} is not a fixed support", c.name),
+    }
+}
+
+/// The span of the eliminated free support components: their columns `F`,
+/// the projection `P` onto the complement of `span(F)` (one row per
+/// remaining equality), and the pseudo-inverse that recovers them. Kept by
+/// [`MetricSolver`] and recomputed only when `F` changes (for a hinge it never
+/// does along a motion: its frame is fixed in `{b}`).
+#[derive(Clone, Debug)]
+pub(crate) struct FreeSpan {
+    f: DMatrix<f64>,
+    projection: DMatrix<f64>,
+    pinv: DMatrix<f64>,
+}
+
+impl FreeSpan {
+    fn new(f: DMatrix<f64>, rank_tolerance: f64) -> Self {
+        let eig = SymmetricEigen::new(&f * f.transpose());
+        let max = eig.eigenvalues.max().max(1.0);
+        let mut order: Vec<usize> = (0..6).filter(|&i| eig.eigenvalues[i] <= rank_tolerance * max).collect();
+        order.sort_by(|a, b| eig.eigenvalues[*a].total_cmp(&eig.eigenvalues[*b]));
+        let mut projection = DMatrix::zeros(order.len(), 6);
+        for (r, &i) in order.iter().enumerate() {
+            projection.row_mut(r).copy_from(&eig.eigenvectors.column(i).transpose());
+        }
+        let svd = f.clone().svd(true, true);
+        let eps = 1e-12 * svd.singular_values.max().max(1.0);
+        let pinv = svd.pseudo_inverse(eps).unwrap_or_else(|_| DMatrix::zeros(f.ncols(), 6));
+        Self { f, projection, pinv }
+    }
+
+    /// Minimum-norm least-squares coefficients of `r` on the free columns.
+    fn coefficients(&self, r: &Vector6<f64>) -> DVector<f64> {
+        &self.pinv * DVector::from_column_slice(r.as_slice())
     }
 }
 
@@ -579,16 +625,11 @@ fn free_matrix(layout: &Layout, adjoints: &[Matrix6<f64>]) -> DMatrix<f64> {
     f
 }
 
-/// Minimum-norm least-squares solution of `f x = r`.
-fn least_squares(f: &DMatrix<f64>, r: &DVector<f64>) -> DVector<f64> {
-    let svd = f.clone().svd(true, true);
-    svd.solve(r, 1e-12 * svd.singular_values.max().max(1.0)).unwrap_or_else(|_| DVector::zeros(f.ncols()))
-}
-
 /// Solves the metric SOCP, reusing the solver's structure between calls with
 /// equal structure (see the module documentation).
 pub struct MetricSolver {
     settings: MetricSettings,
+    span: Option<FreeSpan>,
     cached: Option<(Layout, DefaultSolver<f64>)>,
     reuse: bool,
 }
@@ -597,7 +638,7 @@ impl MetricSolver {
     /// A solver that reuses structure between calls.
     pub fn new(settings: MetricSettings) -> Result<Self, MetricError> {
         settings.validate()?;
-        Ok(Self { settings, cached: None, reuse: true })
+        Ok(Self { settings, span: None, cached: None, reuse: true })
     }
 
     /// A solver that builds every problem from scratch (for comparisons).
@@ -628,10 +669,11 @@ impl MetricSolver {
     /// Assembles and solves one task, classifying the outcome (see the module
     /// documentation). The problem must be valid.
     pub(crate) fn run_task(&mut self, problem: &GraspProblem, task: &TaskSpec) -> Result<(Outcome, u32), MetricError> {
-        let assembled = match assemble(problem, &self.settings, task) {
+        let assembled = match assemble(problem, &self.settings, task, &mut self.span) {
             Ok(a) => a,
             Err(Unbounded { supports }) => return Ok((Outcome::Unbounded(supports), 0)),
         };
+        self.span.clone_from(&assembled.span);
         let (status, x, mut iterations) = self.run_main(&assembled)?;
         let outcome = match status {
             SolverStatus::Solved => Outcome::Optimal(x, Box::new(assembled)),
@@ -832,8 +874,7 @@ fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterations: u32, 
         for (ci, w) in wrenches.iter().enumerate() {
             residual -= asm.adjoints[ci] * Vector6::from_column_slice(w);
         }
-        let f = free_matrix(l, &asm.adjoints);
-        let coeffs = least_squares(&f, &DVector::from_column_slice(residual.as_slice()));
+        let coeffs = asm.span.as_ref().expect("free components have a span").coefficients(&residual);
         for (j, &(ci, k)) in l.free.iter().enumerate() {
             wrenches[ci][k] = coeffs[j];
         }
