@@ -50,10 +50,18 @@ fn gws(scenario: &str, case: &str, extra: &[&str], name: &str) -> serde_json::Va
         .unwrap()
         .unwrap()
         .path();
-    for f in ["boundary.csv", "boundary.obj", "boundary.svg", "boundary.png", "gws.json"] {
+    for f in ["boundary.csv", "boundary.obj", "boundary.svg", "boundary.png", "gws.json", "gws.mcap", "gws.rrd"] {
         assert!(dir.join(f).exists(), "{f} written");
     }
+    // The recorded surface is the computed one.
+    let bytes = std::fs::read(dir.join("gws.mcap")).unwrap();
+    let msgs: Vec<_> = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).collect();
+    let topics: Vec<&str> = msgs.iter().map(|m| m.channel.topic.as_str()).collect();
+    assert_eq!(topics, ["/gws/surface", "/gws/boundary"]);
+    assert_eq!(msgs[0].channel.schema.as_ref().unwrap().name, "foxglove.SceneUpdate");
+    let recorded: serde_json::Value = serde_json::from_slice(&msgs[1].data).unwrap();
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("gws.json")).unwrap()).unwrap();
+    assert_eq!(recorded["points"].as_array().unwrap().len() as u64, v["points"].as_u64().unwrap());
     let obj = std::fs::read_to_string(dir.join("boundary.obj")).unwrap();
     let n = v["points"].as_u64().unwrap() as usize;
     assert_eq!(obj.lines().filter(|l| l.starts_with("v ")).count(), n);

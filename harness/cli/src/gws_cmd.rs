@@ -44,6 +44,8 @@ pub struct GwsOptions {
     pub slice: Option<String>,
     /// Output directory.
     pub out: PathBuf,
+    /// Skip the recordings (gws.mcap, gws.rrd).
+    pub no_log: bool,
 }
 
 fn bad_input(msg: String) -> anyhow::Error {
@@ -250,6 +252,40 @@ pub fn run(opts: &GwsOptions) -> anyhow::Result<u8> {
         "faces": faces,
     });
     std::fs::write(partial.join("gws.json"), serde_json::to_string_pretty(&summary)?)?;
+    if !opts.no_log && scenario.output.record {
+        let surface = grasp_record::GwsSurface {
+            scenario: scenario.name.clone(),
+            case: case.id.clone(),
+            pose: opts.pose,
+            axes: axis_names.iter().map(|a| a.to_string()).collect(),
+            method: method.to_string(),
+            points: points
+                .iter()
+                .map(|p| [p.coords[0], p.coords[1], p.coords.get(2).copied().unwrap_or(0.0)])
+                .collect(),
+            triangles: faces.iter().map(|f| [f[0] as u32, f[1] as u32, f[2] as u32]).collect(),
+            polygon: if free.len() == 2 {
+                polygon_order(&points).iter().map(|&i| i as u32).collect()
+            } else {
+                Vec::new()
+            },
+            tasks: points
+                .iter()
+                .filter_map(|p| {
+                    p.task
+                        .as_ref()
+                        .map(|t| (t.clone(), [p.coords[0], p.coords[1], p.coords.get(2).copied().unwrap_or(0.0)]))
+                })
+                .collect(),
+        };
+        if scenario.output.mcap {
+            grasp_record::write_gws_mcap(&partial, &surface)?;
+        }
+        #[cfg(feature = "rerun")]
+        if scenario.output.rerun {
+            grasp_rerun::write_gws_rrd(&partial, &surface)?;
+        }
+    }
     if dir.exists() {
         std::fs::remove_dir_all(&dir)?;
     }

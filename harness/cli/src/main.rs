@@ -134,6 +134,9 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Skip the recordings (gws.mcap, gws.rrd).
+        #[arg(long)]
+        no_log: bool,
     },
 }
 
@@ -148,8 +151,8 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary })
         }
         Command::Replay { log, rrd, spawn } => replay_cmd::run(&log, rrd.as_deref(), spawn),
-        Command::Gws { scenario, case, pose, axes, directions, slice, out } => {
-            gws_cmd::run(&gws_cmd::GwsOptions { scenario, case, pose, axes, directions, slice, out })
+        Command::Gws { scenario, case, pose, axes, directions, slice, out, no_log } => {
+            gws_cmd::run(&gws_cmd::GwsOptions { scenario, case, pose, axes, directions, slice, out, no_log })
         }
     }
 }

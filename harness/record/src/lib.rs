@@ -55,6 +55,7 @@
 mod error;
 pub mod foxglove;
 mod from_results;
+mod gws;
 pub mod messages;
 mod model;
 mod read;
@@ -63,6 +64,7 @@ mod write;
 
 pub use error::RecordError;
 pub use from_results::{problem_record, scene_record, screw_record, solution_record};
+pub use gws::{gws_scene, write_gws_mcap, GwsSurface, GWS_MCAP_FILE_NAME};
 pub use messages::{NS_PER_POSE, TOPICS};
 pub use model::*;
 pub use read::{read_mcap, read_run, Damage, ReadOutcome};

@@ -36,6 +36,10 @@
 //! on the right.
 #![warn(missing_docs)]
 
+mod gws;
+
+pub use gws::{write_gws_rrd, GWS_RRD_FILE_NAME};
+
 use std::path::{Path, PathBuf};
 
 use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};

@@ -149,3 +149,25 @@ fn a_replay_of_the_mcap_log_carries_the_same_poses_and_eta() {
     assert_eq!(el, er, "same poses and eta values");
     assert_eq!(el.values().map(Vec::len).sum::<usize>(), 5 * 61);
 }
+
+#[test]
+fn the_wrench_space_recording_has_its_entities() {
+    let s = grasp_record::GwsSurface {
+        scenario: "cuboid".into(),
+        case: "x_E=0.12/+X".into(),
+        pose: 50,
+        axes: vec!["fx".into(), "fz".into(), "ty".into()],
+        method: "ray_shooting".into(),
+        points: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -1.0, -1.0]],
+        triangles: vec![[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]],
+        polygon: Vec::new(),
+        tasks: vec![("+X".into(), [0.5, 0.0, 0.0])],
+    };
+    let dir = std::env::temp_dir().join(format!("grasp-rerun-gws-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = grasp_rerun::write_gws_rrd(&dir, &s).unwrap();
+    let (paths, _) = decode(&path);
+    for p in ["/gws/axes", "/gws/surface", "/gws/boundary", "/gws/tasks"] {
+        assert!(paths.contains(p), "{p} in {paths:?}");
+    }
+}

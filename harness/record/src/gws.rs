@@ -1,0 +1,166 @@
+//! The grasp wrench space of `harness gws` as an MCAP log: `gws.mcap` with
+//! `/gws/surface` (`foxglove.SceneUpdate`: the boundary as a triangle list in
+//! 3D or a line loop in 2D, the task wrenches as spheres with labels, in the
+//! frame `gws` whose axes are the chosen wrench coordinates) and
+//! `/gws/boundary` (`grasp.GwsBoundary`: the points, faces and summary).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use mcap::records::MessageHeader;
+use mcap::{Compression, WriteOptions};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::foxglove::{
+    Color, Duration, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive,
+    Time, TriangleListPrimitive, Vector3,
+};
+use crate::RecordError;
+
+/// File name of the wrench-space log in a `harness gws` output directory.
+pub const GWS_MCAP_FILE_NAME: &str = "gws.mcap";
+
+/// A computed grasp wrench space boundary (coordinates in the chosen wrench
+/// axes of `{b}`; a 2D boundary has `z = 0`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct GwsSurface {
+    /// Scenario name.
+    pub scenario: String,
+    /// Case id.
+    pub case: String,
+    /// Pose index.
+    pub pose: usize,
+    /// Names of the axes (`fx`, `fz`, `ty`, ...), 2 or 3.
+    pub axes: Vec<String>,
+    /// `ray_shooting`, `support_function` or `none`.
+    pub method: String,
+    /// Boundary points.
+    pub points: Vec<[f64; 3]>,
+    /// Triangles (3D), indices into `points`.
+    pub triangles: Vec<[u32; 3]>,
+    /// The closed polygon (2D), indices into `points` in order.
+    pub polygon: Vec<u32>,
+    /// Task wrenches on the boundary: name and point.
+    pub tasks: Vec<(String, [f64; 3])>,
+}
+
+fn identity() -> Pose {
+    Pose { position: Vector3 { x: 0.0, y: 0.0, z: 0.0 }, orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 } }
+}
+
+/// The surface as a Foxglove scene update in the frame `gws`.
+#[must_use]
+pub fn gws_scene(s: &GwsSurface) -> SceneUpdate {
+    let t = Time::from_ns(0);
+    let forever = Duration { sec: 0, nsec: 0 };
+    let mut e = SceneEntity::new(t, "gws", "gws/boundary".into(), forever);
+    let blue = Color { r: 0.2, g: 0.4, b: 0.9, a: 0.5 };
+    let pts: Vec<Point3> = s.points.iter().map(|p| Point3::from(*p)).collect();
+    if s.axes.len() == 3 {
+        e.triangles.push(TriangleListPrimitive {
+            pose: identity(),
+            points: pts,
+            color: blue,
+            colors: Vec::new(),
+            indices: s.triangles.iter().flatten().copied().collect(),
+        });
+    } else {
+        e.lines.push(LinePrimitive {
+            kind: 1,
+            pose: identity(),
+            thickness: 2.0,
+            scale_invariant: true,
+            points: pts,
+            color: Color { a: 1.0, ..blue },
+            colors: Vec::new(),
+            indices: s.polygon.clone(),
+        });
+    }
+    let span = s.points.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, v| m.max(v.abs())).max(1e-3);
+    for (name, p) in &s.tasks {
+        let d = span * 0.03;
+        let pose = Pose { position: Vector3::from(*p), ..identity() };
+        e.spheres.push(SpherePrimitive {
+            pose: pose.clone(),
+            size: Vector3 { x: d, y: d, z: d },
+            color: Color { r: 0.9, g: 0.1, b: 0.1, a: 1.0 },
+        });
+        e.texts.push(TextPrimitive {
+            pose,
+            billboard: true,
+            font_size: 14.0,
+            scale_invariant: true,
+            color: Color { r: 0.0, g: 0.0, b: 0.0, a: 1.0 },
+            text: format!("task {name}"),
+        });
+    }
+    SceneUpdate { deletions: Vec::new(), entities: vec![e] }
+}
+
+fn schema<T: JsonSchema>(title: &str) -> Vec<u8> {
+    let mut v = serde_json::to_value(schemars::schema_for!(T)).expect("schemas serialise");
+    if let Some(o) = v.as_object_mut() {
+        o.insert("title".into(), serde_json::Value::String(title.into()));
+    }
+    serde_json::to_vec(&v).expect("schemas serialise")
+}
+
+/// Writes `dir/gws.mcap` (first under a temporary name). Returns its path.
+pub fn write_gws_mcap(dir: &Path, s: &GwsSurface) -> Result<PathBuf, RecordError> {
+    let path = dir.join(GWS_MCAP_FILE_NAME);
+    let partial = dir.join(format!(".{GWS_MCAP_FILE_NAME}.partial"));
+    let io = |p: &Path| {
+        let p = p.display().to_string();
+        move |source| RecordError::Io { path: p, source }
+    };
+    let file = std::fs::File::create(&partial).map_err(io(&partial))?;
+    let mut w = WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .profile("grasp-harness")
+        .create(std::io::BufWriter::new(file))?;
+    let scene_schema =
+        w.add_schema("foxglove.SceneUpdate", "jsonschema", &schema::<SceneUpdate>("foxglove.SceneUpdate"))?;
+    let boundary_schema =
+        w.add_schema("grasp.GwsBoundary", "jsonschema", &schema::<GwsSurface>("grasp.GwsBoundary"))?;
+    let scene_channel = w.add_channel(scene_schema, "/gws/surface", "json", &BTreeMap::new())?;
+    let boundary_channel = w.add_channel(boundary_schema, "/gws/boundary", "json", &BTreeMap::new())?;
+    let header = |channel_id, sequence| MessageHeader { channel_id, sequence, log_time: 0, publish_time: 0 };
+    w.write_to_known_channel(&header(scene_channel, 0), &serde_json::to_vec(&gws_scene(s))?)?;
+    w.write_to_known_channel(&header(boundary_channel, 1), &serde_json::to_vec(s)?)?;
+    w.finish()?;
+    drop(w);
+    std::fs::rename(&partial, &path).map_err(io(&path))?;
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_surface_reads_back_from_the_log() {
+        let s = GwsSurface {
+            scenario: "s".into(),
+            case: "c".into(),
+            pose: 3,
+            axes: vec!["fx".into(), "fz".into(), "ty".into()],
+            method: "ray_shooting".into(),
+            points: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -1.0, -1.0]],
+            triangles: vec![[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]],
+            polygon: Vec::new(),
+            tasks: vec![("lift".into(), [0.0, 0.0, 1.0])],
+        };
+        let dir = std::env::temp_dir().join(format!("grasp-record-gws-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = write_gws_mcap(&dir, &s).unwrap();
+        let bytes = std::fs::read(path).unwrap();
+        let msgs: Vec<_> = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).collect();
+        assert_eq!(msgs.len(), 2);
+        assert_eq!(msgs[0].channel.topic, "/gws/surface");
+        let scene: SceneUpdate = serde_json::from_slice(&msgs[0].data).unwrap();
+        assert_eq!(scene.entities[0].triangles[0].indices.len(), 12);
+        let back: GwsSurface = serde_json::from_slice(&msgs[1].data).unwrap();
+        assert_eq!(back, s);
+    }
+}
