@@ -70,20 +70,24 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
     // then (inner only) the cone weights beta.
     let contacts: Vec<&Contact> = p.fingers.iter().chain(p.environment.iter()).collect();
     let n_base = 1 + 6 * contacts.len();
-    let mut betas = Vec::new(); // (contact, dim, directions)
+    // Per contact: (index, cone dimension, directions, first beta column,
+    // mu, the scaled components (component, scale)).
+    let mut betas = Vec::new();
     let mut n_vars = n_base;
     for (ci, c) in contacts.iter().enumerate() {
-        let dim = match c.model {
-            ContactModel::Sfce(_) => 3,
-            ContactModel::Pcwf(_) => 2,
+        let (dim, fr) = match c.model {
+            ContactModel::Sfce(f) => (3, f),
+            ContactModel::Pcwf(f) => (2, f),
             _ => panic!("only frictional contacts in this test"),
         };
+        let comps: Vec<(usize, f64)> =
+            if dim == 3 { vec![(0, fr.e_t), (1, fr.e_o), (5, fr.e_n_m)] } else { vec![(0, fr.e_t), (1, fr.e_o)] };
         let d = directions(dim, n);
         let first = n_vars;
         if approx == Approx::Inner {
             n_vars += d.len();
         }
-        betas.push((ci, dim, d, first));
+        betas.push((ci, dim, d, first, fr.mu, comps));
     }
     let (mut ri, mut cj, mut v, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut row = 0;
@@ -106,12 +110,7 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
     }
     row += 6;
     // Components that the model does not have are zero; inner cones tie u to beta.
-    for (ci, dim, d, first) in &betas {
-        let c = contacts[*ci];
-        let fr = match c.model {
-            ContactModel::Sfce(f) | ContactModel::Pcwf(f) => f,
-            _ => unreachable!(),
-        };
+    for (ci, dim, d, first, mu, comps) in &betas {
         let base = 1 + 6 * ci;
         let zero: &[usize] = if *dim == 3 { &[3, 4] } else { &[3, 4, 5] };
         for &k in zero {
@@ -122,8 +121,6 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
             row += 1;
         }
         if approx == Approx::Inner {
-            let comps: Vec<(usize, f64)> =
-                if *dim == 3 { vec![(0, fr.e_t), (1, fr.e_o), (5, fr.e_n_m)] } else { vec![(0, fr.e_t), (1, fr.e_o)] };
             // u_j = comp_j / e_j = mu sum_k beta_k d_k[j]
             for (j, &(k, e)) in comps.iter().enumerate() {
                 ri.push(row);
@@ -132,7 +129,7 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
                 for (m, dir) in d.iter().enumerate() {
                     ri.push(row);
                     cj.push(first + m);
-                    v.push(-fr.mu * dir[j]);
+                    v.push(-*mu * dir[j]);
                 }
                 b.push(0.0);
                 row += 1;
@@ -152,12 +149,8 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
     }
     let n_eq = row;
     // Inequalities s = b - A x >= 0.
-    for (ci, dim, d, first) in &betas {
+    for (ci, _, d, first, mu, comps) in &betas {
         let c = contacts[*ci];
-        let fr = match c.model {
-            ContactModel::Sfce(f) | ContactModel::Pcwf(f) => f,
-            _ => unreachable!(),
-        };
         let base = 1 + 6 * ci;
         if let Some(max) = c.fn_max_n {
             ri.push(row);
@@ -177,11 +170,6 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
                 }
             }
             Approx::Outer => {
-                let comps: Vec<(usize, f64)> = if *dim == 3 {
-                    vec![(0, fr.e_t), (1, fr.e_o), (5, fr.e_n_m)]
-                } else {
-                    vec![(0, fr.e_t), (1, fr.e_o)]
-                };
                 for dir in d {
                     // d . u - mu f_n <= 0
                     for (j, &(k, e)) in comps.iter().enumerate() {
@@ -191,7 +179,7 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
                     }
                     ri.push(row);
                     cj.push(base + 2);
-                    v.push(-fr.mu);
+                    v.push(-*mu);
                     b.push(0.0);
                     row += 1;
                 }
