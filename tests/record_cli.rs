@@ -108,3 +108,70 @@ fn a_recorded_run_replays() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
 }
+
+#[test]
+fn a_simulated_run_records_the_sim_state_and_replays() {
+    let out = tmp("sim-state");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--out", out.to_str().unwrap(), "scenarios/door_handle.toml"])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = out.join("door_handle");
+    let results = std::fs::read_to_string(dir.join("results.json")).unwrap();
+    assert!(!results.contains("\"trajectory\""), "trajectories stay out of results.json");
+
+    let bytes = std::fs::read(dir.join("run.mcap")).unwrap();
+    let states: Vec<serde_json::Value> = messages(&bytes)
+        .iter()
+        .filter(|(t, _, _)| t == "/sim/state")
+        .map(|(_, _, d)| serde_json::from_slice(d).unwrap())
+        .collect();
+    assert!(!states.is_empty(), "/sim/state has messages");
+    let mut last: std::collections::BTreeMap<(u64, u64), f64> = Default::default();
+    for m in &states {
+        let key = (m["case"].as_u64().unwrap(), m["check"].as_u64().unwrap());
+        let t = m["state"]["t_s"].as_f64().unwrap();
+        if let Some(prev) = last.insert(key, t) {
+            assert!(t > prev, "t_s increases within a check: {prev} then {t} in {key:?}");
+        } else {
+            assert_eq!(t, 0.0, "a check starts at t = 0");
+        }
+    }
+    // The first sample of a pose check is the pose's world_from_body.
+    let read = grasp_record::read_run(&dir.join("run.mcap")).unwrap();
+    assert!(read.damage.is_none());
+    let (mut pose_checks, mut rollouts) = (0, 0);
+    for case in &read.record.cases {
+        let sim = case.simulation.as_ref().expect("simulated");
+        rollouts += sim.checks.iter().filter(|k| k.pose.is_none() && k.steps.len() >= 2).count();
+        for check in &sim.checks {
+            assert!(check.verdict.is_some());
+            let Some(k) = check.pose else { continue };
+            let pose = case.poses.iter().find(|p| p.index == k).unwrap();
+            let (a, b) = (&check.steps[0].world_from_body, &pose.world_from_body);
+            for (x, y) in
+                a.translation_m.iter().zip(&b.translation_m).chain(a.rotation_xyzw.iter().zip(&b.rotation_xyzw))
+            {
+                assert!((x - y).abs() < 1e-12, "{} pose {k}: {a:?} vs {b:?}", case.id);
+            }
+            assert!(check.steps.len() >= 2);
+            pose_checks += 1;
+        }
+    }
+    assert!(pose_checks > 0);
+    assert_eq!(rollouts, 1, "the x_c = 0 rollout's states");
+
+    let rrd = out.join("replayed.rrd");
+    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .arg("replay")
+        .arg(dir.join("run.mcap"))
+        .arg("--rrd")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
+}

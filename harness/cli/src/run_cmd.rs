@@ -277,7 +277,9 @@ fn write_outputs(
     if !opts.no_log && scenario.output.record {
         let mut record = grasp_record::RunRecord::from_results(scenario, results);
         for (case, v) in record.cases.iter_mut().zip(verdicts) {
-            case.simulation = Some(grasp_record::SimRecord::summary(v.status, &v.details));
+            let mut sim = grasp_record::SimRecord::summary(v.status, &v.details);
+            sim.checks = v.checks.clone();
+            case.simulation = Some(sim);
         }
         if scenario.output.mcap {
             grasp_record::write_run(&partial, &record)?;

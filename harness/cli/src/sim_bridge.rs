@@ -27,7 +27,7 @@ use grasp_scene::{
 };
 use grasp_sim::{
     rollout, validate_pose, FingerLoad, PoseCheck, RolloutSettings, RolloutSpec, SimObject, SimSettings, SimShape,
-    StickingContact, Support, TaskScrew, Tolerances, VerdictKind,
+    SimStep, StickingContact, Support, TaskScrew, Tolerances, VerdictKind,
 };
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde_json::json;
@@ -404,6 +404,60 @@ fn rollout_obstacle(model: &SceneModel, task: &TaskScrew, result: &CaseResult) -
     None
 }
 
+/// A check's record for the recorders: its sampled states and its verdict
+/// (`entry` is the check's results.json entry; its `verdict` becomes the
+/// record's, the rest without wall-clock figures its details).
+fn check_record(
+    pose: Option<usize>,
+    trajectory: &[SimStep],
+    entry: &serde_json::Value,
+) -> grasp_record::SimCheckRecord {
+    let steps = trajectory
+        .iter()
+        .map(|st| grasp_record::SimStepRecord {
+            t_s: st.t_s,
+            world_from_body: grasp_record::TransformRecord::from(&st.world_from_body),
+            twist_world: st.twist_world,
+            applied: st
+                .applied
+                .iter()
+                .map(|a| grasp_record::AppliedForceRecord {
+                    name: a.name.clone(),
+                    point_world_m: a.point_world_m,
+                    force_world_n: a.force_world_n,
+                    moment_world_nm: a.moment_world_nm,
+                })
+                .collect(),
+            environment_contacts: st
+                .environment
+                .iter()
+                .map(|c| grasp_record::EnvironmentContactRecord {
+                    name: c.name.clone(),
+                    point_world_m: c.point_world_m,
+                    normal_world: c.normal_world,
+                    // not resolved per contact by the simulation
+                    force_world_n: [0.0; 3],
+                })
+                .collect(),
+        })
+        .collect();
+    let v = &entry["verdict"];
+    let verdict = v["kind"].as_str().map(|kind| {
+        let mut details = grasp_record::without_wall_clock(entry);
+        if let Some(o) = details.as_object_mut() {
+            o.remove("verdict");
+        }
+        grasp_record::VerdictRecord {
+            kind: kind.to_string(),
+            expected: v["expected"].as_str().map(str::to_string),
+            as_expected: v["as_expected"].as_bool().unwrap_or(false),
+            reason: v["reason"].as_str().unwrap_or_default().to_string(),
+            details,
+        }
+    });
+    grasp_record::SimCheckRecord { pose, steps, verdict }
+}
+
 #[derive(Default)]
 struct Counts {
     validated: usize,
@@ -425,6 +479,7 @@ impl CaseCheck for SimBridge {
                 status: "not_run",
                 fails_run: false,
                 details: json!({ "reason": "the scenario expects `skip` for this case", "expectation": "skip" }),
+                checks: Vec::new(),
             });
         }
         let scene = Scene::new(model)?;
@@ -435,6 +490,7 @@ impl CaseCheck for SimBridge {
         let mut skipped = Vec::new();
         let mut documented = false;
         let mut worst_wall_us: f64 = 0.0;
+        let mut checks = Vec::new();
         for k in v.poses_to_check(result.poses.len()) {
             let (pr, mp) = (&result.poses[k], &motion[k]);
             let (expect, why) = v.expectation_at(&case.id, k);
@@ -452,8 +508,10 @@ impl CaseCheck for SimBridge {
             };
             let check = pose_check(&scene, mp, &pr.problem, &pr.solution, eta, expect)?;
             counts.validated += 1;
+            let mut trajectory = Vec::new();
             let mut entry = match validate_pose(&check, &settings) {
-                Ok(report) => {
+                Ok(mut report) => {
+                    trajectory = std::mem::take(&mut report.trajectory);
                     worst_wall_us = worst_wall_us.max(report.wall_us);
                     let kind = report.verdict.kind;
                     match kind {
@@ -468,7 +526,7 @@ impl CaseCheck for SimBridge {
                     }
                     let mut e = serde_json::to_value(&report)?;
                     if let Some(o) = e.as_object_mut() {
-                        for key in ["tolerances", "dt_s", "horizon_s", "accel_window_s"] {
+                        for key in ["tolerances", "dt_s", "horizon_s", "accel_window_s", "trajectory"] {
                             o.remove(key);
                         }
                     }
@@ -491,6 +549,7 @@ impl CaseCheck for SimBridge {
                 head.append(o);
                 *o = head;
             }
+            checks.push(check_record(Some(k), &trajectory, &entry));
             poses.push(entry);
         }
 
@@ -541,7 +600,8 @@ impl CaseCheck for SimBridge {
                         Some(scene.loads(&problem, &solution, 0, pose))
                     });
                     match report {
-                        Ok(r) => {
+                        Ok(mut r) => {
+                            let trajectory = std::mem::take(&mut r.trajectory);
                             let kind = r.verdict.kind;
                             if !acceptable(kind, case_expect) {
                                 rollout_fails = true;
@@ -550,11 +610,13 @@ impl CaseCheck for SimBridge {
                             }
                             let mut j = serde_json::to_value(&r)?;
                             if let Some(o) = j.as_object_mut() {
+                                o.remove("trajectory");
                                 o.insert("contact_tolerance_m".into(), json!(model.contact_tolerance_m));
                                 if let Some(e) = compile_error {
                                     o.insert("compile_error".into(), json!(e));
                                 }
                             }
+                            checks.push(check_record(None, &trajectory, &j));
                             json!({ "status": kind.as_str(), "report": j })
                         }
                         Err(e) => {
@@ -594,6 +656,6 @@ impl CaseCheck for SimBridge {
             "poses": poses,
             "skipped": skipped,
         });
-        Ok(CaseVerdict { status, fails_run: failed, details })
+        Ok(CaseVerdict { status, fails_run: failed, details, checks })
     }
 }

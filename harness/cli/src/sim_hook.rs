@@ -15,6 +15,9 @@ pub struct CaseVerdict {
     pub fails_run: bool,
     /// Details for results.json.
     pub details: Value,
+    /// Per check (pose or rollout): its verdict and sampled trajectory, for
+    /// the recorders only (results.json leaves them out).
+    pub checks: Vec<grasp_record::SimCheckRecord>,
 }
 
 /// A simulation check of a case's poses.
@@ -30,5 +33,5 @@ pub fn default_checker() -> Option<Box<dyn CaseCheck>> {
 
 /// The verdict recorded when no check runs.
 pub fn not_run(reason: &str, status: &'static str) -> CaseVerdict {
-    CaseVerdict { status, fails_run: false, details: json!({ "reason": reason }) }
+    CaseVerdict { status, fails_run: false, details: json!({ "reason": reason }), checks: Vec::new() }
 }

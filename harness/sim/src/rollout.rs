@@ -12,6 +12,7 @@ use crate::load::FingerLoad;
 use crate::object::SimObject;
 use crate::settings::Tolerances;
 use crate::support::Support;
+use crate::trajectory::{sample, SimStep};
 use crate::twist::TaskScrew;
 use crate::verdict::{Verdict, VerdictKind};
 use crate::world::{SimWorld, WorldParams};
@@ -38,6 +39,9 @@ pub struct RolloutSettings {
     pub min_duration_s: f64,
     /// Trajectory samples are kept every this long, s. Default 0.01.
     pub sample_every_s: f64,
+    /// The state trajectory ([`RolloutReport::trajectory`]) is sampled every
+    /// this many steps (the start and the last step always); 0: none. Default 20.
+    pub trajectory_every_steps: usize,
     /// Gravity in the world frame, m/s². Default `(0, 0, -9.81)`.
     pub gravity_world: Vector3<f64>,
     /// Rapier substeps per step. Default 4.
@@ -58,6 +62,7 @@ impl Default for RolloutSettings {
             stop_hold_s: 0.1,
             min_duration_s: 0.05,
             sample_every_s: 0.01,
+            trajectory_every_steps: 20,
             gravity_world: Vector3::new(0.0, 0.0, -9.81),
             solver_iterations: 4,
             tolerances: Tolerances::default(),
@@ -120,6 +125,8 @@ pub struct RolloutReport {
     pub dt_s: f64,
     /// The trajectory, every `sample_every_s`.
     pub samples: Vec<RolloutSample>,
+    /// The sampled state (pose, twist, loads), every `trajectory_every_steps`.
+    pub trajectory: Vec<SimStep>,
     /// Wall time, µs.
     pub wall_us: f64,
 }
@@ -198,6 +205,8 @@ where
     let mut ended_by = "max_duration";
     let mut samples = vec![RolloutSample { t_s: 0.0, s, s_rate: 0.0 }];
     let mut stop_s = s;
+    let every = settings.trajectory_every_steps;
+    let mut trajectory = Vec::new();
     while steps < max_steps {
         if steps % settings.resolve_every_steps == 0 {
             let pose = world.pose();
@@ -212,8 +221,14 @@ where
             }
         }
         world.apply(&loads);
+        if steps == 0 && every > 0 {
+            trajectory.push(sample(&world, 0.0, &loads, &[], &pose0));
+        }
         world.step()?;
         steps += 1;
+        if every > 0 && steps.is_multiple_of(every) {
+            trajectory.push(sample(&world, steps as f64 * dt, &loads, &[], &pose0));
+        }
         let rate = spec.task.power(&world.twist());
         s = spec.s_start + spec.task.displacement(&pose0, &world.pose());
         if steps % sample_steps == 0 {
@@ -230,6 +245,10 @@ where
     }
     if ended_by != "settled" {
         stop_s = s;
+    }
+    let t_end = steps as f64 * dt;
+    if every > 0 && trajectory.last().is_none_or(|l: &SimStep| l.t_s != t_end) {
+        trajectory.push(sample(&world, t_end, &loads, &[], &pose0));
     }
     let unit = spec.task.coordinate_unit();
     let tol = if spec.task.pitch_m.is_none() { settings.tolerances.stop_rad } else { settings.tolerances.stop_m };
@@ -263,6 +282,7 @@ where
         solves,
         dt_s: dt,
         samples,
+        trajectory,
         wall_us: started.elapsed().as_secs_f64() * 1e6,
     })
 }

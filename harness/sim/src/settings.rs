@@ -55,6 +55,9 @@ pub struct SimSettings {
     pub gravity_world: Vector3<f64>,
     /// Rapier substeps per step (`num_solver_iterations`). Default 4.
     pub solver_iterations: usize,
+    /// The trajectory of the report is sampled every this many steps (the
+    /// start and the last step always); 0: no trajectory. Default 5 (every 5 ms at 1 kHz).
+    pub trajectory_every_steps: usize,
     /// The tolerances.
     pub tolerances: Tolerances,
 }
@@ -67,6 +70,7 @@ impl Default for SimSettings {
             accel_window_s: 0.005,
             gravity_world: Vector3::new(0.0, 0.0, -9.81),
             solver_iterations: 4,
+            trajectory_every_steps: 5,
             tolerances: Tolerances::default(),
         }
     }

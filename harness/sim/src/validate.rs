@@ -23,6 +23,7 @@ use crate::load::FingerLoad;
 use crate::object::SimObject;
 use crate::settings::{SimSettings, Tolerances};
 use crate::support::{StickingContact, Support};
+use crate::trajectory::{sample, sampled, SimStep};
 use crate::twist::{normalise_to_unit_power, SpatialTwist, TaskScrew};
 use crate::verdict::{Verdict, VerdictKind};
 use crate::world::{SimWorld, WorldParams};
@@ -220,6 +221,8 @@ pub struct PoseReport {
     pub dynamic_reaction: Option<DynamicReaction>,
     /// Present for `model_disagrees`, and for sliding contacts whatever the verdict.
     pub disagreement: Option<Disagreement>,
+    /// The sampled state, every [`SimSettings::trajectory_every_steps`] (the start and the last step always).
+    pub trajectory: Vec<SimStep>,
     /// Wall time of the simulation, µs.
     pub wall_us: f64,
 }
@@ -328,6 +331,11 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
     let mut finger_impulse = Vector3::zeros();
     let finger_force0 = crate::load::resultant(&check.loads, &pose0, &com0).0;
     let mut v_com_window = Vector3::zeros();
+    let every = settings.trajectory_every_steps;
+    let mut trajectory = Vec::with_capacity(n_steps.checked_div(every).map_or(0, |n| n + 2));
+    if sampled(0, n_steps, every) {
+        trajectory.push(sample(&world, 0.0, &check.loads, &check.sticking, &pose0));
+    }
     for k in 1..=n_steps {
         let f = world.apply(&check.loads);
         if k <= n_window {
@@ -348,6 +356,9 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
             let along = d.dot(&n);
             rep.max_slip_m = rep.max_slip_m.max((d - n * along).norm());
             rep.max_separation_m = rep.max_separation_m.max(along);
+        }
+        if sampled(k, n_steps, every) {
+            trajectory.push(sample(&world, k as f64 * settings.dt_s, &check.loads, &check.sticking, &pose0));
         }
     }
     let pose_t = world.pose();
@@ -539,6 +550,7 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         sim_environment_force_world_n: sim_env_force,
         dynamic_reaction,
         disagreement,
+        trajectory,
         wall_us: started.elapsed().as_secs_f64() * 1e6,
     })
 }
