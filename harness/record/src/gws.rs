@@ -82,7 +82,7 @@ pub fn gws_scene(s: &GwsSurface) -> SceneUpdate {
         let d = span * 0.03;
         let pose = Pose { position: Vector3::from(*p), ..identity() };
         e.spheres.push(SpherePrimitive {
-            pose: pose.clone(),
+            pose,
             size: Vector3 { x: d, y: d, z: d },
             color: Color { r: 0.9, g: 0.1, b: 0.1, a: 1.0 },
         });
