@@ -36,7 +36,9 @@ mod gws;
 mod problem;
 mod problem_file;
 mod screw;
+mod settings;
 mod socp;
+mod solution;
 
 pub use contact::{
     contact_frame, default_tangent_hint, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES,
@@ -46,7 +48,9 @@ pub use gws::{even_directions, Probe, WRENCH_AXES};
 pub use problem::{GraspProblem, Manipulator};
 pub use problem_file::{parse_problem, problem_to_toml, read_problem, toml_field_at, toml_locate_field, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
-pub use socp::{solve, ContactWrench, JointTorques, MetricSettings, MetricSolver, MetricStatus, Solution};
+pub use settings::MetricSettings;
+pub use socp::{solve, MetricSolver};
+pub use solution::{ContactWrench, JointTorques, MetricStatus, Solution};
 
 /// The types most users need.
 pub mod prelude {
