@@ -27,6 +27,13 @@ fn tmp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("harness-record-{name}-{}", std::process::id()))
 }
 
+/// `harness replay MCAP --rrd RRD` exits 0 and writes a recording.
+fn assert_replays(mcap: &Path, rrd: &Path) {
+    let o = Command::new(env!("CARGO_BIN_EXE_harness")).arg("replay").arg(mcap).arg("--rrd").arg(rrd).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::metadata(rrd).unwrap().len() > 1000);
+}
+
 /// Every message of a log as (topic, log time, data), wall-clock metadata excluded.
 fn messages(bytes: &[u8]) -> Vec<(String, u64, Vec<u8>)> {
     mcap::MessageStream::new(bytes)
@@ -97,16 +104,7 @@ fn no_log_writes_no_recording() {
 fn a_recorded_run_replays() {
     let out = tmp("replay");
     run(&out, &[]);
-    let rrd = out.join("replayed.rrd");
-    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .args(["replay"])
-        .arg(out.join("door_handle/run.mcap"))
-        .arg("--rrd")
-        .arg(&rrd)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
+    assert_replays(&out.join("door_handle/run.mcap"), &out.join("replayed.rrd"));
 }
 
 #[test]
@@ -164,14 +162,5 @@ fn a_simulated_run_records_the_sim_state_and_replays() {
     assert!(pose_checks > 0);
     assert_eq!(rollouts, 1, "the x_c = 0 rollout's states");
 
-    let rrd = out.join("replayed.rrd");
-    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .arg("replay")
-        .arg(dir.join("run.mcap"))
-        .arg("--rrd")
-        .arg(&rrd)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::metadata(&rrd).unwrap().len() > 1000);
+    assert_replays(&dir.join("run.mcap"), &out.join("replayed.rrd"));
 }

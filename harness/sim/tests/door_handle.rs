@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use grasp_metric::prelude::*;
 use grasp_sim::*;
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Translation3, Vector3};
 
 #[test]
 fn eta_matches_the_closed_form_used_below() {
@@ -69,18 +69,10 @@ fn negative_eta_does_not_turn_the_handle_in_the_task_direction() {
 fn wrong_frame_or_sign_fails_the_check() {
     let (check, _) = door_check(0.10, 0.2);
     // mirrored tangential force: each finger pushes the handle the wrong way
-    let mut mirrored = check.clone();
-    for load in &mut mirrored.loads {
-        load.wrench_contact[0] = -load.wrench_contact[0];
-    }
-    let r = validate_pose(&mirrored, &SimSettings::default()).unwrap();
+    let r = validate_pose(&mirrored(&check), &SimSettings::default()).unwrap();
     assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
     // wrench given in {b} instead of the contact frame
-    let mut wrong_frame = check.clone();
-    for load in &mut wrong_frame.loads {
-        load.body_from_contact = Isometry3::from_parts(load.body_from_contact.translation, UnitQuaternion::identity());
-    }
-    let r = validate_pose(&wrong_frame, &SimSettings::default()).unwrap();
+    let r = validate_pose(&wrong_frame(&check), &SimSettings::default()).unwrap();
     assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
     // the hinge spring pulling the wrong way: the acceleration is off by 2 k theta / I
     let mut wrong_spring = check.clone();

@@ -13,7 +13,6 @@ mod common;
 
 use common::*;
 use grasp_sim::*;
-use nalgebra::{Isometry3, UnitQuaternion};
 
 #[test]
 fn lift_turns_the_cuboid_about_its_edge_at_eta_over_i_edge_without_slip() {
@@ -108,17 +107,9 @@ fn mirrored_or_wrong_frame_forces_fail_the_pivot_check() {
     let (check, _) = pivot_check(30_f64.to_radians(), 0.06);
     assert_eq!(validate_pose(&check, &SimSettings::default()).unwrap().verdict.kind, VerdictKind::Pass);
     // mirrored through the y-z plane of the contact frames: tangential force along -x
-    let mut mirrored = check.clone();
-    for load in &mut mirrored.loads {
-        load.wrench_contact[0] = -load.wrench_contact[0];
-    }
-    let r = validate_pose(&mirrored, &SimSettings::default()).unwrap();
+    let r = validate_pose(&mirrored(&check), &SimSettings::default()).unwrap();
     assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
     // the contact-frame wrench read as if it were in {b}
-    let mut wrong_frame = check.clone();
-    for load in &mut wrong_frame.loads {
-        load.body_from_contact = Isometry3::from_parts(load.body_from_contact.translation, UnitQuaternion::identity());
-    }
-    let r = validate_pose(&wrong_frame, &SimSettings::default()).unwrap();
+    let r = validate_pose(&wrong_frame(&check), &SimSettings::default()).unwrap();
     assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
 }

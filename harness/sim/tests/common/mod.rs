@@ -193,3 +193,21 @@ pub fn slide_check(alpha: f64, x_e: f64, dir_x: f64) -> (PoseCheck, Option<f64>)
     }
     (check, eta)
 }
+
+/// Negative control: every finger's tangential force mirrored.
+pub fn mirrored(check: &PoseCheck) -> PoseCheck {
+    let mut c = check.clone();
+    for load in &mut c.loads {
+        load.wrench_contact[0] = -load.wrench_contact[0];
+    }
+    c
+}
+
+/// Negative control: the contact-frame wrenches read as if they were in {b}.
+pub fn wrong_frame(check: &PoseCheck) -> PoseCheck {
+    let mut c = check.clone();
+    for load in &mut c.loads {
+        load.body_from_contact = Isometry3::from_parts(load.body_from_contact.translation, UnitQuaternion::identity());
+    }
+    c
+}
