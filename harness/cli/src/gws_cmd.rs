@@ -237,8 +237,10 @@ pub fn run(opts: &GwsOptions) -> anyhow::Result<u8> {
         std::fs::remove_dir_all(&partial)?;
     }
     std::fs::create_dir_all(&partial).with_context(|| format!("creating {}", partial.display()))?;
+    // The boundary's connectivity: triangles in 3D, the closed polygon in 2D.
     let faces = if free.len() == 3 { triangulate(&points) } else { Vec::new() };
-    write_outputs(&partial, &axis_names, &points, &faces)?;
+    let polygon = if free.len() == 2 { polygon_order(&points) } else { Vec::new() };
+    write_outputs(&partial, &axis_names, &points, &faces, &polygon)?;
     let summary = json!({
         "scenario": scenario.name, "case": case.id, "pose": opts.pose, "s": pose.s,
         "axes": axis_names, "slice": slice_axis.map(|a| json!({ "axis": WRENCH_AXES[a], "value": slice_value })),
@@ -264,11 +266,7 @@ pub fn run(opts: &GwsOptions) -> anyhow::Result<u8> {
                 .map(|p| [p.coords[0], p.coords[1], p.coords.get(2).copied().unwrap_or(0.0)])
                 .collect(),
             triangles: faces.iter().map(|f| [f[0] as u32, f[1] as u32, f[2] as u32]).collect(),
-            polygon: if free.len() == 2 {
-                polygon_order(&points).iter().map(|&i| i as u32).collect()
-            } else {
-                Vec::new()
-            },
+            polygon: polygon.iter().map(|&i| i as u32).collect(),
             tasks: points
                 .iter()
                 .filter_map(|p| {
@@ -349,7 +347,13 @@ fn triangulate(points: &[Point]) -> Vec<[usize; 3]> {
     faces.iter().filter_map(|f| Some([map[f[0] as usize]?, map[f[1] as usize]?, map[f[2] as usize]?])).collect()
 }
 
-fn write_outputs(dir: &Path, axes: &[&str], points: &[Point], faces: &[[usize; 3]]) -> anyhow::Result<()> {
+fn write_outputs(
+    dir: &Path,
+    axes: &[&str],
+    points: &[Point],
+    faces: &[[usize; 3]],
+    polygon: &[usize],
+) -> anyhow::Result<()> {
     let mut csv = String::new();
     let d_names: Vec<String> = axes.iter().map(|a| format!("d_{a}")).collect();
     let _ = writeln!(csv, "{},{},value,task", d_names.join(","), axes.join(","));
@@ -370,8 +374,7 @@ fn write_outputs(dir: &Path, axes: &[&str], points: &[Point], faces: &[[usize; 3
             let _ = writeln!(obj, "f {} {} {}", f[0] + 1, f[1] + 1, f[2] + 1);
         }
     } else {
-        let order = polygon_order(points);
-        let idx: Vec<String> = order.iter().chain(order.first()).map(|i| (i + 1).to_string()).collect();
+        let idx: Vec<String> = polygon.iter().chain(polygon.first()).map(|i| (i + 1).to_string()).collect();
         let _ = writeln!(obj, "l {}", idx.join(" "));
     }
     std::fs::write(dir.join("boundary.obj"), obj)?;
