@@ -203,7 +203,7 @@ fn results_json(scenario: &Scenario, results: &[CaseResult], verdicts: &[CaseVer
                 .map(|p| {
                     json!({
                         "index": p.index, "s": p.s, "eta": p.solution.eta, "status": p.solution.status.as_str(),
-                        "solve_us": p.solution.solve_us, "iterations": p.solution.iterations,
+                        "solve_us": p.solution.solve_us, "solver": p.solution.solver.name(), "iterations": p.solution.iterations,
                         "fingers": p.solution.fingers, "environment": p.solution.environment,
                         "joint_torques": p.solution.joint_torques,
                     })

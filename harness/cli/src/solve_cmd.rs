@@ -31,6 +31,7 @@ pub fn solution_json(s: &Solution) -> serde_json::Value {
         "fingers": s.fingers,
         "environment": s.environment,
         "joint_torques": s.joint_torques,
+        "solver": s.solver.name(),
         "iterations": s.iterations,
         "solve_us": s.solve_us,
     });
@@ -60,7 +61,7 @@ fn print_human(problem: &GraspProblem, s: &Solution) {
         }
         (MetricStatus::Optimal, None) => println!("status: optimal"),
     }
-    println!("iterations: {}   solve time: {:.1} us", s.iterations, s.solve_us);
+    println!("solver: {}   iterations: {}   solve time: {:.1} us", s.solver.name(), s.iterations, s.solve_us);
     if !s.is_optimal() {
         return;
     }

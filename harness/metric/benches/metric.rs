@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the metric: one solve of each of the paper's three
-//! problem kinds (fresh and with structure reuse), and a 1000-pose door handle
-//! sweep with and without structure reuse. Run with
-//! `cargo bench -p grasp-metric --bench metric`.
+//! problem kinds (fresh, with structure reuse, and with clarabel alone), and a
+//! 1000-pose door handle sweep with and without structure reuse (and with
+//! clarabel alone). Run with `cargo bench -p grasp-metric --bench metric`.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -25,6 +25,14 @@ fn single_solves(c: &mut Criterion) {
         });
         let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
         group.bench_function(format!("{name}/reused"), |b| b.iter(|| solver.solve(black_box(problem)).unwrap()));
+        let clarabel = MetricSettings::default().with_dense_ipm(false);
+        group.bench_function(format!("{name}/clarabel_fresh"), |b| {
+            b.iter(|| solve(black_box(problem), &clarabel).unwrap())
+        });
+        let mut solver = MetricSolver::new(clarabel.clone()).unwrap();
+        group.bench_function(format!("{name}/clarabel_reused"), |b| {
+            b.iter(|| solver.solve(black_box(problem)).unwrap())
+        });
     }
     group.finish();
 }
@@ -42,6 +50,19 @@ fn door_sweep(c: &mut Criterion) {
     group.bench_function("fresh", |b| {
         b.iter(|| {
             let mut solver = MetricSolver::without_reuse(MetricSettings::default()).unwrap();
+            poses.iter().map(|p| solver.solve(p).unwrap().eta.unwrap()).fold(f64::INFINITY, f64::min)
+        })
+    });
+    let clarabel = MetricSettings::default().with_dense_ipm(false);
+    group.bench_function("clarabel_reused", |b| {
+        b.iter(|| {
+            let mut solver = MetricSolver::new(clarabel.clone()).unwrap();
+            poses.iter().map(|p| solver.solve(p).unwrap().eta.unwrap()).fold(f64::INFINITY, f64::min)
+        })
+    });
+    group.bench_function("clarabel_fresh", |b| {
+        b.iter(|| {
+            let mut solver = MetricSolver::without_reuse(clarabel.clone()).unwrap();
             poses.iter().map(|p| solver.solve(p).unwrap().eta.unwrap()).fold(f64::INFINITY, f64::min)
         })
     });

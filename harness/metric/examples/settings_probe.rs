@@ -35,6 +35,7 @@ fn main() {
     ];
     let variants: Vec<(&str, MetricSettings)> = vec![
         ("default", MetricSettings::default()),
+        ("clarabel", MetricSettings::default().with_dense_ipm(false)),
         ("refine 3", MetricSettings { refinement_steps: 3, ..Default::default() }),
         ("refine 1", MetricSettings { refinement_steps: 1, ..Default::default() }),
         ("no refine", MetricSettings { refinement_steps: 0, ..Default::default() }),

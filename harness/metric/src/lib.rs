@@ -33,6 +33,7 @@
 mod contact;
 mod error;
 mod gws;
+mod ipm;
 mod problem;
 mod problem_file;
 mod screw;
@@ -50,12 +51,12 @@ pub use problem_file::{parse_problem, problem_to_toml, read_problem, toml_field_
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use settings::MetricSettings;
 pub use socp::{solve, MetricSolver};
-pub use solution::{ContactWrench, JointTorques, MetricStatus, Solution};
+pub use solution::{ContactWrench, JointTorques, MetricStatus, Solution, SolverUsed};
 
 /// The types most users need.
 pub mod prelude {
     pub use crate::{
         contact_frame, solve, Component, Contact, ContactModel, Friction, GraspProblem, Manipulator, MetricSettings,
-        MetricSolver, MetricStatus, Pitch, Screw, Solution, Wrench,
+        MetricSolver, MetricStatus, Pitch, Screw, Solution, SolverUsed, Wrench,
     };
 }

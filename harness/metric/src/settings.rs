@@ -30,6 +30,11 @@ pub struct MetricSettings {
     pub equilibrate: bool,
     /// Print clarabel's progress. Default false.
     pub verbose: bool,
+    /// Try the dense interior-point method first (see the `ipm` module):
+    /// its answer is taken only with a primal-dual optimality certificate at
+    /// `tolerance`; every other outcome is clarabel's. Default true; false
+    /// solves every problem with clarabel alone.
+    pub dense_ipm: bool,
 }
 
 impl Default for MetricSettings {
@@ -43,6 +48,7 @@ impl Default for MetricSettings {
             refinement_steps: 0,
             equilibrate: true,
             verbose: false,
+            dense_ipm: true,
         }
     }
 }
@@ -66,6 +72,13 @@ impl MetricSettings {
     #[must_use]
     pub fn with_verbose(mut self, verbose: bool) -> Self {
         self.verbose = verbose;
+        self
+    }
+
+    /// With or without the dense interior-point method tried first.
+    #[must_use]
+    pub fn with_dense_ipm(mut self, dense_ipm: bool) -> Self {
+        self.dense_ipm = dense_ipm;
         self
     }
 

@@ -34,10 +34,11 @@ use std::time::Instant;
 
 use crate::contact::{Component, Contact, ContactModel};
 use crate::error::MetricError;
+use crate::ipm;
 use crate::problem::GraspProblem;
 use crate::screw::wrench_adjoint;
 use crate::settings::MetricSettings;
-use crate::solution::{ContactWrench, JointTorques, MetricStatus, Solution};
+use crate::solution::{ContactWrench, JointTorques, MetricStatus, Solution, SolverUsed};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus, SupportedConeT, ZeroConeT,
@@ -451,13 +452,15 @@ pub struct MetricSolver {
     span: Option<FreeSpan>,
     cached: Option<(Layout, DefaultSolver<f64>)>,
     reuse: bool,
+    /// The solver that decided the last [`MetricSolver::run_task`].
+    last_solver: SolverUsed,
 }
 
 impl MetricSolver {
     /// A solver that reuses structure between calls.
     pub fn new(settings: MetricSettings) -> Result<Self, MetricError> {
         settings.validate()?;
-        Ok(Self { settings, span: None, cached: None, reuse: true })
+        Ok(Self { settings, span: None, cached: None, reuse: true, last_solver: SolverUsed::None })
     }
 
     /// A solver that builds every problem from scratch (for comparisons).
@@ -477,22 +480,32 @@ impl MetricSolver {
         problem.validate()?;
         let start = Instant::now();
         let (outcome, iterations) = self.run_task(problem, &TaskSpec::metric(problem))?;
-        Ok(match outcome {
+        let mut solution = match outcome {
             Outcome::Optimal(x, asm) => recover(problem, &asm, &x, iterations, start),
             Outcome::Infeasible => empty(MetricStatus::Infeasible, iterations, start),
             Outcome::Unbounded(supports) => empty(MetricStatus::Unbounded { supports }, iterations, start),
             Outcome::Failure(solver_status) => empty(MetricStatus::SolverFailure { solver_status }, iterations, start),
-        })
+        };
+        solution.solver = self.last_solver;
+        Ok(solution)
     }
 
     /// Assembles and solves one task, classifying the outcome (see the module
     /// documentation). The problem must be valid.
     pub(crate) fn run_task(&mut self, problem: &GraspProblem, task: &TaskSpec) -> Result<(Outcome, u32), MetricError> {
+        self.last_solver = SolverUsed::None;
         let assembled = match assemble(problem, &self.settings, task, &mut self.span) {
             Ok(a) => a,
             Err(Unbounded { supports }) => return Ok((Outcome::Unbounded(supports), 0)),
         };
         self.span.clone_from(&assembled.span);
+        if self.settings.dense_ipm {
+            if let Some(c) = ipm::solve(&dense_problem(&assembled), self.settings.tolerance, DENSE_MAX_ITER) {
+                self.last_solver = SolverUsed::DenseIpm;
+                return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations));
+            }
+        }
+        self.last_solver = SolverUsed::Clarabel;
         let (status, x, mut iterations) = self.run_main(&assembled)?;
         let outcome = match status {
             SolverStatus::Solved => Outcome::Optimal(x, Box::new(assembled)),
@@ -564,6 +577,64 @@ pub fn solve(problem: &GraspProblem, settings: &MetricSettings) -> Result<Soluti
     MetricSolver::without_reuse(settings.clone())?.solve(problem)
 }
 
+/// Iterations the dense method gets before the problem goes to clarabel.
+const DENSE_MAX_ITER: u32 = 40;
+
+/// The assembled instance as dense matrices for [`ipm::solve`]: the equality
+/// rows become `A x = b`, the cone rows `G x + s = h`.
+fn dense_problem(asm: &Assembled) -> ipm::ConeProblem {
+    let l = &asm.layout;
+    let (n_eq, n) = (l.n_eq, l.n_vars);
+    let m = asm.a.m - n_eq;
+    let mut a = vec![0.0; n_eq * n];
+    // G by rows: count, then fill.
+    let mut g_ptr = vec![0; m + 1];
+    for &r in &asm.a.rowval {
+        if r >= n_eq {
+            g_ptr[r - n_eq + 1] += 1;
+        }
+    }
+    for r in 0..m {
+        g_ptr[r + 1] += g_ptr[r];
+    }
+    let mut next = g_ptr.clone();
+    let (mut g_col, mut g_val) = (vec![0; g_ptr[m]], vec![0.0; g_ptr[m]]);
+    for col in 0..n {
+        for idx in asm.a.colptr[col]..asm.a.colptr[col + 1] {
+            let (r, v) = (asm.a.rowval[idx], asm.a.nzval[idx]);
+            if r < n_eq {
+                a[r * n + col] = v;
+            } else if v != 0.0 {
+                let k = next[r - n_eq];
+                g_col[k] = col;
+                g_val[k] = v;
+                next[r - n_eq] += 1;
+            }
+        }
+    }
+    // Drop the slots of explicit zeros.
+    let mut ptr = vec![0; m + 1];
+    let (mut cols, mut vals) = (Vec::with_capacity(g_col.len()), Vec::with_capacity(g_col.len()));
+    for r in 0..m {
+        cols.extend_from_slice(&g_col[g_ptr[r]..next[r]]);
+        vals.extend_from_slice(&g_val[g_ptr[r]..next[r]]);
+        ptr[r + 1] = cols.len();
+    }
+    ipm::ConeProblem {
+        n,
+        c: objective(asm),
+        a,
+        b: asm.b[..n_eq].to_vec(),
+        g_ptr: ptr,
+        g_col: cols,
+        g_val: vals,
+        h: asm.b[n_eq..].to_vec(),
+        n_lp: l.n_nonneg,
+        socs: l.socs.clone(),
+        n_free: l.n_task,
+    }
+}
+
 fn zero_p(asm: &Assembled) -> CscMatrix<f64> {
     CscMatrix::zeros((asm.layout.n_vars, asm.layout.n_vars))
 }
@@ -583,6 +654,7 @@ fn empty(status: MetricStatus, iterations: u32, start: Instant) -> Solution {
         fingers: Vec::new(),
         environment: Vec::new(),
         joint_torques: Vec::new(),
+        solver: SolverUsed::None,
         iterations,
         solve_us: start.elapsed().as_secs_f64() * 1e6,
     }
@@ -722,6 +794,7 @@ fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterations: u32, 
         fingers: all,
         environment,
         joint_torques,
+        solver: SolverUsed::None,
         iterations,
         solve_us: start.elapsed().as_secs_f64() * 1e6,
     }

@@ -56,6 +56,30 @@ pub struct JointTorques {
     pub torque_nm: Vec<f64>,
 }
 
+/// Which solver produced the answer (see `MetricSettings::dense_ipm`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverUsed {
+    /// The dense interior-point method, with its optimality certificate.
+    DenseIpm,
+    /// clarabel (every non-optimal outcome, and what the dense method declined).
+    Clarabel,
+    /// No solver ran: the outcome was decided before (a task along free support components).
+    None,
+}
+
+impl SolverUsed {
+    /// The name used in output files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::DenseIpm => "dense_ipm",
+            Self::Clarabel => "clarabel",
+            Self::None => "none",
+        }
+    }
+}
+
 /// The outcome of one solve.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Solution {
@@ -70,9 +94,11 @@ pub struct Solution {
     pub environment: Vec<ContactWrench>,
     /// Joint torques per manipulator (empty unless optimal).
     pub joint_torques: Vec<JointTorques>,
-    /// Interior-point iterations over every clarabel call of this solve.
+    /// Which solver produced the answer.
+    pub solver: SolverUsed,
+    /// Interior-point iterations over every solver call of this solve.
     pub iterations: u32,
-    /// Wall time of the whole solve (assembly, clarabel, recovery), microseconds.
+    /// Wall time of the whole solve (assembly, solver, recovery), microseconds.
     pub solve_us: f64,
 }
 

@@ -23,6 +23,8 @@ fn a_grasp_too_weak_for_the_weight_is_infeasible() {
     assert_eq!(s.status, MetricStatus::Infeasible);
     assert_eq!(s.eta, None, "infeasible is never reported with a number");
     assert!(s.fingers.is_empty());
+    // The dense method declines (it cannot certify infeasibility); clarabel decides.
+    assert_eq!(s.solver, SolverUsed::Clarabel);
 }
 
 #[test]
@@ -32,9 +34,12 @@ fn a_grasp_just_too_weak_is_still_infeasible() {
         let s = solve(&cuboid_in_the_air(fn_max), &MetricSettings::default()).unwrap();
         assert_eq!(s.status, MetricStatus::Infeasible, "fn_max = {fn_max}");
     }
-    // Just above it the grasp holds, with a small eta.
+    // Just above it the grasp holds, with a small eta, and both solvers agree on it.
     let s = solve(&cuboid_in_the_air(33.5), &MetricSettings::default()).unwrap();
     assert_eq!(s.status, MetricStatus::Optimal);
+    let c = solve(&cuboid_in_the_air(33.5), &MetricSettings::default().with_dense_ipm(false)).unwrap();
+    assert_eq!(c.solver, SolverUsed::Clarabel);
+    assert!((s.eta.unwrap() - c.eta.unwrap()).abs() < 1e-7, "{:?} vs {:?}", s.eta, c.eta);
 }
 
 #[test]
