@@ -235,34 +235,31 @@ impl Scaling {
             out[0] = if inverse { v[0] / self.wb[a] } else { v[0] * self.wb[a] };
             return;
         }
-        let wb = &self.wb[a..a + d];
-        let (w0, v0) = (wb[0], v[0]);
-        let dot: f64 = wb[1..].iter().zip(&v[1..d]).map(|(w, x)| w * x).sum();
         let eta = self.eta[k];
-        let (scale, sign) = if inverse { (1.0 / eta, -1.0) } else { (eta, 1.0) };
-        out[0] = scale * (w0 * v0 + sign * dot);
-        let coef = sign * v0 + dot / (1.0 + w0);
-        for ((o, x), w) in out[1..d].iter_mut().zip(&v[1..d]).zip(&wb[1..]) {
-            *o = scale * (x + coef * w);
+        let wb = &self.wb[a..a + d];
+        match d {
+            3 => soc_apply::<3>(wb, eta, v, out, inverse),
+            4 => soc_apply::<4>(wb, eta, v, out, inverse),
+            _ => soc_apply_dyn(wb, eta, v, out, inverse),
         }
     }
 
-    /// `W^-1` of one cone, row-major `dim x dim` (symmetric).
-    fn inverse_matrix(&self, k: usize, c: &Cone, out: &mut [f64]) {
+    /// `W^-1` of one cone, padded with zeros to `D x D` (symmetric).
+    fn inverse_matrix(&self, k: usize, c: &Cone, out: &mut [[f64; D]; D]) {
         let (a, d) = (c.start, c.dim);
         if !c.soc {
-            out[0] = 1.0 / self.wb[a];
+            out[0][0] = 1.0 / self.wb[a];
             return;
         }
         let wb = &self.wb[a..a + d];
         let inv_eta = 1.0 / self.eta[k];
         let f = 1.0 / (1.0 + wb[0]);
-        out[0] = inv_eta * wb[0];
+        out[0][0] = inv_eta * wb[0];
         for i in 1..d {
-            out[i] = -inv_eta * wb[i];
-            out[i * d] = out[i];
+            out[0][i] = -inv_eta * wb[i];
+            out[i][0] = out[0][i];
             for j in 1..d {
-                out[i * d + j] = inv_eta * (f64::from(u8::from(i == j)) + wb[i] * wb[j] * f);
+                out[i][j] = inv_eta * (f64::from(u8::from(i == j)) + wb[i] * wb[j] * f);
             }
         }
     }
@@ -282,36 +279,84 @@ impl Scaling {
     }
 }
 
+/// `out = W v` (or `W^-1 v`) on a second-order cone of dimension `N`.
+#[inline]
+fn soc_apply<const N: usize>(wb: &[f64], eta: f64, v: &[f64], out: &mut [f64], inverse: bool) {
+    let (Ok(wb), Ok(v), Ok(out)) =
+        (<&[f64; N]>::try_from(wb), <&[f64; N]>::try_from(v), <&mut [f64; N]>::try_from(&mut *out))
+    else {
+        return soc_apply_dyn(wb, eta, v, out, inverse);
+    };
+    let mut dot = 0.0;
+    for i in 1..N {
+        dot += wb[i] * v[i];
+    }
+    let (scale, sign) = if inverse { (1.0 / eta, -1.0) } else { (eta, 1.0) };
+    out[0] = scale * (wb[0] * v[0] + sign * dot);
+    let coef = sign * v[0] + dot / (1.0 + wb[0]);
+    for i in 1..N {
+        out[i] = scale * (v[i] + coef * wb[i]);
+    }
+}
+
+/// [`soc_apply`] for any dimension.
+fn soc_apply_dyn(wb: &[f64], eta: f64, v: &[f64], out: &mut [f64], inverse: bool) {
+    let d = wb.len();
+    let dot: f64 = wb[1..].iter().zip(&v[1..d]).map(|(w, x)| w * x).sum();
+    let (scale, sign) = if inverse { (1.0 / eta, -1.0) } else { (eta, 1.0) };
+    out[0] = scale * (wb[0] * v[0] + sign * dot);
+    let coef = sign * v[0] + dot / (1.0 + wb[0]);
+    for ((o, x), w) in out[1..d].iter_mut().zip(&v[1..d]).zip(&wb[1..]) {
+        *o = scale * (x + coef * w);
+    }
+}
+
 /// `sqrt(u_0^2 - |u_1|^2)` if `u` is strictly inside the cone.
 fn soc_norm(u: &[f64]) -> Option<f64> {
     let t = u[0] * u[0] - u[1..].iter().map(|v| v * v).sum::<f64>();
     (u[0] > 0.0 && t > 0.0).then(|| t.sqrt())
 }
 
-/// The largest block of `H` and the largest cone the solver takes.
-const MAX_BLOCK: usize = 12;
-const MAX_CONE: usize = 16;
+/// Fixed sizes, so that the inner loops have constant bounds (unrolled, no
+/// bounds checks): a block of `H` has at most `B` columns (4 when no contact
+/// has more than four variables, as in the paper's problems, else `MAX_B`:
+/// a contact has at most six components), the projected equilibrium at most `P` rows, a cone at
+/// most `D` rows. Smaller blocks are padded: zeros off the diagonal, ones on
+/// it, zero right-hand sides, so the padding never reaches the answer.
+const MAX_B: usize = 6;
+const P: usize = 6;
+const D: usize = 4;
 
 /// The factorised Newton system at one scaling.
-struct Kkt {
-    /// Cholesky factor `L_b` (lower, row-major `nb x nb`) of each block of `H`.
-    chol: Vec<Vec<f64>>,
-    /// `V_b = L_b^-1 A_b^T` of each block, row-major `nb x p`.
-    v: Vec<Vec<f64>>,
-    /// `W_k^-1 G_k` of each cone on its block's columns, row-major `dim x nb`.
-    wg: Vec<Vec<f64>>,
+struct Kkt<const B: usize> {
+    /// Cholesky factor `L_b` (lower) of each block of `H`, padded to `B x B`.
+    chol: Vec<[[f64; B]; B]>,
+    /// `V_b = L_b^-1 A_b^T` of each block (`B x P`, padded).
+    v: Vec<[[f64; P]; B]>,
+    /// `W_k^-1 G_k` of each cone on its block's columns (`D x B`, padded).
+    wg: Vec<[[f64; B]; D]>,
     /// The block of each cone.
     cone_block: Vec<usize>,
     /// LU (with row permutation) of `[[-S, A_e], [A_e^T, 0]]`,
     /// `S = A_r H^-1 A_r^T = sum_b V_b^T V_b`.
-    lu: Vec<f64>,
-    perm: Vec<usize>,
+    lu: [[f64; Q]; Q],
+    perm: [usize; Q],
     q: usize,
+    /// `A` restricted to each block's columns, transposed (`B x P`, padded).
+    at: Vec<[[f64; P]; B]>,
+    /// `G` restricted to each cone's rows and its block's columns (`D x B`, padded).
+    g: Vec<[[f64; B]; D]>,
+    /// Per-block scratch of the solves.
+    u: std::cell::RefCell<Vec<[f64; B]>>,
 }
 
-impl Kkt {
-    fn new(p: &ConeProblem, st: &Structure) -> Self {
-        let (n_eq, ne) = (p.p(), p.n_free);
+impl<const B: usize> Kkt<B> {
+    /// `None` when the sizes exceed `B`, `P` or `D`.
+    fn new(p: &ConeProblem, st: &Structure) -> Option<Self> {
+        let (n, n_eq, ne) = (p.n, p.p(), p.n_free);
+        if n_eq > P || n_eq + ne > Q || st.blocks.iter().any(|b| b.len() > B) || st.cones.iter().any(|c| c.dim > D) {
+            return None;
+        }
         let q = n_eq + ne;
         let mut cone_block = vec![0; st.cones.len()];
         for (b, cones) in st.block_cones.iter().enumerate() {
@@ -319,110 +364,134 @@ impl Kkt {
                 cone_block[k] = b;
             }
         }
-        Self {
-            chol: st.blocks.iter().map(|b| vec![0.0; b.len() * b.len()]).collect(),
-            v: st.blocks.iter().map(|b| vec![0.0; b.len() * n_eq]).collect(),
-            wg: st.cones.iter().enumerate().map(|(k, c)| vec![0.0; c.dim * st.blocks[cone_block[k]].len()]).collect(),
+        let at = st
+            .blocks
+            .iter()
+            .map(|cols| {
+                let mut m = [[0.0; P]; B];
+                for (jj, &c) in cols.iter().enumerate() {
+                    for r in 0..n_eq {
+                        m[jj][r] = p.a[r * n + c];
+                    }
+                }
+                m
+            })
+            .collect();
+        let g = st
+            .cones
+            .iter()
+            .map(|c| {
+                let mut m = [[0.0; B]; D];
+                for l in 0..c.dim {
+                    for idx in p.g_ptr[c.start + l]..p.g_ptr[c.start + l + 1] {
+                        m[l][st.local[p.g_col[idx]]] += p.g_val[idx];
+                    }
+                }
+                m
+            })
+            .collect();
+        Some(Self {
+            chol: vec![[[0.0; B]; B]; st.blocks.len()],
+            v: vec![[[0.0; P]; B]; st.blocks.len()],
+            wg: vec![[[0.0; B]; D]; st.cones.len()],
             cone_block,
-            lu: vec![0.0; q * q],
-            perm: vec![0; q],
+            lu: [[0.0; Q]; Q],
+            perm: [0; Q],
             q,
-        }
+            at,
+            g,
+            u: std::cell::RefCell::new(vec![[0.0; B]; st.blocks.len()]),
+        })
     }
 
     /// Factorises at `scaling`; false if a block or the reduced system is singular.
     fn factor(&mut self, p: &ConeProblem, st: &Structure, scaling: &Scaling) -> bool {
         let (n, n_eq, ne) = (p.n, p.p(), p.n_free);
         let q = self.q;
-        self.lu.iter_mut().for_each(|v| *v = 0.0);
-        let mut backup = [0.0; MAX_BLOCK * MAX_BLOCK];
-        let mut w_inv = [0.0; MAX_CONE * MAX_CONE];
-        let mut e = [0.0; MAX_BLOCK];
+        let mut s = [[0.0; P]; P];
         for (bi, (cols, cones)) in st.blocks.iter().zip(&st.block_cones).enumerate() {
             let nb = cols.len();
-            if nb > MAX_BLOCK {
-                return false;
+            let mut h = [[0.0; B]; B];
+            for i in nb..B {
+                h[i][i] = 1.0;
             }
-            let h = &mut self.chol[bi][..];
-            h.iter_mut().for_each(|v| *v = 0.0);
             for &k in cones {
                 let c = st.cones[k];
-                let d = c.dim;
-                if d > MAX_CONE {
-                    return false;
-                }
-                // W^-1 G_k on the block's columns (d x nb): each entry g of G_k
-                // at (l, col) adds g times column l of W^-1; then
-                // H += (W^-1 G_k)^T (W^-1 G_k).
-                scaling.inverse_matrix(k, &c, &mut w_inv[..d * d]);
-                let wg = &mut self.wg[k][..];
-                wg.iter_mut().for_each(|v| *v = 0.0);
-                for l in 0..d {
-                    for idx in p.g_ptr[c.start + l]..p.g_ptr[c.start + l + 1] {
-                        let (jj, g) = (st.local[p.g_col[idx]], p.g_val[idx]);
-                        for i in 0..d {
-                            wg[i * nb + jj] += w_inv[i * d + l] * g;
+                // W^-1 G_k (D x B), then H += (W^-1 G_k)^T (W^-1 G_k).
+                let mut w_inv = [[0.0; D]; D];
+                scaling.inverse_matrix(k, &c, &mut w_inv);
+                let g = &self.g[k];
+                let wg = &mut self.wg[k];
+                for i in 0..D {
+                    for j in 0..B {
+                        let mut acc = 0.0;
+                        for l in 0..D {
+                            acc += w_inv[i][l] * g[l][j];
                         }
+                        wg[i][j] = acc;
                     }
                 }
-                for l in 0..d {
-                    let row = &wg[l * nb..(l + 1) * nb];
-                    for i in 0..nb {
-                        let wi = row[i];
-                        if wi != 0.0 {
-                            for (hv, wj) in h[i * nb..i * nb + i + 1].iter_mut().zip(row) {
-                                *hv += wi * wj;
-                            }
+                for i in 0..B {
+                    for j in 0..=i {
+                        let mut acc = 0.0;
+                        for l in 0..D {
+                            acc += wg[l][i] * wg[l][j];
                         }
+                        h[i][j] += acc;
                     }
                 }
             }
             // A block near the end can lose definiteness to rounding (a bound
             // far inside, a cone on its boundary): regularise it slightly; the
             // refinement steps correct the difference.
-            backup[..nb * nb].copy_from_slice(h);
-            let max_diag = (0..nb).fold(0.0_f64, |m, i| m.max(h[i * nb + i].abs()));
-            let mut ok = cholesky(h, nb);
+            let max_diag = (0..nb).fold(0.0_f64, |m, i| m.max(h[i][i].abs()));
+            let mut l = h;
+            let mut ok = cholesky(&mut l);
             for delta in [1e-13, 1e-10] {
                 if ok {
                     break;
                 }
-                h.copy_from_slice(&backup[..nb * nb]);
-                for i in 0..nb {
-                    h[i * nb + i] += delta * (1.0 + max_diag);
+                l = h;
+                for (i, row) in l.iter_mut().enumerate().take(nb) {
+                    row[i] += delta * (1.0 + max_diag);
                 }
-                ok = cholesky(h, nb);
+                ok = cholesky(&mut l);
             }
             if !ok {
                 return false;
             }
-            // V = L^-1 A_b^T, column r from row r of A.
-            let v = &mut self.v[bi];
-            for r in 0..n_eq {
-                let arow = &p.a[r * n..(r + 1) * n];
-                for (jj, &c) in cols.iter().enumerate() {
-                    e[jj] = arow[c];
+            // V = L^-1 A_b^T, column by column; S += V^T V.
+            let mut v = self.at[bi];
+            for r in 0..P {
+                let mut col = [0.0; B];
+                for i in 0..B {
+                    col[i] = v[i][r];
                 }
-                forward(h, nb, &mut e[..nb]);
-                for jj in 0..nb {
-                    v[jj * n_eq + r] = e[jj];
+                forward(&l, &mut col);
+                for i in 0..B {
+                    v[i][r] = col[i];
                 }
             }
-            // -S -= V^T V.
-            for jj in 0..nb {
-                let vrow = &v[jj * n_eq..(jj + 1) * n_eq];
-                for r1 in 0..n_eq {
-                    let a = vrow[r1];
-                    for (l, vb) in self.lu[r1 * q..r1 * q + n_eq].iter_mut().zip(vrow) {
-                        *l -= a * vb;
+            for row in &v {
+                for r1 in 0..P {
+                    for r2 in 0..P {
+                        s[r1][r2] += row[r1] * row[r2];
                     }
                 }
+            }
+            self.chol[bi] = l;
+            self.v[bi] = v;
+        }
+        self.lu = [[0.0; Q]; Q];
+        for r1 in 0..n_eq {
+            for r2 in 0..n_eq {
+                self.lu[r1][r2] = -s[r1][r2];
             }
         }
         for j in 0..ne {
             for r in 0..n_eq {
-                self.lu[r * q + n_eq + j] = p.a[r * n + j];
-                self.lu[(n_eq + j) * q + r] = p.a[r * n + j];
+                self.lu[r][n_eq + j] = p.a[r * n + j];
+                self.lu[n_eq + j][r] = p.a[r * n + j];
             }
         }
         lu_factor(&mut self.lu, &mut self.perm, q)
@@ -441,58 +510,67 @@ impl Kkt {
         let (n_eq, ne, q) = (p.p(), p.n_free, self.q);
         // W dz = W^-1 G dx - W^-1 bz, so H dx + A^T dy = bx + (W^-1 G)^T W^-1 bz =: r1.
         scaling.apply(st, bz, &mut sc.m2, true);
-        sc.n1.copy_from_slice(bx);
+        let u = &mut self.u.borrow_mut();
+        for (b, cols) in st.blocks.iter().enumerate() {
+            u[b] = [0.0; B];
+            for (jj, &c) in cols.iter().enumerate() {
+                u[b][jj] = bx[c];
+            }
+        }
         for (k, c) in st.cones.iter().enumerate() {
-            let cols = &st.blocks[self.cone_block[k]];
-            let nb = cols.len();
+            let ub = &mut u[self.cone_block[k]];
             let wg = &self.wg[k];
-            for l in 0..c.dim {
-                let u = sc.m2[c.start + l];
-                if u != 0.0 {
-                    for (&col, w) in cols.iter().zip(&wg[l * nb..(l + 1) * nb]) {
-                        sc.n1[col] += w * u;
-                    }
+            let mut t = [0.0; D];
+            t[..c.dim].copy_from_slice(&sc.m2[c.start..c.start + c.dim]);
+            for (l, tl) in t.iter().enumerate() {
+                for j in 0..B {
+                    ub[j] += wg[l][j] * tl;
                 }
             }
         }
-        // u_b = L_b^-1 r1_b (kept in dx); A_r H^-1 r1_r = sum_b V_b^T u_b.
-        sc.q1[..n_eq].copy_from_slice(by);
-        let mut e = [0.0; MAX_BLOCK];
-        for ((cols, l), v) in st.blocks.iter().zip(&self.chol).zip(&self.v) {
-            let nb = cols.len();
-            for (jj, &c) in cols.iter().enumerate() {
-                e[jj] = sc.n1[c];
-            }
-            forward(l, nb, &mut e[..nb]);
-            for (jj, &c) in cols.iter().enumerate() {
-                dx[c] = e[jj];
-                let u = e[jj];
-                for (qr, vv) in sc.q1[..n_eq].iter_mut().zip(&v[jj * n_eq..(jj + 1) * n_eq]) {
-                    *qr -= vv * u;
+        // u_b = L_b^-1 r1_b; the reduced right-hand side by - sum_b V_b^T u_b.
+        let mut rhs = [0.0; P];
+        rhs[..n_eq].copy_from_slice(by);
+        for ((ub, l), v) in u.iter_mut().zip(&self.chol).zip(&self.v) {
+            forward(l, ub);
+            for (vrow, uj) in v.iter().zip(ub.iter()) {
+                for r in 0..P {
+                    rhs[r] -= vrow[r] * uj;
                 }
             }
         }
-        sc.q1[n_eq..q].copy_from_slice(&sc.n1[..ne]);
-        lu_solve(&self.lu, &self.perm, q, &mut sc.q1);
-        dy.copy_from_slice(&sc.q1[..n_eq]);
-        dx[..ne].copy_from_slice(&sc.q1[n_eq..q]);
+        let mut q1 = [0.0; Q];
+        q1[..n_eq].copy_from_slice(&rhs[..n_eq]);
+        q1[n_eq..q].copy_from_slice(&bx[..ne]);
+        lu_solve(&self.lu, &self.perm, &mut q1);
+        dy.copy_from_slice(&q1[..n_eq]);
+        dx[..ne].copy_from_slice(&q1[n_eq..q]);
+        let mut dyp = [0.0; P];
+        dyp[..n_eq].copy_from_slice(dy);
         // dx_b = L_b^-T (u_b - V_b dy).
-        for ((cols, l), v) in st.blocks.iter().zip(&self.chol).zip(&self.v) {
-            let nb = cols.len();
-            for (jj, &c) in cols.iter().enumerate() {
-                e[jj] = dx[c] - v[jj * n_eq..(jj + 1) * n_eq].iter().zip(dy.iter()).map(|(a, b)| a * b).sum::<f64>();
+        for (b, cols) in st.blocks.iter().enumerate() {
+            let (l, v) = (&self.chol[b], &self.v[b]);
+            let mut e = u[b];
+            for (ej, vrow) in e.iter_mut().zip(v.iter()) {
+                for r in 0..P {
+                    *ej -= vrow[r] * dyp[r];
+                }
             }
-            backward(l, nb, &mut e[..nb]);
+            backward(l, &mut e);
+            u[b] = e;
             for (jj, &c) in cols.iter().enumerate() {
                 dx[c] = e[jj];
             }
         }
+        // dz = W^-1 (W^-1 G dx - W^-1 bz).
         for (k, c) in st.cones.iter().enumerate() {
-            let cols = &st.blocks[self.cone_block[k]];
-            let nb = cols.len();
+            let xb = &u[self.cone_block[k]];
             let wg = &self.wg[k];
             for l in 0..c.dim {
-                let acc: f64 = cols.iter().zip(&wg[l * nb..(l + 1) * nb]).map(|(&col, w)| w * dx[col]).sum();
+                let mut acc = 0.0;
+                for j in 0..B {
+                    acc += wg[l][j] * xb[j];
+                }
                 sc.m1[c.start + l] = acc - sc.m2[c.start + l];
             }
         }
@@ -565,8 +643,6 @@ impl Kkt {
 
 /// Scratch vectors for the Newton solves.
 struct Scratch {
-    n1: Vec<f64>,
-    q1: Vec<f64>,
     m1: Vec<f64>,
     m2: Vec<f64>,
     m3: Vec<f64>,
@@ -574,96 +650,114 @@ struct Scratch {
     refine: Vec<f64>,
 }
 
-/// In-place Cholesky `H = L L^T` of a row-major lower triangle.
-fn cholesky(h: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let mut d = h[j * n + j];
+/// In-place Cholesky `H = L L^T` (lower triangle).
+fn cholesky<const B: usize>(h: &mut [[f64; B]; B]) -> bool {
+    for j in 0..B {
+        let mut d = h[j][j];
         for k in 0..j {
-            d -= h[j * n + k] * h[j * n + k];
+            d -= h[j][k] * h[j][k];
         }
         if !is_positive(d) || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
-        h[j * n + j] = d;
-        for i in j + 1..n {
-            let mut v = h[i * n + j];
+        h[j][j] = d;
+        for i in j + 1..B {
+            let mut v = h[i][j];
             for k in 0..j {
-                v -= h[i * n + k] * h[j * n + k];
+                v -= h[i][k] * h[j][k];
             }
-            h[i * n + j] = v / d;
+            h[i][j] = v / d;
         }
     }
     true
 }
 
 /// Solves `L x = v` in place.
-fn forward(l: &[f64], n: usize, v: &mut [f64]) {
-    for i in 0..n {
-        let row = &l[i * n..i * n + i];
-        let acc = v[i] - row.iter().zip(&v[..i]).map(|(a, b)| a * b).sum::<f64>();
-        v[i] = acc / l[i * n + i];
+fn forward<const B: usize>(l: &[[f64; B]; B], v: &mut [f64; B]) {
+    for i in 0..B {
+        let mut acc = v[i];
+        for k in 0..i {
+            acc -= l[i][k] * v[k];
+        }
+        v[i] = acc / l[i][i];
     }
 }
 
 /// Solves `L^T x = v` in place.
-fn backward(l: &[f64], n: usize, v: &mut [f64]) {
-    for i in (0..n).rev() {
+fn backward<const B: usize>(l: &[[f64; B]; B], v: &mut [f64; B]) {
+    for i in (0..B).rev() {
         let mut acc = v[i];
-        for k in i + 1..n {
-            acc -= l[k * n + i] * v[k];
+        for k in i + 1..B {
+            acc -= l[k][i] * v[k];
         }
-        v[i] = acc / l[i * n + i];
+        v[i] = acc / l[i][i];
     }
 }
 
-/// In-place LU with partial pivoting of a row-major `n x n` matrix.
-fn lu_factor(a: &mut [f64], perm: &mut [usize], n: usize) -> bool {
-    let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
+/// The largest reduced system (`p + n_task`) the dense method takes.
+const Q: usize = 8;
+
+/// In-place LU with partial pivoting of the leading `n x n` block, the rest
+/// identity padding.
+fn lu_factor(a: &mut [[f64; Q]; Q], perm: &mut [usize; Q], n: usize) -> bool {
+    let mut scale = f64::MIN_POSITIVE;
+    for row in a.iter().take(n) {
+        for v in row.iter().take(n) {
+            scale = scale.max(v.abs());
+        }
+    }
+    for (i, row) in a.iter_mut().enumerate().skip(n) {
+        *row = [0.0; Q];
+        row[i] = 1.0;
+    }
     for (i, p) in perm.iter_mut().enumerate() {
         *p = i;
     }
-    for k in 0..n {
-        let piv = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs())).unwrap_or(k);
-        if !is_positive(a[piv * n + k].abs() - 1e-14 * scale) {
+    for k in 0..Q {
+        let mut piv = k;
+        for i in k + 1..Q {
+            if a[i][k].abs() > a[piv][k].abs() {
+                piv = i;
+            }
+        }
+        if !is_positive(a[piv][k].abs() - 1e-14 * scale) {
             return false;
         }
         if piv != k {
-            for j in 0..n {
-                a.swap(k * n + j, piv * n + j);
-            }
+            a.swap(k, piv);
             perm.swap(k, piv);
         }
-        for i in k + 1..n {
-            let f = a[i * n + k] / a[k * n + k];
-            a[i * n + k] = f;
-            for j in k + 1..n {
-                a[i * n + j] -= f * a[k * n + j];
+        let pivot_row = a[k];
+        for row in a.iter_mut().skip(k + 1) {
+            let f = row[k] / pivot_row[k];
+            row[k] = f;
+            for j in k + 1..Q {
+                row[j] -= f * pivot_row[j];
             }
         }
     }
     true
 }
 
-/// Solves with the LU of [`lu_factor`] in place.
-fn lu_solve(lu: &[f64], perm: &[usize], n: usize, v: &mut [f64]) {
-    let mut x = [0.0; 32];
-    let x = &mut x[..n];
-    for i in 0..n {
+/// Solves with the LU of [`lu_factor`] in place (`v` padded with zeros).
+fn lu_solve(lu: &[[f64; Q]; Q], perm: &[usize; Q], v: &mut [f64; Q]) {
+    let mut x = [0.0; Q];
+    for i in 0..Q {
         x[i] = v[perm[i]];
     }
-    for i in 0..n {
+    for i in 0..Q {
         for k in 0..i {
-            x[i] -= lu[i * n + k] * x[k];
+            x[i] -= lu[i][k] * x[k];
         }
     }
-    for i in (0..n).rev() {
-        for k in i + 1..n {
-            x[i] -= lu[i * n + k] * x[k];
+    for i in (0..Q).rev() {
+        for k in i + 1..Q {
+            x[i] -= lu[i][k] * x[k];
         }
-        x[i] /= lu[i * n + i];
+        x[i] /= lu[i][i];
     }
-    v.copy_from_slice(x);
+    *v = x;
 }
 
 /// `out = u o v` (the Jordan product), cone by cone.
@@ -716,10 +810,16 @@ fn max_step(st: &Structure, u: &[f64], d: &[f64]) -> f64 {
             }
             continue;
         }
-        let r = a0 + 1..a0 + c.dim;
-        let qa = d[a0] * d[a0] - r.clone().map(|i| d[i] * d[i]).sum::<f64>();
-        let qb = 2.0 * (u[a0] * d[a0] - r.clone().map(|i| u[i] * d[i]).sum::<f64>());
-        let qc = (u[a0] * u[a0] - r.map(|i| u[i] * u[i]).sum::<f64>()).max(0.0);
+        let (ur, dr) = (&u[a0 + 1..a0 + c.dim], &d[a0 + 1..a0 + c.dim]);
+        let (mut dd, mut ud, mut uu) = (0.0, 0.0, 0.0);
+        for (x, y) in ur.iter().zip(dr) {
+            dd += y * y;
+            ud += x * y;
+            uu += x * x;
+        }
+        let qa = d[a0] * d[a0] - dd;
+        let qb = 2.0 * (u[a0] * d[a0] - ud);
+        let qc = (u[a0] * u[a0] - uu).max(0.0);
         if qa >= 0.0 && d[a0] >= 0.0 {
             continue; // d is in the cone: the ray never leaves it
         }
@@ -775,17 +875,19 @@ const REFINE_BELOW: f64 = 1e-6;
 /// (feasibility and gap, as clarabel's `tol_feas` and `tol_gap_*`).
 pub(crate) fn solve(p: &ConeProblem, tol: f64, max_iter: u32) -> Option<Certified> {
     let st = Structure::new(p)?;
+    match st.blocks.iter().map(Vec::len).max().unwrap_or(0) {
+        0..=4 => solve_with::<4>(p, &st, tol, max_iter),
+        5..=MAX_B => solve_with::<MAX_B>(p, &st, tol, max_iter),
+        _ => None,
+    }
+}
+
+fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_iter: u32) -> Option<Certified> {
     let (n, n_eq, m) = (p.n, p.p(), p.m());
-    let mut sc = Scratch {
-        n1: vec![0.0; n],
-        q1: vec![0.0; n_eq + p.n_free],
-        m1: vec![0.0; m],
-        m2: vec![0.0; m],
-        m3: vec![0.0; m],
-        refine: vec![0.0; 2 * (n + n_eq + m)],
-    };
+    let mut sc =
+        Scratch { m1: vec![0.0; m], m2: vec![0.0; m], m3: vec![0.0; m], refine: vec![0.0; 2 * (n + n_eq + m)] };
     let mut scaling = Scaling::identity(&st, m);
-    let mut kkt = Kkt::new(p, &st);
+    let mut kkt = Kkt::<B>::new(p, st)?;
     if !kkt.factor(p, &st, &scaling) {
         return None;
     }
