@@ -24,6 +24,9 @@
 //! `None`, and the caller hands the same problem to clarabel, which decides
 //! every other outcome.
 
+// Dense linear algebra on small fixed-size arrays reads best with index loops.
+#![allow(clippy::needless_range_loop)]
+
 /// The problem `min c^T x  s.t.  A x = b,  G x + s = h,  s in K`, where `K` is
 /// `n_lp` non-negative rows followed by second-order cones of the given
 /// dimensions (first entry the bound: `s_0 >= ||s_1..||`).
@@ -327,6 +330,9 @@ const MAX_B: usize = 6;
 const P: usize = 6;
 const D: usize = 4;
 
+/// `(L, S^-1 a, a, a^T S^-1 a)`: see [`Kkt::schur`](Kkt).
+type SchurFactor = ([[f64; P]; P], [f64; P], [f64; P], f64);
+
 /// The factorised Newton system at one scaling.
 struct Kkt<const B: usize> {
     /// Cholesky factor `L_b` (lower) of each block of `H`, padded to `B x B`.
@@ -342,6 +348,9 @@ struct Kkt<const B: usize> {
     lu: [[f64; Q]; Q],
     perm: [usize; Q],
     q: usize,
+    /// With one task column and `S` positive definite, instead of the LU:
+    /// the Cholesky factor of `S`, `S^-1 a`, `a` (the task column of `A`) and `a^T S^-1 a`.
+    schur: Option<SchurFactor>,
     /// `A` restricted to each block's columns, transposed (`B x P`, padded).
     at: Vec<[[f64; P]; B]>,
     /// `G` restricted to each cone's rows and its block's columns (`D x B`, padded).
@@ -398,6 +407,7 @@ impl<const B: usize> Kkt<B> {
             lu: [[0.0; Q]; Q],
             perm: [0; Q],
             q,
+            schur: None,
             at,
             g,
             u: std::cell::RefCell::new(vec![[0.0; B]; st.blocks.len()]),
@@ -482,6 +492,29 @@ impl<const B: usize> Kkt<B> {
             self.chol[bi] = l;
             self.v[bi] = v;
         }
+        // One task column (the metric): eliminate through a Cholesky factor of
+        // S when it has one, dy = S^-1 (a dx_e - r), a^T S^-1 a dx_e = r_e + a^T S^-1 r.
+        self.schur = None;
+        if ne == 1 {
+            let mut l = s;
+            for (i, row) in l.iter_mut().enumerate().skip(n_eq) {
+                row[i] = 1.0;
+            }
+            if cholesky(&mut l) {
+                let mut z = [0.0; P];
+                for (r, zr) in z.iter_mut().enumerate().take(n_eq) {
+                    *zr = p.a[r * n];
+                }
+                let a_e = z;
+                forward(&l, &mut z);
+                backward(&l, &mut z);
+                let t: f64 = a_e.iter().zip(&z).map(|(a, b)| a * b).sum();
+                if is_positive(t) && t.is_finite() {
+                    self.schur = Some((l, z, a_e, t));
+                    return true;
+                }
+            }
+        }
         self.lu = [[0.0; Q]; Q];
         for r1 in 0..n_eq {
             for r2 in 0..n_eq {
@@ -539,12 +572,25 @@ impl<const B: usize> Kkt<B> {
                 }
             }
         }
-        let mut q1 = [0.0; Q];
-        q1[..n_eq].copy_from_slice(&rhs[..n_eq]);
-        q1[n_eq..q].copy_from_slice(&bx[..ne]);
-        lu_solve(&self.lu, &self.perm, &mut q1);
-        dy.copy_from_slice(&q1[..n_eq]);
-        dx[..ne].copy_from_slice(&q1[n_eq..q]);
+        if let Some((l, z, a_e, t)) = &self.schur {
+            // [[-S, a], [a^T, 0]] [dy; dx_e] = [rhs; bx_e] through S's factor.
+            let mut w = rhs;
+            forward(l, &mut w);
+            backward(l, &mut w);
+            let aw: f64 = a_e.iter().zip(&w).map(|(a, b)| a * b).sum();
+            let dxe = (bx[0] + aw) / t;
+            dx[0] = dxe;
+            for r in 0..n_eq {
+                dy[r] = z[r] * dxe - w[r];
+            }
+        } else {
+            let mut q1 = [0.0; Q];
+            q1[..n_eq].copy_from_slice(&rhs[..n_eq]);
+            q1[n_eq..q].copy_from_slice(&bx[..ne]);
+            lu_solve(&self.lu, &self.perm, &mut q1);
+            dy.copy_from_slice(&q1[..n_eq]);
+            dx[..ne].copy_from_slice(&q1[n_eq..q]);
+        }
         let mut dyp = [0.0; P];
         dyp[..n_eq].copy_from_slice(dy);
         // dx_b = L_b^-T (u_b - V_b dy).
@@ -886,52 +932,60 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
     let (n, n_eq, m) = (p.n, p.p(), p.m());
     let mut sc =
         Scratch { m1: vec![0.0; m], m2: vec![0.0; m], m3: vec![0.0; m], refine: vec![0.0; 2 * (n + n_eq + m)] };
-    let mut scaling = Scaling::identity(&st, m);
+    let mut scaling = Scaling::identity(st, m);
     let mut kkt = Kkt::<B>::new(p, st)?;
-    if !kkt.factor(p, &st, &scaling) {
+    if !kkt.factor(p, st, &scaling) {
         return None;
     }
+    // Every work vector in one allocation.
+    let sizes = [n, n_eq, m, m, n, n_eq, m, n, n, n_eq, m, n, n_eq, m, m, n, n_eq, m, m, m, m, m, m, m, m, n, n_eq];
+    let mut pool = vec![0.0; sizes.iter().sum()];
+    let mut slices: Vec<&mut [f64]> = Vec::with_capacity(sizes.len());
+    let mut rest: &mut [f64] = &mut pool;
+    for len in sizes {
+        let (head, tail) = rest.split_at_mut(len);
+        slices.push(head);
+        rest = tail;
+    }
+    let Ok(
+        [x, y, s, z, tx, ty, tz, zeros_n, neg_c, zeros_p, zeros_m, r_x, r_y, r_z, lambda, dx, dy, dz, ds, ds_a, dz_a, l_rs, bz, t1, t2, neg_rx, neg_ry],
+    ) = <[&mut [f64]; 27]>::try_from(slices)
+    else {
+        return None;
+    };
     // Start: the least-squares points of CVXOPT's conelp, with W = I.
-    let (mut x, mut y, mut s, mut z) = (vec![0.0; n], vec![0.0; n_eq], vec![0.0; m], vec![0.0; m]);
-    let (mut tx, mut ty, mut tz) = (vec![0.0; n], vec![0.0; n_eq], vec![0.0; m]);
-    let zeros_n = vec![0.0; n];
-    kkt.solve_refined(p, &st, &scaling, (&zeros_n, &p.b, &p.h), (&mut x, &mut ty, &mut tz), &mut sc, true);
-    for (si, zi) in s.iter_mut().zip(&tz) {
+    kkt.solve_refined(p, st, &scaling, (zeros_n, &p.b, &p.h), (x, ty, tz), &mut sc, true);
+    for (si, zi) in s.iter_mut().zip(tz.iter()) {
         *si = -zi;
     }
-    shift_into_cone(&st, &mut s);
-    let neg_c: Vec<f64> = p.c.iter().map(|v| -v).collect();
-    let (zeros_p, zeros_m) = (vec![0.0; n_eq], vec![0.0; m]);
-    kkt.solve_refined(p, &st, &scaling, (&neg_c, &zeros_p, &zeros_m), (&mut tx, &mut y, &mut z), &mut sc, true);
-    shift_into_cone(&st, &mut z);
+    shift_into_cone(st, s);
+    for (nc, c) in neg_c.iter_mut().zip(&p.c) {
+        *nc = -c;
+    }
+    kkt.solve_refined(p, st, &scaling, (neg_c, zeros_p, zeros_m), (tx, y, z), &mut sc, true);
+    shift_into_cone(st, z);
 
     let norm_bh = amax(&p.b).max(amax(&p.h));
     let norm_c = amax(&p.c);
     let degree = st.cones.len() as f64;
-    let (mut r_x, mut r_y, mut r_z) = (vec![0.0; n], vec![0.0; n_eq], vec![0.0; m]);
-    let mut lambda = vec![0.0; m];
-    let (mut dx, mut dy, mut dz, mut ds) = (vec![0.0; n], vec![0.0; n_eq], vec![0.0; m], vec![0.0; m]);
-    let (mut ds_a, mut dz_a) = (vec![0.0; m], vec![0.0; m]);
-    let (mut l_rs, mut bz, mut t1, mut t2) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-    let (mut neg_rx, mut neg_ry) = (vec![0.0; n], vec![0.0; n_eq]);
     for it in 0..max_iter {
         // Residuals: r_x = c + A^T y + G^T z, r_y = A x - b, r_z = G x + s - h.
         r_x.copy_from_slice(&p.c);
-        p.at_mul_add(&y, &mut r_x);
-        p.gt_mul_add(&z, &mut r_x);
-        p.a_mul(&x, &mut r_y);
+        p.at_mul_add(y, r_x);
+        p.gt_mul_add(z, r_x);
+        p.a_mul(x, r_y);
         for (r, b) in r_y.iter_mut().zip(&p.b) {
             *r -= b;
         }
-        p.g_mul(&x, &mut r_z);
-        for ((r, si), hi) in r_z.iter_mut().zip(&s).zip(&p.h) {
+        p.g_mul(x, r_z);
+        for ((r, si), hi) in r_z.iter_mut().zip(s.iter()).zip(&p.h) {
             *r += si - hi;
         }
-        let pcost = dot(&p.c, &x);
-        let dcost = -dot(&p.b, &y) - dot(&p.h, &z);
-        let gap = dot(&s, &z);
-        let primal_ok = amax(&r_y).max(amax(&r_z)) <= tol * (1.0 + norm_bh + amax(&x) + amax(&s));
-        let dual_ok = amax(&r_x) <= tol * (1.0 + norm_c + amax(&y) + amax(&z));
+        let pcost = dot(&p.c, x);
+        let dcost = -dot(&p.b, y) - dot(&p.h, z);
+        let gap = dot(s, z);
+        let primal_ok = amax(r_y).max(amax(r_z)) <= tol * (1.0 + norm_bh + amax(x) + amax(s));
+        let dual_ok = amax(r_x) <= tol * (1.0 + norm_c + amax(y) + amax(z));
         let cost_scale = pcost.abs().min(dcost.abs()).max(1.0);
         let gap_ok = (pcost - dcost).abs() <= tol * cost_scale && gap <= tol * cost_scale;
         if primal_ok && dual_ok && gap_ok {
@@ -944,78 +998,78 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
                     s[c.start] > 0.0 && z[c.start] > 0.0
                 }
             });
-            return (inside && x.iter().all(|v| v.is_finite())).then_some(Certified { x, iterations: it });
+            return (inside && x.iter().all(|v| v.is_finite())).then_some(Certified { x: x.to_vec(), iterations: it });
         }
-        if !gap.is_finite() || amax(&x) > 1e12 || amax(&z) > 1e12 {
+        if !gap.is_finite() || amax(x) > 1e12 || amax(z) > 1e12 {
             return None;
         }
-        if !scaling.update(&st, &s, &z) || !kkt.factor(p, &st, &scaling) {
+        if !scaling.update(st, s, z) || !kkt.factor(p, st, &scaling) {
             return None;
         }
-        scaling.apply(&st, &z, &mut lambda, false);
+        scaling.apply(st, z, lambda, false);
         let mu = gap / degree;
         // Refine the Newton solves once the iterates near the boundary.
         let refine = gap <= REFINE_BELOW * cost_scale;
-        for (d, r) in neg_rx.iter_mut().zip(&r_x) {
+        for (d, r) in neg_rx.iter_mut().zip(r_x.iter()) {
             *d = -r;
         }
-        for (d, r) in neg_ry.iter_mut().zip(&r_y) {
+        for (d, r) in neg_ry.iter_mut().zip(r_y.iter()) {
             *d = -r;
         }
 
         // Affine direction: r_s = -lambda o lambda, so lambda \ r_s = -lambda,
         // and bz = -r_z - W (lambda \ r_s) = -r_z + s.
-        for ((b, r), si) in bz.iter_mut().zip(&r_z).zip(&s) {
+        for ((b, r), si) in bz.iter_mut().zip(r_z.iter()).zip(s.iter()) {
             *b = -r + si;
         }
-        kkt.solve_refined(p, &st, &scaling, (&neg_rx, &neg_ry, &bz), (&mut dx, &mut dy, &mut dz_a), &mut sc, refine);
+        kkt.solve_refined(p, st, &scaling, (neg_rx, neg_ry, bz), (dx, dy, dz_a), &mut sc, false);
         // ds = W (lambda \ r_s - W dz) = -s - W^2 dz.
-        scaling.apply2(&st, &dz_a, &mut t1, &mut t2, false);
-        for ((d, si), w2) in ds_a.iter_mut().zip(&s).zip(&t2) {
+        scaling.apply2(st, dz_a, t1, t2, false);
+        for ((d, si), w2) in ds_a.iter_mut().zip(s.iter()).zip(t2.iter()) {
             *d = -si - w2;
         }
-        let alpha_aff = max_step(&st, &s, &ds_a).min(max_step(&st, &z, &dz_a)).min(1.0);
+        let alpha_aff = max_step(st, s, ds_a).min(max_step(st, z, dz_a)).min(1.0);
         let sigma = (1.0 - alpha_aff).powi(3);
 
         // Combined: r_s = -lambda o lambda - (W^-1 ds_a) o (W dz_a) + sigma mu e.
-        scaling.apply(&st, &ds_a, &mut t1, true);
-        scaling.apply(&st, &dz_a, &mut t2, false);
-        jordan(&st, &t1, &t2, &mut l_rs);
-        jordan(&st, &lambda, &lambda, &mut t1);
-        for (r, ll) in l_rs.iter_mut().zip(&t1) {
+        scaling.apply(st, ds_a, t1, true);
+        scaling.apply(st, dz_a, t2, false);
+        jordan(st, t1, t2, l_rs);
+        jordan(st, lambda, lambda, t1);
+        for (r, ll) in l_rs.iter_mut().zip(t1.iter()) {
             *r = -ll - *r;
         }
         for c in &st.cones {
             l_rs[c.start] += sigma * mu;
         }
-        if !jordan_div(&st, &lambda, &mut l_rs) {
+        if !jordan_div(st, lambda, l_rs) {
             return None;
         }
-        scaling.apply(&st, &l_rs, &mut t1, false);
-        for ((b, r), w) in bz.iter_mut().zip(&r_z).zip(&t1) {
+        scaling.apply(st, l_rs, t1, false);
+        for ((b, r), w) in bz.iter_mut().zip(r_z.iter()).zip(t1.iter()) {
             *b = -r - w;
         }
-        kkt.solve_refined(p, &st, &scaling, (&neg_rx, &neg_ry, &bz), (&mut dx, &mut dy, &mut dz), &mut sc, refine);
+        kkt.solve_refined(p, st, &scaling, (neg_rx, neg_ry, bz), (dx, dy, dz), &mut sc, refine);
         // ds = W (lambda \ r_s - W dz).
-        scaling.apply(&st, &dz, &mut t1, false);
-        for (t, l) in t1.iter_mut().zip(&l_rs) {
+        scaling.apply(st, dz, t1, false);
+        for (t, l) in t1.iter_mut().zip(l_rs.iter()) {
             *t = l - *t;
         }
-        scaling.apply(&st, &t1, &mut ds, false);
-        let alpha = (0.99 * max_step(&st, &s, &ds).min(max_step(&st, &z, &dz))).min(1.0);
+        scaling.apply(st, t1, ds, false);
+        let alpha = (0.99 * max_step(st, s, ds).min(max_step(st, z, dz))).min(1.0);
         if !is_positive(alpha - 1e-10) {
             return None;
         }
-        for (v, d) in x.iter_mut().zip(&dx) {
+        for (v, d) in x.iter_mut().zip(dx.iter()) {
             *v += alpha * d;
         }
-        for (v, d) in y.iter_mut().zip(&dy) {
+        for (v, d) in y.iter_mut().zip(dy.iter()) {
             *v += alpha * d;
         }
-        for (v, d) in s.iter_mut().zip(&ds) {
+        for (v, d) in s.iter_mut().zip(ds.iter()) {
             *v += alpha * d;
         }
-        for (v, d) in z.iter_mut().zip(&dz) {
+        for (v, d) in z.iter_mut().zip(dz.iter()) {
             *v += alpha * d;
         }
     }

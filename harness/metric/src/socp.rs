@@ -30,6 +30,7 @@
 //! components and projected row count), only the values of `A` and `b` are
 //! updated (clarabel's data-update API) and the symbolic factorisation is kept.
 
+use std::cell::OnceCell;
 use std::time::Instant;
 
 use crate::contact::{Component, Contact, ContactModel};
@@ -197,8 +198,28 @@ pub(crate) struct Assembled {
     objective: Vec<f64>,
     /// The eliminated free components' span, if any.
     span: Option<FreeSpan>,
-    a: CscMatrix<f64>,
+    /// `A` as triplets (what the dense method reads) and, built on first use
+    /// (only when clarabel runs), as a CSC matrix.
+    triplets: Triplets,
+    n_rows: usize,
+    csc: OnceCell<CscMatrix<f64>>,
     b: Vec<f64>,
+}
+
+impl Assembled {
+    /// `A` for clarabel.
+    fn a(&self) -> &CscMatrix<f64> {
+        self.csc.get_or_init(|| {
+            let t = &self.triplets;
+            CscMatrix::new_from_triplets(
+                self.n_rows,
+                self.layout.n_vars,
+                t.rows.clone(),
+                t.cols.clone(),
+                t.vals.clone(),
+            )
+        })
+    }
 }
 
 /// Triplet collector with a fixed, value-independent order.
@@ -383,8 +404,17 @@ fn assemble(
         }
     }
     debug_assert_eq!(row, n_rows);
-    let a = CscMatrix::new_from_triplets(n_rows, layout.n_vars, t.rows, t.cols, t.vals);
-    Ok(Assembled { layout, adjoints, rhs_body, objective: task.objective.clone(), span, a, b })
+    Ok(Assembled {
+        layout,
+        adjoints,
+        rhs_body,
+        objective: task.objective.clone(),
+        span,
+        triplets: t,
+        n_rows,
+        csc: OnceCell::new(),
+        b,
+    })
 }
 
 /// The value a `fixed` support holds component `k` at.
@@ -523,7 +553,7 @@ impl MetricSolver {
                 let mut solver = DefaultSolver::new(
                     &zero_p(&assembled),
                     &objective(&assembled),
-                    &assembled.a,
+                    assembled.a(),
                     &assembled.b,
                     &assembled.layout.cones(),
                     retry,
@@ -548,7 +578,7 @@ impl MetricSolver {
         let reusable = self.reuse && matches!(&self.cached, Some((layout, _)) if *layout == asm.layout);
         if reusable {
             let (_, solver) = self.cached.as_mut().expect("cached solver");
-            solver.update_A(&asm.a).map_err(|e| MetricError::Solver(e.to_string()))?;
+            solver.update_A(asm.a()).map_err(|e| MetricError::Solver(e.to_string()))?;
             solver.update_b(&asm.b).map_err(|e| MetricError::Solver(e.to_string()))?;
             solver.update_q(&objective(asm)).map_err(|e| MetricError::Solver(e.to_string()))?;
             solver.solve();
@@ -558,7 +588,7 @@ impl MetricSolver {
         let mut solver = DefaultSolver::new(
             &zero_p(asm),
             &objective(asm),
-            &asm.a,
+            asm.a(),
             &asm.b,
             &asm.layout.cones(),
             self.settings.clarabel(self.settings.max_iter),
@@ -585,40 +615,30 @@ const DENSE_MAX_ITER: u32 = 40;
 fn dense_problem(asm: &Assembled) -> ipm::ConeProblem {
     let l = &asm.layout;
     let (n_eq, n) = (l.n_eq, l.n_vars);
-    let m = asm.a.m - n_eq;
+    let m = asm.n_rows - n_eq;
+    let t = &asm.triplets;
     let mut a = vec![0.0; n_eq * n];
-    // G by rows: count, then fill.
-    let mut g_ptr = vec![0; m + 1];
-    for &r in &asm.a.rowval {
-        if r >= n_eq {
-            g_ptr[r - n_eq + 1] += 1;
-        }
-    }
-    for r in 0..m {
-        g_ptr[r + 1] += g_ptr[r];
-    }
-    let mut next = g_ptr.clone();
-    let (mut g_col, mut g_val) = (vec![0; g_ptr[m]], vec![0.0; g_ptr[m]]);
-    for col in 0..n {
-        for idx in asm.a.colptr[col]..asm.a.colptr[col + 1] {
-            let (r, v) = (asm.a.rowval[idx], asm.a.nzval[idx]);
-            if r < n_eq {
-                a[r * n + col] = v;
-            } else if v != 0.0 {
-                let k = next[r - n_eq];
-                g_col[k] = col;
-                g_val[k] = v;
-                next[r - n_eq] += 1;
-            }
-        }
-    }
-    // Drop the slots of explicit zeros.
+    // G by rows: count, then fill (duplicates stay separate entries; they add up).
     let mut ptr = vec![0; m + 1];
-    let (mut cols, mut vals) = (Vec::with_capacity(g_col.len()), Vec::with_capacity(g_col.len()));
+    for (&r, &v) in t.rows.iter().zip(&t.vals) {
+        if r >= n_eq && v != 0.0 {
+            ptr[r - n_eq + 1] += 1;
+        }
+    }
     for r in 0..m {
-        cols.extend_from_slice(&g_col[g_ptr[r]..next[r]]);
-        vals.extend_from_slice(&g_val[g_ptr[r]..next[r]]);
-        ptr[r + 1] = cols.len();
+        ptr[r + 1] += ptr[r];
+    }
+    let mut next = ptr.clone();
+    let (mut cols, mut vals) = (vec![0; ptr[m]], vec![0.0; ptr[m]]);
+    for ((&r, &c), &v) in t.rows.iter().zip(&t.cols).zip(&t.vals) {
+        if r < n_eq {
+            a[r * n + c] += v;
+        } else if v != 0.0 {
+            let k = next[r - n_eq];
+            cols[k] = c;
+            vals[k] = v;
+            next[r - n_eq] += 1;
+        }
     }
     ipm::ConeProblem {
         n,
@@ -682,15 +702,16 @@ fn phase_one(asm: &Assembled, settings: &MetricSettings) -> Result<(bool, u32), 
     let n_eq = l.n_eq;
     let n = l.n_vars + 1 + n_eq; // x, t, r
     let (t_col, r_col) = (l.n_vars, l.n_vars + 1);
-    let rows_main = asm.a.m;
+    let a_main = asm.a();
+    let rows_main = a_main.m;
     let n_task = l.n_task;
     let m = rows_main + 2 * n_task + 1 + n_eq;
     let (mut ri, mut ci, mut vi) = (Vec::new(), Vec::new(), Vec::new());
-    for col in 0..asm.a.n {
-        for idx in asm.a.colptr[col]..asm.a.colptr[col + 1] {
-            ri.push(asm.a.rowval[idx]);
+    for col in 0..a_main.n {
+        for idx in a_main.colptr[col]..a_main.colptr[col + 1] {
+            ri.push(a_main.rowval[idx]);
             ci.push(col);
-            vi.push(asm.a.nzval[idx]);
+            vi.push(a_main.nzval[idx]);
         }
     }
     for r in 0..n_eq {
