@@ -954,7 +954,7 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
         return None;
     };
     // Start: the least-squares points of CVXOPT's conelp, with W = I.
-    kkt.solve_refined(p, st, &scaling, (zeros_n, &p.b, &p.h), (x, ty, tz), &mut sc, true);
+    kkt.solve_refined(p, st, &scaling, (zeros_n, &p.b, &p.h), (x, ty, tz), &mut sc, false);
     for (si, zi) in s.iter_mut().zip(tz.iter()) {
         *si = -zi;
     }
@@ -962,7 +962,7 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
     for (nc, c) in neg_c.iter_mut().zip(&p.c) {
         *nc = -c;
     }
-    kkt.solve_refined(p, st, &scaling, (neg_c, zeros_p, zeros_m), (tx, y, z), &mut sc, true);
+    kkt.solve_refined(p, st, &scaling, (neg_c, zeros_p, zeros_m), (tx, y, z), &mut sc, false);
     shift_into_cone(st, z);
 
     let norm_bh = amax(&p.b).max(amax(&p.h));
