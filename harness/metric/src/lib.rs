@@ -1,6 +1,7 @@
 //! The task-dependent grasp metric of Fakhari, Patankar, Xie and Chakraborty,
 //! "Computing a Task-Dependent Grasp Metric Using Second Order Cone Programs",
-//! computed with clarabel.
+//! computed as a second-order cone program (a dense interior-point method with
+//! an optimality certificate first, clarabel for everything it declines).
 //!
 //! `eta` is the largest magnitude of a wrench along the task screw `S` that the
 //! fingers, the environment supports and the external wrench can produce

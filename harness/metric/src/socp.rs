@@ -1,4 +1,5 @@
-//! The SOCP of SPEC section 3, assembled for clarabel.
+//! The SOCP of SPEC section 3, assembled for the dense interior-point method
+//! of [`crate::ipm`] and for clarabel.
 //!
 //! # Formulation handed to the solver
 //! Variables are `eta` followed by the *active* components of every contact:
@@ -15,6 +16,12 @@
 //! Rows: the projected equilibrium (zero cone), then the non-negative rows
 //! (normal-force bounds, boxes, frictionless `f_n >= 0`, joint torques), then
 //! one second-order cone per frictional contact.
+//!
+//! # Solvers
+//! The dense method of [`crate::ipm`] runs first (unless
+//! `MetricSettings::dense_ipm` is off); its answer is taken only with its
+//! optimality certificate. Whatever it declines goes to clarabel, which
+//! decides every non-optimal outcome.
 //!
 //! # Outcomes
 //! The solve does not fail on a well-formed problem: the outcome is a
