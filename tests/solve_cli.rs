@@ -42,6 +42,8 @@ fn solve_json_has_the_spec_fields_and_the_closed_form_value() {
     assert_eq!(c1["wrench_contact"].as_array().unwrap().len(), 6);
     assert_eq!(c1["wrench_body"].as_array().unwrap().len(), 6);
     assert_eq!(v["environment"][0]["name"], "hinge");
+    // Which solver answered: the dense method, with its certificate.
+    assert_eq!(v["solver"], "dense_ipm");
 }
 
 #[test]
@@ -87,6 +89,8 @@ force = [0.0, 0.0, -9.81]
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["status"], "infeasible");
     assert!(v["eta"].is_null());
+    // Infeasibility is always clarabel's call.
+    assert_eq!(v["solver"], "clarabel");
 }
 
 #[test]

@@ -15,9 +15,10 @@
 //!
 //! It is Mehrotra's predictor-corrector with Nesterov-Todd scaling, started as
 //! CVXOPT's `conelp` starts (least-squares points shifted into the cone), with
-//! one step of iterative refinement per Newton solve, and without a
-//! homogeneous embedding: it cannot certify infeasibility or unboundedness.
-//! So it is only trusted with a certificate: it returns a point only when the
+//! one step of iterative refinement of the combined direction once the
+//! relative gap is below [`REFINE_BELOW`], and without a homogeneous
+//! embedding: it cannot certify infeasibility or unboundedness. So it is only
+//! trusted with a certificate: it returns a point only when the
 //! primal residual, the dual residual and the duality gap are all within the
 //! tolerance, with `s` and `z` strictly inside their cones. Anything else (a
 //! structure it does not handle, no convergence, a singular system) returns
@@ -322,15 +323,16 @@ fn soc_norm(u: &[f64]) -> Option<f64> {
 
 /// Fixed sizes, so that the inner loops have constant bounds (unrolled, no
 /// bounds checks): a block of `H` has at most `B` columns (4 when no contact
-/// has more than four variables, as in the paper's problems, else `MAX_B`:
-/// a contact has at most six components), the projected equilibrium at most `P` rows, a cone at
-/// most `D` rows. Smaller blocks are padded: zeros off the diagonal, ones on
-/// it, zero right-hand sides, so the padding never reaches the answer.
+/// has more than four variables, as in the paper's problems, else `MAX_B`: a
+/// contact has at most six components), the projected equilibrium at most `P`
+/// rows, a cone at most `D` rows. Smaller blocks are padded: zeros off the
+/// diagonal, ones on it, zero right-hand sides, so the padding never reaches
+/// the answer.
 const MAX_B: usize = 6;
 const P: usize = 6;
 const D: usize = 4;
 
-/// `(L, S^-1 a, a, a^T S^-1 a)`: see [`Kkt::schur`](Kkt).
+/// `(L, S^-1 a, a, a^T S^-1 a)`: see `Kkt::schur`.
 type SchurFactor = ([[f64; P]; P], [f64; P], [f64; P], f64);
 
 /// The factorised Newton system at one scaling.
@@ -348,8 +350,9 @@ struct Kkt<const B: usize> {
     lu: [[f64; Q]; Q],
     perm: [usize; Q],
     q: usize,
-    /// With one task column and `S` positive definite, instead of the LU:
-    /// the Cholesky factor of `S`, `S^-1 a`, `a` (the task column of `A`) and `a^T S^-1 a`.
+    /// With one task column and `S` positive definite, instead of the LU: the
+    /// Cholesky factor of `S`, `S^-1 a`, `a` (the task column of `A`) and
+    /// `a^T S^-1 a`.
     schur: Option<SchurFactor>,
     /// `A` restricted to each block's columns, transposed (`B x P`, padded).
     at: Vec<[[f64; P]; B]>,
@@ -914,7 +917,7 @@ fn dot(u: &[f64], v: &[f64]) -> f64 {
     u.iter().zip(v).map(|(a, b)| a * b).sum()
 }
 
-/// The relative gap below which every Newton solve gets a refinement step.
+/// The relative gap below which the combined direction gets a refinement step.
 const REFINE_BELOW: f64 = 1e-6;
 
 /// Solves with at most `max_iter` iterations to the tolerance `tol`
@@ -1008,7 +1011,7 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
         }
         scaling.apply(st, z, lambda, false);
         let mu = gap / degree;
-        // Refine the Newton solves once the iterates near the boundary.
+        // Refine the combined direction once the iterates near the boundary.
         let refine = gap <= REFINE_BELOW * cost_scale;
         for (d, r) in neg_rx.iter_mut().zip(r_x.iter()) {
             *d = -r;
