@@ -8,6 +8,7 @@
 
 mod common;
 
+use common::strategies::{point, unit_vec};
 use common::*;
 use grasp_metric::prelude::*;
 use nalgebra::Vector3;
@@ -68,16 +69,6 @@ fn cuboid_pivot_and_slide_grids() {
     assert!(optimal > 300 && infeasible > 10, "{optimal} optimal, {infeasible} not");
     // One pose (+X, x_E = 0, alpha = 33 deg) went to clarabel when written.
     assert!(declined * 100 <= optimal, "the dense method declined {declined} of {optimal} optimal poses");
-}
-
-fn unit_vec() -> impl Strategy<Value = Vector3<f64>> {
-    (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
-        .prop_filter("non-degenerate", |(x, y, z)| (x * x + y * y + z * z) > 0.05)
-        .prop_map(|(x, y, z)| Vector3::new(x, y, z).normalize())
-}
-
-fn point() -> impl Strategy<Value = Vector3<f64>> {
-    (-0.2..0.2f64, -0.2..0.2f64, -0.2..0.2f64).prop_map(|(x, y, z)| Vector3::new(x, y, z))
 }
 
 fn component() -> impl Strategy<Value = Component> {

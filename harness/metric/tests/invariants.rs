@@ -7,20 +7,11 @@
 
 mod common;
 
+use common::strategies::{point, unit_vec};
 use common::*;
 use grasp_metric::prelude::*;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector6;
 use proptest::prelude::*;
-
-fn unit_vec() -> impl Strategy<Value = Vector3<f64>> {
-    (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
-        .prop_filter("non-degenerate", |(x, y, z)| (x * x + y * y + z * z) > 0.05)
-        .prop_map(|(x, y, z)| Vector3::new(x, y, z).normalize())
-}
-
-fn point() -> impl Strategy<Value = Vector3<f64>> {
-    (-0.2..0.2f64, -0.2..0.2f64, -0.2..0.2f64).prop_map(|(x, y, z)| Vector3::new(x, y, z))
-}
 
 fn contact(name: String) -> impl Strategy<Value = Contact> {
     (point(), unit_vec(), 0..3usize, 0.1..1.0f64, 0.3..2.0f64, 0.3..2.0f64, 0.01..0.08f64, 2.0..40.0f64).prop_map(

@@ -99,3 +99,21 @@ pub fn iso(t: [f64; 3], axis: [f64; 3], angle: f64) -> Isometry3<f64> {
         UnitQuaternion::from_axis_angle(&Unit::new_normalize(Vector3::from(axis)), angle),
     )
 }
+
+/// proptest strategies shared by the property tests.
+pub mod strategies {
+    use nalgebra::Vector3;
+    use proptest::prelude::*;
+
+    /// A unit vector, away from the degenerate near-zero draws.
+    pub fn unit_vec() -> impl Strategy<Value = Vector3<f64>> {
+        (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64)
+            .prop_filter("non-degenerate", |(x, y, z)| (x * x + y * y + z * z) > 0.05)
+            .prop_map(|(x, y, z)| Vector3::new(x, y, z).normalize())
+    }
+
+    /// A point within 0.2 m of the origin of `{b}` along each axis.
+    pub fn point() -> impl Strategy<Value = Vector3<f64>> {
+        (-0.2..0.2f64, -0.2..0.2f64, -0.2..0.2f64).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+}
