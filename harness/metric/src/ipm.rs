@@ -922,16 +922,27 @@ const REFINE_BELOW: f64 = 1e-6;
 
 /// Solves with at most `max_iter` iterations to the tolerance `tol`
 /// (feasibility and gap, as clarabel's `tol_feas` and `tol_gap_*`).
-pub(crate) fn solve(p: &ConeProblem, tol: f64, max_iter: u32) -> Option<Certified> {
-    let st = Structure::new(p)?;
-    match st.blocks.iter().map(Vec::len).max().unwrap_or(0) {
-        0..=4 => solve_with::<4>(p, &st, tol, max_iter),
-        5..=MAX_B => solve_with::<MAX_B>(p, &st, tol, max_iter),
+/// `Err` holds the iterations spent before the method declined.
+pub(crate) fn solve(p: &ConeProblem, tol: f64, max_iter: u32) -> Result<Certified, u32> {
+    let Some(st) = Structure::new(p) else {
+        return Err(0);
+    };
+    let mut spent = 0;
+    let certified = match st.blocks.iter().map(Vec::len).max().unwrap_or(0) {
+        0..=4 => solve_with::<4>(p, &st, tol, max_iter, &mut spent),
+        5..=MAX_B => solve_with::<MAX_B>(p, &st, tol, max_iter, &mut spent),
         _ => None,
-    }
+    };
+    certified.ok_or(spent)
 }
 
-fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_iter: u32) -> Option<Certified> {
+fn solve_with<const B: usize>(
+    p: &ConeProblem,
+    st: &Structure,
+    tol: f64,
+    max_iter: u32,
+    spent: &mut u32,
+) -> Option<Certified> {
     let (n, n_eq, m) = (p.n, p.p(), p.m());
     let mut sc =
         Scratch { m1: vec![0.0; m], m2: vec![0.0; m], m3: vec![0.0; m], refine: vec![0.0; 2 * (n + n_eq + m)] };
@@ -972,6 +983,7 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
     let norm_c = amax(&p.c);
     let degree = st.cones.len() as f64;
     for it in 0..max_iter {
+        *spent = it;
         // Residuals: r_x = c + A^T y + G^T z, r_y = A x - b, r_z = G x + s - h.
         r_x.copy_from_slice(&p.c);
         p.at_mul_add(y, r_x);

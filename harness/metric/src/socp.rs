@@ -536,14 +536,19 @@ impl MetricSolver {
             Err(Unbounded { supports }) => return Ok((Outcome::Unbounded(supports), 0)),
         };
         self.span.clone_from(&assembled.span);
+        let mut declined_after = 0;
         if self.settings.dense_ipm {
-            if let Some(c) = ipm::solve(&dense_problem(&assembled), self.settings.tolerance, DENSE_MAX_ITER) {
-                self.last_solver = SolverUsed::DenseIpm;
-                return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations));
+            match ipm::solve(&dense_problem(&assembled), self.settings.tolerance, DENSE_MAX_ITER) {
+                Ok(c) => {
+                    self.last_solver = SolverUsed::DenseIpm;
+                    return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations));
+                }
+                Err(spent) => declined_after = spent,
             }
         }
         self.last_solver = SolverUsed::Clarabel;
         let (status, x, mut iterations) = self.run_main(&assembled)?;
+        iterations += declined_after;
         let outcome = match status {
             SolverStatus::Solved => Outcome::Optimal(x, Box::new(assembled)),
             SolverStatus::PrimalInfeasible => Outcome::Infeasible,

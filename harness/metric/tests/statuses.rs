@@ -23,8 +23,12 @@ fn a_grasp_too_weak_for_the_weight_is_infeasible() {
     assert_eq!(s.status, MetricStatus::Infeasible);
     assert_eq!(s.eta, None, "infeasible is never reported with a number");
     assert!(s.fingers.is_empty());
-    // The dense method declines (it cannot certify infeasibility); clarabel decides.
+    // The dense method declines (it cannot certify infeasibility); clarabel
+    // decides, and the iterations count both.
     assert_eq!(s.solver, SolverUsed::Clarabel);
+    let c = solve(&cuboid_in_the_air(25.0), &MetricSettings::default().with_dense_ipm(false)).unwrap();
+    assert_eq!(c.status, MetricStatus::Infeasible);
+    assert!(s.iterations > c.iterations, "{} vs {}", s.iterations, c.iterations);
 }
 
 #[test]
