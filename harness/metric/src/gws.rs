@@ -51,7 +51,7 @@ impl MetricSolver {
     ) -> Result<Probe, MetricError> {
         let shifted = shifted(problem, origin)?;
         let task = TaskSpec { basis: vec![*direction], objective: vec![1.0] };
-        let (outcome, _) = self.run_task(&shifted, &task)?;
+        let (outcome, ..) = self.run_task(&shifted, &task)?;
         Ok(match outcome {
             Outcome::Optimal(x, _) => Probe::Optimal { value: x[0], wrench: origin + direction * x[0] },
             Outcome::Infeasible => Probe::Empty,
@@ -74,7 +74,7 @@ impl MetricSolver {
         }
         let shifted = shifted(problem, offset)?;
         let task = TaskSpec { basis: basis.to_vec(), objective: objective.to_vec() };
-        let (outcome, _) = self.run_task(&shifted, &task)?;
+        let (outcome, ..) = self.run_task(&shifted, &task)?;
         Ok(match outcome {
             Outcome::Optimal(x, _) => {
                 let c = &x[..basis.len()];
@@ -92,7 +92,7 @@ impl MetricSolver {
     pub fn contains(&mut self, problem: &GraspProblem, wrench: &Vector6<f64>) -> Result<bool, MetricError> {
         let shifted = shifted(problem, wrench)?;
         let task = TaskSpec { basis: Vec::new(), objective: Vec::new() };
-        let (outcome, _) = self.run_task(&shifted, &task)?;
+        let (outcome, ..) = self.run_task(&shifted, &task)?;
         match outcome {
             Outcome::Optimal(..) => Ok(true),
             Outcome::Infeasible => Ok(false),

@@ -359,7 +359,7 @@ struct Kkt<const B: usize> {
     /// `G` restricted to each cone's rows and its block's columns (`D x B`, padded).
     g: Vec<[[f64; B]; D]>,
     /// Per-block scratch of the solves.
-    u: std::cell::RefCell<Vec<[f64; B]>>,
+    u: Vec<[f64; B]>,
 }
 
 impl<const B: usize> Kkt<B> {
@@ -413,7 +413,7 @@ impl<const B: usize> Kkt<B> {
             schur: None,
             at,
             g,
-            u: std::cell::RefCell::new(vec![[0.0; B]; st.blocks.len()]),
+            u: vec![[0.0; B]; st.blocks.len()],
         })
     }
 
@@ -535,7 +535,7 @@ impl<const B: usize> Kkt<B> {
 
     /// Solves `A^T dy + G^T dz = bx`, `A dx = by`, `G dx - W^2 dz = bz`.
     fn solve(
-        &self,
+        &mut self,
         p: &ConeProblem,
         st: &Structure,
         scaling: &Scaling,
@@ -546,7 +546,7 @@ impl<const B: usize> Kkt<B> {
         let (n_eq, ne, q) = (p.p(), p.n_free, self.q);
         // W dz = W^-1 G dx - W^-1 bz, so H dx + A^T dy = bx + (W^-1 G)^T W^-1 bz =: r1.
         scaling.apply(st, bz, &mut sc.m2, true);
-        let u = &mut self.u.borrow_mut();
+        let u = &mut self.u;
         for (b, cols) in st.blocks.iter().enumerate() {
             u[b] = [0.0; B];
             for (jj, &c) in cols.iter().enumerate() {
@@ -630,7 +630,7 @@ impl<const B: usize> Kkt<B> {
     /// refinement on the whole system.
     #[allow(clippy::too_many_arguments)]
     fn solve_refined(
-        &self,
+        &mut self,
         p: &ConeProblem,
         st: &Structure,
         scaling: &Scaling,

@@ -489,15 +489,13 @@ pub struct MetricSolver {
     span: Option<FreeSpan>,
     cached: Option<(Layout, DefaultSolver<f64>)>,
     reuse: bool,
-    /// The solver that decided the last [`MetricSolver::run_task`].
-    last_solver: SolverUsed,
 }
 
 impl MetricSolver {
     /// A solver that reuses structure between calls.
     pub fn new(settings: MetricSettings) -> Result<Self, MetricError> {
         settings.validate()?;
-        Ok(Self { settings, span: None, cached: None, reuse: true, last_solver: SolverUsed::None })
+        Ok(Self { settings, span: None, cached: None, reuse: true })
     }
 
     /// A solver that builds every problem from scratch (for comparisons).
@@ -516,37 +514,37 @@ impl MetricSolver {
     pub fn solve(&mut self, problem: &GraspProblem) -> Result<Solution, MetricError> {
         problem.validate()?;
         let start = Instant::now();
-        let (outcome, iterations) = self.run_task(problem, &TaskSpec::metric(problem))?;
+        let (outcome, iterations, solver) = self.run_task(problem, &TaskSpec::metric(problem))?;
         let mut solution = match outcome {
             Outcome::Optimal(x, asm) => recover(problem, &asm, &x, iterations, start),
             Outcome::Infeasible => empty(MetricStatus::Infeasible, iterations, start),
             Outcome::Unbounded(supports) => empty(MetricStatus::Unbounded { supports }, iterations, start),
             Outcome::Failure(solver_status) => empty(MetricStatus::SolverFailure { solver_status }, iterations, start),
         };
-        solution.solver = self.last_solver;
+        solution.solver = solver;
         Ok(solution)
     }
 
     /// Assembles and solves one task, classifying the outcome (see the module
-    /// documentation). The problem must be valid.
-    pub(crate) fn run_task(&mut self, problem: &GraspProblem, task: &TaskSpec) -> Result<(Outcome, u32), MetricError> {
-        self.last_solver = SolverUsed::None;
+    /// documentation): the outcome, the iterations and the solver that decided
+    /// it. The problem must be valid.
+    pub(crate) fn run_task(
+        &mut self,
+        problem: &GraspProblem,
+        task: &TaskSpec,
+    ) -> Result<(Outcome, u32, SolverUsed), MetricError> {
         let assembled = match assemble(problem, &self.settings, task, &mut self.span) {
             Ok(a) => a,
-            Err(Unbounded { supports }) => return Ok((Outcome::Unbounded(supports), 0)),
+            Err(Unbounded { supports }) => return Ok((Outcome::Unbounded(supports), 0, SolverUsed::None)),
         };
         self.span.clone_from(&assembled.span);
         let mut declined_after = 0;
         if self.settings.dense_ipm {
             match ipm::solve(&dense_problem(&assembled), self.settings.tolerance, DENSE_MAX_ITER) {
-                Ok(c) => {
-                    self.last_solver = SolverUsed::DenseIpm;
-                    return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations));
-                }
+                Ok(c) => return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations, SolverUsed::DenseIpm)),
                 Err(spent) => declined_after = spent,
             }
         }
-        self.last_solver = SolverUsed::Clarabel;
         let (status, x, mut iterations) = self.run_main(&assembled)?;
         iterations += declined_after;
         let outcome = match status {
@@ -559,7 +557,7 @@ impl MetricSolver {
                 let (feasible, it) = phase_one(&assembled, &self.settings)?;
                 iterations += it;
                 if !feasible {
-                    return Ok((Outcome::Infeasible, iterations));
+                    return Ok((Outcome::Infeasible, iterations, SolverUsed::Clarabel));
                 }
                 let retry = self.settings.clarabel(self.settings.max_iter.max(100) * 4);
                 let mut solver = DefaultSolver::new(
@@ -583,7 +581,7 @@ impl MetricSolver {
                 }
             }
         };
-        Ok((outcome, iterations))
+        Ok((outcome, iterations, SolverUsed::Clarabel))
     }
 
     fn run_main(&mut self, asm: &Assembled) -> Result<(SolverStatus, Vec<f64>, u32), MetricError> {
