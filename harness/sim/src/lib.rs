@@ -37,7 +37,9 @@
 
 mod convert;
 mod error;
+mod judge;
 mod load;
+mod measure;
 mod object;
 mod rollout;
 mod settings;
@@ -49,14 +51,16 @@ mod verdict;
 mod world;
 
 pub use error::SimError;
+pub use judge::{judge_pose, Disagreement, DynamicReaction, PoseJudgement, SLIP_EVIDENCE};
 pub use load::{resultant, FingerLoad};
+pub use measure::{measure_pose, Constraint, PoseMeasurement, ReactionBasis, StickingReport};
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{rollout, zero_crossing, RolloutReport, RolloutSample, RolloutSettings, RolloutSpec};
 pub use settings::{SimSettings, Tolerances};
 pub use support::{CombineRule, StickingContact, Support};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
-pub use validate::{validate_pose, Constraint, Disagreement, PoseCheck, PoseReport, StickingReport};
+pub use validate::{validate_pose, PoseCheck, PoseReport};
 pub use verdict::{Verdict, VerdictKind};
 
 /// The types most users need.

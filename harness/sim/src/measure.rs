@@ -1,0 +1,348 @@
+//! Measurement of one pose: runs rapier and collects every figure the
+//! verdict needs into a [`PoseMeasurement`] (SPEC section 6). Nothing here
+//! decides anything, and nothing here reads `eta`: comparing the figures with
+//! what `eta` predicts is [`crate::judge`]'s.
+//!
+//! The motion coordinate along the task is `s = ∫ w·xi dt`, the work-conjugate
+//! coordinate of the unit task wrench `w` (world frame): the rotation about `l`
+//! for a pure moment (rad), the displacement of `q` along `l` for a pure force
+//! (m). Where the supports leave one degree of freedom with unit twist `xi_u`
+//! (scaled so that `w·xi_u = 1`), the supports do no work on it, and the
+//! metric's balance says the applied wrench (fingers, springs, weight) does
+//! power `eta` on it, so `s'' = eta / I_eff` with `I_eff = xi_u^T M xi_u` (the
+//! moment of inertia about a hinge or pivot edge, parallel-axis theorem
+//! included). A hinge spring is a joint motor: it is part of the applied
+//! wrench in the simulation, just as the metric holds it in the hinge's
+//! `fixed` moment, so the hinge sees `eta`, not the fingers' moment. This
+//! module measures `s`, `s''`, `I_eff` and the applied power; the judge
+//! divides `eta` by `I_eff`.
+
+use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use serde::Serialize;
+
+use crate::error::SimError;
+use crate::judge::DynamicReaction;
+use crate::settings::SimSettings;
+use crate::support::{StickingContact, Support};
+use crate::trajectory::{sample, sampled, SimStep};
+use crate::twist::{normalise_to_unit_power, SpatialTwist, TaskScrew};
+use crate::validate::PoseCheck;
+use crate::world::{SimWorld, WorldParams};
+
+/// What constrains the motion along the task.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Constraint {
+    /// A hinge leaves one rotation.
+    Hinge,
+    /// A slide leaves one translation.
+    Slide,
+    /// A weld leaves nothing.
+    Weld,
+    /// The sticking contacts lie on the axis of the task motion (a pivot edge).
+    StickingAxis,
+    /// The task motion moves sticking contacts along the surface: they must
+    /// slide, which the metric's cone model does not describe.
+    SlidingContacts,
+    /// Nothing constrains the motion to the task screw (no acceleration check).
+    Free,
+}
+
+impl Constraint {
+    /// Whether the supports leave exactly the task motion, so that the
+    /// acceleration along it is predicted (`hinge`, `slide`, `sticking_axis`).
+    #[must_use]
+    pub fn constrains_the_motion(self) -> bool {
+        matches!(self, Constraint::Hinge | Constraint::Slide | Constraint::StickingAxis)
+    }
+}
+
+/// Slip and separation of one sticking contact over the horizon.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StickingReport {
+    /// The contact's name.
+    pub name: String,
+    /// Largest tangential displacement of the contact point, m.
+    pub max_slip_m: f64,
+    /// Largest displacement along the inward normal (out of contact), m.
+    pub max_separation_m: f64,
+}
+
+/// What the sticking contacts of a pivot ([`Constraint::StickingAxis`]) must
+/// supply for the object to accelerate from rest at `a` along the constrained
+/// motion, as a function of `a` (Newton: `m a v_com - f_fingers - m g`, with
+/// `v_com` the centre of mass's velocity on the unit motion). The figures are
+/// of the start pose; [`ReactionBasis::at`] evaluates it at the acceleration
+/// the judge predicts.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ReactionBasis {
+    /// The object's mass, kg.
+    pub mass_kg: f64,
+    /// Velocity of the centre of mass on the unit constrained motion (world),
+    /// m per unit of the task coordinate.
+    pub com_velocity_per_unit: Vector3<f64>,
+    /// Total finger force at the start pose (world), N.
+    pub finger_force_world_n: Vector3<f64>,
+    /// The weight (world), N; zero when it is neglected.
+    pub weight_world_n: Vector3<f64>,
+    /// The sticking contacts' normal into the object (world, unit; the first contact's).
+    pub normal_world: Vector3<f64>,
+    /// The smallest friction coefficient of the sticking contacts.
+    pub friction: f64,
+    /// `|f_t| / f_n` of the metric's environment force, when the check gives it.
+    pub model_friction_ratio: Option<f64>,
+}
+
+/// Normal component, tangential magnitude and their ratio (infinite when the
+/// normal component is not positive) of `force` against the unit `normal`.
+fn friction_ratio(force: &Vector3<f64>, normal: &Vector3<f64>) -> (f64, f64, f64) {
+    let fn_ = force.dot(normal);
+    let ft = (force - normal * fn_).norm();
+    (fn_, ft, if fn_ > 0.0 { ft / fn_ } else { f64::INFINITY })
+}
+
+impl ReactionBasis {
+    /// The environment force the sticking contacts must supply at the acceleration `accel` along the motion.
+    #[must_use]
+    pub fn at(&self, accel: f64) -> DynamicReaction {
+        let a_com = self.com_velocity_per_unit * accel;
+        let force = self.mass_kg * a_com - self.finger_force_world_n - self.weight_world_n;
+        let (normal_n, tangential_n, friction_ratio) = friction_ratio(&force, &self.normal_world);
+        DynamicReaction {
+            force_world_n: force,
+            normal_n,
+            tangential_n,
+            friction_ratio,
+            friction: self.friction,
+            model_friction_ratio: self.model_friction_ratio,
+        }
+    }
+}
+
+/// Every figure of one pose's simulation that its verdict needs, and the
+/// figures of the check's inputs at the start pose it compares them with
+/// (the applied power, the metric's environment force). Independent of
+/// `eta`: [`crate::judge_pose`] takes it separately.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PoseMeasurement {
+    /// What constrains the motion.
+    pub constraint: Constraint,
+    /// Unit of the task coordinate (`rad` or `m`); accelerations are per s².
+    pub task_unit: &'static str,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Horizon, s.
+    pub horizon_s: f64,
+    /// Acceleration window, s.
+    pub accel_window_s: f64,
+    /// Displacement along the task at the end of the horizon.
+    pub task_displacement: f64,
+    /// Displacement twist over the horizon: rotation vector (world), rad.
+    pub rotation_rad: Vector3<f64>,
+    /// Displacement twist over the horizon: translation of the centre of mass (world), m.
+    pub com_translation_m: Vector3<f64>,
+    /// Measured acceleration along the task (rate at the window / window).
+    pub accel_measured: f64,
+    /// `I_eff` of the constrained (or the model's) motion, kg·m² or kg; `None` without a task motion.
+    pub effective_inertia: Option<f64>,
+    /// Where the supports constrain the motion: the power of the applied
+    /// loads (fingers, weight, joint springs) on the unit constrained motion
+    /// at the start (the generalized force, which the metric's balance says
+    /// is `eta`), N·m or N.
+    pub applied_generalized_force: Option<f64>,
+    /// The sticking contacts.
+    pub sticking: Vec<StickingReport>,
+    /// Largest slip of any sticking contact, m (0 without sticking contacts).
+    pub max_slip_m: f64,
+    /// Largest separation of any sticking contact, m (0 without sticking contacts).
+    pub max_separation_m: f64,
+    /// Environment force over the window (momentum balance), world, N.
+    pub sim_environment_force_world_n: Vector3<f64>,
+    /// Its component along the task direction, N.
+    pub sim_environment_force_along_task_n: f64,
+    /// The metric's environment force (given with the check) along the task direction, N.
+    pub model_environment_force_along_task_n: Option<f64>,
+    /// For [`Constraint::StickingAxis`]: the reaction the sticking contacts must supply, per acceleration.
+    pub reaction: Option<ReactionBasis>,
+    /// The sampled state, every [`SimSettings::trajectory_every_steps`] (the start and the last step always).
+    pub trajectory: Vec<SimStep>,
+}
+
+/// The motion the task means and what constrains it.
+pub(crate) fn constraint_of(
+    task: &TaskScrew,
+    supports: &[Support],
+    sticking: &[StickingContact],
+    world_from_body: &Isometry3<f64>,
+    motion: Option<SpatialTwist>,
+) -> (Constraint, Option<SpatialTwist>) {
+    if let Some((joint, twist)) = supports.iter().find_map(|s| s.joint_motion().map(|(t, _)| (s, t))) {
+        let kind = match joint {
+            Support::Hinge { .. } => Constraint::Hinge,
+            Support::Slide { .. } => Constraint::Slide,
+            _ => Constraint::Weld,
+        };
+        return (kind, twist.and_then(|t| normalise_to_unit_power(task, t)));
+    }
+    let points: Vec<Vector3<f64>> =
+        sticking.iter().map(|c| (world_from_body * Point3::from(c.body_point_m)).coords).collect();
+    let motion = motion.and_then(|m| normalise_to_unit_power(task, m)).or_else(|| {
+        edge_of(&points)
+            .filter(|(_, dir)| task.pitch_m.is_none() && dir.cross(&task.direction).norm() < 1e-9)
+            .and_then(|(p, dir)| normalise_to_unit_power(task, SpatialTwist::rotation_about(dir, p)))
+            .or_else(|| task.default_motion())
+    });
+    let Some(m) = motion else {
+        return (Constraint::Free, None);
+    };
+    if points.is_empty() {
+        return (Constraint::Free, Some(m));
+    }
+    let scale = m.angular.norm() + m.linear.norm();
+    let all_fixed = points.iter().all(|p| m.velocity_at(p).norm() <= 1e-9 * scale.max(1e-12) * (1.0 + p.norm()));
+    (if all_fixed { Constraint::StickingAxis } else { Constraint::SlidingContacts }, Some(m))
+}
+
+/// The line through the points when there are at least two and they are collinear.
+fn edge_of(points: &[Vector3<f64>]) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    let first = *points.first()?;
+    let far = points.iter().map(|p| p - first).max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
+    if far.norm() < 1e-9 {
+        return None;
+    }
+    let dir = far.normalize();
+    points.iter().all(|p| (p - first).cross(&dir).norm() < 1e-9).then_some((first, dir))
+}
+
+/// The rotation vector of a unit quaternion, rad.
+fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+    q.scaled_axis()
+}
+
+/// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
+fn applied_power(check: &PoseCheck, gravity_force: &Vector3<f64>, com0: &Vector3<f64>, motion: &SpatialTwist) -> f64 {
+    let pose0 = &check.object.world_from_body;
+    let (f, m_origin) = crate::load::resultant(&check.loads, pose0, &Vector3::zeros());
+    let mut power =
+        f.dot(&motion.linear) + m_origin.dot(&motion.angular) + gravity_force.dot(&motion.velocity_at(com0));
+    for support in &check.supports {
+        match support {
+            Support::Hinge { axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad, .. } => {
+                power += -stiffness_nm_per_rad * (angle_rad - rest_angle_rad) * axis.normalize().dot(&motion.angular);
+            }
+            Support::Slide { axis, position_m, rest_position_m, stiffness_n_per_m, .. } => {
+                power += -stiffness_n_per_m * (position_m - rest_position_m) * axis.normalize().dot(&motion.linear);
+            }
+            _ => {}
+        }
+    }
+    power
+}
+
+/// Runs one pose's simulation: the check's loads applied from rest over the
+/// horizon of `settings`. Uses everything in `check` except `eta` and
+/// `expected`. Errors on bad settings or input and on a diverging simulation.
+pub fn measure_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseMeasurement, SimError> {
+    let (n_steps, n_window) = settings.validate()?;
+    let params = WorldParams {
+        dt_s: settings.dt_s,
+        gravity_world: settings.gravity_world,
+        solver_iterations: settings.solver_iterations,
+        linear_damping_per_s: 0.0,
+        angular_damping_per_s: 0.0,
+    };
+    let mut world = SimWorld::build(&check.object, &check.supports, &params)?;
+    let pose0 = check.object.world_from_body;
+    let com0 = world.com_world(&pose0);
+    let (constraint, motion) = constraint_of(&check.task, &check.supports, &check.sticking, &pose0, check.motion);
+    let i_eff = motion.map(|m| world.mass.effective_inertia(&pose0, &m));
+
+    let start_points: Vec<Vector3<f64>> =
+        check.sticking.iter().map(|c| (pose0 * Point3::from(c.body_point_m)).coords).collect();
+    let mut sticking: Vec<StickingReport> = check
+        .sticking
+        .iter()
+        .map(|c| StickingReport { name: c.name.clone(), max_slip_m: 0.0, max_separation_m: 0.0 })
+        .collect();
+    let (mut s, mut s_rate_window) = (0.0_f64, 0.0);
+    let mut finger_impulse = Vector3::zeros();
+    let finger_force0 = crate::load::resultant(&check.loads, &pose0, &com0).0;
+    let mut v_com_window = Vector3::zeros();
+    let every = settings.trajectory_every_steps;
+    let mut trajectory = Vec::with_capacity(n_steps.checked_div(every).map_or(0, |n| n + 2));
+    if sampled(0, n_steps, every) {
+        trajectory.push(sample(&world, 0.0, &check.loads, &check.sticking, &pose0));
+    }
+    for k in 1..=n_steps {
+        let f = world.apply(&check.loads);
+        if k <= n_window {
+            finger_impulse += f * settings.dt_s;
+        }
+        world.step()?;
+        let tw = world.twist();
+        let rate = check.task.power(&tw);
+        let pose = world.pose();
+        s = check.task.displacement(&pose0, &pose);
+        if k == n_window {
+            s_rate_window = rate;
+            v_com_window = tw.velocity_at(&world.com_world(&pose));
+        }
+        for ((c, p0), rep) in check.sticking.iter().zip(&start_points).zip(sticking.iter_mut()) {
+            let d = (pose * Point3::from(c.body_point_m)).coords - p0;
+            let n = c.normal_world.normalize();
+            let along = d.dot(&n);
+            rep.max_slip_m = rep.max_slip_m.max((d - n * along).norm());
+            rep.max_separation_m = rep.max_separation_m.max(along);
+        }
+        if sampled(k, n_steps, every) {
+            trajectory.push(sample(&world, k as f64 * settings.dt_s, &check.loads, &check.sticking, &pose0));
+        }
+    }
+    let pose_t = world.pose();
+    let t_window = n_window as f64 * settings.dt_s;
+    let gravity_force = if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
+    let sim_env_force = world.mass.mass_kg * v_com_window / t_window - finger_impulse / t_window - gravity_force;
+    let constrained = constraint.constrains_the_motion();
+    let reaction = match (constraint, motion) {
+        (Constraint::StickingAxis, Some(m)) => {
+            let normal_world = check.sticking[0].normal_world.normalize();
+            Some(ReactionBasis {
+                mass_kg: world.mass.mass_kg,
+                com_velocity_per_unit: m.velocity_at(&com0),
+                finger_force_world_n: finger_force0,
+                weight_world_n: gravity_force,
+                normal_world,
+                friction: check.sticking.iter().map(|c| c.friction).fold(f64::INFINITY, f64::min),
+                model_friction_ratio: check
+                    .model_environment_force_world_n
+                    .map(|f| friction_ratio(&f, &normal_world).2),
+            })
+        }
+        _ => None,
+    };
+    Ok(PoseMeasurement {
+        constraint,
+        task_unit: check.task.coordinate_unit(),
+        dt_s: settings.dt_s,
+        horizon_s: n_steps as f64 * settings.dt_s,
+        accel_window_s: t_window,
+        task_displacement: s,
+        rotation_rad: rotation_vector(&(pose_t.rotation * pose0.rotation.inverse())),
+        com_translation_m: world.com_world(&pose_t) - com0,
+        accel_measured: s_rate_window / t_window,
+        effective_inertia: i_eff,
+        applied_generalized_force: motion
+            .filter(|_| constrained)
+            .map(|m| applied_power(check, &gravity_force, &com0, &m)),
+        max_slip_m: sticking.iter().map(|r| r.max_slip_m).fold(0.0, f64::max),
+        max_separation_m: sticking.iter().map(|r| r.max_separation_m).fold(0.0, f64::max),
+        sticking,
+        sim_environment_force_world_n: sim_env_force,
+        sim_environment_force_along_task_n: sim_env_force.dot(&check.task.direction),
+        model_environment_force_along_task_n: check
+            .model_environment_force_world_n
+            .map(|f| f.dot(&check.task.direction)),
+        reaction,
+        trajectory,
+    })
+}
