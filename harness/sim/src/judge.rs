@@ -1,7 +1,8 @@
-//! Judgement: the verdict rules of a pose check ([`judge_pose`]), as a pure
-//! function of the measurement, the metric's `eta`, the tolerances and the
-//! expected verdict (SPEC section 6). No simulation, no rapier type: the
-//! figures come from [`crate::measure_pose`], or by hand.
+//! Judgement: the verdict rules of a pose check ([`judge_pose`]) and of a
+//! rollout ([`judge_rollout`]), as pure functions of the measurements, the
+//! metric's `eta` (or its predicted stop), the tolerances and the expected
+//! verdict (SPEC section 6). No simulation, no rapier type: the figures come
+//! from [`crate::measure_pose`] or [`crate::measure_rollout`], or by hand.
 //!
 //! The rules of a pose, in order:
 //! - sliding contacts ([`Constraint::SlidingContacts`]): the metric's cone
@@ -18,11 +19,15 @@
 //!   following the motion at `eta / I_eff` needs more friction than they
 //!   have), else `fail`;
 //! - `eta <= 0`: `pass` if it did not move more than `motion`, else `fail`.
+//!
+//! A rollout passes when it settled within the stop tolerance of the
+//! predicted zero crossing of `eta`, or kept moving when none is predicted.
 
 use nalgebra::Vector3;
 use serde::Serialize;
 
 use crate::measure::{Constraint, PoseMeasurement};
+use crate::rollout::{RolloutEnd, RolloutMeasurement};
 use crate::settings::Tolerances;
 use crate::verdict::{Verdict, VerdictKind};
 
@@ -245,4 +250,39 @@ pub fn judge_pose(
         dynamic_reaction,
         disagreement,
     }
+}
+
+/// Decides a rollout's verdict from its measurement, the predicted zero
+/// crossing of `eta` (`None`: none predicted), the tolerance on the stop
+/// (rad or m, the unit of the coordinate), the rollout's longest duration
+/// (s, for the reason) and what the scenario expects (`None`: pass). Pure.
+#[must_use]
+pub fn judge_rollout(
+    measurement: &RolloutMeasurement,
+    predicted_stop_s: Option<f64>,
+    stop_tolerance: f64,
+    max_duration_s: f64,
+    expected: Option<VerdictKind>,
+) -> Verdict {
+    let stop_s = measurement.simulated_stop_s;
+    let unit = measurement.unit;
+    let tol = stop_tolerance;
+    let stop_error = predicted_stop_s.map(|p| stop_s - p);
+    let (kind, reason) = match (measurement.ended_by, predicted_stop_s, stop_error) {
+        (RolloutEnd::Settled, Some(p), Some(e)) if e.abs() <= tol => {
+            (VerdictKind::Pass, format!("stopped at s = {stop_s:.5} {unit}, predicted zero crossing {p:.5} {unit} (error {e:+.2e}, tolerance {tol:.2e})"))
+        }
+        (RolloutEnd::Settled, Some(p), Some(e)) => (
+            VerdictKind::Fail,
+            format!("stopped at s = {stop_s:.5} {unit}, predicted zero crossing {p:.5} {unit}: error {e:+.2e} exceeds {tol:.2e}"),
+        ),
+        (RolloutEnd::Settled, _, _) => (VerdictKind::Fail, format!("stopped at s = {stop_s:.5} {unit} although eta has no predicted zero crossing")),
+        (RolloutEnd::NoSolution, _, _) => (VerdictKind::Fail, format!("the solve found no admissible loads at s = {stop_s:.5} {unit}")),
+        (RolloutEnd::MaxDuration, Some(p), _) => (
+            VerdictKind::Fail,
+            format!("did not settle within {max_duration_s} s (at s = {stop_s:.5} {unit}, predicted stop {p:.5} {unit})"),
+        ),
+        (RolloutEnd::MaxDuration, None, _) => (VerdictKind::Pass, format!("no zero crossing predicted and the object kept moving (s = {stop_s:.5} {unit})")),
+    };
+    Verdict::new(kind, reason, expected)
 }

@@ -51,11 +51,14 @@ mod verdict;
 mod world;
 
 pub use error::SimError;
-pub use judge::{judge_pose, Disagreement, DynamicReaction, PoseJudgement, SLIP_EVIDENCE};
+pub use judge::{judge_pose, judge_rollout, Disagreement, DynamicReaction, PoseJudgement, SLIP_EVIDENCE};
 pub use load::{resultant, FingerLoad};
 pub use measure::{measure_pose, Constraint, PoseMeasurement, ReactionBasis, StickingReport};
 pub use object::{MassModel, SimObject, SimShape};
-pub use rollout::{rollout, zero_crossing, RolloutReport, RolloutSample, RolloutSettings, RolloutSpec};
+pub use rollout::{
+    measure_rollout, rollout, zero_crossing, RolloutEnd, RolloutMeasurement, RolloutReport, RolloutSample,
+    RolloutSettings, RolloutSpec,
+};
 pub use settings::{SimSettings, Tolerances};
 pub use support::{CombineRule, StickingContact, Support};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};

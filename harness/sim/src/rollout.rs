@@ -1,6 +1,10 @@
 //! A whole-task rollout: the object driven along the task by finger loads
 //! recomputed at the simulated pose, damped so that the motion stays
 //! quasi-static; it must stop where `eta` crosses zero (SPEC section 6).
+//!
+//! This file owns the rollout's inputs, its settings, its simulation loop
+//! ([`measure_rollout`], which measures and decides nothing) and its report;
+//! the verdict rule is [`crate::judge_rollout`]'s.
 
 use std::time::Instant;
 
@@ -8,6 +12,7 @@ use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use crate::error::SimError;
+use crate::judge::judge_rollout;
 use crate::load::FingerLoad;
 use crate::object::SimObject;
 use crate::settings::Tolerances;
@@ -157,15 +162,66 @@ fn joint_coordinate(supports: &[Support], pose0: &Isometry3<f64>, pose: &Isometr
     })
 }
 
-/// Runs a rollout. `loads_at(world_from_body, coordinate)` is the caller's
-/// solve at the simulated pose: `coordinate` is the first hinge's or slide's
-/// joint coordinate, or the task coordinate `s` without joints; `None` (no
-/// admissible loads) ends the rollout.
-pub fn rollout<F>(spec: &RolloutSpec, settings: &RolloutSettings, mut loads_at: F) -> Result<RolloutReport, SimError>
+/// How a rollout's simulation ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RolloutEnd {
+    /// The object stopped: the task-coordinate rate stayed below `stop_speed` for `stop_hold_s`.
+    Settled,
+    /// `max_duration_s` ran out first.
+    MaxDuration,
+    /// The caller's solve found no admissible loads.
+    NoSolution,
+}
+
+impl RolloutEnd {
+    /// `settled`, `max_duration`, `no_solution` (as in [`RolloutReport::ended_by`]).
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RolloutEnd::Settled => "settled",
+            RolloutEnd::MaxDuration => "max_duration",
+            RolloutEnd::NoSolution => "no_solution",
+        }
+    }
+}
+
+/// What a rollout's simulation did: every figure its verdict needs
+/// ([`crate::judge_rollout`]) and the trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RolloutMeasurement {
+    /// Unit of `s`.
+    pub unit: &'static str,
+    /// How it ended.
+    pub ended_by: RolloutEnd,
+    /// Where the object stopped (the coordinate when its rate first fell below
+    /// `stop_speed` in the final slow stretch), or where it was when the rollout ended otherwise.
+    pub simulated_stop_s: f64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Calls of the caller's solve.
+    pub solves: usize,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// The trajectory, every `sample_every_s`.
+    pub samples: Vec<RolloutSample>,
+    /// The sampled state (pose, twist, loads), every `trajectory_every_steps`.
+    pub trajectory: Vec<SimStep>,
+}
+
+/// Runs a rollout's simulation (see [`rollout`] for `loads_at`) and
+/// measures it; decides nothing. Errors on bad settings or input and on a
+/// diverging simulation.
+pub fn measure_rollout<F>(
+    spec: &RolloutSpec,
+    settings: &RolloutSettings,
+    mut loads_at: F,
+) -> Result<RolloutMeasurement, SimError>
 where
     F: FnMut(&Isometry3<f64>, f64) -> Option<Vec<FingerLoad>>,
 {
-    let started = Instant::now();
     let positive = |name: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
             Ok(v)
@@ -202,7 +258,7 @@ where
     let mut s = spec.s_start;
     let mut loads: Vec<FingerLoad> = Vec::new();
     let (mut solves, mut slow_for, mut steps) = (0usize, 0usize, 0usize);
-    let mut ended_by = "max_duration";
+    let mut ended_by = RolloutEnd::MaxDuration;
     let mut samples = vec![RolloutSample { t_s: 0.0, s, s_rate: 0.0 }];
     let mut stop_s = s;
     let every = settings.trajectory_every_steps;
@@ -215,7 +271,7 @@ where
             match loads_at(&pose, coordinate) {
                 Some(l) => loads = l,
                 None => {
-                    ended_by = "no_solution";
+                    ended_by = RolloutEnd::NoSolution;
                     break;
                 }
             }
@@ -239,50 +295,58 @@ where
             stop_s = s;
         }
         if steps >= min_steps && slow_for >= hold_steps {
-            ended_by = "settled";
+            ended_by = RolloutEnd::Settled;
             break;
         }
     }
-    if ended_by != "settled" {
+    if ended_by != RolloutEnd::Settled {
         stop_s = s;
     }
     let t_end = steps as f64 * dt;
     if every > 0 && trajectory.last().is_none_or(|l: &SimStep| l.t_s != t_end) {
         trajectory.push(sample(&world, t_end, &loads, &[], &pose0));
     }
-    let unit = spec.task.coordinate_unit();
-    let tol = if spec.task.pitch_m.is_none() { settings.tolerances.stop_rad } else { settings.tolerances.stop_m };
-    let stop_error = spec.predicted_stop_s.map(|p| stop_s - p);
-    let (kind, reason) = match (ended_by, spec.predicted_stop_s, stop_error) {
-        ("settled", Some(p), Some(e)) if e.abs() <= tol => {
-            (VerdictKind::Pass, format!("stopped at s = {stop_s:.5} {unit}, predicted zero crossing {p:.5} {unit} (error {e:+.2e}, tolerance {tol:.2e})"))
-        }
-        ("settled", Some(p), Some(e)) => (
-            VerdictKind::Fail,
-            format!("stopped at s = {stop_s:.5} {unit}, predicted zero crossing {p:.5} {unit}: error {e:+.2e} exceeds {tol:.2e}"),
-        ),
-        ("settled", None, _) => (VerdictKind::Fail, format!("stopped at s = {stop_s:.5} {unit} although eta has no predicted zero crossing")),
-        ("no_solution", _, _) => (VerdictKind::Fail, format!("the solve found no admissible loads at s = {stop_s:.5} {unit}")),
-        (_, Some(p), _) => (
-            VerdictKind::Fail,
-            format!("did not settle within {} s (at s = {stop_s:.5} {unit}, predicted stop {p:.5} {unit})", settings.max_duration_s),
-        ),
-        (_, None, _) => (VerdictKind::Pass, format!("no zero crossing predicted and the object kept moving (s = {stop_s:.5} {unit})")),
-    };
-    Ok(RolloutReport {
-        verdict: Verdict::new(kind, reason, spec.expected),
-        unit,
-        predicted_stop_s: spec.predicted_stop_s,
-        simulated_stop_s: stop_s,
-        stop_error,
-        stop_tolerance: tol,
+    Ok(RolloutMeasurement {
+        unit: spec.task.coordinate_unit(),
         ended_by,
-        duration_s: steps as f64 * dt,
+        simulated_stop_s: stop_s,
+        duration_s: t_end,
         steps,
         solves,
         dt_s: dt,
         samples,
         trajectory,
+    })
+}
+
+/// Runs a rollout: [`measure_rollout`], then [`crate::judge_rollout`] against
+/// `spec.predicted_stop_s` with the tolerance `stop_rad` (pure-moment task)
+/// or `stop_m`. `loads_at(world_from_body, coordinate)` is the caller's
+/// solve at the simulated pose: `coordinate` is the first hinge's or slide's
+/// joint coordinate, or the task coordinate `s` without joints; `None` (no
+/// admissible loads) ends the rollout.
+pub fn rollout<F>(spec: &RolloutSpec, settings: &RolloutSettings, loads_at: F) -> Result<RolloutReport, SimError>
+where
+    F: FnMut(&Isometry3<f64>, f64) -> Option<Vec<FingerLoad>>,
+{
+    let started = Instant::now();
+    let m = measure_rollout(spec, settings, loads_at)?;
+    let tol = if spec.task.pitch_m.is_none() { settings.tolerances.stop_rad } else { settings.tolerances.stop_m };
+    let verdict = judge_rollout(&m, spec.predicted_stop_s, tol, settings.max_duration_s, spec.expected);
+    Ok(RolloutReport {
+        verdict,
+        unit: m.unit,
+        predicted_stop_s: spec.predicted_stop_s,
+        simulated_stop_s: m.simulated_stop_s,
+        stop_error: spec.predicted_stop_s.map(|p| m.simulated_stop_s - p),
+        stop_tolerance: tol,
+        ended_by: m.ended_by.as_str(),
+        duration_s: m.duration_s,
+        steps: m.steps,
+        solves: m.solves,
+        dt_s: m.dt_s,
+        samples: m.samples,
+        trajectory: m.trajectory,
         wall_us: started.elapsed().as_secs_f64() * 1e6,
     })
 }
