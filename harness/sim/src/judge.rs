@@ -286,3 +286,449 @@ pub fn judge_rollout(
     };
     Verdict::new(kind, reason, expected)
 }
+
+/// The verdict rules, each on measurements built by hand (no simulation).
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::measure::{ReactionBasis, StickingReport};
+    use crate::rollout::RolloutMeasurement;
+
+    const TOL: Tolerances =
+        Tolerances { accel_rel: 0.05, slip_m: 1e-3, separation_m: 1e-3, motion: 1e-4, stop_rad: 0.25, stop_m: 1e-3 };
+
+    /// A hinge turned from rest exactly as `eta = 20` predicts with `I_eff = 1`.
+    fn hinge() -> PoseMeasurement {
+        PoseMeasurement {
+            constraint: Constraint::Hinge,
+            task_unit: "rad",
+            dt_s: 1e-3,
+            horizon_s: 0.05,
+            accel_window_s: 0.005,
+            task_displacement: 0.025,
+            rotation_rad: Vector3::new(0.0, 0.0, -0.025),
+            com_translation_m: Vector3::zeros(),
+            accel_measured: 20.0,
+            effective_inertia: Some(1.0),
+            applied_generalized_force: Some(20.0),
+            sticking: Vec::new(),
+            max_slip_m: 0.0,
+            max_separation_m: 0.0,
+            sim_environment_force_world_n: Vector3::zeros(),
+            sim_environment_force_along_task_n: 0.0,
+            model_environment_force_along_task_n: None,
+            reaction: None,
+            trajectory: Vec::new(),
+        }
+    }
+
+    /// A pivot edge: at `a = eta / I = 20` the edge must supply `(20, 0, 80)` N: `|f_t| / f_n = 0.25`.
+    fn pivot(slip_m: f64) -> PoseMeasurement {
+        PoseMeasurement {
+            constraint: Constraint::StickingAxis,
+            sticking: vec![StickingReport { name: "e1".into(), max_slip_m: slip_m, max_separation_m: 0.0 }],
+            max_slip_m: slip_m,
+            reaction: Some(ReactionBasis {
+                mass_kg: 1.0,
+                com_velocity_per_unit: Vector3::x(),
+                finger_force_world_n: Vector3::zeros(),
+                weight_world_n: Vector3::new(0.0, 0.0, -80.0),
+                normal_world: Vector3::z(),
+                friction: 0.2,
+                model_friction_ratio: Some(0.2),
+            }),
+            ..hinge()
+        }
+    }
+
+    /// A translation along the task that slides the sticking contacts, `m = 1 kg`.
+    fn sliding() -> PoseMeasurement {
+        PoseMeasurement {
+            constraint: Constraint::SlidingContacts,
+            task_unit: "m",
+            applied_generalized_force: None,
+            max_slip_m: 0.01,
+            sim_environment_force_along_task_n: -0.5,
+            model_environment_force_along_task_n: Some(1.5),
+            ..hinge()
+        }
+    }
+
+    fn kind(m: &PoseMeasurement, eta: f64) -> VerdictKind {
+        judge_pose(m, eta, None, &TOL).verdict.kind
+    }
+
+    #[test]
+    fn positive_eta_that_moves_at_eta_over_i_passes() {
+        let j = judge_pose(&hinge(), 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Pass, "{}", j.verdict.reason);
+        assert!(j.verdict.as_expected);
+        assert_eq!(j.accel_predicted, Some(20.0));
+        assert_eq!(j.accel_rel_error, Some(0.0));
+        assert!(j.dynamic_reaction.is_none() && j.disagreement.is_none());
+        assert!(
+            j.verdict.reason.starts_with("eta = 20.0000 > 0: moved 2.500e-2 rad along the task"),
+            "{}",
+            j.verdict.reason
+        );
+    }
+
+    #[test]
+    fn positive_eta_needs_a_displacement_strictly_above_the_motion_tolerance() {
+        let m = PoseMeasurement { task_displacement: TOL.motion, ..hinge() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail);
+        assert!(j.verdict.reason.contains("did not move in the task direction"), "{}", j.verdict.reason);
+        let m = PoseMeasurement { task_displacement: TOL.motion.next_up(), ..hinge() };
+        assert_eq!(kind(&m, 20.0), VerdictKind::Pass);
+        // moving backwards is not moving along the task
+        let m = PoseMeasurement { task_displacement: -0.025, ..hinge() };
+        assert_eq!(kind(&m, 20.0), VerdictKind::Fail);
+    }
+
+    #[test]
+    fn acceleration_error_up_to_accel_rel_passes_and_beyond_fails() {
+        // |21 - 20| / 20 is 0.05 exactly
+        let m = PoseMeasurement { accel_measured: 21.0, ..hinge() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.accel_rel_error, Some(TOL.accel_rel));
+        assert_eq!(j.verdict.kind, VerdictKind::Pass, "{}", j.verdict.reason);
+        let m = PoseMeasurement { accel_measured: 21.0_f64.next_up(), ..hinge() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail);
+        assert!(j.verdict.reason.contains("acceleration 21.0000 vs eta/I = 20.0000 rad/s²"), "{}", j.verdict.reason);
+    }
+
+    #[test]
+    fn slip_up_to_slip_m_passes_and_beyond_fails() {
+        let m = PoseMeasurement { max_slip_m: TOL.slip_m, ..hinge() };
+        assert_eq!(kind(&m, 20.0), VerdictKind::Pass);
+        let m = PoseMeasurement { max_slip_m: TOL.slip_m.next_up(), ..hinge() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail);
+        assert!(j.verdict.reason.contains("sticking contacts slipped"), "{}", j.verdict.reason);
+    }
+
+    #[test]
+    fn separation_up_to_separation_m_passes_and_beyond_fails() {
+        let m = PoseMeasurement { max_separation_m: TOL.separation_m, ..hinge() };
+        assert_eq!(kind(&m, 20.0), VerdictKind::Pass);
+        let m = PoseMeasurement { max_separation_m: TOL.separation_m.next_up(), ..hinge() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail);
+        assert!(j.verdict.reason.contains("sticking contacts separated"), "{}", j.verdict.reason);
+    }
+
+    #[test]
+    fn applied_generalized_force_within_accel_rel_of_eta_passes_and_beyond_fails() {
+        // |21 - 20| <= 0.05 * 20 exactly
+        let m = PoseMeasurement { applied_generalized_force: Some(21.0), ..hinge() };
+        assert_eq!(kind(&m, 20.0), VerdictKind::Pass);
+        let m = PoseMeasurement { applied_generalized_force: Some(21.0_f64.next_up()), ..hinge() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail);
+        assert!(
+            j.verdict.reason.contains("generalized force along the constrained motion is 21.0000"),
+            "{}",
+            j.verdict.reason
+        );
+    }
+
+    #[test]
+    fn every_problem_of_a_failure_is_named() {
+        let m = PoseMeasurement {
+            task_displacement: 0.0,
+            accel_measured: 0.0,
+            max_slip_m: 0.01,
+            max_separation_m: 0.01,
+            applied_generalized_force: Some(-20.0),
+            ..hinge()
+        };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail);
+        assert_eq!(j.verdict.reason.matches("; ").count(), 4, "{}", j.verdict.reason);
+    }
+
+    #[test]
+    fn free_motion_checks_the_displacement_only() {
+        let m = PoseMeasurement {
+            constraint: Constraint::Free,
+            accel_measured: 3.0,
+            applied_generalized_force: None,
+            ..hinge()
+        };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Pass, "{}", j.verdict.reason);
+        assert_eq!((j.accel_predicted, j.accel_rel_error), (None, None));
+        assert!(!j.verdict.reason.contains("acceleration"));
+        // a weld leaves no motion to predict either
+        let m = PoseMeasurement { constraint: Constraint::Weld, ..m };
+        assert_eq!(judge_pose(&m, 20.0, None, &TOL).accel_predicted, None);
+    }
+
+    #[test]
+    fn no_positive_effective_inertia_predicts_no_acceleration() {
+        for i in [None, Some(0.0), Some(-1.0)] {
+            let m = PoseMeasurement { effective_inertia: i, accel_measured: 3.0, ..hinge() };
+            let j = judge_pose(&m, 20.0, None, &TOL);
+            assert_eq!(j.accel_predicted, None);
+            assert_eq!(j.verdict.kind, VerdictKind::Pass, "{i:?}: {}", j.verdict.reason);
+        }
+    }
+
+    #[test]
+    fn non_positive_eta_passes_when_the_object_does_not_move_along_the_task() {
+        for s in [TOL.motion, 0.0, -0.3] {
+            let m = PoseMeasurement { task_displacement: s, accel_measured: -5.0, ..hinge() };
+            let j = judge_pose(&m, -1.0, None, &TOL);
+            assert_eq!(j.verdict.kind, VerdictKind::Pass, "{s}: {}", j.verdict.reason);
+            assert!(j.verdict.reason.contains("<= 0 and the object did not move"), "{}", j.verdict.reason);
+        }
+        // zero counts as non-positive
+        let m = PoseMeasurement { task_displacement: 0.0, ..hinge() };
+        assert_eq!(kind(&m, 0.0), VerdictKind::Pass);
+    }
+
+    #[test]
+    fn non_positive_eta_fails_when_the_object_moves_along_the_task() {
+        let m = PoseMeasurement { task_displacement: TOL.motion.next_up(), ..hinge() };
+        let j = judge_pose(&m, -1.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail);
+        assert!(j.verdict.reason.contains("<= 0 but the object moved"), "{}", j.verdict.reason);
+        assert_eq!(kind(&hinge(), 0.0), VerdictKind::Fail);
+    }
+
+    #[test]
+    fn non_positive_eta_does_not_check_slip_separation_or_acceleration() {
+        let m = PoseMeasurement { task_displacement: 0.0, max_slip_m: 1.0, max_separation_m: 1.0, ..pivot(1.0) };
+        let j = judge_pose(&m, -1.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Pass, "{}", j.verdict.reason);
+        assert!(j.accel_predicted.is_some() && j.dynamic_reaction.is_some(), "the figures are still reported");
+    }
+
+    #[test]
+    fn sliding_contacts_that_agree_with_eta_pass_with_the_figures() {
+        // eta / m = 20 m/s², measured 21: the 5% edge
+        let m = PoseMeasurement { accel_measured: 21.0, ..sliding() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Pass, "{}", j.verdict.reason);
+        assert!(j.verdict.reason.starts_with("sliding contacts, yet the simulation agrees"), "{}", j.verdict.reason);
+        assert!(j.disagreement.is_some(), "sliding contacts carry the figures whatever the verdict");
+        assert_eq!(j.accel_predicted, None, "sliding contacts do not constrain the motion");
+        // slip is expected of sliding contacts: it does not count
+        assert!(m.max_slip_m > TOL.slip_m);
+    }
+
+    #[test]
+    fn sliding_contacts_that_do_not_follow_eta_over_i_disagree_with_the_model() {
+        let m = PoseMeasurement { accel_measured: 21.0_f64.next_up(), ..sliding() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::ModelDisagrees);
+        assert!(j.verdict.reason.starts_with("eta = 20.0000 but the contacts must slide"), "{}", j.verdict.reason);
+        let d = j.disagreement.unwrap();
+        assert_eq!(d.model_accel, 20.0);
+        assert_eq!(d.sim_accel, m.accel_measured);
+        assert!((d.model_displacement - 0.5 * 20.0 * 0.05 * 0.05).abs() < 1e-15);
+        assert_eq!(d.sim_displacement, 0.025);
+        assert_eq!(d.model_environment_force_along_task_n, Some(1.5));
+        assert_eq!(d.sim_environment_force_along_task_n, -0.5);
+        assert_eq!((d.required_friction_ratio, d.friction), (None, None));
+        // not moving at all disagrees too, and without an inertia the model's acceleration is 0
+        let m = PoseMeasurement { task_displacement: TOL.motion, ..sliding() };
+        assert_eq!(kind(&m, 20.0), VerdictKind::ModelDisagrees);
+        let m = PoseMeasurement { effective_inertia: None, ..sliding() };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::ModelDisagrees);
+        assert_eq!(j.disagreement.unwrap().model_accel, 0.0);
+    }
+
+    #[test]
+    fn sliding_contacts_with_non_positive_eta_pass_only_without_motion() {
+        let m = PoseMeasurement { task_displacement: TOL.motion, ..sliding() };
+        assert_eq!(kind(&m, -1.0), VerdictKind::Pass);
+        let m = PoseMeasurement { task_displacement: TOL.motion.next_up(), ..sliding() };
+        assert_eq!(kind(&m, -1.0), VerdictKind::ModelDisagrees);
+    }
+
+    #[test]
+    fn reaction_basis_is_newtons_environment_force_at_the_predicted_acceleration() {
+        let r = pivot(0.0).reaction.unwrap().at(20.0);
+        assert_eq!(r.force_world_n, Vector3::new(20.0, 0.0, 80.0));
+        assert_eq!((r.normal_n, r.tangential_n, r.friction_ratio), (80.0, 20.0, 0.25));
+        assert_eq!((r.friction, r.model_friction_ratio), (0.2, Some(0.2)));
+        // a pull off the surface needs infinite friction
+        let mut basis = pivot(0.0).reaction.unwrap();
+        basis.weight_world_n = Vector3::zeros();
+        assert_eq!(basis.at(20.0).friction_ratio, f64::INFINITY);
+    }
+
+    #[test]
+    fn a_pivot_that_holds_passes_and_reports_its_dynamic_reaction() {
+        let j = judge_pose(&pivot(0.0), 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Pass, "{}", j.verdict.reason);
+        // the reaction leaves the cone (0.25 > 0.2), but nothing failed: no disagreement
+        assert_eq!(j.dynamic_reaction.unwrap().friction_ratio, 0.25);
+        assert!(j.disagreement.is_none());
+    }
+
+    #[test]
+    fn a_failure_explained_by_friction_is_a_model_disagreement() {
+        // the edge slid 2 mm and the object turned faster than eta / I: the inertial force left the cone
+        let m = PoseMeasurement { accel_measured: 30.0, ..pivot(2e-3) };
+        let j = judge_pose(&m, 20.0, Some(VerdictKind::ModelDisagrees), &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::ModelDisagrees, "{}", j.verdict.reason);
+        assert!(j.verdict.as_expected);
+        assert!(j.verdict.reason.contains("needs |f_t|/f_n = 0.250 at the sticking contacts (the metric's quasi-static forces: 0.200) > mu = 0.200"), "{}", j.verdict.reason);
+        assert!(
+            j.verdict.reason.contains("slipped") && j.verdict.reason.contains("acceleration"),
+            "{}",
+            j.verdict.reason
+        );
+        let d = j.disagreement.unwrap();
+        assert_eq!((d.required_friction_ratio, d.friction), (Some(0.25), Some(0.2)));
+        assert_eq!((d.model_accel, d.sim_accel), (20.0, 30.0));
+        assert!(d.assumption.contains("quasi-statically"));
+    }
+
+    #[test]
+    fn friction_explains_a_failure_only_with_slip_above_the_evidence_threshold() {
+        let at = SLIP_EVIDENCE * TOL.slip_m;
+        let m = PoseMeasurement { accel_measured: 30.0, ..pivot(at) };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail, "{}", j.verdict.reason);
+        assert!(j.disagreement.is_none());
+        let m = PoseMeasurement { accel_measured: 30.0, ..pivot(at.next_up()) };
+        assert_eq!(kind(&m, 20.0), VerdictKind::ModelDisagrees);
+    }
+
+    #[test]
+    fn friction_explains_a_failure_only_when_the_motion_needs_more_than_mu() {
+        let mut m = PoseMeasurement { accel_measured: 30.0, ..pivot(2e-3) };
+        m.reaction.as_mut().unwrap().friction = 0.25; // the required ratio, exactly
+        assert_eq!(kind(&m, 20.0), VerdictKind::Fail);
+        m.reaction.as_mut().unwrap().friction = 0.25_f64.next_down();
+        assert_eq!(kind(&m, 20.0), VerdictKind::ModelDisagrees);
+    }
+
+    #[test]
+    fn friction_does_not_explain_loads_inconsistent_with_eta() {
+        let m = PoseMeasurement { accel_measured: 30.0, applied_generalized_force: Some(30.0), ..pivot(2e-3) };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::Fail, "{}", j.verdict.reason);
+        assert!(j.verdict.reason.contains("generalized force"), "{}", j.verdict.reason);
+    }
+
+    #[test]
+    fn only_a_sticking_axis_has_a_dynamic_reaction() {
+        let m = PoseMeasurement { constraint: Constraint::Hinge, accel_measured: 30.0, ..pivot(2e-3) };
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert!(j.dynamic_reaction.is_none());
+        assert_eq!(j.verdict.kind, VerdictKind::Fail, "{}", j.verdict.reason);
+    }
+
+    #[test]
+    fn without_an_expectation_only_a_pass_is_as_expected() {
+        let j = judge_pose(&hinge(), 20.0, None, &TOL);
+        assert_eq!((j.verdict.kind, j.verdict.expected, j.verdict.as_expected), (VerdictKind::Pass, None, true));
+        let j = judge_pose(&hinge(), -1.0, None, &TOL);
+        assert_eq!((j.verdict.kind, j.verdict.as_expected), (VerdictKind::Fail, false));
+        let j = judge_pose(&sliding(), 1.0, None, &TOL);
+        assert_eq!((j.verdict.kind, j.verdict.as_expected), (VerdictKind::ModelDisagrees, false));
+    }
+
+    #[test]
+    fn an_expected_verdict_is_as_expected_only_when_it_is_the_verdict() {
+        let j = judge_pose(&hinge(), -1.0, Some(VerdictKind::Fail), &TOL);
+        assert_eq!(
+            (j.verdict.kind, j.verdict.expected, j.verdict.as_expected),
+            (VerdictKind::Fail, Some(VerdictKind::Fail), true)
+        );
+        let j = judge_pose(&sliding(), 1.0, Some(VerdictKind::ModelDisagrees), &TOL);
+        assert!(j.verdict.as_expected);
+        // a pass where a disagreement is expected is not as expected
+        let j = judge_pose(&hinge(), 20.0, Some(VerdictKind::ModelDisagrees), &TOL);
+        assert_eq!((j.verdict.kind, j.verdict.as_expected), (VerdictKind::Pass, false));
+        // the expectation does not change the verdict
+        let plain = judge_pose(&sliding(), 1.0, None, &TOL);
+        let expecting = judge_pose(&sliding(), 1.0, Some(VerdictKind::Pass), &TOL);
+        assert_eq!((plain.verdict.kind, &plain.verdict.reason), (expecting.verdict.kind, &expecting.verdict.reason));
+    }
+
+    // ------------------------------------------------------------------ rollouts
+
+    fn ended(ended_by: RolloutEnd, stop_s: f64) -> RolloutMeasurement {
+        RolloutMeasurement {
+            unit: "rad",
+            ended_by,
+            simulated_stop_s: stop_s,
+            duration_s: 1.0,
+            steps: 1000,
+            solves: 1000,
+            dt_s: 1e-3,
+            samples: Vec::new(),
+            trajectory: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_rollout_that_settles_within_the_stop_tolerance_passes() {
+        // |0.75 - 0.5| is 0.25 exactly
+        let v = judge_rollout(&ended(RolloutEnd::Settled, 0.75), Some(0.5), 0.25, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Pass, "{}", v.reason);
+        assert!(v.as_expected);
+        assert_eq!(
+            v.reason,
+            "stopped at s = 0.75000 rad, predicted zero crossing 0.50000 rad (error +2.50e-1, tolerance 2.50e-1)"
+        );
+        let v = judge_rollout(&ended(RolloutEnd::Settled, 0.25), Some(0.5), 0.25, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Pass, "{}", v.reason);
+    }
+
+    #[test]
+    fn a_rollout_that_settles_beyond_the_stop_tolerance_fails() {
+        let v = judge_rollout(&ended(RolloutEnd::Settled, 0.75_f64.next_up()), Some(0.5), 0.25, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Fail);
+        assert!(v.reason.contains("exceeds 2.50e-1"), "{}", v.reason);
+    }
+
+    #[test]
+    fn a_rollout_that_settles_without_a_predicted_zero_crossing_fails() {
+        let v = judge_rollout(&ended(RolloutEnd::Settled, 0.5), None, 0.25, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Fail);
+        assert!(v.reason.contains("although eta has no predicted zero crossing"), "{}", v.reason);
+    }
+
+    #[test]
+    fn a_rollout_whose_solve_found_no_loads_fails_wherever_it_stopped() {
+        for predicted in [Some(0.5), None] {
+            let v = judge_rollout(&ended(RolloutEnd::NoSolution, 0.5), predicted, 0.25, 5.0, None);
+            assert_eq!(v.kind, VerdictKind::Fail);
+            assert_eq!(v.reason, "the solve found no admissible loads at s = 0.50000 rad");
+        }
+    }
+
+    #[test]
+    fn a_rollout_that_runs_out_of_time_fails_only_when_a_stop_is_predicted() {
+        let v = judge_rollout(&ended(RolloutEnd::MaxDuration, 0.5), Some(0.5), 0.25, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Fail);
+        assert_eq!(v.reason, "did not settle within 5 s (at s = 0.50000 rad, predicted stop 0.50000 rad)");
+        let v = judge_rollout(&ended(RolloutEnd::MaxDuration, 0.5), None, 0.25, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Pass);
+        assert!(v.reason.starts_with("no zero crossing predicted and the object kept moving"), "{}", v.reason);
+    }
+
+    #[test]
+    fn a_rollout_verdict_is_as_expected_only_when_it_is_the_expected_one() {
+        let v = judge_rollout(&ended(RolloutEnd::NoSolution, 0.5), None, 0.25, 5.0, Some(VerdictKind::Fail));
+        assert_eq!((v.kind, v.expected, v.as_expected), (VerdictKind::Fail, Some(VerdictKind::Fail), true));
+        let v = judge_rollout(&ended(RolloutEnd::MaxDuration, 0.5), None, 0.25, 5.0, Some(VerdictKind::Fail));
+        assert_eq!((v.kind, v.as_expected), (VerdictKind::Pass, false));
+    }
+
+    #[test]
+    fn rollout_ends_read_as_in_the_report() {
+        let names = [RolloutEnd::Settled, RolloutEnd::MaxDuration, RolloutEnd::NoSolution].map(RolloutEnd::as_str);
+        assert_eq!(names, ["settled", "max_duration", "no_solution"]);
+        assert_eq!(serde_json::to_value(RolloutEnd::MaxDuration).unwrap(), "max_duration");
+    }
+}
