@@ -1,5 +1,6 @@
 //! Conversions between nalgebra (the harness's types) and glam (rapier 0.36's
-//! math types). Only this module and `world.rs` see glam.
+//! math types). Only this module, `world.rs` and `object.rs` (the shapes and
+//! their mass properties) see glam.
 
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Mat3, Pose, Rotation, Vector};

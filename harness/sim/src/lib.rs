@@ -13,6 +13,21 @@
 //! the object along the task with forces recomputed at the simulated pose
 //! and compares its stop with the predicted zero crossing of `eta`.
 //!
+//! Measure, then judge: each check first runs rapier and collects its
+//! figures ([`measure_pose`] into a [`PoseMeasurement`], [`measure_rollout`]
+//! into a [`RolloutMeasurement`]; nothing decided there), then decides the
+//! verdict with a pure function of those figures, `eta` and the tolerances
+//! ([`judge_pose`], [`judge_rollout`] in `judge.rs`, unit-tested without the
+//! simulator). [`validate_pose`] and [`rollout`] do both.
+//!
+//! Files: `validate.rs` (a pose's inputs and report), `measure.rs` (a pose's
+//! simulation and figures), `judge.rs` (every verdict rule), `verdict.rs`
+//! (the verdict type), `rollout.rs` (a rollout's inputs, loop and report),
+//! `world.rs` (the rapier world), `object.rs`, `support.rs`, `load.rs`,
+//! `twist.rs` (the inputs' types), `trajectory.rs` (sampled states),
+//! `settings.rs`, `error.rs`, `convert.rs` (nalgebra to glam and back). Only
+//! `world.rs`, `object.rs`, `support.rs` and `convert.rs` see rapier's types.
+//!
 //! Everything here is in the WORLD frame at the pose, except finger loads,
 //! which are fixed in the body frame `{b}` (`body_from_contact`, wrench in
 //! the contact frame). Wrench `[f; tau]`, twist `[v; omega]`, SI units.

@@ -1,4 +1,6 @@
-//! Verdicts: what a check found, and whether that was what the caller expected.
+//! Verdicts: what a check found, and whether that was what the caller
+//! expected. The rules that decide one are `judge.rs`'s ([`crate::judge_pose`],
+//! [`crate::judge_rollout`]).
 
 use serde::Serialize;
 
