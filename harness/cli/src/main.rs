@@ -2,13 +2,10 @@
 //! metric. See the README for the commands and exit codes.
 
 mod check_cmd;
-mod golden;
 mod gws_cmd;
 mod plot;
 mod replay_cmd;
 mod run_cmd;
-mod sim_bridge;
-mod sim_hook;
 mod solve_cmd;
 mod table;
 
@@ -30,9 +27,14 @@ pub mod exit {
     /// `harness replay`: the MCAP log is damaged (cut short or unreadable in
     /// part); what could be read was replayed and the loss reported on stderr.
     pub const DAMAGED_LOG: u8 = 4;
+    /// Standard output was closed early (`harness solve --json | head`): the
+    /// harness stops quietly, as a program killed by SIGPIPE would (128 + 13).
+    pub const BROKEN_PIPE: i32 = 141;
 }
 
-/// An error that is the user's input's fault (exit code 2).
+/// An error in the binary's own arguments that is the user's fault (exit
+/// code 2); the library crates' errors are classified by
+/// [`grasp_pipeline::is_bad_input`].
 #[derive(Debug)]
 pub struct BadInput(pub anyhow::Error);
 
@@ -157,18 +159,46 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     }
 }
 
+/// The one classification of every command's errors: bad input (exit 2) or internal (exit 3).
+fn exit_code(e: &anyhow::Error) -> u8 {
+    let err: &(dyn std::error::Error + 'static) = e.as_ref();
+    if e.downcast_ref::<BadInput>().is_some() || grasp_pipeline::is_bad_input(err) {
+        exit::BAD_INPUT
+    } else {
+        exit::INTERNAL
+    }
+}
+
+/// `println!` panics when standard output is a closed pipe; end quietly instead.
+fn quiet_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or_default();
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(exit::BROKEN_PIPE);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_broken_pipe();
     let cli = Cli::parse();
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            if let Some(bad) = e.downcast_ref::<BadInput>() {
-                eprintln!("error: {bad}");
-                ExitCode::from(exit::BAD_INPUT)
+            let code = exit_code(&e);
+            if code == exit::BAD_INPUT {
+                eprintln!("error: {e:#}");
             } else {
                 eprintln!("internal error: {e:#}");
-                ExitCode::from(exit::INTERNAL)
             }
+            ExitCode::from(code)
         }
     }
 }

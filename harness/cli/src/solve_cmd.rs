@@ -2,45 +2,24 @@
 
 use std::path::Path;
 
-use grasp_metric::{read_problem, GraspProblem, MetricError, MetricSettings, MetricStatus, Solution};
-use serde_json::json;
+use grasp_metric::{read_problem, GraspProblem, MetricSettings, MetricStatus, Solution};
 
-use crate::{exit, BadInput};
+use crate::exit;
 
 /// Solves one problem file and prints the solution. Exit 0 whatever the
-/// status; a bad file is a [`BadInput`].
+/// status; a bad file is bad input (exit 2).
 pub fn run(file: &Path, as_json: bool) -> anyhow::Result<u8> {
-    let problem = read_problem(file).map_err(|e| match e {
-        MetricError::Clarabel(_) | MetricError::Solver(_) => anyhow::Error::new(e),
-        other => anyhow::Error::new(BadInput(anyhow::Error::new(other))),
-    })?;
+    let problem = read_problem(file)?;
     let solution = grasp_metric::solve(&problem, &MetricSettings::default())?;
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&solution_json(&solution))?);
+        // The JSON object of SPEC section 7: the solution's own serialisation
+        // (status with `supports` or `solver_status` where they apply, eta,
+        // wrenches, joint torques, solver, iterations, solve_us).
+        println!("{}", serde_json::to_string_pretty(&solution)?);
     } else {
         print_human(&problem, &solution);
     }
     Ok(exit::OK)
-}
-
-/// The JSON object of SPEC section 7.
-pub fn solution_json(s: &Solution) -> serde_json::Value {
-    let mut v = json!({
-        "status": s.status.as_str(),
-        "eta": s.eta,
-        "fingers": s.fingers,
-        "environment": s.environment,
-        "joint_torques": s.joint_torques,
-        "solver": s.solver.name(),
-        "iterations": s.iterations,
-        "solve_us": s.solve_us,
-    });
-    match &s.status {
-        MetricStatus::Unbounded { supports } => v["supports"] = json!(supports),
-        MetricStatus::SolverFailure { solver_status } => v["solver_status"] = json!(solver_status),
-        _ => {}
-    }
-    v
 }
 
 fn print_human(problem: &GraspProblem, s: &Solution) {

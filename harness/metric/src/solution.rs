@@ -1,7 +1,8 @@
 //! What one solve of the metric returns: the status (never an `Err` for an
 //! infeasible or unbounded grasp), `eta`, and every wrench.
 
-use serde::Serialize;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 /// What one solve found.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -27,17 +28,67 @@ impl MetricStatus {
     /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`.
     #[must_use]
     pub fn as_str(&self) -> &'static str {
+        self.kind().as_str()
+    }
+
+    /// The status without its details.
+    #[must_use]
+    pub fn kind(&self) -> StatusKind {
         match self {
-            MetricStatus::Optimal => "optimal",
-            MetricStatus::Infeasible => "infeasible",
-            MetricStatus::Unbounded { .. } => "unbounded",
-            MetricStatus::SolverFailure { .. } => "solver_failure",
+            MetricStatus::Optimal => StatusKind::Optimal,
+            MetricStatus::Infeasible => StatusKind::Infeasible,
+            MetricStatus::Unbounded { .. } => StatusKind::Unbounded,
+            MetricStatus::SolverFailure { .. } => StatusKind::SolverFailure,
         }
     }
 }
 
+/// A [`MetricStatus`] without its details: what output files and golden
+/// baselines store per pose and per case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum StatusKind {
+    /// `eta` and the wrenches are optimal.
+    Optimal,
+    /// No admissible forces balance the external wrench.
+    Infeasible,
+    /// The supports can produce an unlimited wrench along the task.
+    Unbounded,
+    /// Numerical trouble.
+    SolverFailure,
+}
+
+impl StatusKind {
+    /// Every kind, in the order of the SPEC.
+    pub const ALL: [StatusKind; 4] =
+        [StatusKind::Optimal, StatusKind::Infeasible, StatusKind::Unbounded, StatusKind::SolverFailure];
+
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StatusKind::Optimal => "optimal",
+            StatusKind::Infeasible => "infeasible",
+            StatusKind::Unbounded => "unbounded",
+            StatusKind::SolverFailure => "solver_failure",
+        }
+    }
+
+    /// The kind with this SPEC name.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<StatusKind> {
+        Self::ALL.into_iter().find(|k| k.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for StatusKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// The wrench of one contact or support at the optimum.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct ContactWrench {
     /// The contact's name.
     pub name: String,
@@ -48,7 +99,7 @@ pub struct ContactWrench {
 }
 
 /// Joint torques of one manipulator at the optimum, `J^T f_c + g`.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct JointTorques {
     /// The finger the manipulator holds.
     pub finger: String,
@@ -57,7 +108,7 @@ pub struct JointTorques {
 }
 
 /// Which solver produced the answer (see `MetricSettings::dense_ipm`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum SolverUsed {
     /// The dense interior-point method, with its optimality certificate.

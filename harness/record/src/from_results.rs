@@ -2,7 +2,7 @@
 //! (parry shapes become [`Geometry`] here, at the crate boundary).
 
 use grasp_metric::{Component, Contact, ContactModel, GraspProblem, MetricStatus, Pitch, Screw, Solution};
-use grasp_scene::{CaseResult, PlacedShape, Scenario, SceneModel, SupportModel};
+use grasp_scene::{from_parry_pose, CaseResult, PlacedShape, Scenario, SceneModel, SupportModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::shape::SharedShape;
 
@@ -10,14 +10,6 @@ use crate::model::*;
 
 fn vec3(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
-}
-
-fn from_parry_pose(p: &parry3d_f64::math::Pose) -> Isometry3<f64> {
-    let r = p.rotation;
-    Isometry3::from_parts(
-        Translation3::new(p.translation.x, p.translation.y, p.translation.z),
-        UnitQuaternion::new_normalize(nalgebra::Quaternion::new(r.w, r.x, r.y, r.z)),
-    )
 }
 
 /// parry's cylinders and capsules lie along their local y axis; the record's along z.
@@ -279,7 +271,7 @@ impl RunRecord {
                         eta: r.global.eta,
                         status: r.global.status.to_string(),
                         argmin: r.global.argmin,
-                        first_infeasible: r.global.first_infeasible,
+                        first_not_optimal: r.global.first_not_optimal,
                         zero_crossing_s: r.global.zero_crossing_s,
                     },
                     simulation: None,

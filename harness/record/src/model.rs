@@ -368,8 +368,8 @@ pub struct GlobalRecord {
     pub status: String,
     /// The pose of the minimum.
     pub argmin: Option<usize>,
-    /// The first pose that is not optimal.
-    pub first_infeasible: Option<usize>,
+    /// The pose that makes the motion not optimal (the first infeasible one first).
+    pub first_not_optimal: Option<usize>,
     /// Where `eta` first crosses zero, in the motion coordinate.
     pub zero_crossing_s: Option<f64>,
 }

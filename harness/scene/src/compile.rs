@@ -3,7 +3,9 @@
 //! joints as `fixed` supports whose spring component comes from the joint
 //! coordinate, gravity rotated into `{b}`, the task screw in `{b}`.
 
-use grasp_metric::{contact_frame, Component, Contact, ContactModel, GraspProblem, Pitch, Screw, Wrench};
+use grasp_metric::{
+    contact_frame, joint_coordinate, Component, Contact, ContactModel, GraspProblem, Pitch, Screw, Wrench,
+};
 use nalgebra::{Point3, Vector3};
 
 use crate::convert::transform_point;
@@ -117,19 +119,14 @@ pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
                 let frame =
                     contact_frame(position, axis_b, Some(hint)).map_err(|e| err(format!("bad joint frame ({e:?})")))?;
                 let mut comps = [Component::Free; 6];
+                let q = kind.motion().map_or(0.0, |m| joint_coordinate(m, point_m, axis, &moved));
                 match kind {
                     JointKind::Hinge => {
-                        let q = moved.rotation.quaternion();
-                        let angle = 2.0 * q.imag().dot(&axis.into_inner()).atan2(q.w);
-                        comps[5] = Component::Value(-stiffness * (angle - rest));
+                        comps[5] = Component::Value(-stiffness * (q - rest));
                     }
                     JointKind::Slide => {
-                        let q = (point_now - point_m).dot(&axis.into_inner());
                         let spring = -stiffness * (q - rest);
-                        let along = match seg.twist.pitch {
-                            Pitch::Infinite => seg.twist.direction.dot(axis) * seg.magnitude.signum(),
-                            Pitch::Finite(_) => 0.0,
-                        };
+                        let along = seg.translation_along(axis);
                         comps[2] = if *friction_n == 0.0 {
                             Component::Value(spring)
                         } else if along.abs() > 1e-9 {

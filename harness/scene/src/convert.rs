@@ -1,28 +1,28 @@
 //! Conversions between nalgebra (the metric's types) and parry's glam types,
-//! at the crate boundary only.
+//! at the crate boundary only; the pipeline and the recorders use these too
+//! (one home for the conversion).
 
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::math::{Pose, Rotation, Vector};
 
 /// nalgebra vector to parry vector.
-pub(crate) fn to_parry_vec(v: &Vector3<f64>) -> Vector {
+pub fn to_parry_vec(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
 
 /// parry vector to nalgebra vector.
-pub(crate) fn from_parry_vec(v: Vector) -> Vector3<f64> {
+pub fn from_parry_vec(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
 /// nalgebra isometry to parry pose.
-pub(crate) fn to_parry_pose(iso: &Isometry3<f64>) -> Pose {
+pub fn to_parry_pose(iso: &Isometry3<f64>) -> Pose {
     let q = iso.rotation.quaternion();
     Pose::from_parts(to_parry_vec(&iso.translation.vector), Rotation::from_xyzw(q.i, q.j, q.k, q.w))
 }
 
 /// parry pose to nalgebra isometry.
-#[allow(dead_code)]
-pub(crate) fn from_parry_pose(p: &Pose) -> Isometry3<f64> {
+pub fn from_parry_pose(p: &Pose) -> Isometry3<f64> {
     let r = p.rotation;
     Isometry3::from_parts(
         Translation3::from(from_parry_vec(p.translation)),

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::{GraspProblem, MetricSolver, MetricStatus, Solution};
+use grasp_metric::{GraspProblem, MetricSettings, MetricSolver, MetricStatus, Solution, StatusKind};
 
 use crate::compile::compile_pose;
 use crate::error::SceneError;
@@ -28,12 +28,13 @@ pub struct PoseResult {
 pub struct GlobalResult {
     /// `eta* = min_k eta_k` (`None` unless every pose is optimal).
     pub eta: Option<f64>,
-    /// `optimal`, or the status of the first pose that is not.
-    pub status: &'static str,
+    /// `optimal`, or the status of the first pose that is not (an infeasible one first).
+    pub status: StatusKind,
     /// The pose of the minimum.
     pub argmin: Option<usize>,
-    /// The first pose that is not optimal (infeasible first if any), and its status.
-    pub first_infeasible: Option<usize>,
+    /// The pose that decides a non-optimal `status`: the first infeasible pose
+    /// if any, else the first pose of any other non-optimal status.
+    pub first_not_optimal: Option<usize>,
     /// Where `eta` first crosses zero from above, linearly interpolated, in the motion coordinate.
     pub zero_crossing_s: Option<f64>,
 }
@@ -77,6 +78,13 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
     Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })
 }
 
+/// Every case of a scenario, in order, each with a solver of its own (so a
+/// case's numbers do not depend on the cases before it): the metric part of
+/// the pipeline (the simulation check and the reports are in `grasp-pipeline`).
+pub fn evaluate_cases(scenario: &Scenario, settings: &MetricSettings) -> Result<Vec<CaseResult>, SceneError> {
+    scenario.cases.iter().map(|c| evaluate_case(scenario, c, &mut MetricSolver::new(settings.clone())?)).collect()
+}
+
 /// The global metric of a list of pose results.
 #[must_use]
 pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
@@ -98,9 +106,9 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
     if let Some(p) = not_optimal {
         return GlobalResult {
             eta: None,
-            status: p.solution.status.as_str(),
+            status: p.solution.status.kind(),
             argmin: None,
-            first_infeasible: Some(p.index),
+            first_not_optimal: Some(p.index),
             zero_crossing_s,
         };
     }
@@ -110,9 +118,9 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
         .min_by(|a, b| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal));
     GlobalResult {
         eta: best.map(|b| b.1),
-        status: "optimal",
+        status: StatusKind::Optimal,
         argmin: best.map(|b| b.0),
-        first_infeasible: None,
+        first_not_optimal: None,
         zero_crossing_s,
     }
 }

@@ -66,6 +66,18 @@ pub enum JointKind {
     Weld,
 }
 
+impl JointKind {
+    /// The motion the joint allows (`None` for a weld).
+    #[must_use]
+    pub fn motion(self) -> Option<grasp_metric::JointMotion> {
+        match self {
+            JointKind::Hinge => Some(grasp_metric::JointMotion::Revolute),
+            JointKind::Slide => Some(grasp_metric::JointMotion::Prismatic),
+            JointKind::Weld => None,
+        }
+    }
+}
+
 /// An environment support.
 #[derive(Clone, Debug)]
 pub enum SupportModel {
@@ -135,6 +147,20 @@ pub struct Segment {
     pub steps: usize,
     /// Wrench pitch of the default task screw of a general screw motion.
     pub wrench_pitch: Option<Pitch>,
+}
+
+impl Segment {
+    /// How much of the segment's motion is a translation along the unit
+    /// `axis`, signed (`+1` along, `-1` against, `0` for a rotation or a
+    /// translation across it): the direction a slide's Coulomb friction
+    /// opposes, for the metric and the simulation alike.
+    #[must_use]
+    pub fn translation_along(&self, axis: &nalgebra::Unit<nalgebra::Vector3<f64>>) -> f64 {
+        match self.twist.pitch {
+            Pitch::Infinite => self.twist.direction.dot(axis) * self.magnitude.signum(),
+            Pitch::Finite(_) => 0.0,
+        }
+    }
 }
 
 /// Where a task screw is given.

@@ -9,7 +9,8 @@ use crate::error::{field_err, FieldError};
 use crate::file::{KnownFile, OutputFile, ValidationFile};
 
 /// What a case's simulation check is expected to conclude.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
 pub enum Expectation {
     /// The metric and the simulation agree (the default).
     Pass,

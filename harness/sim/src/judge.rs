@@ -24,6 +24,7 @@
 //! predicted zero crossing of `eta`, or kept moving when none is predicted.
 
 use nalgebra::Vector3;
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::measure::{Constraint, PoseMeasurement};
@@ -41,9 +42,10 @@ pub const SLIP_EVIDENCE: f64 = 0.1;
 /// motion (Newton: `m a_com - f_fingers - m g`). The metric balances forces
 /// quasi-statically: this force differs from the metric's by the inertial
 /// term `m a_com`, and may leave the friction cone the metric kept it in.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct DynamicReaction {
     /// The required total environment force (world), N.
+    #[schemars(with = "[f64; 3]")]
     pub force_world_n: Vector3<f64>,
     /// Its component along the contacts' normal (into the object), N.
     pub normal_n: f64,
@@ -58,7 +60,7 @@ pub struct DynamicReaction {
 }
 
 /// The figures of a disagreement between the metric's model and the physics.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Disagreement {
     /// What the model assumes that the physics does not do.
     pub assumption: String,
@@ -637,7 +639,7 @@ mod tests {
     }
 
     #[test]
-    fn an_expected_verdict_is_as_expected_only_when_it_is_the_verdict() {
+    fn a_verdict_is_as_expected_when_it_is_a_pass_or_the_expected_kind() {
         let j = judge_pose(&hinge(), -1.0, Some(VerdictKind::Fail), &TOL);
         assert_eq!(
             (j.verdict.kind, j.verdict.expected, j.verdict.as_expected),
@@ -645,9 +647,10 @@ mod tests {
         );
         let j = judge_pose(&sliding(), 1.0, Some(VerdictKind::ModelDisagrees), &TOL);
         assert!(j.verdict.as_expected);
-        // a pass where a disagreement is expected is not as expected
+        // a pass is always as expected (VerdictKind::acceptable): a documented
+        // disagreement that does not show up is no failure
         let j = judge_pose(&hinge(), 20.0, Some(VerdictKind::ModelDisagrees), &TOL);
-        assert_eq!((j.verdict.kind, j.verdict.as_expected), (VerdictKind::Pass, false));
+        assert_eq!((j.verdict.kind, j.verdict.as_expected), (VerdictKind::Pass, true));
         // the expectation does not change the verdict
         let plain = judge_pose(&sliding(), 1.0, None, &TOL);
         let expecting = judge_pose(&sliding(), 1.0, Some(VerdictKind::Pass), &TOL);

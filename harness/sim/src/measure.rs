@@ -18,6 +18,7 @@
 //! divides `eta` by `I_eff`.
 
 use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::SimError;
@@ -30,7 +31,7 @@ use crate::validate::PoseCheck;
 use crate::world::{SimWorld, WorldParams};
 
 /// What constrains the motion along the task.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Constraint {
     /// A hinge leaves one rotation.
@@ -58,7 +59,7 @@ impl Constraint {
 }
 
 /// Slip and separation of one sticking contact over the horizon.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct StickingReport {
     /// The contact's name.
     pub name: String,

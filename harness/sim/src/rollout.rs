@@ -8,7 +8,9 @@
 
 use std::time::Instant;
 
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use grasp_metric::JointMotion;
+use nalgebra::{Isometry3, Unit, Vector3};
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::SimError;
@@ -93,7 +95,7 @@ pub struct RolloutSpec {
 }
 
 /// One trajectory sample.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct RolloutSample {
     /// Simulated time, s.
     pub t_s: f64,
@@ -104,7 +106,7 @@ pub struct RolloutSample {
 }
 
 /// The report of a rollout.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct RolloutReport {
     /// The verdict.
     pub verdict: Verdict,
@@ -131,6 +133,7 @@ pub struct RolloutReport {
     /// The trajectory, every `sample_every_s`.
     pub samples: Vec<RolloutSample>,
     /// The sampled state (pose, twist, loads), every `trajectory_every_steps`.
+    #[serde(skip)]
     pub trajectory: Vec<SimStep>,
     /// Wall time, µs.
     pub wall_us: f64,
@@ -149,15 +152,24 @@ pub fn zero_crossing(samples: &[(f64, f64)]) -> Option<f64> {
 /// The joint coordinate of the first hinge or slide at `pose`, from the start pose.
 fn joint_coordinate(supports: &[Support], pose0: &Isometry3<f64>, pose: &Isometry3<f64>) -> Option<f64> {
     supports.iter().find_map(|s| match s {
-        Support::Hinge { axis, angle_rad, .. } => {
-            let q: UnitQuaternion<f64> = pose.rotation * pose0.rotation.inverse();
-            let a = axis.normalize();
-            Some(angle_rad + 2.0 * q.imag().dot(&a).atan2(q.w))
-        }
-        Support::Slide { axis, position_m, .. } => {
-            let d = (pose * Point3::origin()) - (pose0 * Point3::origin());
-            Some(position_m + d.dot(&axis.normalize()))
-        }
+        Support::Hinge { anchor_m, axis, angle_rad, .. } => Some(
+            angle_rad
+                + grasp_metric::joint_coordinate(
+                    JointMotion::Revolute,
+                    anchor_m,
+                    &Unit::new_normalize(*axis),
+                    &(pose * pose0.inverse()),
+                ),
+        ),
+        Support::Slide { anchor_m, axis, position_m, .. } => Some(
+            position_m
+                + grasp_metric::joint_coordinate(
+                    JointMotion::Prismatic,
+                    anchor_m,
+                    &Unit::new_normalize(*axis),
+                    &(pose * pose0.inverse()),
+                ),
+        ),
         _ => None,
     })
 }

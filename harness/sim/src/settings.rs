@@ -2,12 +2,13 @@
 //! field's doc states its default.
 
 use nalgebra::Vector3;
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::SimError;
 
 /// Tolerances of the checks; printed with every report.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Tolerances {
     /// Largest relative error of the acceleration along the task against
     /// `eta / I_eff` where the supports constrain the motion. Default 0.05.

@@ -9,6 +9,7 @@
 use std::time::Instant;
 
 use nalgebra::Vector3;
+use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::SimError;
@@ -87,7 +88,7 @@ impl PoseCheck {
 }
 
 /// The report of one pose.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct PoseReport {
     /// The verdict.
     pub verdict: Verdict,
@@ -108,8 +109,10 @@ pub struct PoseReport {
     /// Displacement along the task at the end of the horizon.
     pub task_displacement: f64,
     /// Displacement twist over the horizon: rotation vector (world), rad.
+    #[schemars(with = "[f64; 3]")]
     pub rotation_rad: Vector3<f64>,
     /// Displacement twist over the horizon: translation of the centre of mass (world), m.
+    #[schemars(with = "[f64; 3]")]
     pub com_translation_m: Vector3<f64>,
     /// Measured acceleration along the task (rate at the window / window).
     pub accel_measured: f64,
@@ -131,12 +134,14 @@ pub struct PoseReport {
     /// Largest separation of any sticking contact, m.
     pub max_separation_m: f64,
     /// Environment force over the window (momentum balance), world, N.
+    #[schemars(with = "[f64; 3]")]
     pub sim_environment_force_world_n: Vector3<f64>,
     /// Where sticking contacts hold a constrained motion: the reaction they must supply.
     pub dynamic_reaction: Option<DynamicReaction>,
     /// Present for `model_disagrees`, and for sliding contacts whatever the verdict.
     pub disagreement: Option<Disagreement>,
     /// The sampled state, every [`SimSettings::trajectory_every_steps`] (the start and the last step always).
+    #[serde(skip)]
     pub trajectory: Vec<SimStep>,
     /// Wall time of the simulation, µs.
     pub wall_us: f64,

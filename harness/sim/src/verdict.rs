@@ -2,10 +2,11 @@
 //! expected. The rules that decide one are `judge.rs`'s ([`crate::judge_pose`],
 //! [`crate::judge_rollout`]).
 
+use schemars::JsonSchema;
 use serde::Serialize;
 
 /// The outcome of a check.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum VerdictKind {
     /// The simulation shows what the metric predicts, within the tolerances.
@@ -29,10 +30,19 @@ impl VerdictKind {
             VerdictKind::ModelDisagrees => "model_disagrees",
         }
     }
+
+    /// The one rule for "as expected", used by every verdict and by the
+    /// harness's case status: a pass always is (a documented disagreement
+    /// that does not show up is no failure); anything else only when it is
+    /// what the caller expected.
+    #[must_use]
+    pub fn acceptable(self, expected: Option<VerdictKind>) -> bool {
+        self == VerdictKind::Pass || Some(self) == expected
+    }
 }
 
 /// A verdict with its reason.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Verdict {
     /// What the check found.
     pub kind: VerdictKind,
@@ -40,13 +50,15 @@ pub struct Verdict {
     pub reason: String,
     /// What the caller (the scenario) said it expects; `None` means `pass`.
     pub expected: Option<VerdictKind>,
-    /// `kind == expected` (or `kind == pass` when nothing is expected).
+    /// [`VerdictKind::acceptable`]: a pass, or the kind that was expected.
     pub as_expected: bool,
 }
 
 impl Verdict {
-    pub(crate) fn new(kind: VerdictKind, reason: String, expected: Option<VerdictKind>) -> Self {
-        let as_expected = kind == expected.unwrap_or(VerdictKind::Pass);
+    /// A verdict; `as_expected` by [`VerdictKind::acceptable`].
+    #[must_use]
+    pub fn new(kind: VerdictKind, reason: String, expected: Option<VerdictKind>) -> Self {
+        let as_expected = kind.acceptable(expected);
         Self { kind, reason, expected, as_expected }
     }
 }

@@ -14,7 +14,11 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
+use grasp_metric::StatusKind;
+
+use crate::error::PipelineError;
+use crate::report::ScenarioReport;
+use crate::simulate::CaseSimStatus;
 
 /// Comparison tolerances, stated in the golden file and printed by `check`:
 /// a value passes when `|new - old| <= eta_abs + eta_rel * |old|`.
@@ -50,8 +54,8 @@ pub struct GoldenPose {
     pub index: usize,
     /// Motion coordinate (SI).
     pub s: f64,
-    /// Metric status name.
-    pub status: String,
+    /// Metric status.
+    pub status: StatusKind,
     /// `eta` when optimal.
     pub eta: Option<f64>,
 }
@@ -62,13 +66,13 @@ pub struct GoldenCase {
     /// Case id (`x_c=0.05/turn`).
     pub id: String,
     /// Global status.
-    pub status: String,
+    pub status: StatusKind,
     /// Global `eta*`.
     pub eta: Option<f64>,
     /// Pose of the minimum.
     pub argmin: Option<usize>,
-    /// Simulation verdict status.
-    pub sim: String,
+    /// Simulation status.
+    pub sim: CaseSimStatus,
     /// Every pose.
     pub poses: Vec<GoldenPose>,
 }
@@ -105,32 +109,35 @@ fn num(v: f64) -> String {
 }
 
 impl Golden {
-    /// The golden of a run's `results.json`, keeping the given tolerance.
-    pub fn from_results(results: &Value, tolerance: Tolerance) -> anyhow::Result<Self> {
-        let scenario = results["scenario"].as_str().unwrap_or_default().to_string();
-        let mut cases = Vec::new();
-        for c in results["cases"].as_array().into_iter().flatten() {
-            let poses = c["poses"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .map(|p| GoldenPose {
-                    index: p["index"].as_u64().unwrap_or(0) as usize,
-                    s: p["s"].as_f64().unwrap_or(f64::NAN),
-                    status: p["status"].as_str().unwrap_or("unknown").to_string(),
-                    eta: p["eta"].as_f64(),
-                })
-                .collect();
-            cases.push(GoldenCase {
-                id: c["id"].as_str().unwrap_or_default().to_string(),
-                status: c["global"]["status"].as_str().unwrap_or("unknown").to_string(),
-                eta: c["global"]["eta"].as_f64(),
-                argmin: c["global"]["argmin"].as_u64().map(|v| v as usize),
-                sim: c["simulation"]["status"].as_str().unwrap_or("not_run").to_string(),
-                poses,
-            });
+    /// The golden of a run's report, keeping the given tolerance.
+    #[must_use]
+    pub fn from_report(report: &ScenarioReport, tolerance: Tolerance) -> Self {
+        let cases = report
+            .cases
+            .iter()
+            .map(|c| GoldenCase {
+                id: c.id.clone(),
+                status: c.global.status,
+                eta: c.global.eta,
+                argmin: c.global.argmin,
+                sim: c.simulation.status,
+                poses: c
+                    .poses
+                    .iter()
+                    .map(|p| GoldenPose { index: p.index, s: p.s, status: p.status, eta: p.eta })
+                    .collect(),
+            })
+            .collect();
+        Self { scenario: report.scenario.clone(), tolerance, cases }
+    }
+
+    /// Reads the golden file at `path`; `None` when there is none.
+    pub fn load(path: &Path) -> Result<Option<Self>, PipelineError> {
+        match std::fs::read_to_string(path) {
+            Ok(text) => Self::parse(&text, path).map(Some),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(source) => Err(PipelineError::Io { path: path.to_path_buf(), source }),
         }
-        Ok(Self { scenario, tolerance, cases })
     }
 
     /// The file text.
@@ -149,7 +156,7 @@ impl Golden {
         for c in &self.cases {
             let eta = c.eta.map_or("none".to_string(), num);
             let argmin = c.argmin.map_or("none".to_string(), |a| a.to_string());
-            let id = serde_json::to_string(&c.id).expect("a string serialises");
+            let id = serde_json::Value::String(c.id.clone()).to_string();
             let _ = writeln!(out, "case {id} status {} eta {eta} argmin {argmin} sim {}", c.status, c.sim);
             for p in &c.poses {
                 let eta = p.eta.map_or("none".to_string(), num);
@@ -159,11 +166,12 @@ impl Golden {
         out
     }
 
-    /// Parses a golden file; `file` names it in errors.
-    pub fn parse(text: &str, file: &str) -> anyhow::Result<Self> {
+    /// Parses a golden file; `file` names it in errors. Every line must be
+    /// valid: a malformed golden is an error naming its line, never a default.
+    pub fn parse(text: &str, file: &Path) -> Result<Self, PipelineError> {
         let mut g = Golden { scenario: String::new(), tolerance: Tolerance::default(), cases: Vec::new() };
         for (n, line) in text.lines().enumerate() {
-            let at = || format!("{file}:{}", n + 1);
+            let fail = |message: String| PipelineError::Golden { file: file.to_path_buf(), line: n + 1, message };
             let line = line.trim();
             if let Some(rest) = line.strip_prefix("# harness golden baseline for scenario ") {
                 g.scenario = rest.trim().to_string();
@@ -172,63 +180,73 @@ impl Golden {
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let opt_f64 = |s: &str| -> anyhow::Result<Option<f64>> {
+            let opt_f64 = |s: &str| -> Result<Option<f64>, PipelineError> {
                 if s == "none" {
                     Ok(None)
                 } else {
-                    s.parse::<f64>().map(Some).map_err(|_| anyhow::anyhow!("{}: not a number: {s:?}", at()))
+                    match s.parse::<f64>() {
+                        Ok(v) if v.is_finite() => Ok(Some(v)),
+                        _ => Err(fail(format!("not a finite number or `none`: {s:?}"))),
+                    }
                 }
+            };
+            let status = |s: &str| {
+                StatusKind::from_name(s).ok_or_else(|| {
+                    fail(format!("unknown status {s:?}; valid: optimal, infeasible, unbounded, solver_failure"))
+                })
             };
             if let Some(rest) = line.strip_prefix("tolerance ") {
                 let w: Vec<&str> = rest.split_whitespace().collect();
-                match w.as_slice() {
-                    ["eta_abs", a, "eta_rel", r] => {
-                        let (a, r) = (a.parse::<f64>(), r.parse::<f64>());
-                        match (a, r) {
-                            (Ok(a), Ok(r)) if a >= 0.0 && r >= 0.0 => {
-                                g.tolerance = Tolerance { eta_abs: a, eta_rel: r }
-                            }
-                            _ => anyhow::bail!("{}: tolerance values must be numbers >= 0", at()),
-                        }
+                let ["eta_abs", a, "eta_rel", r] = w.as_slice() else {
+                    return Err(fail("expected `tolerance eta_abs A eta_rel R`".into()));
+                };
+                match (a.parse::<f64>(), r.parse::<f64>()) {
+                    (Ok(a), Ok(r)) if a >= 0.0 && r >= 0.0 && a.is_finite() && r.is_finite() => {
+                        g.tolerance = Tolerance { eta_abs: a, eta_rel: r }
                     }
-                    _ => anyhow::bail!("{}: expected `tolerance eta_abs A eta_rel R`", at()),
+                    _ => return Err(fail("tolerance values must be finite numbers >= 0".into())),
                 }
             } else if let Some(rest) = line.strip_prefix("case ") {
-                let end =
-                    rest[1..].find('"').map(|i| i + 2).ok_or_else(|| anyhow::anyhow!("{}: unquoted case id", at()))?;
-                let id: String =
-                    serde_json::from_str(&rest[..end]).map_err(|e| anyhow::anyhow!("{}: case id: {e}", at()))?;
+                let end = rest
+                    .strip_prefix('"')
+                    .and_then(|r| r.find('"'))
+                    .map(|i| i + 2)
+                    .ok_or_else(|| fail("the case id must be quoted: `case \"ID\" ...`".into()))?;
+                let id: String = serde_json::from_str(&rest[..end]).map_err(|e| fail(format!("case id: {e}")))?;
                 let w: Vec<&str> = rest[end..].split_whitespace().collect();
-                let ["status", status, "eta", eta, "argmin", argmin, "sim", sim] = w.as_slice() else {
-                    anyhow::bail!("{}: expected `case \"ID\" status S eta E argmin K sim V`", at());
+                let ["status", st, "eta", eta, "argmin", argmin, "sim", sim] = w.as_slice() else {
+                    return Err(fail("expected `case \"ID\" status S eta E argmin K sim V`".into()));
                 };
                 let argmin = if *argmin == "none" {
                     None
                 } else {
-                    Some(argmin.parse().map_err(|_| anyhow::anyhow!("{}: argmin: {argmin:?}", at()))?)
+                    Some(argmin.parse().map_err(|_| fail(format!("argmin: not a pose index or `none`: {argmin:?}")))?)
                 };
+                let sim = CaseSimStatus::from_name(sim).ok_or_else(|| {
+                    fail(format!("unknown simulation status {sim:?}; valid: passed, failed, model_disagrees, not_run"))
+                })?;
                 g.cases.push(GoldenCase {
                     id,
-                    status: status.to_string(),
+                    status: status(st)?,
                     eta: opt_f64(eta)?,
                     argmin,
-                    sim: sim.to_string(),
+                    sim,
                     poses: Vec::new(),
                 });
             } else if let Some(rest) = line.strip_prefix("pose ") {
                 let w: Vec<&str> = rest.split_whitespace().collect();
-                let [index, "s", s, status, eta] = w.as_slice() else {
-                    anyhow::bail!("{}: expected `pose K s S STATUS ETA`", at());
+                let [index, "s", s, st, eta] = w.as_slice() else {
+                    return Err(fail("expected `pose K s S STATUS ETA`".into()));
                 };
-                let case = g.cases.last_mut().ok_or_else(|| anyhow::anyhow!("{}: pose before any case", at()))?;
-                case.poses.push(GoldenPose {
-                    index: index.parse().map_err(|_| anyhow::anyhow!("{}: pose index {index:?}", at()))?,
-                    s: s.parse().map_err(|_| anyhow::anyhow!("{}: s {s:?}", at()))?,
-                    status: status.to_string(),
+                let pose = GoldenPose {
+                    index: index.parse().map_err(|_| fail(format!("pose index: {index:?}")))?,
+                    s: opt_f64(s)?.ok_or_else(|| fail("s must be a number".into()))?,
+                    status: status(st)?,
                     eta: opt_f64(eta)?,
-                });
+                };
+                g.cases.last_mut().ok_or_else(|| fail("a pose line before any case line".into()))?.poses.push(pose);
             } else {
-                anyhow::bail!("{}: unrecognised line {line:?}", at());
+                return Err(fail(format!("unrecognised line {line:?}; lines are `tolerance`, `case` or `pose`")));
             }
         }
         Ok(g)
@@ -250,7 +268,7 @@ pub struct Difference {
     pub tolerance: String,
 }
 
-fn show(v: Option<f64>, status: &str) -> String {
+fn show(v: Option<f64>, status: StatusKind) -> String {
     match v {
         Some(x) => format!("{} ({status})", num(x)),
         None => status.to_string(),
@@ -276,7 +294,7 @@ pub fn compare(old: &Golden, new: &Golden) -> Vec<Difference> {
             _ => true,
         };
         if oc.status != nc.status || values_differ(oc.eta, nc.eta) {
-            push(&oc.id, "global".into(), show(oc.eta, &oc.status), show(nc.eta, &nc.status), tol_text(oc.eta));
+            push(&oc.id, "global".into(), show(oc.eta, oc.status), show(nc.eta, nc.status), tol_text(oc.eta));
         } else if oc.argmin != nc.argmin {
             // A different argmin is a regression unless the two poses tie within tolerance.
             let eta_at = |c: &GoldenCase, k: Option<usize>| k.and_then(|k| c.poses.get(k)).and_then(|p| p.eta);
@@ -291,7 +309,7 @@ pub fn compare(old: &Golden, new: &Golden) -> Vec<Difference> {
             }
         }
         if oc.sim != nc.sim {
-            push(&oc.id, "simulation".into(), oc.sim.clone(), nc.sim.clone(), "exact".into());
+            push(&oc.id, "simulation".into(), oc.sim.to_string(), nc.sim.to_string(), "exact".into());
         }
         if oc.poses.len() != nc.poses.len() {
             push(
@@ -307,8 +325,8 @@ pub fn compare(old: &Golden, new: &Golden) -> Vec<Difference> {
                 push(
                     &oc.id,
                     format!("pose {} (s = {})", op.index, num(op.s)),
-                    show(op.eta, &op.status),
-                    show(np.eta, &np.status),
+                    show(op.eta, op.status),
+                    show(np.eta, np.status),
                     tol_text(op.eta),
                 );
             }
@@ -339,13 +357,13 @@ mod tests {
             tolerance: Tolerance::default(),
             cases: vec![GoldenCase {
                 id: "x_c=0.05/turn".into(),
-                status: "optimal".into(),
+                status: StatusKind::Optimal,
                 eta: Some(0.4516814692820414),
                 argmin: Some(1),
-                sim: "passed".into(),
+                sim: CaseSimStatus::Passed,
                 poses: vec![
-                    GoldenPose { index: 0, s: 0.0, status: "optimal".into(), eta: Some(1.08) },
-                    GoldenPose { index: 1, s: 0.017453292519943295, status: "infeasible".into(), eta: None },
+                    GoldenPose { index: 0, s: 0.0, status: StatusKind::Optimal, eta: Some(1.08) },
+                    GoldenPose { index: 1, s: 0.017453292519943295, status: StatusKind::Infeasible, eta: None },
                 ],
             }],
         }
@@ -354,7 +372,7 @@ mod tests {
     #[test]
     fn text_round_trips_within_ten_digits() {
         let g = sample();
-        let back = Golden::parse(&g.to_text(), "g").unwrap();
+        let back = Golden::parse(&g.to_text(), Path::new("g")).unwrap();
         assert_eq!(back.cases[0].poses[1], g.cases[0].poses[1].clone_with_s(0.01745329252));
         assert!((back.cases[0].eta.unwrap() - g.cases[0].eta.unwrap()).abs() < 1e-9);
         assert!(compare(&g, &back).is_empty());
@@ -370,14 +388,35 @@ mod tests {
         assert_eq!(d[0].place, "pose 0 (s = 0)");
         new.cases[0].poses[0].eta = Some(1.08 + 1e-7);
         assert!(compare(&old, &new).is_empty(), "within tolerance");
-        new.cases[0].sim = "failed".into();
+        new.cases[0].sim = CaseSimStatus::Failed;
         assert_eq!(compare(&old, &new)[0].place, "simulation");
     }
 
     #[test]
     fn malformed_lines_name_the_line() {
-        let e = Golden::parse("tolerance eta_abs x eta_rel 1\n", "g.golden").unwrap_err().to_string();
+        let e = Golden::parse("tolerance eta_abs x eta_rel 1\n", Path::new("g.golden")).unwrap_err().to_string();
         assert!(e.starts_with("g.golden:1"), "{e}");
+    }
+
+    /// A golden that is malformed is an error naming the line, never a default
+    /// (unknown statuses once read as "unknown" and compared as strings).
+    #[test]
+    fn unknown_statuses_and_numbers_in_a_golden_are_errors_naming_the_line() {
+        let text = sample().to_text();
+        for (from, to) in [
+            (" status optimal ", " status optimus "),
+            (" sim passed", " sim passd"),
+            ("pose 0 s 0 optimal", "pose 0 s 0 optimul"),
+            ("pose 0 s 0 optimal 1.08", "pose 0 s nan optimal 1.08"),
+        ] {
+            let bad = text.replacen(from, to, 1);
+            assert_ne!(bad, text, "{from}");
+            let line = bad.lines().position(|l| l.contains(to.trim())).unwrap() + 1;
+            let e = Golden::parse(&bad, Path::new("g.golden")).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("g.golden:{line}: ")), "{e}");
+        }
+        let e = Golden::parse("pose 0 s 0 optimal 1\n", Path::new("g.golden")).unwrap_err().to_string();
+        assert!(e.contains("before any case"), "{e}");
     }
 
     impl GoldenPose {

@@ -1,0 +1,187 @@
+//! The case loop: every case of a scenario through the metric (grasp-scene
+//! compiles each pose, grasp-metric solves it) and then, unless turned off,
+//! the simulation check ([`crate::simulate_case`]).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use grasp_metric::{MetricSettings, MetricSolver, MetricStatus};
+use grasp_scene::{evaluate_case, Case, CaseResult, Scenario};
+
+use crate::error::PipelineError;
+use crate::report::{CaseReport, RecordingReport, ScenarioReport};
+use crate::simulate::{simulate_case, CaseSimulation, SimulationReport};
+
+/// The name of the results file in a scenario's output folder.
+pub const RESULTS_FILE_NAME: &str = "results.json";
+
+/// How to evaluate a scenario.
+#[derive(Clone, Debug)]
+pub struct EvaluateOptions {
+    /// Run the simulation check after the metric (default true; a scenario
+    /// with `validation.simulate = false` is never simulated).
+    pub simulate: bool,
+    /// The metric's settings (default [`MetricSettings::default`]).
+    pub metric: MetricSettings,
+}
+
+impl Default for EvaluateOptions {
+    fn default() -> Self {
+        Self { simulate: true, metric: MetricSettings::default() }
+    }
+}
+
+impl EvaluateOptions {
+    /// The metric only, no simulation.
+    #[must_use]
+    pub fn metric_only() -> Self {
+        Self { simulate: false, ..Self::default() }
+    }
+}
+
+/// A scenario evaluated: per case, the metric's results and the simulation check.
+#[derive(Debug)]
+pub struct ScenarioEvaluation<'a> {
+    /// The scenario.
+    pub scenario: &'a Scenario,
+    /// Per case, in the scenario's order.
+    pub results: Vec<CaseResult>,
+    /// Per case, in the same order.
+    pub simulations: Vec<CaseSimulation>,
+}
+
+/// Evaluates every case of a scenario.
+pub fn evaluate_scenario<'a>(
+    scenario: &'a Scenario,
+    options: &EvaluateOptions,
+) -> Result<ScenarioEvaluation<'a>, PipelineError> {
+    evaluate_scenario_with(scenario, options, |_| {})
+}
+
+/// [`evaluate_scenario`], calling `on_case` before each case (for progress).
+pub fn evaluate_scenario_with<'a>(
+    scenario: &'a Scenario,
+    options: &EvaluateOptions,
+    mut on_case: impl FnMut(&Case),
+) -> Result<ScenarioEvaluation<'a>, PipelineError> {
+    let mut results = Vec::with_capacity(scenario.cases.len());
+    let mut simulations = Vec::with_capacity(scenario.cases.len());
+    for case in &scenario.cases {
+        on_case(case);
+        // one solver per case: a case's numbers do not depend on the cases before it
+        let mut solver = MetricSolver::new(options.metric.clone())?;
+        let result = evaluate_case(scenario, case, &mut solver)?;
+        let simulation = if options.simulate && scenario.validation.simulate {
+            simulate_case(scenario, case, &result)?
+        } else {
+            CaseSimulation {
+                report: SimulationReport::not_run(
+                    "simulation disabled (--no-sim or validation.simulate = false)",
+                    None,
+                ),
+                checks: Vec::new(),
+            }
+        };
+        results.push(result);
+        simulations.push(simulation);
+    }
+    Ok(ScenarioEvaluation { scenario, results, simulations })
+}
+
+impl ScenarioEvaluation<'_> {
+    /// True when a check that was expected to pass failed (the run exits 1).
+    #[must_use]
+    pub fn fails_run(&self) -> bool {
+        self.simulations.iter().any(|s| s.report.fails_run())
+    }
+
+    /// The typed `results.json`.
+    #[must_use]
+    pub fn report(&self, recording: RecordingReport) -> ScenarioReport {
+        ScenarioReport {
+            scenario: self.scenario.name.clone(),
+            file: self.scenario.path.display().to_string(),
+            recording,
+            cases: self
+                .results
+                .iter()
+                .zip(&self.simulations)
+                .map(|(r, s)| CaseReport::new(r, s.report.clone()))
+                .collect(),
+        }
+    }
+
+    /// Writes `results.json` into `dir` (which must exist); returns its path.
+    pub fn write_results_json(&self, dir: &Path, recording: RecordingReport) -> Result<PathBuf, PipelineError> {
+        let path = dir.join(RESULTS_FILE_NAME);
+        let text = self.report(recording).to_json()?;
+        std::fs::write(&path, text).map_err(|source| PipelineError::Io { path: path.clone(), source })?;
+        Ok(path)
+    }
+
+    /// `eta.csv`: one row per pose of every case.
+    #[must_use]
+    pub fn eta_csv(&self) -> String {
+        let mut out = String::from("case,task,params,index,s,eta,status,solve_us\n");
+        for r in &self.results {
+            let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+            let params = params.join(";");
+            for p in &r.poses {
+                let eta = p.solution.eta.map_or(String::new(), |e| format!("{e}"));
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{},{},{},{},{:.1}",
+                    r.id,
+                    r.task,
+                    params,
+                    p.index,
+                    p.s,
+                    eta,
+                    p.solution.status.as_str(),
+                    p.solution.solve_us
+                );
+            }
+        }
+        out
+    }
+
+    /// One line per case that has an unbounded pose, naming the supports.
+    #[must_use]
+    pub fn unbounded_warnings(&self) -> Vec<String> {
+        self.results
+            .iter()
+            .filter_map(|r| {
+                r.poses.iter().find_map(|p| match &p.solution.status {
+                    MetricStatus::Unbounded { supports } => Some(format!(
+                        "{} {}: unbounded: {} can produce an unlimited wrench along the task",
+                        self.scenario.name,
+                        r.id,
+                        supports.join(", ")
+                    )),
+                    _ => None,
+                })
+            })
+            .collect()
+    }
+
+    /// The recording of the run (for `grasp-record` and `grasp-rerun`): the
+    /// metric's results and every simulation check.
+    #[must_use]
+    pub fn run_record(&self) -> grasp_record::RunRecord {
+        let mut record = grasp_record::RunRecord::from_results(self.scenario, &self.results);
+        for (case, sim) in record.cases.iter_mut().zip(&self.simulations) {
+            let details = serde_json::to_value(&sim.report.details).unwrap_or(serde_json::Value::Null);
+            let mut summary = grasp_record::SimRecord::summary(sim.report.status.as_str(), &details);
+            summary.checks = sim.checks.clone();
+            case.simulation = Some(summary);
+        }
+        record
+    }
+}
+
+/// A case id as a file or folder name: `x_c=0.05/turn` -> `x_c_0.05_turn`,
+/// `a=1,b=2/t` -> `a_1__b_2_t`.
+#[must_use]
+pub fn case_dir_name(case_id: &str) -> String {
+    case_id.replace(['/', '='], "_").replace(',', "__")
+}

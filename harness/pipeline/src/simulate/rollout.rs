@@ -1,0 +1,203 @@
+//! The rollout of a case: the object released at the first pose with the
+//! metric re-solved at every simulated pose (the finger wrenches follow the
+//! motion), compared with the zero crossing of `eta` along the motion.
+
+use grasp_metric::{MetricSettings, MetricSolver, MetricStatus, Pitch};
+use grasp_scene::{compile_pose, Case, CaseResult, MotionPose, SceneModel};
+use grasp_sim::{rollout, RolloutSettings, RolloutSpec, SimSettings, TaskScrew, Verdict, VerdictKind};
+use schemars::JsonSchema;
+use serde::Serialize;
+
+use super::check_record;
+use super::mapping::{task_world, SimScene};
+use crate::error::PipelineError;
+
+/// The contact tolerance of the problems re-solved at the simulated poses of
+/// a rollout, m: rapier's soft contacts rest up to about a millimetre inside
+/// a support, which the scenario's own tolerance (1 µm by default) would
+/// reject as a penetration.
+const ROLLOUT_CONTACT_TOLERANCE_M: f64 = 2e-3;
+
+/// The status of a case's rollout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum RolloutStatus {
+    /// Not run (turned off, or the case's motion cannot be compared with a rollout: `reason` says why).
+    NotRun,
+    /// The simulated stop agrees with the zero crossing of `eta`.
+    Pass,
+    /// It does not, or the rollout could not run (`reason`).
+    Fail,
+    /// A documented disagreement of the model with the physics.
+    ModelDisagrees,
+}
+
+/// A case's rollout in `results.json`.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct RolloutEntry {
+    /// What it found.
+    pub status: RolloutStatus,
+    /// Why it did not run (or could not).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The rollout's figures, when it ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub report: Option<Box<RolloutDetails>>,
+}
+
+impl RolloutEntry {
+    fn not_run(reason: impl Into<String>) -> Self {
+        Self { status: RolloutStatus::NotRun, reason: Some(reason.into()), report: None }
+    }
+
+    /// The rollout's verdict, when it ran.
+    #[must_use]
+    pub fn verdict(&self) -> Option<&Verdict> {
+        self.report.as_ref().map(|r| &r.report.verdict)
+    }
+}
+
+/// A rollout's figures.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct RolloutDetails {
+    /// grasp-sim's report.
+    #[serde(flatten)]
+    pub report: grasp_sim::RolloutReport,
+    /// The contact tolerance of the re-solved problems, m.
+    pub contact_tolerance_m: f64,
+    /// The last pose that could not be compiled, when the rollout ended on one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compile_error: Option<String>,
+}
+
+/// What the rollout adds to the case's check.
+pub(crate) struct RolloutCheck {
+    pub entry: RolloutEntry,
+    pub record: Option<grasp_record::SimCheckRecord>,
+    /// Its verdict is not acceptable.
+    pub fails_run: bool,
+    /// Its verdict is an acceptable non-pass.
+    pub documented: bool,
+}
+
+/// Why a case's rollout cannot be compared with the metric, or `None` when it can.
+fn rollout_obstacle(model: &SceneModel, task: &TaskScrew, result: &CaseResult) -> Option<String> {
+    let [seg] = model.segments.as_slice() else {
+        return Some(format!("the motion has {} segments; a rollout follows one constant screw", model.segments.len()));
+    };
+    let dir = seg.twist.direction.into_inner() * seg.magnitude.signum();
+    let same_coordinate = match (task.pitch_m, seg.twist.pitch) {
+        (None, Pitch::Finite(h)) => h == 0.0,
+        (Some(h), Pitch::Infinite) => h == 0.0,
+        _ => false,
+    };
+    if !same_coordinate || (task.direction - dir).norm() > 1e-9 {
+        return Some(
+            "the task's coordinate is not the motion's (the task screw does not drive the object along the scenario's motion), \
+             so the zero crossing of eta along the motion is no stop of a motion along the task"
+                .into(),
+        );
+    }
+    if result.poses.first().is_none_or(|p| p.solution.status != MetricStatus::Optimal) {
+        return Some("the first pose is not optimal".into());
+    }
+    if result.global.zero_crossing_s.is_none() {
+        return Some("eta does not cross zero along the motion: there is no predicted stop to compare with (the per-pose checks cover the motion)".into());
+    }
+    None
+}
+
+/// The rollout of a case.
+pub(crate) fn check(
+    enabled: bool,
+    scene: &SimScene<'_>,
+    case: &Case,
+    result: &CaseResult,
+    motion: &[MotionPose],
+    settings: &SimSettings,
+    expected: Option<VerdictKind>,
+) -> Result<RolloutCheck, PipelineError> {
+    let not_run = |reason: &str| RolloutCheck {
+        entry: RolloutEntry::not_run(reason),
+        record: None,
+        fails_run: false,
+        documented: false,
+    };
+    let model = scene.model;
+    if !enabled {
+        return Ok(not_run("validation.rollout = false"));
+    }
+    let (Some(first), Some(start)) = (result.poses.first(), motion.first()) else {
+        return Ok(not_run("no poses"));
+    };
+    let task = task_world(&first.problem.task, &start.world_from_body)?;
+    if let Some(reason) = rollout_obstacle(model, &task, result) {
+        return Ok(not_run(&reason));
+    }
+    let task_model = &model.tasks[case.task];
+    let spec = RolloutSpec {
+        object: scene.object(start.world_from_body),
+        supports: scene.supports(&start.world_from_body),
+        task,
+        s_start: start.s,
+        predicted_stop_s: result.global.zero_crossing_s,
+        expected,
+    };
+    let rs = RolloutSettings {
+        gravity_world: model.gravity_mps2,
+        tolerances: settings.tolerances,
+        ..RolloutSettings::default()
+    };
+    let mut solver = MetricSolver::new(MetricSettings::default())?;
+    let pose0 = start.world_from_body;
+    // rapier's contacts rest slightly inside the ground: find the environment
+    // contacts of the simulated pose within a simulation-sized tolerance
+    let mut rollout_model = model.clone();
+    rollout_model.contact_tolerance_m = model.contact_tolerance_m.max(ROLLOUT_CONTACT_TOLERANCE_M);
+    let mut compile_error = None;
+    let report = rollout(&spec, &rs, |pose, _coordinate| {
+        let s = spec.s_start + spec.task.displacement(&pose0, pose);
+        let mp = MotionPose { index: 0, s, segment: 0, world_from_body: *pose };
+        let problem = match compile_pose(&rollout_model, task_model, &mp) {
+            Ok(p) => p,
+            Err(e) => {
+                compile_error = Some(format!("{}: {}", e.field, e.message));
+                return None;
+            }
+        };
+        let solution = solver.solve(&problem).ok()?;
+        solution.eta?;
+        Some(scene.loads(&problem, &solution, 0, pose))
+    });
+    Ok(match report {
+        Ok(mut r) => {
+            let trajectory = std::mem::take(&mut r.trajectory);
+            let kind = r.verdict.kind;
+            let as_expected = r.verdict.as_expected;
+            let status = match kind {
+                VerdictKind::Pass => RolloutStatus::Pass,
+                VerdictKind::Fail => RolloutStatus::Fail,
+                VerdictKind::ModelDisagrees => RolloutStatus::ModelDisagrees,
+            };
+            let details =
+                RolloutDetails { report: r, contact_tolerance_m: rollout_model.contact_tolerance_m, compile_error };
+            let record = check_record(None, &trajectory, &details.report.verdict, &details);
+            RolloutCheck {
+                entry: RolloutEntry { status, reason: None, report: Some(Box::new(details)) },
+                record: Some(record),
+                fails_run: !as_expected,
+                documented: as_expected && kind != VerdictKind::Pass,
+            }
+        }
+        Err(e) => RolloutCheck {
+            entry: RolloutEntry {
+                status: RolloutStatus::Fail,
+                reason: Some(format!("the rollout could not run: {e}")),
+                report: None,
+            },
+            record: None,
+            fails_run: true,
+            documented: false,
+        },
+    })
+}
