@@ -1,0 +1,241 @@
+//! A small dense primal-dual interior-point method for the metric's SOCP,
+//! tried before clarabel.
+//!
+//! The metric's problems are tiny (a door handle has 9 variables, a cuboid
+//! 15) and clarabel spends most of a solve on per-iteration bookkeeping and a
+//! sparse factorisation of a 20-40 row KKT system. This solver uses the
+//! structure the assembly produces instead:
+//!
+//! - the task columns (`eta`) appear only in the equality rows and the
+//!   objective;
+//! - every other column appears in the rows of one contact only (its cone,
+//!   its bounds, its joint torques), so `H = G^T W^-2 G` is block diagonal,
+//!   one small block per contact, and the Newton system reduces to a dense
+//!   system of `p + n_task` rows, `p` being the (projected) equality rows.
+//!
+//! It is Mehrotra's predictor-corrector with Nesterov-Todd scaling, started as
+//! CVXOPT's `conelp` starts (least-squares points shifted into the cone), with
+//! one step of iterative refinement of the combined direction once the
+//! relative gap is below [`REFINE_BELOW`], and without a homogeneous
+//! embedding: it cannot certify infeasibility or unboundedness. So it is only
+//! trusted with a certificate: it returns a point only when the
+//! primal residual, the dual residual and the duality gap are all within the
+//! tolerance, with `s` and `z` strictly inside their cones. Anything else (a
+//! structure it does not handle, no convergence, a singular system) returns
+//! `None`, and the caller hands the same problem to clarabel, which decides
+//! every other outcome.
+//!
+//! One concept per file: `problem` (the cone program and its products),
+//! `structure` (cones and the block structure of `H`), `scaling`
+//! (Nesterov-Todd scaling), `cones` (cone algebra: Jordan product, step
+//! length, initial shift), `dense` (fixed-size Cholesky and LU), `kkt`
+//! (the factorised Newton system); this file holds the iteration loop and
+//! the entry point [`solve`].
+
+mod cones;
+mod dense;
+mod kkt;
+mod problem;
+mod scaling;
+mod structure;
+
+pub(crate) use problem::ConeProblem;
+
+use cones::{jordan, jordan_div, max_step, shift_into_cone, soc_norm};
+use kkt::{Kkt, MAX_B};
+use scaling::Scaling;
+use structure::Structure;
+
+/// An optimal primal point with its certificate checked.
+pub(crate) struct Certified {
+    pub(crate) x: Vec<f64>,
+    pub(crate) iterations: u32,
+}
+
+/// `x > 0`, false for NaN.
+#[inline]
+fn is_positive(x: f64) -> bool {
+    x > 0.0
+}
+
+#[inline]
+fn amax(v: &[f64]) -> f64 {
+    v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+#[inline]
+fn dot(u: &[f64], v: &[f64]) -> f64 {
+    u.iter().zip(v).map(|(a, b)| a * b).sum()
+}
+
+/// The relative gap below which the combined direction gets a refinement step.
+const REFINE_BELOW: f64 = 1e-6;
+
+/// Solves with at most `max_iter` iterations to the tolerance `tol`
+/// (feasibility and gap, as clarabel's `tol_feas` and `tol_gap_*`).
+/// `Err` holds the iterations spent before the method declined.
+pub(crate) fn solve(p: &ConeProblem, tol: f64, max_iter: u32) -> Result<Certified, u32> {
+    let Some(st) = Structure::new(p) else {
+        return Err(0);
+    };
+    let mut spent = 0;
+    let certified = match st.blocks.iter().map(Vec::len).max().unwrap_or(0) {
+        0..=4 => solve_with::<4>(p, &st, tol, max_iter, &mut spent),
+        5..=MAX_B => solve_with::<MAX_B>(p, &st, tol, max_iter, &mut spent),
+        _ => None,
+    };
+    certified.ok_or(spent)
+}
+
+fn solve_with<const B: usize>(
+    p: &ConeProblem,
+    st: &Structure,
+    tol: f64,
+    max_iter: u32,
+    spent: &mut u32,
+) -> Option<Certified> {
+    let (n, n_eq, m) = (p.n, p.p(), p.m());
+    let mut scaling = Scaling::identity(st, m);
+    let mut kkt = Kkt::<B>::new(p, st)?;
+    if !kkt.factor(p, st, &scaling) {
+        return None;
+    }
+    // Every work vector in one allocation.
+    let sizes = [n, n_eq, m, m, n, n_eq, m, n, n, n_eq, m, n, n_eq, m, m, n, n_eq, m, m, m, m, m, m, m, m, n, n_eq];
+    let mut pool = vec![0.0; sizes.iter().sum()];
+    let mut slices: Vec<&mut [f64]> = Vec::with_capacity(sizes.len());
+    let mut rest: &mut [f64] = &mut pool;
+    for len in sizes {
+        let (head, tail) = rest.split_at_mut(len);
+        slices.push(head);
+        rest = tail;
+    }
+    let Ok(
+        [x, y, s, z, tx, ty, tz, zeros_n, neg_c, zeros_p, zeros_m, r_x, r_y, r_z, lambda, dx, dy, dz, ds, ds_a, dz_a, l_rs, bz, t1, t2, neg_rx, neg_ry],
+    ) = <[&mut [f64]; 27]>::try_from(slices)
+    else {
+        return None;
+    };
+    // Start: the least-squares points of CVXOPT's conelp, with W = I.
+    kkt.solve_refined(p, st, &scaling, (zeros_n, &p.b, &p.h), (x, ty, tz), false);
+    for (si, zi) in s.iter_mut().zip(tz.iter()) {
+        *si = -zi;
+    }
+    shift_into_cone(st, s);
+    for (nc, c) in neg_c.iter_mut().zip(&p.c) {
+        *nc = -c;
+    }
+    kkt.solve_refined(p, st, &scaling, (neg_c, zeros_p, zeros_m), (tx, y, z), false);
+    shift_into_cone(st, z);
+
+    let norm_bh = amax(&p.b).max(amax(&p.h));
+    let norm_c = amax(&p.c);
+    let degree = st.cones.len() as f64;
+    for it in 0..max_iter {
+        *spent = it;
+        // Residuals: r_x = c + A^T y + G^T z, r_y = A x - b, r_z = G x + s - h.
+        r_x.copy_from_slice(&p.c);
+        p.at_mul_add(y, r_x);
+        p.gt_mul_add(z, r_x);
+        p.a_mul(x, r_y);
+        for (r, b) in r_y.iter_mut().zip(&p.b) {
+            *r -= b;
+        }
+        p.g_mul(x, r_z);
+        for ((r, si), hi) in r_z.iter_mut().zip(s.iter()).zip(&p.h) {
+            *r += si - hi;
+        }
+        let pcost = dot(&p.c, x);
+        let dcost = -dot(&p.b, y) - dot(&p.h, z);
+        let gap = dot(s, z);
+        let primal_ok = amax(r_y).max(amax(r_z)) <= tol * (1.0 + norm_bh + amax(x) + amax(s));
+        let dual_ok = amax(r_x) <= tol * (1.0 + norm_c + amax(y) + amax(z));
+        let cost_scale = pcost.abs().min(dcost.abs()).max(1.0);
+        let gap_ok = (pcost - dcost).abs() <= tol * cost_scale && gap <= tol * cost_scale;
+        if primal_ok && dual_ok && gap_ok {
+            // The certificate: s and z strictly inside their cones, everything finite.
+            let inside = st.cones.iter().all(|c| {
+                let r = c.start..c.start + c.dim;
+                if c.soc {
+                    soc_norm(&s[r.clone()]).is_some() && soc_norm(&z[r]).is_some()
+                } else {
+                    s[c.start] > 0.0 && z[c.start] > 0.0
+                }
+            });
+            return (inside && x.iter().all(|v| v.is_finite())).then_some(Certified { x: x.to_vec(), iterations: it });
+        }
+        if !gap.is_finite() || amax(x) > 1e12 || amax(z) > 1e12 {
+            return None;
+        }
+        if !scaling.update(st, s, z) || !kkt.factor(p, st, &scaling) {
+            return None;
+        }
+        scaling.apply(st, z, lambda, false);
+        let mu = gap / degree;
+        // Refine the combined direction once the iterates near the boundary.
+        let refine = gap <= REFINE_BELOW * cost_scale;
+        for (d, r) in neg_rx.iter_mut().zip(r_x.iter()) {
+            *d = -r;
+        }
+        for (d, r) in neg_ry.iter_mut().zip(r_y.iter()) {
+            *d = -r;
+        }
+
+        // Affine direction: r_s = -lambda o lambda, so lambda \ r_s = -lambda,
+        // and bz = -r_z - W (lambda \ r_s) = -r_z + s.
+        for ((b, r), si) in bz.iter_mut().zip(r_z.iter()).zip(s.iter()) {
+            *b = -r + si;
+        }
+        kkt.solve_refined(p, st, &scaling, (neg_rx, neg_ry, bz), (dx, dy, dz_a), false);
+        // ds = W (lambda \ r_s - W dz) = -s - W^2 dz.
+        scaling.apply2(st, dz_a, t1, t2, false);
+        for ((d, si), w2) in ds_a.iter_mut().zip(s.iter()).zip(t2.iter()) {
+            *d = -si - w2;
+        }
+        let alpha_aff = max_step(st, s, ds_a).min(max_step(st, z, dz_a)).min(1.0);
+        let sigma = (1.0 - alpha_aff).powi(3);
+
+        // Combined: r_s = -lambda o lambda - (W^-1 ds_a) o (W dz_a) + sigma mu e.
+        scaling.apply(st, ds_a, t1, true);
+        scaling.apply(st, dz_a, t2, false);
+        jordan(st, t1, t2, l_rs);
+        jordan(st, lambda, lambda, t1);
+        for (r, ll) in l_rs.iter_mut().zip(t1.iter()) {
+            *r = -ll - *r;
+        }
+        for c in &st.cones {
+            l_rs[c.start] += sigma * mu;
+        }
+        if !jordan_div(st, lambda, l_rs) {
+            return None;
+        }
+        scaling.apply(st, l_rs, t1, false);
+        for ((b, r), w) in bz.iter_mut().zip(r_z.iter()).zip(t1.iter()) {
+            *b = -r - w;
+        }
+        kkt.solve_refined(p, st, &scaling, (neg_rx, neg_ry, bz), (dx, dy, dz), refine);
+        // ds = W (lambda \ r_s - W dz).
+        scaling.apply(st, dz, t1, false);
+        for (t, l) in t1.iter_mut().zip(l_rs.iter()) {
+            *t = l - *t;
+        }
+        scaling.apply(st, t1, ds, false);
+        let alpha = (0.99 * max_step(st, s, ds).min(max_step(st, z, dz))).min(1.0);
+        if !is_positive(alpha - 1e-10) {
+            return None;
+        }
+        for (v, d) in x.iter_mut().zip(dx.iter()) {
+            *v += alpha * d;
+        }
+        for (v, d) in y.iter_mut().zip(dy.iter()) {
+            *v += alpha * d;
+        }
+        for (v, d) in s.iter_mut().zip(ds.iter()) {
+            *v += alpha * d;
+        }
+        for (v, d) in z.iter_mut().zip(dz.iter()) {
+            *v += alpha * d;
+        }
+    }
+    None
+}
