@@ -29,7 +29,8 @@
 //! `structure` (cones and the block structure of `H`), `scaling`
 //! (Nesterov-Todd scaling), `cones` (cone algebra: Jordan product, step
 //! length, initial shift), `dense` (fixed-size Cholesky and LU), `kkt`
-//! (the factorised Newton system); this file holds the iteration loop and
+//! (the factorised Newton system), `workspace` (the loop's named work
+//! vectors); this file holds the iteration loop and
 //! the entry point [`solve`].
 
 mod cones;
@@ -38,6 +39,7 @@ mod kkt;
 mod problem;
 mod scaling;
 mod structure;
+mod workspace;
 
 pub(crate) use problem::ConeProblem;
 
@@ -45,6 +47,7 @@ use cones::{jordan, jordan_div, max_step, shift_into_cone, soc_norm};
 use kkt::{Kkt, MAX_B};
 use scaling::Scaling;
 use structure::Structure;
+use workspace::Workspace;
 
 /// An optimal primal point with its certificate checked.
 pub(crate) struct Certified {
@@ -100,22 +103,37 @@ fn solve_with<const B: usize>(
     if !kkt.factor(p, st, &scaling) {
         return None;
     }
-    // Every work vector in one allocation.
-    let sizes = [n, n_eq, m, m, n, n_eq, m, n, n, n_eq, m, n, n_eq, m, m, n, n_eq, m, m, m, m, m, m, m, m, n, n_eq];
-    let mut pool = vec![0.0; sizes.iter().sum()];
-    let mut slices: Vec<&mut [f64]> = Vec::with_capacity(sizes.len());
-    let mut rest: &mut [f64] = &mut pool;
-    for len in sizes {
-        let (head, tail) = rest.split_at_mut(len);
-        slices.push(head);
-        rest = tail;
-    }
-    let Ok(
-        [x, y, s, z, tx, ty, tz, zeros_n, neg_c, zeros_p, zeros_m, r_x, r_y, r_z, lambda, dx, dy, dz, ds, ds_a, dz_a, l_rs, bz, t1, t2, neg_rx, neg_ry],
-    ) = <[&mut [f64]; 27]>::try_from(slices)
-    else {
-        return None;
-    };
+    // Every work vector in one allocation, by name.
+    let mut pool = Vec::new();
+    let Workspace {
+        x,
+        y,
+        s,
+        z,
+        tx,
+        ty,
+        tz,
+        zeros_n,
+        zeros_p,
+        zeros_m,
+        neg_c,
+        r_x,
+        r_y,
+        r_z,
+        neg_rx,
+        neg_ry,
+        lambda,
+        dx,
+        dy,
+        dz,
+        ds,
+        ds_a,
+        dz_a,
+        l_rs,
+        bz,
+        t1,
+        t2,
+    } = Workspace::new(&mut pool, n, n_eq, m);
     // Start: the least-squares points of CVXOPT's conelp, with W = I.
     kkt.solve_refined(p, st, &scaling, (zeros_n, &p.b, &p.h), (x, ty, tz), false);
     for (si, zi) in s.iter_mut().zip(tz.iter()) {
