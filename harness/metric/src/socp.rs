@@ -42,7 +42,7 @@ use std::time::Instant;
 
 use crate::contact::{Component, Contact, ContactModel};
 use crate::error::MetricError;
-use crate::ipm;
+use crate::ipm::{self, DenseOutcome};
 use crate::problem::GraspProblem;
 use crate::screw::wrench_adjoint;
 use crate::settings::MetricSettings;
@@ -541,8 +541,11 @@ impl MetricSolver {
         let mut declined_after = 0;
         if self.settings.dense_ipm {
             match ipm::solve(&dense_problem(&assembled), self.settings.tolerance, DENSE_MAX_ITER) {
-                Ok(c) => return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations, SolverUsed::DenseIpm)),
-                Err(spent) => declined_after = spent,
+                DenseOutcome::Certified(c) => {
+                    return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations, SolverUsed::DenseIpm))
+                }
+                // Whatever the reason, clarabel decides; the iterations spent count.
+                DenseOutcome::Declined { iterations, .. } => declined_after = iterations,
             }
         }
         let (status, x, mut iterations) = self.run_main(&assembled)?;

@@ -18,12 +18,13 @@
 //! one step of iterative refinement of the combined direction once the
 //! relative gap is below [`REFINE_BELOW`], and without a homogeneous
 //! embedding: it cannot certify infeasibility or unboundedness. So it is only
-//! trusted with a certificate: it returns a point only when the
-//! primal residual, the dual residual and the duality gap are all within the
-//! tolerance, with `s` and `z` strictly inside their cones. Anything else (a
-//! structure it does not handle, no convergence, a singular system) returns
-//! `None`, and the caller hands the same problem to clarabel, which decides
-//! every other outcome.
+//! trusted with a certificate: it returns [`DenseOutcome::Certified`] only
+//! when the primal residual, the dual residual and the duality gap are all
+//! within the tolerance, with `s` and `z` strictly inside their cones.
+//! Anything else (a structure it does not handle, no convergence, a singular
+//! system: see [`DeclineReason`]) is [`DenseOutcome::Declined`], with the
+//! iterations spent, and the caller hands the same problem to clarabel, which
+//! decides every other outcome.
 //!
 //! One concept per file: `problem` (the cone program and its products),
 //! `structure` (cones and the block structure of `H`), `scaling`
@@ -55,6 +56,44 @@ pub(crate) struct Certified {
     pub(crate) iterations: u32,
 }
 
+/// How a dense solve ended: a certified optimum, or declined (the caller
+/// hands the problem to clarabel) after some iterations.
+pub(crate) enum DenseOutcome {
+    Certified(Certified),
+    Declined {
+        /// Iterations completed before the method gave up (0 when it never
+        /// started; `max_iter - 1` when it ran out, as the loop counts them).
+        iterations: u32,
+        /// Why; the caller needs only the iterations, the reason is for
+        /// diagnosis (and the tests).
+        #[cfg_attr(not(test), allow(dead_code))]
+        why: DeclineReason,
+    },
+}
+
+/// Why the dense method declined a problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum DeclineReason {
+    /// Not the block structure the method relies on (see `Structure::new`).
+    StructureNotTaken,
+    /// A block of `H`, a cone or the reduced system larger than the fixed
+    /// sizes of the Newton system.
+    TooLarge,
+    /// A block of `H` or the reduced system was numerically singular.
+    SingularSystem,
+    /// `s`, `z` or the scaled point `lambda` left the interior of the cone.
+    LeftCone,
+    /// The gap became non-finite or the iterates grew beyond `1e12`.
+    Diverged,
+    /// The step length fell below `1e-10`.
+    Stalled,
+    /// The tolerance was met, but `s` or `z` was not strictly inside its
+    /// cone, or `x` was not finite: no certificate.
+    NotCertified,
+    /// `max_iter` iterations without meeting the tolerance.
+    NotConverged,
+}
+
 /// `x > 0`, false for NaN.
 #[inline]
 fn is_positive(x: f64) -> bool {
@@ -76,32 +115,30 @@ const REFINE_BELOW: f64 = 1e-6;
 
 /// Solves with at most `max_iter` iterations to the tolerance `tol`
 /// (feasibility and gap, as clarabel's `tol_feas` and `tol_gap_*`).
-/// `Err` holds the iterations spent before the method declined.
-pub(crate) fn solve(p: &ConeProblem, tol: f64, max_iter: u32) -> Result<Certified, u32> {
+pub(crate) fn solve(p: &ConeProblem, tol: f64, max_iter: u32) -> DenseOutcome {
     let Some(st) = Structure::new(p) else {
-        return Err(0);
+        return declined(0, DeclineReason::StructureNotTaken);
     };
-    let mut spent = 0;
-    let certified = match st.blocks.iter().map(Vec::len).max().unwrap_or(0) {
-        0..=4 => solve_with::<4>(p, &st, tol, max_iter, &mut spent),
-        5..=MAX_B => solve_with::<MAX_B>(p, &st, tol, max_iter, &mut spent),
-        _ => None,
-    };
-    certified.ok_or(spent)
+    match st.blocks.iter().map(Vec::len).max().unwrap_or(0) {
+        0..=4 => solve_with::<4>(p, &st, tol, max_iter),
+        5..=MAX_B => solve_with::<MAX_B>(p, &st, tol, max_iter),
+        _ => declined(0, DeclineReason::TooLarge),
+    }
 }
 
-fn solve_with<const B: usize>(
-    p: &ConeProblem,
-    st: &Structure,
-    tol: f64,
-    max_iter: u32,
-    spent: &mut u32,
-) -> Option<Certified> {
+fn declined(iterations: u32, why: DeclineReason) -> DenseOutcome {
+    DenseOutcome::Declined { iterations, why }
+}
+
+/// The iteration loop with blocks of `H` padded to `B x B`.
+fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_iter: u32) -> DenseOutcome {
     let (n, n_eq, m) = (p.n, p.p(), p.m());
     let mut scaling = Scaling::identity(st, m);
-    let mut kkt = Kkt::<B>::new(p, st)?;
+    let Some(mut kkt) = Kkt::<B>::new(p, st) else {
+        return declined(0, DeclineReason::TooLarge);
+    };
     if !kkt.factor(p, st, &scaling) {
-        return None;
+        return declined(0, DeclineReason::SingularSystem);
     }
     // Every work vector in one allocation, by name.
     let mut pool = Vec::new();
@@ -150,7 +187,6 @@ fn solve_with<const B: usize>(
     let norm_c = amax(&p.c);
     let degree = st.cones.len() as f64;
     for it in 0..max_iter {
-        *spent = it;
         // Residuals: r_x = c + A^T y + G^T z, r_y = A x - b, r_z = G x + s - h.
         r_x.copy_from_slice(&p.c);
         p.at_mul_add(y, r_x);
@@ -180,13 +216,19 @@ fn solve_with<const B: usize>(
                     s[c.start] > 0.0 && z[c.start] > 0.0
                 }
             });
-            return (inside && x.iter().all(|v| v.is_finite())).then_some(Certified { x: x.to_vec(), iterations: it });
+            if !(inside && x.iter().all(|v| v.is_finite())) {
+                return declined(it, DeclineReason::NotCertified);
+            }
+            return DenseOutcome::Certified(Certified { x: x.to_vec(), iterations: it });
         }
         if !gap.is_finite() || amax(x) > 1e12 || amax(z) > 1e12 {
-            return None;
+            return declined(it, DeclineReason::Diverged);
         }
-        if !scaling.update(st, s, z) || !kkt.factor(p, st, &scaling) {
-            return None;
+        if !scaling.update(st, s, z) {
+            return declined(it, DeclineReason::LeftCone);
+        }
+        if !kkt.factor(p, st, &scaling) {
+            return declined(it, DeclineReason::SingularSystem);
         }
         scaling.apply(st, z, lambda, false);
         let mu = gap / degree;
@@ -225,7 +267,7 @@ fn solve_with<const B: usize>(
             l_rs[c.start] += sigma * mu;
         }
         if !jordan_div(st, lambda, l_rs) {
-            return None;
+            return declined(it, DeclineReason::LeftCone);
         }
         scaling.apply(st, l_rs, t1, false);
         for ((b, r), w) in bz.iter_mut().zip(r_z.iter()).zip(t1.iter()) {
@@ -240,7 +282,7 @@ fn solve_with<const B: usize>(
         scaling.apply(st, t1, ds, false);
         let alpha = (0.99 * max_step(st, s, ds).min(max_step(st, z, dz))).min(1.0);
         if !is_positive(alpha - 1e-10) {
-            return None;
+            return declined(it, DeclineReason::Stalled);
         }
         for (v, d) in x.iter_mut().zip(dx.iter()) {
             *v += alpha * d;
@@ -255,5 +297,57 @@ fn solve_with<const B: usize>(
             *v += alpha * d;
         }
     }
-    None
+    // As the loop counts: the last iteration's index.
+    declined(max_iter.saturating_sub(1), DeclineReason::NotConverged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `max x_0` subject to `x_0 = x_1` and `x_1 <= 1`: one task column, one
+    /// LP row.
+    fn tiny_lp() -> ConeProblem {
+        ConeProblem {
+            n: 2,
+            c: vec![-1.0, 0.0],
+            a: vec![1.0, -1.0],
+            b: vec![0.0],
+            g_ptr: vec![0, 1],
+            g_col: vec![1],
+            g_val: vec![1.0],
+            h: vec![1.0],
+            n_lp: 1,
+            socs: Vec::new(),
+            n_free: 1,
+        }
+    }
+
+    #[test]
+    fn certifies_a_tiny_lp() {
+        let DenseOutcome::Certified(c) = solve(&tiny_lp(), 1e-8, 40) else {
+            panic!("declined");
+        };
+        assert!((c.x[0] - 1.0).abs() < 1e-6 && (c.x[1] - 1.0).abs() < 1e-6, "{:?}", c.x);
+        assert!(c.iterations > 0);
+    }
+
+    #[test]
+    fn declines_with_the_reason_and_the_iterations() {
+        let reason = |p: &ConeProblem, max_iter| match solve(p, 1e-8, max_iter) {
+            DenseOutcome::Declined { iterations, why } => (iterations, why),
+            DenseOutcome::Certified(_) => panic!("certified"),
+        };
+        // Out of iterations: the loop's count (the last index).
+        assert_eq!(reason(&tiny_lp(), 0), (0, DeclineReason::NotConverged));
+        assert_eq!(reason(&tiny_lp(), 2), (1, DeclineReason::NotConverged));
+        // No equality rows.
+        let mut p = tiny_lp();
+        (p.a, p.b) = (Vec::new(), Vec::new());
+        assert_eq!(reason(&p, 40), (0, DeclineReason::StructureNotTaken));
+        // A variable in no cone row that is not a task column.
+        let mut p = tiny_lp();
+        p.n_free = 0;
+        assert_eq!(reason(&p, 40), (0, DeclineReason::StructureNotTaken));
+    }
 }
