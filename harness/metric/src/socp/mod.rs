@@ -37,6 +37,9 @@
 //! components and projected row count), only the values of `A` and `b` are
 //! updated (clarabel's data-update API) and the symbolic factorisation is kept.
 
+mod layout;
+mod span;
+
 use std::cell::OnceCell;
 use std::time::Instant;
 
@@ -48,127 +51,11 @@ use crate::screw::wrench_adjoint;
 use crate::settings::MetricSettings;
 use crate::solution::{ContactWrench, JointTorques, MetricStatus, Solution, SolverUsed};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus, SupportedConeT, ZeroConeT,
-};
-use nalgebra::{DMatrix, DVector, Matrix6, SymmetricEigen, Vector6};
+use clarabel::solver::{DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
-/// How one wrench component of one contact enters the SOCP.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Slot {
-    /// Always zero in this model.
-    Zero,
-    /// An SOCP variable in this column.
-    Var(usize),
-    /// Held at the value the contact's model gives (see [`held_value`]); the
-    /// value is data, not structure.
-    Held,
-    /// Eliminated free component: index into the free list.
-    Free(usize),
-}
-
-/// The structure of the SOCP: equal structures share a sparsity pattern.
-#[derive(Clone, Debug, PartialEq)]
-struct Layout {
-    /// Task columns (1 for the metric: `eta`).
-    n_task: usize,
-    /// Per contact (fingers then environment) and component.
-    slots: Vec<[Slot; 6]>,
-    /// `(contact, component)` of each eliminated free component.
-    free: Vec<(usize, usize)>,
-    n_vars: usize,
-    n_eq: usize,
-    n_nonneg: usize,
-    socs: Vec<usize>,
-    /// `(finger, joints, finite upper bound per joint, finite lower bound per joint)`.
-    manipulators: Vec<(usize, Vec<bool>, Vec<bool>)>,
-}
-
-impl Layout {
-    fn new(problem: &GraspProblem, n_task: usize) -> Self {
-        let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
-        let with_manipulator: Vec<usize> = problem.manipulators.iter().map(|m| m.finger).collect();
-        let mut n_vars = n_task; // eta (or the task coefficients)
-        let mut slots = Vec::with_capacity(contacts.len());
-        let mut free = Vec::new();
-        let mut n_nonneg = 0;
-        let mut socs = Vec::new();
-        for (ci, c) in contacts.iter().enumerate() {
-            let mut s = [Slot::Zero; 6];
-            let mut var = |k: usize, s: &mut [Slot; 6]| {
-                s[k] = Slot::Var(n_vars);
-                n_vars += 1;
-            };
-            let fn_bounds = usize::from(c.fn_min_n.is_some()) + usize::from(c.fn_max_n.is_some());
-            match &c.model {
-                ContactModel::Sfce(_) => {
-                    for k in [0, 1, 2, 5] {
-                        var(k, &mut s);
-                    }
-                    socs.push(4);
-                    n_nonneg += fn_bounds;
-                }
-                ContactModel::Pcwf(_) => {
-                    for k in [0, 1, 2] {
-                        var(k, &mut s);
-                    }
-                    socs.push(3);
-                    n_nonneg += fn_bounds;
-                }
-                ContactModel::Frictionless => {
-                    var(2, &mut s);
-                    n_nonneg += 1 + fn_bounds;
-                }
-                ContactModel::Fixed(components) => {
-                    let pinned = with_manipulator.contains(&ci);
-                    for (k, comp) in components.iter().enumerate() {
-                        match *comp {
-                            Component::Value(_) => s[k] = Slot::Held,
-                            Component::Boxed { min, max } => {
-                                var(k, &mut s);
-                                n_nonneg += usize::from(min.is_finite()) + usize::from(max.is_finite());
-                            }
-                            Component::Free if pinned || (k == 2 && fn_bounds > 0) => var(k, &mut s),
-                            Component::Free => {
-                                s[k] = Slot::Free(free.len());
-                                free.push((ci, k));
-                            }
-                        }
-                    }
-                    n_nonneg += fn_bounds;
-                }
-            }
-            slots.push(s);
-        }
-        let manipulators = problem
-            .manipulators
-            .iter()
-            .map(|m| {
-                let hi: Vec<bool> = m.torque_max_nm.iter().map(|v| v.is_finite()).collect();
-                let lo: Vec<bool> = m.torque_min_nm.iter().map(|v| v.is_finite()).collect();
-                n_nonneg += hi.iter().chain(lo.iter()).filter(|b| **b).count();
-                (m.finger, hi, lo)
-            })
-            .collect();
-        Self { n_task, slots, free, n_vars, n_eq: 6, n_nonneg, socs, manipulators }
-    }
-
-    fn n_rows(&self) -> usize {
-        self.n_eq + self.n_nonneg + self.socs.iter().sum::<usize>()
-    }
-
-    fn cones(&self) -> Vec<SupportedConeT<f64>> {
-        let mut cones = Vec::with_capacity(2 + self.socs.len());
-        if self.n_eq > 0 {
-            cones.push(ZeroConeT(self.n_eq));
-        }
-        if self.n_nonneg > 0 {
-            cones.push(NonnegativeConeT(self.n_nonneg));
-        }
-        cones.extend(self.socs.iter().map(|d| SecondOrderConeT(*d)));
-        cones
-    }
-}
+use layout::{held_value, Layout, Slot};
+use span::{free_matrix, FreeSpan};
 
 /// What is maximised: `objective . c` over wrenches `sum_j c_j basis_j`
 /// that the grasp can produce. The metric is one basis wrench (the task's
@@ -424,62 +311,9 @@ fn assemble(
     })
 }
 
-/// The value a `fixed` support holds component `k` at.
-fn held_value(c: &Contact, k: usize) -> f64 {
-    match c.model {
-        ContactModel::Fixed(comps) => match comps[k] {
-            Component::Value(v) => v,
-            _ => unreachable!("component {k} of {} is not held", c.name),
-        },
-        _ => unreachable!("{} is not a fixed support", c.name),
-    }
-}
-
-/// The span of the eliminated free support components: their columns `F`,
-/// the projection `P` onto the complement of `span(F)` (one row per
-/// remaining equality), and the pseudo-inverse that recovers them. Kept by
-/// [`MetricSolver`] and recomputed only when `F` changes (for a hinge it never
-/// does along a motion: its frame is fixed in `{b}`).
-#[derive(Clone, Debug)]
-pub(crate) struct FreeSpan {
-    f: DMatrix<f64>,
-    projection: DMatrix<f64>,
-    pinv: DMatrix<f64>,
-}
-
-impl FreeSpan {
-    fn new(f: DMatrix<f64>, rank_tolerance: f64) -> Self {
-        let eig = SymmetricEigen::new(&f * f.transpose());
-        let max = eig.eigenvalues.max().max(1.0);
-        let mut order: Vec<usize> = (0..6).filter(|&i| eig.eigenvalues[i] <= rank_tolerance * max).collect();
-        order.sort_by(|a, b| eig.eigenvalues[*a].total_cmp(&eig.eigenvalues[*b]));
-        let mut projection = DMatrix::zeros(order.len(), 6);
-        for (r, &i) in order.iter().enumerate() {
-            projection.row_mut(r).copy_from(&eig.eigenvectors.column(i).transpose());
-        }
-        let svd = f.clone().svd(true, true);
-        let eps = 1e-12 * svd.singular_values.max().max(1.0);
-        let pinv = svd.pseudo_inverse(eps).unwrap_or_else(|_| DMatrix::zeros(f.ncols(), 6));
-        Self { f, projection, pinv }
-    }
-
-    /// Minimum-norm least-squares coefficients of `r` on the free columns.
-    fn coefficients(&self, r: &Vector6<f64>) -> DVector<f64> {
-        &self.pinv * DVector::from_column_slice(r.as_slice())
-    }
-}
-
 /// A task along the span of free support components.
 struct Unbounded {
     supports: Vec<String>,
-}
-
-fn free_matrix(layout: &Layout, adjoints: &[Matrix6<f64>]) -> DMatrix<f64> {
-    let mut f = DMatrix::zeros(6, layout.free.len());
-    for (j, &(ci, k)) in layout.free.iter().enumerate() {
-        f.column_mut(j).copy_from(&adjoints[ci].column(k));
-    }
-    f
 }
 
 /// Solves the metric SOCP, reusing the solver's structure between calls with
