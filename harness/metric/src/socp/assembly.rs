@@ -1,0 +1,319 @@
+//! The numbers of one SOCP instance: the equilibrium rows (projected off the
+//! free span), the non-negative rows (force bounds, boxes, joint torques) and
+//! the friction cones, as clarabel's `A x + s = b` and, for the dense method,
+//! as its `A x = b, G x + s = h`.
+
+use std::cell::OnceCell;
+
+use crate::contact::{Component, Contact, ContactModel};
+use crate::ipm;
+use crate::problem::GraspProblem;
+use crate::screw::wrench_adjoint;
+use crate::settings::MetricSettings;
+use clarabel::algebra::CscMatrix;
+use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+
+use super::layout::{held_value, Layout, Slot};
+use super::span::{free_matrix, FreeSpan};
+use super::TaskSpec;
+
+/// The numbers of one SOCP instance.
+pub(crate) struct Assembled {
+    pub(super) layout: Layout,
+    /// Adjoint of every contact.
+    pub(super) adjoints: Vec<Matrix6<f64>>,
+    /// `-f_ext - sum of held components`, in `{b}`, unprojected.
+    pub(super) rhs_body: Vector6<f64>,
+    /// Objective weights of the task columns.
+    objective: Vec<f64>,
+    /// The eliminated free components' span, if any.
+    pub(super) span: Option<FreeSpan>,
+    /// `A` as triplets (what the dense method reads) and, built on first use
+    /// (only when clarabel runs), as a CSC matrix.
+    triplets: Triplets,
+    n_rows: usize,
+    csc: OnceCell<CscMatrix<f64>>,
+    /// The right-hand side: `A x + s = b`, `s` in the cones of the layout.
+    pub(super) b: Vec<f64>,
+}
+
+impl Assembled {
+    /// `A` for clarabel.
+    pub(super) fn a(&self) -> &CscMatrix<f64> {
+        self.csc.get_or_init(|| {
+            let t = &self.triplets;
+            CscMatrix::new_from_triplets(
+                self.n_rows,
+                self.layout.n_vars,
+                t.rows.clone(),
+                t.cols.clone(),
+                t.vals.clone(),
+            )
+        })
+    }
+}
+
+/// Triplet collector with a fixed, value-independent order.
+struct Triplets {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+}
+
+impl Triplets {
+    fn push(&mut self, row: usize, col: usize, val: f64) {
+        self.rows.push(row);
+        self.cols.push(col);
+        self.vals.push(val);
+    }
+}
+
+/// Assembles `task` on `problem` (the formulation in the documentation of
+/// [`super`]). The free span is taken from `span_cache` when its columns are
+/// unchanged (the caller stores the instance's span back). `Err` when the
+/// task lies along the free span (unbounded; the supports named), and then
+/// the span stays in the cache.
+pub(super) fn assemble(
+    problem: &GraspProblem,
+    settings: &MetricSettings,
+    task: &TaskSpec,
+    span_cache: &mut Option<FreeSpan>,
+) -> Result<Assembled, Unbounded> {
+    let mut layout = Layout::new(problem, task.basis.len());
+    let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
+    let adjoints: Vec<Matrix6<f64>> = contacts.iter().map(|c| wrench_adjoint(&c.body_from_contact)).collect();
+    // The direction the pre-check tests against the free span: the metric's
+    // unit wrench, or the objective's combination of the basis.
+    let unit: Vector6<f64> = task.basis.iter().zip(&task.objective).map(|(b, d)| b * *d).sum();
+
+    // Projection onto the complement of the free components' span.
+    let span = if layout.free.is_empty() {
+        None
+    } else {
+        let f = free_matrix(&layout, &adjoints);
+        let span = match span_cache.take() {
+            Some(cached) if cached.f == f => cached,
+            _ => FreeSpan::new(f, settings.rank_tolerance),
+        };
+        // The task along the free span: unbounded, name the supports.
+        let pu = &span.projection * DVector::from_column_slice(unit.as_slice());
+        if unit.norm() > 0.0 && pu.norm() <= 1e-9 * unit.norm() {
+            let coeffs = span.coefficients(&unit);
+            let mut names: Vec<String> = Vec::new();
+            for (j, &(ci, _)) in layout.free.iter().enumerate() {
+                if coeffs[j].abs() > 1e-9 && !names.contains(&contacts[ci].name) {
+                    names.push(contacts[ci].name.clone());
+                }
+            }
+            *span_cache = Some(span);
+            return Err(Unbounded { supports: names });
+        }
+        Some(span)
+    };
+    let projection = span.as_ref().map_or_else(|| DMatrix::identity(6, 6), |s| s.projection.clone());
+    layout.n_eq = projection.nrows();
+
+    let mut rhs_body = -problem.external.to_vector();
+    for (ci, s) in layout.slots.iter().enumerate() {
+        for (k, slot) in s.iter().enumerate() {
+            if *slot == Slot::Held {
+                rhs_body -= adjoints[ci].column(k) * held_value(contacts[ci], k);
+            }
+        }
+    }
+
+    let n_rows = layout.n_rows();
+    let capacity = layout.n_eq * layout.n_vars + 2 * n_rows;
+    let mut t = Triplets {
+        rows: Vec::with_capacity(capacity),
+        cols: Vec::with_capacity(capacity),
+        vals: Vec::with_capacity(capacity),
+    };
+    let mut b = vec![0.0; n_rows];
+    let n_eq = layout.n_eq;
+    // Equilibrium rows: P (G x - sum_j basis_j c_j) = P rhs.
+    for (j, basis) in task.basis.iter().enumerate() {
+        let pb = &projection * DVector::from_column_slice(basis.as_slice());
+        for r in 0..n_eq {
+            t.push(r, j, -pb[r]);
+        }
+    }
+    for (ci, s) in layout.slots.iter().enumerate() {
+        // One product per contact: P G_i (n_eq x 6); without free components P = I.
+        let pg: DMatrix<f64> = match &span {
+            Some(sp) => &sp.projection * DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
+            None => DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
+        };
+        for (k, slot) in s.iter().enumerate() {
+            if let Slot::Var(col) = slot {
+                for r in 0..n_eq {
+                    t.push(r, *col, pg[(r, k)]);
+                }
+            }
+        }
+    }
+    let prhs = &projection * DVector::from_column_slice(rhs_body.as_slice());
+    b[..n_eq].copy_from_slice(prhs.as_slice());
+
+    // Non-negative rows: s = b - A x >= 0.
+    let mut row = n_eq;
+    let mut nonneg = |t: &mut Triplets, b: &mut [f64], col: usize, a: f64, rhs: f64| {
+        t.push(row, col, a);
+        b[row] = rhs;
+        row += 1;
+    };
+    for (ci, c) in contacts.iter().enumerate() {
+        let s = &layout.slots[ci];
+        let fn_col = match s[2] {
+            Slot::Var(col) => Some(col),
+            _ => None,
+        };
+        if let ContactModel::Frictionless = c.model {
+            nonneg(&mut t, &mut b, fn_col.expect("frictionless f_n is a variable"), -1.0, 0.0);
+        }
+        if let ContactModel::Fixed(components) = &c.model {
+            for (k, comp) in components.iter().enumerate() {
+                if let (Component::Boxed { min, max }, Slot::Var(col)) = (comp, s[k]) {
+                    if max.is_finite() {
+                        nonneg(&mut t, &mut b, col, 1.0, *max);
+                    }
+                    if min.is_finite() {
+                        nonneg(&mut t, &mut b, col, -1.0, -*min);
+                    }
+                }
+            }
+        }
+        if let Some(max) = c.fn_max_n {
+            nonneg(&mut t, &mut b, fn_col.expect("bounded f_n is a variable"), 1.0, max);
+        }
+        if let Some(min) = c.fn_min_n {
+            nonneg(&mut t, &mut b, fn_col.expect("bounded f_n is a variable"), -1.0, -min);
+        }
+    }
+    // Joint torques: tau_min <= J^T f + g <= tau_max.
+    for m in &problem.manipulators {
+        let s = &layout.slots[m.finger];
+        for q in 0..m.joints() {
+            let mut held = m.gravity_torque_nm[q];
+            for (k, slot) in s.iter().enumerate() {
+                if *slot == Slot::Held {
+                    held += m.jacobian[(k, q)] * held_value(&problem.fingers[m.finger], k);
+                }
+            }
+            for (sign, bound) in [(1.0, m.torque_max_nm[q]), (-1.0, m.torque_min_nm[q])] {
+                if !bound.is_finite() {
+                    continue;
+                }
+                for (k, slot) in s.iter().enumerate() {
+                    if let Slot::Var(col) = slot {
+                        t.push(row, *col, sign * m.jacobian[(k, q)]);
+                    }
+                }
+                b[row] = sign * (bound - held);
+                row += 1;
+            }
+        }
+    }
+    debug_assert_eq!(row, n_eq + layout.n_nonneg);
+    // Second-order cones: (mu f_n, f_t / e_t, f_o / e_o [, m_n / e_n]).
+    for (ci, c) in contacts.iter().enumerate() {
+        let s = &layout.slots[ci];
+        let (fr, comps): (_, &[usize]) = match &c.model {
+            ContactModel::Sfce(fr) => (fr, &[0, 1, 5]),
+            ContactModel::Pcwf(fr) => (fr, &[0, 1]),
+            _ => continue,
+        };
+        let col = |k: usize| match s[k] {
+            Slot::Var(col) => col,
+            _ => unreachable!("frictional components are variables"),
+        };
+        t.push(row, col(2), -fr.mu);
+        row += 1;
+        for &k in comps {
+            let e = match k {
+                0 => fr.e_t,
+                1 => fr.e_o,
+                _ => fr.e_n_m,
+            };
+            t.push(row, col(k), -1.0 / e);
+            row += 1;
+        }
+    }
+    debug_assert_eq!(row, n_rows);
+    Ok(Assembled {
+        layout,
+        adjoints,
+        rhs_body,
+        objective: task.objective.clone(),
+        span,
+        triplets: t,
+        n_rows,
+        csc: OnceCell::new(),
+        b,
+    })
+}
+
+/// A task along the span of free support components.
+pub(super) struct Unbounded {
+    pub(super) supports: Vec<String>,
+}
+
+/// The assembled instance as dense matrices for [`ipm::solve`]: the equality
+/// rows become `A x = b`, the cone rows `G x + s = h`.
+pub(super) fn dense_problem(asm: &Assembled) -> ipm::ConeProblem {
+    let l = &asm.layout;
+    let (n_eq, n) = (l.n_eq, l.n_vars);
+    let m = asm.n_rows - n_eq;
+    let t = &asm.triplets;
+    let mut a = vec![0.0; n_eq * n];
+    // G by rows: count, then fill (duplicates stay separate entries; they add up).
+    let mut ptr = vec![0; m + 1];
+    for (&r, &v) in t.rows.iter().zip(&t.vals) {
+        if r >= n_eq && v != 0.0 {
+            ptr[r - n_eq + 1] += 1;
+        }
+    }
+    for r in 0..m {
+        ptr[r + 1] += ptr[r];
+    }
+    let mut next = ptr.clone();
+    let (mut cols, mut vals) = (vec![0; ptr[m]], vec![0.0; ptr[m]]);
+    for ((&r, &c), &v) in t.rows.iter().zip(&t.cols).zip(&t.vals) {
+        if r < n_eq {
+            a[r * n + c] += v;
+        } else if v != 0.0 {
+            let k = next[r - n_eq];
+            cols[k] = c;
+            vals[k] = v;
+            next[r - n_eq] += 1;
+        }
+    }
+    ipm::ConeProblem {
+        n,
+        c: objective(asm),
+        a,
+        b: asm.b[..n_eq].to_vec(),
+        g_ptr: ptr,
+        g_col: cols,
+        g_val: vals,
+        h: asm.b[n_eq..].to_vec(),
+        n_lp: l.n_nonneg,
+        socs: l.socs.clone(),
+        n_free: l.n_task,
+    }
+}
+
+/// The zero quadratic term, for clarabel.
+pub(super) fn zero_p(asm: &Assembled) -> CscMatrix<f64> {
+    CscMatrix::zeros((asm.layout.n_vars, asm.layout.n_vars))
+}
+
+/// The linear objective, for clarabel and the dense method: the task
+/// columns' weights negated (both minimise).
+pub(super) fn objective(asm: &Assembled) -> Vec<f64> {
+    let mut q = vec![0.0; asm.layout.n_vars];
+    for (qj, dj) in q.iter_mut().zip(&asm.objective) {
+        *qj = -dj;
+    }
+    q
+}
