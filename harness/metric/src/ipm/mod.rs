@@ -26,13 +26,14 @@
 //! iterations spent, and the caller hands the same problem to clarabel, which
 //! decides every other outcome.
 //!
+//! # Files
 //! One concept per file: `problem` (the cone program and its products),
-//! `structure` (cones and the block structure of `H`), `scaling`
-//! (Nesterov-Todd scaling), `cones` (cone algebra: Jordan product, step
-//! length, initial shift), `dense` (fixed-size Cholesky and LU), `kkt`
-//! (the factorised Newton system), `workspace` (the loop's named work
-//! vectors); this file holds the iteration loop and
-//! the entry point [`solve`].
+//! `structure` (the cones and the block structure of `H`), `scaling`
+//! (Nesterov-Todd scaling), `cones` (cone algebra: Jordan product and
+//! division, step length, initial shift), `dense` (fixed-size Cholesky and
+//! LU), `kkt` (the factorised Newton system and its solve with refinement),
+//! `workspace` (the loop's named work vectors). This file holds the entry
+//! point [`solve`], its outcome, and the iteration loop.
 
 mod cones;
 mod dense;
@@ -52,14 +53,18 @@ use workspace::Workspace;
 
 /// An optimal primal point with its certificate checked.
 pub(crate) struct Certified {
+    /// The primal point (the task columns first).
     pub(crate) x: Vec<f64>,
+    /// Iterations (Newton steps) taken to reach it.
     pub(crate) iterations: u32,
 }
 
 /// How a dense solve ended: a certified optimum, or declined (the caller
 /// hands the problem to clarabel) after some iterations.
 pub(crate) enum DenseOutcome {
+    /// The optimum, with its certificate.
     Certified(Certified),
+    /// Not answered: clarabel decides.
     Declined {
         /// Iterations completed before the method gave up (0 when it never
         /// started; `max_iter - 1` when it ran out, as the loop counts them).
@@ -100,11 +105,13 @@ fn is_positive(x: f64) -> bool {
     x > 0.0
 }
 
+/// The largest absolute entry (0 for an empty vector).
 #[inline]
 fn amax(v: &[f64]) -> f64 {
     v.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
 }
 
+/// `u^T v`.
 #[inline]
 fn dot(u: &[f64], v: &[f64]) -> f64 {
     u.iter().zip(v).map(|(a, b)| a * b).sum()
