@@ -241,13 +241,26 @@ pub struct KeyValuePair {
     pub value: String,
 }
 
-/// `foxglove.ModelPrimitive` (never used by the harness; always empty).
+/// `foxglove.ModelPrimitive`: a 3D model file from a URL or embedded data
+/// (the harness writes none; the type is here so that `SceneEntity`'s
+/// schema is Foxglove's, all seven fields required).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ModelPrimitive {
-    /// Pose.
+    /// Origin of the model in the entity's frame.
     pub pose: Pose,
-    /// URL.
+    /// Scale factor along each axis.
+    pub scale: Vector3,
+    /// Colour of the whole model when `override_color` is set.
+    pub color: Color,
+    /// Use `color` instead of the model's own materials.
+    pub override_color: bool,
+    /// URL of the model file (one of `url` and `data` is non-empty).
     pub url: String,
+    /// Media type of `data` (for example `model/gltf-binary`); required when `data` is set.
+    pub media_type: String,
+    /// The embedded model file, base64-encoded (JSON encoding of Foxglove's `bytes`).
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub data: String,
 }
 
 /// `foxglove.SceneEntity`.
