@@ -67,7 +67,7 @@ pub use from_results::{problem_record, scene_record, screw_record, solution_reco
 pub use gws::{gws_scene, write_gws_mcap, GwsSurface, GWS_MCAP_FILE_NAME};
 pub use messages::{NS_PER_POSE, TOPICS};
 pub use model::*;
-pub use read::{read_mcap, read_run, Damage, ReadOutcome};
+pub use read::{read_mcap, read_run, Damage, ReadOutcome, MAX_CHUNK_COMPRESSION_RATIO, MAX_CHUNK_UNCOMPRESSED_BYTES};
 pub use write::{
     case_starts_ns, to_mcap_bytes, wall_clock_metadata, write_mcap, write_run, CHUNK_SIZE_BYTES, MCAP_FILE_NAME,
     METADATA_RUN, METADATA_WALL_CLOCK,

@@ -1,22 +1,29 @@
 //! Reading a log back into a [`RunRecord`], tolerant of damage.
 //!
-//! The file is read front to back with the mcap crate's [`LinearReader`]
-//! (records in file order, chunks whole) and each chunk's records with its
-//! [`ChunkReader`]; the summary is not needed. When the linear reader stops
-//! on an error (a file cut in the middle of a chunk, or damaged bytes), the
-//! records before it are kept, and the record it stopped on is located by
-//! walking the record framing (`opcode: u8, length: u64, body`); if it is a
-//! chunk cut short, its zstd stream is decoded as far as it goes and every
-//! complete message in it is recovered too. The [`Damage`] report says where
-//! the file broke and what the log promised (its `/scenario` message lists
-//! every case's pose and simulation counts) but does not hold.
+//! The file is walked front to back by a small bounds-checked scanner of the
+//! MCAP record framing (`opcode: u8, length: u64, body`), not by the mcap
+//! crate's readers: those trust the lengths in the file (a chunk's
+//! `uncompressed_size` is allocated as is), so one flipped byte could make
+//! them reserve exabytes. Every length is checked against what remains of the
+//! file or chunk before anything is sliced or allocated, a chunk's
+//! decompressed size is capped ([`MAX_CHUNK_UNCOMPRESSED_BYTES`],
+//! [`MAX_CHUNK_COMPRESSION_RATIO`]) and its CRC checked before its records are
+//! used, and the data and summary CRCs are checked too; the summary is
+//! otherwise not needed.
+//!
+//! A record that frames correctly but does not read (a chunk with a bad CRC
+//! or an impossible size) is reported and skipped, and the walk goes on; it
+//! stops where the framing is lost. If the file ends inside a chunk, that
+//! chunk's zstd stream is decoded as far as it goes and every complete
+//! message in it is recovered too. The [`Damage`] report says where the file
+//! broke and what the log promised (its `/scenario` message lists every
+//! case's pose and simulation counts) but does not hold.
 
 use std::collections::BTreeMap;
 use std::io::Read as _;
 use std::path::Path;
 
-use mcap::read::{parse_record, ChunkReader, LinearReader, Options};
-use mcap::records::{op, Record};
+use mcap::records::op;
 use serde::de::DeserializeOwned;
 
 use crate::error::RecordError;
@@ -27,7 +34,7 @@ use crate::write::METADATA_WALL_CLOCK;
 /// What a damaged log lost.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Damage {
-    /// The reader's error, as the mcap crate (or the JSON decoder) put it.
+    /// What could not be read, one line each (record framing, chunk sizes and CRCs, JSON decoding).
     pub errors: Vec<String>,
     /// Byte offset of the first record that could not be read, if the file broke there.
     pub offset: Option<u64>,
@@ -69,15 +76,10 @@ pub struct ReadOutcome {
     pub damage: Option<Damage>,
 }
 
-/// Reads `path` (see [`read_mcap`]).
+/// Reads `path` (see [`read_mcap`]); its errors name the file.
 pub fn read_run(path: &Path) -> Result<ReadOutcome, RecordError> {
     let bytes = std::fs::read(path).map_err(|source| RecordError::Io { path: path.display().to_string(), source })?;
-    read_mcap(&bytes).map_err(|e| match e {
-        RecordError::Unreadable { message, .. } => {
-            RecordError::Unreadable { path: path.display().to_string(), message }
-        }
-        e => e,
-    })
+    read_named(&bytes, &path.display().to_string())
 }
 
 #[derive(Default)]
@@ -134,98 +136,321 @@ impl Collector {
             Err(e) => self.errors.push(format!("a {topic} message does not decode: {e}")),
         }
     }
+}
 
-    fn record(&mut self, rec: Record<'_>) -> Result<(), mcap::McapError> {
-        match rec {
-            Record::Channel(c) => {
-                self.channels.insert(c.id, c.topic);
+/// Largest decompressed chunk the reader accepts, bytes (the writer's chunks are 1 MiB).
+pub const MAX_CHUNK_UNCOMPRESSED_BYTES: u64 = 1 << 30;
+/// Largest decompressed-to-compressed size ratio the reader accepts for a chunk.
+pub const MAX_CHUNK_COMPRESSION_RATIO: u64 = 1000;
+/// Largest zstd window the reader decodes with (`2^24` bytes; the writer's are `2^21` at most),
+/// so a damaged frame header cannot make the decoder reserve zstd's default limit of 128 MiB.
+const ZSTD_WINDOW_LOG_MAX: u32 = 24;
+
+/// Bounds-checked little-endian reads from a byte slice: every length is checked
+/// against what remains before anything is sliced or allocated.
+struct Bytes<'a>(&'a [u8]);
+
+impl<'a> Bytes<'a> {
+    fn take(&mut self, n: u64) -> Result<&'a [u8], String> {
+        let n = usize::try_from(n)
+            .ok()
+            .filter(|n| *n <= self.0.len())
+            .ok_or_else(|| format!("a length of {n} bytes where {} remain", self.0.len()))?;
+        let (head, rest) = self.0.split_at(n);
+        self.0 = rest;
+        Ok(head)
+    }
+    fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
+        Ok(self.take(N as u64)?.try_into().expect("N bytes"))
+    }
+    fn u16(&mut self) -> Result<u16, String> {
+        Ok(u16::from_le_bytes(self.array()?))
+    }
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.array()?))
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.array()?))
+    }
+    fn string(&mut self) -> Result<String, String> {
+        let n = self.u32()?;
+        String::from_utf8(self.take(u64::from(n))?.to_vec()).map_err(|_| "a string that is not UTF-8".to_string())
+    }
+    fn string_map(&mut self) -> Result<BTreeMap<String, String>, String> {
+        let n = self.u32()?;
+        let mut inner = Bytes(self.take(u64::from(n))?);
+        let mut map = BTreeMap::new();
+        while !inner.0.is_empty() {
+            let k = inner.string()?;
+            let v = inner.string()?;
+            map.insert(k, v);
+        }
+        Ok(map)
+    }
+}
+
+/// The record framing: opcode, length, body. `Err` with the length when the body is cut short.
+fn frame(b: &[u8]) -> Option<(u8, Result<&[u8], u64>)> {
+    let opcode = *b.first()?;
+    let len = u64::from_le_bytes(b.get(1..9)?.try_into().ok()?);
+    let rest = &b[9..];
+    Some((opcode, usize::try_from(len).ok().filter(|l| *l <= rest.len()).map(|l| &rest[..l]).ok_or(len)))
+}
+
+fn op_name(opcode: u8) -> String {
+    let name = match opcode {
+        op::HEADER => "header",
+        op::FOOTER => "footer",
+        op::SCHEMA => "schema",
+        op::CHANNEL => "channel",
+        op::MESSAGE => "message",
+        op::CHUNK => "chunk",
+        op::MESSAGE_INDEX => "message index",
+        op::CHUNK_INDEX => "chunk index",
+        op::ATTACHMENT => "attachment",
+        op::ATTACHMENT_INDEX => "attachment index",
+        op::STATISTICS => "statistics",
+        op::METADATA => "metadata",
+        op::METADATA_INDEX => "metadata index",
+        op::SUMMARY_OFFSET => "summary offset",
+        op::DATA_END => "data end",
+        _ => return format!("opcode {opcode:#04x}"),
+    };
+    format!("{name} record")
+}
+
+impl Collector {
+    /// A record found at the top level or in a chunk (not a chunk itself).
+    fn plain_record(&mut self, opcode: u8, body: &[u8]) -> Result<(), String> {
+        let mut b = Bytes(body);
+        match opcode {
+            op::CHANNEL => {
+                let id = b.u16()?;
+                let _schema_id = b.u16()?;
+                let topic = b.string()?;
+                let _encoding = b.string()?;
+                let _metadata = b.string_map()?;
+                self.channels.insert(id, topic);
             }
-            Record::Message { header, data } if !self.past_data_end => self.message(header.channel_id, &data),
-            Record::Chunk { header, data } => {
-                for inner in ChunkReader::new(header, &data)? {
-                    self.record(inner?)?;
+            op::MESSAGE => {
+                let channel = b.u16()?;
+                let _sequence = b.u32()?;
+                let _log_time = b.u64()?;
+                let _publish_time = b.u64()?;
+                if !self.past_data_end {
+                    self.message(channel, b.0);
                 }
             }
-            Record::Metadata(m) if m.name == METADATA_WALL_CLOCK => self.wall_clock = Some(m.metadata),
-            Record::DataEnd(_) => self.past_data_end = true,
+            op::METADATA => {
+                let name = b.string()?;
+                let metadata = b.string_map()?;
+                if name == METADATA_WALL_CLOCK {
+                    self.wall_clock = Some(metadata);
+                }
+            }
             _ => {}
         }
         Ok(())
     }
-}
 
-/// Walks the top-level record framing: the offset of record `n` (after the magic), if the file reaches it.
-fn record_offset(buf: &[u8], n: usize) -> Option<usize> {
-    let mut off = mcap::MAGIC.len();
-    for _ in 0..n {
-        let len = u64::from_le_bytes(buf.get(off + 1..off + 9)?.try_into().ok()?);
-        off = off.checked_add(9)?.checked_add(usize::try_from(len).ok()?)?;
-    }
-    Some(off)
-}
-
-fn take<'a>(b: &mut &'a [u8], n: usize) -> Option<&'a [u8]> {
-    if b.len() < n {
-        return None;
-    }
-    let (head, rest) = b.split_at(n);
-    *b = rest;
-    Some(head)
-}
-
-/// Recovers the complete records of a chunk whose body is cut short.
-fn partial_chunk(body: &[u8], c: &mut Collector) -> usize {
-    let mut b = body;
-    let Some(fixed) = take(&mut b, 8 + 8 + 8 + 4) else { return 0 };
-    let uncompressed_size = u64::from_le_bytes(fixed[16..24].try_into().expect("8 bytes"));
-    let Some(len) = take(&mut b, 4) else { return 0 };
-    let len = u32::from_le_bytes(len.try_into().expect("4 bytes")) as usize;
-    let Some(compression) = take(&mut b, len) else { return 0 };
-    let compression = String::from_utf8_lossy(compression).to_string();
-    if take(&mut b, 8).is_none() {
-        return 0;
-    }
-    let data: Vec<u8> = match compression.as_str() {
-        "" => b.to_vec(),
-        "zstd" => {
-            let mut out = Vec::new();
-            if let Ok(mut dec) = zstd::stream::read::Decoder::new(b) {
-                let mut buf = [0u8; 16 * 1024];
-                // read until the stream ends or breaks: everything decoded so far is kept
-                while let Ok(n) = dec.read(&mut buf) {
-                    if n == 0 || out.len() as u64 >= uncompressed_size {
-                        break;
-                    }
-                    out.extend_from_slice(&buf[..n]);
-                }
-            }
-            out
+    /// Reads a chunk record's body; `cut` when the file ends inside it. Returns
+    /// the messages read. A complete chunk is read whole or not at all (its
+    /// CRC is checked before any of its records is used); of a chunk cut
+    /// short, every complete record of the part that decompresses is read.
+    fn chunk(&mut self, body: &[u8], cut: bool) -> Result<usize, String> {
+        let mut b = Bytes(body);
+        let _start = b.u64()?;
+        let _end = b.u64()?;
+        let uncompressed_size = b.u64()?;
+        let crc = b.u32()?;
+        let compression = b.string().map_err(|e| format!("chunk header: compression: {e}"))?;
+        let compressed_size = b.u64()?;
+        if compressed_size > b.0.len() as u64 && !cut {
+            return Err(format!(
+                "compressed size {compressed_size} larger than the {} bytes the chunk holds",
+                b.0.len()
+            ));
         }
-        _ => return 0,
+        if uncompressed_size > MAX_CHUNK_UNCOMPRESSED_BYTES
+            || uncompressed_size > compressed_size.saturating_mul(MAX_CHUNK_COMPRESSION_RATIO)
+        {
+            return Err(format!(
+                "impossible uncompressed size {uncompressed_size} for {compressed_size} compressed bytes \
+                 (limits: {MAX_CHUNK_UNCOMPRESSED_BYTES} bytes, {MAX_CHUNK_COMPRESSION_RATIO}x)"
+            ));
+        }
+        let data = &b.0[..b.0.len().min(compressed_size as usize)];
+        let (records, broke) = match compression.as_str() {
+            "" if uncompressed_size != compressed_size => {
+                return Err(format!("uncompressed chunk of {compressed_size} bytes claims {uncompressed_size}"))
+            }
+            "" => (data.to_vec(), None),
+            "zstd" => {
+                let mut out = Vec::new();
+                let broke = zstd::stream::read::Decoder::with_buffer(data)
+                    .and_then(|mut d| {
+                        d.window_log_max(ZSTD_WINDOW_LOG_MAX)?;
+                        // grows with what is decoded, never more than the (capped) uncompressed size
+                        d.take(uncompressed_size).read_to_end(&mut out)
+                    })
+                    .err()
+                    .map(|e| format!("zstd: {e}"));
+                (out, broke)
+            }
+            other => return Err(format!("unsupported chunk compression {other:?}")),
+        };
+        let whole = records.len() as u64 == uncompressed_size;
+        if !cut && !whole {
+            return Err(format!(
+                "chunk decompresses to {} of its {uncompressed_size} bytes{}",
+                records.len(),
+                broke.map_or(String::new(), |e| format!(" ({e})"))
+            ));
+        }
+        if whole && crc != 0 {
+            let calculated = crc32fast::hash(&records);
+            if calculated != crc {
+                return Err(format!("chunk CRC mismatch (saved {crc:#010x}, calculated {calculated:#010x})"));
+            }
+        }
+        let before: usize = self.counts.values().sum();
+        let mut rest = &records[..];
+        while !rest.is_empty() {
+            let Some((opcode, Ok(body))) = frame(rest) else {
+                if cut {
+                    break;
+                }
+                return Err("a record in the chunk is cut short".into());
+            };
+            if ![op::SCHEMA, op::CHANNEL, op::MESSAGE].contains(&opcode) {
+                return Err(format!("a {} inside a chunk", op_name(opcode)));
+            }
+            self.plain_record(opcode, body).map_err(|e| format!("{} in a chunk: {e}", op_name(opcode)))?;
+            rest = &rest[9 + body.len()..];
+        }
+        Ok(self.counts.values().sum::<usize>() - before)
+    }
+}
+
+/// What walking the file's records found.
+#[derive(Default)]
+struct Scan {
+    /// Offset of the first record that could not be read.
+    damage_offset: Option<u64>,
+    /// Messages read from a chunk cut short by the end of the file.
+    recovered: usize,
+    /// The file ends with a footer and the end magic.
+    complete: bool,
+}
+
+/// Walks the records of `buf` (which starts with the magic, or with a damaged
+/// one before a header record), checking every length against what remains
+/// before using it. A record that frames correctly but does not read (a chunk
+/// with a bad CRC, an impossible size, ...) is reported and skipped; the walk
+/// stops where the framing itself is lost (a length past the end of the file,
+/// an unknown opcode).
+fn scan(buf: &[u8], c: &mut Collector) -> Scan {
+    let mut s = Scan::default();
+    let mut off = mcap::MAGIC.len();
+    let mut data_end: Option<usize> = None;
+    let mut footer = false;
+    let damaged = |s: &mut Scan, c: &mut Collector, off: usize, e: String| {
+        s.damage_offset.get_or_insert(off as u64);
+        c.errors.push(e);
     };
-    let mut rest = &data[..];
-    let mut recovered = 0;
-    while rest.len() >= 9 {
-        let opcode = rest[0];
-        let len = u64::from_le_bytes(rest[1..9].try_into().expect("8 bytes")) as usize;
-        if rest.len() < 9 + len {
+    while off < buf.len() {
+        if footer {
+            if &buf[off..] != mcap::MAGIC {
+                damaged(
+                    &mut s,
+                    c,
+                    off,
+                    format!("byte {off}: the file does not end with the MCAP magic after its footer"),
+                );
+            } else {
+                s.complete = true;
+            }
             break;
         }
-        let body = &rest[9..9 + len];
-        rest = &rest[9 + len..];
-        match parse_record(opcode, body) {
-            Ok(Record::Message { header, data }) => {
-                let before = c.counts.values().sum::<usize>();
-                c.message(header.channel_id, &data);
-                recovered += c.counts.values().sum::<usize>() - before;
-            }
-            Ok(r) => {
-                let _ = c.record(r);
-            }
-            Err(_) => break,
+        let Some((opcode, body)) = frame(&buf[off..]) else {
+            damaged(&mut s, c, off, format!("byte {off}: a record header cut short by the end of the file"));
+            break;
+        };
+        if !(op::HEADER..=op::DATA_END).contains(&opcode) {
+            damaged(&mut s, c, off, format!("byte {off}: unknown record {opcode:#04x}: the record framing is lost"));
+            break;
         }
+        let body = match body {
+            Ok(body) => body,
+            Err(len) => {
+                let have = buf.len() - off - 9;
+                damaged(
+                    &mut s,
+                    c,
+                    off,
+                    format!("byte {off}: a {} of {len} bytes, of which the file holds {have}", op_name(opcode)),
+                );
+                if opcode == op::CHUNK {
+                    match c.chunk(&buf[off + 9..], true) {
+                        Ok(n) => s.recovered = n,
+                        Err(e) => c.errors.push(format!("byte {off}: the chunk cut short: {e}")),
+                    }
+                }
+                break;
+            }
+        };
+        if off == mcap::MAGIC.len() && opcode != op::HEADER {
+            damaged(&mut s, c, off, format!("byte {off}: the file starts with a {}, not a header", op_name(opcode)));
+        }
+        let result = match opcode {
+            op::CHUNK => c.chunk(body, false).map(|_| ()),
+            op::DATA_END => {
+                c.past_data_end = true;
+                data_end = Some(off + 9 + body.len());
+                Bytes(body).u32().map(|saved| {
+                    if saved != 0 && crc32fast::hash(&buf[..off]) != saved {
+                        c.errors.push(
+                            "the data section's CRC does not match: a byte outside the chunks' contents is damaged \
+                             (record framing, chunk headers, message indexes or metadata)"
+                                .into(),
+                        );
+                    }
+                })
+            }
+            op::FOOTER => {
+                footer = true;
+                let mut b = Bytes(body);
+                (|| {
+                    let _summary_start = b.u64()?;
+                    let _summary_offset_start = b.u64()?;
+                    let saved = b.u32()?;
+                    if let Some(from) = data_end.filter(|_| saved != 0) {
+                        if crc32fast::hash(&buf[from..off + 9 + 16]) != saved {
+                            c.errors.push("the summary section's CRC does not match".into());
+                        }
+                    }
+                    Ok(())
+                })()
+            }
+            _ => c.plain_record(opcode, body),
+        };
+        if let Err(e) = result {
+            damaged(&mut s, c, off, format!("byte {off}: {}: {e}", op_name(opcode)));
+        }
+        off += 9 + body.len();
     }
-    recovered
+    if !s.complete && s.damage_offset.is_none() {
+        s.damage_offset = Some(buf.len() as u64);
+        c.errors.push("the file ends before its footer and end magic (it is incomplete)".into());
+    }
+    s
+}
+
+/// Whether `buf` holds a header record right after a (possibly damaged) 8-byte magic.
+fn header_after_magic(buf: &[u8]) -> bool {
+    let Some((op::HEADER, Ok(body))) = buf.get(mcap::MAGIC.len()..).and_then(frame) else { return false };
+    let mut b = Bytes(body);
+    b.string().and_then(|_| b.string()).is_ok() && b.0.is_empty()
 }
 
 fn ranges(missing: &[usize]) -> String {
@@ -248,39 +473,24 @@ fn ranges(missing: &[usize]) -> String {
 /// simulation step that could be read, in order, with a [`Damage`] report.
 /// Fails when the bytes are not MCAP, or when not even the `/scenario` message can be read.
 pub fn read_mcap(buf: &[u8]) -> Result<ReadOutcome, RecordError> {
-    let unreadable = |message: String| RecordError::Unreadable { path: "<memory>".into(), message };
-    if !buf.starts_with(mcap::MAGIC) {
-        return Err(RecordError::NotMcap { path: "<memory>".into() });
-    }
-    let reader = LinearReader::new_with_options(buf, Options::IgnoreEndMagic.into())
-        .map_err(|e| unreadable(format!("not an MCAP file: {e}")))?;
+    read_named(buf, "<memory>")
+}
+
+/// [`read_mcap`], with `name` in the errors.
+fn read_named(buf: &[u8], name: &str) -> Result<ReadOutcome, RecordError> {
+    let unreadable = |message: String| RecordError::Unreadable { path: name.into(), message };
     let mut c = Collector::default();
-    let mut ok_records = 0usize;
-    let mut broke = None;
-    for rec in reader {
-        match rec.and_then(|r| c.record(r)) {
-            Ok(()) => ok_records += 1,
-            Err(e) => {
-                broke = Some(e.to_string());
-                break;
-            }
-        }
+    if mcap::MAGIC.starts_with(buf) {
+        return Err(unreadable(format!("the file ends inside the MCAP magic ({} bytes)", buf.len())));
     }
-    let complete_file = buf.ends_with(mcap::MAGIC) && broke.is_none();
-    let mut damage_offset = None;
-    let mut recovered = 0;
-    if let Some(e) = &broke {
-        c.errors.insert(0, e.clone());
-        if let Some(off) = record_offset(buf, ok_records) {
-            damage_offset = Some(off as u64);
-            if buf.get(off) == Some(&op::CHUNK) {
-                recovered = partial_chunk(&buf[(off + 9).min(buf.len())..], &mut c);
-            }
+    if !buf.starts_with(mcap::MAGIC) {
+        if !header_after_magic(buf) {
+            return Err(RecordError::NotMcap { path: name.into() });
         }
-    } else if !complete_file {
-        c.errors.push("the file does not end with the MCAP magic (its end is missing)".into());
-        damage_offset = Some(buf.len() as u64);
+        c.errors.push("the file's start magic is damaged (a header record follows it)".into());
     }
+    let Scan { damage_offset, recovered, complete } = scan(buf, &mut c);
+    let complete_file = complete;
     let scenario = c.scenario.take().ok_or_else(|| {
         unreadable(format!(
             "the /scenario message is missing ({})",
