@@ -12,9 +12,18 @@ use common::*;
 use grasp_record::*;
 
 /// A small run: the door handle's five cases (three chunks), with a simulated pose check and rollout.
+/// Solved once for all the tests of this file; the wall-clock figures fixed.
 fn small_run() -> RunRecord {
-    let (scenario, results) = solve("door_handle.toml");
-    with_simulation(RunRecord::from_results(&scenario, &results), 50)
+    static RUN: std::sync::OnceLock<RunRecord> = std::sync::OnceLock::new();
+    RUN.get_or_init(|| {
+        let (scenario, results) = solve("door_handle.toml");
+        let mut record = with_simulation(RunRecord::from_results(&scenario, &results), 50);
+        // the same bytes on every run, so the seeded positions hit the same records
+        record.created_unix_ms = 1_700_000_000_000;
+        record.cases.iter_mut().flat_map(|c| &mut c.poses).for_each(|p| p.solution.solve_us = 12.5);
+        record
+    })
+    .clone()
 }
 
 /// The record as the reader gives it back (the scenario lists the cases' counts).
