@@ -35,6 +35,7 @@ mod contact;
 mod error;
 mod gws;
 mod ipm;
+pub mod located;
 mod problem;
 mod problem_file;
 mod screw;
@@ -47,8 +48,9 @@ pub use contact::{
 };
 pub use error::MetricError;
 pub use gws::{even_directions, Probe, WRENCH_AXES};
+pub use located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};
 pub use problem::{GraspProblem, Manipulator};
-pub use problem_file::{parse_problem, problem_to_toml, read_problem, toml_field_at, toml_locate_field, ProblemFormat};
+pub use problem_file::{parse_problem, problem_to_toml, read_problem, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use settings::MetricSettings;
 pub use socp::{solve, MetricSolver};

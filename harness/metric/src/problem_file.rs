@@ -1,8 +1,13 @@
 //! The problem file of SPEC section 7 (TOML, or JSON with the same fields):
-//! reading with errors that name the file, line, column and field, and
-//! writing (what `harness run --dump-problems` produces).
+//! reading with errors that name the file, line, column and field (a
+//! [`LocatedError`], located by [`FieldLocator`]), and writing (what
+//! `harness run --dump-problems` produces).
+//!
+//! Arrays have exactly the length the field takes, in TOML as in JSON.
+//! Directions (`task.direction`, `normal`, `tangent`) are normalised without
+//! overflow, so `[0, 0, 1e160]` reads as `[0, 0, 1]`; a zero or non-finite
+//! direction is an error at its field.
 
-use std::ops::Range;
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -10,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::contact::{contact_frame, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES};
 use crate::error::MetricError;
+use crate::located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};
 use crate::problem::{GraspProblem, Manipulator};
 use crate::screw::{Pitch, Screw, Wrench};
 
@@ -50,9 +56,9 @@ struct FileProblem {
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct FileTask {
-    direction: [f64; 3],
+    direction: Exact<f64, 3>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    point: Option<[f64; 3]>,
+    point: Option<Exact<f64, 3>>,
     pitch: FilePitch,
 }
 
@@ -77,11 +83,11 @@ enum FileModel {
 struct FileContact {
     name: String,
     model: FileModel,
-    position: [f64; 3],
+    position: Exact<f64, 3>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    normal: Option<[f64; 3]>,
+    normal: Option<Exact<f64, 3>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    tangent: Option<[f64; 3]>,
+    tangent: Option<Exact<f64, 3>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     mu: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -93,11 +99,11 @@ struct FileContact {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     fixed: Option<FileComponents<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    bounds: Option<FileComponents<[f64; 2]>>,
+    bounds: Option<FileComponents<Exact<f64, 2>>>,
 }
 
-#[derive(Debug, Deserialize, Serialize, Default)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, bound(deserialize = "T: Deserialize<'de>"))]
 struct FileComponents<T> {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     fx: Option<T>,
@@ -111,6 +117,12 @@ struct FileComponents<T> {
     my: Option<T>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     mz: Option<T>,
+}
+
+impl<T> Default for FileComponents<T> {
+    fn default() -> Self {
+        Self { fx: None, fy: None, fz: None, mx: None, my: None, mz: None }
+    }
 }
 
 impl<T: Copy> FileComponents<T> {
@@ -127,11 +139,11 @@ impl<T: Copy> FileComponents<T> {
 #[serde(deny_unknown_fields)]
 struct FileExternal {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    force: Option<[f64; 3]>,
+    force: Option<Exact<f64, 3>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    point: Option<[f64; 3]>,
+    point: Option<Exact<f64, 3>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    moment: Option<[f64; 3]>,
+    moment: Option<Exact<f64, 3>>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -147,23 +159,33 @@ struct FileManipulator {
     torque_max: Option<Vec<f64>>,
 }
 
-/// A semantic error before it is located in the file.
+/// A semantic error before it is located in the file: the field's path and a message.
 struct FieldError {
-    path: String,
+    field: String,
     message: String,
 }
 
-fn field_err<T>(path: impl Into<String>, message: impl Into<String>) -> Result<T, FieldError> {
-    Err(FieldError { path: path.into(), message: message.into() })
+fn field_err<T>(field: impl Into<String>, message: impl Into<String>) -> Result<T, FieldError> {
+    Err(FieldError { field: field.into(), message: message.into() })
 }
 
-fn finite3(path: &str, v: [f64; 3]) -> Result<Vector3<f64>, FieldError> {
+fn finite3(path: &str, v: Exact<f64, 3>) -> Result<Vector3<f64>, FieldError> {
     for (i, x) in v.iter().enumerate() {
         if !x.is_finite() {
             return field_err(format!("{path}[{i}]"), format!("must be a finite number, got {x}"));
         }
     }
-    Ok(Vector3::from(v))
+    Ok(Vector3::from(v.0))
+}
+
+/// A finite, non-zero direction, normalised without overflow.
+fn direction3(path: &str, v: Exact<f64, 3>, what: &str) -> Result<Vector3<f64>, FieldError> {
+    let v = finite3(path, v)?;
+    match unit_direction(v) {
+        Ok(u) => Ok(u.into_inner()),
+        Err(DirectionError::Zero) => field_err(path, format!("must be non-zero ({what})")),
+        Err(e @ DirectionError::NotFinite) => field_err(path, e.to_string()),
+    }
 }
 
 fn finite(path: &str, x: f64) -> Result<f64, FieldError> {
@@ -183,8 +205,8 @@ fn finite_vec(path: &str, v: &[f64]) -> Result<DVector<f64>, FieldError> {
 
 impl FileProblem {
     fn into_problem(self) -> Result<GraspProblem, FieldError> {
-        let direction = finite3("task.direction", self.task.direction)?;
-        let point = finite3("task.point", self.task.point.unwrap_or([0.0; 3]))?;
+        let direction = direction3("task.direction", self.task.direction, "the task screw's direction l")?;
+        let point = finite3("task.point", self.task.point.unwrap_or(Exact([0.0; 3])))?;
         let pitch = match self.task.pitch {
             FilePitch::Number(h) => Pitch::Finite(finite("task.pitch", h)?),
             FilePitch::Text(s) if matches!(s.trim().to_ascii_lowercase().as_str(), "inf" | "infinity" | "+inf") => {
@@ -203,10 +225,17 @@ impl FileProblem {
             problem.environment.push(c.into_contact(&format!("environment[{i}]"))?);
         }
         if let Some(ext) = self.external {
-            let force = finite3("external.force", ext.force.unwrap_or([0.0; 3]))?;
-            let point = finite3("external.point", ext.point.unwrap_or([0.0; 3]))?;
-            let moment = finite3("external.moment", ext.moment.unwrap_or([0.0; 3]))?;
+            let zero = Exact([0.0; 3]);
+            let force = finite3("external.force", ext.force.unwrap_or(zero))?;
+            let point = finite3("external.point", ext.point.unwrap_or(zero))?;
+            let moment = finite3("external.moment", ext.moment.unwrap_or(zero))?;
             problem.external = Wrench::from_force_at_point(force, point, moment);
+            if !problem.external.to_vector().iter().all(|v| v.is_finite()) {
+                return field_err(
+                    "external.point",
+                    "the moment of `force` about {b}'s origin overflows: use smaller numbers",
+                );
+            }
         }
         for (j, m) in self.manipulator.into_iter().enumerate() {
             let at = |f: &str| format!("manipulator[{j}].{f}");
@@ -261,10 +290,11 @@ impl FileContact {
     fn into_contact(self, at: &str) -> Result<Contact, FieldError> {
         let field = |f: &str| format!("{at}.{f}");
         let position = finite3(&field("position"), self.position)?;
-        let tangent = self.tangent.map(|t| finite3(&field("tangent"), t)).transpose()?;
+        let tangent =
+            self.tangent.map(|t| direction3(&field("tangent"), t, "a hint for the tangent axis t")).transpose()?;
         let is_fixed = self.model == FileModel::Fixed;
         let normal = match self.normal {
-            Some(n) => finite3(&field("normal"), n)?,
+            Some(n) => direction3(&field("normal"), n, "the surface normal into the object")?,
             None if is_fixed => Vector3::z(),
             None => {
                 return field_err(field("normal"), "is required for this model (the surface normal into the object)")
@@ -348,7 +378,7 @@ impl FileContact {
                             )
                         }
                         (Some(v), None) => Component::Value(finite(&format!("{at}.fixed.{name}"), v)?),
-                        (None, Some([lo, hi])) => {
+                        (None, Some(Exact([lo, hi]))) => {
                             let p = format!("{at}.bounds.{name}");
                             let (lo, hi) = (finite(&p, lo)?, finite(&p, hi)?);
                             if lo > hi {
@@ -385,178 +415,40 @@ pub fn read_problem(path: &Path) -> Result<GraspProblem, MetricError> {
     parse_problem(&text, &path.display().to_string(), ProblemFormat::from_path(path))
 }
 
-/// Parses a problem from text; `file` names it in errors.
+/// Parses a problem from text; `file` names it in errors. Every error about
+/// the text is a [`MetricError::File`] that names the file, the field and,
+/// wherever the field (or the table it is missing from) is written, its line
+/// and column, in TOML as in JSON.
 pub fn parse_problem(text: &str, file: &str, format: ProblemFormat) -> Result<GraspProblem, MetricError> {
-    let located = |span: Option<Range<usize>>, field: String, message: String| {
-        let (line, column) = span.map(|s| line_col(text, s.start)).unwrap_or((0, 0));
-        MetricError::File { file: file.to_string(), line, column, field, message }
+    let path = Path::new(file);
+    let locator = match format {
+        ProblemFormat::Toml => FieldLocator::toml(text),
+        ProblemFormat::Json => FieldLocator::json(text),
     };
     let parsed: FileProblem = match format {
-        ProblemFormat::Toml => toml::from_str(text).map_err(|e| {
-            let span = e.span();
-            let field = span.as_ref().map(|s| toml_path_at(text, s.start)).unwrap_or_default();
-            located(span, field, e.message().trim().to_string())
-        })?,
-        ProblemFormat::Json => serde_json::from_str(text).map_err(|e| MetricError::File {
-            file: file.to_string(),
-            line: e.line(),
-            column: e.column(),
-            field: String::new(),
-            message: e.to_string(),
+        ProblemFormat::Toml => toml::from_str(text).map_err(|e| locator.toml_error(path, &e))?,
+        ProblemFormat::Json => serde_json::from_str(text).map_err(|e| {
+            // serde_json's message ends in " at line L column C": the place goes in front instead
+            let message = e.to_string();
+            let message = message.rsplit_once(" at line ").map_or(message.as_str(), |(m, _)| m).to_string();
+            let offset = locator.offset_of(e.line(), e.column());
+            let (line, column) = locator.line_col(offset);
+            LocatedError::new(path, locator.field_at(offset), message).at(line, column)
         })?,
     };
-    let problem = parsed.into_problem().map_err(|FieldError { path, message }| {
-        let span = match format {
-            ProblemFormat::Toml => toml_span_of(text, &path),
-            ProblemFormat::Json => None,
-        };
-        located(span, path, message)
-    })?;
+    let problem = parsed.into_problem().map_err(|FieldError { field, message }| locator.error(path, field, message))?;
     problem.validate().map_err(|e| match e {
-        MetricError::Invalid { field, message } => {
-            let span = if format == ProblemFormat::Toml { toml_span_of(text, &field) } else { None };
-            located(span, field, message)
-        }
+        MetricError::Invalid { field, message } => MetricError::File(locator.error(path, field, message)),
         other => other,
     })?;
     Ok(problem)
-}
-
-/// Locates a field path (`finger[1].mu`, `object.shape.size[2]`) in TOML text:
-/// the 1-based line and column of the deepest key or array element along the
-/// path that exists, `(0, 0)` when nothing matches. Shared with the scenario
-/// files of `grasp-scene` so that every file error names its place the same way.
-#[must_use]
-pub fn toml_locate_field(text: &str, path: &str) -> (usize, usize) {
-    toml_span_of(text, path).map(|s| line_col(text, s.start)).unwrap_or((0, 0))
-}
-
-/// The field path and 1-based line and column of a byte offset in TOML text
-/// (for a `toml::de::Error`'s span): the deepest key or value containing it.
-#[must_use]
-pub fn toml_field_at(text: &str, offset: usize) -> (String, usize, usize) {
-    let (line, column) = line_col(text, offset);
-    (toml_path_at(text, offset), line, column)
-}
-
-/// 1-based line and column of a byte offset.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |i| before.len() - i - 1) + 1;
-    (line, column)
-}
-
-enum Seg {
-    Key(String),
-    Index(usize),
-}
-
-fn parse_path(path: &str) -> Vec<Seg> {
-    let mut segs = Vec::new();
-    for part in path.split('.') {
-        let mut rest = part;
-        if let Some(i) = rest.find('[') {
-            if i > 0 {
-                segs.push(Seg::Key(rest[..i].to_string()));
-            }
-            rest = &rest[i..];
-            while let Some(stripped) = rest.strip_prefix('[') {
-                let end = stripped.find(']').unwrap_or(stripped.len());
-                if let Ok(n) = stripped[..end].parse() {
-                    segs.push(Seg::Index(n));
-                }
-                rest = stripped.get(end + 1..).unwrap_or("");
-            }
-        } else if !rest.is_empty() {
-            segs.push(Seg::Key(rest.to_string()));
-        }
-    }
-    segs
-}
-
-/// The span of the deepest existing element along a field path.
-fn toml_span_of(text: &str, path: &str) -> Option<Range<usize>> {
-    use toml::de::{DeTable, DeValue};
-    let root = DeTable::parse(text).ok()?;
-    let segs = parse_path(path);
-    let mut table: Option<&DeTable> = Some(root.get_ref());
-    let mut value: Option<&toml::Spanned<DeValue>> = None;
-    let mut best: Option<Range<usize>> = None;
-    for seg in &segs {
-        match seg {
-            Seg::Key(k) => {
-                let t = table?;
-                let (key, v) = t.iter().find(|(key, _)| key.get_ref().as_ref() == k.as_str())?;
-                best = Some(key.span());
-                value = Some(v);
-            }
-            Seg::Index(i) => {
-                let Some(DeValue::Array(a)) = value.map(|v| v.get_ref()) else { return best };
-                let item = a.get(*i)?;
-                let span = item.span();
-                if span.start < span.end {
-                    best = Some(span);
-                }
-                value = Some(item);
-            }
-        }
-        table = match value.map(|v| v.get_ref()) {
-            Some(DeValue::Table(t)) => Some(t),
-            _ => None,
-        };
-    }
-    best
-}
-
-/// The field path (`finger[1].mu`) of the deepest key or value containing `offset`.
-fn toml_path_at(text: &str, offset: usize) -> String {
-    use toml::de::{DeTable, DeValue};
-    fn walk(t: &DeTable, offset: usize, prefix: &str, best: &mut Option<(usize, String)>) {
-        for (k, v) in t.iter() {
-            let path = if prefix.is_empty() { k.get_ref().to_string() } else { format!("{prefix}.{}", k.get_ref()) };
-            let contains = |r: Range<usize>| r.start <= offset && offset <= r.end;
-            for span in [k.span(), v.span()] {
-                if contains(span.clone()) {
-                    let width = span.end - span.start;
-                    if best.as_ref().is_none_or(|(w, _)| width <= *w) {
-                        *best = Some((width, path.clone()));
-                    }
-                }
-            }
-            visit(v.get_ref(), offset, &path, best);
-        }
-    }
-    fn visit(v: &DeValue, offset: usize, path: &str, best: &mut Option<(usize, String)>) {
-        match v {
-            DeValue::Table(t) => walk(t, offset, path, best),
-            DeValue::Array(a) => {
-                for (i, item) in a.iter().enumerate() {
-                    let p = format!("{path}[{i}]");
-                    let s = item.span();
-                    if s.start <= offset && offset <= s.end && s.start < s.end {
-                        let width = s.end - s.start;
-                        if best.as_ref().is_none_or(|(w, _)| width <= *w) {
-                            *best = Some((width, p.clone()));
-                        }
-                    }
-                    visit(item.get_ref(), offset, &p, best);
-                }
-            }
-            _ => {}
-        }
-    }
-    let Ok(root) = DeTable::parse(text) else { return String::new() };
-    let mut best = None;
-    walk(root.get_ref(), offset, "", &mut best);
-    best.map(|(_, p)| p).unwrap_or_default()
 }
 
 /// Writes a problem as a TOML problem file that [`parse_problem`] reads back
 /// to the same problem.
 #[must_use]
 pub fn problem_to_toml(problem: &GraspProblem) -> String {
-    let v3 = |v: Vector3<f64>| [v.x, v.y, v.z];
+    let v3 = |v: Vector3<f64>| Exact([v.x, v.y, v.z]);
     let contact = |c: &Contact| {
         let r = c.body_from_contact.rotation;
         let (mut mu, mut e, mut fixed, mut bounds) = (None, None, None, None);
@@ -579,7 +471,7 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
                     match *comp {
                         Component::Free => {}
                         Component::Value(v) => values[k] = Some(v),
-                        Component::Boxed { min, max } => boxes[k] = Some([min, max]),
+                        Component::Boxed { min, max } => boxes[k] = Some(Exact([min, max])),
                     }
                 }
                 fixed = values.iter().any(Option::is_some).then(|| FileComponents::from_array(values));
@@ -615,7 +507,7 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
         environment: problem.environment.iter().map(contact).collect(),
         external: Some(FileExternal {
             force: Some(v3(problem.external.force_n)),
-            point: Some([0.0; 3]),
+            point: Some(Exact([0.0; 3])),
             moment: Some(v3(problem.external.moment_nm)),
         }),
         manipulator: problem

@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use grasp_metric::{parse_problem, problem_to_toml, solve, MetricError, MetricSettings, ProblemFormat};
+use grasp_metric::{parse_problem, problem_to_toml, solve, LocatedError, MetricError, MetricSettings, ProblemFormat};
 
 const DOOR: &str = r#"
 [task]
@@ -49,8 +49,8 @@ fn parse(text: &str) -> Result<grasp_metric::GraspProblem, MetricError> {
 fn expect_error(text: &str, field: &str, line: usize) -> String {
     match parse(text) {
         Ok(_) => panic!("accepted a bad file (expected an error at {field})"),
-        Err(MetricError::File { file, line: l, column, field: f, message }) => {
-            assert_eq!(file, "p.toml");
+        Err(MetricError::File(LocatedError { file, line: l, column, field: f, message })) => {
+            assert_eq!(file, std::path::Path::new("p.toml"));
             assert_eq!(f, field, "field of: {message}");
             assert_eq!(l, line, "line of {field}: {message}");
             assert!(column >= 1);
@@ -161,9 +161,11 @@ fn wrong_types_and_missing_fields_are_rejected() {
     let m = expect_error(&DOOR.replacen("fn_max = 20.0", "fn_max = \"lots\"", 1), "finger[0].fn_max", 15);
     assert!(!m.is_empty());
     match parse(&DOOR.replacen("name = \"c1\"\n", "", 1)) {
-        Err(MetricError::File { message, line, .. }) => {
-            assert!(message.contains("name"), "{message}");
-            assert!(line >= 1);
+        Err(MetricError::File(e)) => {
+            // the missing field with its path, at the table it is missing from
+            assert_eq!(e.field, "finger[0].name", "{e}");
+            assert_eq!(e.line, 7, "the [[finger]] header: {e}");
+            assert!(e.message.contains("missing"), "{e}");
         }
         other => panic!("{other:?}"),
     }
@@ -193,7 +195,120 @@ fn manipulators_are_checked() {
 #[test]
 fn syntax_errors_name_the_line() {
     match parse("[task]\ndirection = [0.0, 0.0,\n") {
-        Err(MetricError::File { line, .. }) => assert!(line >= 2),
+        Err(MetricError::File(e)) => assert!(e.line >= 2, "{e}"),
         other => panic!("{other:?}"),
     }
+}
+
+/// Parses JSON and expects an error naming `field` on `line`.
+fn expect_json_error(text: &str, field: &str, line: usize) -> String {
+    match parse_problem(text, "p.json", ProblemFormat::Json) {
+        Ok(_) => panic!("accepted a bad file (expected an error at {field})"),
+        Err(MetricError::File(e)) => {
+            assert_eq!(e.field, field, "{e}");
+            assert_eq!(e.line, line, "{e}");
+            assert!(e.column >= 1, "{e}");
+            assert!(e.to_string().starts_with(&format!("p.json:{line}:")), "{e}");
+            e.message
+        }
+        Err(other) => panic!("wrong error kind: {other}"),
+    }
+}
+
+const DOOR_JSON: &str = r#"{"task": {"direction": [0, 0, -1], "pitch": "inf"},
+ "finger": [
+  {"name": "c1", "position": [0.05, 0.02, 0], "normal": [0, -1, 0], "tangent": [1, 0, 0],
+   "model": "sfce", "mu": 0.2, "e": [1, 1, 0.03], "fn_max": 20}],
+ "environment": [{"name": "hinge", "model": "fixed", "position": [0, 0, 0], "fixed": {"mz": 0.0}}]}"#;
+
+#[test]
+fn json_semantic_errors_name_their_line_and_column() {
+    let m = expect_json_error(&DOOR_JSON.replace("\"mu\": 0.2", "\"mu\": -0.2"), "finger[0].mu", 4);
+    assert!(m.contains("> 0"), "{m}");
+    expect_json_error(&DOOR_JSON.replace("\"normal\": [0, -1, 0]", "\"normal\": [0, 0, 0]"), "finger[0].normal", 3);
+    expect_json_error(
+        &DOOR_JSON.replace("\"fixed\": {\"mz\": 0.0}", "\"fixed\": {\"mz\": 0.0}, \"name\": \"c1\""),
+        "environment[0].name",
+        5,
+    );
+    // a missing field: named by its path, at the object it is missing from
+    let m = expect_json_error(&DOOR_JSON.replace("\"mu\": 0.2, ", ""), "finger[0].mu", 3);
+    assert!(m.contains("required"), "{m}");
+    // a duplicate name is found by validate(): still located
+    expect_json_error(&DOOR_JSON.replace("\"name\": \"hinge\"", "\"name\": \"c1\""), "environment[0].name", 5);
+}
+
+#[test]
+fn json_syntax_and_type_errors_name_the_field() {
+    let m = expect_json_error(&DOOR_JSON.replace("\"fn_max\": 20", "\"fn_max\": \"lots\""), "finger[0].fn_max", 4);
+    assert!(!m.contains(" at line "), "the place is in front, not repeated: {m}");
+}
+
+#[test]
+fn extra_array_entries_are_rejected_in_toml_as_in_json() {
+    let m = expect_error(
+        &DOOR.replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, -1.0, 5.0]"),
+        "task.direction",
+        3,
+    );
+    assert!(m.contains("exactly 3 entries") && m.contains("got 4"), "{m}");
+    let m = expect_error(
+        &DOOR.replacen("position = [0.05, 0.02, 0.0]", "position = [0.05, 0.02]", 1),
+        "finger[0].position",
+        9,
+    );
+    assert!(m.contains("exactly 3 entries") && m.contains("got 2"), "{m}");
+    let m = expect_error(
+        &DOOR.replace("fixed = { mz = 0.1047 }", "bounds = { fx = [-1.0, 0.0, 1.0] }"),
+        "environment[0].bounds.fx",
+        33,
+    );
+    assert!(m.contains("exactly 2 entries"), "{m}");
+    match parse_problem(
+        &DOOR_JSON.replace("\"direction\": [0, 0, -1]", "\"direction\": [0, 0, -1, 5]"),
+        "p.json",
+        ProblemFormat::Json,
+    ) {
+        Err(MetricError::File(e)) => assert!(e.line == 1 && e.field == "task.direction", "{e}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn huge_directions_normalise_like_unit_ones() {
+    let unit = parse(&DOOR).unwrap();
+    let huge = parse(
+        &DOOR
+            .replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, -1e160]")
+            .replacen("normal = [0.0, -1.0, 0.0]", "normal = [0.0, -1e300, 0.0]", 1)
+            .replacen("tangent = [1.0, 0.0, 0.0]", "tangent = [1e160, 0.0, 0.0]", 1)
+            .replacen("tangent = [1.0, 0.0, 0.0]", "tangent = [1e-300, 0.0, 0.0]", 1),
+    )
+    .unwrap();
+    assert_eq!(unit.task, huge.task);
+    assert_eq!(unit.fingers, huge.fingers);
+    let a = solve(&unit, &MetricSettings::default()).unwrap();
+    let b = solve(&huge, &MetricSettings::default()).unwrap();
+    assert_eq!(a.eta, b.eta);
+}
+
+#[test]
+fn zero_and_non_finite_tangent_hints_are_rejected_with_their_field() {
+    let m = expect_error(
+        &DOOR.replacen("tangent = [1.0, 0.0, 0.0]", "tangent = [0.0, 0.0, 0.0]", 1),
+        "finger[0].tangent",
+        11,
+    );
+    assert!(m.contains("non-zero"), "{m}");
+    expect_error(
+        &DOOR.replacen("tangent = [1.0, 0.0, 0.0]", "tangent = [nan, 0.0, 0.0]", 1),
+        "finger[0].tangent[0]",
+        11,
+    );
+}
+
+#[test]
+fn every_message_names_the_file_line_and_column() {
+    let m = parse(&DOOR.replacen("mu = 0.2", "mu = 0.0", 1)).unwrap_err().to_string();
+    assert!(m.starts_with("p.toml:13:1: finger[0].mu: "), "{m}");
 }

@@ -280,7 +280,7 @@ fn build_finger(
         },
     };
     let mut finger = finger_contact(&f.name, object, tip, point, approach, tangent, model, tol)
-        .map_err(|m| FieldError { path: format!("{at}.at"), message: m })?;
+        .map_err(|m| FieldError { field: format!("{at}.at"), message: m })?;
     finger.contact.fn_min_n = fn_min;
     finger.contact.fn_max_n = fn_max;
     if let Some(m) = &f.manipulator {

@@ -11,14 +11,24 @@ use crate::extract::{contact_points, contact_points_ground, support_contacts};
 use crate::model::{JointKind, SceneModel, SupportModel, TaskFrame, TaskModel};
 use crate::motion::MotionPose;
 
-/// Why a pose could not be compiled (a modelling problem of the scenario).
-#[derive(Debug, Clone)]
+/// Why a pose could not be compiled (a modelling problem of the scenario,
+/// e.g. the object penetrating a support). Displayed as `field: message`;
+/// [`crate::Scenario`] locates it in the file.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CompileError {
     /// The field most related to the problem (e.g. `support[0]`).
     pub field: String,
     /// What went wrong.
     pub message: String,
 }
+
+impl std::fmt::Display for CompileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+impl std::error::Error for CompileError {}
 
 /// The task screw in `{b}` at a pose.
 pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Screw {

@@ -1,26 +1,21 @@
 //! The scene crate's error type.
 
+use grasp_metric::LocatedError;
 use thiserror::Error;
 
 /// Everything that can go wrong while reading a scenario or compiling it into
 /// problems. An infeasible pose is not an error: it is a result.
 #[derive(Debug, Error)]
 pub enum SceneError {
-    /// A scenario file is not valid. `line`/`column` are 1-based (0 when unknown).
-    #[error("{file}:{line}:{column}: {field}{sep}{message}", sep = if field.is_empty() { "" } else { ": " })]
-    File {
-        /// The scenario file's path.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// The field as a path, e.g. `finger[1].mu`.
-        field: String,
-        /// What is wrong and what would be valid.
-        message: String,
-    },
-    /// A file (scenario or asset) could not be read.
+    /// A scenario file is not valid: its syntax, a field's type or value, a
+    /// missing or unusable asset, or a pose that cannot be compiled (a finger
+    /// off the surface, a support the object penetrates). Names the file,
+    /// the field and, wherever the field is written, its line and column.
+    #[error(transparent)]
+    File(#[from] LocatedError),
+    /// The scenario file itself could not be read (missing, unreadable, not
+    /// UTF-8). Assets that cannot be read are [`SceneError::File`] errors at
+    /// the field that names them.
     #[error("{path}: {source}")]
     Io {
         /// The path.
@@ -35,27 +30,29 @@ pub enum SceneError {
 }
 
 impl SceneError {
-    /// True when the error is the input's fault (a bad file or a missing
-    /// asset) rather than a bug or a solver failure.
+    /// True when the error is the input's fault (exit code 2) rather than a
+    /// bug or a solver failure: a scenario file that is not valid, or one
+    /// that cannot be read (the user named it; an I/O error on it is bad
+    /// input too), or a compiled problem the metric refuses as invalid
+    /// ([`grasp_metric::MetricError::is_bad_input`]).
     #[must_use]
     pub fn is_bad_input(&self) -> bool {
         match self {
-            SceneError::File { .. } | SceneError::Io { .. } => true,
-            SceneError::Metric(e) => {
-                matches!(e, grasp_metric::MetricError::Invalid { .. } | grasp_metric::MetricError::File { .. })
-            }
+            SceneError::File(_) | SceneError::Io { .. } => true,
+            SceneError::Metric(e) => e.is_bad_input(),
         }
     }
 }
 
-/// A semantic error before it is located in the file: a field path and a message.
+/// A semantic error before it is located in the file: the field's path
+/// (`finger[0].mu`) and a message.
 #[derive(Debug, Clone)]
 pub(crate) struct FieldError {
-    pub path: String,
+    pub field: String,
     pub message: String,
 }
 
 /// Shorthand for a [`FieldError`].
-pub(crate) fn field_err<T>(path: impl Into<String>, message: impl Into<String>) -> Result<T, FieldError> {
-    Err(FieldError { path: path.into(), message: message.into() })
+pub(crate) fn field_err<T>(field: impl Into<String>, message: impl Into<String>) -> Result<T, FieldError> {
+    Err(FieldError { field: field.into(), message: message.into() })
 }

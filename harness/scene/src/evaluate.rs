@@ -60,16 +60,8 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
     let task = &model.tasks[case.task];
     let mut poses = Vec::new();
     for pose in scenario.poses(case.variant) {
-        let problem = compile_pose(model, task, &pose).map_err(|e| {
-            let (line, column) = scenario.locate(&e.field);
-            SceneError::File {
-                file: scenario.path.display().to_string(),
-                line,
-                column,
-                field: e.field,
-                message: e.message,
-            }
-        })?;
+        let problem =
+            compile_pose(model, task, &pose).map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
         let solution = solver.solve(&problem)?;
         poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution });
     }

@@ -60,6 +60,7 @@ mod evaluate;
 mod expr;
 mod extract;
 mod file;
+pub mod limits;
 mod manipulator;
 mod mesh;
 mod model;

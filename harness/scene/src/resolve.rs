@@ -20,7 +20,7 @@ pub(crate) struct Resolver<'a> {
 impl Resolver<'_> {
     /// A finite number.
     pub fn num(&self, n: &Num, path: &str) -> Result<f64, FieldError> {
-        let v = n.eval(self.params).map_err(|m| FieldError { path: path.into(), message: m })?;
+        let v = n.eval(self.params).map_err(|m| FieldError { field: path.into(), message: m })?;
         if v.is_finite() {
             Ok(v)
         } else {

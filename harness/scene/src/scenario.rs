@@ -1,18 +1,39 @@
-//! Reading a scenario file: syntax through serde (unknown fields rejected),
-//! then every parameter variant built and checked, so that a scenario that
-//! loads can be run. Every error names the file, line, column and field.
+//! Reading a scenario file: syntax through serde (unknown fields rejected,
+//! arrays of exactly the length a field takes), then every parameter variant
+//! built and checked, so that a scenario that loads can be run. Every error
+//! is a [`grasp_metric::LocatedError`] naming the file, line, column and
+//! field, located by one [`FieldLocator`]. The limits are in [`crate::limits`].
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use grasp_metric::{toml_field_at, toml_locate_field};
+use grasp_metric::{FieldLocator, LocatedError};
 
 use crate::build::build_model;
 use crate::error::{FieldError, SceneError};
 use crate::file::{ParamValue, ScenarioFile};
+use crate::limits::{MAX_CASES, MAX_CASE_POSES, MAX_NAME_CHARS};
 use crate::model::SceneModel;
 use crate::motion::{poses, MotionPose};
 use crate::settings::{OutputSettings, ValidationSettings};
+
+/// Why `name` is not a plain file name (it names `OUT/<name>/`), if it is not.
+fn plain_name_problem(name: &str) -> Option<String> {
+    if name.is_empty() {
+        return Some("must not be empty".into());
+    }
+    if name == "." || name == ".." {
+        return Some(format!("{name:?} is not a file name"));
+    }
+    let n = name.chars().count();
+    if n > MAX_NAME_CHARS {
+        return Some(format!("must be at most {MAX_NAME_CHARS} characters, got {n}"));
+    }
+    if let Some(c) = name.chars().find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))) {
+        return Some(format!("{c:?} is not allowed: a name is letters, digits, '_', '-' and '.'"));
+    }
+    None
+}
 
 /// A swept parameter: one curve per value.
 #[derive(Clone, Debug)]
@@ -53,7 +74,8 @@ pub struct Scenario {
     pub validation: ValidationSettings,
     /// Output settings (read by later stages).
     pub output: OutputSettings,
-    text: String,
+    /// Where each field is written in the file.
+    locator: FieldLocator,
 }
 
 /// Formats a parameter value for case ids: the shortest decimal that reads back.
@@ -72,25 +94,32 @@ impl Scenario {
 
     /// Parses scenario text; `path` names it in errors and locates assets.
     pub fn parse(text: &str, path: &Path) -> Result<Self, SceneError> {
-        let file_name = path.display().to_string();
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let (field, line, column) = e.span().map_or((String::new(), 0, 0), |s| toml_field_at(text, s.start));
-            SceneError::File { file: file_name.clone(), line, column, field, message: e.message().trim().to_string() }
-        })?;
-        let locate = |FieldError { path: field, message }: FieldError| {
-            let (line, column) = toml_locate_field(text, &field);
-            SceneError::File { file: file_name.clone(), line, column, field, message }
-        };
+        let locator = FieldLocator::toml(text);
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| locator.toml_error(path, &e))?;
+        let locate = |FieldError { field, message }: FieldError| SceneError::File(locator.error(path, field, message));
         let name = match &file.name {
-            Some(n) => n.clone(),
-            None => path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario").to_string(),
+            Some(n) => {
+                if let Some(problem) = plain_name_problem(n) {
+                    return Err(locate(FieldError {
+                        field: "name".into(),
+                        message: format!("{problem} (it names the output directory)"),
+                    }));
+                }
+                n.clone()
+            }
+            None => {
+                let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario").to_string();
+                if let Some(problem) = plain_name_problem(&stem) {
+                    return Err(locate(FieldError {
+                        field: "name".into(),
+                        message: format!(
+                            "the file's stem {stem:?} names the output directory when there is no `name`, and {problem}: give `name`"
+                        ),
+                    }));
+                }
+                stem
+            }
         };
-        if name.is_empty() || name.contains(['/', '\\']) {
-            return Err(locate(FieldError {
-                path: "name".into(),
-                message: "must be non-empty and contain no '/' (it names the output directory)".into(),
-            }));
-        }
         let mut constants = BTreeMap::new();
         let mut parameters = Vec::new();
         for (k, v) in &file.parameters {
@@ -99,7 +128,7 @@ impl Scenario {
                 && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
             if !valid_name {
                 return Err(locate(FieldError {
-                    path: at,
+                    field: at,
                     message: "a parameter name is letters, digits and '_' (not starting with a digit)".into(),
                 }));
             }
@@ -109,12 +138,35 @@ impl Scenario {
             };
             if values.is_empty() {
                 return Err(locate(FieldError {
-                    path: at,
+                    field: at,
                     message: "an empty list of values: give at least one".into(),
                 }));
             }
-            if let Some(bad) = values.iter().find(|x| !x.is_finite()) {
-                return Err(locate(FieldError { path: at, message: format!("must be finite numbers, got {bad}") }));
+            if values.len() > MAX_CASES {
+                return Err(locate(FieldError {
+                    field: at,
+                    message: format!(
+                        "{} values are more than the {MAX_CASES} cases a scenario may have: sweep fewer values, or split the sweep over several scenario files",
+                        values.len()
+                    ),
+                }));
+            }
+            for (i, x) in values.iter().enumerate() {
+                let at_i = if matches!(v, ParamValue::Many(_)) { format!("{at}[{i}]") } else { at.clone() };
+                if !x.is_finite() {
+                    return Err(locate(FieldError {
+                        field: at_i,
+                        message: format!("must be a finite number, got {x}"),
+                    }));
+                }
+                if let Some(j) = values[..i].iter().position(|y| y == x) {
+                    return Err(locate(FieldError {
+                        field: at_i,
+                        message: format!(
+                            "{x} is already value {j} of the list: each value gives one case, with one id"
+                        ),
+                    }));
+                }
             }
             match v {
                 ParamValue::One(x) => {
@@ -124,12 +176,24 @@ impl Scenario {
             }
         }
         // file order of the swept parameters (BTreeMap sorted them): recover it from the text
-        parameters.sort_by_key(|p| toml_locate_field(text, &format!("parameters.{}", p.name)));
+        parameters.sort_by_key(|p| locator.offset(&format!("parameters.{}", p.name)));
+        let n_variants = parameters.iter().try_fold(1usize, |n, p| n.checked_mul(p.values.len())).unwrap_or(usize::MAX);
+        let n_cases = n_variants.saturating_mul(file.task.len().max(1));
+        if n_cases > MAX_CASES {
+            let counts: Vec<String> = parameters.iter().map(|p| format!("{} ({})", p.name, p.values.len())).collect();
+            return Err(locate(FieldError {
+                field: "parameters".into(),
+                message: format!(
+                    "{n_cases} cases ({} value counts x {} tasks) are more than {MAX_CASES}: sweep fewer values, or split the sweep over several scenario files",
+                    counts.join(" x "),
+                    file.task.len().max(1)
+                ),
+            }));
+        }
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let mut asset_dirs = vec![base.clone(), base.join("..").join("assets"), PathBuf::from("assets")];
         asset_dirs.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets"));
         let mut variants = Vec::new();
-        let n_variants: usize = parameters.iter().map(|p| p.values.len()).product();
         for v in 0..n_variants {
             let mut swept = BTreeMap::new();
             let mut rest = v;
@@ -159,10 +223,20 @@ impl Scenario {
             }
         }
         let n_poses = variants.first().map_or(0, |m| poses(&m.segments, &m.object.world_from_body_start).len());
+        if cases.len().saturating_mul(n_poses) > MAX_CASE_POSES {
+            return Err(locate(FieldError {
+                field: "motion".into(),
+                message: format!(
+                    "{} cases of {n_poses} poses are {} poses to compile, more than {MAX_CASE_POSES}: use fewer steps or fewer cases",
+                    cases.len(),
+                    cases.len() * n_poses
+                ),
+            }));
+        }
         let ids: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
         let validation = ValidationSettings::from_file(file.validation.as_ref(), n_poses, &ids).map_err(locate)?;
         let output = OutputSettings::from_file(file.output.as_ref());
-        let mut scenario = Scenario {
+        let scenario = Scenario {
             name,
             path: path.to_path_buf(),
             description: file.description.clone(),
@@ -171,15 +245,14 @@ impl Scenario {
             cases,
             validation,
             output,
-            text: String::new(),
+            locator,
         };
-        scenario.text = text.to_string();
         // every pose of every variant must compile (penetrations, missing contacts)
         for (vi, m) in scenario.variants.iter().enumerate() {
             for pose in scenario.poses(vi) {
                 for t in &m.tasks {
                     crate::compile::compile_pose(m, t, &pose)
-                        .map_err(|e| locate(FieldError { path: e.field, message: e.message }))?;
+                        .map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
                 }
             }
         }
@@ -199,9 +272,17 @@ impl Scenario {
         &self.variants[case.variant]
     }
 
-    /// The 1-based line and column of a field in the scenario's text.
+    /// The 1-based line and column of a field in the scenario's text (or of
+    /// its nearest written ancestor: the table a missing field belongs in);
+    /// `None` when the field is not written at all.
     #[must_use]
-    pub fn locate(&self, field: &str) -> (usize, usize) {
-        toml_locate_field(&self.text, field)
+    pub fn locate(&self, field: &str) -> Option<(usize, usize)> {
+        self.locator.locate(field)
+    }
+
+    /// An error about `field` of this scenario, located in its file.
+    #[must_use]
+    pub fn error_at(&self, field: impl Into<String>, message: impl Into<String>) -> LocatedError {
+        self.locator.error(&self.path, field, message)
     }
 }

@@ -49,7 +49,7 @@ fn axis_rotation(axis: &Option<String>, path: &str) -> Result<UnitQuaternion<f64
 
 fn need<'a, T>(v: &'a Option<T>, path: &str, field: &str, kind: &str) -> Result<&'a T, FieldError> {
     v.as_ref()
-        .ok_or_else(|| FieldError { path: format!("{path}.{field}"), message: format!("is required for a {kind}") })
+        .ok_or_else(|| FieldError { field: format!("{path}.{field}"), message: format!("is required for a {kind}") })
 }
 
 fn find_asset(r: &Resolver, file: &str, path: &str) -> Result<PathBuf, FieldError> {
@@ -133,7 +133,7 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
         ShapeKind::ConvexMesh | ShapeKind::TriMesh => {
             let file = need(&s.file, path, "file", name)?;
             let found = find_asset(r, file, path)?;
-            let mesh = read_mesh(&found).map_err(|m| FieldError { path: format!("{path}.file"), message: m })?;
+            let mesh = read_mesh(&found).map_err(|m| FieldError { field: format!("{path}.file"), message: m })?;
             let scale = s.scale.unwrap_or(1.0);
             if !(scale.is_finite() && scale > 0.0) {
                 return field_err(format!("{path}.scale"), format!("must be a finite number > 0, got {scale}"));
@@ -142,12 +142,12 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
                 mesh.vertices.iter().map(|v| Vector::new(v[0] * scale, v[1] * scale, v[2] * scale)).collect();
             if kind == ShapeKind::ConvexMesh {
                 SharedShape::convex_hull(&pts).ok_or_else(|| FieldError {
-                    path: format!("{path}.file"),
+                    field: format!("{path}.file"),
                     message: "the mesh's convex hull is degenerate (flat or fewer than 4 points)".into(),
                 })?
             } else {
                 SharedShape::trimesh(pts, mesh.triangles.clone()).map_err(|e| FieldError {
-                    path: format!("{path}.file"),
+                    field: format!("{path}.file"),
                     message: format!("not a valid triangle mesh: {e:?}"),
                 })?
             }
