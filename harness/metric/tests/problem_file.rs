@@ -276,7 +276,7 @@ fn extra_array_entries_are_rejected_in_toml_as_in_json() {
 
 #[test]
 fn huge_directions_normalise_like_unit_ones() {
-    let unit = parse(&DOOR).unwrap();
+    let unit = parse(DOOR).unwrap();
     let huge = parse(
         &DOOR
             .replace("direction = [0.0, 0.0, -1.0]", "direction = [0.0, 0.0, -1e160]")

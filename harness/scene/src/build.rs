@@ -1,16 +1,18 @@
 //! Building a [`SceneModel`] from the file under one assignment of the
-//! parameters. Every error is a field path and a message.
+//! parameters. Every error is a field path and a message (located by
+//! `scenario.rs`); the limits are in [`crate::limits`].
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use grasp_metric::{ContactModel, Friction, Pitch, Screw};
+use grasp_metric::{ContactModel, Exact, Friction, Pitch, Screw};
 use nalgebra::{Unit, Vector3};
 
 use crate::error::{field_err, FieldError};
 use crate::expr::Num;
 use crate::extract::finger_contact;
 use crate::file::{FingerFile, ModelFile, ScenarioFile, SupportFile, SupportKind};
+use crate::limits::{MAX_COORDINATE_M, MAX_LENGTH_M, MAX_POSES, MAX_STEPS_PER_SEGMENT};
 use crate::manipulator::build_manipulator;
 use crate::model::{JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel};
 use crate::resolve::Resolver;
@@ -85,16 +87,26 @@ pub(crate) fn build_model(
 ) -> Result<SceneModel, FieldError> {
     let r = Resolver { params, asset_dirs };
     let tol = file.contact_tolerance.unwrap_or(DEFAULT_CONTACT_TOLERANCE_M);
-    if !(tol.is_finite() && tol > 0.0) {
-        return field_err("contact_tolerance", format!("must be a finite number > 0 (m), got {tol}"));
+    if !(tol.is_finite() && tol > 0.0 && tol <= MAX_LENGTH_M) {
+        return field_err(
+            "contact_tolerance",
+            format!("must be a number > 0 and at most {MAX_LENGTH_M} (m), got {tol}"),
+        );
     }
     let gravity = r.vec3_or(&file.gravity, "gravity", Vector3::new(0.0, 0.0, -9.81))?;
 
     let o = &file.object;
     let shape = build_shape(&r, &o.shape, "object.shape")?;
     let mass = r.positive(&o.mass, "object.mass")?;
-    let com = r.vec3_or(&o.center_of_mass, "object.center_of_mass", shape.centroid_m)?;
+    let com = r.point_or(&o.center_of_mass, "object.center_of_mass", shape.centroid_m)?;
     let world_from_body_start = r.pose(&o.position, &o.rotation, "object")?;
+    let weight = gravity * mass;
+    if !(weight.iter().all(|v| v.is_finite()) && com.cross(&weight).iter().all(|v| v.is_finite())) {
+        return field_err(
+            "object.mass",
+            format!("the weight mass * gravity ({} kg) overflows: use smaller numbers", crate::resolve::show(mass)),
+        );
+    }
     let object = ObjectModel {
         shape,
         mass_kg: mass,
@@ -138,7 +150,7 @@ pub(crate) fn build_model(
     for (i, m) in file.motion.iter().enumerate() {
         let at = format!("motion[{i}]");
         let axis = r.direction(&m.axis, &format!("{at}.axis"))?;
-        let point = r.vec3_or(&m.point, &format!("{at}.point"), Vector3::zeros())?;
+        let point = r.point_or(&m.point, &format!("{at}.point"), Vector3::zeros())?;
         let pitch = match &m.pitch {
             None => Some(0.0),
             Some(p) => r.pitch(p, &format!("{at}.pitch"))?,
@@ -154,8 +166,11 @@ pub(crate) fn build_model(
                 return field_err(format!("{at}.angle_deg"), "give `magnitude` or `angle_deg`, not both")
             }
         };
-        if m.steps == 0 {
-            return field_err(format!("{at}.steps"), "must be >= 1");
+        if m.steps == 0 || m.steps > MAX_STEPS_PER_SEGMENT {
+            return field_err(
+                format!("{at}.steps"),
+                format!("must be from 1 to {MAX_STEPS_PER_SEGMENT}, got {}", m.steps),
+            );
         }
         if magnitude == 0.0 {
             let field = if m.angle_deg.is_some() { "angle_deg" } else { "magnitude" };
@@ -165,14 +180,31 @@ pub(crate) fn build_model(
             );
         }
         let wrench_pitch = m.wrench_pitch.as_ref().map(|p| r.pitch(p, &format!("{at}.wrench_pitch"))).transpose()?;
-        let twist =
-            Screw::new(axis.into_inner(), point, pitch.map_or(Pitch::Infinite, Pitch::Finite)).expect("unit axis");
+        let twist = Screw::new(axis.into_inner(), point, pitch.map_or(Pitch::Infinite, Pitch::Finite))
+            .expect("a unit axis is a screw direction");
         segments.push(Segment {
             twist,
             magnitude,
             steps: m.steps,
             wrench_pitch: wrench_pitch.map(|p| p.map_or(Pitch::Infinite, Pitch::Finite)),
         });
+    }
+    let n_poses = 1 + segments.iter().map(|g| g.steps).sum::<usize>();
+    if n_poses > MAX_POSES {
+        return field_err("motion", format!("{n_poses} poses along the motion; at most {MAX_POSES}: use fewer steps"));
+    }
+    for p in crate::motion::poses(&segments, &world_from_body_start) {
+        let far = p.world_from_body.translation.vector.amax();
+        if !(far <= MAX_COORDINATE_M && p.world_from_body.rotation.coords.iter().all(|v| v.is_finite())) {
+            return field_err(
+                format!("motion[{}]", p.segment),
+                format!(
+                    "moves the object {} m from the world origin (pose {}); at most {MAX_COORDINATE_M} m",
+                    crate::resolve::show(far),
+                    p.index
+                ),
+            );
+        }
     }
     for (i, s) in supports.iter().enumerate() {
         let keep = match s {
@@ -200,8 +232,19 @@ pub(crate) fn build_model(
         if !task_names.insert(t.name.clone()) {
             return field_err(format!("{at}.name"), format!("duplicate task name {:?}", t.name));
         }
-        if t.name.is_empty() || t.name.contains(['/', '\\']) {
-            return field_err(format!("{at}.name"), "must be non-empty and contain no '/' (it names output files)");
+        if t.name.is_empty()
+            || t.name.contains(['/', '\\', '\0'])
+            || t.name == "."
+            || t.name == ".."
+            || t.name.chars().count() > crate::limits::MAX_NAME_CHARS
+        {
+            return field_err(
+                format!("{at}.name"),
+                format!(
+                    "must be 1 to {} characters, not \".\" or \"..\", with no '/', '\\' or NUL (it names output files)",
+                    crate::limits::MAX_NAME_CHARS
+                ),
+            );
         }
         let frame = match t.frame.as_deref().unwrap_or("world") {
             "world" => TaskFrame::World,
@@ -209,7 +252,7 @@ pub(crate) fn build_model(
             other => return field_err(format!("{at}.frame"), format!("must be \"world\" or \"body\", got {other:?}")),
         };
         let direction = t.direction.as_ref().map(|d| r.direction(d, &format!("{at}.direction"))).transpose()?;
-        let point = t.point.as_ref().map(|p| r.vec3(p, &format!("{at}.point"))).transpose()?;
+        let point = t.point.as_ref().map(|p| r.point(p, &format!("{at}.point"))).transpose()?;
         let pitch = t
             .pitch
             .as_ref()
@@ -259,9 +302,10 @@ fn build_finger(
 ) -> Result<crate::model::FingerModel, FieldError> {
     let model = friction_model(r, f.model, &f.mu, &f.e, at)?;
     let (fn_min, fn_max) = bounds(r, &f.fn_min, &f.fn_max, at)?;
-    let point = r.vec3(&f.at, &format!("{at}.at"))?;
+    let point = r.point(&f.at, &format!("{at}.at"))?;
     let approach = f.approach.as_ref().map(|a| r.direction(a, &format!("{at}.approach"))).transpose()?;
-    let tangent = f.tangent.as_ref().map(|t| r.vec3(t, &format!("{at}.tangent"))).transpose()?;
+    let tangent =
+        f.tangent.as_ref().map(|t| r.direction(t, &format!("{at}.tangent")).map(Unit::into_inner)).transpose()?;
     let tip = match &f.fingertip {
         Some(s) => {
             if s.kind == crate::file::ShapeKind::Compound || s.kind == crate::file::ShapeKind::TriMesh {
@@ -335,7 +379,8 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     if is_contact {
         let model = friction_model(r, s.model.unwrap_or(ModelFile::Pcwf), &s.mu, &s.e, at)?;
         let (fn_min_n, fn_max_n) = bounds(r, &s.fn_min, &s.fn_max, at)?;
-        let tangent_world = s.tangent.as_ref().map(|t| r.vec3(t, &format!("{at}.tangent"))).transpose()?;
+        let tangent_world =
+            s.tangent.as_ref().map(|t| r.direction(t, &format!("{at}.tangent")).map(Unit::into_inner)).transpose()?;
         let keep_motion_axis = match s.keep.as_deref().unwrap_or("all") {
             "all" => false,
             "motion_axis" => true,
@@ -345,7 +390,7 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
         };
         let contact = SupportContact { model, tangent_world, fn_min_n, fn_max_n, keep_motion_axis };
         if s.kind == SupportKind::Ground {
-            let point_m = r.vec3_or(&s.point, &format!("{at}.point"), Vector3::zeros())?;
+            let point_m = r.point_or(&s.point, &format!("{at}.point"), Vector3::zeros())?;
             let normal = match &s.normal {
                 Some(n) => r.direction(n, &format!("{at}.normal"))?,
                 None => Vector3::z_axis(),
@@ -361,7 +406,7 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
         shape.centroid_m = crate::convert::transform_point(&world_from_owner, &shape.centroid_m);
         return Ok(SupportModel::Static { name, shape, contact });
     }
-    let point_m = r.vec3_or(&s.point, &format!("{at}.point"), Vector3::zeros())?;
+    let point_m = r.point_or(&s.point, &format!("{at}.point"), Vector3::zeros())?;
     let kind = match s.kind {
         SupportKind::Hinge => JointKind::Hinge,
         SupportKind::Slide => JointKind::Slide,
@@ -379,7 +424,7 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     let friction_n =
         s.friction.as_ref().map(|v| r.non_negative(v, &format!("{at}.friction"))).transpose()?.unwrap_or(0.0);
     let limits = match &s.limits {
-        Some([lo, hi]) => {
+        Some(Exact([lo, hi])) => {
             let (lo, hi) = (r.num(lo, &format!("{at}.limits[0]"))?, r.num(hi, &format!("{at}.limits[1]"))?);
             if lo >= hi {
                 return field_err(

@@ -2,11 +2,15 @@
 //! the scenario's parameters (`"x_c"`, `"-0.5*H"`, `"L/2 + 0.01"`).
 //!
 //! Grammar: `expr = term (('+'|'-') term)*`, `term = factor (('*'|'/') factor)*`,
-//! `factor = ('+'|'-') factor | number | name | '(' expr ')'`.
+//! `factor = ('+'|'-') factor | number | name | '(' expr ')'`. Signs and
+//! parentheses nest at most [`MAX_EXPRESSION_DEPTH`] deep (the parser is
+//! recursive: a deeper expression is an error, not a stack overflow).
 
 use std::collections::BTreeMap;
 
 use serde::Deserialize;
+
+use crate::limits::MAX_EXPRESSION_DEPTH;
 
 /// A number or an expression over parameters, as written in a file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -24,7 +28,7 @@ impl Num {
         match self {
             Num::Value(v) => Ok(*v),
             Num::Expr(s) => {
-                let mut p = Parser { s: s.as_bytes(), i: 0, params };
+                let mut p = Parser { s: s.as_bytes(), i: 0, depth: 0, params };
                 let v = p.expr()?;
                 p.ws();
                 if p.i != p.s.len() {
@@ -42,6 +46,8 @@ impl Num {
 struct Parser<'a> {
     s: &'a [u8],
     i: usize,
+    /// Signs and parentheses open around the current position.
+    depth: usize,
     params: &'a BTreeMap<String, f64>,
 }
 
@@ -78,6 +84,23 @@ impl Parser<'_> {
     }
 
     fn factor(&mut self) -> Result<f64, String> {
+        if matches!(self.peek(), Some(b'-' | b'+' | b'(')) {
+            self.depth += 1;
+            if self.depth > MAX_EXPRESSION_DEPTH {
+                return Err(format!(
+                    "nests signs and parentheses more than {MAX_EXPRESSION_DEPTH} deep (at column {})",
+                    self.i + 1
+                ));
+            }
+            let v = self.nested();
+            self.depth -= 1;
+            return v;
+        }
+        self.atom()
+    }
+
+    /// A signed factor or a parenthesised expression.
+    fn nested(&mut self) -> Result<f64, String> {
         match self.peek() {
             Some(b'-') => {
                 self.i += 1;
@@ -96,6 +119,13 @@ impl Parser<'_> {
                 self.i += 1;
                 Ok(v)
             }
+            _ => self.atom(),
+        }
+    }
+
+    /// A number or a parameter name.
+    fn atom(&mut self) -> Result<f64, String> {
+        match self.peek() {
             Some(c) if c.is_ascii_digit() || c == b'.' => {
                 let start = self.i;
                 while self.i < self.s.len()
@@ -146,5 +176,20 @@ mod tests {
         assert!(e("y").unwrap_err().contains("unknown parameter"));
         assert!(e("L +").is_err());
         assert!(e("L L").is_err());
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_stack_overflow() {
+        let p = BTreeMap::new();
+        let e = |s: String| Num::Expr(s).eval(&p);
+        assert_eq!(e(format!("{}1", "-".repeat(MAX_EXPRESSION_DEPTH))).unwrap(), 1.0);
+        assert_eq!(
+            e(format!("{}1{}", "(".repeat(MAX_EXPRESSION_DEPTH), ")".repeat(MAX_EXPRESSION_DEPTH))).unwrap(),
+            1.0
+        );
+        let m = e(format!("{}1", "-".repeat(40_000))).unwrap_err();
+        assert!(m.contains("64 deep"), "{m}");
+        assert!(e(format!("{}1{}", "(".repeat(50_000), ")".repeat(50_000))).unwrap_err().contains("deep"));
+        assert!(e(format!("{}1", "+(-".repeat(30_000))).unwrap_err().contains("deep"));
     }
 }

@@ -1,15 +1,18 @@
-//! The scenario file as written (serde, unknown fields rejected). Semantic
-//! checks and parameter substitution happen in `scenario.rs`; this file only
-//! fixes the syntax. The README documents every field with an example.
+//! The scenario file as written (serde, unknown fields rejected, fixed-size
+//! arrays of exactly their length). Semantic checks and parameter
+//! substitution happen in `build.rs` (and `scenario.rs`, `settings.rs`);
+//! this file only fixes the syntax. The README documents every field with an
+//! example.
 
 use std::collections::BTreeMap;
 
+use grasp_metric::Exact;
 use serde::Deserialize;
 
 use crate::expr::Num;
 
-/// A 3-vector whose entries may be expressions over parameters.
-pub(crate) type Vec3 = [Num; 3];
+/// A 3-vector whose entries may be expressions over parameters (exactly three).
+pub(crate) type Vec3 = Exact<Num, 3>;
 
 /// The whole scenario file.
 #[derive(Debug, Deserialize)]
@@ -68,7 +71,7 @@ pub(crate) struct ShapeFile {
     pub length: Option<Num>,
     /// The axis of a cylinder or capsule: "x", "y" or "z" (default "z").
     pub axis: Option<String>,
-    /// Mesh file, relative to the scenario's directory or the workspace's `assets/`.
+    /// Mesh file: absolute, or looked up next to the scenario, in `../assets/` and in `assets/`.
     pub file: Option<String>,
     /// Uniform scale applied to mesh vertices (default 1).
     pub scale: Option<f64>,
@@ -210,7 +213,7 @@ pub(crate) struct SupportFile {
     pub stiffness: Option<Num>,
     pub rest: Option<Num>,
     pub damping: Option<Num>,
-    pub limits: Option<[Num; 2]>,
+    pub limits: Option<Exact<Num, 2>>,
     /// Slide: Coulomb friction force opposing the motion along the axis, N.
     pub friction: Option<Num>,
 }
@@ -245,7 +248,7 @@ pub(crate) struct TaskFile {
     pub frame: Option<String>,
 }
 
-/// Settings of the simulation check (used by later issues; validated now).
+/// Settings of the simulation check.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ValidationFile {
@@ -273,7 +276,7 @@ pub(crate) struct KnownFile {
     pub why: String,
 }
 
-/// Output settings (recorders; used by later issues; validated now).
+/// Output settings (recorders, plots, problem dumps).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct OutputFile {

@@ -70,7 +70,7 @@ pub(crate) fn build_manipulator(
     for (i, j) in m.joints.iter().enumerate() {
         home.push(Axis {
             omega: r.direction(&j.axis, &format!("{at}.joints[{i}].axis"))?,
-            point: r.vec3(&j.point, &format!("{at}.joints[{i}].point"))?,
+            point: r.point(&j.point, &format!("{at}.joints[{i}].point"))?,
         });
     }
     // Current axes: joint i moved by the joints before it.
@@ -98,7 +98,7 @@ pub(crate) fn build_manipulator(
     let mut g = DVector::zeros(k);
     for (li, link) in m.link.iter().enumerate() {
         let mass = r.non_negative(&link.mass, &format!("{at}.link[{li}].mass"))?;
-        let com_home = r.vec3(&link.center_of_mass, &format!("{at}.link[{li}].center_of_mass"))?;
+        let com_home = r.point(&link.center_of_mass, &format!("{at}.link[{li}].center_of_mass"))?;
         let com = (link_frames[li] * Point3::from(com_home)).coords;
         let weight = mass * Vector3::new(0.0, 0.0, -9.81);
         for (j, a) in current.iter().enumerate().take(li + 1) {

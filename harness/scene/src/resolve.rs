@@ -1,14 +1,19 @@
 //! Turning file values into checked numbers under one assignment of the
-//! parameters: every number finite, every field error named by its path.
+//! parameters: every number finite, coordinates and lengths within the
+//! limits of [`crate::limits`], directions normalised without overflow;
+//! every field error named by its path.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
+use grasp_metric::{unit_direction, DirectionError};
+
 use crate::error::{field_err, FieldError};
 use crate::expr::Num;
 use crate::file::{RotationFile, Vec3};
+use crate::limits::{MAX_COORDINATE_M, MAX_LENGTH_M, MIN_LENGTH_M};
 
 /// The parameter values of one case and where relative asset paths start.
 pub(crate) struct Resolver<'a> {
@@ -24,7 +29,7 @@ impl Resolver<'_> {
         if v.is_finite() {
             Ok(v)
         } else {
-            field_err(path, format!("must be a finite number, got {v}"))
+            field_err(path, format!("must be a finite number, got {}", show(v)))
         }
     }
 
@@ -67,13 +72,40 @@ impl Resolver<'_> {
         v.as_ref().map_or(Ok(default), |v| self.vec3(v, path))
     }
 
-    /// A non-zero direction, normalised.
+    /// A point (or offset): a 3-vector whose coordinates are at most
+    /// [`MAX_COORDINATE_M`] in magnitude.
+    pub fn point(&self, v: &Vec3, path: &str) -> Result<Vector3<f64>, FieldError> {
+        let p = self.vec3(v, path)?;
+        for k in 0..3 {
+            if p[k].abs() > MAX_COORDINATE_M {
+                return field_err(
+                    format!("{path}[{k}]"),
+                    format!("must be within ±{MAX_COORDINATE_M} m, got {}", show(p[k])),
+                );
+            }
+        }
+        Ok(p)
+    }
+
+    /// A point, or the default.
+    pub fn point_or(&self, v: &Option<Vec3>, path: &str, default: Vector3<f64>) -> Result<Vector3<f64>, FieldError> {
+        v.as_ref().map_or(Ok(default), |v| self.point(v, path))
+    }
+
+    /// A length in m: within [`MIN_LENGTH_M`]..=[`MAX_LENGTH_M`].
+    pub fn length(&self, n: &Num, path: &str) -> Result<f64, FieldError> {
+        let v = self.positive(n, path)?;
+        check_length(v, path)
+    }
+
+    /// A non-zero direction with finite components, normalised without
+    /// overflow (`[0, 0, 1e160]` is `+z`).
     pub fn direction(&self, v: &Vec3, path: &str) -> Result<Unit<Vector3<f64>>, FieldError> {
         let d = self.vec3(v, path)?;
-        if d.norm() < 1e-12 {
-            return field_err(path, "must be a non-zero direction");
-        }
-        Ok(Unit::new_normalize(d))
+        unit_direction(d).or_else(|e| match e {
+            DirectionError::Zero => field_err(path, "must be a non-zero direction"),
+            DirectionError::NotFinite => field_err(path, e.to_string()),
+        })
     }
 
     /// A rotation (identity when absent).
@@ -100,7 +132,7 @@ impl Resolver<'_> {
         rotation: &Option<RotationFile>,
         path: &str,
     ) -> Result<Isometry3<f64>, FieldError> {
-        let p = self.vec3_or(position, &format!("{path}.position"), Vector3::zeros())?;
+        let p = self.point_or(position, &format!("{path}.position"), Vector3::zeros())?;
         let r = self.rotation(rotation, &format!("{path}.rotation"))?;
         Ok(Isometry3::from_parts(Translation3::from(p), r))
     }
@@ -112,5 +144,26 @@ impl Resolver<'_> {
             Num::Value(v) if *v == f64::INFINITY => Ok(None),
             n => self.num(n, path).map(Some),
         }
+    }
+}
+
+/// A length in m within [`MIN_LENGTH_M`]..=[`MAX_LENGTH_M`] (the range where
+/// parry's queries are reliable).
+pub(crate) fn check_length(v: f64, path: &str) -> Result<f64, FieldError> {
+    if (MIN_LENGTH_M..=MAX_LENGTH_M).contains(&v) {
+        Ok(v)
+    } else {
+        field_err(path, format!("must be a length from {MIN_LENGTH_M:e} m to {MAX_LENGTH_M} m, got {}", show(v)))
+    }
+}
+
+/// A number for a message: plain when of ordinary size, in exponent form
+/// otherwise (`1e300`, not three hundred digits).
+pub(crate) fn show(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-4..1e7).contains(&a) || !a.is_finite() {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
     }
 }

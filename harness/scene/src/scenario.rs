@@ -70,9 +70,9 @@ pub struct Scenario {
     pub variants: Vec<SceneModel>,
     /// The cases, variants outer, tasks inner.
     pub cases: Vec<Case>,
-    /// Simulation-check settings (read by later stages).
+    /// Simulation-check settings (`[validation]`).
     pub validation: ValidationSettings,
-    /// Output settings (read by later stages).
+    /// Output settings (`[output]`).
     pub output: OutputSettings,
     /// Where each field is written in the file.
     locator: FieldLocator,

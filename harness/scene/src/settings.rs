@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 
 use crate::error::{field_err, FieldError};
 use crate::file::{KnownFile, OutputFile, ValidationFile};
+use crate::limits::{MAX_HORIZON_S, MIN_HORIZON_S};
 
 /// What a case's simulation check is expected to conclude.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,7 +79,8 @@ pub struct ValidationSettings {
     pub stride: usize,
     /// Or exactly these poses (indices), overriding `stride`.
     pub poses: Option<Vec<usize>>,
-    /// Simulated horizon per pose, s (default 0.05).
+    /// Simulated horizon per pose, s (default 0.05; from [`MIN_HORIZON_S`],
+    /// one simulation step, to [`MAX_HORIZON_S`]).
     pub horizon_s: f64,
     /// Default expectation of every case (default pass).
     pub expect: Expectation,
@@ -122,7 +124,10 @@ impl ValidationSettings {
                 if k >= n_poses {
                     return field_err(
                         format!("validation.poses[{i}]"),
-                        format!("pose {k} does not exist (the motion has {n_poses} poses, 0..{})", n_poses - 1),
+                        format!(
+                            "pose {k} does not exist (the motion has {n_poses} poses, 0..{})",
+                            n_poses.saturating_sub(1)
+                        ),
                     );
                 }
             }
@@ -139,6 +144,15 @@ impl ValidationSettings {
                 }
                 *target = v;
             }
+        }
+        if !(MIN_HORIZON_S..=MAX_HORIZON_S).contains(&s.horizon_s) {
+            return field_err(
+                "validation.horizon_s",
+                format!(
+                    "must be from {MIN_HORIZON_S} s (one simulation step) to {MAX_HORIZON_S} s, got {}",
+                    s.horizon_s
+                ),
+            );
         }
         if let Some(e) = &f.expect {
             s.expect = Expectation::parse(e, "validation.expect")?;

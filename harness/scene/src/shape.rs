@@ -9,11 +9,12 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{Capsule, Cylinder, SharedShape};
 
-use crate::convert::{from_parry_vec, to_parry_pose, transform_point};
+use crate::convert::{from_parry_vec, to_parry_pose, to_parry_vec, transform_point};
 use crate::error::{field_err, FieldError};
 use crate::file::{ShapeFile, ShapeKind};
+use crate::limits::{MAX_COORDINATE_M, MIN_LENGTH_M};
 use crate::mesh::read_mesh;
-use crate::resolve::Resolver;
+use crate::resolve::{check_length, show, Resolver};
 
 /// A parry shape placed in its owner's frame.
 #[derive(Clone)]
@@ -67,6 +68,32 @@ fn find_asset(r: &Resolver, file: &str, path: &str) -> Result<PathBuf, FieldErro
     field_err(format!("{path}.file"), format!("asset {file:?} not found (looked in {dirs:?})"))
 }
 
+/// The largest edge of the points' axis-aligned bounding box, m.
+fn bounding_extent(points: &[Vector3<f64>]) -> f64 {
+    let Some(first) = points.first() else { return 0.0 };
+    let (lo, hi) = points.iter().fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+    (hi - lo).amax()
+}
+
+/// Whether the points lie in a plane (or on a line, or at a point), to a
+/// relative tolerance of 1e-9 of their extent: no solid convex hull.
+fn is_flat(points: &[Vector3<f64>], extent: f64) -> bool {
+    let tol = 1e-9 * extent;
+    let Some(&a) = points.first() else { return true };
+    let Some(&b) = points.iter().max_by(|p, q| (*p - a).norm().total_cmp(&(*q - a).norm())) else { return true };
+    let ab = b - a;
+    if ab.norm() <= tol {
+        return true;
+    }
+    let off_line = |p: &Vector3<f64>| ab.cross(&(p - a)).norm() / ab.norm();
+    let Some(&c) = points.iter().max_by(|p, q| off_line(p).total_cmp(&off_line(q))) else { return true };
+    if off_line(&c) <= tol {
+        return true;
+    }
+    let n = ab.cross(&(c - a)).normalize();
+    points.iter().all(|p| n.dot(&(p - a)).abs() <= tol)
+}
+
 /// Builds a shape from its file description; `path` names the field.
 pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<PlacedShape, FieldError> {
     let kind = s.kind;
@@ -101,28 +128,27 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
         }
     }
     let mut placement = Isometry3::from_parts(
-        Translation3::from(r.vec3_or(&s.center, &format!("{path}.center"), Vector3::zeros())?),
+        Translation3::from(r.point_or(&s.center, &format!("{path}.center"), Vector3::zeros())?),
         r.rotation(&s.rotation, &format!("{path}.rotation"))?,
     );
     let shape = match kind {
         ShapeKind::Box => {
             let size = r.vec3(need(&s.size, path, "size", name)?, &format!("{path}.size"))?;
             for k in 0..3 {
+                let at = format!("{path}.size[{k}]");
                 if size[k] <= 0.0 {
-                    return field_err(
-                        format!("{path}.size[{k}]"),
-                        format!("must be > 0 (full edge length, m), got {}", size[k]),
-                    );
+                    return field_err(at, format!("must be > 0 (full edge length, m), got {}", size[k]));
                 }
+                check_length(size[k], &at)?;
             }
             SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
         }
         ShapeKind::Sphere => {
-            SharedShape::ball(r.positive(need(&s.radius, path, "radius", name)?, &format!("{path}.radius"))?)
+            SharedShape::ball(r.length(need(&s.radius, path, "radius", name)?, &format!("{path}.radius"))?)
         }
         ShapeKind::Cylinder | ShapeKind::Capsule => {
-            let radius = r.positive(need(&s.radius, path, "radius", name)?, &format!("{path}.radius"))?;
-            let length = r.positive(need(&s.length, path, "length", name)?, &format!("{path}.length"))?;
+            let radius = r.length(need(&s.radius, path, "radius", name)?, &format!("{path}.radius"))?;
+            let length = r.length(need(&s.length, path, "length", name)?, &format!("{path}.length"))?;
             placement.rotation *= axis_rotation(&s.axis, path)?;
             if kind == ShapeKind::Cylinder {
                 SharedShape::new(Cylinder::new(length / 2.0, radius))
@@ -138,13 +164,31 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
             if !(scale.is_finite() && scale > 0.0) {
                 return field_err(format!("{path}.scale"), format!("must be a finite number > 0, got {scale}"));
             }
-            let pts: Vec<Vector> =
-                mesh.vertices.iter().map(|v| Vector::new(v[0] * scale, v[1] * scale, v[2] * scale)).collect();
+            let scaled: Vec<Vector3<f64>> = mesh.vertices.iter().map(|v| Vector3::from(*v) * scale).collect();
+            let far = scaled.iter().map(|v| v.amax()).fold(0.0, f64::max);
+            if far > MAX_COORDINATE_M {
+                return field_err(
+                    format!("{path}.scale"),
+                    format!("the scaled mesh reaches {} m from its origin; at most {MAX_COORDINATE_M} m", show(far)),
+                );
+            }
+            let extent = bounding_extent(&scaled);
+            if extent < MIN_LENGTH_M {
+                return field_err(
+                    format!("{path}.scale"),
+                    format!("the scaled mesh is {} m across; at least {MIN_LENGTH_M:e} m", show(extent)),
+                );
+            }
+            let pts: Vec<Vector> = scaled.iter().map(to_parry_vec).collect();
+            let flat = || FieldError {
+                field: format!("{path}.file"),
+                message: "the mesh's convex hull is degenerate (flat or fewer than 4 points)".into(),
+            };
             if kind == ShapeKind::ConvexMesh {
-                SharedShape::convex_hull(&pts).ok_or_else(|| FieldError {
-                    field: format!("{path}.file"),
-                    message: "the mesh's convex hull is degenerate (flat or fewer than 4 points)".into(),
-                })?
+                if is_flat(&scaled, extent) {
+                    return Err(flat());
+                }
+                SharedShape::convex_hull(&pts).ok_or_else(flat)?
             } else {
                 SharedShape::trimesh(pts, mesh.triangles.clone()).map_err(|e| FieldError {
                     field: format!("{path}.file"),

@@ -87,3 +87,240 @@ fn bad_known_outcomes_name_their_field() {
     let e = parse("[validation]\nexpect = \"disagree\"\n").unwrap_err();
     assert!(e.contains("validation.expect") && e.contains("model_disagrees"), "{e}");
 }
+
+/// Bad input (issue 15): each test is named after the defect it guards
+/// against; every error is a located `SceneError::File` at the named field,
+/// and bad input (exit 2).
+mod bad_input {
+    use grasp_scene::{limits, Scenario, SceneError};
+
+    use super::BASE;
+
+    fn load(text: &str) -> Result<Scenario, SceneError> {
+        Scenario::parse(text, std::path::Path::new("v.toml"))
+    }
+
+    /// Expects a located error at `field` on `line`; returns the whole message.
+    fn expect(text: &str, field: &str, line: usize) -> String {
+        match load(text) {
+            Ok(_) => panic!("accepted a bad scenario (expected an error at {field})"),
+            Err(e) => {
+                assert!(e.is_bad_input(), "{e}");
+                let SceneError::File(l) = &e else { panic!("not a file error: {e}") };
+                assert_eq!(l.field, field, "{e}");
+                assert_eq!(l.line, line, "{e}");
+                assert!(l.column >= 1, "{e}");
+                let m = e.to_string();
+                assert!(m.starts_with(&format!("v.toml:{line}:")), "{m}");
+                m
+            }
+        }
+    }
+
+    fn with_name(name: &str) -> String {
+        format!("name = {name}\n{BASE}")
+    }
+
+    #[test]
+    fn a_name_that_is_not_a_plain_file_name_is_rejected() {
+        for bad in ["\".\"", "\"..\"", "\"../x\"", "\"/abs\"", "\"a\\u0000b\"", "\"\"", "\"a b\""] {
+            expect(&with_name(bad), "name", 1);
+        }
+        let m = expect(&with_name(&format!("\"{}\"", "n".repeat(300))), "name", 1);
+        assert!(m.contains("at most 100 characters"), "{m}");
+        assert_eq!(load(&with_name("\"door-handle_2.v1\"")).unwrap().name, "door-handle_2.v1");
+        // a file stem that is not a plain name needs `name`
+        let e = Scenario::parse(BASE, std::path::Path::new("my scenario.toml")).unwrap_err();
+        assert!(e.is_bad_input() && e.to_string().contains("give `name`"), "{e}");
+    }
+
+    #[test]
+    fn huge_directions_give_the_same_frames_as_unit_ones() {
+        // `tangent` and motion `axis` components above 1e154 overflowed the norm (a panic on "unit axis")
+        let unit = load(BASE).unwrap();
+        let huge = load(
+            &BASE
+                .replace("tangent = [1.0, 0.0, 0.0]", "tangent = [1e160, 0.0, 0.0]")
+                .replace("axis = [0.0, 0.0, -1.0]", "axis = [0.0, 0.0, -1e160]")
+                .replace("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 1e300]"),
+        )
+        .unwrap();
+        for (a, b) in unit.variants.iter().zip(&huge.variants) {
+            assert_eq!(a.fingers[0].contact, b.fingers[0].contact);
+            assert_eq!(a.segments[0].twist, b.segments[0].twist);
+        }
+        // the ground normal
+        let pivot = std::fs::read_to_string(super::scenario_path()).unwrap();
+        let a = Scenario::parse(&pivot, std::path::Path::new("p.toml")).unwrap();
+        let b = Scenario::parse(
+            &pivot.replace("normal = [0.0, 0.0, 1.0]", "normal = [0.0, 0.0, 1e160]"),
+            std::path::Path::new("p.toml"),
+        )
+        .unwrap();
+        let p =
+            |s: &Scenario| grasp_scene::compile_pose(&s.variants[0], &s.variants[0].tasks[0], &s.poses(0)[5]).unwrap();
+        assert_eq!(p(&a), p(&b));
+    }
+
+    #[test]
+    fn zero_or_non_finite_directions_are_rejected_with_their_field() {
+        let m =
+            expect(&BASE.replace("tangent = [1.0, 0.0, 0.0]", "tangent = [0.0, 0.0, 0.0]"), "finger[0].tangent", 12);
+        assert!(m.contains("non-zero"), "{m}");
+        expect(&BASE.replace("tangent = [1.0, 0.0, 0.0]", "tangent = [nan, 0.0, 0.0]"), "finger[0].tangent[0]", 12);
+        expect(&BASE.replace("axis = [0.0, 0.0, -1.0]", "axis = [0.0, 0.0, \"1e300*1e300\"]"), "motion[0].axis[2]", 23);
+    }
+
+    #[test]
+    fn too_many_steps_or_poses_are_rejected() {
+        let m = expect(&BASE.replace("steps = 10", "steps = 100001"), "motion[0].steps", 25);
+        assert!(m.contains("100000"), "{m}");
+        let two = BASE.replace(
+            "steps = 10",
+            "steps = 60000\n[[motion]]\naxis = [0.0, 0.0, -1.0]\nangle_deg = 1.0\nsteps = 60000",
+        );
+        let m = expect(&two, "motion", 22);
+        assert!(m.contains(&limits::MAX_POSES.to_string()), "{m}");
+    }
+
+    #[test]
+    fn a_horizon_out_of_range_is_rejected_not_reported_as_a_failed_check() {
+        for h in ["0.0005", "11.0", "0.0", "-1.0"] {
+            let m = expect(&format!("{BASE}[validation]\nhorizon_s = {h}\n"), "validation.horizon_s", 29);
+            assert!(m.contains("one simulation step") || m.contains("> 0"), "{m}");
+        }
+        load(&format!("{BASE}[validation]\nhorizon_s = 0.001\n")).unwrap();
+    }
+
+    #[test]
+    fn too_many_cases_are_rejected_with_what_to_do() {
+        let values: Vec<String> = (0..10_001).map(|i| format!("{}", 0.05 + i as f64 * 1e-6)).collect();
+        let m =
+            expect(&BASE.replace("x_c = [0.05, 0.10]", &format!("x_c = [{}]", values.join(", "))), "parameters.x_c", 3);
+        assert!(m.contains("10001 values") && m.contains("split"), "{m}");
+        let list = |n: usize| (0..n).map(|i| format!("{}", i as f64)).collect::<Vec<_>>().join(", ");
+        let m = expect(
+            &BASE.replace("[parameters]\n", &format!("[parameters]\na = [{}]\nb = [{}]\n", list(200), list(100))),
+            "parameters",
+            2,
+        );
+        assert!(m.contains("40000 cases") && m.contains("more than 10000") && m.contains("split"), "{m}");
+    }
+
+    #[test]
+    fn deeply_nested_expressions_are_an_error_not_a_stack_overflow() {
+        let minus = format!("\"{}0.02\"", "-".repeat(40_000));
+        let m = expect(
+            &BASE.replace("at = [\"x_c\", 0.02, 0.0]", &format!("at = [\"x_c\", {minus}, 0.0]")),
+            "finger[0].at[1]",
+            10,
+        );
+        assert!(m.contains("64 deep"), "{m}");
+        let parens = format!("\"{}0.02{}\"", "(".repeat(50_000), ")".repeat(50_000));
+        expect(
+            &BASE.replace("at = [\"x_c\", 0.02, 0.0]", &format!("at = [\"x_c\", {parens}, 0.0]")),
+            "finger[0].at[1]",
+            10,
+        );
+    }
+
+    #[test]
+    fn geometry_outside_the_safe_range_is_rejected() {
+        // a 1e308-long cylinder panicked inside parry's EPA
+        let cyl = "shape = { type = \"cylinder\", radius = 0.02, length = 1e308, axis = \"x\" }";
+        let box_line = "shape = { type = \"box\", size = [0.2, 0.04, 0.03], center = [0.1, 0.0, 0.0] }";
+        let m = expect(&BASE.replace(box_line, cyl), "object.shape.length", 7);
+        assert!(m.contains("1000 m"), "{m}");
+        expect(&BASE.replace("size = [0.2, 0.04, 0.03]", "size = [0.2, 1e-9, 0.03]"), "object.shape.size[1]", 7);
+        expect(&BASE.replace("center = [0.1, 0.0, 0.0]", "center = [0.1, 0.0, 1e5]"), "object.shape.center[2]", 7);
+        expect(&BASE.replace("at = [\"x_c\", 0.02, 0.0]", "at = [\"x_c\", 0.02, -2e3]"), "finger[0].at[2]", 10);
+    }
+
+    #[test]
+    fn a_center_of_mass_out_of_range_names_object_center_of_mass() {
+        // it used to say only `external: must be finite`
+        let text = BASE.replace("weight_neglected = true", "center_of_mass = [1e300, 0.0, 0.0]");
+        let m = expect(&text, "object.center_of_mass[0]", 6);
+        assert!(m.contains("1000 m"), "{m}");
+        let m = expect(&BASE.replace("mass = 0.3\nweight_neglected = true", "mass = 1e308"), "object.mass", 5);
+        assert!(m.contains("overflows"), "{m}");
+    }
+
+    #[test]
+    fn extra_array_entries_are_rejected_not_dropped() {
+        let m = expect(&format!("{BASE}direction = [0, 0, -1, 5.0]\npitch = \"inf\"\n"), "task[0].direction", 28);
+        assert!(m.contains("exactly 3 entries") && m.contains("got 4"), "{m}");
+        let m =
+            expect(&BASE.replace("stiffness = 0.6", "stiffness = 0.6\nlimits = [0, 0.35, 5]"), "support[0].limits", 22);
+        assert!(m.contains("exactly 2 entries"), "{m}");
+        let m = expect(
+            &BASE.replace("at = [\"x_c\", 0.02, 0.0]", "at = [\"x_c\", \"H/2\", 0.0, \"nonsense\"]"),
+            "finger[0].at",
+            10,
+        );
+        assert!(m.contains("exactly 3 entries"), "{m}");
+    }
+
+    #[test]
+    fn a_flat_convex_mesh_is_rejected() {
+        let dir = std::env::temp_dir().join(format!("grasp-scene-flat-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("tri.obj"), "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n").unwrap();
+        std::fs::write(dir.join("flat.obj"), "v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nv 0.05 0.05 0\nf 1 2 3 4\n")
+            .unwrap();
+        let box_line = "shape = { type = \"box\", size = [0.2, 0.04, 0.03], center = [0.1, 0.0, 0.0] }";
+        for mesh in ["tri.obj", "flat.obj"] {
+            let text = BASE.replace(box_line, &format!("shape = {{ type = \"convex_mesh\", file = \"{mesh}\" }}"));
+            let e = Scenario::parse(&text, &dir.join("m.toml")).unwrap_err();
+            let SceneError::File(l) = &e else { panic!("{e}") };
+            assert_eq!((l.field.as_str(), l.line), ("object.shape.file", 7), "{e}");
+            assert!(l.message.contains("degenerate"), "{e}");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn duplicate_swept_values_are_rejected() {
+        let m = expect(&BASE.replace("x_c = [0.05, 0.10]", "x_c = [0.05, 0.10, 0.050]"), "parameters.x_c[2]", 3);
+        assert!(m.contains("already value 0"), "{m}");
+    }
+
+    #[test]
+    fn a_missing_field_names_the_table_it_is_missing_from() {
+        let m = expect(&BASE.replace("model = \"sfce\"\n", ""), "finger[0].model", 8);
+        assert!(m.contains("missing") && m.contains("finger[0]"), "{m}");
+        // a semantic requirement is located at its table too
+        let m = expect(&BASE.replace("mu = 0.2\n", ""), "finger[0].mu", 8);
+        assert!(m.contains("required"), "{m}");
+        // a required top-level table: named, with no place to point at
+        let e = load("[[task]]\nname = \"t\"\n").unwrap_err();
+        assert!(e.is_bad_input(), "{e}");
+        assert!(e.to_string().starts_with("v.toml:") && e.to_string().contains("object"), "{e}");
+    }
+
+    #[test]
+    fn an_unreadable_scenario_file_is_bad_input() {
+        let e = Scenario::load(std::path::Path::new("/nonexistent/scenario.toml")).unwrap_err();
+        assert!(e.is_bad_input(), "{e}");
+        assert!(e.to_string().starts_with("/nonexistent/scenario.toml: "), "{e}");
+    }
+}
+
+/// The bundled cuboid pivot (a ground support with an explicit normal).
+fn scenario_path() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/cuboid_pivot.toml")
+}
+
+#[test]
+fn every_shipped_scenario_reads_within_the_limits() {
+    let dir = scenario_path().parent().unwrap().to_path_buf();
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            n += 1;
+        }
+    }
+    assert!(n >= 6, "found {n} scenarios in {}", dir.display());
+}
