@@ -130,7 +130,7 @@ pub struct SimCaseMsg {
     pub case: usize,
     /// Case id.
     pub id: String,
-    /// `passed`, `failed`, `not_run`, `not_available`.
+    /// `passed`, `failed`, `model_disagrees` or `not_run`.
     pub status: String,
     /// Details as in results.json.
     pub details: serde_json::Value,

@@ -444,7 +444,7 @@ pub struct SimCheckRecord {
 /// The simulation check of a case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SimRecord {
-    /// `passed`, `failed`, `not_run` or `not_available`.
+    /// `passed`, `failed`, `model_disagrees` or `not_run`.
     pub status: String,
     /// The details written to results.json.
     pub details: serde_json::Value,

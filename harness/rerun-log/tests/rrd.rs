@@ -6,20 +6,16 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use grasp_metric::{MetricSettings, MetricSolver};
+use grasp_metric::MetricSettings;
 use grasp_record::*;
-use grasp_scene::{evaluate_case, Scenario};
+use grasp_scene::{evaluate_cases, Scenario};
 use rerun::external::re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 
 fn record() -> RunRecord {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle.toml");
     let scenario = Scenario::load(&path).unwrap();
-    let results: Vec<_> = scenario
-        .cases
-        .iter()
-        .map(|c| evaluate_case(&scenario, c, &mut MetricSolver::new(MetricSettings::default()).unwrap()).unwrap())
-        .collect();
+    let results = evaluate_cases(&scenario, &MetricSettings::default()).unwrap();
     let mut r = RunRecord::from_results(&scenario, &results);
     let step = |t_s: f64| SimStepRecord {
         t_s,

@@ -721,11 +721,13 @@ mod tests {
     }
 
     #[test]
-    fn a_rollout_verdict_is_as_expected_only_when_it_is_the_expected_one() {
+    fn a_rollout_verdict_is_as_expected_when_it_is_a_pass_or_the_expected_one() {
         let v = judge_rollout(&ended(RolloutEnd::NoSolution, 0.5), None, 0.25, 5.0, Some(VerdictKind::Fail));
         assert_eq!((v.kind, v.expected, v.as_expected), (VerdictKind::Fail, Some(VerdictKind::Fail), true));
         let v = judge_rollout(&ended(RolloutEnd::MaxDuration, 0.5), None, 0.25, 5.0, Some(VerdictKind::Fail));
-        assert_eq!((v.kind, v.as_expected), (VerdictKind::Pass, false));
+        assert_eq!((v.kind, v.as_expected), (VerdictKind::Pass, true));
+        let v = judge_rollout(&ended(RolloutEnd::NoSolution, 0.5), None, 0.25, 5.0, Some(VerdictKind::ModelDisagrees));
+        assert_eq!((v.kind, v.as_expected), (VerdictKind::Fail, false));
     }
 
     #[test]

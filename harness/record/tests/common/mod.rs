@@ -5,9 +5,9 @@
 
 use std::path::PathBuf;
 
-use grasp_metric::{MetricSettings, MetricSolver};
+use grasp_metric::MetricSettings;
 use grasp_record::*;
-use grasp_scene::{evaluate_case, CaseResult, Scenario};
+use grasp_scene::{evaluate_cases, CaseResult, Scenario};
 
 pub fn scenario_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name)
@@ -15,14 +15,7 @@ pub fn scenario_path(name: &str) -> PathBuf {
 
 pub fn solve(name: &str) -> (Scenario, Vec<CaseResult>) {
     let scenario = Scenario::load(&scenario_path(name)).expect("bundled scenario loads");
-    let results = scenario
-        .cases
-        .iter()
-        .map(|c| {
-            let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
-            evaluate_case(&scenario, c, &mut solver).unwrap()
-        })
-        .collect();
+    let results = evaluate_cases(&scenario, &MetricSettings::default()).unwrap_or_else(|e| panic!("{e}"));
     (scenario, results)
 }
 

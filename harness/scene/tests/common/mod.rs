@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use grasp_metric::{MetricSettings, MetricSolver};
-use grasp_scene::{evaluate_case, CaseResult, Scenario};
+use grasp_metric::MetricSettings;
+use grasp_scene::{evaluate_cases, CaseResult, Scenario};
 
 /// The workspace's scenarios directory.
 pub fn scenario_path(name: &str) -> PathBuf {
@@ -14,14 +14,7 @@ pub fn scenario_path(name: &str) -> PathBuf {
 /// Loads a scenario and evaluates every case.
 pub fn run_all(name: &str) -> (Scenario, Vec<CaseResult>) {
     let scenario = Scenario::load(&scenario_path(name)).unwrap_or_else(|e| panic!("{e}"));
-    let results = scenario
-        .cases
-        .iter()
-        .map(|c| {
-            let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
-            evaluate_case(&scenario, c, &mut solver).unwrap()
-        })
-        .collect();
+    let results = evaluate_cases(&scenario, &MetricSettings::default()).unwrap_or_else(|e| panic!("{e}"));
     (scenario, results)
 }
 

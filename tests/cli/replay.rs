@@ -6,9 +6,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use grasp_metric::{MetricSettings, MetricSolver};
+use grasp_metric::MetricSettings;
 use grasp_record::{write_run, RunRecord};
-use grasp_scene::{evaluate_case, Scenario};
+use grasp_scene::{evaluate_cases, Scenario};
+
+use super::common::root;
 
 fn harness(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_harness")).args(args).output().expect("the harness runs")
@@ -22,13 +24,9 @@ fn dir(name: &str) -> PathBuf {
 }
 
 fn door_log(d: &Path) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle.toml");
+    let path = root().join("scenarios/door_handle.toml");
     let scenario = Scenario::load(&path).unwrap();
-    let results: Vec<_> = scenario
-        .cases
-        .iter()
-        .map(|c| evaluate_case(&scenario, c, &mut MetricSolver::new(MetricSettings::default()).unwrap()).unwrap())
-        .collect();
+    let results = evaluate_cases(&scenario, &MetricSettings::default()).unwrap();
     write_run(d, &RunRecord::from_results(&scenario, &results)).unwrap()
 }
 

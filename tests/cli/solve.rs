@@ -2,15 +2,12 @@
 //! JSON fields, the exit codes, and bad files that must end with exit code 2
 //! and a message naming the file, the line and the field, never a panic.
 
+use super::common::root as repo;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn harness() -> Command {
     Command::new(env!("CARGO_BIN_EXE_harness"))
-}
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn door_file() -> PathBuf {

@@ -3,12 +3,9 @@
 //! pose and exits 1; blessing makes it pass again; JUnit and Markdown outputs
 //! agree; a scenario without a golden is reported (and fails under --strict).
 
+use super::common::root;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn harness(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_harness")).args(args).current_dir(dir).output().unwrap()

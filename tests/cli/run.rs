@@ -2,6 +2,7 @@
 //! paper's scenarios, bad scenario files (exit 2 with file:line:column: field),
 //! no complete-looking results file after a failure, and the speed budget.
 
+use super::common::root;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -9,10 +10,6 @@ fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_harness"));
     c.current_dir(root());
     c
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn tmp(name: &str) -> PathBuf {

@@ -3,12 +3,9 @@
 //! inward inside), the task wrenches of the pivot and slide scenarios on the
 //! computed boundary, a closed surface and a closed slice polygon.
 
+use super::common::root;
 use std::path::PathBuf;
 use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn out_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("harness-gws-{name}-{}", std::process::id()));

@@ -4,12 +4,9 @@
 //! content apart from wall-clock metadata, `--no-log` writing neither, and a
 //! replay of the recorded log.
 
+use super::common::root;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn run(out: &Path, extra: &[&str]) {
     let _ = std::fs::remove_dir_all(out);

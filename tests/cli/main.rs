@@ -1,0 +1,11 @@
+//! End-to-end tests of the `harness` binary, one module per command: one
+//! test binary, so that the workspace (Rerun included) is linked once.
+
+mod check;
+mod common;
+mod gws;
+mod record;
+mod replay;
+mod run;
+mod sim;
+mod solve;
