@@ -3,7 +3,7 @@
 //! and a message naming the file, the line and the field, never a panic.
 
 use super::common::root as repo;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 fn harness() -> Command {

@@ -37,7 +37,7 @@ where
     let x_of = |s: f64| if degrees { s.to_degrees() } else { s };
     for (ti, (task, panel)) in tasks.iter().zip(panels.iter()).enumerate() {
         let curves: Vec<&CaseResult> = results.iter().filter(|r| &r.task == task).collect();
-        let pts = curves.iter().flat_map(|r| r.poses.iter().filter_map(|p| p.solution.eta.map(|e| (x_of(p.s), e))));
+        let pts = curves.iter().flat_map(|r| r.poses.iter().filter_map(|p| p.solution.eta().map(|e| (x_of(p.s), e))));
         let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for (x, y) in pts {
             x0 = x0.min(x);
@@ -83,7 +83,7 @@ where
             let mut run: Vec<(f64, f64)> = Vec::new();
             let mut runs = Vec::new();
             for p in &r.poses {
-                match p.solution.eta {
+                match p.solution.eta() {
                     Some(e) => run.push((x_of(p.s), e)),
                     None if !run.is_empty() => runs.push(std::mem::take(&mut run)),
                     None => {}

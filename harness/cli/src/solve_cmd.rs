@@ -23,7 +23,7 @@ pub fn run(file: &Path, as_json: bool) -> anyhow::Result<u8> {
 }
 
 fn print_human(problem: &GraspProblem, s: &Solution) {
-    match (&s.status, s.eta) {
+    match (&s.status(), s.eta()) {
         (MetricStatus::Optimal, Some(eta)) => {
             let unit = if problem.task.pitch.finite().is_some() { "N" } else { "N·m" };
             println!("status: optimal   eta = {eta:.6} {unit}");

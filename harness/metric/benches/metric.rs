@@ -44,26 +44,26 @@ fn door_sweep(c: &mut Criterion) {
     group.bench_function("reused", |b| {
         b.iter(|| {
             let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
-            poses.iter().map(|p| solver.solve(p).unwrap().eta.unwrap()).fold(f64::INFINITY, f64::min)
+            poses.iter().map(|p| solver.solve(p).unwrap().eta().unwrap()).fold(f64::INFINITY, f64::min)
         })
     });
     group.bench_function("fresh", |b| {
         b.iter(|| {
             let mut solver = MetricSolver::without_reuse(MetricSettings::default()).unwrap();
-            poses.iter().map(|p| solver.solve(p).unwrap().eta.unwrap()).fold(f64::INFINITY, f64::min)
+            poses.iter().map(|p| solver.solve(p).unwrap().eta().unwrap()).fold(f64::INFINITY, f64::min)
         })
     });
     let clarabel = MetricSettings::default().with_dense_ipm(false);
     group.bench_function("clarabel_reused", |b| {
         b.iter(|| {
             let mut solver = MetricSolver::new(clarabel.clone()).unwrap();
-            poses.iter().map(|p| solver.solve(p).unwrap().eta.unwrap()).fold(f64::INFINITY, f64::min)
+            poses.iter().map(|p| solver.solve(p).unwrap().eta().unwrap()).fold(f64::INFINITY, f64::min)
         })
     });
     group.bench_function("clarabel_fresh", |b| {
         b.iter(|| {
             let mut solver = MetricSolver::without_reuse(clarabel.clone()).unwrap();
-            poses.iter().map(|p| solver.solve(p).unwrap().eta.unwrap()).fold(f64::INFINITY, f64::min)
+            poses.iter().map(|p| solver.solve(p).unwrap().eta().unwrap()).fold(f64::INFINITY, f64::min)
         })
     });
     group.finish();

@@ -44,7 +44,7 @@ fn main() {
         ("tol 1e-6", MetricSettings { tolerance: 1e-6, ..Default::default() }),
     ];
     for (name, p) in &kinds {
-        let reference = solve(p, &MetricSettings::default()).unwrap().eta.unwrap();
+        let reference = solve(p, &MetricSettings::default()).unwrap().eta().unwrap();
         for (label, s) in &variants {
             let n = 3000;
             let mut solver = MetricSolver::new(s.clone()).unwrap();
@@ -53,7 +53,7 @@ fn main() {
             let t = Instant::now();
             for _ in 0..n {
                 let sol = solver.solve(p).unwrap();
-                eta = sol.eta.unwrap();
+                eta = sol.eta().unwrap();
                 it = sol.iterations;
             }
             let reused = t.elapsed().as_secs_f64() * 1e6 / n as f64;

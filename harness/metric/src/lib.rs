@@ -27,7 +27,7 @@
 //! problem.environment = vec![Contact::new("hinge", nalgebra::Isometry3::identity(), ContactModel::Fixed(hinge))];
 //! let solution = solve(&problem, &MetricSettings::default()).unwrap();
 //! // 20 N * (0.1 m + 0.2 * 0.02 m) - 0.1 N·m
-//! assert!((solution.eta.unwrap() - 1.98).abs() < 1e-6);
+//! assert!((solution.eta().unwrap() - 1.98).abs() < 1e-6);
 //! ```
 #![warn(missing_docs)]
 
@@ -56,7 +56,7 @@ pub use problem_file::{parse_problem, problem_to_toml, read_problem, ProblemForm
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use settings::MetricSettings;
 pub use socp::{solve, MetricSolver};
-pub use solution::{ContactWrench, JointTorques, MetricStatus, Solution, SolverUsed, StatusKind};
+pub use solution::{ContactWrench, JointTorques, MetricStatus, NoOptimum, Solution, SolverUsed, StatusKind};
 
 /// The types most users need.
 pub mod prelude {

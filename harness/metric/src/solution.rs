@@ -131,14 +131,16 @@ impl SolverUsed {
     }
 }
 
-/// The outcome of one solve.
+/// The outcome of one solve. `eta` and the wrenches exist exactly when the
+/// status is optimal, by construction: the two are private and set only by
+/// [`Solution::optimal`] and [`Solution::not_optimal`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Solution {
     /// What the solve found.
     #[serde(flatten)]
-    pub status: MetricStatus,
+    status: MetricStatus,
     /// The metric; `Some` exactly when optimal.
-    pub eta: Option<f64>,
+    eta: Option<f64>,
     /// Finger wrenches (empty unless optimal).
     pub fingers: Vec<ContactWrench>,
     /// Environment wrenches (empty unless optimal).
@@ -153,7 +155,83 @@ pub struct Solution {
     pub solve_us: f64,
 }
 
+/// Why a solve has no optimum: every [`MetricStatus`] but `Optimal`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NoOptimum {
+    /// See [`MetricStatus::Infeasible`].
+    Infeasible,
+    /// See [`MetricStatus::Unbounded`].
+    Unbounded {
+        /// The contacts or supports whose components make `eta` unbounded.
+        supports: Vec<String>,
+    },
+    /// See [`MetricStatus::SolverFailure`].
+    SolverFailure {
+        /// Clarabel's own status.
+        solver_status: String,
+    },
+}
+
+impl From<NoOptimum> for MetricStatus {
+    fn from(n: NoOptimum) -> Self {
+        match n {
+            NoOptimum::Infeasible => MetricStatus::Infeasible,
+            NoOptimum::Unbounded { supports } => MetricStatus::Unbounded { supports },
+            NoOptimum::SolverFailure { solver_status } => MetricStatus::SolverFailure { solver_status },
+        }
+    }
+}
+
 impl Solution {
+    /// An optimal solution: `eta` and the wrenches at the optimum.
+    #[must_use]
+    pub fn optimal(
+        eta: f64,
+        fingers: Vec<ContactWrench>,
+        environment: Vec<ContactWrench>,
+        joint_torques: Vec<JointTorques>,
+        iterations: u32,
+        solve_us: f64,
+    ) -> Self {
+        Self {
+            status: MetricStatus::Optimal,
+            eta: Some(eta),
+            fingers,
+            environment,
+            joint_torques,
+            solver: SolverUsed::None,
+            iterations,
+            solve_us,
+        }
+    }
+
+    /// A solve without an optimum: no `eta`, no wrenches.
+    #[must_use]
+    pub fn not_optimal(why: NoOptimum, iterations: u32, solve_us: f64) -> Self {
+        Self {
+            status: why.into(),
+            eta: None,
+            fingers: Vec::new(),
+            environment: Vec::new(),
+            joint_torques: Vec::new(),
+            solver: SolverUsed::None,
+            iterations,
+            solve_us,
+        }
+    }
+
+    /// What the solve found.
+    #[must_use]
+    pub fn status(&self) -> &MetricStatus {
+        &self.status
+    }
+
+    /// `eta` (N·m for a pure moment task, N otherwise): `Some` exactly when optimal.
+    #[must_use]
+    pub fn eta(&self) -> Option<f64> {
+        self.eta
+    }
+
     /// True when optimal.
     #[must_use]
     pub fn is_optimal(&self) -> bool {

@@ -202,8 +202,8 @@ fn polyhedral_eta(p: &GraspProblem, approx: Approx, n: usize) -> Option<f64> {
 
 fn check_sandwich(p: &GraspProblem, label: &str) {
     let s = solve(p, &MetricSettings::default()).unwrap();
-    assert_eq!(s.status, MetricStatus::Optimal, "{label}");
-    let eta = s.eta.unwrap();
+    assert_eq!(*s.status(), MetricStatus::Optimal, "{label}");
+    let eta = s.eta().unwrap();
     let tol = 1e-6 * (1.0 + eta.abs());
     let mut last_inner = f64::NEG_INFINITY;
     let mut last_outer = f64::INFINITY;
@@ -238,11 +238,11 @@ fn slide_matches_polyhedral_bounds() {
         for task in [CuboidTask::PlusX, CuboidTask::MinusX] {
             let p = cuboid(f64::to_radians(alpha_deg), x_e, task);
             let s = solve(&p, &MetricSettings::default()).unwrap();
-            if s.status == MetricStatus::Optimal {
+            if *s.status() == MetricStatus::Optimal {
                 check_sandwich(&p, &format!("slide {task:?} alpha={alpha_deg} x_E={x_e}"));
             } else {
                 // Infeasible for the SOCP must be infeasible for the outer LP too.
-                assert_eq!(s.status, MetricStatus::Infeasible);
+                assert_eq!(*s.status(), MetricStatus::Infeasible);
                 assert!(polyhedral_eta(&p, Approx::Inner, 16).is_none());
             }
         }
@@ -254,7 +254,7 @@ fn gravity_makes_lifting_harder_than_lowering_when_lifted() {
     let lift = solve(&cuboid(f64::to_radians(40.0), 0.12, CuboidTask::Lift), &MetricSettings::default()).unwrap();
     let lower = solve(&cuboid(f64::to_radians(40.0), 0.12, CuboidTask::Lower), &MetricSettings::default()).unwrap();
     // The weight's moment about the edge helps lowering (+y) and opposes lifting (-y).
-    assert!(lower.eta.unwrap() > lift.eta.unwrap(), "lift {:?} lower {:?}", lift.eta, lower.eta);
+    assert!(lower.eta().unwrap() > lift.eta().unwrap(), "lift {:?} lower {:?}", lift.eta(), lower.eta());
 }
 
 #[test]

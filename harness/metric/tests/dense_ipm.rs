@@ -21,12 +21,12 @@ fn both(p: &GraspProblem) -> (Solution, Solution) {
 }
 
 fn assert_agree(label: &str, dense: &Solution, clarabel: &Solution) {
-    assert_eq!(dense.status, clarabel.status, "{label}: status");
+    assert_eq!(dense.status(), clarabel.status(), "{label}: status");
     assert_ne!(clarabel.solver, SolverUsed::DenseIpm, "{label}: dense_ipm = false still used it");
-    if let (Some(a), Some(b)) = (dense.eta, clarabel.eta) {
+    if let (Some(a), Some(b)) = (dense.eta(), clarabel.eta()) {
         assert!((a - b).abs() <= 1e-7 * (1.0 + b.abs()), "{label}: dense {a} vs clarabel {b}");
     }
-    if dense.status != MetricStatus::Optimal {
+    if *dense.status() != MetricStatus::Optimal {
         assert_ne!(dense.solver, SolverUsed::DenseIpm, "{label}: the dense method answered a non-optimal problem");
     }
 }
@@ -54,7 +54,7 @@ fn cuboid_pivot_and_slide_grids() {
                 let (d, c) = both(&p);
                 let label = format!("cuboid {task:?} x_E={x_e} alpha={deg}");
                 assert_agree(&label, &d, &c);
-                if d.status == MetricStatus::Optimal {
+                if *d.status() == MetricStatus::Optimal {
                     optimal += 1;
                     if d.solver != SolverUsed::DenseIpm {
                         declined += 1;
@@ -127,11 +127,11 @@ proptest! {
     #[test]
     fn the_dense_method_and_clarabel_agree(p in problem()) {
         let (d, c) = both(&p);
-        prop_assert_eq!(&d.status, &c.status);
-        if let (Some(a), Some(b)) = (d.eta, c.eta) {
+        prop_assert_eq!(&d.status(), &c.status());
+        if let (Some(a), Some(b)) = (d.eta(), c.eta()) {
             prop_assert!((a - b).abs() <= 1e-7 * (1.0 + b.abs()), "dense {} vs clarabel {}", a, b);
         }
-        if d.status != MetricStatus::Optimal {
+        if *d.status() != MetricStatus::Optimal {
             prop_assert_ne!(d.solver, SolverUsed::DenseIpm);
         }
     }

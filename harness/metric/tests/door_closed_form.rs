@@ -40,8 +40,8 @@ fn door_handle_equals_closed_form_to_1e6() {
         for deg in [0.0, 1.0, 10.0, 15.0, 30.0, 45.0, 60.0] {
             let theta = f64::to_radians(deg);
             let s = solver.solve(&door(x_c, theta)).unwrap();
-            assert_eq!(s.status, MetricStatus::Optimal, "x_c={x_c} theta={deg}");
-            let eta = s.eta.unwrap();
+            assert_eq!(*s.status(), MetricStatus::Optimal, "x_c={x_c} theta={deg}");
+            let eta = s.eta().unwrap();
             let expected = closed_form(x_c, theta);
             assert!((eta - expected).abs() < 1e-6, "x_c={x_c} theta={deg}: eta {eta} vs closed form {expected}");
         }
@@ -69,7 +69,7 @@ fn door_handle_contact_wrenches_match_the_derivation() {
 #[test]
 fn both_contacts_share_the_work_at_x_c_zero() {
     let s = solve(&door(0.0, 0.0), &MetricSettings::default()).unwrap();
-    assert!((s.eta.unwrap() - 0.16).abs() < 1e-6);
+    assert!((s.eta().unwrap() - 0.16).abs() < 1e-6);
     let (c1, c2) = (s.fingers[0].wrench_contact, s.fingers[1].wrench_contact);
     assert!((c1[2] - 20.0).abs() < 1e-5 && (c2[2] - 20.0).abs() < 1e-5, "{c1:?} {c2:?}");
     assert!((c1[0] - 4.0).abs() < 1e-5 && (c2[0] + 4.0).abs() < 1e-5, "{c1:?} {c2:?}");
@@ -80,7 +80,7 @@ fn door_handle_at_x_c_zero_goes_negative_past_the_crossing() {
     let theta_zero = 0.16 / 0.6;
     let before = solve(&door(0.0, theta_zero - 0.01), &MetricSettings::default()).unwrap();
     let after = solve(&door(0.0, theta_zero + 0.01), &MetricSettings::default()).unwrap();
-    assert!(before.eta.unwrap() > 0.0);
-    assert_eq!(after.status, MetricStatus::Optimal, "a negative eta is still a result");
-    assert!((after.eta.unwrap() + 0.006).abs() < 1e-6, "{:?}", after.eta);
+    assert!(before.eta().unwrap() > 0.0);
+    assert_eq!(*after.status(), MetricStatus::Optimal, "a negative eta is still a result");
+    assert!((after.eta().unwrap() + 0.006).abs() < 1e-6, "{:?}", after.eta());
 }

@@ -45,7 +45,7 @@ fn the_task_wrenches_lie_on_the_boundary() {
     let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
     for task in [CuboidTask::Lift, CuboidTask::Lower, CuboidTask::PlusX, CuboidTask::MinusX] {
         let p = cuboid(alpha, 0.12, task);
-        let eta = solve(&p, &MetricSettings::default()).unwrap().eta.unwrap();
+        let eta = solve(&p, &MetricSettings::default()).unwrap().eta().unwrap();
         let unit = p.task.unit_wrench().to_vector();
         let Probe::Optimal { value, .. } = solver.ray(&p, &Vector6::zeros(), &unit).unwrap() else { panic!() };
         assert!((value - eta).abs() <= 1e-6 * eta.abs().max(1.0), "{task:?}: ray {value} vs eta {eta}");

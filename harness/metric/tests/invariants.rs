@@ -51,7 +51,7 @@ fn isometry() -> impl Strategy<Value = nalgebra::Isometry3<f64>> {
 
 fn eta_of(p: &GraspProblem) -> (MetricStatus, f64) {
     let s = solve(p, &MetricSettings::default()).unwrap();
-    (s.status.clone(), s.eta.unwrap_or(f64::NAN))
+    (s.status().clone(), s.eta().unwrap_or(f64::NAN))
 }
 
 /// Checks cones, bounds and equilibrium of a solution to 1e-6 relative.
@@ -95,7 +95,7 @@ fn check_solution(p: &GraspProblem, s: &Solution) {
         assert!((body - Vector6::from_column_slice(&w.wrench_body)).norm() < tol);
         total += body;
     }
-    let expected = p.task.unit_wrench().to_vector() * s.eta.unwrap();
+    let expected = p.task.unit_wrench().to_vector() * s.eta().unwrap();
     assert!((total - expected).norm() < tol, "equilibrium residual {}", (total - expected).norm());
 }
 
@@ -150,7 +150,7 @@ proptest! {
     #[test]
     fn returned_wrenches_satisfy_every_constraint(p in problem()) {
         let s = solve(&p, &MetricSettings::default()).unwrap();
-        prop_assert_eq!(&s.status, &MetricStatus::Optimal);
+        prop_assert_eq!(s.status(), &MetricStatus::Optimal);
         check_solution(&p, &s);
     }
 
@@ -159,10 +159,10 @@ proptest! {
         let task = [CuboidTask::Lift, CuboidTask::Lower, CuboidTask::PlusX, CuboidTask::MinusX][which];
         let p = cuboid(alpha, x_e, task);
         let s = solve(&p, &MetricSettings::default()).unwrap();
-        if s.status == MetricStatus::Optimal {
+        if *s.status() == MetricStatus::Optimal {
             check_solution(&p, &s);
         } else {
-            prop_assert_eq!(&s.status, &MetricStatus::Infeasible);
+            prop_assert_eq!(s.status(), &MetricStatus::Infeasible);
         }
     }
 
@@ -173,8 +173,8 @@ proptest! {
             let p = cuboid(a, 0.12, CuboidTask::Lift);
             let fresh = solve(&p, &MetricSettings::default()).unwrap();
             let reused = reuse.solve(&p).unwrap();
-            prop_assert_eq!(&fresh.status, &reused.status);
-            if let (Some(x), Some(y)) = (fresh.eta, reused.eta) {
+            prop_assert_eq!(&fresh.status(), &reused.status());
+            if let (Some(x), Some(y)) = (fresh.eta(), reused.eta()) {
                 prop_assert!((x - y).abs() <= 1e-6 * (1.0 + x.abs()), "{} vs {}", x, y);
             }
         }

@@ -64,7 +64,7 @@ fn expect_error(text: &str, field: &str, line: usize) -> String {
 fn the_spec_example_solves_to_the_closed_form() {
     let p = parse(DOOR).unwrap();
     let s = solve(&p, &MetricSettings::default()).unwrap();
-    assert!((s.eta.unwrap() - (1.08 - 0.1047)).abs() < 1e-6);
+    assert!((s.eta().unwrap() - (1.08 - 0.1047)).abs() < 1e-6);
 }
 
 #[test]
@@ -75,7 +75,7 @@ fn json_with_the_same_fields_is_accepted() {
         "environment": [{"name": "hinge", "model": "fixed", "position": [0, 0, 0], "fixed": {"mz": 0.0}}]}"#;
     let p = parse_problem(json, "p.json", ProblemFormat::Json).unwrap();
     let s = solve(&p, &MetricSettings::default()).unwrap();
-    assert!((s.eta.unwrap() - 1.08).abs() < 1e-6);
+    assert!((s.eta().unwrap() - 1.08).abs() < 1e-6);
 }
 
 #[test]
@@ -85,8 +85,8 @@ fn written_problems_read_back_to_the_same_solution() {
         let q = parse(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
         let a = solve(&p, &MetricSettings::default()).unwrap();
         let b = solve(&q, &MetricSettings::default()).unwrap();
-        assert_eq!(a.status, b.status);
-        assert!((a.eta.unwrap() - b.eta.unwrap()).abs() < 1e-9, "{:?} vs {:?}", a.eta, b.eta);
+        assert_eq!(a.status(), b.status());
+        assert!((a.eta().unwrap() - b.eta().unwrap()).abs() < 1e-9, "{:?} vs {:?}", a.eta(), b.eta());
     }
 }
 
@@ -289,7 +289,7 @@ fn huge_directions_normalise_like_unit_ones() {
     assert_eq!(unit.fingers, huge.fingers);
     let a = solve(&unit, &MetricSettings::default()).unwrap();
     let b = solve(&huge, &MetricSettings::default()).unwrap();
-    assert_eq!(a.eta, b.eta);
+    assert_eq!(a.eta(), b.eta());
 }
 
 #[test]

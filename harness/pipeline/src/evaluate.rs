@@ -127,7 +127,7 @@ impl ScenarioEvaluation<'_> {
             let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
             let params = params.join(";");
             for p in &r.poses {
-                let eta = p.solution.eta.map_or(String::new(), |e| format!("{e}"));
+                let eta = p.solution.eta().map_or(String::new(), |e| format!("{e}"));
                 let _ = writeln!(
                     out,
                     "{},{},{},{},{},{},{},{:.1}",
@@ -137,7 +137,7 @@ impl ScenarioEvaluation<'_> {
                     p.index,
                     p.s,
                     eta,
-                    p.solution.status.as_str(),
+                    p.solution.status().as_str(),
                     p.solution.solve_us
                 );
             }
@@ -151,7 +151,7 @@ impl ScenarioEvaluation<'_> {
         self.results
             .iter()
             .filter_map(|r| {
-                r.poses.iter().find_map(|p| match &p.solution.status {
+                r.poses.iter().find_map(|p| match &p.solution.status() {
                     MetricStatus::Unbounded { supports } => Some(format!(
                         "{} {}: unbounded: {} can produce an unlimited wrench along the task",
                         self.scenario.name,

@@ -134,7 +134,7 @@ impl PoseReport {
     #[must_use]
     pub fn new(p: &PoseResult) -> Self {
         let s = &p.solution;
-        let (supports, solver_status) = match &s.status {
+        let (supports, solver_status) = match &s.status() {
             MetricStatus::Unbounded { supports } => (Some(supports.clone()), None),
             MetricStatus::SolverFailure { solver_status } => (None, Some(solver_status.clone())),
             _ => (None, None),
@@ -142,8 +142,8 @@ impl PoseReport {
         Self {
             index: p.index,
             s: p.s,
-            eta: s.eta,
-            status: s.status.kind(),
+            eta: s.eta(),
+            status: s.status().kind(),
             supports,
             solver_status,
             solve_us: s.solve_us,

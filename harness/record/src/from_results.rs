@@ -210,13 +210,13 @@ pub fn solution_record(s: &Solution) -> SolutionRecord {
         wrench_body: w.wrench_body,
     };
     SolutionRecord {
-        status: s.status.as_str().to_string(),
-        eta: s.eta,
-        unbounded_supports: match &s.status {
+        status: s.status().as_str().to_string(),
+        eta: s.eta(),
+        unbounded_supports: match s.status() {
             MetricStatus::Unbounded { supports } => supports.clone(),
             _ => Vec::new(),
         },
-        solver_status: match &s.status {
+        solver_status: match s.status() {
             MetricStatus::SolverFailure { solver_status } => Some(solver_status.clone()),
             _ => None,
         },

@@ -129,7 +129,7 @@ fn eta_per_pose_equals_the_solve() {
         .iter()
         .enumerate()
         .flat_map(|(ci, r)| {
-            r.poses.iter().map(move |p| (ci, p.index, p.solution.eta, p.solution.status.as_str().to_string()))
+            r.poses.iter().map(move |p| (ci, p.index, p.solution.eta(), p.solution.status().as_str().to_string()))
         })
         .collect();
     assert_eq!(logged, expected);

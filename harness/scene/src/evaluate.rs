@@ -80,17 +80,17 @@ pub fn evaluate_cases(scenario: &Scenario, settings: &MetricSettings) -> Result<
 /// The global metric of a list of pose results.
 #[must_use]
 pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
-    let first_bad = |pred: &dyn Fn(&MetricStatus) -> bool| poses.iter().find(|p| pred(&p.solution.status));
+    let first_bad = |pred: &dyn Fn(&MetricStatus) -> bool| poses.iter().find(|p| pred(&p.solution.status()));
     let mut zero_crossing_s = None;
     for w in poses.windows(2) {
-        if let (Some(a), Some(b)) = (w[0].solution.eta, w[1].solution.eta) {
+        if let (Some(a), Some(b)) = (w[0].solution.eta(), w[1].solution.eta()) {
             if a > 0.0 && b <= 0.0 {
                 zero_crossing_s = Some(w[0].s + (w[1].s - w[0].s) * a / (a - b));
                 break;
             }
         }
     }
-    if poses.first().and_then(|p| p.solution.eta).is_some_and(|e| e <= 0.0) {
+    if poses.first().and_then(|p| p.solution.eta()).is_some_and(|e| e <= 0.0) {
         zero_crossing_s = poses.first().map(|p| p.s);
     }
     let not_optimal =
@@ -98,7 +98,7 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
     if let Some(p) = not_optimal {
         return GlobalResult {
             eta: None,
-            status: p.solution.status.kind(),
+            status: p.solution.status().kind(),
             argmin: None,
             first_not_optimal: Some(p.index),
             zero_crossing_s,
@@ -106,7 +106,7 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
     }
     let best = poses
         .iter()
-        .filter_map(|p| p.solution.eta.map(|e| (p.index, e)))
+        .filter_map(|p| p.solution.eta().map(|e| (p.index, e)))
         .min_by(|a, b| a.1.partial_cmp(&b.1).unwrap_or(std::cmp::Ordering::Equal));
     GlobalResult {
         eta: best.map(|b| b.1),

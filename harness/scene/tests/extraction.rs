@@ -92,8 +92,8 @@ fn dumped_problems_solve_to_the_same_numbers() {
                 let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
                 let a = solver.solve(&problem).unwrap();
                 let b = MetricSolver::new(MetricSettings::default()).unwrap().solve(&back).unwrap();
-                assert_eq!(a.status, b.status, "{file} {} pose {k}", case.id);
-                let (ea, eb) = (a.eta.unwrap(), b.eta.unwrap());
+                assert_eq!(a.status(), b.status(), "{file} {} pose {k}", case.id);
+                let (ea, eb) = (a.eta().unwrap(), b.eta().unwrap());
                 assert!((ea - eb).abs() <= 1e-9 * (1.0 + ea.abs()), "{file} {} pose {k}: {ea} vs {eb}", case.id);
             }
         }

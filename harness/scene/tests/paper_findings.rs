@@ -22,7 +22,7 @@ fn door_handle_matches_the_closed_form_at_every_pose() {
         assert_eq!(r.poses.len(), 61);
         for p in &r.poses {
             let want = closed_form(x_c, p.s);
-            let got = p.solution.eta.unwrap();
+            let got = p.solution.eta().unwrap();
             assert!((got - want).abs() < 1e-5, "{} pose {}: eta {got} vs closed form {want}", r.id, p.index);
         }
     }

@@ -97,7 +97,7 @@ fn the_x_c_0_rollout_stops_at_the_zero_crossing_of_eta() {
     let report = rollout(&spec, &RolloutSettings::default(), |_pose, theta| {
         let problem = door_problem(0.0, theta);
         let solution = solve(&problem, &settings).ok()?;
-        solution.eta?;
+        solution.eta()?;
         Some(loads_of(&solution, &problem))
     })
     .unwrap();

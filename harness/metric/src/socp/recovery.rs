@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use crate::contact::Contact;
 use crate::problem::GraspProblem;
-use crate::solution::{ContactWrench, JointTorques, MetricStatus, Solution, SolverUsed};
+use crate::solution::{ContactWrench, JointTorques, NoOptimum, Solution};
 use nalgebra::Vector6;
 
 use super::assembly::Assembled;
@@ -58,28 +58,10 @@ pub(super) fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterat
             torque_nm: m.joint_torques(&all[m.finger].wrench_contact).iter().copied().collect(),
         })
         .collect();
-    Solution {
-        status: MetricStatus::Optimal,
-        eta: Some(eta),
-        fingers: all,
-        environment,
-        joint_torques,
-        solver: SolverUsed::None,
-        iterations,
-        solve_us: start.elapsed().as_secs_f64() * 1e6,
-    }
+    Solution::optimal(eta, all, environment, joint_torques, iterations, start.elapsed().as_secs_f64() * 1e6)
 }
 
 /// A solution without a point (every status but optimal).
-pub(super) fn empty(status: MetricStatus, iterations: u32, start: Instant) -> Solution {
-    Solution {
-        status,
-        eta: None,
-        fingers: Vec::new(),
-        environment: Vec::new(),
-        joint_torques: Vec::new(),
-        solver: SolverUsed::None,
-        iterations,
-        solve_us: start.elapsed().as_secs_f64() * 1e6,
-    }
+pub(super) fn empty(why: NoOptimum, iterations: u32, start: Instant) -> Solution {
+    Solution::not_optimal(why, iterations, start.elapsed().as_secs_f64() * 1e6)
 }

@@ -10,7 +10,7 @@ use crate::error::MetricError;
 use crate::ipm::{self, DenseOutcome};
 use crate::problem::GraspProblem;
 use crate::settings::MetricSettings;
-use crate::solution::{MetricStatus, Solution, SolverUsed};
+use crate::solution::{NoOptimum, Solution, SolverUsed};
 use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus};
 
 use super::assembly::{assemble, dense_problem, objective, zero_p, Assembled, Unbounded};
@@ -57,9 +57,9 @@ impl MetricSolver {
         let (outcome, iterations, solver) = self.run_task(problem, &TaskSpec::metric(problem))?;
         let mut solution = match outcome {
             Outcome::Optimal(x, asm) => recover(problem, &asm, &x, iterations, start),
-            Outcome::Infeasible => empty(MetricStatus::Infeasible, iterations, start),
-            Outcome::Unbounded(supports) => empty(MetricStatus::Unbounded { supports }, iterations, start),
-            Outcome::Failure(solver_status) => empty(MetricStatus::SolverFailure { solver_status }, iterations, start),
+            Outcome::Infeasible => empty(NoOptimum::Infeasible, iterations, start),
+            Outcome::Unbounded(supports) => empty(NoOptimum::Unbounded { supports }, iterations, start),
+            Outcome::Failure(solver_status) => empty(NoOptimum::SolverFailure { solver_status }, iterations, start),
         };
         solution.solver = solver;
         Ok(solution)

@@ -21,7 +21,7 @@ mod rollout;
 
 use std::time::Instant;
 
-use grasp_metric::{ContactModel, GraspProblem, MetricStatus, Solution, StatusKind};
+use grasp_metric::{ContactModel, GraspProblem, Solution, StatusKind};
 use grasp_scene::{Case, CaseResult, Expectation, MotionPose, Scenario, SceneModel, ValidationSettings};
 use grasp_sim::{validate_pose, PoseCheck, SimSettings, SimStep, StickingContact, Tolerances, Verdict, VerdictKind};
 use nalgebra::Vector3;
@@ -380,15 +380,15 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
         let (Some(pr), Some(mp)) = (result.poses.get(k), motion.get(k)) else { continue };
         let (expect, why) = v.expectation_at(&case.id, k);
         let (Some(eta), Expectation::Pass | Expectation::ModelDisagrees | Expectation::Fail) =
-            (pr.solution.eta.filter(|_| pr.solution.status == MetricStatus::Optimal), expect)
+            (pr.solution.eta(), expect)
         else {
             counts.skipped += 1;
             let reason = if expect == Expectation::Skip {
                 format!("expected skip: {}", why.unwrap_or("the scenario skips this pose"))
             } else {
-                format!("the metric's status is {}: nothing to apply", pr.solution.status.as_str())
+                format!("the metric's status is {}: nothing to apply", pr.solution.status().as_str())
             };
-            skipped.push(SkippedPose { index: k, s: pr.s, status: pr.solution.status.kind(), reason });
+            skipped.push(SkippedPose { index: k, s: pr.s, status: pr.solution.status().kind(), reason });
             continue;
         };
         let check = pose_check(&scene, mp, &pr.problem, &pr.solution, eta, expect)?;

@@ -2,7 +2,7 @@
 //! metric re-solved at every simulated pose (the finger wrenches follow the
 //! motion), compared with the zero crossing of `eta` along the motion.
 
-use grasp_metric::{MetricSettings, MetricSolver, MetricStatus, Pitch};
+use grasp_metric::{MetricSettings, MetricSolver, Pitch};
 use grasp_scene::{compile_pose, Case, CaseResult, MotionPose, SceneModel};
 use grasp_sim::{rollout, RolloutSettings, RolloutSpec, SimSettings, TaskScrew, Verdict, VerdictKind};
 use schemars::JsonSchema;
@@ -98,7 +98,7 @@ fn rollout_obstacle(model: &SceneModel, task: &TaskScrew, result: &CaseResult) -
                 .into(),
         );
     }
-    if result.poses.first().is_none_or(|p| p.solution.status != MetricStatus::Optimal) {
+    if result.poses.first().is_none_or(|p| !p.solution.is_optimal()) {
         return Some("the first pose is not optimal".into());
     }
     if result.global.zero_crossing_s.is_none() {
@@ -166,7 +166,7 @@ pub(crate) fn check(
             }
         };
         let solution = solver.solve(&problem).ok()?;
-        solution.eta?;
+        solution.eta()?;
         Some(scene.loads(&problem, &solution, 0, pose))
     });
     Ok(match report {

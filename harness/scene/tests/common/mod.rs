@@ -28,5 +28,5 @@ pub fn case<'a>(results: &'a [CaseResult], id: &str) -> &'a CaseResult {
 
 /// eta at pose k (panics unless optimal).
 pub fn eta(r: &CaseResult, k: usize) -> f64 {
-    r.poses[k].solution.eta.unwrap_or_else(|| panic!("{} pose {k}: {:?}", r.id, r.poses[k].solution.status))
+    r.poses[k].solution.eta().unwrap_or_else(|| panic!("{} pose {k}: {:?}", r.id, r.poses[k].solution.status()))
 }

@@ -70,7 +70,7 @@ pub fn door_task() -> TaskScrew {
 pub fn door_check(x_c: f64, theta: f64) -> (PoseCheck, f64) {
     let problem = door_problem(x_c, theta);
     let solution = solve(&problem, &MetricSettings::default()).unwrap();
-    let eta = solution.eta.expect("the door handle is feasible");
+    let eta = solution.eta().expect("the door handle is feasible");
     let check = PoseCheck::new(handle_object(theta), loads_of(&solution, &problem), door_task(), eta)
         .with_support(hinge_support(theta));
     (check, eta)
@@ -159,7 +159,7 @@ pub fn pivot_check(alpha: f64, x_e: f64) -> (PoseCheck, f64) {
     let task_body = Screw::new(-Vector3::y(), Vector3::zeros(), Pitch::Infinite).unwrap();
     let problem = cuboid_problem(alpha, x_e, task_body);
     let solution = solve(&problem, &MetricSettings::default()).unwrap();
-    let eta = solution.eta.expect("the pivot is feasible");
+    let eta = solution.eta().expect("the pivot is feasible");
     // the task in the world: a moment about -y; its axis point on the edge
     let task = TaskScrew::moment(-Vector3::y(), Vector3::zeros()).unwrap();
     let mut check =
@@ -184,7 +184,7 @@ pub fn slide_check(alpha: f64, x_e: f64, dir_x: f64) -> (PoseCheck, Option<f64>)
     let solution = solve(&problem, &MetricSettings::default()).unwrap();
     let centroid = (world_from_body * Point3::origin()).coords;
     let task = TaskScrew::force(Vector3::new(dir_x, 0.0, 0.0), centroid).unwrap();
-    let eta = solution.eta;
+    let eta = solution.eta();
     let mut check = PoseCheck::new(cuboid_object(alpha), loads_of(&solution, &problem), task, eta.unwrap_or(f64::NAN))
         .with_support(ground());
     check.sticking = edge_sticking();
