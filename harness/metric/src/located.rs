@@ -359,6 +359,21 @@ impl JsonScan<'_> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Exact<T, const N: usize>(pub [T; N]);
 
+impl<T: schemars::JsonSchema, const N: usize> schemars::JsonSchema for Exact<T, N> {
+    fn inline_schema() -> bool {
+        true
+    }
+
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        format!("Array_of_{}_{}", N, T::schema_name()).into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let item = generator.subschema_for::<T>();
+        schemars::json_schema!({ "type": "array", "items": item, "minItems": N, "maxItems": N })
+    }
+}
+
 impl<T, const N: usize> std::ops::Deref for Exact<T, N> {
     type Target = [T; N];
     fn deref(&self) -> &[T; N] {

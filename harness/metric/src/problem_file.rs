@@ -11,6 +11,7 @@
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector, Vector3};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{contact_frame, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES};
@@ -39,8 +40,20 @@ impl ProblemFormat {
     }
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+/// A problem file (SPEC section 7), TOML or JSON.
+/// The JSON Schema (2020-12) of a problem file in its JSON form (a TOML
+/// problem file is the same document), generated from the reader's types;
+/// committed as `harness/metric/schema/problem.schema.json`. The reader
+/// checks more than the schema can say (units, ranges, lengths of `e`).
+#[must_use]
+pub fn problem_schema() -> String {
+    let schema = schemars::schema_for!(FileProblem);
+    serde_json::to_string_pretty(&schema).expect("a schema serialises") + "\n"
+}
+
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(title = "harness problem file")]
 struct FileProblem {
     task: FileTask,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -53,7 +66,7 @@ struct FileProblem {
     manipulator: Vec<FileManipulator>,
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct FileTask {
     direction: Exact<f64, 3>,
@@ -62,14 +75,14 @@ struct FileTask {
     pitch: FilePitch,
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(untagged)]
 enum FilePitch {
     Number(f64),
     Text(String),
 }
 
-#[derive(Debug, Deserialize, Serialize, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Deserialize, Serialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 enum FileModel {
     Sfce,
@@ -78,7 +91,7 @@ enum FileModel {
     Fixed,
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct FileContact {
     name: String,
@@ -102,7 +115,7 @@ struct FileContact {
     bounds: Option<FileComponents<Exact<f64, 2>>>,
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields, bound(deserialize = "T: Deserialize<'de>"))]
 struct FileComponents<T> {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -135,7 +148,7 @@ impl<T: Copy> FileComponents<T> {
     }
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct FileExternal {
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -146,7 +159,7 @@ struct FileExternal {
     moment: Option<Exact<f64, 3>>,
 }
 
-#[derive(Debug, Deserialize, Serialize)]
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 struct FileManipulator {
     finger: String,

@@ -312,3 +312,63 @@ fn every_message_names_the_file_line_and_column() {
     let m = parse(&DOOR.replacen("mu = 0.2", "mu = 0.0", 1)).unwrap_err().to_string();
     assert!(m.starts_with("p.toml:13:1: finger[0].mu: "), "{m}");
 }
+
+mod schema {
+    //! The published JSON Schema of the problem file
+    //! (`harness/metric/schema/problem.schema.json`): generated from the
+    //! reader's types, committed, and every shipped problem file valid
+    //! against it. Regenerate with
+    //! `HARNESS_BLESS_SCHEMA=1 cargo test --release -p grasp-metric --test problem_file schema`.
+
+    use std::path::PathBuf;
+
+    fn committed_path() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("schema/problem.schema.json")
+    }
+
+    fn validator() -> jsonschema::Validator {
+        let text = std::fs::read_to_string(committed_path()).unwrap_or_else(|_| grasp_metric::problem_schema());
+        jsonschema::validator_for(&serde_json::from_str(&text).unwrap()).expect("a valid JSON Schema")
+    }
+
+    /// A TOML problem file as the JSON document the schema describes.
+    fn as_json(toml_text: &str) -> serde_json::Value {
+        serde_json::to_value(toml::from_str::<toml::Value>(toml_text).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn the_committed_problem_schema_is_the_one_the_reader_types_generate() {
+        let generated = grasp_metric::problem_schema();
+        if std::env::var_os("HARNESS_BLESS_SCHEMA").is_some() {
+            std::fs::write(committed_path(), &generated).unwrap();
+        }
+        let committed = std::fs::read_to_string(committed_path()).unwrap_or_default();
+        assert!(
+            committed == generated,
+            "harness/metric/schema/problem.schema.json is stale: regenerate it (see the module doc)"
+        );
+    }
+
+    #[test]
+    fn shipped_and_written_problem_files_are_valid_and_broken_ones_are_not() {
+        let v = validator();
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/problems");
+        let mut n = 0;
+        for e in std::fs::read_dir(dir).unwrap() {
+            let text = std::fs::read_to_string(e.unwrap().path()).unwrap();
+            assert!(v.is_valid(&as_json(&text)), "{text}");
+            n += 1;
+        }
+        assert!(n >= 1);
+        let door = as_json(super::DOOR);
+        assert!(v.is_valid(&door));
+        let written = grasp_metric::problem_to_toml(&super::parse(super::DOOR).unwrap());
+        assert!(v.is_valid(&as_json(&written)), "{written}");
+        let mut bad = door.clone();
+        bad["finger"][0]["model"] = "sticky".into();
+        assert!(!v.is_valid(&bad));
+        let mut bad = door;
+        bad["task"]["direction"] = serde_json::json!([0.0, 0.0, -1.0, 5.0]);
+        assert!(!v.is_valid(&bad));
+    }
+}

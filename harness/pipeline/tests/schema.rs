@@ -33,8 +33,7 @@ fn the_committed_schema_is_the_one_the_report_types_generate() {
 
 #[test]
 fn every_bundled_scenarios_results_json_is_valid_against_the_committed_schema() {
-    let schema: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(committed_path()).unwrap()).unwrap();
+    let schema: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(committed_path()).unwrap()).unwrap();
     let validator = jsonschema::validator_for(&schema).expect("a valid JSON Schema");
     let mut files: Vec<PathBuf> = std::fs::read_dir(root().join("scenarios"))
         .unwrap()
@@ -68,8 +67,7 @@ fn every_bundled_scenarios_results_json_is_valid_against_the_committed_schema() 
 /// A report that breaks the schema is caught: the schema is not vacuous.
 #[test]
 fn a_report_with_a_wrong_status_is_invalid() {
-    let schema: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(committed_path()).unwrap()).unwrap();
+    let schema: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(committed_path()).unwrap()).unwrap();
     let validator = jsonschema::validator_for(&schema).unwrap();
     let scenario = Scenario::load(&root().join("scenarios/drawer.toml")).unwrap();
     let evaluation = evaluate_scenario(&scenario, &EvaluateOptions::metric_only()).unwrap();
