@@ -76,6 +76,9 @@ enum Command {
         /// Skip the recorders (MCAP, Rerun).
         #[arg(long)]
         no_log: bool,
+        /// Skip the plots (eta.svg, eta.png).
+        #[arg(long)]
+        no_plots: bool,
         /// Write each pose's problem file under OUT/<scenario>/problems/.
         #[arg(long)]
         dump_problems: bool,
@@ -145,8 +148,8 @@ enum Command {
 fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Solve { file, json } => solve_cmd::run(&file, json),
-        Command::Run { inputs, out, no_sim, no_log, dump_problems } => {
-            run_cmd::run(&run_cmd::RunOptions { inputs, out, no_sim, no_log, dump_problems })
+        Command::Run { inputs, out, no_sim, no_log, no_plots, dump_problems } => {
+            run_cmd::run(&run_cmd::RunOptions { inputs, out, no_sim, no_log, no_plots, dump_problems })
         }
         Command::Validate { inputs } => run_cmd::validate(&inputs),
         Command::Check { inputs, bless, strict, junit, summary } => {

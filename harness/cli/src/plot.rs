@@ -134,7 +134,7 @@ pub(crate) fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> anyhow::Re
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Best);
+    enc.set_compression(png::Compression::Fast);
     enc.set_filter(png::FilterType::Paeth);
     enc.write_header()?.write_image_data(rgb)?;
     Ok(())

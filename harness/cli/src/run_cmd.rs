@@ -1,4 +1,4 @@
-//! `harness run [SCENARIO | DIR]... [--out DIR] [--no-sim] [--no-log] [--dump-problems]`
+//! `harness run [SCENARIO | DIR]... [--out DIR] [--no-sim] [--no-log] [--no-plots] [--dump-problems]`
 //! and `harness validate SCENARIO...`.
 //!
 //! Outputs of a scenario go to `OUT/<name>/`: `results.json` (the typed
@@ -29,6 +29,8 @@ pub struct RunOptions {
     pub no_sim: bool,
     /// Skip the recorders.
     pub no_log: bool,
+    /// Skip the plots.
+    pub no_plots: bool,
     /// Write each pose's problem file.
     pub dump_problems: bool,
 }
@@ -143,7 +145,7 @@ fn write_outputs(out: &Path, evaluation: &ScenarioEvaluation<'_>, opts: &RunOpti
     }
     std::fs::create_dir_all(&partial).with_context(|| format!("creating {}", partial.display()))?;
     std::fs::write(partial.join("eta.csv"), evaluation.eta_csv())?;
-    if scenario.output.plots {
+    if scenario.output.plots && !opts.no_plots {
         plot::write_plots(&partial, scenario, &evaluation.results, degrees(scenario))?;
     }
     if opts.dump_problems || scenario.output.dump_problems {

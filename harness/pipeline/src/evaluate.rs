@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use grasp_metric::{MetricSettings, MetricSolver, MetricStatus};
 use grasp_scene::{evaluate_case, Case, CaseResult, Scenario};
+use rayon::prelude::*;
 
 use crate::error::PipelineError;
 use crate::report::{CaseReport, RecordingReport, ScenarioReport};
@@ -58,33 +59,38 @@ pub fn evaluate_scenario<'a>(
     evaluate_scenario_with(scenario, options, |_| {})
 }
 
-/// [`evaluate_scenario`], calling `on_case` before each case (for progress).
+/// [`evaluate_scenario`], calling `on_case` as each case starts (for
+/// progress; cases run in parallel on every core of rayon's pool, so the
+/// calls may come from several threads and in any order). The results are
+/// in the scenario's order and identical whatever the number of threads:
+/// each case has a solver of its own.
 pub fn evaluate_scenario_with<'a>(
     scenario: &'a Scenario,
     options: &EvaluateOptions,
-    mut on_case: impl FnMut(&Case),
+    on_case: impl Fn(&Case) + Sync,
 ) -> Result<ScenarioEvaluation<'a>, PipelineError> {
-    let mut results = Vec::with_capacity(scenario.cases.len());
-    let mut simulations = Vec::with_capacity(scenario.cases.len());
-    for case in &scenario.cases {
-        on_case(case);
-        // one solver per case: a case's numbers do not depend on the cases before it
-        let mut solver = MetricSolver::new(options.metric.clone())?;
-        let result = evaluate_case(scenario, case, &mut solver)?;
-        let simulation = if options.simulate && scenario.validation.simulate {
-            simulate_case(scenario, case, &result)?
-        } else {
-            CaseSimulation {
-                report: SimulationReport::not_run(
-                    "simulation disabled (--no-sim or validation.simulate = false)",
-                    None,
-                ),
-                checks: Vec::new(),
-            }
-        };
-        results.push(result);
-        simulations.push(simulation);
-    }
+    let evaluated: Vec<(CaseResult, CaseSimulation)> = scenario
+        .cases
+        .par_iter()
+        .map(|case| {
+            on_case(case);
+            let mut solver = MetricSolver::new(options.metric.clone())?;
+            let result = evaluate_case(scenario, case, &mut solver)?;
+            let simulation = if options.simulate && scenario.validation.simulate {
+                simulate_case(scenario, case, &result)?
+            } else {
+                CaseSimulation {
+                    report: SimulationReport::not_run(
+                        "simulation disabled (--no-sim or validation.simulate = false)",
+                        None,
+                    ),
+                    checks: Vec::new(),
+                }
+            };
+            Ok((result, simulation))
+        })
+        .collect::<Result<_, PipelineError>>()?;
+    let (results, simulations) = evaluated.into_iter().unzip();
     Ok(ScenarioEvaluation { scenario, results, simulations })
 }
 
