@@ -53,3 +53,8 @@ pub use simulate::{
     simulate_case, CaseSimStatus, CaseSimulation, CheckCounts, CheckDetails, CheckSettings, NotRunDetails,
     PoseCheckEntry, PoseCheckOutcome, RolloutEntry, RolloutStatus, SimulationDetails, SimulationReport, SkippedPose,
 };
+
+/// The README's examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
