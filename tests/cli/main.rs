@@ -5,6 +5,7 @@ mod check;
 mod common;
 mod gws;
 mod record;
+mod reliability;
 mod replay;
 mod run;
 mod sim;
