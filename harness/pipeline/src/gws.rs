@@ -222,6 +222,10 @@ pub struct GwsBoundary {
     pub polygon: Vec<usize>,
 }
 
+/// One probe of the set along a direction of the free axes (a ray or a support point).
+type ProbeFn<'a> =
+    dyn Fn(&mut MetricSolver, &GraspProblem, &[f64]) -> Result<Probe, grasp_metric::MetricError> + Sync + 'a;
+
 fn solver_per_thread(settings: &MetricSettings) -> MetricSolver {
     // the settings were validated by the first MetricSolver::new of gws_boundary
     MetricSolver::new(settings.clone()).unwrap_or_else(|e| unreachable!("validated settings: {e}"))
@@ -269,8 +273,7 @@ pub fn gws_boundary(scenario: &Scenario, request: &GwsRequest) -> Result<GwsBoun
     let start = Instant::now();
     let settings = MetricSettings::default();
     MetricSolver::new(settings.clone())?;
-    let solve_all = |probe: &(dyn Fn(&mut MetricSolver, &GraspProblem, &[f64]) -> Result<Probe, grasp_metric::MetricError>
-                           + Sync)| {
+    let solve_all = |probe: &ProbeFn<'_>| {
         dirs.par_iter()
             .map_init(|| solver_per_thread(&settings), |solver, (d, _)| probe(solver, &problem, d))
             .collect::<Result<Vec<Probe>, _>>()

@@ -80,7 +80,7 @@ pub fn evaluate_cases(scenario: &Scenario, settings: &MetricSettings) -> Result<
 /// The global metric of a list of pose results.
 #[must_use]
 pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
-    let first_bad = |pred: &dyn Fn(&MetricStatus) -> bool| poses.iter().find(|p| pred(&p.solution.status()));
+    let first_bad = |pred: &dyn Fn(&MetricStatus) -> bool| poses.iter().find(|p| pred(p.solution.status()));
     let mut zero_crossing_s = None;
     for w in poses.windows(2) {
         if let (Some(a), Some(b)) = (w[0].solution.eta(), w[1].solution.eta()) {
