@@ -16,6 +16,7 @@ use grasp_pipeline::{
     case_dir_name, evaluate_scenario_with, EvaluateOptions, RecordingReport, RecordingStatus, ScenarioEvaluation,
 };
 use grasp_scene::Scenario;
+use rayon::prelude::*;
 
 use crate::{exit, plot, table, BadInput};
 
@@ -92,22 +93,30 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
         b
     });
     let options = EvaluateOptions { simulate: !opts.no_sim, ..EvaluateOptions::default() };
+    // every scenario's cases in parallel (rayon's pool); outputs in order
+    let evaluations: Vec<ScenarioEvaluation<'_>> = scenarios
+        .par_iter()
+        .map(|scenario| {
+            evaluate_scenario_with(scenario, &options, |case| {
+                if let Some(b) = &bar {
+                    b.set_message(format!("{}: {}", scenario.name, case.id));
+                    b.inc(1);
+                }
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    // each scenario's folder on its own (plots and recordings in parallel)
+    evaluations.par_iter().map(|e| write_outputs(&opts.out, e, opts)).collect::<anyhow::Result<Vec<()>>>()?;
     let mut code = exit::OK;
-    for scenario in &scenarios {
-        let evaluation = evaluate_scenario_with(scenario, &options, |case| {
-            if let Some(b) = &bar {
-                b.set_message(format!("{}: {}", scenario.name, case.id));
-                b.inc(1);
-            }
-        })?;
+    for evaluation in &evaluations {
+        let scenario = evaluation.scenario;
         for w in evaluation.unbounded_warnings() {
             eprintln!("warning: {w}");
         }
         if evaluation.fails_run() {
             code = exit::CHECK_FAILED;
         }
-        write_outputs(&opts.out, &evaluation, opts)?;
-        let print = || table::print_summary(&evaluation, degrees(scenario));
+        let print = || table::print_summary(evaluation, degrees(scenario));
         match &bar {
             Some(b) => b.suspend(print),
             None => print(),
