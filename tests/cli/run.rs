@@ -122,20 +122,26 @@ fn run_writes_results_csv_plots_and_problems() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 }
 
+/// The three paper scenarios run and every case is reported (their speed is
+/// measured by `scripts/bench_pipeline.sh`, never asserted in a test).
 #[test]
-fn the_paper_scenarios_run_in_under_two_seconds() {
-    let out = tmp("speed");
-    let t = std::time::Instant::now();
+fn the_paper_scenarios_run_and_report_every_case() {
+    let out = tmp("paper");
     let o = bin()
-        .args(["run", "--no-sim", "--no-log", "--out"])
+        .args(["run", "--no-sim", "--no-log", "--no-plots", "--out"])
         .arg(&out)
         .args([DOOR, "scenarios/cuboid_pivot.toml", "scenarios/cuboid_slide.toml"])
         .output()
         .unwrap();
-    let secs = t.elapsed().as_secs_f64();
-    assert_eq!(o.status.code(), Some(0));
-    println!("harness run --no-sim --no-log over the three paper scenarios: {secs:.3} s");
-    assert!(secs < 2.0, "{secs} s");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for (name, cases) in [("door_handle", 5), ("cuboid_pivot", 6), ("cuboid_slide", 4)] {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(name).join("results.json")).unwrap()).unwrap();
+        assert_eq!(v["cases"].as_array().unwrap().len(), cases, "{name}");
+        assert!(stdout.contains(name), "{stdout}");
+        assert!(!out.join(name).join("eta.png").exists(), "--no-plots draws nothing");
+    }
 }
 
 #[test]
@@ -143,4 +149,42 @@ fn validate_accepts_every_shipped_scenario() {
     let o = bin().args(["validate", "scenarios"]).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(Path::new(&root().join("scenarios/drawer.toml")).is_file());
+}
+
+/// `--jobs N` changes how many cases run at once, never the results: the
+/// same order and the same numbers (only timing fields may differ).
+#[test]
+fn results_are_the_same_whatever_the_number_of_jobs() {
+    fn without_timings(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| !(k.contains("wall") || k == "solve_us"));
+                m.values_mut().for_each(without_timings);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(without_timings),
+            _ => {}
+        }
+    }
+    let results = |jobs: &str| {
+        let out = tmp(&format!("jobs{jobs}"));
+        let o = bin()
+            .args(["--jobs", jobs, "run", "--no-log", "--no-plots", "--out"])
+            .arg(&out)
+            .args(["scenarios/door_handle.toml", "scenarios/cuboid_slide.toml"])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        ["door_handle", "cuboid_slide"].map(|name| {
+            let mut v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(out.join(name).join("results.json")).unwrap()).unwrap();
+            without_timings(&mut v);
+            v
+        })
+    };
+    let one = results("1");
+    assert!(one[0]["cases"].as_array().unwrap().len() == 5);
+    assert_eq!(one, results("2"));
+    assert_eq!(one, results("3"));
+    let o = bin().args(["--jobs", "0", "validate", DOOR]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }

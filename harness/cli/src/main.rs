@@ -49,6 +49,10 @@ impl std::error::Error for BadInput {}
 #[derive(Parser)]
 #[command(name = "harness", version, about = "Task-dependent grasp metric (SOCP) with simulation validation")]
 struct Cli {
+    /// Threads for the cases of `run` and `check` and the probes of `gws`
+    /// (default: every core). Results are the same whatever the number.
+    #[arg(long, global = true, value_name = "N")]
+    jobs: Option<usize>,
     #[command(subcommand)]
     command: Command,
 }
@@ -146,6 +150,12 @@ enum Command {
 }
 
 fn run(cli: Cli) -> anyhow::Result<u8> {
+    if let Some(jobs) = cli.jobs {
+        if jobs == 0 {
+            return Err(BadInput(anyhow::anyhow!("--jobs: give at least 1 thread")).into());
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(jobs).build_global()?;
+    }
     match cli.command {
         Command::Solve { file, json } => solve_cmd::run(&file, json),
         Command::Run { inputs, out, no_sim, no_log, no_plots, dump_problems } => {
