@@ -4,6 +4,7 @@
 mod check;
 mod common;
 mod gws;
+mod mutation;
 mod record;
 mod replay;
 mod run;
