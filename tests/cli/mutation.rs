@@ -413,6 +413,7 @@ struct TextMutant {
 /// One mutant of `text`, or `None` where the operator found nothing to act on.
 fn mutate_text(text: &str, cmd: Cmd, rng: &mut SplitMix) -> Option<TextMutant> {
     let lexed = lex(text);
+    let json = text.trim_start().starts_with('{');
     let scenario = matches!(cmd, Cmd::Validate | Cmd::Run);
     let with = |op: String, t: String, expect| Some(TextMutant { op, text: t.into_bytes(), expect });
     let lines: Vec<&str> = text.split_inclusive('\n').collect();
@@ -448,6 +449,9 @@ fn mutate_text(text: &str, cmd: Cmd, rng: &mut SplitMix) -> Option<TextMutant> {
             ("flip_byte", 2),
             ("deep_nesting", 2),
             ("rescale", 4),
+            ("reformat_number", 1),
+            ("comment", 1),
+            ("swap_lines", 1),
             ("hostile_name", 3),
         ]
     } else {
@@ -462,6 +466,9 @@ fn mutate_text(text: &str, cmd: Cmd, rng: &mut SplitMix) -> Option<TextMutant> {
             ("flip_byte", 3),
             ("deep_nesting", 1),
             ("rescale", 4),
+            ("reformat_number", 1),
+            ("comment", 1),
+            ("swap_lines", 1),
         ]
     };
     let total: u32 = ops.iter().map(|o| o.1).sum();
@@ -585,6 +592,52 @@ fn mutate_text(text: &str, cmd: Cmd, rng: &mut SplitMix) -> Option<TextMutant> {
                 .collect();
             let t = splice(text, arr.0 + 1, arr.1, &scaled.join(", "));
             with(format!("rescale:{name}"), t, Expect::SameEta)
+        }
+        "reformat_number" => {
+            // the same float written another way: 0.2 -> 2e-1
+            let floats: Vec<(Span, f64)> = lexed
+                .numbers
+                .iter()
+                .filter(|n| !n.in_string && text[n.start..n.end].contains(['.', 'e', 'E']))
+                .filter_map(|n| Some((*n, text[n.start..n.end].parse::<f64>().ok().filter(|x| x.is_finite())?)))
+                .collect();
+            if floats.is_empty() {
+                return None;
+            }
+            let (n, x) = *rng.pick(&floats);
+            with("reformat_number".into(), splice(text, n.start, n.end, &format!("{x:e}")), Expect::SameEta)
+        }
+        "comment" | "swap_lines" if json => None,
+        "comment" => {
+            let k = rng.below(lines.len() + 1);
+            let t = format!("{}# a comment = [1, \"x\"]\n{}", lines[..k].concat(), lines[k..].concat());
+            with("comment".into(), t, Expect::SameEta)
+        }
+        "swap_lines" => {
+            // two adjacent `key = value` lines of one table: the order of keys is free
+            let simple = |l: &str| {
+                let t = l.trim();
+                let count = |c| t.matches(c).count();
+                t.starts_with(|c: char| c.is_ascii_alphabetic())
+                    && t.contains(" = ")
+                    && count('[') == count(']')
+                    && count('{') == count('}')
+            };
+            let pairs: Vec<usize> =
+                (0..lines.len().saturating_sub(1)).filter(|&k| simple(lines[k]) && simple(lines[k + 1])).collect();
+            if pairs.is_empty() {
+                return None;
+            }
+            let k = *rng.pick(&pairs);
+            let line = |l: &str| if l.ends_with('\n') { l.to_string() } else { format!("{l}\n") };
+            let t = format!(
+                "{}{}{}{}",
+                lines[..k].concat(),
+                line(lines[k + 1]),
+                line(lines[k]),
+                lines[k + 2..].concat()
+            );
+            with("swap_lines".into(), t, Expect::SameEta)
         }
         "hostile_name" => {
             let (label, name) = *rng.pick(HOSTILE_NAMES);
@@ -1088,4 +1141,61 @@ fn mutants_of_problems_scenarios_and_logs_end_the_documented_way() {
     if std::env::var("HARNESS_MUTANTS").is_err() {
         assert!(results.len() >= 1000, "{} mutants", results.len());
     }
+}
+
+// ---------------------------------------------------------------------------
+// Defects the mutants found, asserted as documented; ignored until fixed.
+
+/// The door problem with one textual replacement, through `solve --json`.
+fn solve_door_with(from: &str, to: &str) -> (Option<i32>, serde_json::Value) {
+    let text = std::fs::read_to_string(root().join("tests/problems/door_handle_x005_t10.toml")).unwrap();
+    assert!(text.contains(from), "{from:?}");
+    let dir = std::env::temp_dir().join(format!("harness-mutation-extreme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("door_{}.toml", to.replace(['[', ']', ',', ' ', '.'], "_")));
+    std::fs::write(&file, text.replacen(from, to, 1)).unwrap();
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_harness"));
+    cmd.arg("solve").arg(&file).arg("--json");
+    let f = run_bounded(cmd, Duration::from_secs(10));
+    let v = serde_json::from_slice(&f.stdout).unwrap_or(serde_json::Value::Null);
+    (f.code, v)
+}
+
+/// `solve` on an extreme but finite number either refuses the file (exit 2)
+/// or reports a status that is true: `optimal` only with the right `eta`
+/// (here known in closed form), never `infeasible` for a grasp that holds.
+#[test]
+#[ignore = "bug: extreme finite magnitudes give a wrong `optimal` eta or a false `infeasible` (clarabel fallback)"]
+fn extreme_finite_numbers_never_give_a_wrong_status_or_eta() {
+    // eta = 20 (x_c + mu H/2) + 20 max(0, mu H/2 - x_c) - k_t theta, H/2 = 0.02
+    let theta_k = 0.10471975511965977;
+    let closed = |fn_max: f64, mu: f64| fn_max * (0.05 + mu * 0.02) + fn_max * (mu * 0.02 - 0.05).max(0.0) - theta_k;
+    let cases: Vec<(String, &str, String, Option<f64>)> = vec![
+        // fn_max = 1e15 N: clarabel answers `optimal`, eta = 3.2e6 instead of 5.4e13
+        ("fn_max".into(), "fn_max = 20.0", "fn_max = 1e15".into(), Some(closed(1e15, 0.2))),
+        ("fn_max".into(), "fn_max = 20.0", "fn_max = 1e20".into(), Some(closed(1e20, 0.2))),
+        // mu = 1e100: `infeasible`; eta = 8e99
+        ("mu".into(), "mu = 0.2", "mu = 1e100".into(), Some(closed(20.0, 1e100))),
+        // e_n = 1e-300 (m_n held at ~0, which the optimum does not use): `infeasible`; eta = 0.97528
+        ("e_n".into(), "e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0, 1e-300]".into(), Some(closed(20.0, 0.2))),
+        ("e_n".into(), "e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0, 1e-320]".into(), Some(closed(20.0, 0.2))),
+    ];
+    let mut wrong = Vec::new();
+    for (what, from, to, want) in &cases {
+        let (code, v) = solve_door_with(from, to);
+        if code == Some(2) {
+            continue; // refused as bad input: documented
+        }
+        let status = v["status"].as_str().unwrap_or("?");
+        let eta = v["eta"].as_f64();
+        let right = match (status, eta, want) {
+            ("optimal", Some(eta), Some(want)) => (eta - want).abs() <= 1e-6 * want.abs(),
+            ("solver_failure", None, _) => true, // an honest failure
+            _ => false,
+        };
+        if !right {
+            wrong.push(format!("{what} `{to}`: exit {code:?}, {status}, eta {eta:?} by {} (want {want:?})", v["solver"]));
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
 }
