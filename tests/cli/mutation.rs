@@ -34,6 +34,8 @@ use super::common::{root, run_bounded, Finished, SplitMix};
 const DEFAULT_MUTANTS: usize = 1100;
 /// The default seed: the same mutants on every run.
 const DEFAULT_SEED: u64 = 0x15_0005;
+/// The results.json of an "earlier run" that some run mutants find in --out.
+const PREVIOUS_RESULTS: &str = "{\"an earlier run\": true}\n";
 /// Relative tolerance on `eta` for the mutations that must not change it.
 const ETA_RTOL: f64 = 1e-9;
 
@@ -630,13 +632,8 @@ fn mutate_text(text: &str, cmd: Cmd, rng: &mut SplitMix) -> Option<TextMutant> {
             }
             let k = *rng.pick(&pairs);
             let line = |l: &str| if l.ends_with('\n') { l.to_string() } else { format!("{l}\n") };
-            let t = format!(
-                "{}{}{}{}",
-                lines[..k].concat(),
-                line(lines[k + 1]),
-                line(lines[k]),
-                lines[k + 2..].concat()
-            );
+            let t =
+                format!("{}{}{}{}", lines[..k].concat(), line(lines[k + 1]), line(lines[k]), lines[k + 2..].concat());
             with("swap_lines".into(), t, Expect::SameEta)
         }
         "hostile_name" => {
@@ -725,6 +722,8 @@ fn log_mutants(bytes: &[u8], random: usize, rng: &mut SplitMix) -> Vec<(String, 
 // Running one mutant.
 
 struct Mutant {
+    /// The mutant's number among those of its command.
+    seq: usize,
     cmd: Cmd,
     source: String,
     file: String,
@@ -821,6 +820,15 @@ fn run_mutant(m: &Mutant, mdir: &Path, timeout: Duration) -> Outcome {
         input = t.into_bytes();
     }
     std::fs::write(work.join(&m.file), &input).unwrap();
+    // Every other run mutant finds the results of an earlier run in its --out:
+    // a failed run must leave them as they were, a successful one replace them.
+    let previous = (m.cmd == Cmd::Run && m.seq % 2 == 1).then(|| {
+        let stem = m.file.trim_end_matches(".toml");
+        let path = out.join(stem).join("results.json");
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, PREVIOUS_RESULTS).unwrap();
+        path
+    });
 
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_harness"));
     cmd.current_dir(&work);
@@ -887,6 +895,26 @@ fn run_mutant(m: &Mutant, mdir: &Path, timeout: Duration) -> Outcome {
         Cmd::Run => {
             let mut results = Vec::new();
             files_named(&out, "results.json", &mut results);
+            if let Some(previous) = &previous {
+                let kept = std::fs::read(previous).is_ok_and(|b| b == PREVIOUS_RESULTS.as_bytes());
+                if kept {
+                    results.retain(|r| r != previous);
+                }
+                // a run that succeeded wrote its results elsewhere only if
+                // the mutation renamed the scenario
+                let stem = m.file.trim_end_matches(".toml");
+                let renamed = results.iter().all(|r| {
+                    let v: serde_json::Value =
+                        serde_json::from_slice(&std::fs::read(r).unwrap_or_default()).unwrap_or_default();
+                    v["scenario"].as_str() != Some(stem)
+                });
+                if kept && ok && !renamed {
+                    failures.push("exit 0 left the earlier results.json in place".into());
+                }
+                if !kept && !ok {
+                    failures.push(format!("exit {label} changed the earlier results.json"));
+                }
+            }
             let mut partial = Vec::new();
             files_named(&out, ".partial", &mut partial);
             if !partial.is_empty() && m.op != "hostile_name:partial" {
@@ -910,6 +938,12 @@ fn run_mutant(m: &Mutant, mdir: &Path, timeout: Duration) -> Outcome {
             }
             if code == Some(2) && rrd.exists() {
                 failures.push("exit 2 left a recording".into());
+            }
+            // a damaged log is replayed as far as it can be read; only one
+            // with nothing readable (an error) leaves no recording
+            let written = std::fs::metadata(&rrd).is_ok_and(|m| m.len() > 0);
+            if code == Some(4) && !written && !err.starts_with("error:") {
+                failures.push(format!("exit 4 without a recording or an error: {err}"));
             }
             None
         }
@@ -953,6 +987,7 @@ fn solve_eta(stdout: &[u8]) -> Result<Vec<Option<f64>>, String> {
 
 fn baseline(src: &TextSource, base: &Path, timeout: Duration) -> Vec<Option<f64>> {
     let m = Mutant {
+        seq: 0,
         cmd: src.cmd,
         source: src.file.into(),
         file: src.file.into(),
@@ -1003,6 +1038,7 @@ fn mutants_of_problems_scenarios_and_logs_end_the_documented_way() {
             // an operator with nothing to act on (no array, no name) draws again
             let Some(t) = mutate_text(&src.text, cmd, &mut rng) else { continue };
             mutants.push(Mutant {
+                seq: k,
                 cmd,
                 source: src.file.into(),
                 file: src.file.into(),
@@ -1031,13 +1067,14 @@ fn mutants_of_problems_scenarios_and_logs_end_the_documented_way() {
     {
         let log_mutants = log_mutants(&log, random, &mut rng);
         log_count = log_mutants.len();
-        for (op, mutation) in log_mutants {
+        for (seq, (op, mutation)) in log_mutants.into_iter().enumerate() {
             let mut bytes = log.clone();
             match mutation {
                 LogMutation::Cut(at) => bytes.truncate(at),
                 LogMutation::Flip(at, x) => bytes[at] ^= x,
             }
             mutants.push(Mutant {
+                seq,
                 cmd: Cmd::Replay,
                 source: "door_handle/run.mcap".into(),
                 file: "run.mcap".into(),
@@ -1050,6 +1087,7 @@ fn mutants_of_problems_scenarios_and_logs_end_the_documented_way() {
     }
     // the intact log replays with exit 0 (checked like a mutant)
     mutants.push(Mutant {
+        seq: 0,
         cmd: Cmd::Replay,
         source: "door_handle/run.mcap".into(),
         file: "run.mcap".into(),
@@ -1194,7 +1232,10 @@ fn extreme_finite_numbers_never_give_a_wrong_status_or_eta() {
             _ => false,
         };
         if !right {
-            wrong.push(format!("{what} `{to}`: exit {code:?}, {status}, eta {eta:?} by {} (want {want:?})", v["solver"]));
+            wrong.push(format!(
+                "{what} `{to}`: exit {code:?}, {status}, eta {eta:?} by {} (want {want:?})",
+                v["solver"]
+            ));
         }
     }
     assert!(wrong.is_empty(), "{wrong:#?}");
