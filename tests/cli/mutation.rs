@@ -1051,51 +1051,54 @@ fn mutants_of_problems_scenarios_and_logs_end_the_documented_way() {
         }
     }
 
-    // The log: the door handle's, written by the binary.
-    let log_dir = base.join("log");
-    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
-        .current_dir(root())
-        .args(["run", "--no-sim", "--out"])
-        .arg(&log_dir)
-        .arg(root().join("scenarios/door_handle.toml"))
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", text_of(&o.stderr));
-    let log = std::fs::read(log_dir.join("door_handle/run.mcap")).unwrap();
-    let random = requested.saturating_sub(mutants.len());
-    let log_count;
-    {
-        let log_mutants = log_mutants(&log, random, &mut rng);
-        log_count = log_mutants.len();
-        for (seq, (op, mutation)) in log_mutants.into_iter().enumerate() {
-            let mut bytes = log.clone();
-            match mutation {
-                LogMutation::Cut(at) => bytes.truncate(at),
-                LogMutation::Flip(at, x) => bytes[at] ^= x,
+    // The log: the door handle's, written by the binary (replay needs the
+    // `rerun` feature; without it replay refuses every log with exit 2).
+    let mut log_count = 0;
+    if cfg!(feature = "rerun") {
+        let log_dir = base.join("log");
+        let o = Command::new(env!("CARGO_BIN_EXE_harness"))
+            .current_dir(root())
+            .args(["run", "--no-sim", "--out"])
+            .arg(&log_dir)
+            .arg(root().join("scenarios/door_handle.toml"))
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", text_of(&o.stderr));
+        let log = std::fs::read(log_dir.join("door_handle/run.mcap")).unwrap();
+        let random = requested.saturating_sub(mutants.len());
+        {
+            let log_mutants = log_mutants(&log, random, &mut rng);
+            log_count += log_mutants.len();
+            for (seq, (op, mutation)) in log_mutants.into_iter().enumerate() {
+                let mut bytes = log.clone();
+                match mutation {
+                    LogMutation::Cut(at) => bytes.truncate(at),
+                    LogMutation::Flip(at, x) => bytes[at] ^= x,
+                }
+                mutants.push(Mutant {
+                    seq,
+                    cmd: Cmd::Replay,
+                    source: "door_handle/run.mcap".into(),
+                    file: "run.mcap".into(),
+                    op,
+                    input: bytes,
+                    expect: Expect::Anything,
+                    baseline: vec![],
+                });
             }
-            mutants.push(Mutant {
-                seq,
-                cmd: Cmd::Replay,
-                source: "door_handle/run.mcap".into(),
-                file: "run.mcap".into(),
-                op,
-                input: bytes,
-                expect: Expect::Anything,
-                baseline: vec![],
-            });
         }
+        // the intact log replays with exit 0 (checked like a mutant)
+        mutants.push(Mutant {
+            seq: 0,
+            cmd: Cmd::Replay,
+            source: "door_handle/run.mcap".into(),
+            file: "run.mcap".into(),
+            op: "log_intact".into(),
+            input: log.clone(),
+            expect: Expect::Anything,
+            baseline: vec![],
+        });
     }
-    // the intact log replays with exit 0 (checked like a mutant)
-    mutants.push(Mutant {
-        seq: 0,
-        cmd: Cmd::Replay,
-        source: "door_handle/run.mcap".into(),
-        file: "run.mcap".into(),
-        op: "log_intact".into(),
-        input: log.clone(),
-        expect: Expect::Anything,
-        baseline: vec![],
-    });
 
     // Run them over `threads` workers.
     let next = AtomicUsize::new(0);
