@@ -1206,7 +1206,6 @@ fn solve_door_with(from: &str, to: &str) -> (Option<i32>, serde_json::Value) {
 /// or reports a status that is true: `optimal` only with the right `eta`
 /// (here known in closed form), never `infeasible` for a grasp that holds.
 #[test]
-#[ignore = "bug: extreme finite magnitudes give a wrong `optimal` eta or a false `infeasible` (clarabel fallback)"]
 fn extreme_finite_numbers_never_give_a_wrong_status_or_eta() {
     // eta = 20 (x_c + mu H/2) + 20 max(0, mu H/2 - x_c) - k_t theta, H/2 = 0.02
     let theta_k = 0.10471975511965977;
@@ -1221,10 +1220,19 @@ fn extreme_finite_numbers_never_give_a_wrong_status_or_eta() {
         ("e_n".into(), "e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0, 1e-300]".into(), Some(closed(20.0, 0.2))),
         ("e_n".into(), "e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0, 1e-320]".into(), Some(closed(20.0, 0.2))),
     ];
+    // at the documented limits (grasp_metric::MAX_WRENCH, MAX_FRICTION,
+    // ELLIPSE_RANGE) the file is accepted and the answer is right
+    let at_limits: Vec<(String, &str, String, Option<f64>)> = vec![
+        ("fn_max".into(), "fn_max = 20.0", "fn_max = 1e9".into(), Some(closed(1e9, 0.2))),
+        // only c1's mu changes (the first `mu = 0.2`): c2 keeps 0.2 and adds nothing
+        ("mu".into(), "mu = 0.2", "mu = 1e3".into(), Some(20.0 * (0.05 + 1e3 * 0.02) - theta_k)),
+        ("e_n".into(), "e = [1.0, 1.0, 0.03]", "e = [1.0, 1.0, 1e-9]".into(), Some(closed(20.0, 0.2))),
+    ];
     let mut wrong = Vec::new();
-    for (what, from, to, want) in &cases {
+    for (what, from, to, want) in cases.iter().chain(&at_limits) {
         let (code, v) = solve_door_with(from, to);
-        if code == Some(2) {
+        let must_solve = at_limits.iter().any(|c| &c.2 == to);
+        if code == Some(2) && !must_solve {
             continue; // refused as bad input: documented
         }
         let status = v["status"].as_str().unwrap_or("?");

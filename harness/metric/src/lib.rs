@@ -51,7 +51,7 @@ pub use error::MetricError;
 pub use gws::{even_directions, Probe, WRENCH_AXES};
 pub use kinematics::{joint_coordinate, JointMotion};
 pub use located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};
-pub use problem::{GraspProblem, Manipulator};
+pub use problem::{GraspProblem, Manipulator, ELLIPSE_RANGE, MAX_FRICTION, MAX_WRENCH};
 pub use problem_file::{parse_problem, problem_schema, problem_to_toml, read_problem, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use settings::MetricSettings;

@@ -7,6 +7,19 @@ use crate::contact::{Component, Contact, ContactModel, COMPONENT_NAMES};
 use crate::error::MetricError;
 use crate::screw::{Pitch, Screw, Wrench};
 
+/// The largest magnitude of a force bound, a held or boxed support
+/// component and an external wrench component (N or N·m). Beyond it the
+/// solvers' tolerances no longer bound `eta`'s error (a `fn_max` of 1e15 N
+/// came back as a wrong optimum): refused as bad input instead.
+pub const MAX_WRENCH: f64 = 1e9;
+
+/// The largest friction coefficient `mu` (the same reason as [`MAX_WRENCH`]).
+pub const MAX_FRICTION: f64 = 1e3;
+
+/// The range of the friction-ellipse scales `e_t`, `e_o` (dimensionless) and
+/// `e_n` (m): outside it the cone is numerically degenerate.
+pub const ELLIPSE_RANGE: (f64, f64) = (1e-9, 1e9);
+
 /// Joint-torque limits of the serial manipulator that holds one finger:
 /// `tau = J^T f_c + g`, `torque_min <= tau <= torque_max` (SPEC section 2,
 /// the physical sign convention).
@@ -91,6 +104,9 @@ impl GraspProblem {
         if !ext.iter().all(|v| v.is_finite()) {
             return bad("external".into(), "must be finite".into());
         }
+        if ext.iter().any(|v| v.abs() > MAX_WRENCH) {
+            return bad("external".into(), format!("every component must be within ±{MAX_WRENCH:e} (N, N·m)"));
+        }
         for (n, (section, i, c)) in self.contacts().enumerate() {
             let at = |f: &str| format!("{section}[{i}].{f}");
             // Quadratic on purpose: a handful of contacts, no allocation.
@@ -109,6 +125,9 @@ impl GraspProblem {
                     if !v.is_finite() {
                         return bad(at(name), format!("must be a finite number, got {v}"));
                     }
+                    if v.abs() > MAX_WRENCH {
+                        return bad(at(name), format!("must be within ±{MAX_WRENCH:e} N, got {v:e}"));
+                    }
                 }
             }
             if let Some(max) = c.fn_max_n {
@@ -126,12 +145,21 @@ impl GraspProblem {
                     if !(fr.mu.is_finite() && fr.mu > 0.0) {
                         return bad(at("mu"), format!("must be a finite number > 0, got {}", fr.mu));
                     }
+                    if fr.mu > MAX_FRICTION {
+                        return bad(at("mu"), format!("must be at most {MAX_FRICTION:e}, got {:e}", fr.mu));
+                    }
                     let n_e = if matches!(c.model, ContactModel::Sfce(_)) { 3 } else { 2 };
                     for (k, e) in [fr.e_t, fr.e_o, fr.e_n_m].iter().take(n_e).enumerate() {
                         if !(e.is_finite() && *e > 0.0) {
                             return bad(
                                 format!("{section}[{i}].e[{k}]"),
                                 format!("must be a finite number > 0, got {e}"),
+                            );
+                        }
+                        if !(ELLIPSE_RANGE.0..=ELLIPSE_RANGE.1).contains(e) {
+                            return bad(
+                                format!("{section}[{i}].e[{k}]"),
+                                format!("must be within {:e}..={:e}, got {e:e}", ELLIPSE_RANGE.0, ELLIPSE_RANGE.1),
                             );
                         }
                     }
@@ -145,6 +173,9 @@ impl GraspProblem {
                             Component::Value(v) if !v.is_finite() => {
                                 return bad(field(), format!("a fixed value must be finite, got {v}"))
                             }
+                            Component::Value(v) if v.abs() > MAX_WRENCH => {
+                                return bad(field(), format!("a fixed value must be within ±{MAX_WRENCH:e}, got {v:e}"))
+                            }
                             Component::Value(_) => {}
                             Component::Boxed { min, max } => {
                                 if min.is_nan()
@@ -154,6 +185,12 @@ impl GraspProblem {
                                     || max == f64::NEG_INFINITY
                                 {
                                     return bad(field(), format!("bounds must satisfy min <= max, got [{min}, {max}]"));
+                                }
+                                if [min, max].iter().any(|b| b.is_finite() && b.abs() > MAX_WRENCH) {
+                                    return bad(
+                                        field(),
+                                        format!("finite bounds must be within ±{MAX_WRENCH:e}, got [{min:e}, {max:e}]"),
+                                    );
                                 }
                             }
                         }

@@ -63,11 +63,36 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
     for pose in scenario.poses(case.variant) {
         let problem =
             compile_pose(model, task, &pose).map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
-        let solution = solver.solve(&problem)?;
+        let solution = solver.solve(&problem).map_err(|e| match e {
+            // a value the scenario produced (a spring's moment, a bound) that the metric refuses
+            grasp_metric::MetricError::Invalid { field, message } => {
+                let name = contact_name(&problem, &field).map(|n| format!(" (`{n}`)")).unwrap_or_default();
+                SceneError::File(scenario.error_at(
+                    "",
+                    format!(
+                        "case {} pose {} (s = {}): the compiled problem is out of range at {field}{name}: {message}",
+                        case.id, pose.index, pose.s
+                    ),
+                ))
+            }
+            other => SceneError::Metric(other),
+        })?;
         poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution });
     }
     let global = global_result(&poses);
     Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })
+}
+
+/// The name of the contact a problem field such as `environment[0].mz` names.
+fn contact_name<'a>(problem: &'a GraspProblem, field: &str) -> Option<&'a str> {
+    let (section, rest) = field.split_once('[')?;
+    let index: usize = rest.split_once(']')?.0.parse().ok()?;
+    let list = match section {
+        "finger" => &problem.fingers,
+        "environment" => &problem.environment,
+        _ => return None,
+    };
+    list.get(index).map(|c| c.name.as_str())
 }
 
 /// Every case of a scenario, in order, each with a solver of its own (so a
