@@ -49,65 +49,6 @@ fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
 // ---------------------------------------------------------------------------
 // The sources that get mutated.
 
-/// The problem file of the README with every section: a finite task pitch,
-/// the three finger models, a boxed support, an external wrench and
-/// joint-torque limits.
-const RICH_PROBLEM: &str = r#"# every section of a problem file
-[task]
-direction = [0.0, 0.0, -1.0]
-point = [0.0, 0.0, 0.0]
-pitch = 0.01
-
-[[finger]]
-name = "c1"
-position = [0.05, 0.02, 0.0]
-normal = [0.0, -1.0, 0.0]
-tangent = [1.0, 0.0, 0.0]
-model = "sfce"
-mu = 0.2
-e = [1.0, 1.0, 0.03]
-fn_max = 20.0
-
-[[finger]]
-name = "c2"
-position = [0.05, -0.02, 0.0]
-normal = [0.0, 1.0, 0.0]
-tangent = [1.0, 0.0, 0.0]
-model = "pcwf"
-mu = 0.3
-e = [1.0, 1.0]
-fn_max = 15.0
-fn_min = 0.5
-
-[[finger]]
-name = "c3"
-position = [0.2, 0.0, 0.0]
-normal = [-1.0, 0.0, 0.0]
-model = "frictionless"
-fn_max = 5.0
-
-[[environment]]
-name = "hinge"
-model = "fixed"
-position = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-tangent = [1.0, 0.0, 0.0]
-fixed = { mz = 0.1 }
-bounds = { fz = [-2.0, 2.0], mx = [-1.0, 1.0], my = [-1.0, 1.0] }
-
-[external]
-force = [0.0, 0.0, -0.5]
-point = [0.1, 0.0, 0.0]
-moment = [0.0, 0.0, 0.01]
-
-[[manipulator]]
-finger = "c1"
-jacobian = [[0.0, 0.1], [0.0, 0.0], [-0.5, 0.2], [0.0, 0.0], [0.0, 0.0], [0.0, 1.0]]
-gravity_torque = [0.0, 0.1]
-torque_min = [-8.0, -8.0]
-torque_max = [8.0, 8.0]
-"#;
-
 /// The door-handle problem of tests/problems as JSON.
 const DOOR_JSON: &str = r#"{
   "task": { "direction": [0.0, 0.0, -1.0], "point": [0.0, 0.0, 0.0], "pitch": "inf" },
@@ -185,7 +126,7 @@ fn text_sources() -> Vec<TextSource> {
     let screwdriver = scenario_text("screwdriver.toml", None);
     vec![
         problem("door_handle_x005_t10.toml", door_problem),
-        problem("rich.toml", RICH_PROBLEM.to_string()),
+        problem("rich.toml", std::fs::read_to_string(root().join("tests/problems/every_section.toml")).unwrap()),
         problem("door_handle.json", DOOR_JSON.to_string()),
         scenario("door_handle.toml", door.clone(), Cmd::Validate),
         scenario("drawer.toml", drawer.clone(), Cmd::Validate),

@@ -1,5 +1,5 @@
 //! The typed `results.json` (SPEC section 8 and everything the harness adds):
-//! [`ScenarioReport`] > [`CaseReport`] > [`PoseReport`], [`GlobalReport`] and
+//! [`ScenarioReport`] > [`CaseReport`] > [`PoseReport`], [`GlobalResult`] and
 //! the case's [`SimulationReport`]. `results.json` is these types serialised,
 //! nothing else; its JSON Schema ([`results_schema`]) is generated from them
 //! and committed as `harness/pipeline/schema/results.schema.json`.
@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use grasp_metric::{ContactWrench, JointTorques, MetricStatus, SolverUsed, StatusKind};
-use grasp_scene::{CaseResult, PoseResult};
+use grasp_scene::{CaseResult, GlobalResult, PoseResult};
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -75,7 +75,7 @@ pub struct CaseReport {
     /// Every pose of the motion, in order.
     pub poses: Vec<PoseReport>,
     /// The global metric over the motion (SPEC section 4).
-    pub global: GlobalReport,
+    pub global: GlobalResult,
     /// The simulation check of the case.
     pub simulation: SimulationReport,
 }
@@ -111,24 +111,6 @@ pub struct PoseReport {
     pub joint_torques: Vec<JointTorques>,
 }
 
-/// The global metric of a case (SPEC section 4).
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
-pub struct GlobalReport {
-    /// `eta* = min_k eta_k`; null unless every pose is optimal.
-    pub eta: Option<f64>,
-    /// `optimal`, or the status of the pose that decides (the first infeasible one first).
-    pub status: StatusKind,
-    /// The pose of the minimum.
-    pub argmin: Option<usize>,
-    /// The pose that makes the motion not optimal: the first infeasible pose
-    /// if any, else the first pose of any other non-optimal status.
-    pub first_not_optimal: Option<usize>,
-    /// Its motion coordinate.
-    pub first_not_optimal_s: Option<f64>,
-    /// Where `eta` first crosses zero from above (linear interpolation), rad or m.
-    pub zero_crossing_s: Option<f64>,
-}
-
 impl PoseReport {
     /// The report of a solved pose.
     #[must_use]
@@ -160,20 +142,12 @@ impl CaseReport {
     /// The report of a case's metric results and its simulation check.
     #[must_use]
     pub fn new(r: &CaseResult, simulation: SimulationReport) -> Self {
-        let g = &r.global;
         Self {
             id: r.id.clone(),
             params: r.params.clone(),
             task: r.task.clone(),
             poses: r.poses.iter().map(PoseReport::new).collect(),
-            global: GlobalReport {
-                eta: g.eta,
-                status: g.status,
-                argmin: g.argmin,
-                first_not_optimal: g.first_not_optimal,
-                first_not_optimal_s: g.first_not_optimal.and_then(|k| r.poses.get(k)).map(|p| p.s),
-                zero_crossing_s: g.zero_crossing_s,
-            },
+            global: r.global.clone(),
             simulation,
         }
     }

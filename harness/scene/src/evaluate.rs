@@ -23,8 +23,8 @@ pub struct PoseResult {
     pub solution: Solution,
 }
 
-/// The global outcome of a case.
-#[derive(Clone, Debug, PartialEq)]
+/// The global outcome of a case (`global` in `results.json`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, schemars::JsonSchema)]
 pub struct GlobalResult {
     /// `eta* = min_k eta_k` (`None` unless every pose is optimal).
     pub eta: Option<f64>,
@@ -35,6 +35,8 @@ pub struct GlobalResult {
     /// The pose that decides a non-optimal `status`: the first infeasible pose
     /// if any, else the first pose of any other non-optimal status.
     pub first_not_optimal: Option<usize>,
+    /// Its motion coordinate.
+    pub first_not_optimal_s: Option<f64>,
     /// Where `eta` first crosses zero from above, linearly interpolated, in the motion coordinate.
     pub zero_crossing_s: Option<f64>,
 }
@@ -126,6 +128,7 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
             status: p.solution.status().kind(),
             argmin: None,
             first_not_optimal: Some(p.index),
+            first_not_optimal_s: Some(p.s),
             zero_crossing_s,
         };
     }
@@ -138,6 +141,7 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
         status: StatusKind::Optimal,
         argmin: best.map(|b| b.0),
         first_not_optimal: None,
+        first_not_optimal_s: None,
         zero_crossing_s,
     }
 }
