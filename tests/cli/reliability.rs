@@ -109,3 +109,18 @@ fn replaying_a_file_that_is_not_mcap_names_its_path() {
     assert!(text.contains("notes.mcap") && !text.contains("<memory>"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Two scenario files of one name in one run wrote the same `OUT/<name>`
+/// (the second silently replaced the first; in parallel they would race).
+#[test]
+fn two_scenarios_of_one_name_in_one_run_are_bad_input() {
+    let dir = scratch("same-name");
+    let drawer = std::fs::read_to_string(root().join("scenarios/drawer.toml")).unwrap();
+    std::fs::write(dir.join("a.toml"), &drawer).unwrap();
+    std::fs::write(dir.join("b.toml"), &drawer).unwrap();
+    let (code, text) = harness(&dir, &["run", "--no-sim", "--no-log", "a.toml", "b.toml"]);
+    assert_eq!(code, 2, "{text}");
+    assert!(text.contains("b.toml") && text.contains("a.toml") && text.contains("name"), "{text}");
+    assert!(!dir.join("out").exists(), "nothing written");
+    let _ = std::fs::remove_dir_all(&dir);
+}

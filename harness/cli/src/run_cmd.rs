@@ -63,9 +63,26 @@ pub(crate) fn scenario_files(inputs: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>>
     Ok(files)
 }
 
-/// Loads every scenario first: a bad file stops the command before any output.
+/// Loads every scenario first: a bad file stops the command before any
+/// output. Two scenarios of one name would write the same `OUT/<name>`: bad input.
 pub(crate) fn load_all(inputs: &[PathBuf]) -> anyhow::Result<Vec<Scenario>> {
-    scenario_files(inputs)?.iter().map(|f| Scenario::load(f).map_err(anyhow::Error::new)).collect()
+    let scenarios: Vec<Scenario> = scenario_files(inputs)?
+        .iter()
+        .map(|f| Scenario::load(f).map_err(anyhow::Error::new))
+        .collect::<Result<_, _>>()?;
+    for (i, s) in scenarios.iter().enumerate() {
+        if let Some(first) = scenarios[..i].iter().find(|o| o.name == s.name) {
+            return Err(BadInput(anyhow::anyhow!(
+                "{}: name: scenario {:?} is also the name of {}; both would write OUT/{}: give each scenario its own `name`",
+                s.path.display(),
+                s.name,
+                first.path.display(),
+                s.name
+            ))
+            .into());
+        }
+    }
+    Ok(scenarios)
 }
 
 /// `harness validate`: loads and checks every file, solves nothing.
