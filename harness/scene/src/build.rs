@@ -125,7 +125,7 @@ pub(crate) fn build_model(
                 format!("duplicate name {:?}; finger and support names must be unique", f.name),
             );
         }
-        fingers.push(build_finger(&r, f, &object, tol, &at)?);
+        fingers.push(build_finger(&r, f, &object, &gravity, tol, &at)?);
     }
 
     let mut supports = Vec::new();
@@ -297,6 +297,7 @@ fn build_finger(
     r: &Resolver,
     f: &FingerFile,
     object: &ObjectModel,
+    gravity: &Vector3<f64>,
     tol: f64,
     at: &str,
 ) -> Result<crate::model::FingerModel, FieldError> {
@@ -329,7 +330,7 @@ fn build_finger(
     finger.contact.fn_max_n = fn_max;
     if let Some(m) = &f.manipulator {
         let world_from_contact = object.world_from_body_start * finger.contact.body_from_contact;
-        finger.manipulator = Some(build_manipulator(r, m, &world_from_contact, &format!("{at}.manipulator"))?);
+        finger.manipulator = Some(build_manipulator(r, m, &world_from_contact, gravity, &format!("{at}.manipulator"))?);
     }
     Ok(finger)
 }

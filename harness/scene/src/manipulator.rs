@@ -1,8 +1,8 @@
 //! Serial manipulators holding a finger: revolute joints given as screw axes
 //! in the home pose (world frame), product of exponentials at the grasp's
 //! joint angles, the Jacobian of the contact point's twist in the contact
-//! frame and the gravity torques of the links (SPEC section 2:
-//! `tau = J^T f_c + g`).
+//! frame and the gravity torques of the links against the scenario's gravity
+//! (SPEC sections 2 and 13: `tau = J^T f_c + g`).
 //!
 //! The joint angles are those at the grasp and are held over the motion (the
 //! harness does not solve the inverse kinematics along the path).
@@ -26,11 +26,13 @@ fn exp_revolute(a: &Axis, angle: f64) -> Isometry3<f64> {
 }
 
 /// Builds the limits for the finger whose contact frame is `world_from_contact`
-/// (at the start of the motion). The finger index is set by the compiler.
+/// (at the start of the motion), against the scenario's `gravity`. The finger
+/// index is set by the compiler.
 pub(crate) fn build_manipulator(
     r: &Resolver,
     m: &ManipulatorFile,
     world_from_contact: &Isometry3<f64>,
+    gravity: &Vector3<f64>,
     at: &str,
 ) -> Result<Manipulator, FieldError> {
     let k = m.joints.len();
@@ -100,7 +102,7 @@ pub(crate) fn build_manipulator(
         let mass = r.non_negative(&link.mass, &format!("{at}.link[{li}].mass"))?;
         let com_home = r.point(&link.center_of_mass, &format!("{at}.link[{li}].center_of_mass"))?;
         let com = (link_frames[li] * Point3::from(com_home)).coords;
-        let weight = mass * Vector3::new(0.0, 0.0, -9.81);
+        let weight = gravity * mass;
         for (j, a) in current.iter().enumerate().take(li + 1) {
             g[j] -= (com - a.point).cross(&weight).dot(&a.omega);
         }
