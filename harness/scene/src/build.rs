@@ -206,6 +206,16 @@ pub(crate) fn build_model(
             );
         }
     }
+    // follow = "ik": the joint angles along the motion, each pose warm-started from the previous
+    let motion_poses = crate::motion::poses(&segments, &world_from_body_start);
+    for (i, f) in fingers.iter_mut().enumerate() {
+        if let Some(m) = &mut f.manipulator {
+            m.solve_along(&motion_poses, &f.contact.body_from_contact).map_err(|message| FieldError {
+                field: format!("finger[{i}].manipulator"),
+                message: format!("finger {:?} at {message}", f.contact.name),
+            })?;
+        }
+    }
     for (i, s) in supports.iter().enumerate() {
         let keep = match s {
             SupportModel::Ground { contact, .. } | SupportModel::Static { contact, .. } => contact.keep_motion_axis,

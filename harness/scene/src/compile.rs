@@ -71,8 +71,11 @@ pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
     let mut problem = GraspProblem::new(task_in_body(model, task, pose));
     for (i, f) in model.fingers.iter().enumerate() {
         problem.fingers.push(f.contact.clone());
-        if let Some(m) = &f.manipulator {
-            let mut m = m.clone();
+        if let Some(chain) = &f.manipulator {
+            let mut m = chain.at_pose(pose, &f.contact.body_from_contact).map_err(|message| CompileError {
+                field: format!("finger[{i}].manipulator"),
+                message: format!("finger {:?} at pose {} (s = {}): {message}", f.contact.name, pose.index, pose.s),
+            })?;
             m.finger = i;
             problem.manipulators.push(m);
         }

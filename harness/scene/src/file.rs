@@ -154,6 +154,19 @@ pub(crate) struct ManipulatorFile {
     /// Links for the gravity torques: link `i` moves with joints `0..=i`.
     #[serde(default)]
     pub link: Vec<LinkFile>,
+    /// How the chain follows the motion (default `held`).
+    pub follow: Option<FollowFile>,
+    /// Joint-angle limits, rad (one per joint; default none).
+    pub angle_min: Option<Vec<Num>>,
+    pub angle_max: Option<Vec<Num>>,
+}
+
+/// `follow` of a manipulator: `held` keeps the grasp's angles, `ik` re-solves them at every pose.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum FollowFile {
+    Held,
+    Ik,
 }
 
 /// One revolute joint of a manipulator.

@@ -3,9 +3,10 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::{Contact, ContactModel, Manipulator, Pitch, Screw};
+use grasp_metric::{Contact, ContactModel, Pitch, Screw};
 use nalgebra::{Isometry3, Unit, Vector3};
 
+use crate::manipulator::ManipulatorModel;
 use crate::shape::PlacedShape;
 
 /// The manipulated object.
@@ -35,8 +36,9 @@ pub struct FingerModel {
     pub body_from_fingertip: Isometry3<f64>,
     /// The distance parry measured between fingertip and object, m (within tolerance).
     pub gap_m: f64,
-    /// Joint-torque limits of the manipulator holding this finger (finger index filled in by the compiler).
-    pub manipulator: Option<Manipulator>,
+    /// The manipulator holding this finger: its joint-torque limits, `J` and
+    /// `g` at the grasp, and how it follows the motion.
+    pub manipulator: Option<ManipulatorModel>,
 }
 
 /// Contact parameters of a ground or static support.

@@ -1,6 +1,7 @@
 //! Serial manipulators (SPEC sections 2 and 13) against closed forms: a
 //! planar two-link arm in a vertical plane, its gravity torques against the
-//! scenario's gravity.
+//! scenario's gravity, its Jacobian, and `follow = "ik"` along a circular
+//! motion of the contact against the analytic inverse kinematics.
 
 use std::path::Path;
 
@@ -25,8 +26,9 @@ fn base(q: [f64; 2]) -> Vector3<f64> {
 
 /// A cube held by one finger on a planar two-link arm (joints about +z in
 /// the plane z = 0, links along +x in the home pose) whose tip is at the
-/// contact at angles `q`; the cube turns about +z by `turn_deg` in `steps`.
-fn two_link(gravity: [f64; 3], q: [f64; 2], extra: &str, turn_deg: f64, steps: usize) -> String {
+/// contact at angles `q`; `extra` goes into `[finger.manipulator]`, `motion`
+/// is the `[[motion]]` table's body.
+fn two_link(gravity: [f64; 3], q: [f64; 2], extra: &str, motion: &str) -> String {
     let b = base(q);
     let (bx, by) = (b.x, b.y);
     format!(
@@ -59,10 +61,7 @@ point = [0.0, 0.0, 0.0]
 axis = [0.0, 0.0, 1.0]
 
 [[motion]]
-axis = [0.0, 0.0, 1.0]
-point = [0.0, 0.0, 0.0]
-angle_deg = {turn_deg:?}
-steps = {steps}
+{motion}
 
 [[task]]
 name = "turn"
@@ -103,24 +102,27 @@ fn g_closed_form(q: [f64; 2], gx: f64, gy: f64) -> [f64; 2] {
     [hold(r1, M1) + hold(r2_from_1, M2), hold(r2_from_2, M2)]
 }
 
+/// The cube (and the contact with it) turns about +z through the origin.
+const TURN: &str = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 10.0\nsteps = 2";
+
 const ANGLES: [[f64; 2]; 5] = [[0.0, 0.0], [0.4, 0.7], [1.2, -0.9], [-0.6, 1.8], [2.5, -2.0]];
 
 #[test]
 fn link_gravity_was_a_fixed_minus_z_instead_of_the_scenarios_gravity() {
     for q in ANGLES {
         // the arm in the vertical x-y plane, gravity along -y
-        let (_, g) = compiled(&load(&two_link([0.0, -9.81, 0.0], q, "", 10.0, 2)), 0);
+        let (_, g) = compiled(&load(&two_link([0.0, -9.81, 0.0], q, "", TURN)), 0);
         let (c1, c12) = (q[0].cos(), (q[0] + q[1]).cos());
         let want = [9.81 * (M1 * C1 * c1 + M2 * (L1 * c1 + C2 * c12)), 9.81 * M2 * C2 * c12];
         for j in 0..2 {
             assert!((g[j] - want[j]).abs() < 1e-12, "q = {q:?}: g[{j}] = {} want {}", g[j], want[j]);
         }
         // gravity flipped: g flips
-        let (_, up) = compiled(&load(&two_link([0.0, 9.81, 0.0], q, "", 10.0, 2)), 0);
+        let (_, up) = compiled(&load(&two_link([0.0, 9.81, 0.0], q, "", TURN)), 0);
         // gravity along -x, twice as strong: the closed form with the sines
-        let (_, side) = compiled(&load(&two_link([-19.62, 0.0, 0.0], q, "", 10.0, 2)), 0);
+        let (_, side) = compiled(&load(&two_link([-19.62, 0.0, 0.0], q, "", TURN)), 0);
         // gravity along the joint axes: no torque at all (the old fixed -z gave this for every scenario)
-        let (_, along) = compiled(&load(&two_link([0.0, 0.0, -9.81], q, "", 10.0, 2)), 0);
+        let (_, along) = compiled(&load(&two_link([0.0, 0.0, -9.81], q, "", TURN)), 0);
         let want_side = g_closed_form(q, -19.62, 0.0);
         for j in 0..2 {
             assert!((up[j] + want[j]).abs() < 1e-12, "q = {q:?}: reversed g[{j}] = {}", up[j]);
@@ -135,4 +137,173 @@ fn link_gravity_was_a_fixed_minus_z_instead_of_the_scenarios_gravity() {
         let check = g_closed_form(q, 0.0, -9.81);
         assert!((check[0] - want[0]).abs() < 1e-12 && (check[1] - want[1]).abs() < 1e-12);
     }
+}
+
+/// The contact frame's axes (t, o, n) in the world at the start: n = -x into
+/// the cube, t = +y (the hint), o = n x t = -z.
+fn contact_axes_start() -> nalgebra::Matrix3<f64> {
+    nalgebra::Matrix3::from_columns(&[Vector3::y(), -Vector3::z(), -Vector3::x()])
+}
+
+/// The two-link arm's `J` in `{c}` at angles `q` when the cube has turned by `s` about +z.
+fn j_closed_form(q: [f64; 2], s: f64) -> nalgebra::DMatrix<f64> {
+    let (s1, c1) = q[0].sin_cos();
+    let (s12, c12) = (q[0] + q[1]).sin_cos();
+    // world: v = z x (tip - joint), omega = z
+    let v = [Vector3::new(-L1 * s1 - L2 * s12, L1 * c1 + L2 * c12, 0.0), Vector3::new(-L2 * s12, L2 * c12, 0.0)];
+    let r_wc = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), s).matrix() * contact_axes_start();
+    let mut j = nalgebra::DMatrix::zeros(6, 2);
+    for i in 0..2 {
+        let vc = r_wc.transpose() * v[i];
+        let wc = r_wc.transpose() * Vector3::z();
+        for r in 0..3 {
+            j[(r, i)] = vc[r];
+            j[(r + 3, i)] = wc[r];
+        }
+    }
+    j
+}
+
+fn assert_close(a: &nalgebra::DMatrix<f64>, b: &nalgebra::DMatrix<f64>, tol: f64, what: &str) {
+    assert_eq!(a.shape(), b.shape(), "{what}");
+    assert!((a - b).amax() < tol, "{what}: {a} vs {b}");
+}
+
+#[test]
+fn two_link_jacobian_and_gravity_match_the_closed_form_at_the_grasp() {
+    for q in ANGLES {
+        let s = load(&two_link([0.0, -9.81, 0.0], q, "", TURN));
+        let r = s.variants[0].fingers[0].contact.body_from_contact.rotation.to_rotation_matrix();
+        assert!((r.matrix() - contact_axes_start()).amax() < 1e-12, "the contact frame is (y, -z, -x)");
+        let (j, g) = compiled(&s, 0);
+        assert_close(&j, &j_closed_form(q, 0.0), 1e-12, &format!("J at q = {q:?}"));
+        let want = g_closed_form(q, 0.0, -9.81);
+        assert!((g[0] - want[0]).abs() < 1e-12 && (g[1] - want[1]).abs() < 1e-12, "g at q = {q:?}");
+    }
+}
+
+#[test]
+fn held_keeps_the_grasps_j_and_g_over_the_motion_written_or_by_default() {
+    let q = [0.4, 0.9];
+    let motion = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 60.0\nsteps = 12";
+    let default = load(&two_link([0.0, -9.81, 0.0], q, "", motion));
+    let held = load(&two_link([0.0, -9.81, 0.0], q, "follow = \"held\"", motion));
+    let (j0, g0) = compiled(&default, 0);
+    for k in 0..=12 {
+        let (j, g) = compiled(&default, k);
+        let (jh, gh) = compiled(&held, k);
+        // exactly (bit for bit) the grasp's, in {c}, as before `follow` existed
+        assert_eq!(j, j0, "pose {k}");
+        assert_eq!(g, g0, "pose {k}");
+        assert_eq!(jh, j0, "pose {k}");
+        assert_eq!(gh, g0, "pose {k}");
+    }
+}
+
+/// The analytic inverse kinematics of the two-link arm for the contact at
+/// angle `s` on the circle of radius 0.05 about the origin, on the elbow
+/// branch of `elbow` (its sign).
+fn ik_closed_form(base: Vector3<f64>, s: f64, elbow: f64) -> [f64; 2] {
+    let d = 0.05 * Vector3::new(s.cos(), s.sin(), 0.0) - base;
+    let c2 = (d.norm_squared() - L1 * L1 - L2 * L2) / (2.0 * L1 * L2);
+    let q2 = elbow.signum() * c2.acos();
+    let q1 = d.y.atan2(d.x) - (L2 * q2.sin()).atan2(L1 + L2 * q2.cos());
+    [q1, q2]
+}
+
+/// `a - b` wrapped into (-pi, pi].
+fn angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(std::f64::consts::TAU);
+    if d > std::f64::consts::PI {
+        d - std::f64::consts::TAU
+    } else {
+        d
+    }
+}
+
+#[test]
+fn ik_follows_a_circular_motion_of_the_contact_on_the_warm_started_elbow_branch() {
+    let motion = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 300.0\nsteps = 100";
+    for q0 in [[0.4, 0.9], [1.2, -0.9]] {
+        let b = base(q0);
+        let s = load(&two_link([0.0, -9.81, 0.0], q0, "follow = \"ik\"", motion));
+        let m = &s.variants[0];
+        let finger = &m.fingers[0];
+        let chain = finger.manipulator.as_ref().unwrap();
+        let poses = s.poses(0);
+        assert_eq!(poses.len(), 101);
+        for pose in &poses {
+            let q = chain.angles_at(pose, &finger.contact.body_from_contact).unwrap();
+            let want = ik_closed_form(b, pose.s, q0[1]);
+            for i in 0..2 {
+                let d = angle_diff(q[i], want[i]);
+                assert!(
+                    d.abs() < 1e-8,
+                    "q0 = {q0:?} pose {} (s = {}): q[{i}] = {} want {} ({d:e})",
+                    pose.index,
+                    pose.s,
+                    q[i],
+                    want[i]
+                );
+            }
+            assert!(q[1].signum() == q0[1].signum(), "the elbow stays on its branch");
+            // the fingertip is at the contact
+            let tip = chain.fingertip(&q).translation.vector;
+            let contact = 0.05 * Vector3::new(pose.s.cos(), pose.s.sin(), 0.0);
+            assert!((tip - contact).norm() < 1e-9, "pose {}: tip {tip} vs contact {contact}", pose.index);
+            // J and g of the compiled problem follow the solved angles
+            let (j, g) = compiled(&s, pose.index);
+            assert_close(&j, &j_closed_form(want, pose.s), 1e-8, &format!("J at pose {}", pose.index));
+            let gw = g_closed_form(want, 0.0, -9.81);
+            assert!((g[0] - gw[0]).abs() < 1e-8 && (g[1] - gw[1]).abs() < 1e-8, "g at pose {}", pose.index);
+        }
+        // at the grasp held and ik agree exactly
+        let held = load(&two_link([0.0, -9.81, 0.0], q0, "", motion));
+        assert_eq!(compiled(&held, 0), compiled(&s, 0));
+    }
+}
+
+#[test]
+fn ik_beyond_the_reach_is_a_located_error_naming_the_finger_the_pose_and_the_residual() {
+    // a translation of the cube along +x by 0.2 m: the arm (reach 0.55 m from its base) loses the contact
+    let motion = "axis = [1.0, 0.0, 0.0]\npoint = [0.0, 0.0, 0.0]\npitch = \"inf\"\nmagnitude = 0.2\nsteps = 20";
+    let text = two_link([0.0, -9.81, 0.0], [0.4, 0.9], "follow = \"ik\"", motion);
+    let e = Scenario::parse(&text, Path::new("two_link.toml")).expect_err("out of reach").to_string();
+    assert!(e.contains("finger[0].manipulator") && e.contains("\"tip\""), "{e}");
+    assert!(e.contains("pose ") && e.contains("cannot reach") && e.contains("tolerance 1e-6 m"), "{e}");
+    // held never solves: the same motion loads
+    let held = two_link([0.0, -9.81, 0.0], [0.4, 0.9], "", motion);
+    Scenario::parse(&held, Path::new("two_link.toml")).unwrap();
+}
+
+#[test]
+fn ik_stays_within_the_angle_limits_and_reports_what_they_forbid() {
+    let motion = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 300.0\nsteps = 100";
+    let q0 = [0.4, 0.9];
+    // loose limits: the same angles as without
+    let loose =
+        load(&two_link([0.0, -9.81, 0.0], q0, "follow = \"ik\"\nangle_min = [-6, -6]\nangle_max = [6, 6]", motion));
+    let finger = &loose.variants[0].fingers[0];
+    let chain = finger.manipulator.as_ref().unwrap();
+    let b = base(q0);
+    let mut q2_range = (f64::INFINITY, f64::NEG_INFINITY);
+    for pose in loose.poses(0) {
+        let q = chain.angles_at(&pose, &finger.contact.body_from_contact).unwrap();
+        let want = ik_closed_form(b, pose.s, 1.0);
+        assert!(angle_diff(q[1], want[1]).abs() < 1e-8);
+        q2_range = (q2_range.0.min(q[1]), q2_range.1.max(q[1]));
+    }
+    // an elbow limit inside the range the motion needs: the first pose beyond it is out of reach
+    let tight = two_link(
+        [0.0, -9.81, 0.0],
+        q0,
+        &format!("follow = \"ik\"\nangle_max = [6, {:?}]", 0.5 * (q0[1] + q2_range.1)),
+        motion,
+    );
+    let e = Scenario::parse(&tight, Path::new("two_link.toml")).expect_err("limited").to_string();
+    assert!(e.contains("cannot reach"), "{e}");
+    // grasp angles outside the limits are refused
+    let outside = two_link([0.0, -9.81, 0.0], q0, "angle_max = [0.3, 6]", motion);
+    let e = Scenario::parse(&outside, Path::new("two_link.toml")).expect_err("outside").to_string();
+    assert!(e.contains("angles[0]") && e.contains("outside the joint's limits"), "{e}");
 }
