@@ -307,3 +307,102 @@ fn ik_stays_within_the_angle_limits_and_reports_what_they_forbid() {
     let e = Scenario::parse(&outside, Path::new("two_link.toml")).expect_err("outside").to_string();
     assert!(e.contains("angles[0]") && e.contains("outside the joint's limits"), "{e}");
 }
+
+/// The cube of [`two_link`] held by a chain of revolute `joints` (axis,
+/// point; home pose, world) at angles `q0`, with `follow = "ik"`, no links;
+/// the cube turns about +z through the origin by 120 degrees.
+fn chain(joints: &[([f64; 3], [f64; 3])], q0: &[f64]) -> Scenario {
+    let joints: Vec<String> = joints
+        .iter()
+        .map(|(a, p)| {
+            format!("{{ axis = [{:?}, {:?}, {:?}], point = [{:?}, {:?}, {:?}] }}", a[0], a[1], a[2], p[0], p[1], p[2])
+        })
+        .collect();
+    let angles: Vec<String> = q0.iter().map(|q| format!("{q:?}")).collect();
+    let motion = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 120.0\nsteps = 40";
+    let text = two_link([0.0, -9.81, 0.0], [0.4, 0.9], "", motion);
+    // replace the two-link arm by this chain
+    let start = text.find("joints = ").unwrap();
+    let end = text[start..].find("\n\n").unwrap() + start;
+    let manipulator = format!("joints = [{}]\nangles = [{}]\nfollow = \"ik\"", joints.join(", "), angles.join(", "));
+    load(&format!("{}{}{}", &text[..start], manipulator, &text[end..]))
+}
+
+/// A chain whose first joint is the motion's axis (+z through the origin)
+/// follows it with that joint alone: `q(s) = q0 + s e_1`, the only solution
+/// near the warm start of a chain that is not redundant. Checked at every
+/// pose to 1e-8, with the fingertip at the contact (and, for six joints, in
+/// the contact's orientation).
+fn follows_with_the_first_joint(joints: &[([f64; 3], [f64; 3])], q0: &[f64]) {
+    let s = chain(joints, q0);
+    let finger = &s.variants[0].fingers[0];
+    let arm = finger.manipulator.as_ref().unwrap();
+    for pose in s.poses(0) {
+        let q = arm.angles_at(&pose, &finger.contact.body_from_contact).unwrap();
+        for i in 0..q0.len() {
+            let want = if i == 0 { q0[0] + pose.s } else { q0[i] };
+            let d = angle_diff(q[i], want);
+            assert!(d.abs() < 1e-8, "{} joints, pose {}: q[{i}] = {} want {want} ({d:e})", q0.len(), pose.index, q[i]);
+        }
+        let tip = arm.fingertip(&q);
+        let contact = pose.world_from_body * finger.contact.body_from_contact;
+        assert!((tip.translation.vector - contact.translation.vector).norm() < 1e-9, "pose {}", pose.index);
+        if q0.len() >= 6 {
+            assert!(tip.rotation.angle_to(&contact.rotation) < 1e-9, "pose {}: orientation", pose.index);
+        }
+        // J in the contact frame at the pose: the first joint's column is the
+        // contact's twist under the motion itself, z x p and z, in {c}
+        let (j, _) = compiled(&s, pose.index);
+        let r_cw = contact.rotation.inverse();
+        let v = r_cw * Vector3::z().cross(&contact.translation.vector);
+        let w = r_cw * Vector3::z();
+        for r in 0..3 {
+            assert!(
+                (j[(r, 0)] - v[r]).abs() < 1e-9 && (j[(r + 3, 0)] - w[r]).abs() < 1e-9,
+                "pose {}: J[:, 0]",
+                pose.index
+            );
+        }
+    }
+}
+
+#[test]
+fn ik_of_a_spatial_three_joint_arm_positions_the_fingertip_only() {
+    // base yaw about the motion axis, shoulder and elbow pitch
+    let joints =
+        [([0.0, 0.0, 1.0], [0.0, 0.0, 0.0]), ([0.0, 1.0, 0.0], [0.2, 0.1, 0.3]), ([0.0, 1.0, 0.0], [0.45, 0.1, 0.3])];
+    follows_with_the_first_joint(&joints, &[0.3, 0.5, -0.8]);
+}
+
+#[test]
+fn ik_of_a_six_joint_arm_keeps_the_fingertips_position_and_orientation() {
+    // base yaw about the motion axis, shoulder, elbow, and a spherical wrist
+    let joints = [
+        ([0.0, 0.0, 1.0], [0.0, 0.0, 0.0]),
+        ([0.0, 1.0, 0.0], [0.1, 0.0, 0.3]),
+        ([0.0, 1.0, 0.0], [0.4, 0.0, 0.3]),
+        ([1.0, 0.0, 0.0], [0.6, 0.0, 0.3]),
+        ([0.0, 1.0, 0.0], [0.6, 0.0, 0.3]),
+        ([1.0, 0.0, 0.0], [0.6, 0.0, 0.3]),
+    ];
+    follows_with_the_first_joint(&joints, &[0.3, 0.5, -0.8, 0.4, 0.6, -0.3]);
+}
+
+#[test]
+fn an_ik_scenario_evaluates_every_pose_with_the_solved_j_and_g() {
+    let motion = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 90.0\nsteps = 30";
+    let s = load(&two_link(
+        [0.0, -9.81, 0.0],
+        [0.4, 0.9],
+        "follow = \"ik\"\ntorque_min = [-20, -20]\ntorque_max = [20, 20]",
+        motion,
+    ));
+    let results = grasp_scene::evaluate_cases(&s, &grasp_metric::MetricSettings::default()).unwrap();
+    assert_eq!(results.len(), 1);
+    assert_eq!(results[0].poses.len(), 31);
+    for (k, p) in results[0].poses.iter().enumerate() {
+        let (j, g) = compiled(&s, k);
+        assert_eq!(p.problem.manipulators[0].jacobian, j, "pose {k}");
+        assert_eq!(p.problem.manipulators[0].gravity_torque_nm, g, "pose {k}");
+    }
+}
