@@ -125,7 +125,7 @@ pub(crate) fn build_model(
                 format!("duplicate name {:?}; finger and support names must be unique", f.name),
             );
         }
-        fingers.push(build_finger(&r, f, &object, tol, &at)?);
+        fingers.push(build_finger(&r, f, &object, &gravity, tol, &at)?);
     }
 
     let mut supports = Vec::new();
@@ -204,6 +204,16 @@ pub(crate) fn build_model(
                     p.index
                 ),
             );
+        }
+    }
+    // follow = "ik": the joint angles along the motion, each pose warm-started from the previous
+    let motion_poses = crate::motion::poses(&segments, &world_from_body_start);
+    for (i, f) in fingers.iter_mut().enumerate() {
+        if let Some(m) = &mut f.manipulator {
+            m.solve_along(&motion_poses, &f.contact.body_from_contact).map_err(|message| FieldError {
+                field: format!("finger[{i}].manipulator"),
+                message: format!("finger {:?} at {message}", f.contact.name),
+            })?;
         }
     }
     for (i, s) in supports.iter().enumerate() {
@@ -297,6 +307,7 @@ fn build_finger(
     r: &Resolver,
     f: &FingerFile,
     object: &ObjectModel,
+    gravity: &Vector3<f64>,
     tol: f64,
     at: &str,
 ) -> Result<crate::model::FingerModel, FieldError> {
@@ -329,7 +340,7 @@ fn build_finger(
     finger.contact.fn_max_n = fn_max;
     if let Some(m) = &f.manipulator {
         let world_from_contact = object.world_from_body_start * finger.contact.body_from_contact;
-        finger.manipulator = Some(build_manipulator(r, m, &world_from_contact, &format!("{at}.manipulator"))?);
+        finger.manipulator = Some(build_manipulator(r, m, &world_from_contact, gravity, &format!("{at}.manipulator"))?);
     }
     Ok(finger)
 }
