@@ -77,6 +77,7 @@ pub use error::SceneError;
 pub use evaluate::{evaluate_case, evaluate_cases, global_result, CaseResult, GlobalResult, PoseResult};
 pub use expr::Num;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
+pub use manipulator::{Follow, ManipulatorModel};
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
     FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
