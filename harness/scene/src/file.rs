@@ -39,12 +39,15 @@ pub(crate) struct ScenarioFile {
     pub output: Option<OutputFile>,
 }
 
-/// A parameter: one value (a constant) or a list (swept: one curve per value).
+/// A parameter: one value (a constant), a list (swept: one curve per value),
+/// or an expression over other parameters (derived: evaluated per case,
+/// after the swept values).
 #[derive(Debug, Deserialize)]
 #[serde(untagged)]
 pub(crate) enum ParamValue {
     One(f64),
     Many(Vec<f64>),
+    Derived(String),
 }
 
 /// An orientation: a rotation by an angle about an axis.

@@ -11,6 +11,7 @@ use grasp_metric::{FieldLocator, LocatedError};
 
 use crate::build::build_model;
 use crate::error::{FieldError, SceneError};
+use crate::expr::{referenced_names, Num};
 use crate::file::{ParamValue, ScenarioFile};
 use crate::limits::{MAX_CASES, MAX_CASE_POSES, MAX_NAME_CHARS};
 use crate::model::SceneModel;
@@ -33,6 +34,82 @@ fn plain_name_problem(name: &str) -> Option<String> {
         return Some(format!("{c:?} is not allowed: a name is letters, digits, '_', '-' and '.'"));
     }
     None
+}
+
+/// The derived parameters (`r_tip = "r + 0.002"`) in an order that evaluates
+/// each after the parameters it reads; an unknown name or a cycle is an
+/// error at the parameter.
+fn derived_order(
+    all: &BTreeMap<String, ParamValue>,
+    derived: &BTreeMap<String, Num>,
+    locator: &FieldLocator,
+) -> Result<Vec<String>, FieldError> {
+    let mut reads = BTreeMap::new();
+    for (k, e) in derived {
+        let Num::Expr(text) = e else { continue };
+        let at = format!("parameters.{k}");
+        let names = referenced_names(text).map_err(|m| FieldError { field: at.clone(), message: m })?;
+        let mut deps = Vec::new();
+        for n in names {
+            if n == "pi" && !all.contains_key("pi") {
+                continue;
+            }
+            if !all.contains_key(&n) {
+                let known: Vec<&str> = all.keys().map(String::as_str).collect();
+                return Err(FieldError {
+                    field: at,
+                    message: format!("unknown parameter {n:?}; parameters are {known:?} (and pi)"),
+                });
+            }
+            if derived.contains_key(&n) {
+                deps.push(n);
+            }
+        }
+        reads.insert(k.as_str(), deps);
+    }
+    // depth-first, in file order, so that a cycle is reported from its first parameter in the file
+    let mut names: Vec<&str> = derived.keys().map(String::as_str).collect();
+    names.sort_by_key(|k| locator.offset(&format!("parameters.{k}")));
+    let mut order = Vec::new();
+    let mut done = std::collections::BTreeSet::new();
+    for start in names {
+        let mut path: Vec<&str> = Vec::new();
+        visit(start, &reads, &mut path, &mut done, &mut order)?;
+    }
+    return Ok(order);
+
+    fn visit<'a>(
+        k: &'a str,
+        reads: &BTreeMap<&'a str, Vec<String>>,
+        path: &mut Vec<&'a str>,
+        done: &mut std::collections::BTreeSet<&'a str>,
+        order: &mut Vec<String>,
+    ) -> Result<(), FieldError> {
+        if done.contains(k) {
+            return Ok(());
+        }
+        if let Some(i) = path.iter().position(|p| *p == k) {
+            let mut cycle: Vec<&str> = path[i..].to_vec();
+            cycle.push(k);
+            return Err(FieldError {
+                field: format!("parameters.{}", path[i]),
+                message: format!(
+                    "derived parameters read each other in a cycle: {} (give one of them a value)",
+                    cycle.join(" -> ")
+                ),
+            });
+        }
+        path.push(k);
+        let (key, deps) = reads.get_key_value(k).expect("every derived parameter is listed");
+        for d in deps {
+            let (d, _) = reads.get_key_value(d.as_str()).expect("a derived dependency is listed");
+            visit(d, reads, path, done, order)?;
+        }
+        path.pop();
+        done.insert(key);
+        order.push((*key).to_string());
+        Ok(())
+    }
 }
 
 /// A swept parameter: one curve per value.
@@ -122,6 +199,7 @@ impl Scenario {
         };
         let mut constants = BTreeMap::new();
         let mut parameters = Vec::new();
+        let mut derived = BTreeMap::new();
         for (k, v) in &file.parameters {
             let at = format!("parameters.{k}");
             let valid_name = k.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
@@ -135,6 +213,10 @@ impl Scenario {
             let values = match v {
                 ParamValue::One(x) => vec![*x],
                 ParamValue::Many(xs) => xs.clone(),
+                ParamValue::Derived(e) => {
+                    derived.insert(k.clone(), Num::Expr(e.clone()));
+                    continue;
+                }
             };
             if values.is_empty() {
                 return Err(locate(FieldError {
@@ -173,8 +255,10 @@ impl Scenario {
                     constants.insert(k.clone(), *x);
                 }
                 ParamValue::Many(_) => parameters.push(Parameter { name: k.clone(), values }),
+                ParamValue::Derived(_) => {}
             }
         }
+        let derived_order = derived_order(&file.parameters, &derived, &locator).map_err(locate)?;
         // file order of the swept parameters (BTreeMap sorted them): recover it from the text
         parameters.sort_by_key(|p| locator.offset(&format!("parameters.{}", p.name)));
         let n_variants = parameters.iter().try_fold(1usize, |n, p| n.checked_mul(p.values.len())).unwrap_or(usize::MAX);
@@ -203,12 +287,28 @@ impl Scenario {
             }
             let mut all = constants.clone();
             all.extend(swept.clone());
-            let model = build_model(&file, &all, &swept, &asset_dirs).map_err(|mut e| {
-                if !swept.is_empty() {
-                    let vals: Vec<String> =
-                        parameters.iter().map(|p| format!("{}={}", p.name, format_value(swept[&p.name]))).collect();
-                    e.message = format!("{} (with {})", e.message, vals.join(", "));
+            let with = || {
+                let vals: Vec<String> =
+                    parameters.iter().map(|p| format!("{}={}", p.name, format_value(swept[&p.name]))).collect();
+                if vals.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (with {})", vals.join(", "))
                 }
+            };
+            for k in &derived_order {
+                let at = format!("parameters.{k}");
+                let v = derived[k].eval(&all).map_err(|m| locate(FieldError { field: at.clone(), message: m + &with() }))?;
+                if !v.is_finite() {
+                    return Err(locate(FieldError {
+                        field: at,
+                        message: format!("must be a finite number, got {v}{}", with()),
+                    }));
+                }
+                all.insert(k.clone(), v);
+            }
+            let model = build_model(&file, &all, &swept, &asset_dirs).map_err(|mut e| {
+                e.message += &with();
                 locate(e)
             })?;
             variants.push(model);

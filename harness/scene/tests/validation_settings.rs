@@ -298,6 +298,63 @@ mod bad_input {
         assert!(e.to_string().starts_with("v.toml:") && e.to_string().contains("object"), "{e}");
     }
 
+    /// BASE with `lines` added under `[parameters]` (from line 4) and `fn_max` replaced.
+    fn with_parameters(lines: &str, fn_max: &str) -> String {
+        BASE.replacen("x_c = [0.05, 0.10]\n", &format!("x_c = [0.05, 0.10]\n{lines}"), 1)
+            .replacen("fn_max = 20.0", &format!("fn_max = {fn_max}"), 1)
+    }
+
+    #[test]
+    fn derived_parameters_are_evaluated_per_case_after_the_swept_values() {
+        // written before what they read, and reading each other
+        let s = load(&with_parameters("f = \"2*x_c*100 + g\"\ng = \"max(x_c, 1)\"\n", "\"f\"")).unwrap();
+        let fn_max: Vec<f64> = s.variants.iter().map(|m| m.fingers[0].contact.fn_max_n.unwrap()).collect();
+        assert!((fn_max[0] - 11.0).abs() < 1e-12 && (fn_max[1] - 21.0).abs() < 1e-12, "{fn_max:?}");
+        // not swept: the case ids are those of the swept parameters only
+        let ids: Vec<&str> = s.cases.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(ids, ["x_c=0.05/turn", "x_c=0.1/turn"]);
+        assert_eq!(s.parameters.len(), 1);
+        // over constants only, with functions and pi
+        let s = load(&with_parameters("a = 30.0\nf = \"40*sin(deg(a)) + 0*pi\"\n", "\"f\"")).unwrap();
+        assert!((s.variants[0].fingers[0].contact.fn_max_n.unwrap() - 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_cycle_of_derived_parameters_names_them() {
+        let m = expect(&with_parameters("a = \"b + 1\"\nb = \"2*a\"\n", "\"a\""), "parameters.a", 4);
+        assert!(m.contains("cycle: a -> b -> a"), "{m}");
+        let m = expect(&with_parameters("z = 1.0\nr = \"r + z\"\n", "\"r\""), "parameters.r", 5);
+        assert!(m.contains("cycle: r -> r"), "{m}");
+        let m = expect(&with_parameters("p = \"q\"\nq = \"s\"\ns = \"x_c + q\"\n", "\"p\""), "parameters.q", 5);
+        assert!(m.contains("cycle: q -> s -> q"), "{m}"); // p reads the cycle, is not in it
+    }
+
+    #[test]
+    fn a_derived_parameter_reading_an_unknown_name_or_function_is_located_at_it() {
+        let m = expect(&with_parameters("r = \"x_d + 1\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("unknown parameter \"x_d\"; parameters are [\"r\", \"x_c\"]"), "{m}");
+        let m = expect(&with_parameters("r = \"coz(x_c)\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("unknown function \"coz\"; functions are sin, cos,"), "{m}");
+        let m = expect(&with_parameters("r = \"x_c +\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("unexpected end"), "{m}");
+        // a value that is not finite names the swept values it came from
+        let m = expect(&with_parameters("r = \"ln(x_c - 0.05)\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("must be a finite number, got -inf (with x_c=0.05)"), "{m}");
+        // an error in a field that reads a derived parameter stays at the field
+        let m = expect(&with_parameters("r = \"-x_c\"\n", "\"r\""), "finger[0].fn_max", 17);
+        assert!(m.contains("(with x_c=0.05)"), "{m}");
+    }
+
+    #[test]
+    fn expression_errors_in_fields_are_located_and_told_apart() {
+        let m = expect(&with_parameters("", "\"coz(x_c)\""), "finger[0].fn_max", 16);
+        assert!(m.contains("unknown function \"coz\"") && !m.contains("unknown parameter"), "{m}");
+        let m = expect(&with_parameters("", "\"cos_x\""), "finger[0].fn_max", 16);
+        assert!(m.contains("unknown parameter \"cos_x\"") && !m.contains("unknown function"), "{m}");
+        let m = expect(&with_parameters("", "\"20*min(x_c)\""), "finger[0].fn_max", 16);
+        assert!(m.contains("min takes 2 arguments, got 1"), "{m}");
+    }
+
     #[test]
     fn an_unreadable_scenario_file_is_bad_input() {
         let e = Scenario::load(std::path::Path::new("/nonexistent/scenario.toml")).unwrap_err();
