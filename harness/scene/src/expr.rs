@@ -70,7 +70,9 @@ fn apply(name: &str, a: &[f64]) -> f64 {
 pub enum Num {
     /// A literal.
     Value(f64),
-    /// An expression over parameter names.
+    /// An expression over parameters: `"H/2"`, `"-0.5*L + x_c"`,
+    /// `"r*cos(deg(30))"` (functions sin cos tan asin acos atan atan2 sqrt
+    /// abs min max exp ln deg, and pi).
     Expr(String),
 }
 

@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 
 use grasp_metric::Exact;
+use schemars::JsonSchema;
 use serde::Deserialize;
 
 use crate::expr::Num;
@@ -14,9 +15,25 @@ use crate::expr::Num;
 /// A 3-vector whose entries may be expressions over parameters (exactly three).
 pub(crate) type Vec3 = Exact<Num, 3>;
 
-/// The whole scenario file.
-#[derive(Debug, Deserialize)]
+/// The JSON Schema (2020-12) of a scenario file (a TOML document read as
+/// JSON), generated from the reader's types; committed as
+/// `harness/scene/schema/scenario.schema.json` for editors with TOML schema
+/// support (the shipped scenarios open with `#:schema` pointing at it). A
+/// number that may be an expression is `number | string`; the reader checks
+/// more than the schema can say (units, ranges, which fields a shape or
+/// support kind takes, the expressions themselves).
+#[must_use]
+pub fn scenario_schema() -> String {
+    let schema = schemars::schema_for!(ScenarioFile);
+    serde_json::to_string_pretty(&schema).expect("a schema serialises") + "\n"
+}
+
+/// A grasp-harness scenario file: an object, the fingers holding it, the
+/// environment supports, the motion and the task screws (see the README's
+/// "Format, annotated").
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(title = "harness scenario file")]
 pub(crate) struct ScenarioFile {
     pub name: Option<String>,
     pub description: Option<String>,
@@ -24,6 +41,8 @@ pub(crate) struct ScenarioFile {
     pub gravity: Option<Vec3>,
     /// How far a finger or support may be from the surface and still touch, m.
     pub contact_tolerance: Option<f64>,
+    /// Parameters: a number is a constant, a list of numbers is swept (one
+    /// case per value), a string is derived (an expression over others).
     #[serde(default)]
     pub parameters: BTreeMap<String, ParamValue>,
     pub object: ObjectFile,
@@ -42,16 +61,19 @@ pub(crate) struct ScenarioFile {
 /// A parameter: one value (a constant), a list (swept: one curve per value),
 /// or an expression over other parameters (derived: evaluated per case,
 /// after the swept values).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(untagged)]
 pub(crate) enum ParamValue {
+    /// A constant.
     One(f64),
+    /// Swept: one case per value.
     Many(Vec<f64>),
+    /// Derived: an expression over other parameters (`"r + 0.002"`).
     Derived(String),
 }
 
 /// An orientation: a rotation by an angle about an axis.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RotationFile {
     pub axis: Vec3,
@@ -62,7 +84,7 @@ pub(crate) struct RotationFile {
 /// A shape, tagged by `type`. Lengths in m; `center`/`rotation` place the
 /// shape in the frame of its owner (the object's `{b}`, a fingertip's frame,
 /// the world for static supports, the compound for parts).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ShapeFile {
     #[serde(rename = "type")]
@@ -84,7 +106,7 @@ pub(crate) struct ShapeFile {
 }
 
 /// The shape kinds.
-#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Deserialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub(crate) enum ShapeKind {
     Box,
@@ -97,7 +119,7 @@ pub(crate) enum ShapeKind {
 }
 
 /// The manipulated object.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ObjectFile {
     pub shape: ShapeFile,
@@ -114,7 +136,7 @@ pub(crate) struct ObjectFile {
 }
 
 /// The contact models (SPEC section 2).
-#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Deserialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub(crate) enum ModelFile {
     Sfce,
@@ -123,7 +145,7 @@ pub(crate) enum ModelFile {
 }
 
 /// A finger: where its tip touches the object and its contact model.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct FingerFile {
     pub name: String,
@@ -145,7 +167,7 @@ pub(crate) struct FingerFile {
 }
 
 /// A serial manipulator holding a finger (product of exponentials, world frame).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ManipulatorFile {
     /// One revolute joint per entry: its axis and a point on it in the home pose (world).
@@ -160,7 +182,7 @@ pub(crate) struct ManipulatorFile {
 }
 
 /// One revolute joint of a manipulator.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct JointFile {
     pub axis: Vec3,
@@ -168,7 +190,7 @@ pub(crate) struct JointFile {
 }
 
 /// One link of a manipulator (its mass and centre of mass in the home pose, world).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct LinkFile {
     pub mass: Num,
@@ -176,7 +198,7 @@ pub(crate) struct LinkFile {
 }
 
 /// The support kinds.
-#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Deserialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub(crate) enum SupportKind {
     Ground,
@@ -187,7 +209,7 @@ pub(crate) enum SupportKind {
 }
 
 /// An environment support: a ground plane, a static shape, or a joint.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct SupportFile {
     pub name: String,
@@ -222,7 +244,7 @@ pub(crate) struct SupportFile {
 }
 
 /// One constant screw motion of the object, world frame.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct SegmentFile {
     pub axis: Vec3,
@@ -240,7 +262,7 @@ pub(crate) struct SegmentFile {
 }
 
 /// A named task wrench screw.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct TaskFile {
     pub name: String,
@@ -252,7 +274,7 @@ pub(crate) struct TaskFile {
 }
 
 /// Settings of the simulation check.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ValidationFile {
     pub simulate: Option<bool>,
@@ -270,7 +292,7 @@ pub(crate) struct ValidationFile {
 }
 
 /// `[[validation.known]]`: a documented outcome of some cases' poses.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct KnownFile {
     pub cases: Option<Vec<String>>,
@@ -280,7 +302,7 @@ pub(crate) struct KnownFile {
 }
 
 /// Output settings (recorders, plots, problem dumps).
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct OutputFile {
     pub record: Option<bool>,

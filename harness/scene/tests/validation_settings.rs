@@ -381,3 +381,104 @@ fn every_shipped_scenario_reads_within_the_limits() {
     }
     assert!(n >= 6, "found {n} scenarios in {}", dir.display());
 }
+
+mod schema {
+    //! The published JSON Schema of the scenario file
+    //! (`harness/scene/schema/scenario.schema.json`): generated from the
+    //! reader's types, committed, every shipped scenario valid against it and
+    //! broken ones not. Regenerate with
+    //! `HARNESS_BLESS_SCHEMA=1 cargo test --release -p grasp-scene --test validation_settings schema`.
+
+    use std::path::PathBuf;
+
+    fn committed_path() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("schema/scenario.schema.json")
+    }
+
+    fn validator() -> jsonschema::Validator {
+        let text = std::fs::read_to_string(committed_path()).unwrap_or_else(|_| grasp_scene::scenario_schema());
+        jsonschema::validator_for(&serde_json::from_str(&text).unwrap()).expect("a valid JSON Schema")
+    }
+
+    /// A TOML scenario as the JSON document the schema describes.
+    fn as_json(toml_text: &str) -> serde_json::Value {
+        serde_json::to_value(toml::from_str::<toml::Value>(toml_text).unwrap()).unwrap()
+    }
+
+    fn shipped() -> Vec<(PathBuf, String)> {
+        let dir = super::scenario_path().parent().unwrap().to_path_buf();
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        files.sort();
+        assert!(files.len() >= 6, "found {} scenarios in {}", files.len(), dir.display());
+        files.into_iter().map(|p| (p.clone(), std::fs::read_to_string(&p).unwrap())).collect()
+    }
+
+    #[test]
+    fn the_committed_scenario_schema_is_the_one_the_reader_types_generate() {
+        let generated = grasp_scene::scenario_schema();
+        if std::env::var_os("HARNESS_BLESS_SCHEMA").is_some() {
+            std::fs::create_dir_all(committed_path().parent().unwrap()).unwrap();
+            std::fs::write(committed_path(), &generated).unwrap();
+        }
+        let committed = std::fs::read_to_string(committed_path()).unwrap_or_default();
+        assert!(
+            committed == generated,
+            "harness/scene/schema/scenario.schema.json is stale: regenerate it (see the module doc)"
+        );
+    }
+
+    #[test]
+    fn every_shipped_scenario_is_valid_against_the_schema() {
+        let v = validator();
+        for (path, text) in shipped() {
+            let doc = as_json(&text);
+            let errors: Vec<String> = v.iter_errors(&doc).map(|e| format!("{}: {e}", e.instance_path)).collect();
+            assert!(errors.is_empty(), "{}: {errors:#?}", path.display());
+        }
+        assert!(v.is_valid(&as_json(super::BASE)));
+        // expressions, derived parameters and functions are strings where numbers go
+        let derived = super::BASE.replacen("x_c = [0.05, 0.10]", "x_c = [0.05, 0.10]\nr = \"x_c + 0.002\"", 1);
+        assert!(v.is_valid(&as_json(&derived.replacen("fn_max = 20.0", "fn_max = \"20*cos(deg(r))\"", 1))));
+    }
+
+    #[test]
+    fn every_shipped_scenario_names_the_schema_on_its_first_line_and_reads_the_same_without_it() {
+        let directive = "#:schema ../harness/scene/schema/scenario.schema.json";
+        for (path, text) in shipped() {
+            assert_eq!(text.lines().next(), Some(directive), "{}", path.display());
+            // the directive is a TOML comment: the document is the same without it
+            let rest = text.split_once('\n').unwrap().1;
+            assert_eq!(toml::from_str::<toml::Value>(&text).unwrap(), toml::from_str::<toml::Value>(rest).unwrap());
+        }
+        // and the path it names is the committed schema, relative to scenarios/
+        let dir = super::scenario_path().parent().unwrap().to_path_buf();
+        assert!(dir.join(directive.trim_start_matches("#:schema ")).is_file());
+    }
+
+    #[test]
+    fn broken_scenarios_are_invalid_against_the_schema() {
+        let v = validator();
+        let base = as_json(super::BASE);
+        let broken: [(&str, fn(&mut serde_json::Value)); 8] = [
+            ("an unknown top-level field", |d| d["colour"] = "red".into()),
+            ("an unknown finger field", |d| d["finger"][0]["mu_s"] = 0.3.into()),
+            ("a contact model that does not exist", |d| d["finger"][0]["model"] = "sticky".into()),
+            ("a shape type that does not exist", |d| d["object"]["shape"]["type"] = "cone".into()),
+            ("a point of four coordinates", |d| d["finger"][0]["at"] = serde_json::json!([0.1, 0.0, 0.0, 1.0])),
+            ("a number that is a boolean", |d| d["object"]["mass"] = true.into()),
+            ("steps that are not an integer", |d| d["motion"][0]["steps"] = 2.5.into()),
+            ("no object", |d| {
+                d.as_object_mut().unwrap().remove("object");
+            }),
+        ];
+        for (what, breaks) in broken {
+            let mut d = base.clone();
+            breaks(&mut d);
+            assert!(!v.is_valid(&d), "{what} passed the schema");
+        }
+    }
+}
