@@ -1,11 +1,57 @@
 //! The summary table `harness run` prints: case, global eta, where, status,
-//! zero crossing, simulation verdict.
+//! zero crossings, simulation verdict.
 
 use grasp_pipeline::ScenarioEvaluation;
+use grasp_scene::PoseResult;
+
+/// Which way `eta` crosses zero.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Crossing {
+    /// From `> 0` to `<= 0` (the grasp stops holding the task), or `<= 0` at the start.
+    Down,
+    /// From `<= 0` to `> 0` (it holds again).
+    Up,
+}
+
+/// Every zero crossing of `eta` along the motion, in order, each at the motion
+/// coordinate interpolated between the two poses around it (the same
+/// interpolation as `global.zero_crossing_s`, whose value is the first `Down`).
+/// A motion that starts at `eta <= 0` starts with a `Down` at its first pose;
+/// a pose without `eta` (not optimal) breaks the curve: no crossing over it.
+fn zero_crossings(poses: &[PoseResult]) -> Vec<(f64, Crossing)> {
+    let mut out = Vec::new();
+    if let Some(p) = poses.first().filter(|p| p.solution.eta().is_some_and(|e| e <= 0.0)) {
+        out.push((p.s, Crossing::Down));
+    }
+    for w in poses.windows(2) {
+        if let (Some(a), Some(b)) = (w[0].solution.eta(), w[1].solution.eta()) {
+            let at = || w[0].s + (w[1].s - w[0].s) * a / (a - b);
+            if a > 0.0 && b <= 0.0 {
+                out.push((at(), Crossing::Down));
+            } else if a <= 0.0 && b > 0.0 {
+                out.push((at(), Crossing::Up));
+            }
+        }
+    }
+    out
+}
+
+/// The "eta = 0 at" column: every crossing, `down 15.3 deg, up 40.1 deg`, or `-`.
+fn crossings_text(poses: &[PoseResult], unit: &dyn Fn(f64) -> String) -> String {
+    let c = zero_crossings(poses);
+    if c.is_empty() {
+        return "-".into();
+    }
+    c.iter()
+        .map(|(s, d)| format!("{} {}", if *d == Crossing::Down { "down" } else { "up" }, unit(*s)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
 
 /// One row per case; `where` is the pose index and motion coordinate of the
-/// minimum, or of the pose that makes the motion not optimal; `sim` is the
-/// case's simulation status.
+/// minimum, or of the pose that makes the motion not optimal; `eta = 0 at`
+/// lists every zero crossing, down and up; `sim` is the case's simulation
+/// status.
 pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
     let unit = |s: f64| if s_in_degrees { format!("{:.1} deg", s.to_degrees()) } else { format!("{s:.4} m") };
     println!("{}", evaluation.scenario.name);
@@ -17,10 +63,58 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
             (_, _, Some(k)) => ("-".to_string(), at(k)),
             _ => ("-".to_string(), "-".to_string()),
         };
-        let cross = r.global.zero_crossing_s.map_or("-".to_string(), unit);
+        let cross = crossings_text(&r.poses, &unit);
         println!(
             "  {:<28} {:>12} {:>20} {:<14} {:<12} {}",
             r.id, eta, place, r.global.status, cross, sim.report.status
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grasp_metric::{parse_problem, NoOptimum, ProblemFormat, Solution};
+
+    /// Poses at s = 0, 1, 2, ... with these etas (`None`: infeasible).
+    fn curve(etas: &[Option<f64>]) -> Vec<PoseResult> {
+        let problem = parse_problem("[task]\ndirection = [0.0, 0.0, 1.0]\npitch = \"inf\"\n", "t.toml", ProblemFormat::Toml)
+            .unwrap();
+        etas.iter()
+            .enumerate()
+            .map(|(index, e)| PoseResult {
+                index,
+                s: index as f64,
+                problem: problem.clone(),
+                solution: match e {
+                    Some(e) => Solution::optimal(*e, vec![], vec![], vec![], 0, 0.0),
+                    None => Solution::not_optimal(NoOptimum::Infeasible, 0, 0.0),
+                },
+            })
+            .collect()
+    }
+
+    fn text(etas: &[Option<f64>]) -> String {
+        crossings_text(&curve(etas), &|s| format!("{s:.2}"))
+    }
+
+    #[test]
+    fn a_curve_rising_through_zero_lists_its_crossing() {
+        // the column used to show one value: the first pose with eta <= 0 or the first fall, never a rise
+        assert_eq!(text(&[Some(-1.0), Some(-0.5), Some(1.5)]), "down 0.00, up 1.25");
+        assert_eq!(text(&[Some(0.0), Some(3.0)]), "down 0.00, up 0.00");
+    }
+
+    #[test]
+    fn every_crossing_is_listed_in_both_directions() {
+        assert_eq!(text(&[Some(1.0), Some(-1.0), Some(-2.0), Some(2.0), Some(1.0), Some(-3.0)]), "down 0.50, up 2.50, down 4.25");
+        assert_eq!(text(&[Some(2.0), Some(1.0), Some(0.5)]), "-");
+        assert_eq!(text(&[Some(-2.0), Some(-1.0)]), "down 0.00");
+        // the first crossing is global.zero_crossing_s
+        let poses = curve(&[Some(1.0), Some(-1.0), Some(2.0)]);
+        let first = grasp_scene::global_result(&poses).zero_crossing_s.unwrap();
+        assert_eq!(zero_crossings(&poses)[0], (first, Crossing::Down));
+        // an infeasible pose breaks the curve: no crossing over it
+        assert_eq!(text(&[Some(1.0), None, Some(-1.0), Some(1.0)]), "up 2.50");
     }
 }
