@@ -143,7 +143,7 @@ const MARKERS_PER_CURVE: usize = 12;
 /// triangle, square or cross in turn, hollow on the second round, so that
 /// curves drawn over each other stay told apart.
 fn marker<DB: DrawingBackend>(ci: usize, at: (i32, i32), color: RGBAColor) -> DynElement<'static, DB, (i32, i32)> {
-    let style = if (ci / 4) % 2 == 0 { color.filled() } else { color.stroke_width(2) };
+    let style = if (ci / 4).is_multiple_of(2) { color.filled() } else { color.stroke_width(2) };
     let (x, y) = at;
     match ci % 4 {
         0 => Circle::new(at, 4, style).into_dyn(),
@@ -255,7 +255,11 @@ mod tests {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/drawer.toml");
         let scenario = Scenario::load(&path).unwrap();
         let model = &scenario.variants[0];
-        let pitches = scenario.poses(0).iter().map(|p| grasp_scene::task_in_body(model, &model.tasks[0], p).pitch).collect::<Vec<_>>();
+        let pitches = scenario
+            .poses(0)
+            .iter()
+            .map(|p| grasp_scene::task_in_body(model, &model.tasks[0], p).pitch)
+            .collect::<Vec<_>>();
         assert_eq!(eta_unit(pitches), "N");
     }
 

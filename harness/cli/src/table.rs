@@ -78,8 +78,9 @@ mod tests {
 
     /// Poses at s = 0, 1, 2, ... with these etas (`None`: infeasible).
     fn curve(etas: &[Option<f64>]) -> Vec<PoseResult> {
-        let problem = parse_problem("[task]\ndirection = [0.0, 0.0, 1.0]\npitch = \"inf\"\n", "t.toml", ProblemFormat::Toml)
-            .unwrap();
+        let problem =
+            parse_problem("[task]\ndirection = [0.0, 0.0, 1.0]\npitch = \"inf\"\n", "t.toml", ProblemFormat::Toml)
+                .unwrap();
         etas.iter()
             .enumerate()
             .map(|(index, e)| PoseResult {
@@ -107,7 +108,10 @@ mod tests {
 
     #[test]
     fn every_crossing_is_listed_in_both_directions() {
-        assert_eq!(text(&[Some(1.0), Some(-1.0), Some(-2.0), Some(2.0), Some(1.0), Some(-3.0)]), "down 0.50, up 2.50, down 4.25");
+        assert_eq!(
+            text(&[Some(1.0), Some(-1.0), Some(-2.0), Some(2.0), Some(1.0), Some(-3.0)]),
+            "down 0.50, up 2.50, down 4.25"
+        );
         assert_eq!(text(&[Some(2.0), Some(1.0), Some(0.5)]), "-");
         assert_eq!(text(&[Some(-2.0), Some(-1.0)]), "down 0.00");
         // the first crossing is global.zero_crossing_s

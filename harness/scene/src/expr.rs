@@ -355,7 +355,7 @@ mod tests {
     fn calls_take_expressions_and_bind_like_atoms() {
         same("2*sin(x + y)/3", 2.0 * (0.3f64 + -0.7).sin() / 3.0);
         same("-sqrt ( x ) ", -(0.3f64.sqrt()));
-        same("max(min(x, y), -1)", 0.3f64.min(-0.7).max(-1.0));
+        same("max(min(x, y), -1)", -0.7);
         same("atan2(y*2, (x))", (-1.4f64).atan2(0.3));
         // a domain error is a value, not an error here: the field's finiteness check reports it
         assert!(eval("sqrt(y)").unwrap().is_nan());

@@ -76,8 +76,8 @@ pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;
 pub use evaluate::{evaluate_case, evaluate_cases, global_result, CaseResult, GlobalResult, PoseResult};
 pub use expr::Num;
-pub use file::scenario_schema;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
+pub use file::scenario_schema;
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
     FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,

@@ -298,7 +298,9 @@ impl Scenario {
             };
             for k in &derived_order {
                 let at = format!("parameters.{k}");
-                let v = derived[k].eval(&all).map_err(|m| locate(FieldError { field: at.clone(), message: m + &with() }))?;
+                let v = derived[k]
+                    .eval(&all)
+                    .map_err(|m| locate(FieldError { field: at.clone(), message: m + &with() }))?;
                 if !v.is_finite() {
                     return Err(locate(FieldError {
                         field: at,

@@ -300,8 +300,11 @@ mod bad_input {
 
     /// BASE with `lines` added under `[parameters]` (from line 4) and `fn_max` replaced.
     fn with_parameters(lines: &str, fn_max: &str) -> String {
-        BASE.replacen("x_c = [0.05, 0.10]\n", &format!("x_c = [0.05, 0.10]\n{lines}"), 1)
-            .replacen("fn_max = 20.0", &format!("fn_max = {fn_max}"), 1)
+        BASE.replacen("x_c = [0.05, 0.10]\n", &format!("x_c = [0.05, 0.10]\n{lines}"), 1).replacen(
+            "fn_max = 20.0",
+            &format!("fn_max = {fn_max}"),
+            1,
+        )
     }
 
     #[test]
@@ -463,7 +466,8 @@ mod schema {
     fn broken_scenarios_are_invalid_against_the_schema() {
         let v = validator();
         let base = as_json(super::BASE);
-        let broken: [(&str, fn(&mut serde_json::Value)); 8] = [
+        type Break = fn(&mut serde_json::Value);
+        let broken: [(&str, Break); 8] = [
             ("an unknown top-level field", |d| d["colour"] = "red".into()),
             ("an unknown finger field", |d| d["finger"][0]["mu_s"] = 0.3.into()),
             ("a contact model that does not exist", |d| d["finger"][0]["model"] = "sticky".into()),
