@@ -298,6 +298,66 @@ mod bad_input {
         assert!(e.to_string().starts_with("v.toml:") && e.to_string().contains("object"), "{e}");
     }
 
+    /// BASE with `lines` added under `[parameters]` (from line 4) and `fn_max` replaced.
+    fn with_parameters(lines: &str, fn_max: &str) -> String {
+        BASE.replacen("x_c = [0.05, 0.10]\n", &format!("x_c = [0.05, 0.10]\n{lines}"), 1).replacen(
+            "fn_max = 20.0",
+            &format!("fn_max = {fn_max}"),
+            1,
+        )
+    }
+
+    #[test]
+    fn derived_parameters_are_evaluated_per_case_after_the_swept_values() {
+        // written before what they read, and reading each other
+        let s = load(&with_parameters("f = \"2*x_c*100 + g\"\ng = \"max(x_c, 1)\"\n", "\"f\"")).unwrap();
+        let fn_max: Vec<f64> = s.variants.iter().map(|m| m.fingers[0].contact.fn_max_n.unwrap()).collect();
+        assert!((fn_max[0] - 11.0).abs() < 1e-12 && (fn_max[1] - 21.0).abs() < 1e-12, "{fn_max:?}");
+        // not swept: the case ids are those of the swept parameters only
+        let ids: Vec<&str> = s.cases.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(ids, ["x_c=0.05/turn", "x_c=0.1/turn"]);
+        assert_eq!(s.parameters.len(), 1);
+        // over constants only, with functions and pi
+        let s = load(&with_parameters("a = 30.0\nf = \"40*sin(deg(a)) + 0*pi\"\n", "\"f\"")).unwrap();
+        assert!((s.variants[0].fingers[0].contact.fn_max_n.unwrap() - 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_cycle_of_derived_parameters_names_them() {
+        let m = expect(&with_parameters("a = \"b + 1\"\nb = \"2*a\"\n", "\"a\""), "parameters.a", 4);
+        assert!(m.contains("cycle: a -> b -> a"), "{m}");
+        let m = expect(&with_parameters("z = 1.0\nr = \"r + z\"\n", "\"r\""), "parameters.r", 5);
+        assert!(m.contains("cycle: r -> r"), "{m}");
+        let m = expect(&with_parameters("p = \"q\"\nq = \"s\"\ns = \"x_c + q\"\n", "\"p\""), "parameters.q", 5);
+        assert!(m.contains("cycle: q -> s -> q"), "{m}"); // p reads the cycle, is not in it
+    }
+
+    #[test]
+    fn a_derived_parameter_reading_an_unknown_name_or_function_is_located_at_it() {
+        let m = expect(&with_parameters("r = \"x_d + 1\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("unknown parameter \"x_d\"; parameters are [\"r\", \"x_c\"]"), "{m}");
+        let m = expect(&with_parameters("r = \"coz(x_c)\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("unknown function \"coz\"; functions are sin, cos,"), "{m}");
+        let m = expect(&with_parameters("r = \"x_c +\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("unexpected end"), "{m}");
+        // a value that is not finite names the swept values it came from
+        let m = expect(&with_parameters("r = \"ln(x_c - 0.05)\"\n", "\"r\""), "parameters.r", 4);
+        assert!(m.contains("must be a finite number, got -inf (with x_c=0.05)"), "{m}");
+        // an error in a field that reads a derived parameter stays at the field
+        let m = expect(&with_parameters("r = \"-x_c\"\n", "\"r\""), "finger[0].fn_max", 17);
+        assert!(m.contains("(with x_c=0.05)"), "{m}");
+    }
+
+    #[test]
+    fn expression_errors_in_fields_are_located_and_told_apart() {
+        let m = expect(&with_parameters("", "\"coz(x_c)\""), "finger[0].fn_max", 16);
+        assert!(m.contains("unknown function \"coz\"") && !m.contains("unknown parameter"), "{m}");
+        let m = expect(&with_parameters("", "\"cos_x\""), "finger[0].fn_max", 16);
+        assert!(m.contains("unknown parameter \"cos_x\"") && !m.contains("unknown function"), "{m}");
+        let m = expect(&with_parameters("", "\"20*min(x_c)\""), "finger[0].fn_max", 16);
+        assert!(m.contains("min takes 2 arguments, got 1"), "{m}");
+    }
+
     #[test]
     fn an_unreadable_scenario_file_is_bad_input() {
         let e = Scenario::load(std::path::Path::new("/nonexistent/scenario.toml")).unwrap_err();
@@ -323,4 +383,106 @@ fn every_shipped_scenario_reads_within_the_limits() {
         }
     }
     assert!(n >= 6, "found {n} scenarios in {}", dir.display());
+}
+
+mod schema {
+    //! The published JSON Schema of the scenario file
+    //! (`harness/scene/schema/scenario.schema.json`): generated from the
+    //! reader's types, committed, every shipped scenario valid against it and
+    //! broken ones not. Regenerate with
+    //! `HARNESS_BLESS_SCHEMA=1 cargo test --release -p grasp-scene --test validation_settings schema`.
+
+    use std::path::PathBuf;
+
+    fn committed_path() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("schema/scenario.schema.json")
+    }
+
+    fn validator() -> jsonschema::Validator {
+        let text = std::fs::read_to_string(committed_path()).unwrap_or_else(|_| grasp_scene::scenario_schema());
+        jsonschema::validator_for(&serde_json::from_str(&text).unwrap()).expect("a valid JSON Schema")
+    }
+
+    /// A TOML scenario as the JSON document the schema describes.
+    fn as_json(toml_text: &str) -> serde_json::Value {
+        serde_json::to_value(toml::from_str::<toml::Value>(toml_text).unwrap()).unwrap()
+    }
+
+    fn shipped() -> Vec<(PathBuf, String)> {
+        let dir = super::scenario_path().parent().unwrap().to_path_buf();
+        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .collect();
+        files.sort();
+        assert!(files.len() >= 6, "found {} scenarios in {}", files.len(), dir.display());
+        files.into_iter().map(|p| (p.clone(), std::fs::read_to_string(&p).unwrap())).collect()
+    }
+
+    #[test]
+    fn the_committed_scenario_schema_is_the_one_the_reader_types_generate() {
+        let generated = grasp_scene::scenario_schema();
+        if std::env::var_os("HARNESS_BLESS_SCHEMA").is_some() {
+            std::fs::create_dir_all(committed_path().parent().unwrap()).unwrap();
+            std::fs::write(committed_path(), &generated).unwrap();
+        }
+        let committed = std::fs::read_to_string(committed_path()).unwrap_or_default();
+        assert!(
+            committed == generated,
+            "harness/scene/schema/scenario.schema.json is stale: regenerate it (see the module doc)"
+        );
+    }
+
+    #[test]
+    fn every_shipped_scenario_is_valid_against_the_schema() {
+        let v = validator();
+        for (path, text) in shipped() {
+            let doc = as_json(&text);
+            let errors: Vec<String> = v.iter_errors(&doc).map(|e| format!("{}: {e}", e.instance_path)).collect();
+            assert!(errors.is_empty(), "{}: {errors:#?}", path.display());
+        }
+        assert!(v.is_valid(&as_json(super::BASE)));
+        // expressions, derived parameters and functions are strings where numbers go
+        let derived = super::BASE.replacen("x_c = [0.05, 0.10]", "x_c = [0.05, 0.10]\nr = \"x_c + 0.002\"", 1);
+        assert!(v.is_valid(&as_json(&derived.replacen("fn_max = 20.0", "fn_max = \"20*cos(deg(r))\"", 1))));
+    }
+
+    #[test]
+    fn every_shipped_scenario_names_the_schema_on_its_first_line_and_reads_the_same_without_it() {
+        let directive = "#:schema ../harness/scene/schema/scenario.schema.json";
+        for (path, text) in shipped() {
+            assert_eq!(text.lines().next(), Some(directive), "{}", path.display());
+            // the directive is a TOML comment: the document is the same without it
+            let rest = text.split_once('\n').unwrap().1;
+            assert_eq!(toml::from_str::<toml::Value>(&text).unwrap(), toml::from_str::<toml::Value>(rest).unwrap());
+        }
+        // and the path it names is the committed schema, relative to scenarios/
+        let dir = super::scenario_path().parent().unwrap().to_path_buf();
+        assert!(dir.join(directive.trim_start_matches("#:schema ")).is_file());
+    }
+
+    #[test]
+    fn broken_scenarios_are_invalid_against_the_schema() {
+        let v = validator();
+        let base = as_json(super::BASE);
+        type Break = fn(&mut serde_json::Value);
+        let broken: [(&str, Break); 8] = [
+            ("an unknown top-level field", |d| d["colour"] = "red".into()),
+            ("an unknown finger field", |d| d["finger"][0]["mu_s"] = 0.3.into()),
+            ("a contact model that does not exist", |d| d["finger"][0]["model"] = "sticky".into()),
+            ("a shape type that does not exist", |d| d["object"]["shape"]["type"] = "cone".into()),
+            ("a point of four coordinates", |d| d["finger"][0]["at"] = serde_json::json!([0.1, 0.0, 0.0, 1.0])),
+            ("a number that is a boolean", |d| d["object"]["mass"] = true.into()),
+            ("steps that are not an integer", |d| d["motion"][0]["steps"] = 2.5.into()),
+            ("no object", |d| {
+                d.as_object_mut().unwrap().remove("object");
+            }),
+        ];
+        for (what, breaks) in broken {
+            let mut d = base.clone();
+            breaks(&mut d);
+            assert!(!v.is_valid(&d), "{what} passed the schema");
+        }
+    }
 }
