@@ -25,6 +25,8 @@ pub fn write_gws_rrd(dir: &Path, s: &GwsSurface) -> Result<PathBuf, RerunError> 
     {
         let rec = RecordingStreamBuilder::new(APPLICATION_ID)
             .recording_id(format!("{APPLICATION_ID}-gws-{}-{}-{}", s.scenario, s.case, s.pose))
+            // a fixed recording id switches the properties (the name) off: on again
+            .send_properties(true)
             .recording_name(format!("{} gws {} pose {}", s.scenario, s.case, s.pose))
             .save(&partial)?;
         rec.log_static(

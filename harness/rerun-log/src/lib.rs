@@ -13,6 +13,8 @@
 //!
 //! | path | what | timeline |
 //! | --- | --- | --- |
+//! | `__properties` | the recording's name (the scenario's) and start time (the run's) | static |
+//! | `__properties/scenario` | `name`, `file`, `harness_version` (text) | static |
 //! | `world` | `ViewCoordinates` right-handed, z up | static |
 //! | `scenario` | `TextDocument`: the scenario file | static |
 //! | `world/<case>/object` | `Transform3D` world_from_body | `pose` |
@@ -196,11 +198,51 @@ pub fn blueprint(record: &RunRecord) -> Blueprint {
     ]))
 }
 
+/// A recording id unique per written recording (`<scenario>-<ms>-<ns><pid><n>`), so that two runs
+/// (or a run and its replay) opened together stay two recordings; nothing else in the recording
+/// depends on it.
+#[must_use]
+pub fn unique_recording_id(record: &RunRecord) -> String {
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
+    format!(
+        "{}-{}-{nanos:09}{:x}{n}",
+        case_part(&record.scenario.name),
+        record.created_unix_ms,
+        std::process::id()
+    )
+}
+
+/// The harness version written into the recording's properties.
+pub const HARNESS_VERSION: &str = env!("CARGO_PKG_VERSION");
+
 fn builder(record: &RunRecord) -> RecordingStreamBuilder {
-    RecordingStreamBuilder::new(APPLICATION_ID)
-        .recording_id(format!("{}-{}", APPLICATION_ID, record.scenario.name))
+    let mut b = RecordingStreamBuilder::new(APPLICATION_ID)
+        .recording_id(unique_recording_id(record))
+        // a fixed recording id switches the properties (name, start time) off: on again
+        .send_properties(true)
         .recording_name(record.scenario.name.clone())
-        .with_default_blueprint(blueprint(record))
+        .with_default_blueprint(blueprint(record));
+    if record.created_unix_ms > 0 {
+        let ns = i64::try_from(record.created_unix_ms).unwrap_or(i64::MAX / 1_000_000).saturating_mul(1_000_000);
+        b = b.recording_started(rerun::components::Timestamp::from(ns));
+    }
+    b
+}
+
+/// The recording's own properties (`__properties/scenario`): the scenario's name and file and
+/// the harness version (the name is also the recording name).
+fn log_properties(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunError> {
+    use rerun::components::Text;
+    rec.send_property(
+        "scenario",
+        &rerun::AnyValues::default()
+            .with_component::<Text>("name", [record.scenario.name.clone()])
+            .with_component::<Text>("file", [record.scenario.file.clone()])
+            .with_component::<Text>("harness_version", [HARNESS_VERSION.to_string()]),
+    )?;
+    Ok(())
 }
 
 fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, rgba: [u8; 4]) -> rerun::Arrows3D {
@@ -209,6 +251,7 @@ fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, r
 
 /// Logs the whole run into a recording stream.
 pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunError> {
+    log_properties(rec, record)?;
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     let mut doc = format!("# {}\n\n", record.scenario.name);
     if let Some(d) = &record.scenario.description {

@@ -86,6 +86,62 @@ fn decode(path: &Path) -> (BTreeSet<String>, EtaSeries) {
     (paths, eta)
 }
 
+/// Every chunk of a recording, with its store kind and recording id.
+fn chunks(path: &Path) -> Vec<(rerun::StoreKind, String, Chunk)> {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut out = Vec::new();
+    for msg in DecoderApp::decode_eager(file).unwrap() {
+        let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else { continue };
+        out.push((store.kind(), store.recording_id().to_string(), Chunk::from_arrow_msg(&arrow).unwrap()));
+    }
+    out
+}
+
+/// The text values of component `component` of the recording's entity `entity`.
+fn texts(chunks: &[(rerun::StoreKind, String, Chunk)], entity: &str, component: &'static str) -> Vec<String> {
+    chunks
+        .iter()
+        .filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string() == entity)
+        .flat_map(|(_, _, c)| {
+            c.iter_component::<rerun::components::Text>(component.into())
+                .flat_map(|v| v.iter().map(|t| t.0.to_string()).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn the_recording_carries_its_name_and_properties_and_a_fresh_id() {
+    let r = record();
+    let (a, b) = (tmp("props-a.rrd"), tmp("props-b.rrd"));
+    write_rrd_checked(&a, &r);
+    write_rrd_checked(&b, &r);
+    let ca = chunks(&a);
+    let name = rerun::archetypes::RecordingInfo::descriptor_name().component;
+    let names: Vec<String> = ca
+        .iter()
+        .filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string() == "/__properties")
+        .flat_map(|(_, _, c)| {
+            c.iter_component::<rerun::components::Name>(name)
+                .flat_map(|v| v.iter().map(|t| t.0.to_string()).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(names, ["door_handle"], "the recording name is sent");
+    assert_eq!(texts(&ca, "/__properties/scenario", "name"), ["door_handle"]);
+    assert_eq!(texts(&ca, "/__properties/scenario", "file"), [r.scenario.file.clone()]);
+    assert_eq!(texts(&ca, "/__properties/scenario", "harness_version"), [env!("CARGO_PKG_VERSION")]);
+    let id = |c: &[(rerun::StoreKind, String, Chunk)]| {
+        let ids: BTreeSet<&String> =
+            c.iter().filter(|(k, _, _)| *k == rerun::StoreKind::Recording).map(|(_, id, _)| id).collect();
+        assert_eq!(ids.len(), 1, "one recording per file");
+        ids.into_iter().next().unwrap().clone()
+    };
+    let (ia, ib) = (id(&ca), id(&chunks(&b)));
+    assert!(ia.starts_with("door_handle-"), "{ia}");
+    assert_ne!(ia, ib, "two writes are two recordings");
+}
+
 #[test]
 fn the_recording_has_the_expected_entities() {
     let r = record();
