@@ -26,14 +26,15 @@
 //! | `world/<case>/object/task_screw/axis` | `LineStrips3D`: the task screw's axis through `q` | `pose` |
 //! | `world/<case>/object/task_screw/direction` | `Arrows3D`: `l` at `q`, labelled with `eta` | `pose` |
 //! | `world/<case>/supports/<support>` | `Transform3D` world_from_support, and `/shape` (ground: a 1 m square; joints: an axis arrow) | static |
-//! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape` | `sim_time` (and `pose` for pose checks) |
+//! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape`; a pose check only at pose `k` (a recursive `Clear` of `sim/pose_<k>` at pose `k + 1`), each check cleared on `sim_time` when it ends | `sim_time` (and `pose` for pose checks) |
 //! | `world/<case>/sim/<check>/applied` | `Arrows3D`: forces the harness applies, world, 0.01 m/N | `sim_time` |
 //! | `world/<case>/sim/<check>/environment` | `Arrows3D`: environment contact forces, world | `sim_time` |
 //! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id) | `pose` |
-//! | `verdicts` | `TextLog`: the simulation verdicts and non-optimal poses | `pose` |
+//! | `verdicts` | `TextLog`: the non-passing simulation verdicts (WARN where the scenario expects them, ERROR where not), the rollouts' verdicts (a pass INFO) and the non-optimal poses (WARN) | `pose` |
 //!
-//! Timelines: `pose` (sequence: the pose index) and `sim_time` (duration, s,
-//! from the start of each simulation check). The default blueprint: a 3D
+//! Timelines: `pose` (sequence: the pose index) and `sim_time` (duration, s:
+//! the checks one after the other, each starting [`SIM_GAP_S`] after the
+//! previous one ended, in case order). The default blueprint: a 3D
 //! view per case in tabs on the left; the `eta` curves over the verdict log
 //! on the right.
 #![warn(missing_docs)]
@@ -118,28 +119,49 @@ fn col([r, g, b, a]: [u8; 4]) -> rerun::Color {
     rerun::Color::from_unmultiplied_rgba(r, g, b, a)
 }
 
-/// Logs shapes as static children `path/0`, `path/1`, ... of `path`.
-fn log_shapes(rec: &RecordingStream, path: &str, shapes: &[ShapeRecord], rgba: [u8; 4]) -> Result<(), RerunError> {
+fn put(rec: &RecordingStream, static_: bool, path: String, a: &dyn rerun::AsComponents) -> Result<(), RerunError> {
+    if static_ {
+        rec.log_static(path, a)?;
+    } else {
+        rec.log(path, a)?;
+    }
+    Ok(())
+}
+
+/// Logs shapes as children `path/0`, `path/1`, ... of `path`: static, or at the current time.
+fn log_shapes(
+    rec: &RecordingStream,
+    static_: bool,
+    path: &str,
+    shapes: &[ShapeRecord],
+    rgba: [u8; 4],
+) -> Result<(), RerunError> {
     let color = col(rgba);
     for (i, s) in shapes.iter().enumerate() {
         let p = format!("{path}/{i}");
         let center = f3(s.owner_from_shape.translation_m);
         let q = quat(&s.owner_from_shape);
         match &s.geometry {
-            Geometry::Box { size_m } => rec.log_static(
+            Geometry::Box { size_m } => put(
+                rec,
+                static_,
                 p,
                 &rerun::Boxes3D::from_centers_and_sizes([center], [f3(*size_m)])
                     .with_quaternions([q])
                     .with_colors([color])
                     .with_fill_mode(rerun::FillMode::Solid),
             )?,
-            Geometry::Sphere { radius_m } => rec.log_static(
+            Geometry::Sphere { radius_m } => put(
+                rec,
+                static_,
                 p,
                 &rerun::Ellipsoids3D::from_centers_and_radii([center], [*radius_m as f32])
                     .with_colors([color])
                     .with_fill_mode(rerun::FillMode::Solid),
             )?,
-            Geometry::Cylinder { radius_m, length_m } => rec.log_static(
+            Geometry::Cylinder { radius_m, length_m } => put(
+                rec,
+                static_,
                 p,
                 &rerun::Cylinders3D::from_lengths_and_radii([*length_m as f32], [*radius_m as f32])
                     .with_centers([center])
@@ -150,7 +172,9 @@ fn log_shapes(rec: &RecordingStream, path: &str, shapes: &[ShapeRecord], rgba: [
             Geometry::Capsule { radius_m, length_m } => {
                 // rerun's capsules start at their origin and extend along +z: start at -length/2
                 let start = s.owner_from_shape.transform_point([0.0, 0.0, -length_m / 2.0]);
-                rec.log_static(
+                put(
+                    rec,
+                    static_,
                     p,
                     &rerun::Capsules3D::from_lengths_and_radii([*length_m as f32], [*radius_m as f32])
                         .with_translations([f3(start)])
@@ -161,14 +185,18 @@ fn log_shapes(rec: &RecordingStream, path: &str, shapes: &[ShapeRecord], rgba: [
             Geometry::Mesh { vertices_m, triangles } => {
                 let positions: Vec<[f32; 3]> =
                     vertices_m.iter().map(|v| f3(s.owner_from_shape.transform_point(*v))).collect();
-                rec.log_static(
+                put(
+                    rec,
+                    static_,
                     p,
                     &rerun::Mesh3D::new(positions).with_triangle_indices(triangles.clone()).with_albedo_factor(
                         rerun::datatypes::Rgba32::from_unmultiplied_rgba(rgba[0], rgba[1], rgba[2], rgba[3]),
                     ),
                 )?
             }
-            Geometry::Plane => rec.log_static(
+            Geometry::Plane => put(
+                rec,
+                static_,
                 p,
                 &rerun::Boxes3D::from_centers_and_sizes([center], [[1.0, 1.0, 0.001]])
                     .with_quaternions([q])
@@ -206,12 +234,7 @@ pub fn unique_recording_id(record: &RunRecord) -> String {
     static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
-    format!(
-        "{}-{}-{nanos:09}{:x}{n}",
-        case_part(&record.scenario.name),
-        record.created_unix_ms,
-        std::process::id()
-    )
+    format!("{}-{}-{nanos:09}{:x}{n}", case_part(&record.scenario.name), record.created_unix_ms, std::process::id())
 }
 
 /// The harness version written into the recording's properties.
@@ -249,6 +272,110 @@ fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, r
     rerun::Arrows3D::from_vectors(vectors).with_origins(origins).with_labels(labels).with_colors([col(rgba)])
 }
 
+/// Gap on `sim_time` between two checks, s.
+pub const SIM_GAP_S: f64 = 0.01;
+
+/// Sets the pose timelines to pose `index` of `case`.
+fn set_pose_time(rec: &RecordingStream, index: usize) {
+    rec.set_time_sequence("pose", index as i64);
+}
+
+/// The text-log line and level of a verdict, as `results.json` judges it: a pass is INFO, a
+/// non-pass the scenario expects (documented) WARN, any other ERROR.
+#[must_use]
+pub fn verdict_line(case: &str, check: &str, v: &grasp_record::VerdictRecord) -> (String, rerun::TextLogLevel) {
+    if v.kind == "pass" {
+        (format!("{case} {check}: pass ({})", v.reason), rerun::TextLogLevel::INFO.into())
+    } else {
+        let expected = v.expected.as_deref().unwrap_or("pass");
+        let level = if v.as_expected { rerun::TextLogLevel::WARN } else { rerun::TextLogLevel::ERROR };
+        let how = if v.as_expected { "documented" } else { "not as expected" };
+        (format!("{case} {check}: {} ({how}: expected {expected}, got {}): {}", v.kind, v.kind, v.reason), level.into())
+    }
+}
+
+/// Logs one simulation check starting at `t0` on `sim_time`; returns where the next one starts.
+///
+/// A pose check `k` is drawn only at pose `k`: its entities (shapes included) are logged on
+/// `pose` = k and cleared (recursively) at pose k + 1, and on `sim_time` cleared when it ends.
+/// A rollout is on `sim_time` only. Passing pose checks are not listed in `verdicts`.
+fn log_check(
+    rec: &RecordingStream,
+    case: &grasp_record::CaseRecord,
+    scene: &grasp_record::SceneRecord,
+    check: &grasp_record::SimCheckRecord,
+    t0: f64,
+) -> Result<f64, RerunError> {
+    let root = format!("world/{}", case_part(&case.id));
+    let name = check.pose.map_or("rollout".to_string(), |k| format!("pose_{k}"));
+    let p = format!("{root}/sim/{name}");
+    let set_time = |t_s: f64| {
+        rec.reset_time();
+        if let Some(k) = check.pose {
+            set_pose_time(rec, k);
+        }
+        rec.set_duration_secs("sim_time", t0 + t_s);
+    };
+    set_time(0.0);
+    log_shapes(rec, false, &format!("{p}/object/shape"), &scene.object.shapes, SIM)?;
+    let mut end = 0.0_f64;
+    for step in &check.steps {
+        set_time(step.t_s);
+        end = end.max(step.t_s);
+        rec.log(format!("{p}/object"), &transform(&step.world_from_body))?;
+        let scaled = |f: [f64; 3]| f3(f.map(|x| x * FORCE_SCALE_M_PER_N));
+        let a = &step.applied;
+        rec.log(
+            format!("{p}/applied"),
+            &arrows(
+                a.iter().map(|x| f3(x.point_world_m)).collect(),
+                a.iter().map(|x| scaled(x.force_world_n)).collect(),
+                a.iter().map(|x| x.name.clone()).collect(),
+                FINGER_FORCE,
+            ),
+        )?;
+        let e = &step.environment_contacts;
+        rec.log(
+            format!("{p}/environment"),
+            &arrows(
+                e.iter().map(|x| f3(x.point_world_m)).collect(),
+                e.iter().map(|x| scaled(x.force_world_n)).collect(),
+                e.iter().map(|x| x.name.clone()).collect(),
+                ENV_FORCE,
+            ),
+        )?;
+    }
+    if let Some(v) = &check.verdict {
+        let listed = v.kind != "pass" || check.pose.is_none();
+        if listed {
+            rec.reset_time();
+            match check.pose {
+                Some(k) => set_pose_time(rec, k),
+                // a rollout's line: at the pose nearest to the zero crossing it checks (else pose 0)
+                None => set_pose_time(rec, rollout_pose(case)),
+            }
+            rec.set_duration_secs("sim_time", t0 + end);
+            let (text, level) = verdict_line(&case.id, &name, v);
+            rec.log("verdicts", &rerun::TextLog::new(text).with_level(level))?;
+        }
+    }
+    // gone when the check has ended (sim_time) and at the next pose (pose)
+    rec.reset_time();
+    if let Some(next) = check.pose.and_then(|k| case.poses.iter().find(|q| q.index == k + 1)) {
+        set_pose_time(rec, next.index);
+    }
+    rec.set_duration_secs("sim_time", t0 + end + SIM_GAP_S / 2.0);
+    rec.log(p, &rerun::Clear::recursive())?;
+    rec.reset_time();
+    Ok(t0 + end + SIM_GAP_S)
+}
+
+/// The pose nearest to a case's zero crossing of `eta` (pose 0 without one).
+fn rollout_pose(case: &grasp_record::CaseRecord) -> usize {
+    let Some(s0) = case.global.zero_crossing_s else { return case.poses.first().map_or(0, |p| p.index) };
+    case.poses.iter().min_by(|a, b| (a.s - s0).abs().total_cmp(&(b.s - s0).abs())).map_or(0, |p| p.index)
+}
+
 /// Logs the whole run into a recording stream.
 pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunError> {
     log_properties(rec, record)?;
@@ -262,16 +389,18 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         doc.push_str(&format!("```toml\n{src}\n```\n"));
     }
     rec.log_static("scenario", &rerun::TextDocument::from_markdown(doc))?;
+    // the checks follow each other on `sim_time`: each starts where the previous one ended
+    let mut sim_t0 = 0.0;
     for case in &record.cases {
         let cp = case_part(&case.id);
         let root = format!("world/{cp}");
         let Some(scene) = record.scenario.variants.get(case.variant) else { continue };
         rec.reset_time();
-        log_shapes(rec, &format!("{root}/object/shape"), &scene.object.shapes, OBJECT)?;
+        log_shapes(rec, true, &format!("{root}/object/shape"), &scene.object.shapes, OBJECT)?;
         for f in &scene.fingers {
             let p = format!("{root}/object/fingers/{}", f.name);
             rec.log_static(p.clone(), &transform(&f.body_from_fingertip))?;
-            log_shapes(rec, &format!("{p}/shape"), &f.shapes, FINGER)?;
+            log_shapes(rec, true, &format!("{p}/shape"), &f.shapes, FINGER)?;
         }
         for s in &scene.supports {
             let p = format!("{root}/supports/{}", s.name);
@@ -285,7 +414,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
                         .with_colors([col(SUPPORT)]),
                 )?;
             } else {
-                log_shapes(rec, &format!("{p}/shape"), &s.shapes, SUPPORT)?;
+                log_shapes(rec, true, &format!("{p}/shape"), &s.shapes, SUPPORT)?;
             }
         }
         rec.log_static(format!("eta/{cp}"), &rerun::SeriesLines::new().with_names([case.id.clone()]))?;
@@ -339,46 +468,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         }
         if let Some(sim) = &case.simulation {
             for check in &sim.checks {
-                rec.reset_time();
-                let name = check.pose.map_or("rollout".to_string(), |k| format!("pose_{k}"));
-                let p = format!("{root}/sim/{name}");
-                log_shapes(rec, &format!("{p}/object/shape"), &scene.object.shapes, SIM)?;
-                if let Some(k) = check.pose {
-                    rec.set_time_sequence("pose", k as i64);
-                }
-                for step in &check.steps {
-                    rec.set_duration_secs("sim_time", step.t_s);
-                    rec.log(format!("{p}/object"), &transform(&step.world_from_body))?;
-                    let scaled = |f: [f64; 3]| f3(f.map(|x| x * FORCE_SCALE_M_PER_N));
-                    let a = &step.applied;
-                    rec.log(
-                        format!("{p}/applied"),
-                        &arrows(
-                            a.iter().map(|x| f3(x.point_world_m)).collect(),
-                            a.iter().map(|x| scaled(x.force_world_n)).collect(),
-                            a.iter().map(|x| x.name.clone()).collect(),
-                            FINGER_FORCE,
-                        ),
-                    )?;
-                    let e = &step.environment_contacts;
-                    rec.log(
-                        format!("{p}/environment"),
-                        &arrows(
-                            e.iter().map(|x| f3(x.point_world_m)).collect(),
-                            e.iter().map(|x| scaled(x.force_world_n)).collect(),
-                            e.iter().map(|x| x.name.clone()).collect(),
-                            ENV_FORCE,
-                        ),
-                    )?;
-                }
-                if let Some(v) = &check.verdict {
-                    let level = if v.as_expected { rerun::TextLogLevel::INFO } else { rerun::TextLogLevel::ERROR };
-                    rec.log(
-                        "verdicts",
-                        &rerun::TextLog::new(format!("{} {name}: {} ({})", case.id, v.kind, v.reason))
-                            .with_level(level),
-                    )?;
-                }
+                sim_t0 = log_check(rec, case, scene, check, sim_t0)?;
             }
         }
     }

@@ -29,20 +29,26 @@ fn record() -> RunRecord {
         }],
         environment_contacts: Vec::new(),
     };
+    let check = |pose: Option<usize>, kind: &str, expected: Option<&str>, as_expected: bool| SimCheckRecord {
+        pose,
+        steps: (0..=10).map(|i| step(0.001 * i as f64)).collect(),
+        verdict: Some(VerdictRecord {
+            kind: kind.into(),
+            expected: expected.map(Into::into),
+            as_expected,
+            reason: "synthetic".into(),
+            details: serde_json::json!({}),
+        }),
+    };
     r.cases[0].simulation = Some(SimRecord {
         status: "passed".into(),
         details: serde_json::json!({}),
-        checks: vec![SimCheckRecord {
-            pose: Some(2),
-            steps: (1..=10).map(|i| step(0.001 * i as f64)).collect(),
-            verdict: Some(VerdictRecord {
-                kind: "pass".into(),
-                expected: None,
-                as_expected: true,
-                reason: "synthetic".into(),
-                details: serde_json::json!({}),
-            }),
-        }],
+        checks: vec![
+            check(Some(2), "pass", None, true),
+            check(Some(3), "model_disagrees", Some("model_disagrees"), true),
+            check(Some(4), "fail", None, false),
+            check(None, "pass", None, true),
+        ],
     });
     r
 }
@@ -222,4 +228,82 @@ fn the_wrench_space_recording_has_its_entities() {
     for p in ["/gws/axes", "/gws/surface", "/gws/boundary", "/gws/tasks"] {
         assert!(paths.contains(p), "{p} in {paths:?}");
     }
+}
+
+/// The `pose` and `sim_time` (ns) times of a chunk's rows (`None` where it has not the timeline).
+fn times(c: &Chunk, timeline: &'static str) -> Option<Vec<i64>> {
+    c.timelines().get(&timeline.into()).map(|t| t.times_raw().to_vec())
+}
+
+#[test]
+fn a_pose_check_is_drawn_only_at_its_pose_and_the_checks_follow_each_other_on_sim_time() {
+    let r = record();
+    let path = tmp("checks.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let c0 = grasp_rerun::case_part(&r.cases[0].id);
+    let clear = rerun::Clear::descriptor_is_recursive().component;
+    let mut spans: BTreeMap<String, (i64, i64)> = BTreeMap::new();
+    for k in [2, 3, 4] {
+        let root = format!("/world/{c0}/sim/pose_{k}");
+        let mine: Vec<&Chunk> = all
+            .iter()
+            .filter(|(kind, _, _)| *kind == rerun::StoreKind::Recording)
+            .map(|(_, _, c)| c)
+            .filter(|c| c.entity_path().to_string().starts_with(&root))
+            .collect();
+        assert!(mine.len() >= 3, "shape, object, applied and a clear under {root}");
+        let mut cleared_at = Vec::new();
+        for c in &mine {
+            assert!(!c.is_static(), "{}: nothing of a check is static (it would show at every pose)", c.entity_path());
+            let poses = times(c, "pose").expect("on the pose timeline");
+            if c.components().contains_component(clear) {
+                assert_eq!(c.entity_path().to_string(), root);
+                cleared_at.extend(poses);
+            } else {
+                assert!(poses.iter().all(|&p| p == k), "{} drawn at {poses:?}, not only at pose {k}", c.entity_path());
+                let t = times(c, "sim_time").expect("on sim_time");
+                let e = spans.entry(root.clone()).or_insert((i64::MAX, i64::MIN));
+                e.0 = e.0.min(*t.iter().min().unwrap());
+                e.1 = e.1.max(*t.iter().max().unwrap());
+            }
+        }
+        assert_eq!(cleared_at, [k + 1], "{root}: a recursive Clear at the next pose");
+    }
+    let spans: Vec<(i64, i64)> = spans.into_values().collect();
+    for w in spans.windows(2) {
+        assert!(w[0].1 < w[1].0, "checks overlap on sim_time: {spans:?}");
+    }
+}
+
+#[test]
+fn verdict_levels_follow_results_json() {
+    let r = record();
+    let path = tmp("verdicts.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let text = rerun::TextLog::descriptor_text().component;
+    let level = rerun::TextLog::descriptor_level().component;
+    let mut lines = Vec::new();
+    for (_, _, c) in
+        all.iter().filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path() == &"verdicts".into())
+    {
+        let t: Vec<String> = c.iter_component::<rerun::components::Text>(text).map(|v| v[0].0.to_string()).collect();
+        let l: Vec<String> =
+            c.iter_component::<rerun::components::TextLogLevel>(level).map(|v| v[0].0.to_string()).collect();
+        lines.extend(t.into_iter().zip(l));
+    }
+    let find = |what: &str| lines.iter().filter(|(t, _)| t.contains(what)).cloned().collect::<Vec<_>>();
+    assert!(find("pose_2").is_empty(), "a passing pose check is not listed: {lines:#?}");
+    let documented = find("pose_3");
+    assert_eq!(documented.len(), 1, "{lines:#?}");
+    assert_eq!(documented[0].1, "WARN");
+    assert!(documented[0].0.contains("expected model_disagrees, got model_disagrees"), "{documented:?}");
+    let unexpected = find("pose_4");
+    assert_eq!(unexpected.len(), 1);
+    assert_eq!(unexpected[0].1, "ERROR");
+    assert!(unexpected[0].0.contains("expected pass, got fail"), "{unexpected:?}");
+    let rollout = find("rollout");
+    assert_eq!(rollout.len(), 1);
+    assert_eq!(rollout[0].1, "INFO");
 }
