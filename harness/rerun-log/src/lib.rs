@@ -29,10 +29,15 @@
 //! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape`; a pose check only at pose `k` (a recursive `Clear` of `sim/pose_<k>` at pose `k + 1`), each check cleared on `sim_time` when it ends | `sim_time` (and `pose` for pose checks) |
 //! | `world/<case>/sim/<check>/applied` | `Arrows3D`: forces the harness applies, world, 0.01 m/N | `sim_time` |
 //! | `world/<case>/sim/<check>/environment` | `Arrows3D`: environment contact forces, world | `sim_time` |
-//! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id) | `pose` |
+//! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id, coloured by [`case_color`]: a tab10 hue per variant, a lighter shade for a second task) | `pose`, motion coordinate |
+//! | `eta/zero` | `Scalars` 0 at the first and the last pose: the `eta = 0` line | `pose`, motion coordinate |
 //! | `verdicts` | `TextLog`: the non-passing simulation verdicts (WARN where the scenario expects them, ERROR where not), the rollouts' verdicts (a pass INFO) and the non-optimal poses (WARN) | `pose` |
 //!
-//! Timelines: `pose` (sequence: the pose index) and `sim_time` (duration, s:
+//! Timelines: `pose` (sequence: the pose index), the motion coordinate `s`
+//! ([`S_MDEG`]: millidegrees where the motion turns, else [`S_UM`]:
+//! micrometres; a sequence, since Rerun 0.36's time-series x axis is a
+//! timeline and timelines are integers or times; every entity on `pose` is
+//! on it too) and `sim_time` (duration, s:
 //! the checks one after the other, each starting [`SIM_GAP_S`] after the
 //! previous one ended, in case order). The default blueprint: a 3D
 //! view per case in tabs on the left; the `eta` curves over the verdict log
@@ -275,9 +280,52 @@ fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, r
 /// Gap on `sim_time` between two checks, s.
 pub const SIM_GAP_S: f64 = 0.01;
 
-/// Sets the pose timelines to pose `index` of `case`.
-fn set_pose_time(rec: &RecordingStream, index: usize) {
-    rec.set_time_sequence("pose", index as i64);
+/// The motion-coordinate timeline (Rerun 0.36 timelines are integers or times, and a time-series
+/// view's x axis is the active timeline): a sequence in millidegrees where every step of the
+/// motion turns the object, else in micrometres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionAxis {
+    /// The timeline's name: [`S_MDEG`] or [`S_UM`].
+    pub timeline: &'static str,
+    /// Timeline units per unit of `s` (rad or m).
+    pub per_unit: f64,
+}
+
+/// The motion-coordinate timeline of a turning motion: `s` in millidegrees.
+pub const S_MDEG: &str = "s_mdeg";
+/// The motion-coordinate timeline of a motion that translates: `s` in micrometres.
+pub const S_UM: &str = "s_um";
+
+impl MotionAxis {
+    /// The run's motion coordinate, from its first case's poses: an angle when every step
+    /// between two poses rotates the object (as `harness run` prints degrees when every
+    /// motion segment turns).
+    #[must_use]
+    pub fn of(record: &RunRecord) -> MotionAxis {
+        let poses = record.cases.first().map_or(&[][..], |c| &c.poses[..]);
+        let turns = poses.len() >= 2
+            && poses.windows(2).all(|w| {
+                let (a, b) = (w[0].world_from_body.to_isometry(), w[1].world_from_body.to_isometry());
+                (a.rotation.inverse() * b.rotation).angle() > 1e-9
+            });
+        if turns {
+            MotionAxis { timeline: S_MDEG, per_unit: 1000.0 * 180.0 / std::f64::consts::PI }
+        } else {
+            MotionAxis { timeline: S_UM, per_unit: 1e6 }
+        }
+    }
+
+    /// `s` on the timeline.
+    #[must_use]
+    pub fn at(&self, s: f64) -> i64 {
+        (s * self.per_unit).round() as i64
+    }
+}
+
+/// Sets the pose timelines (`pose` and the motion coordinate) to `pose`.
+fn set_pose_time(rec: &RecordingStream, axis: &MotionAxis, pose: &grasp_record::PoseRecord) {
+    rec.set_time_sequence("pose", pose.index as i64);
+    rec.set_time_sequence(axis.timeline, axis.at(pose.s));
 }
 
 /// The text-log line and level of a verdict, as `results.json` judges it: a pass is INFO, a
@@ -304,15 +352,17 @@ fn log_check(
     case: &grasp_record::CaseRecord,
     scene: &grasp_record::SceneRecord,
     check: &grasp_record::SimCheckRecord,
+    axis: &MotionAxis,
     t0: f64,
 ) -> Result<f64, RerunError> {
+    let at = check.pose.and_then(|k| case.poses.iter().find(|q| q.index == k));
     let root = format!("world/{}", case_part(&case.id));
     let name = check.pose.map_or("rollout".to_string(), |k| format!("pose_{k}"));
     let p = format!("{root}/sim/{name}");
     let set_time = |t_s: f64| {
         rec.reset_time();
-        if let Some(k) = check.pose {
-            set_pose_time(rec, k);
+        if let Some(pose) = at {
+            set_pose_time(rec, axis, pose);
         }
         rec.set_duration_secs("sim_time", t0 + t_s);
     };
@@ -349,10 +399,9 @@ fn log_check(
         let listed = v.kind != "pass" || check.pose.is_none();
         if listed {
             rec.reset_time();
-            match check.pose {
-                Some(k) => set_pose_time(rec, k),
-                // a rollout's line: at the pose nearest to the zero crossing it checks (else pose 0)
-                None => set_pose_time(rec, rollout_pose(case)),
+            // a rollout's line: at the pose nearest to the zero crossing it checks (else the first)
+            if let Some(pose) = at.or_else(|| rollout_pose(case)) {
+                set_pose_time(rec, axis, pose);
             }
             rec.set_duration_secs("sim_time", t0 + end);
             let (text, level) = verdict_line(&case.id, &name, v);
@@ -362,7 +411,7 @@ fn log_check(
     // gone when the check has ended (sim_time) and at the next pose (pose)
     rec.reset_time();
     if let Some(next) = check.pose.and_then(|k| case.poses.iter().find(|q| q.index == k + 1)) {
-        set_pose_time(rec, next.index);
+        set_pose_time(rec, axis, next);
     }
     rec.set_duration_secs("sim_time", t0 + end + SIM_GAP_S / 2.0);
     rec.log(p, &rerun::Clear::recursive())?;
@@ -370,11 +419,51 @@ fn log_check(
     Ok(t0 + end + SIM_GAP_S)
 }
 
-/// The pose nearest to a case's zero crossing of `eta` (pose 0 without one).
-fn rollout_pose(case: &grasp_record::CaseRecord) -> usize {
-    let Some(s0) = case.global.zero_crossing_s else { return case.poses.first().map_or(0, |p| p.index) };
-    case.poses.iter().min_by(|a, b| (a.s - s0).abs().total_cmp(&(b.s - s0).abs())).map_or(0, |p| p.index)
+/// The pose nearest to a case's zero crossing of `eta` (the first pose without one).
+fn rollout_pose(case: &grasp_record::CaseRecord) -> Option<&grasp_record::PoseRecord> {
+    let Some(s0) = case.global.zero_crossing_s else { return case.poses.first() };
+    case.poses.iter().min_by(|a, b| (a.s - s0).abs().total_cmp(&(b.s - s0).abs()))
 }
+
+/// The tab10 palette (matplotlib's), one hue per variant (assignment of the swept parameters).
+pub const TAB10: [[u8; 3]; 10] = [
+    [31, 119, 180],
+    [255, 127, 14],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+    [188, 189, 34],
+    [23, 190, 207],
+];
+
+/// The colour of a case's `eta` curve: the variant's tab10 hue, lighter (then darker) for the
+/// scene's second (third, ...) task.
+#[must_use]
+pub fn case_color(variant: usize, task: usize) -> [u8; 4] {
+    let [r, g, b] = TAB10[variant % TAB10.len()];
+    // 0: the hue; then towards white, towards black, further towards white, ...
+    let mix: f64 = [0.0, 0.5, -0.4, 0.75, -0.65][task % 5];
+    let shade = |c: u8| {
+        let c = f64::from(c);
+        (if mix >= 0.0 { c + (255.0 - c) * mix } else { c * (1.0 + mix) }).round() as u8
+    };
+    [shade(r), shade(g), shade(b), 255]
+}
+
+/// The entity of the `eta = 0` line: `eta/zero` (`eta/zero_`, ... should a case be called so).
+#[must_use]
+pub fn zero_line_entity(record: &RunRecord) -> String {
+    let mut name = "zero".to_string();
+    while record.cases.iter().any(|c| case_part(&c.id) == name) {
+        name.push('_');
+    }
+    format!("eta/{name}")
+}
+
+const ZERO_LINE: [u8; 4] = [200, 200, 200, 255];
 
 /// Logs the whole run into a recording stream.
 pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunError> {
@@ -391,6 +480,22 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
     rec.log_static("scenario", &rerun::TextDocument::from_markdown(doc))?;
     // the checks follow each other on `sim_time`: each starts where the previous one ended
     let mut sim_t0 = 0.0;
+    let axis = MotionAxis::of(record);
+    // the eta = 0 line, from the first to the last pose of the motion
+    let zero = zero_line_entity(record);
+    rec.log_static(
+        zero.clone(),
+        &rerun::SeriesLines::new().with_names(["eta = 0"]).with_colors([col(ZERO_LINE)]).with_widths([1.0]),
+    )?;
+    let mut ends: Vec<&grasp_record::PoseRecord> = Vec::new();
+    if let Some(c) = record.cases.first() {
+        ends.extend(c.poses.first().into_iter().chain(c.poses.last()));
+    }
+    for pose in ends {
+        set_pose_time(rec, &axis, pose);
+        rec.log(zero.clone(), &rerun::Scalars::new([0.0]))?;
+    }
+    rec.reset_time();
     for case in &record.cases {
         let cp = case_part(&case.id);
         let root = format!("world/{cp}");
@@ -417,9 +522,16 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
                 log_shapes(rec, true, &format!("{p}/shape"), &s.shapes, SUPPORT)?;
             }
         }
-        rec.log_static(format!("eta/{cp}"), &rerun::SeriesLines::new().with_names([case.id.clone()]))?;
+        let task = scene.tasks.iter().position(|t| *t == case.task).unwrap_or(0);
+        rec.log_static(
+            format!("eta/{cp}"),
+            &rerun::SeriesLines::new()
+                .with_names([case.id.clone()])
+                .with_colors([col(case_color(case.variant, task))])
+                .with_widths([2.0]),
+        )?;
         for pose in &case.poses {
-            rec.set_time_sequence("pose", pose.index as i64);
+            set_pose_time(rec, &axis, pose);
             rec.log(format!("{root}/object"), &transform(&pose.world_from_body))?;
             for c in pose.problem.fingers.iter().chain(&pose.problem.environment) {
                 let p = format!("{root}/object/contacts/{}", c.name);
@@ -468,7 +580,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         }
         if let Some(sim) = &case.simulation {
             for check in &sim.checks {
-                sim_t0 = log_check(rec, case, scene, check, sim_t0)?;
+                sim_t0 = log_check(rec, case, scene, check, &axis, sim_t0)?;
             }
         }
     }

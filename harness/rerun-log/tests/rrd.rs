@@ -77,7 +77,7 @@ fn decode(path: &Path) -> (BTreeSet<String>, EtaSeries) {
         let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
         let entity = chunk.entity_path().to_string();
         paths.insert(entity.clone());
-        if entity.starts_with("/eta/") {
+        if entity.starts_with("/eta/") && entity != "/eta/zero" {
             let times: Vec<i64> =
                 chunk.iter_component_indices("pose".into(), scalars).map(|(t, _)| t.as_i64()).collect();
             let values: Vec<f64> =
@@ -175,6 +175,7 @@ fn the_recording_has_the_expected_entities() {
         format!("/world/{c0}/sim/pose_2/object"),
         format!("/world/{c0}/sim/pose_2/applied"),
         format!("/eta/{c0}"),
+        "/eta/zero".to_string(),
         "/verdicts".to_string(),
     ] {
         assert!(paths.contains(&p), "{p} missing from {paths:#?}");
@@ -306,4 +307,46 @@ fn verdict_levels_follow_results_json() {
     let rollout = find("rollout");
     assert_eq!(rollout.len(), 1);
     assert_eq!(rollout[0].1, "INFO");
+}
+
+#[test]
+fn the_eta_curves_have_fixed_distinct_colours_names_a_zero_line_and_the_motion_coordinate() {
+    let r = record();
+    let path = tmp("eta.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let colors = rerun::SeriesLines::descriptor_colors().component;
+    let names = rerun::SeriesLines::descriptor_names().component;
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let mut style: BTreeMap<String, (u32, String)> = BTreeMap::new();
+    let mut s_mdeg: BTreeMap<String, Vec<i64>> = BTreeMap::new();
+    for (_, _, c) in all
+        .iter()
+        .filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string().starts_with("/eta/"))
+    {
+        let e = c.entity_path().to_string();
+        if c.is_static() {
+            let col = c.iter_component::<rerun::components::Color>(colors).map(|v| v[0].0 .0).next().unwrap();
+            let name = c.iter_component::<rerun::components::Name>(names).map(|v| v[0].0.to_string()).next().unwrap();
+            style.insert(e, (col, name));
+        } else if c.components().contains_component(scalars) {
+            s_mdeg.entry(e).or_default().extend(times(c, grasp_rerun::S_MDEG).expect("eta on the motion coordinate"));
+        }
+    }
+    assert_eq!(style.len(), 6, "five cases and the zero line: {style:?}");
+    let distinct: BTreeSet<u32> = style.values().map(|v| v.0).collect();
+    assert_eq!(distinct.len(), 6, "one colour each: {style:?}");
+    for c in &r.cases {
+        assert_eq!(style[&format!("/eta/{}", grasp_rerun::case_part(&c.id))].1, c.id, "named by the case id");
+    }
+    assert_eq!(style["/eta/zero"].1, "eta = 0");
+    let c0 = &r.cases[0];
+    let mut got = s_mdeg[&format!("/eta/{}", grasp_rerun::case_part(&c0.id))].clone();
+    got.sort_unstable();
+    let expected: Vec<i64> = c0.poses.iter().map(|p| (p.s.to_degrees() * 1000.0).round() as i64).collect();
+    assert_eq!(got, expected, "door handle: s in millidegrees");
+    assert_eq!(*got.last().unwrap(), 60_000);
+    let mut zero = s_mdeg["/eta/zero"].clone();
+    zero.sort_unstable();
+    assert_eq!(zero, [0, 60_000], "the zero line spans the motion");
 }
