@@ -39,9 +39,10 @@
 //! timeline and timelines are integers or times; every entity on `pose` is
 //! on it too) and `sim_time` (duration, s:
 //! the checks one after the other, each starting [`SIM_GAP_S`] after the
-//! previous one ended, in case order). The default blueprint: a 3D
+//! previous one ended, in case order). The default [`blueprint`]: a 3D
 //! view per case in tabs on the left; the `eta` curves over the verdict log
-//! on the right.
+//! (and the scenario's text, when it has a description) on the right; the
+//! time panel on the motion coordinate.
 #![warn(missing_docs)]
 
 mod gws;
@@ -52,7 +53,8 @@ use std::path::{Path, PathBuf};
 
 use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextLogView, TimeSeriesView, Vertical,
+    Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextDocumentView, TextLogView, TimePanel,
+    TimeSeriesView, Vertical,
 };
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
@@ -213,7 +215,10 @@ fn log_shapes(
     Ok(())
 }
 
-/// The default layout: a 3D view per case (tabs) | the eta curves over the verdict log.
+/// The default layout: a 3D view per case (tabs: the model at the current pose, its forces, task
+/// screw and the pose's simulation check) | the `eta` curves over the verdict log (and the
+/// scenario's text, when it has a description); the time panel on the motion coordinate, so that
+/// the `eta` plot's x axis is `s`.
 #[must_use]
 pub fn blueprint(record: &RunRecord) -> Blueprint {
     let views: Vec<ContainerLike> = record
@@ -221,14 +226,19 @@ pub fn blueprint(record: &RunRecord) -> Blueprint {
         .iter()
         .map(|c| Spatial3DView::new(c.id.clone()).with_origin(format!("world/{}", case_part(&c.id))).into())
         .collect();
-    Blueprint::new(Horizontal::new([
-        Tabs::new(views).into(),
-        Vertical::new([
-            TimeSeriesView::new("eta along the motion").with_origin("eta").into(),
-            TextLogView::new("verdicts").with_origin("verdicts").into(),
-        ])
-        .into(),
-    ]))
+    let axis = MotionAxis::of(record);
+    let x = if axis.timeline == S_MDEG { "s (millidegrees)" } else { "s (micrometres)" };
+    let mut right: Vec<ContainerLike> = vec![
+        TimeSeriesView::new(format!("eta (N or N·m) over {x}")).with_origin("eta").into(),
+        TextLogView::new("verdicts: non-passes and rollouts").with_origin("verdicts").into(),
+    ];
+    let mut shares = vec![3.0, 2.0];
+    if record.scenario.description.is_some() {
+        right.push(TextDocumentView::new(format!("scenario {}", record.scenario.name)).with_origin("scenario").into());
+        shares.push(1.5);
+    }
+    Blueprint::new(Horizontal::new([Tabs::new(views).into(), Vertical::new(right).with_row_shares(shares).into()]))
+        .with_time_panel(TimePanel::new().with_timeline(axis.timeline))
 }
 
 /// A recording id unique per written recording (`<scenario>-<ms>-<ns><pid><n>`), so that two runs

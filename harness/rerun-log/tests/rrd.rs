@@ -350,3 +350,39 @@ fn the_eta_curves_have_fixed_distinct_colours_names_a_zero_line_and_the_motion_c
     zero.sort_unstable();
     assert_eq!(zero, [0, 60_000], "the zero line spans the motion");
 }
+
+#[test]
+fn the_blueprint_has_the_3d_eta_verdict_and_scenario_views_on_the_motion_coordinate() {
+    let r = record();
+    assert!(r.scenario.description.is_some());
+    let path = tmp("blueprint.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let class = "ViewBlueprint:class_identifier".into();
+    let name = "ViewBlueprint:display_name".into();
+    let (mut views, mut timelines) = (Vec::new(), Vec::new());
+    for (_, _, c) in all.iter().filter(|(k, _, _)| *k == rerun::StoreKind::Blueprint) {
+        let classes: Vec<String> =
+            c.iter_component::<rerun::blueprint::components::ViewClass>(class).map(|v| v[0].0.to_string()).collect();
+        let names: Vec<String> =
+            c.iter_component::<rerun::components::Name>(name).map(|v| v[0].0.to_string()).collect();
+        views.extend(classes.into_iter().zip(names));
+        timelines.extend(
+            c.iter_component::<rerun::blueprint::components::TimelineName>("TimePanelBlueprint:timeline".into())
+                .map(|v| v[0].0.to_string()),
+        );
+    }
+    // the SDK logs the views in hash order
+    let of = |k: &str| {
+        let mut v = views.iter().filter(|(c, _)| c == k).map(|(_, n)| n.clone()).collect::<Vec<_>>();
+        v.sort();
+        v
+    };
+    let mut cases: Vec<String> = r.cases.iter().map(|c| c.id.clone()).collect();
+    cases.sort();
+    assert_eq!(of("3D"), cases, "a 3D view per case: {views:?}");
+    assert_eq!(of("TimeSeries"), ["eta (N or N·m) over s (millidegrees)"]);
+    assert_eq!(of("TextLog").len(), 1);
+    assert_eq!(of("TextDocument"), ["scenario door_handle"]);
+    assert_eq!(timelines, [grasp_rerun::S_MDEG], "the time panel on the motion coordinate");
+}
