@@ -238,7 +238,12 @@ pub fn blueprint(record: &RunRecord) -> Blueprint {
         shares.push(1.5);
     }
     Blueprint::new(Horizontal::new([Tabs::new(views).into(), Vertical::new(right).with_row_shares(shares).into()]))
-        .with_time_panel(TimePanel::new().with_timeline(axis.timeline))
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(axis.timeline)
+                .with_play_state(rerun::blueprint::components::PlayState::Paused)
+                .with_fps(POSES_PER_SECOND * axis.units_per_pose(record)),
+        )
 }
 
 /// A recording id unique per written recording (`<scenario>-<ms>-<ns><pid><n>`), so that two runs
@@ -301,6 +306,10 @@ pub struct MotionAxis {
     pub per_unit: f64,
 }
 
+/// Playback speed on the motion-coordinate timeline (a sequence plays one unit per frame at the
+/// blueprint's frame rate, which is set so that this many poses pass per second).
+pub const POSES_PER_SECOND: f64 = 10.0;
+
 /// The motion-coordinate timeline of a turning motion: `s` in millidegrees.
 pub const S_MDEG: &str = "s_mdeg";
 /// The motion-coordinate timeline of a motion that translates: `s` in micrometres.
@@ -322,6 +331,18 @@ impl MotionAxis {
             MotionAxis { timeline: S_MDEG, per_unit: 1000.0 * 180.0 / std::f64::consts::PI }
         } else {
             MotionAxis { timeline: S_UM, per_unit: 1e6 }
+        }
+    }
+
+    /// The mean step between two poses of the first case, in timeline units (at least 1).
+    #[must_use]
+    pub fn units_per_pose(&self, record: &RunRecord) -> f64 {
+        let poses = record.cases.first().map_or(&[][..], |c| &c.poses[..]);
+        match (poses.first(), poses.last()) {
+            (Some(a), Some(b)) if poses.len() >= 2 => {
+                ((self.at(b.s) - self.at(a.s)).abs() as f64 / (poses.len() - 1) as f64).max(1.0)
+            }
+            _ => 1.0,
         }
     }
 

@@ -135,7 +135,7 @@ fn the_recording_carries_its_name_and_properties_and_a_fresh_id() {
         .collect();
     assert_eq!(names, ["door_handle"], "the recording name is sent");
     assert_eq!(texts(&ca, "/__properties/scenario", "name"), ["door_handle"]);
-    assert_eq!(texts(&ca, "/__properties/scenario", "file"), [r.scenario.file.clone()]);
+    assert_eq!(texts(&ca, "/__properties/scenario", "file"), [r.scenario.file.as_str()]);
     assert_eq!(texts(&ca, "/__properties/scenario", "harness_version"), [env!("CARGO_PKG_VERSION")]);
     let id = |c: &[(rerun::StoreKind, String, Chunk)]| {
         let ids: BTreeSet<&String> =
