@@ -29,20 +29,26 @@ fn record() -> RunRecord {
         }],
         environment_contacts: Vec::new(),
     };
+    let check = |pose: Option<usize>, kind: &str, expected: Option<&str>, as_expected: bool| SimCheckRecord {
+        pose,
+        steps: (0..=10).map(|i| step(0.001 * i as f64)).collect(),
+        verdict: Some(VerdictRecord {
+            kind: kind.into(),
+            expected: expected.map(Into::into),
+            as_expected,
+            reason: "synthetic".into(),
+            details: serde_json::json!({}),
+        }),
+    };
     r.cases[0].simulation = Some(SimRecord {
         status: "passed".into(),
         details: serde_json::json!({}),
-        checks: vec![SimCheckRecord {
-            pose: Some(2),
-            steps: (1..=10).map(|i| step(0.001 * i as f64)).collect(),
-            verdict: Some(VerdictRecord {
-                kind: "pass".into(),
-                expected: None,
-                as_expected: true,
-                reason: "synthetic".into(),
-                details: serde_json::json!({}),
-            }),
-        }],
+        checks: vec![
+            check(Some(2), "pass", None, true),
+            check(Some(3), "model_disagrees", Some("model_disagrees"), true),
+            check(Some(4), "fail", None, false),
+            check(None, "pass", None, true),
+        ],
     });
     r
 }
@@ -71,7 +77,7 @@ fn decode(path: &Path) -> (BTreeSet<String>, EtaSeries) {
         let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
         let entity = chunk.entity_path().to_string();
         paths.insert(entity.clone());
-        if entity.starts_with("/eta/") {
+        if entity.starts_with("/eta/") && entity != "/eta/zero" {
             let times: Vec<i64> =
                 chunk.iter_component_indices("pose".into(), scalars).map(|(t, _)| t.as_i64()).collect();
             let values: Vec<f64> =
@@ -84,6 +90,62 @@ fn decode(path: &Path) -> (BTreeSet<String>, EtaSeries) {
         v.sort_by_key(|a| a.0);
     }
     (paths, eta)
+}
+
+/// Every chunk of a recording, with its store kind and recording id.
+fn chunks(path: &Path) -> Vec<(rerun::StoreKind, String, Chunk)> {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut out = Vec::new();
+    for msg in DecoderApp::decode_eager(file).unwrap() {
+        let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else { continue };
+        out.push((store.kind(), store.recording_id().to_string(), Chunk::from_arrow_msg(&arrow).unwrap()));
+    }
+    out
+}
+
+/// The text values of component `component` of the recording's entity `entity`.
+fn texts(chunks: &[(rerun::StoreKind, String, Chunk)], entity: &str, component: &'static str) -> Vec<String> {
+    chunks
+        .iter()
+        .filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string() == entity)
+        .flat_map(|(_, _, c)| {
+            c.iter_component::<rerun::components::Text>(component.into())
+                .flat_map(|v| v.iter().map(|t| t.0.to_string()).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+#[test]
+fn the_recording_carries_its_name_and_properties_and_a_fresh_id() {
+    let r = record();
+    let (a, b) = (tmp("props-a.rrd"), tmp("props-b.rrd"));
+    write_rrd_checked(&a, &r);
+    write_rrd_checked(&b, &r);
+    let ca = chunks(&a);
+    let name = rerun::archetypes::RecordingInfo::descriptor_name().component;
+    let names: Vec<String> = ca
+        .iter()
+        .filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string() == "/__properties")
+        .flat_map(|(_, _, c)| {
+            c.iter_component::<rerun::components::Name>(name)
+                .flat_map(|v| v.iter().map(|t| t.0.to_string()).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(names, ["door_handle"], "the recording name is sent");
+    assert_eq!(texts(&ca, "/__properties/scenario", "name"), ["door_handle"]);
+    assert_eq!(texts(&ca, "/__properties/scenario", "file"), [r.scenario.file.as_str()]);
+    assert_eq!(texts(&ca, "/__properties/scenario", "harness_version"), [env!("CARGO_PKG_VERSION")]);
+    let id = |c: &[(rerun::StoreKind, String, Chunk)]| {
+        let ids: BTreeSet<&String> =
+            c.iter().filter(|(k, _, _)| *k == rerun::StoreKind::Recording).map(|(_, id, _)| id).collect();
+        assert_eq!(ids.len(), 1, "one recording per file");
+        ids.into_iter().next().unwrap().clone()
+    };
+    let (ia, ib) = (id(&ca), id(&chunks(&b)));
+    assert!(ia.starts_with("door_handle-"), "{ia}");
+    assert_ne!(ia, ib, "two writes are two recordings");
 }
 
 #[test]
@@ -113,6 +175,7 @@ fn the_recording_has_the_expected_entities() {
         format!("/world/{c0}/sim/pose_2/object"),
         format!("/world/{c0}/sim/pose_2/applied"),
         format!("/eta/{c0}"),
+        "/eta/zero".to_string(),
         "/verdicts".to_string(),
     ] {
         assert!(paths.contains(&p), "{p} missing from {paths:#?}");
@@ -166,4 +229,160 @@ fn the_wrench_space_recording_has_its_entities() {
     for p in ["/gws/axes", "/gws/surface", "/gws/boundary", "/gws/tasks"] {
         assert!(paths.contains(p), "{p} in {paths:?}");
     }
+}
+
+/// The `pose` and `sim_time` (ns) times of a chunk's rows (`None` where it has not the timeline).
+fn times(c: &Chunk, timeline: &'static str) -> Option<Vec<i64>> {
+    c.timelines().get(&timeline.into()).map(|t| t.times_raw().to_vec())
+}
+
+#[test]
+fn a_pose_check_is_drawn_only_at_its_pose_and_the_checks_follow_each_other_on_sim_time() {
+    let r = record();
+    let path = tmp("checks.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let c0 = grasp_rerun::case_part(&r.cases[0].id);
+    let clear = rerun::Clear::descriptor_is_recursive().component;
+    let mut spans: BTreeMap<String, (i64, i64)> = BTreeMap::new();
+    for k in [2, 3, 4] {
+        let root = format!("/world/{c0}/sim/pose_{k}");
+        let mine: Vec<&Chunk> = all
+            .iter()
+            .filter(|(kind, _, _)| *kind == rerun::StoreKind::Recording)
+            .map(|(_, _, c)| c)
+            .filter(|c| c.entity_path().to_string().starts_with(&root))
+            .collect();
+        assert!(mine.len() >= 3, "shape, object, applied and a clear under {root}");
+        let mut cleared_at = Vec::new();
+        for c in &mine {
+            assert!(!c.is_static(), "{}: nothing of a check is static (it would show at every pose)", c.entity_path());
+            let poses = times(c, "pose").expect("on the pose timeline");
+            if c.components().contains_component(clear) {
+                assert_eq!(c.entity_path().to_string(), root);
+                cleared_at.extend(poses);
+            } else {
+                assert!(poses.iter().all(|&p| p == k), "{} drawn at {poses:?}, not only at pose {k}", c.entity_path());
+                let t = times(c, "sim_time").expect("on sim_time");
+                let e = spans.entry(root.clone()).or_insert((i64::MAX, i64::MIN));
+                e.0 = e.0.min(*t.iter().min().unwrap());
+                e.1 = e.1.max(*t.iter().max().unwrap());
+            }
+        }
+        assert_eq!(cleared_at, [k + 1], "{root}: a recursive Clear at the next pose");
+    }
+    let spans: Vec<(i64, i64)> = spans.into_values().collect();
+    for w in spans.windows(2) {
+        assert!(w[0].1 < w[1].0, "checks overlap on sim_time: {spans:?}");
+    }
+}
+
+#[test]
+fn verdict_levels_follow_results_json() {
+    let r = record();
+    let path = tmp("verdicts.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let text = rerun::TextLog::descriptor_text().component;
+    let level = rerun::TextLog::descriptor_level().component;
+    let mut lines = Vec::new();
+    for (_, _, c) in
+        all.iter().filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path() == &"verdicts".into())
+    {
+        let t: Vec<String> = c.iter_component::<rerun::components::Text>(text).map(|v| v[0].0.to_string()).collect();
+        let l: Vec<String> =
+            c.iter_component::<rerun::components::TextLogLevel>(level).map(|v| v[0].0.to_string()).collect();
+        lines.extend(t.into_iter().zip(l));
+    }
+    let find = |what: &str| lines.iter().filter(|(t, _)| t.contains(what)).cloned().collect::<Vec<_>>();
+    assert!(find("pose_2").is_empty(), "a passing pose check is not listed: {lines:#?}");
+    let documented = find("pose_3");
+    assert_eq!(documented.len(), 1, "{lines:#?}");
+    assert_eq!(documented[0].1, "WARN");
+    assert!(documented[0].0.contains("expected model_disagrees, got model_disagrees"), "{documented:?}");
+    let unexpected = find("pose_4");
+    assert_eq!(unexpected.len(), 1);
+    assert_eq!(unexpected[0].1, "ERROR");
+    assert!(unexpected[0].0.contains("expected pass, got fail"), "{unexpected:?}");
+    let rollout = find("rollout");
+    assert_eq!(rollout.len(), 1);
+    assert_eq!(rollout[0].1, "INFO");
+}
+
+#[test]
+fn the_eta_curves_have_fixed_distinct_colours_names_a_zero_line_and_the_motion_coordinate() {
+    let r = record();
+    let path = tmp("eta.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let colors = rerun::SeriesLines::descriptor_colors().component;
+    let names = rerun::SeriesLines::descriptor_names().component;
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let mut style: BTreeMap<String, (u32, String)> = BTreeMap::new();
+    let mut s_mdeg: BTreeMap<String, Vec<i64>> = BTreeMap::new();
+    for (_, _, c) in all
+        .iter()
+        .filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string().starts_with("/eta/"))
+    {
+        let e = c.entity_path().to_string();
+        if c.is_static() {
+            let col = c.iter_component::<rerun::components::Color>(colors).map(|v| v[0].0 .0).next().unwrap();
+            let name = c.iter_component::<rerun::components::Name>(names).map(|v| v[0].0.to_string()).next().unwrap();
+            style.insert(e, (col, name));
+        } else if c.components().contains_component(scalars) {
+            s_mdeg.entry(e).or_default().extend(times(c, grasp_rerun::S_MDEG).expect("eta on the motion coordinate"));
+        }
+    }
+    assert_eq!(style.len(), 6, "five cases and the zero line: {style:?}");
+    let distinct: BTreeSet<u32> = style.values().map(|v| v.0).collect();
+    assert_eq!(distinct.len(), 6, "one colour each: {style:?}");
+    for c in &r.cases {
+        assert_eq!(style[&format!("/eta/{}", grasp_rerun::case_part(&c.id))].1, c.id, "named by the case id");
+    }
+    assert_eq!(style["/eta/zero"].1, "eta = 0");
+    let c0 = &r.cases[0];
+    let mut got = s_mdeg[&format!("/eta/{}", grasp_rerun::case_part(&c0.id))].clone();
+    got.sort_unstable();
+    let expected: Vec<i64> = c0.poses.iter().map(|p| (p.s.to_degrees() * 1000.0).round() as i64).collect();
+    assert_eq!(got, expected, "door handle: s in millidegrees");
+    assert_eq!(*got.last().unwrap(), 60_000);
+    let mut zero = s_mdeg["/eta/zero"].clone();
+    zero.sort_unstable();
+    assert_eq!(zero, [0, 60_000], "the zero line spans the motion");
+}
+
+#[test]
+fn the_blueprint_has_the_3d_eta_verdict_and_scenario_views_on_the_motion_coordinate() {
+    let r = record();
+    assert!(r.scenario.description.is_some());
+    let path = tmp("blueprint.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let class = "ViewBlueprint:class_identifier".into();
+    let name = "ViewBlueprint:display_name".into();
+    let (mut views, mut timelines) = (Vec::new(), Vec::new());
+    for (_, _, c) in all.iter().filter(|(k, _, _)| *k == rerun::StoreKind::Blueprint) {
+        let classes: Vec<String> =
+            c.iter_component::<rerun::blueprint::components::ViewClass>(class).map(|v| v[0].0.to_string()).collect();
+        let names: Vec<String> =
+            c.iter_component::<rerun::components::Name>(name).map(|v| v[0].0.to_string()).collect();
+        views.extend(classes.into_iter().zip(names));
+        timelines.extend(
+            c.iter_component::<rerun::blueprint::components::TimelineName>("TimePanelBlueprint:timeline".into())
+                .map(|v| v[0].0.to_string()),
+        );
+    }
+    // the SDK logs the views in hash order
+    let of = |k: &str| {
+        let mut v = views.iter().filter(|(c, _)| c == k).map(|(_, n)| n.clone()).collect::<Vec<_>>();
+        v.sort();
+        v
+    };
+    let mut cases: Vec<String> = r.cases.iter().map(|c| c.id.clone()).collect();
+    cases.sort();
+    assert_eq!(of("3D"), cases, "a 3D view per case: {views:?}");
+    assert_eq!(of("TimeSeries"), ["eta (N or N·m) over s (millidegrees)"]);
+    assert_eq!(of("TextLog").len(), 1);
+    assert_eq!(of("TextDocument"), ["scenario door_handle"]);
+    assert_eq!(timelines, [grasp_rerun::S_MDEG], "the time panel on the motion coordinate");
 }
