@@ -28,7 +28,7 @@ pub const MIN_HORIZON_S: f64 = 1e-3;
 /// `[validation] horizon_s` is at most this, s.
 pub const MAX_HORIZON_S: f64 = 10.0;
 
-/// An expression nests at most this deep (parentheses and signs: `-(-(x))` is 3).
+/// An expression nests at most this deep (signs, parentheses and function calls: `-(-(x))` is 3).
 pub const MAX_EXPRESSION_DEPTH: usize = 64;
 
 /// Every length (box `size`, `radius`, cylinder and capsule `length`, a
