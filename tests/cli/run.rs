@@ -146,8 +146,10 @@ fn the_paper_scenarios_run_and_report_every_case() {
 
 #[test]
 fn validate_accepts_every_shipped_scenario() {
-    let o = bin().args(["validate", "scenarios"]).output().unwrap();
+    // --strict: not even a warning about what a shipped scenario means
+    let o = bin().args(["validate", "--strict", "scenarios"]).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(Path::new(&root().join("scenarios/drawer.toml")).is_file());
 }
 
@@ -187,4 +189,54 @@ fn results_are_the_same_whatever_the_number_of_jobs() {
     assert_eq!(one, results("3"));
     let o = bin().args(["--jobs", "0", "validate", DOOR]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// `validate` checked form only: a book floating 5 mm above its table, a
+/// hinge 5 cm off the motion's axis or about another axis, and a reversed
+/// `approach` passed (or were reported as "`at` penetrates").
+#[test]
+fn validate_reports_a_floating_object_an_off_axis_hinge_and_a_reversed_approach() {
+    let check = |name: &str, file: &str, from: &str, to: &str| {
+        let dir = tmp(name);
+        let text = std::fs::read_to_string(root().join(file)).unwrap();
+        assert!(text.contains(from), "{from:?} not in {file}");
+        let path = dir.join("s.toml");
+        std::fs::write(&path, text.replacen(from, to, 1)).unwrap();
+        let plain = bin().arg("validate").arg(&path).output().unwrap();
+        let strict = bin().args(["validate", "--strict"]).arg(&path).output().unwrap();
+        let err = String::from_utf8_lossy(&strict.stderr).to_string();
+        (plain, strict, err)
+    };
+    // warnings: exit 0 without --strict, 2 with it, located at the support
+    for (name, file, from, to, want) in [
+        (
+            "floating",
+            "scenarios/cuboid_pivot.toml",
+            "position = [0.0, 0.0, \"H/2\"]",
+            "position = [0.0, 0.0, \"H/2 + 0.005\"]",
+            "touches the object nowhere",
+        ),
+        ("off-axis", DOOR, "point = [0.0, 0.0, 0.0]", "point = [0.0, 0.05, 0.0]", "passes 0.0500 m from the line"),
+        (
+            "other-axis",
+            DOOR,
+            "axis = [0.0, 0.0, 1.0]",
+            "axis = [1.0, 0.0, 0.0]",
+            "turns about [1.0000, 0.0000, 0.0000] but the motion turns about",
+        ),
+    ] {
+        let (plain, strict, err) = check(name, file, from, to);
+        assert_eq!(plain.status.code(), Some(0), "{name}: {}", String::from_utf8_lossy(&plain.stderr));
+        assert!(String::from_utf8_lossy(&plain.stderr).starts_with("warning: "), "{name}");
+        assert_eq!(strict.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains("s.toml:") && err.contains("support[") && err.contains(want), "{name}: {err}");
+    }
+    // a reversed approach is its own error, not "penetrates"
+    let (plain, _, _) = check("approach", DOOR, "approach = [0.0, -1.0, 0.0]", "approach = [0.0, 1.0, 0.0]");
+    let err = String::from_utf8_lossy(&plain.stderr);
+    assert_eq!(plain.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("points out of the object") && err.contains("reverse it") && !err.contains("penetrates"),
+        "{err}"
+    );
 }

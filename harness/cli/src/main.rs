@@ -92,6 +92,10 @@ enum Command {
         /// Scenario files or directories.
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
+        /// Warnings about what a scenario means (a support that touches nothing, a joint
+        /// off the motion's axis) are errors (exit 2).
+        #[arg(long)]
+        strict: bool,
     },
     /// Regression check: run scenarios headless and compare with the golden baselines.
     Check {
@@ -161,7 +165,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Run { inputs, out, no_sim, no_log, no_plots, dump_problems } => {
             run_cmd::run(&run_cmd::RunOptions { inputs, out, no_sim, no_log, no_plots, dump_problems })
         }
-        Command::Validate { inputs } => run_cmd::validate(&inputs),
+        Command::Validate { inputs, strict } => run_cmd::validate(&inputs, strict),
         Command::Check { inputs, bless, strict, junit, summary } => {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary })
         }

@@ -85,12 +85,21 @@ pub(crate) fn load_all(inputs: &[PathBuf]) -> anyhow::Result<Vec<Scenario>> {
     Ok(scenarios)
 }
 
-/// `harness validate`: loads and checks every file, solves nothing.
-pub fn validate(inputs: &[PathBuf]) -> anyhow::Result<u8> {
+/// `harness validate`: loads and checks every file, solves nothing. What a
+/// scenario means is checked too (`grasp_scene::semantic_warnings`): warnings
+/// on stderr, errors (exit 2) with `--strict`.
+pub fn validate(inputs: &[PathBuf], strict: bool) -> anyhow::Result<u8> {
+    let mut warned = 0;
     for s in load_all(inputs)? {
-        println!("{}: ok ({} cases, {} poses each)", s.path.display(), s.cases.len(), s.poses(0).len());
+        let warnings = grasp_scene::semantic_warnings(&s);
+        for w in &warnings {
+            eprintln!("{}: {w}", if strict { "error" } else { "warning" });
+        }
+        warned += warnings.len();
+        let verdict = if warnings.is_empty() { "ok".to_string() } else { format!("{} warnings", warnings.len()) };
+        println!("{}: {verdict} ({} cases, {} poses each)", s.path.display(), s.cases.len(), s.poses(0).len());
     }
-    Ok(exit::OK)
+    Ok(if strict && warned > 0 { exit::BAD_INPUT } else { exit::OK })
 }
 
 /// True when the motion coordinate is an angle (every segment turns).

@@ -92,6 +92,17 @@ pub(crate) fn finger_contact(
         ));
     }
     if c.dist < -tolerance_m {
+        // a reversed `approach` puts the fingertip inside although `at` is on the surface
+        if let (Some(a), Some(out)) = (approach, outward_normal(&object.shape, &at)) {
+            if a.dot(&out) > 0.0 {
+                return Err(format!(
+                    "finger {name:?}: `approach` {:?} points out of the object at `at` (the surface's outward normal there is \
+                     {:?}); `approach` is the direction the finger moves INTO the object: reverse it",
+                    a.into_inner(),
+                    out
+                ));
+            }
+        }
         return Err(format!(
             "finger {name:?} penetrates the object by {:.6} m (tolerance {tolerance_m} m); put `at` on the surface",
             -c.dist

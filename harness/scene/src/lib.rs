@@ -62,6 +62,7 @@ mod extract;
 mod file;
 pub mod limits;
 mod manipulator;
+mod meaning;
 mod mesh;
 mod model;
 mod motion;
@@ -79,6 +80,7 @@ pub use expr::Num;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
 pub use file::scenario_schema;
 pub use manipulator::{Follow, ManipulatorModel};
+pub use meaning::semantic_warnings;
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
     FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
