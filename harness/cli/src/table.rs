@@ -2,39 +2,7 @@
 //! zero crossings, simulation verdict.
 
 use grasp_pipeline::ScenarioEvaluation;
-use grasp_scene::PoseResult;
-
-/// Which way `eta` crosses zero.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Crossing {
-    /// From `> 0` to `<= 0` (the grasp stops holding the task), or `<= 0` at the start.
-    Down,
-    /// From `<= 0` to `> 0` (it holds again).
-    Up,
-}
-
-/// Every zero crossing of `eta` along the motion, in order, each at the motion
-/// coordinate interpolated between the two poses around it (the same
-/// interpolation as `global.zero_crossing_s`, whose value is the first `Down`).
-/// A motion that starts at `eta <= 0` starts with a `Down` at its first pose;
-/// a pose without `eta` (not optimal) breaks the curve: no crossing over it.
-fn zero_crossings(poses: &[PoseResult]) -> Vec<(f64, Crossing)> {
-    let mut out = Vec::new();
-    if let Some(p) = poses.first().filter(|p| p.solution.eta().is_some_and(|e| e <= 0.0)) {
-        out.push((p.s, Crossing::Down));
-    }
-    for w in poses.windows(2) {
-        if let (Some(a), Some(b)) = (w[0].solution.eta(), w[1].solution.eta()) {
-            let at = || w[0].s + (w[1].s - w[0].s) * a / (a - b);
-            if a > 0.0 && b <= 0.0 {
-                out.push((at(), Crossing::Down));
-            } else if a <= 0.0 && b > 0.0 {
-                out.push((at(), Crossing::Up));
-            }
-        }
-    }
-    out
-}
+use grasp_scene::{zero_crossings, Crossing, PoseResult};
 
 /// The "eta = 0 at" column: every crossing, `down 15.3 deg, up 40.1 deg`, or `-`.
 fn crossings_text(poses: &[PoseResult], unit: &dyn Fn(f64) -> String) -> String {
@@ -43,7 +11,7 @@ fn crossings_text(poses: &[PoseResult], unit: &dyn Fn(f64) -> String) -> String 
         return "-".into();
     }
     c.iter()
-        .map(|(s, d)| format!("{} {}", if *d == Crossing::Down { "down" } else { "up" }, unit(*s)))
+        .map(|c| format!("{} {}", if c.direction == Crossing::Down { "down" } else { "up" }, unit(c.s)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -117,7 +85,7 @@ mod tests {
         // the first crossing is global.zero_crossing_s
         let poses = curve(&[Some(1.0), Some(-1.0), Some(2.0)]);
         let first = grasp_scene::global_result(&poses).zero_crossing_s.unwrap();
-        assert_eq!(zero_crossings(&poses)[0], (first, Crossing::Down));
+        assert_eq!(zero_crossings(&poses)[0], grasp_scene::ZeroCrossing { s: first, direction: Crossing::Down });
         // an infeasible pose breaks the curve: no crossing over it
         assert_eq!(text(&[Some(1.0), None, Some(-1.0), Some(1.0)]), "up 2.50");
     }

@@ -75,7 +75,10 @@ pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};
 pub use compile::{compile_pose, task_in_body, CompileError};
 pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;
-pub use evaluate::{evaluate_case, evaluate_cases, global_result, CaseResult, GlobalResult, PoseResult};
+pub use evaluate::{
+    evaluate_case, evaluate_cases, global_result, zero_crossings, CaseResult, Crossing, GlobalResult, PoseResult,
+    ZeroCrossing,
+};
 pub use expr::Num;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
 pub use file::scenario_schema;
