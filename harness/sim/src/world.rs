@@ -3,8 +3,11 @@
 //!
 //! Physics choices, each for a reason:
 //! - fixed step (`dt`), single thread (no `parallel` feature): deterministic;
-//! - Coulomb friction (one cone per contact point) instead of rapier's default
-//!   "simplified" model that solves one cone per group of four points;
+//! - rapier's simplified friction model (one friction cone and one twist per
+//!   manifold of up to four points): its per-point Coulomb model leaves
+//!   internal tangential components between the points of a sliding patch
+//!   (a box sliding on its four corners got 0.468 m g of friction with
+//!   mu = 0.5), the simplified one gives `mu f_n` exactly (tested below);
 //! - contact recycling off, so that contact points are recomputed every step;
 //! - joint springs are force-based motors (`MotorModel::ForceBased`), so the
 //!   stiffness is N·m/rad (rapier's default model scales it by the inertia);
@@ -17,7 +20,7 @@ use rapier3d_f64::dynamics::{
     FrictionModel, GenericJointBuilder, JointAxesMask, JointAxis, MassProperties, MotorModel, RigidBodyBuilder,
     RigidBodyHandle,
 };
-use rapier3d_f64::geometry::{ColliderBuilder, SharedShape};
+use rapier3d_f64::geometry::{ColliderBuilder, ColliderHandle, SharedShape};
 use rapier3d_f64::pipeline::PhysicsWorld;
 
 use crate::convert::{pose_from_glam, pose_to_glam, rot_to_glam, vec_from_glam, vec_to_glam};
@@ -36,9 +39,23 @@ pub(crate) struct WorldParams {
     pub angular_damping_per_s: f64,
 }
 
+/// One contact point of the object with the environment after a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SimContact {
+    /// The contact point on the object, world, m.
+    pub point_world_m: Vector3<f64>,
+    /// The contact normal, pointing into the object, world.
+    pub normal_into_object: Vector3<f64>,
+    /// The force the environment applied to the object there over the step, world, N.
+    pub force_world_n: Vector3<f64>,
+    /// Rapier's distance between the contact points (negative: penetration), m.
+    pub separation_m: f64,
+}
+
 pub(crate) struct SimWorld {
     world: PhysicsWorld,
     body: RigidBodyHandle,
+    collider: ColliderHandle,
     pub mass: MassModel,
     pub gravity_on: bool,
     time_s: f64,
@@ -97,7 +114,7 @@ impl SimWorld {
         let ip = &mut world.integration_parameters;
         ip.dt = params.dt_s;
         ip.num_solver_iterations = params.solver_iterations;
-        ip.friction_model = FrictionModel::Coulomb;
+        ip.friction_model = FrictionModel::Simplified;
         ip.contact_recycling = false;
 
         let world_from_body = object.world_from_body;
@@ -119,7 +136,7 @@ impl SimWorld {
             .friction_combine_rule(rapier3d_f64::dynamics::CoefficientCombineRule::Average)
             .restitution(0.0)
             .build();
-        let (body, _) = world.insert(body, collider);
+        let (body, object_collider) = world.insert(body, collider);
 
         let mut anchor = None;
         for (i, support) in supports.iter().enumerate() {
@@ -231,7 +248,7 @@ impl SimWorld {
                 }
             }
         }
-        Ok(Self { world, body, mass, gravity_on, time_s: 0.0 })
+        Ok(Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0 })
     }
 
     /// The object's pose.
@@ -272,6 +289,54 @@ impl SimWorld {
         force
     }
 
+    /// The contact points of the object with the environment after the last
+    /// step, each with the force the environment applied to the object over
+    /// that step. The normal force is rapier's total normal impulse of the
+    /// point over the step divided by the step. Rapier's simplified friction
+    /// model solves one friction cone (and one twist) per manifold: its
+    /// friction impulse, stored in world axes for the last substep, times the
+    /// substeps per step, over the step, is the manifold's friction force,
+    /// shared among its points in proportion to their normal forces (exact
+    /// for a sliding patch, where every point's friction is `mu f_n` against
+    /// the common slip).
+    pub fn contacts(&self) -> Vec<SimContact> {
+        let ip = &self.world.integration_parameters;
+        let (dt, substeps) = (ip.dt, ip.num_solver_iterations.max(1) as f64);
+        let mut out = Vec::new();
+        for pair in self.world.contact_pairs_with(self.collider) {
+            let object_is_first = pair.collider1 == self.collider;
+            let Some(object_collider) = self.world.colliders.get(self.collider) else { continue };
+            let object_pose = pose_from_glam(object_collider.position());
+            // Rapier's impulses act on the first collider: its normal impulse along -n (n points
+            // from the first collider to the second), its friction impulse as stored (both
+            // pinned by the tests below).
+            let sign = if object_is_first { -1.0 } else { 1.0 };
+            for manifold in pair.manifolds() {
+                let n = vec_from_glam(manifold.data.normal);
+                if n.norm() < 0.5 {
+                    continue;
+                }
+                let total_normal: f64 = manifold.points.iter().map(|p| p.data.impulse.max(0.0)).sum();
+                let friction = manifold
+                    .points
+                    .first()
+                    .map_or(Vector3::zeros(), |p| vec_from_glam(p.data.warmstart_tangent_world) * substeps / dt);
+                for point in &manifold.points {
+                    let d = &point.data;
+                    let local = if object_is_first { point.local_p1 } else { point.local_p2 };
+                    let share = if total_normal > 0.0 { d.impulse.max(0.0) / total_normal } else { 0.0 };
+                    out.push(SimContact {
+                        point_world_m: (object_pose * Point3::from(vec_from_glam(local))).coords,
+                        normal_into_object: n * sign,
+                        force_world_n: n * (sign * d.impulse / dt) - friction * (sign * share),
+                        separation_m: point.dist,
+                    });
+                }
+            }
+        }
+        out
+    }
+
     pub fn step(&mut self) -> Result<(), SimError> {
         self.world.step();
         self.time_s += self.world.integration_parameters.dt;
@@ -285,5 +350,76 @@ impl SimWorld {
             });
         }
         Ok(())
+    }
+}
+
+/// Rapier's per-contact impulses read back as forces on the object.
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::object::SimShape;
+
+    fn resting_box(push_x_n: f64) -> (SimWorld, Vec<FingerLoad>) {
+        let object = SimObject::new(
+            SimShape::Box { half_extents_m: Vector3::new(0.15, 0.1, 0.05) },
+            1.0,
+            Isometry3::translation(0.0, 0.0, 0.05),
+        );
+        let params = WorldParams {
+            dt_s: 1e-3,
+            gravity_world: Vector3::new(0.0, 0.0, -9.81),
+            solver_iterations: 4,
+            linear_damping_per_s: 0.0,
+            angular_damping_per_s: 0.0,
+        };
+        let ground = Support::ground(Vector3::zeros(), Vector3::z(), 0.5);
+        let world = SimWorld::build(&object, &[ground], &params).unwrap();
+        let push = FingerLoad::new("push", Isometry3::identity(), [push_x_n, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        (world, vec![push])
+    }
+
+    fn settle(world: &mut SimWorld, loads: &[FingerLoad]) -> Vec<SimContact> {
+        for _ in 0..50 {
+            world.apply(loads);
+            world.step().unwrap();
+        }
+        world.contacts()
+    }
+
+    #[test]
+    fn a_resting_box_carries_its_weight_on_its_contacts() {
+        let (mut world, loads) = resting_box(0.0);
+        let contacts = settle(&mut world, &loads);
+        assert!(contacts.len() >= 4, "{contacts:?}");
+        let total: Vector3<f64> = contacts.iter().map(|c| c.force_world_n).sum();
+        assert!((total - Vector3::new(0.0, 0.0, 9.81)).norm() < 5e-3, "{total}");
+        for c in &contacts {
+            assert!((c.normal_into_object - Vector3::z()).norm() < 1e-9, "{c:?}");
+            assert!(c.point_world_m.z.abs() < 1e-3, "{c:?}");
+        }
+    }
+
+    #[test]
+    fn friction_opposes_a_push_that_the_box_resists() {
+        // 2 N < mu m g = 4.9 N: the box sticks and the ground's friction is -2 N along x
+        let (mut world, loads) = resting_box(2.0);
+        let contacts = settle(&mut world, &loads);
+        let total: Vector3<f64> = contacts.iter().map(|c| c.force_world_n).sum();
+        assert!((total - Vector3::new(-2.0, 0.0, 9.81)).norm() < 5e-3, "{total}");
+        // 6 N > 4.9 N: the box slides and kinetic friction is mu f_n against the slip at every point
+        let (mut world, loads) = resting_box(6.0);
+        let contacts = settle(&mut world, &loads);
+        let total: Vector3<f64> = contacts.iter().map(|c| c.force_world_n).sum();
+        assert!((total - Vector3::new(-0.5 * 9.81, 0.0, 9.81)).norm() < 5e-3, "{total}");
+        for c in &contacts {
+            let f = c.force_world_n;
+            assert!(f.y.abs() < 1e-6 * f.z && (f.x + 0.5 * f.z).abs() < 1e-6 * f.z, "{c:?}");
+        }
+        // and the box accelerates at (6 - mu m g) / m
+        let v0 = world.twist().velocity_at(&world.com_world(&world.pose()));
+        settle(&mut world, &loads);
+        let v1 = world.twist().velocity_at(&world.com_world(&world.pose()));
+        let accel = (v1 - v0) / 0.05;
+        assert!((accel.x - (6.0 - 0.5 * 9.81)).abs() < 5e-3, "{accel}");
     }
 }
