@@ -299,6 +299,12 @@ pub(crate) struct ValidationFile {
     pub expect_cases: BTreeMap<String, String>,
     pub rollout: Option<bool>,
     pub acceleration_tolerance: Option<f64>,
+    /// The bracket's delta (SPEC section 10): resistances (1 - delta) eta and (1 + delta) eta; default 0.02, in (0, 0.5].
+    #[serde(default)]
+    pub bracket_delta: Option<f64>,
+    /// Largest error of the bracket's acceleration, as a fraction of eta / I_eff; default 0.015, below bracket_delta.
+    #[serde(default)]
+    pub bracket_tolerance: Option<f64>,
     pub slip_tolerance_m: Option<f64>,
     #[serde(default)]
     pub known: Vec<KnownFile>,

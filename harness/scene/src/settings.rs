@@ -93,6 +93,10 @@ pub struct ValidationSettings {
     pub acceleration_tolerance: f64,
     /// Largest slip or separation of sticking contacts, m (default 1e-3).
     pub slip_tolerance_m: f64,
+    /// The bracket's `delta` (SPEC section 10; default 0.02).
+    pub bracket_delta: f64,
+    /// Largest error of the bracket's acceleration as a fraction of `eta / I_eff` (default 0.015).
+    pub bracket_tolerance: f64,
     /// Documented outcomes of particular poses (override the case's expectation; the first that applies wins).
     pub known: Vec<KnownOutcome>,
 }
@@ -109,6 +113,8 @@ impl ValidationSettings {
             rollout: true,
             acceleration_tolerance: 0.05,
             slip_tolerance_m: 1e-3,
+            bracket_delta: 0.02,
+            bracket_tolerance: 0.015,
             known: Vec::new(),
         };
         let Some(f) = f else { return Ok(s) };
@@ -138,6 +144,8 @@ impl ValidationSettings {
             ("horizon_s", f.horizon_s, &mut s.horizon_s),
             ("acceleration_tolerance", f.acceleration_tolerance, &mut s.acceleration_tolerance),
             ("slip_tolerance_m", f.slip_tolerance_m, &mut s.slip_tolerance_m),
+            ("bracket_delta", f.bracket_delta, &mut s.bracket_delta),
+            ("bracket_tolerance", f.bracket_tolerance, &mut s.bracket_tolerance),
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
@@ -145,6 +153,18 @@ impl ValidationSettings {
                 }
                 *target = v;
             }
+        }
+        if s.bracket_delta > 0.5 {
+            return field_err("validation.bracket_delta", format!("must be in (0, 0.5], got {}", s.bracket_delta));
+        }
+        if s.bracket_tolerance >= s.bracket_delta {
+            return field_err(
+                "validation.bracket_tolerance",
+                format!(
+                    "must be below bracket_delta ({}) so that the two runs of the bracket separate, got {}",
+                    s.bracket_delta, s.bracket_tolerance
+                ),
+            );
         }
         if !(MIN_HORIZON_S..=MAX_HORIZON_S).contains(&s.horizon_s) {
             return field_err(

@@ -30,6 +30,7 @@ use serde::Serialize;
 use crate::measure::{Constraint, PoseMeasurement};
 use crate::rollout::{RolloutEnd, RolloutMeasurement};
 use crate::settings::Tolerances;
+use crate::support::{EnvironmentContact, ExpectedMode};
 use crate::verdict::{Verdict, VerdictKind};
 
 /// A `model_disagrees` explained by friction needs the sticking contacts to
@@ -254,6 +255,263 @@ pub fn judge_pose(
     }
 }
 
+/// One resisted run of the bracket check: the figures and whether its condition holds.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct BracketRun {
+    /// The coefficient `r` of the resisting wrench `-r w` along the task (N·m or N).
+    pub resistance: f64,
+    /// Displacement along the task over the horizon (rad or m).
+    pub displacement: f64,
+    /// Measured acceleration along the task (per s²).
+    pub accel_measured: f64,
+    /// What the metric predicts: `(eta - r) / I_eff`, where the motion is constrained.
+    pub accel_expected: Option<f64>,
+    /// `|measured - expected| / (|eta| / I_eff)`: the error as a fraction of `eta`.
+    pub accel_error: Option<f64>,
+    /// Largest slip of a contact the metric holds (sticking), m.
+    pub max_slip_m: f64,
+    /// Largest separation of a contact the metric holds, m.
+    pub max_separation_m: f64,
+    /// Whether the run does what `eta` says it must.
+    pub holds: bool,
+    /// What it did not do (empty when it holds).
+    pub findings: Vec<String>,
+}
+
+/// The bracket check of SPEC section 10: `-(1 - delta) eta` along the task
+/// must let the object move forward, `-(1 + delta) eta` must not.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct Bracket {
+    /// `delta`.
+    pub delta: f64,
+    /// The run resisted by `(1 - delta) eta`: it must move forward.
+    pub forward: BracketRun,
+    /// The run resisted by `(1 + delta) eta`: it must not move forward.
+    pub backward: BracketRun,
+}
+
+/// `0.5 a T^2`.
+fn displacement_of(accel: f64, horizon_s: f64) -> f64 {
+    0.5 * accel * horizon_s * horizon_s
+}
+
+/// What the contacts of the metric's problem did in a run, against their modes.
+fn contact_findings(m: &PoseMeasurement, contacts: &[EnvironmentContact], tol: &Tolerances) -> Vec<String> {
+    let mut out = Vec::new();
+    if m.max_slip_m > tol.slip_m {
+        out.push(format!("sticking contacts slipped {:.3} mm > {:.3} mm", m.max_slip_m * 1e3, tol.slip_m * 1e3));
+    }
+    if m.max_separation_m > tol.separation_m {
+        out.push(format!(
+            "sticking contacts separated {:.3} mm > {:.3} mm",
+            m.max_separation_m * 1e3,
+            tol.separation_m * 1e3
+        ));
+    }
+    let total_normal: f64 = m.contact_forces.iter().map(|f| f.normal_n.max(0.0)).sum();
+    for (c, (motion, force)) in contacts.iter().zip(m.sticking.iter().zip(&m.contact_forces)) {
+        match c.mode {
+            ExpectedMode::Sliding { slip_world } => {
+                let slip = motion.slip_world_m;
+                let dir = slip_world.try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
+                if slip.norm() > 0.0 && slip.dot(&dir) < 0.9 * slip.norm() {
+                    out.push(format!(
+                        "{} slid along ({:.2}, {:.2}, {:.2}), not the predicted ({:.2}, {:.2}, {:.2})",
+                        c.name,
+                        slip.x / slip.norm(),
+                        slip.y / slip.norm(),
+                        slip.z / slip.norm(),
+                        dir.x,
+                        dir.y,
+                        dir.z
+                    ));
+                }
+                if force.normal_n > 1e-6 && c.friction > 0.0 {
+                    let ratio = force.tangential_n / force.normal_n;
+                    if (ratio - c.friction).abs() > 0.1 * c.friction {
+                        out.push(format!(
+                            "{} slides with |f_t|/f_n = {ratio:.3}, not mu = {:.3} (kinetic friction)",
+                            c.name, c.friction
+                        ));
+                    }
+                }
+            }
+            ExpectedMode::Separating => {
+                if force.normal_n > 0.02 * total_normal + 1e-3 {
+                    out.push(format!(
+                        "{} should come apart but carries {:.3} N of the environment's {:.3} N",
+                        c.name, force.normal_n, total_normal
+                    ));
+                }
+            }
+            ExpectedMode::Sticking => {}
+        }
+    }
+    out
+}
+
+/// The figures of a run of the bracket and its condition. `forward`: it must
+/// move forward (at `(eta - r) / I_eff` where constrained); else it must not.
+fn bracket_run(
+    m: &PoseMeasurement,
+    eta: f64,
+    contacts: &[EnvironmentContact],
+    tol: &Tolerances,
+    forward: bool,
+) -> BracketRun {
+    let unit = m.task_unit;
+    let inertia = m.effective_inertia.filter(|i| *i > 0.0);
+    let accel_expected = inertia.filter(|_| m.constraint.constrains_the_motion()).map(|i| (eta - m.resistance) / i);
+    let scale = inertia.map(|i| eta.abs() / i);
+    let accel_error = accel_expected.zip(scale).map(|(e, s)| (m.accel_measured - e).abs() / s.max(1e-300));
+    let mut findings = Vec::new();
+    // the displacement a fraction bracket_accel of eta/I gives over the horizon
+    let resolution = scale.map_or(0.0, |s| displacement_of(tol.bracket_accel * s, m.horizon_s));
+    // with contacts, rapier's soft contacts settle by up to `motion` under the loads
+    let floor = if m.contact_forces.is_empty() { resolution } else { resolution.max(tol.motion) };
+    if forward {
+        if let (Some(e), Some(err)) = (accel_expected, accel_error) {
+            // constrained: the acceleration at the start decides (a spring or a limit may stop it later)
+            if err > tol.bracket_accel {
+                findings.push(format!(
+                    "acceleration {:.4} vs (eta - r)/I = {e:.4} {unit}/s²: off by {:.2}% of eta/I (> {:.1}%)",
+                    m.accel_measured,
+                    err * 100.0,
+                    tol.bracket_accel * 100.0
+                ));
+            }
+        } else if m.task_displacement <= floor {
+            findings.push(format!(
+                "did not move forward: displacement {:.3e} {unit} (<= {floor:.3e} {unit})",
+                m.task_displacement
+            ));
+        }
+        findings.extend(contact_findings(m, contacts, tol));
+    } else {
+        if let Some(s) = scale.filter(|_| accel_expected.is_some()) {
+            if m.accel_measured > tol.bracket_accel * s {
+                findings.push(format!(
+                    "accelerated forward at {:.4} {unit}/s² (more than {:.4}) against a resistance above eta",
+                    m.accel_measured,
+                    tol.bracket_accel * s
+                ));
+            }
+        }
+        if accel_expected.is_none() && m.task_displacement > floor {
+            findings.push(format!(
+                "moved forward {:.3e} {unit} (more than {floor:.3e} {unit}) against a resistance above eta",
+                m.task_displacement
+            ));
+        }
+    }
+    BracketRun {
+        resistance: m.resistance,
+        displacement: m.task_displacement,
+        accel_measured: m.accel_measured,
+        accel_expected,
+        accel_error,
+        max_slip_m: m.max_slip_m,
+        max_separation_m: m.max_separation_m,
+        holds: findings.is_empty(),
+        findings,
+    }
+}
+
+/// The physical reason a run does not do what `eta` says, when the metric's
+/// model leaves out what decides it; `None`: no such reason (a `fail`).
+fn model_reason(m: &PoseMeasurement) -> Option<String> {
+    if m.constraint == Constraint::SlidingContacts {
+        return Some(format!(
+            "the metric treats the environment contacts as sticking friction cones, but the task motion slides them: \
+             physics gives kinetic friction opposing the motion (environment force along the task: model {}, simulation {:.3} N)",
+            m.model_environment_force_along_task_n.map_or("n/a".to_string(), |f| format!("{f:.3} N")),
+            m.sim_environment_force_along_task_n
+        ));
+    }
+    let total: f64 = m.contact_forces.iter().map(|f| f.normal_n.max(0.0)).sum();
+    if let Some(u) = m.contact_forces.iter().find(|f| !f.modelled && f.normal_n > 0.02 * total + 1e-3) {
+        return Some(format!(
+            "the support carries {:.3} N at {} contact point(s) the metric does not model (of {:.3} N on the object)",
+            u.normal_n, u.points, total
+        ));
+    }
+    if let Some(p) = m.unmodelled_blocking_world_m.first() {
+        return Some(format!(
+            "the task motion drives the object into the support at {} contact point(s) the metric does not model \
+             (first at ({:.3}, {:.3}, {:.3}) m): the motion is blocked there",
+            m.unmodelled_blocking_world_m.len(),
+            p[0],
+            p[1],
+            p[2]
+        ));
+    }
+    None
+}
+
+/// Decides a pose's verdict by the bracket (SPEC section 10) from the runs
+/// resisted by `(1 - delta) eta` and `(1 + delta) eta` (`eta > 0`). Pure.
+#[must_use]
+pub fn judge_bracket(
+    forward: &PoseMeasurement,
+    backward: &PoseMeasurement,
+    eta: f64,
+    contacts: &[EnvironmentContact],
+    expected: Option<VerdictKind>,
+    tolerances: &Tolerances,
+) -> (Verdict, Bracket) {
+    let delta = tolerances.bracket_delta;
+    let f = bracket_run(forward, eta, contacts, tolerances, true);
+    let b = bracket_run(backward, eta, contacts, tolerances, false);
+    let unit = forward.task_unit;
+    let (kind, reason) = if f.holds && b.holds {
+        let accel = match (f.accel_expected, f.accel_error) {
+            (Some(e), Some(err)) => format!(
+                " at {:.4} {unit}/s² (delta eta/I = {e:.4}, error {:.2}% of eta/I)",
+                f.accel_measured,
+                err * 100.0
+            ),
+            _ => String::new(),
+        };
+        (
+            VerdictKind::Pass,
+            format!(
+                "eta = {eta:.4} bracketed: resisted by {:.4} it moved forward {:.3e} {unit}{accel}; resisted by {:.4} it did not ({:.3e} {unit})",
+                f.resistance, f.displacement, b.resistance, b.displacement
+            ),
+        )
+    } else {
+        let findings: Vec<String> = f
+            .findings
+            .iter()
+            .map(|s| format!("resisted by (1 - {delta}) eta: {s}"))
+            .chain(b.findings.iter().map(|s| format!("resisted by (1 + {delta}) eta: {s}")))
+            .collect();
+        match model_reason(forward) {
+            Some(why) => (VerdictKind::ModelDisagrees, format!("eta = {eta:.4}: {}; {why}", findings.join("; "))),
+            None => (VerdictKind::Fail, format!("eta = {eta:.4}: {}", findings.join("; "))),
+        }
+    };
+    (Verdict::new(kind, reason, expected), Bracket { delta, forward: f, backward: b })
+}
+
+/// Decides a pose's verdict for `eta <= 0` from the run with the optimal
+/// loads and nothing resisting: the object must not move forward. Pure.
+#[must_use]
+pub fn judge_at_rest(m: &PoseMeasurement, eta: f64, expected: Option<VerdictKind>, tolerances: &Tolerances) -> Verdict {
+    let (s, unit) = (m.task_displacement, m.task_unit);
+    let (kind, reason) = if s <= tolerances.motion {
+        (VerdictKind::Pass, format!("eta = {eta:.4} <= 0 and the object did not move forward ({s:.3e} {unit})"))
+    } else {
+        let what =
+            format!("eta = {eta:.4} <= 0 but the object moved forward {s:.3e} {unit} (> {:.1e})", tolerances.motion);
+        match model_reason(m) {
+            Some(why) => (VerdictKind::ModelDisagrees, format!("{what}; {why}")),
+            None => (VerdictKind::Fail, what),
+        }
+    };
+    Verdict::new(kind, reason, expected)
+}
+
 /// Decides a rollout's verdict from its measurement, the predicted zero
 /// crossing of `eta` (`None`: none predicted), the tolerance on the stop
 /// (rad or m, the unit of the coordinate), the rollout's longest duration
@@ -296,8 +554,16 @@ mod tests {
     use crate::measure::{ReactionBasis, StickingReport};
     use crate::rollout::RolloutMeasurement;
 
-    const TOL: Tolerances =
-        Tolerances { accel_rel: 0.05, slip_m: 1e-3, separation_m: 1e-3, motion: 1e-4, stop_rad: 0.25, stop_m: 1e-3 };
+    const TOL: Tolerances = Tolerances {
+        accel_rel: 0.05,
+        slip_m: 1e-3,
+        separation_m: 1e-3,
+        motion: 1e-4,
+        stop_rad: 0.25,
+        stop_m: 1e-3,
+        bracket_delta: 0.02,
+        bracket_accel: 0.01,
+    };
 
     /// A hinge turned from rest exactly as `eta = 20` predicts with `I_eff = 1`.
     fn hinge() -> PoseMeasurement {
@@ -320,6 +586,9 @@ mod tests {
             sim_environment_force_along_task_n: 0.0,
             model_environment_force_along_task_n: None,
             reaction: None,
+            resistance: 0.0,
+            contact_forces: Vec::new(),
+            unmodelled_blocking_world_m: Vec::new(),
             trajectory: Vec::new(),
         }
     }
@@ -328,7 +597,12 @@ mod tests {
     fn pivot(slip_m: f64) -> PoseMeasurement {
         PoseMeasurement {
             constraint: Constraint::StickingAxis,
-            sticking: vec![StickingReport { name: "e1".into(), max_slip_m: slip_m, max_separation_m: 0.0 }],
+            sticking: vec![StickingReport {
+                name: "e1".into(),
+                max_slip_m: slip_m,
+                max_separation_m: 0.0,
+                slip_world_m: Vector3::zeros(),
+            }],
             max_slip_m: slip_m,
             reaction: Some(ReactionBasis {
                 mass_kg: 1.0,

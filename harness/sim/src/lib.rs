@@ -5,11 +5,16 @@
 //! and the inertia of its shape), the environment supports as static
 //! colliders and joints (springs as force-based joint motors), and applies
 //! the optimal finger wrenches of the pose's solve at the contact points as
-//! the object moves (the fingers do not collide). From rest, over a short
-//! horizon (default 50 ms at 1 kHz) it measures the displacement along the
-//! task screw, the acceleration along it against `eta / I_eff` where the
-//! supports constrain the motion, and the slip and separation of the
-//! environment contacts the metric treated as sticking. [`rollout`] drives
+//! the object moves (the fingers do not collide). The verdict is the bracket
+//! of SPEC section 10: with a resisting wrench `-(1 - delta) eta` along the
+//! task the object must move forward (at `delta eta / I_eff` where the
+//! supports or the modelled contacts constrain the motion, the contacts in
+//! the modes the metric used), with `-(1 + delta) eta` it must not; for
+//! `eta <= 0` it must not move forward with nothing resisting. The run from
+//! rest with the full `eta` (nothing resisting) is reported as `dynamic`
+//! figures: it adds the inertial force `m a` the quasi-static metric never
+//! had. Every run reports the environment's force per contact of the
+//! problem, read from rapier's contact manifolds. [`rollout`] drives
 //! the object along the task with forces recomputed at the simulated pose
 //! and compares its stop with the predicted zero crossing of `eta`.
 //!
@@ -43,7 +48,7 @@
 //! let task = TaskScrew::force(Vector3::x(), Vector3::zeros()).unwrap();
 //! let report = validate_pose(&PoseCheck::new(ball, vec![push], task, 2.0), &SimSettings::default()).unwrap();
 //! assert_eq!(report.verdict.kind, VerdictKind::Pass);
-//! assert!((report.accel_measured - 2.0).abs() < 1e-9);
+//! assert!((report.dynamic.accel_measured - 2.0).abs() < 1e-9);
 //! ```
 //!
 //! Naming: transforms are named by the frames they map (`world_from_body`),
@@ -66,25 +71,31 @@ mod verdict;
 mod world;
 
 pub use error::SimError;
-pub use judge::{judge_pose, judge_rollout, Disagreement, DynamicReaction, PoseJudgement, SLIP_EVIDENCE};
+pub use judge::{
+    judge_at_rest, judge_bracket, judge_pose, judge_rollout, Bracket, BracketRun, Disagreement, DynamicReaction,
+    PoseJudgement, SLIP_EVIDENCE,
+};
 pub use load::{resultant, FingerLoad};
-pub use measure::{measure_pose, Constraint, PoseMeasurement, ReactionBasis, StickingReport};
+pub use measure::{
+    measure_pose, measure_resisted, Constraint, ContactForce, PoseMeasurement, ReactionBasis, StickingReport,
+    CONTACT_MATCH_M,
+};
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{
     measure_rollout, rollout, zero_crossing, RolloutEnd, RolloutMeasurement, RolloutReport, RolloutSample,
     RolloutSettings, RolloutSpec,
 };
 pub use settings::{SimSettings, Tolerances};
-pub use support::{CombineRule, StickingContact, Support};
+pub use support::{CombineRule, EnvironmentContact, ExpectedMode, Support};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
-pub use validate::{validate_pose, PoseCheck, PoseReport};
+pub use validate::{validate_pose, ContactReport, DynamicReport, PoseCheck, PoseReport};
 pub use verdict::{Verdict, VerdictKind};
 
 /// The types most users need.
 pub mod prelude {
     pub use crate::{
-        rollout, validate_pose, FingerLoad, PoseCheck, RolloutSettings, RolloutSpec, SimObject, SimSettings, SimShape,
-        StickingContact, Support, TaskScrew, VerdictKind,
+        rollout, validate_pose, EnvironmentContact, FingerLoad, PoseCheck, RolloutSettings, RolloutSpec, SimObject,
+        SimSettings, SimShape, Support, TaskScrew, VerdictKind,
     };
 }

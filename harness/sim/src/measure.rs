@@ -23,12 +23,13 @@ use serde::Serialize;
 
 use crate::error::SimError;
 use crate::judge::DynamicReaction;
+use crate::load::FingerLoad;
 use crate::settings::SimSettings;
-use crate::support::{StickingContact, Support};
+use crate::support::{EnvironmentContact, ExpectedMode, Support};
 use crate::trajectory::{sample, sampled, SimStep};
 use crate::twist::{normalise_to_unit_power, SpatialTwist, TaskScrew};
 use crate::validate::PoseCheck;
-use crate::world::{SimWorld, WorldParams};
+use crate::world::{SimContact, SimWorld, WorldParams};
 
 /// What constrains the motion along the task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
@@ -45,6 +46,9 @@ pub enum Constraint {
     /// The task motion moves sticking contacts along the surface: they must
     /// slide, which the metric's cone model does not describe.
     SlidingContacts,
+    /// The contacts the metric treats as sliding slide along the task motion
+    /// (contact modes from the motion, SPEC section 9), any sticking ones stay put.
+    SlidingAsModelled,
     /// Nothing constrains the motion to the task screw (no acceleration check).
     Free,
 }
@@ -54,11 +58,11 @@ impl Constraint {
     /// acceleration along it is predicted (`hinge`, `slide`, `sticking_axis`).
     #[must_use]
     pub fn constrains_the_motion(self) -> bool {
-        matches!(self, Constraint::Hinge | Constraint::Slide | Constraint::StickingAxis)
+        matches!(self, Constraint::Hinge | Constraint::Slide | Constraint::StickingAxis | Constraint::SlidingAsModelled)
     }
 }
 
-/// Slip and separation of one sticking contact over the horizon.
+/// Slip and separation of one environment contact of the metric's problem over the horizon.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct StickingReport {
     /// The contact's name.
@@ -67,7 +71,37 @@ pub struct StickingReport {
     pub max_slip_m: f64,
     /// Largest displacement along the inward normal (out of contact), m.
     pub max_separation_m: f64,
+    /// The tangential displacement at the end of the horizon (world), m.
+    #[schemars(with = "[f64; 3]")]
+    pub slip_world_m: Vector3<f64>,
 }
+
+/// The simulated force at one environment contact of the metric's problem
+/// (the rapier contact points nearest to it), or at the points no contact of
+/// the problem is near (`unmodelled`), averaged over the acceleration window.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct ContactForce {
+    /// The contact's name, or `unmodelled`.
+    pub name: String,
+    /// Whether the metric's problem has this contact.
+    pub modelled: bool,
+    /// Rapier contact points assigned to it at the end of the window.
+    pub points: usize,
+    /// The force the environment applied to the object there (world), N.
+    #[schemars(with = "[f64; 3]")]
+    pub force_world_n: Vector3<f64>,
+    /// Its component along the contact's normal (into the object), N.
+    pub normal_n: f64,
+    /// Its tangential magnitude, N.
+    pub tangential_n: f64,
+}
+
+/// A rapier contact point farther apart than this is speculative, not touching, m.
+const TOUCHING_M: f64 = 1e-4;
+
+/// Rapier contact points within this distance of a contact of the metric's
+/// problem are that contact's, m.
+pub const CONTACT_MATCH_M: f64 = 0.01;
 
 /// What the sticking contacts of a pivot ([`Constraint::StickingAxis`]) must
 /// supply for the object to accelerate from rest at `a` along the constrained
@@ -165,6 +199,13 @@ pub struct PoseMeasurement {
     pub model_environment_force_along_task_n: Option<f64>,
     /// For [`Constraint::StickingAxis`]: the reaction the sticking contacts must supply, per acceleration.
     pub reaction: Option<ReactionBasis>,
+    /// The coefficient `r` of the resisting wrench `-r w` applied along the task (0: none), N·m or N.
+    pub resistance: f64,
+    /// The simulated force per environment contact of the problem, then the unmodelled rest.
+    pub contact_forces: Vec<ContactForce>,
+    /// Points (world) where the simulation's contacts at the start are not the
+    /// problem's and the task motion drives the object into the support.
+    pub unmodelled_blocking_world_m: Vec<[f64; 3]>,
     /// The sampled state, every [`SimSettings::trajectory_every_steps`] (the start and the last step always).
     pub trajectory: Vec<SimStep>,
 }
@@ -173,7 +214,7 @@ pub struct PoseMeasurement {
 pub(crate) fn constraint_of(
     task: &TaskScrew,
     supports: &[Support],
-    sticking: &[StickingContact],
+    sticking: &[EnvironmentContact],
     world_from_body: &Isometry3<f64>,
     motion: Option<SpatialTwist>,
 ) -> (Constraint, Option<SpatialTwist>) {
@@ -185,8 +226,10 @@ pub(crate) fn constraint_of(
         };
         return (kind, twist.and_then(|t| normalise_to_unit_power(task, t)));
     }
+    let holding: Vec<&EnvironmentContact> = sticking.iter().filter(|c| c.holds()).collect();
+    let slides = sticking.iter().any(|c| matches!(c.mode, ExpectedMode::Sliding { .. }));
     let points: Vec<Vector3<f64>> =
-        sticking.iter().map(|c| (world_from_body * Point3::from(c.body_point_m)).coords).collect();
+        holding.iter().map(|c| (world_from_body * Point3::from(c.body_point_m)).coords).collect();
     let motion = motion.and_then(|m| normalise_to_unit_power(task, m)).or_else(|| {
         edge_of(&points)
             .filter(|(_, dir)| task.pitch_m.is_none() && dir.cross(&task.direction).norm() < 1e-9)
@@ -197,11 +240,19 @@ pub(crate) fn constraint_of(
         return (Constraint::Free, None);
     };
     if points.is_empty() {
-        return (Constraint::Free, Some(m));
+        return (if slides { Constraint::SlidingAsModelled } else { Constraint::Free }, Some(m));
     }
     let scale = m.angular.norm() + m.linear.norm();
     let all_fixed = points.iter().all(|p| m.velocity_at(p).norm() <= 1e-9 * scale.max(1e-12) * (1.0 + p.norm()));
     (if all_fixed { Constraint::StickingAxis } else { Constraint::SlidingContacts }, Some(m))
+}
+
+/// The motion reports of the contacts that must hold (sticking, with friction).
+fn holding_reports<'a>(
+    reports: &'a [StickingReport],
+    contacts: &'a [EnvironmentContact],
+) -> impl Iterator<Item = &'a StickingReport> {
+    reports.iter().zip(contacts).filter(|(_, c)| c.holds()).map(|(r, _)| r)
 }
 
 /// The line through the points when there are at least two and they are collinear.
@@ -221,9 +272,15 @@ fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
 }
 
 /// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
-fn applied_power(check: &PoseCheck, gravity_force: &Vector3<f64>, com0: &Vector3<f64>, motion: &SpatialTwist) -> f64 {
+fn applied_power(
+    check: &PoseCheck,
+    loads: &[FingerLoad],
+    gravity_force: &Vector3<f64>,
+    com0: &Vector3<f64>,
+    motion: &SpatialTwist,
+) -> f64 {
     let pose0 = &check.object.world_from_body;
-    let (f, m_origin) = crate::load::resultant(&check.loads, pose0, &Vector3::zeros());
+    let (f, m_origin) = crate::load::resultant(loads, pose0, &Vector3::zeros());
     let mut power =
         f.dot(&motion.linear) + m_origin.dot(&motion.angular) + gravity_force.dot(&motion.velocity_at(com0));
     for support in &check.supports {
@@ -244,6 +301,45 @@ fn applied_power(check: &PoseCheck, gravity_force: &Vector3<f64>, com0: &Vector3
 /// horizon of `settings`. Uses everything in `check` except `eta` and
 /// `expected`. Errors on bad settings or input and on a diverging simulation.
 pub fn measure_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseMeasurement, SimError> {
+    measure_resisted(check, settings, 0.0)
+}
+
+/// The resisting load `-r w` of the unit task wrench `w`, fixed in the body
+/// at its pose `world_from_body0` (the force at the task point, the moment `h l`).
+fn resistance_load(task: &TaskScrew, world_from_body0: &Isometry3<f64>, r: f64) -> FingerLoad {
+    let at_point = Isometry3::from_parts(nalgebra::Translation3::from(task.point_m), UnitQuaternion::identity());
+    let l = task.direction;
+    let (f, m) = match task.pitch_m {
+        None => (Vector3::zeros(), l),
+        Some(h) => (l, l * h),
+    };
+    FingerLoad::new(
+        "resistance",
+        world_from_body0.inverse() * at_point,
+        [-r * f.x, -r * f.y, -r * f.z, -r * m.x, -r * m.y, -r * m.z],
+    )
+}
+
+/// Assigns rapier's contact points to the problem's environment contacts
+/// (nearest within [`CONTACT_MATCH_M`]); the rest are `None`.
+fn assign(contacts: &[SimContact], points_world: &[Vector3<f64>]) -> Vec<Option<usize>> {
+    contacts
+        .iter()
+        .map(|c| {
+            points_world
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i, (p - c.point_world_m).norm()))
+                .filter(|(_, d)| *d <= CONTACT_MATCH_M)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(i, _)| i)
+        })
+        .collect()
+}
+
+/// [`measure_pose`] with the resisting wrench `-r w` along the task added to
+/// the check's loads (the bracket check of SPEC section 10).
+pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Result<PoseMeasurement, SimError> {
     let (n_steps, n_window) = settings.validate()?;
     let params = WorldParams {
         dt_s: settings.dt_s,
@@ -253,33 +349,86 @@ pub fn measure_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseMea
         angular_damping_per_s: 0.0,
     };
     let mut world = SimWorld::build(&check.object, &check.supports, &params)?;
-    let pose0 = check.object.world_from_body;
+    let mut loads = check.loads.clone();
+    if r != 0.0 {
+        loads.push(resistance_load(&check.task, &check.object.world_from_body, r));
+    }
+    // Settle rapier's soft contacts under the loads (velocities zeroed after
+    // every step), so that the run starts from rest with loaded contacts;
+    // joints are exact and need none (each settling step moves a free body by
+    // a dt^2 along its motion).
+    let touches = check.supports.iter().any(|s| matches!(s, Support::Ground { .. } | Support::StaticShape { .. }));
+    for _ in 0..if touches { settings.settle_steps } else { 0 } {
+        world.apply(&loads);
+        world.step()?;
+        world.stop();
+    }
+    let pose0 = world.pose();
+    let n_env = check.environment.len();
+    let mut force_sum = vec![Vector3::zeros(); n_env + 1];
+    let mut force_points = vec![0_usize; n_env + 1];
+    let mut unmodelled_blocking = Vec::new();
     let com0 = world.com_world(&pose0);
-    let (constraint, motion) = constraint_of(&check.task, &check.supports, &check.sticking, &pose0, check.motion);
-    let i_eff = motion.map(|m| world.mass.effective_inertia(&pose0, &m));
+    // the model's geometry decides the motion and its inertia; the settled pose is where the run starts
+    let pose_model = check.object.world_from_body;
+    let (constraint, motion) =
+        constraint_of(&check.task, &check.supports, &check.environment, &pose_model, check.motion);
+    let i_eff = motion.map(|m| world.mass.effective_inertia(&pose_model, &m));
 
     let start_points: Vec<Vector3<f64>> =
-        check.sticking.iter().map(|c| (pose0 * Point3::from(c.body_point_m)).coords).collect();
+        check.environment.iter().map(|c| (pose0 * Point3::from(c.body_point_m)).coords).collect();
     let mut sticking: Vec<StickingReport> = check
-        .sticking
+        .environment
         .iter()
-        .map(|c| StickingReport { name: c.name.clone(), max_slip_m: 0.0, max_separation_m: 0.0 })
+        .map(|c| StickingReport {
+            name: c.name.clone(),
+            max_slip_m: 0.0,
+            max_separation_m: 0.0,
+            slip_world_m: Vector3::zeros(),
+        })
         .collect();
     let (mut s, mut s_rate_window) = (0.0_f64, 0.0);
     let mut finger_impulse = Vector3::zeros();
-    let finger_force0 = crate::load::resultant(&check.loads, &pose0, &com0).0;
+    let finger_force0 = crate::load::resultant(&loads, &pose0, &com0).0;
     let mut v_com_window = Vector3::zeros();
     let every = settings.trajectory_every_steps;
     let mut trajectory = Vec::with_capacity(n_steps.checked_div(every).map_or(0, |n| n + 2));
     if sampled(0, n_steps, every) {
-        trajectory.push(sample(&world, 0.0, &check.loads, &check.sticking, &pose0));
+        trajectory.push(sample(&world, 0.0, &loads, &check.environment, &pose0, &[]));
     }
     for k in 1..=n_steps {
-        let f = world.apply(&check.loads);
+        let f = world.apply(&loads);
         if k <= n_window {
             finger_impulse += f * settings.dt_s;
         }
         world.step()?;
+        let pose_k = world.pose();
+        let points_world: Vec<Vector3<f64>> =
+            check.environment.iter().map(|c| (pose_k * Point3::from(c.body_point_m)).coords).collect();
+        let contacts = world.contacts();
+        let owners = assign(&contacts, &points_world);
+        if k == 1 {
+            if let Some(m) = motion {
+                let scale = m.angular.norm() + m.linear.norm();
+                for (c, owner) in contacts.iter().zip(&owners) {
+                    let u_n = m.velocity_at(&c.point_world_m).dot(&c.normal_into_object);
+                    let touching = c.separation_m <= TOUCHING_M;
+                    if owner.is_none() && touching && u_n < -1e-9 * scale.max(1e-12) {
+                        unmodelled_blocking.push(c.point_world_m.into());
+                    }
+                }
+            }
+        }
+        if k <= n_window {
+            for (c, owner) in contacts.iter().zip(&owners) {
+                force_sum[owner.unwrap_or(n_env)] += c.force_world_n;
+            }
+        }
+        if k == n_window {
+            for owner in &owners {
+                force_points[owner.unwrap_or(n_env)] += 1;
+            }
+        }
         let tw = world.twist();
         let rate = check.task.power(&tw);
         let pose = world.pose();
@@ -288,32 +437,60 @@ pub fn measure_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseMea
             s_rate_window = rate;
             v_com_window = tw.velocity_at(&world.com_world(&pose));
         }
-        for ((c, p0), rep) in check.sticking.iter().zip(&start_points).zip(sticking.iter_mut()) {
+        for ((c, p0), rep) in check.environment.iter().zip(&start_points).zip(sticking.iter_mut()) {
             let d = (pose * Point3::from(c.body_point_m)).coords - p0;
             let n = c.normal_world.normalize();
             let along = d.dot(&n);
-            rep.max_slip_m = rep.max_slip_m.max((d - n * along).norm());
+            rep.slip_world_m = d - n * along;
+            rep.max_slip_m = rep.max_slip_m.max(rep.slip_world_m.norm());
             rep.max_separation_m = rep.max_separation_m.max(along);
         }
         if sampled(k, n_steps, every) {
-            trajectory.push(sample(&world, k as f64 * settings.dt_s, &check.loads, &check.sticking, &pose0));
+            let mut per_contact = vec![Vector3::zeros(); n_env];
+            for (c, owner) in contacts.iter().zip(&owners) {
+                if let Some(i) = owner {
+                    per_contact[*i] += c.force_world_n;
+                }
+            }
+            trajectory.push(sample(&world, k as f64 * settings.dt_s, &loads, &check.environment, &pose0, &per_contact));
         }
     }
     let pose_t = world.pose();
     let t_window = n_window as f64 * settings.dt_s;
+    let contact_forces: Vec<ContactForce> = force_sum
+        .iter()
+        .zip(&force_points)
+        .enumerate()
+        .filter(|(i, (f, n))| *i < n_env || **n > 0 || f.norm() > 0.0)
+        .map(|(i, (f, n))| {
+            let force = f / n_window as f64;
+            let (name, modelled, normal) = match check.environment.get(i) {
+                Some(c) => (c.name.clone(), true, c.normal_world.normalize()),
+                None => ("unmodelled".to_string(), false, force.try_normalize(1e-12).unwrap_or_else(Vector3::z)),
+            };
+            let (normal_n, tangential_n, _) = friction_ratio(&force, &normal);
+            ContactForce { name, modelled, points: *n, force_world_n: force, normal_n, tangential_n }
+        })
+        .collect();
     let gravity_force = if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
     let sim_env_force = world.mass.mass_kg * v_com_window / t_window - finger_impulse / t_window - gravity_force;
     let constrained = constraint.constrains_the_motion();
     let reaction = match (constraint, motion) {
         (Constraint::StickingAxis, Some(m)) => {
-            let normal_world = check.sticking[0].normal_world.normalize();
+            let first = check.environment.iter().find(|c| c.holds()).unwrap_or(&check.environment[0]);
+            let normal_world = first.normal_world.normalize();
             Some(ReactionBasis {
                 mass_kg: world.mass.mass_kg,
                 com_velocity_per_unit: m.velocity_at(&com0),
                 finger_force_world_n: finger_force0,
                 weight_world_n: gravity_force,
                 normal_world,
-                friction: check.sticking.iter().map(|c| c.friction).fold(f64::INFINITY, f64::min),
+                friction: check
+                    .environment
+                    .iter()
+                    .filter(|c| c.holds())
+                    .map(|c| c.friction)
+                    .fold(f64::INFINITY, f64::min),
                 model_friction_ratio: check
                     .model_environment_force_world_n
                     .map(|f| friction_ratio(&f, &normal_world).2),
@@ -334,9 +511,11 @@ pub fn measure_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseMea
         effective_inertia: i_eff,
         applied_generalized_force: motion
             .filter(|_| constrained)
-            .map(|m| applied_power(check, &gravity_force, &com0, &m)),
-        max_slip_m: sticking.iter().map(|r| r.max_slip_m).fold(0.0, f64::max),
-        max_separation_m: sticking.iter().map(|r| r.max_separation_m).fold(0.0, f64::max),
+            .map(|m| applied_power(check, &loads, &gravity_force, &com0, &m)),
+        max_slip_m: holding_reports(&sticking, &check.environment).map(|r| r.max_slip_m).fold(0.0, f64::max),
+        max_separation_m: holding_reports(&sticking, &check.environment)
+            .map(|r| r.max_separation_m)
+            .fold(0.0, f64::max),
         sticking,
         sim_environment_force_world_n: sim_env_force,
         sim_environment_force_along_task_n: sim_env_force.dot(&check.task.direction),
@@ -344,6 +523,9 @@ pub fn measure_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseMea
             .model_environment_force_world_n
             .map(|f| f.dot(&check.task.direction)),
         reaction,
+        resistance: r,
+        contact_forces,
+        unmodelled_blocking_world_m: unmodelled_blocking,
         trajectory,
     })
 }

@@ -290,12 +290,12 @@ where
         }
         world.apply(&loads);
         if steps == 0 && every > 0 {
-            trajectory.push(sample(&world, 0.0, &loads, &[], &pose0));
+            trajectory.push(sample(&world, 0.0, &loads, &[], &pose0, &[]));
         }
         world.step()?;
         steps += 1;
         if every > 0 && steps.is_multiple_of(every) {
-            trajectory.push(sample(&world, steps as f64 * dt, &loads, &[], &pose0));
+            trajectory.push(sample(&world, steps as f64 * dt, &loads, &[], &pose0, &[]));
         }
         let rate = spec.task.power(&world.twist());
         s = spec.s_start + spec.task.displacement(&pose0, &world.pose());
@@ -316,7 +316,7 @@ where
     }
     let t_end = steps as f64 * dt;
     if every > 0 && trajectory.last().is_none_or(|l: &SimStep| l.t_s != t_end) {
-        trajectory.push(sample(&world, t_end, &loads, &[], &pose0));
+        trajectory.push(sample(&world, t_end, &loads, &[], &pose0, &[]));
     }
     Ok(RolloutMeasurement {
         unit: spec.task.coordinate_unit(),

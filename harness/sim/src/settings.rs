@@ -27,6 +27,19 @@ pub struct Tolerances {
     pub stop_rad: f64,
     /// The same for force and screw tasks, m. Default 1e-3.
     pub stop_m: f64,
+    /// The bracket's `delta` (SPEC section 10): the resisting wrenches are
+    /// `(1 - delta) eta` (must move forward) and `(1 + delta) eta` (must not).
+    /// Default 0.02.
+    pub bracket_delta: f64,
+    /// Largest error of the acceleration of the `(1 - delta) eta` run against
+    /// `delta eta / I_eff`, as a fraction of `eta / I_eff` (an error in `eta`
+    /// itself), where the supports or the modelled contacts constrain the
+    /// motion; also the forward drift the `(1 + delta) eta` run may show, as
+    /// the displacement that fraction of `eta / I_eff` gives over the horizon.
+    /// Default 0.015: below `delta`, so the `(1 - delta) eta` run must still
+    /// accelerate forward; what rapier resolves on the shipped scenarios (the
+    /// pivot's worst pose is off by 1.02%).
+    pub bracket_accel: f64,
 }
 
 impl Default for Tolerances {
@@ -38,6 +51,8 @@ impl Default for Tolerances {
             motion: 1e-4,
             stop_rad: 0.5_f64.to_radians(),
             stop_m: 1e-3,
+            bracket_delta: 0.02,
+            bracket_accel: 0.015,
         }
     }
 }
@@ -59,6 +74,10 @@ pub struct SimSettings {
     /// The trajectory of the report is sampled every this many steps (the
     /// start and the last step always); 0: no trajectory. Default 5 (every 5 ms at 1 kHz).
     pub trajectory_every_steps: usize,
+    /// Steps run before a check with ground or static supports, with the
+    /// object's velocity zeroed after each, so that rapier's soft contacts
+    /// carry the loads when the check starts from rest. Default 20.
+    pub settle_steps: usize,
     /// The tolerances.
     pub tolerances: Tolerances,
 }
@@ -72,6 +91,7 @@ impl Default for SimSettings {
             gravity_world: Vector3::new(0.0, 0.0, -9.81),
             solver_iterations: 4,
             trajectory_every_steps: 5,
+            settle_steps: 20,
             tolerances: Tolerances::default(),
         }
     }

@@ -191,10 +191,39 @@ impl Support {
     }
 }
 
-/// An environment contact the metric treated as sticking (a friction cone):
-/// a point fixed in the object whose world motion is tracked.
+/// The mode in which the metric treated an environment contact (SPEC section 9).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum ExpectedMode {
+    /// A friction cone: the contact must hold (no slip, no separation).
+    #[default]
+    Sticking,
+    /// On its cone's boundary against the slip: the contact must slide this way.
+    Sliding {
+        /// The direction the contact point slips in (world, tangent to the support).
+        slip_world: Vector3<f64>,
+    },
+    /// Dropped: the contact must come apart (carry no force).
+    Separating,
+}
+
+impl ExpectedMode {
+    /// `sticking`, `sliding` or `separating`.
+    #[must_use]
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ExpectedMode::Sticking => "sticking",
+            ExpectedMode::Sliding { .. } => "sliding",
+            ExpectedMode::Separating => "separating",
+        }
+    }
+}
+
+/// An environment contact of the metric's problem: a point fixed in the
+/// object whose world motion and simulated force are tracked, checked
+/// against the mode the metric used.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct StickingContact {
+pub struct EnvironmentContact {
     /// Name (as in the problem).
     pub name: String,
     /// The contact point in `{b}`, m.
@@ -203,4 +232,35 @@ pub struct StickingContact {
     pub normal_world: Vector3<f64>,
     /// The friction coefficient the metric used for it (its cone `|f_t| <= mu f_n`).
     pub friction: f64,
+    /// The mode the metric used.
+    pub mode: ExpectedMode,
+    /// The metric's force at the contact (world, N), when known.
+    pub model_force_world_n: Option<Vector3<f64>>,
+}
+
+impl EnvironmentContact {
+    /// Whether the metric holds this contact in place: sticking, with friction
+    /// (a frictionless contact slides freely, a sliding or separating one moves).
+    #[must_use]
+    pub fn holds(&self) -> bool {
+        self.mode == ExpectedMode::Sticking && self.friction > 0.0
+    }
+
+    /// A sticking contact with no model force.
+    #[must_use]
+    pub fn sticking(
+        name: impl Into<String>,
+        body_point_m: Vector3<f64>,
+        normal_world: Vector3<f64>,
+        friction: f64,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            body_point_m,
+            normal_world,
+            friction,
+            mode: ExpectedMode::Sticking,
+            model_force_world_n: None,
+        }
+    }
 }

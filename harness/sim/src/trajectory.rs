@@ -2,11 +2,11 @@
 //! loads and the sticking environment contacts, every few steps (no
 //! wall-clock values: two runs give the same samples).
 
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use serde::Serialize;
 
 use crate::load::FingerLoad;
-use crate::support::StickingContact;
+use crate::support::EnvironmentContact;
 use crate::world::SimWorld;
 
 /// One applied load at a sample (world).
@@ -31,6 +31,9 @@ pub struct ContactPoint {
     pub point_world_m: [f64; 3],
     /// Its normal into the object, world (the normal at the start pose, turned with the object).
     pub normal_world: [f64; 3],
+    /// The force the environment applied there over the step (rapier's
+    /// contact points near it), world, N; zero at the start (nothing solved yet).
+    pub force_world_n: [f64; 3],
 }
 
 /// The simulated state at one step.
@@ -44,8 +47,7 @@ pub struct SimStep {
     pub twist_world: [f64; 6],
     /// The finger loads at this pose (what is applied over the next step).
     pub applied: Vec<AppliedLoad>,
-    /// The sticking environment contacts (their body points; the simulation's
-    /// contact forces are not resolved per contact).
+    /// The environment contacts of the metric's problem: their body points and simulated forces.
     pub environment: Vec<ContactPoint>,
 }
 
@@ -59,8 +61,9 @@ pub(crate) fn sample(
     world: &SimWorld,
     t_s: f64,
     loads: &[FingerLoad],
-    sticking: &[StickingContact],
+    sticking: &[EnvironmentContact],
     world_from_body0: &Isometry3<f64>,
+    forces_world_n: &[Vector3<f64>],
 ) -> SimStep {
     let pose = world.pose();
     let tw = world.twist();
@@ -84,10 +87,12 @@ pub(crate) fn sample(
             .collect(),
         environment: sticking
             .iter()
-            .map(|c| ContactPoint {
+            .enumerate()
+            .map(|(i, c)| ContactPoint {
                 name: c.name.clone(),
                 point_world_m: (pose * Point3::from(c.body_point_m)).coords.into(),
                 normal_world: (turn * c.normal_world.normalize()).into(),
+                force_world_n: forces_world_n.get(i).copied().unwrap_or_else(Vector3::zeros).into(),
             })
             .collect(),
     }

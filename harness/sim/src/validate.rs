@@ -13,12 +13,12 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::SimError;
-use crate::judge::{judge_pose, Disagreement, DynamicReaction};
+use crate::judge::{judge_at_rest, judge_bracket, judge_pose, Bracket, Disagreement, DynamicReaction};
 use crate::load::FingerLoad;
-use crate::measure::{measure_pose, Constraint, StickingReport};
+use crate::measure::{measure_pose, measure_resisted, Constraint, PoseMeasurement, StickingReport};
 use crate::object::SimObject;
 use crate::settings::{SimSettings, Tolerances};
-use crate::support::{StickingContact, Support};
+use crate::support::{EnvironmentContact, Support};
 use crate::trajectory::SimStep;
 use crate::twist::{SpatialTwist, TaskScrew};
 use crate::verdict::{Verdict, VerdictKind};
@@ -30,8 +30,9 @@ pub struct PoseCheck {
     pub object: SimObject,
     /// The environment supports.
     pub supports: Vec<Support>,
-    /// The environment contacts the metric treated as sticking cones (tracked for slip and separation).
-    pub sticking: Vec<StickingContact>,
+    /// The environment contacts of the metric's problem (tracked for slip,
+    /// separation and their simulated force, checked against their mode).
+    pub environment: Vec<EnvironmentContact>,
     /// The optimal finger wrenches of the pose's solve.
     pub loads: Vec<FingerLoad>,
     /// The task screw (world).
@@ -55,7 +56,7 @@ impl PoseCheck {
         Self {
             object,
             supports: Vec::new(),
-            sticking: Vec::new(),
+            environment: Vec::new(),
             loads,
             task,
             eta,
@@ -74,8 +75,8 @@ impl PoseCheck {
 
     /// With a sticking environment contact.
     #[must_use]
-    pub fn with_sticking(mut self, contact: StickingContact) -> Self {
-        self.sticking.push(contact);
+    pub fn with_environment(mut self, contact: EnvironmentContact) -> Self {
+        self.environment.push(contact);
         self
     }
 
@@ -87,10 +88,78 @@ impl PoseCheck {
     }
 }
 
+/// The run from rest with the optimal loads and nothing resisting (the full
+/// `eta` drives the object): figures for the user, not the verdict. It adds
+/// the inertial forces `m a` the quasi-static metric never had, so its
+/// failures are no evidence against `eta` (SPEC section 10).
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct DynamicReport {
+    /// What the rules of a run from rest would say (SPEC section 6): information only.
+    pub assessment: VerdictKind,
+    /// Why.
+    pub assessment_reason: String,
+    /// Displacement along the task at the end of the horizon.
+    pub task_displacement: f64,
+    /// Displacement twist over the horizon: rotation vector (world), rad.
+    #[schemars(with = "[f64; 3]")]
+    pub rotation_rad: Vector3<f64>,
+    /// Displacement twist over the horizon: translation of the centre of mass (world), m.
+    #[schemars(with = "[f64; 3]")]
+    pub com_translation_m: Vector3<f64>,
+    /// Measured acceleration along the task (rate at the window / window).
+    pub accel_measured: f64,
+    /// `eta / I_eff` where the supports constrain the motion.
+    pub accel_predicted: Option<f64>,
+    /// `|measured - predicted| / |predicted|`.
+    pub accel_rel_error: Option<f64>,
+    /// The power of the applied loads (fingers, weight, joint springs) on the
+    /// unit constrained motion at the start: the generalized force, which the
+    /// metric's balance says is `eta` (N·m or N). A frame or sign error in the
+    /// loads shows here before any simulation.
+    pub applied_generalized_force: Option<f64>,
+    /// The environment contacts' slip and separation.
+    pub sticking: Vec<StickingReport>,
+    /// Largest slip of a contact the metric holds, m.
+    pub max_slip_m: f64,
+    /// Largest separation of a contact the metric holds, m.
+    pub max_separation_m: f64,
+    /// Environment force over the window (momentum balance), world, N.
+    #[schemars(with = "[f64; 3]")]
+    pub sim_environment_force_world_n: Vector3<f64>,
+    /// Where sticking contacts hold a constrained motion: the reaction they
+    /// must supply to follow it at `eta / I_eff` (the friction ratio needed).
+    pub dynamic_reaction: Option<DynamicReaction>,
+    /// Present when the run disagrees with the quasi-static model, and for sliding contacts.
+    pub disagreement: Option<Disagreement>,
+}
+
+/// One environment contact of the pose: its mode in the metric, the metric's
+/// force and the simulation's (rapier's contact points near it, over the
+/// acceleration window of the verdict's run).
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct ContactReport {
+    /// The contact's name, or `unmodelled` for the simulation's contacts no contact of the problem is near.
+    pub name: String,
+    /// The mode the metric used (`sticking`, `sliding`, `separating`); `unmodelled` for the rest.
+    pub mode: &'static str,
+    /// The metric's force (world), N.
+    #[schemars(with = "Option<[f64; 3]>")]
+    pub model_force_world_n: Option<Vector3<f64>>,
+    /// The simulation's force (world), N.
+    #[schemars(with = "[f64; 3]")]
+    pub sim_force_world_n: Vector3<f64>,
+    /// Its normal component (into the object), N.
+    pub sim_normal_n: f64,
+    /// Its tangential magnitude, N.
+    pub sim_tangential_n: f64,
+    /// Rapier contact points it stands for.
+    pub sim_points: usize,
+}
+
 /// The report of one pose.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct PoseReport {
-    /// The verdict.
+    /// The verdict: the bracket's for `eta > 0`, the run at rest's otherwise (SPEC section 10).
     pub verdict: Verdict,
     /// The pose's `eta`.
     pub eta: f64,
@@ -104,85 +173,110 @@ pub struct PoseReport {
     pub horizon_s: f64,
     /// Acceleration window, s.
     pub accel_window_s: f64,
-    /// The tolerances applied.
+    /// The tolerances applied (the bracket's `delta` among them).
     pub tolerances: Tolerances,
-    /// Displacement along the task at the end of the horizon.
-    pub task_displacement: f64,
-    /// Displacement twist over the horizon: rotation vector (world), rad.
-    #[schemars(with = "[f64; 3]")]
-    pub rotation_rad: Vector3<f64>,
-    /// Displacement twist over the horizon: translation of the centre of mass (world), m.
-    #[schemars(with = "[f64; 3]")]
-    pub com_translation_m: Vector3<f64>,
-    /// Measured acceleration along the task (rate at the window / window).
-    pub accel_measured: f64,
-    /// `eta / I_eff` where the supports constrain the motion.
-    pub accel_predicted: Option<f64>,
     /// `I_eff` of the constrained (or the model's) motion, kg·m² or kg.
     pub effective_inertia: Option<f64>,
-    /// `|measured - predicted| / |predicted|`.
-    pub accel_rel_error: Option<f64>,
-    /// The power of the applied loads (fingers, weight, joint springs) on the
-    /// unit constrained motion at the start: the generalized force, which the
-    /// metric's balance says is `eta` (N·m or N). A frame or sign error in the
-    /// loads shows here before any simulation.
-    pub applied_generalized_force: Option<f64>,
-    /// The sticking contacts.
-    pub sticking: Vec<StickingReport>,
-    /// Largest slip of any sticking contact, m.
-    pub max_slip_m: f64,
-    /// Largest separation of any sticking contact, m.
-    pub max_separation_m: f64,
-    /// Environment force over the window (momentum balance), world, N.
-    #[schemars(with = "[f64; 3]")]
-    pub sim_environment_force_world_n: Vector3<f64>,
-    /// Where sticking contacts hold a constrained motion: the reaction they must supply.
-    pub dynamic_reaction: Option<DynamicReaction>,
-    /// Present for `model_disagrees`, and for sliding contacts whatever the verdict.
-    pub disagreement: Option<Disagreement>,
-    /// The sampled state, every [`SimSettings::trajectory_every_steps`] (the start and the last step always).
+    /// For `eta > 0`: the two resisted runs.
+    pub bracket: Option<Bracket>,
+    /// The run from rest with the full `eta` (information).
+    pub dynamic: DynamicReport,
+    /// Per environment contact: mode, the metric's and the simulation's force.
+    pub environment: Vec<ContactReport>,
+    /// Where the task motion drives the object into a support at contacts the metric does not model (world, m).
+    pub unmodelled_blocking_world_m: Vec<[f64; 3]>,
+    /// The sampled state of the verdict's run (the forward bracket run for
+    /// `eta > 0`), every [`SimSettings::trajectory_every_steps`].
     #[serde(skip)]
     pub trajectory: Vec<SimStep>,
-    /// Wall time of the simulation, µs.
+    /// Wall time of the simulations, µs.
     pub wall_us: f64,
 }
 
-/// Runs one pose's check: [`measure_pose`], then [`judge_pose`] with the
-/// check's `eta` and expectation and the tolerances of `settings`. Errors
-/// only on bad input or a diverging simulation; a failed check is a verdict.
+fn contact_reports(m: &PoseMeasurement, contacts: &[EnvironmentContact]) -> Vec<ContactReport> {
+    m.contact_forces
+        .iter()
+        .map(|f| {
+            let c = contacts.iter().find(|c| f.modelled && c.name == f.name);
+            ContactReport {
+                name: f.name.clone(),
+                mode: c.map_or("unmodelled", |c| c.mode.as_str()),
+                model_force_world_n: c.and_then(|c| c.model_force_world_n),
+                sim_force_world_n: f.force_world_n,
+                sim_normal_n: f.normal_n,
+                sim_tangential_n: f.tangential_n,
+                sim_points: f.points,
+            }
+        })
+        .collect()
+}
+
+/// Runs one pose's check (SPEC section 10): the run from rest with the full
+/// `eta` ([`DynamicReport`], information), and for `eta > 0` the bracket:
+/// the runs resisted by `(1 - delta) eta` and `(1 + delta) eta`
+/// ([`judge_bracket`]); for `eta <= 0` the verdict is the run at rest's
+/// ([`judge_at_rest`]). Errors only on bad input or a diverging simulation; a
+/// failed check is a verdict.
 pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseReport, SimError> {
     let started = Instant::now();
     settings.validate()?;
     if !check.eta.is_finite() {
         return Err(SimError::Invalid { field: "eta".into(), message: format!("must be finite, got {}", check.eta) });
     }
-    let m = measure_pose(check, settings)?;
     let tolerances = settings.tolerances;
-    let judgement = judge_pose(&m, check.eta, check.expected, &tolerances);
-    Ok(PoseReport {
-        verdict: judgement.verdict,
-        eta: check.eta,
-        constraint: m.constraint,
-        task_unit: m.task_unit,
-        dt_s: m.dt_s,
-        horizon_s: m.horizon_s,
-        accel_window_s: m.accel_window_s,
-        tolerances,
-        task_displacement: m.task_displacement,
-        rotation_rad: m.rotation_rad,
-        com_translation_m: m.com_translation_m,
-        accel_measured: m.accel_measured,
+    let delta = tolerances.bracket_delta;
+    if !(delta.is_finite() && delta > 0.0 && delta < 1.0) {
+        return Err(SimError::Invalid {
+            field: "tolerances.bracket_delta".into(),
+            message: format!("must lie in (0, 1), got {delta}"),
+        });
+    }
+    let eta = check.eta;
+    let mut rest = measure_pose(check, settings)?;
+    let judgement = judge_pose(&rest, eta, None, &tolerances);
+    let (verdict, bracket, mut decisive) = if eta > 0.0 {
+        let forward = measure_resisted(check, settings, (1.0 - delta) * eta)?;
+        let backward = measure_resisted(check, settings, (1.0 + delta) * eta)?;
+        let (verdict, bracket) =
+            judge_bracket(&forward, &backward, eta, &check.environment, check.expected, &tolerances);
+        (verdict, Some(bracket), forward)
+    } else {
+        let verdict = judge_at_rest(&rest, eta, check.expected, &tolerances);
+        let decisive = PoseMeasurement { trajectory: std::mem::take(&mut rest.trajectory), ..rest.clone() };
+        (verdict, None, decisive)
+    };
+    let dynamic = DynamicReport {
+        assessment: judgement.verdict.kind,
+        assessment_reason: judgement.verdict.reason,
+        task_displacement: rest.task_displacement,
+        rotation_rad: rest.rotation_rad,
+        com_translation_m: rest.com_translation_m,
+        accel_measured: rest.accel_measured,
         accel_predicted: judgement.accel_predicted,
-        effective_inertia: m.effective_inertia,
         accel_rel_error: judgement.accel_rel_error,
-        applied_generalized_force: m.applied_generalized_force,
-        sticking: m.sticking,
-        max_slip_m: m.max_slip_m,
-        max_separation_m: m.max_separation_m,
-        sim_environment_force_world_n: m.sim_environment_force_world_n,
+        applied_generalized_force: rest.applied_generalized_force,
+        sticking: rest.sticking,
+        max_slip_m: rest.max_slip_m,
+        max_separation_m: rest.max_separation_m,
+        sim_environment_force_world_n: rest.sim_environment_force_world_n,
         dynamic_reaction: judgement.dynamic_reaction,
         disagreement: judgement.disagreement,
-        trajectory: m.trajectory,
+    };
+    Ok(PoseReport {
+        verdict,
+        eta,
+        constraint: decisive.constraint,
+        task_unit: decisive.task_unit,
+        dt_s: decisive.dt_s,
+        horizon_s: decisive.horizon_s,
+        accel_window_s: decisive.accel_window_s,
+        tolerances,
+        effective_inertia: decisive.effective_inertia,
+        bracket,
+        dynamic,
+        environment: contact_reports(&decisive, &check.environment),
+        unmodelled_blocking_world_m: std::mem::take(&mut decisive.unmodelled_blocking_world_m),
+        trajectory: std::mem::take(&mut decisive.trajectory),
         wall_us: started.elapsed().as_secs_f64() * 1e6,
     })
 }

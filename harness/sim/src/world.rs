@@ -9,6 +9,8 @@
 //!   (a box sliding on its four corners got 0.468 m g of friction with
 //!   mu = 0.5), the simplified one gives `mu f_n` exactly (tested below);
 //! - contact recycling off, so that contact points are recomputed every step;
+//! - stiffer contacts with static supports (`STATIC_CONTACT_HZ`) than rapier's
+//!   default, and a 2 mm contact prediction distance (`PREDICTION_M`);
 //! - joint springs are force-based motors (`MotorModel::ForceBased`), so the
 //!   stiffness is N·m/rad (rapier's default model scales it by the inertia);
 //! - user forces persist in rapier until reset: they are reset and re-added
@@ -38,6 +40,22 @@ pub(crate) struct WorldParams {
     pub linear_damping_per_s: f64,
     pub angular_damping_per_s: f64,
 }
+
+/// Natural frequency of the contacts with static supports, Hz. Rapier's
+/// default (60 Hz, damping ratio 10) is overdamped: a loaded contact creeps
+/// for about 0.1 s, which drifts a 50 ms check by about 1e-4 rad; 200 Hz at
+/// critical damping settles within a few steps (the bracket check resolves
+/// 1% of `eta` on the pivot with it).
+const STATIC_CONTACT_HZ: f64 = 200.0;
+/// Rapier's contact prediction distance, m (its default is 2 cm). The
+/// simplified friction model applies a manifold's friction at the middle of
+/// its points, speculative ones included: with 2 cm, the end face of the
+/// pivoted cuboid near 80 degrees (1-2 cm above the ground) moved the edge's
+/// friction off the edge and its moment took 1-2.6% of `eta` off the pivot's
+/// acceleration.
+const PREDICTION_M: f64 = 0.002;
+/// Damping ratio of the contacts with static supports.
+const STATIC_CONTACT_DAMPING_RATIO: f64 = 1.0;
 
 /// One contact point of the object with the environment after a step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -115,6 +133,9 @@ impl SimWorld {
         ip.dt = params.dt_s;
         ip.num_solver_iterations = params.solver_iterations;
         ip.friction_model = FrictionModel::Simplified;
+        ip.normalized_prediction_distance = PREDICTION_M;
+        ip.static_contact_softness =
+            rapier3d_f64::dynamics::SpringCoefficients::new(STATIC_CONTACT_HZ, STATIC_CONTACT_DAMPING_RATIO);
         ip.contact_recycling = false;
 
         let world_from_body = object.world_from_body;
@@ -249,6 +270,13 @@ impl SimWorld {
             }
         }
         Ok(Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0 })
+    }
+
+    /// Sets the object's velocity to zero.
+    pub fn stop(&mut self) {
+        let rb = &mut self.world.bodies[self.body];
+        rb.set_linvel(rapier3d_f64::math::Vector::ZERO, true);
+        rb.set_angvel(rapier3d_f64::math::Vector::ZERO, true);
     }
 
     /// The object's pose.

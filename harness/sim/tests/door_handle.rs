@@ -36,12 +36,15 @@ fn positive_eta_turns_the_handle_about_minus_z_at_eta_over_i_hinge() {
             assert!((r.effective_inertia.unwrap() - i_hinge()).abs() < 1e-12);
             assert_eq!(r.verdict.kind, VerdictKind::Pass, "x_c {x_c} theta {deg}: {}", r.verdict.reason);
             // turned about -z: the rotation vector points along -z
-            assert!(r.rotation_rad.z < 0.0 && r.rotation_rad.xy().norm() < 1e-9 * r.rotation_rad.z.abs().max(1.0));
-            let err = (r.accel_measured - eta / i_hinge()).abs() / (eta / i_hinge());
+            assert!(
+                r.dynamic.rotation_rad.z < 0.0
+                    && r.dynamic.rotation_rad.xy().norm() < 1e-9 * r.dynamic.rotation_rad.z.abs().max(1.0)
+            );
+            let err = (r.dynamic.accel_measured - eta / i_hinge()).abs() / (eta / i_hinge());
             assert!(
                 err < 2e-3, // far inside the 5% tolerance: the force-based motor is the spring exactly
                 "x_c {x_c} theta {deg}: accel {} vs {}",
-                r.accel_measured,
+                r.dynamic.accel_measured,
                 eta / i_hinge()
             );
             checked += 1;
@@ -58,7 +61,7 @@ fn negative_eta_does_not_turn_the_handle_in_the_task_direction() {
         assert!(eta < 0.0);
         let r = validate_pose(&check, &SimSettings::default()).unwrap();
         assert_eq!(r.verdict.kind, VerdictKind::Pass, "{}", r.verdict.reason);
-        assert!(r.task_displacement < 0.0, "the spring wins: it turns back");
+        assert!(r.dynamic.task_displacement < 0.0, "the spring wins: it turns back");
     }
 }
 
@@ -79,7 +82,7 @@ fn wrong_frame_or_sign_fails_the_check() {
     wrong_spring.supports = vec![Support::hinge(Vector3::zeros(), -Vector3::z(), 0.2, -K_T, 0.0)];
     let r = validate_pose(&wrong_spring, &SimSettings::default()).unwrap();
     assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
-    assert!(r.accel_rel_error.unwrap() > 0.05);
+    assert!(r.dynamic.accel_rel_error.unwrap() > 0.05);
 }
 
 #[test]

@@ -30,7 +30,7 @@ fn accel_about(axis: Vector3<f64>, object: SimObject) -> (f64, f64) {
     let check = PoseCheck::new(object, loads, TaskScrew::moment(axis, Vector3::zeros()).unwrap(), eta)
         .with_support(Support::hinge(Vector3::zeros(), axis, 0.0, 0.0, 0.0));
     let r = validate_pose(&check, &SimSettings::default()).unwrap();
-    (r.accel_measured, r.accel_predicted.unwrap())
+    (r.dynamic.accel_measured, r.dynamic.accel_predicted.unwrap())
 }
 
 #[test]

@@ -3,11 +3,12 @@
 //! the supports leave the rotation about the edge, so
 //! `alpha'' = eta / I_edge`, `I_edge = m (L^2 + H^2) / 3`.
 //!
-//! Where the quasi-static optimum puts the edge forces on the boundary of
-//! their cone, accelerating at `eta / I_edge` from rest adds the inertial
-//! force `m a_com` and may push them out: the edge then slips. That is a
-//! disagreement between the quasi-static model and the dynamics, reported as
-//! `model_disagrees` with the friction ratio the motion would need.
+//! The verdict is the bracket (SPEC section 10): resisted by `0.98 eta` the
+//! cuboid turns at `0.02 eta / I_edge`, resisted by `1.02 eta` it does not
+//! turn forward. Where the quasi-static optimum puts the edge forces on the
+//! boundary of their cone, accelerating at the full `eta / I_edge` from rest
+//! adds the inertial force `m a_com` and may push them out: the edge then
+//! slips. That is reported under `dynamic` (information, not the verdict).
 
 mod common;
 
@@ -24,25 +25,36 @@ fn lift_turns_the_cuboid_about_its_edge_at_eta_over_i_edge_without_slip() {
             let r = validate_pose(&check, &settings).unwrap();
             assert_eq!(r.constraint, Constraint::StickingAxis);
             assert!((r.effective_inertia.unwrap() - i_edge()).abs() < 1e-9);
-            let dynamic = r.dynamic_reaction.as_ref().unwrap();
+            let dynamic = r.dynamic.dynamic_reaction.as_ref().unwrap();
             println!(
                 "x_E {x_e:.2} alpha {deg:2}: eta {eta:+.4} accel {:.3} vs {:.3} slip {:.3} mm needs mu {:.3} -> {}",
-                r.accel_measured,
+                r.dynamic.accel_measured,
                 eta / i_edge(),
-                r.max_slip_m * 1e3,
+                r.dynamic.max_slip_m * 1e3,
                 dynamic.friction_ratio,
                 r.verdict.kind.as_str()
             );
-            assert_ne!(r.verdict.kind, VerdictKind::Fail, "x_E {x_e} alpha {deg}: {}", r.verdict.reason);
+            // the bracket confirms eta at every pose
+            assert_eq!(r.verdict.kind, VerdictKind::Pass, "x_E {x_e} alpha {deg}: {}", r.verdict.reason);
+            if eta > 0.0 {
+                let b = r.bracket.as_ref().unwrap();
+                assert!(b.forward.accel_error.unwrap() <= r.tolerances.bracket_accel);
+                assert!(b.forward.max_slip_m < 1e-3 && b.backward.accel_measured < b.forward.accel_measured);
+            }
             if eta > 0.0 && dynamic.friction_ratio <= MU_GROUND {
-                // the acceptance of issue 4: turns in the task direction, slip < 1 mm, accel within 5%
-                assert_eq!(r.verdict.kind, VerdictKind::Pass, "x_E {x_e} alpha {deg}: {}", r.verdict.reason);
-                assert!(r.task_displacement > 0.0 && r.rotation_rad.y < 0.0, "turned about -y");
-                assert!(r.max_slip_m < 1e-3 && r.max_separation_m < 1e-3);
-                assert!(r.accel_rel_error.unwrap() < 0.05);
+                // the full-eta run from rest: turns in the task direction, slip < 1 mm, accel within 5%
+                assert_eq!(
+                    r.dynamic.assessment,
+                    VerdictKind::Pass,
+                    "x_E {x_e} alpha {deg}: {}",
+                    r.dynamic.assessment_reason
+                );
+                assert!(r.dynamic.task_displacement > 0.0 && r.dynamic.rotation_rad.y < 0.0, "turned about -y");
+                assert!(r.dynamic.max_slip_m < 1e-3 && r.dynamic.max_separation_m < 1e-3);
+                assert!(r.dynamic.accel_rel_error.unwrap() < 0.05);
                 passed += 1;
             }
-            if r.verdict.kind == VerdictKind::ModelDisagrees {
+            if r.dynamic.assessment == VerdictKind::ModelDisagrees {
                 assert!(dynamic.friction_ratio > MU_GROUND);
                 disagree += 1;
             }
@@ -53,41 +65,73 @@ fn lift_turns_the_cuboid_about_its_edge_at_eta_over_i_edge_without_slip() {
 }
 
 /// At `alpha = 90 deg` the end face rests on the ground: its far edge, which
-/// the metric does not model (SPEC models the pivot edge only), blocks the
-/// lift. The check must not pass there; without slip it is not explained by
-/// friction, so it is a plain `fail` naming the acceleration.
+/// the metric does not model (SPEC models the pivot edge only), carries part
+/// of the weight. The check must not pass there, and says why: the support
+/// carries force at contacts the metric does not have.
 #[test]
 fn at_90_degrees_the_unmodelled_face_edge_blocks_the_lift_and_the_check_says_so() {
     for x_e in [0.06, 0.12] {
         let (check, eta) = pivot_check(90_f64.to_radians(), x_e);
         assert!(eta > 1.0);
         let r = validate_pose(&check, &SimSettings::default()).unwrap();
-        assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
-        assert!(r.accel_measured < 0.3 * eta / i_edge(), "{}", r.verdict.reason);
-        assert!(r.max_slip_m < 1e-3);
+        assert_eq!(r.verdict.kind, VerdictKind::ModelDisagrees, "{}", r.verdict.reason);
+        assert!(r.verdict.reason.contains("contact point(s) the metric does not model"), "{}", r.verdict.reason);
+        let unmodelled = r.environment.iter().find(|c| c.mode == "unmodelled").unwrap();
+        assert!(unmodelled.sim_normal_n > 0.1, "{unmodelled:?}");
+        assert!(r.dynamic.accel_measured < 0.3 * eta / i_edge(), "{}", r.verdict.reason);
+        assert!(r.dynamic.max_slip_m < 1e-3);
     }
 }
 
-/// The quasi-static/dynamic disagreement at `x_E = 0.4 L`, `alpha = 50 deg`, pinned.
+/// The quasi-static/dynamic disagreement at `x_E = 0.4 L`, `alpha = 50 deg`,
+/// pinned: the bracket confirms eta, the full-eta run from rest slips.
 #[test]
 fn the_inertial_edge_slip_at_x_e_0_12_alpha_50_is_reported_with_figures() {
     let (check, eta) = pivot_check(50_f64.to_radians(), 0.12);
-    let r = validate_pose(&check.clone().expecting(VerdictKind::ModelDisagrees), &SimSettings::default()).unwrap();
-    assert_eq!(r.verdict.kind, VerdictKind::ModelDisagrees, "{}", r.verdict.reason);
-    assert!(r.verdict.as_expected);
-    let d = r.disagreement.as_ref().unwrap();
-    let dynamic = r.dynamic_reaction.as_ref().unwrap();
+    let r = validate_pose(&check, &SimSettings::default()).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Pass, "{}", r.verdict.reason);
+    assert_eq!(r.dynamic.assessment, VerdictKind::ModelDisagrees, "{}", r.dynamic.assessment_reason);
+    // the simulated edge carries the object: one entry per edge vertex, pushing up
+    let edge: Vec<_> = r.environment.iter().filter(|c| c.mode == "sticking").collect();
+    assert_eq!(edge.len(), 2);
+    assert!(edge.iter().all(|c| c.sim_normal_n > 1.0 && c.sim_points == 1), "{edge:?}");
+    let d = r.dynamic.disagreement.as_ref().unwrap();
+    let dynamic = r.dynamic.dynamic_reaction.as_ref().unwrap();
     assert!((eta - 0.7335).abs() < 1e-3, "{eta}");
     // the metric keeps the edge on its cone (0.25); the motion needs about 0.44
     assert!((dynamic.model_friction_ratio.unwrap() - 0.25).abs() < 1e-3);
     assert!((d.required_friction_ratio.unwrap() - 0.438).abs() < 0.01, "{:?}", d.required_friction_ratio);
     assert_eq!(d.friction, Some(MU_GROUND));
     // the edge slips by millimetres and the cuboid turns faster than eta / I_edge
-    assert!(r.max_slip_m > 2e-3 && r.max_slip_m < 5e-3, "{}", r.max_slip_m);
+    assert!(r.dynamic.max_slip_m > 2e-3 && r.dynamic.max_slip_m < 5e-3, "{}", r.dynamic.max_slip_m);
     assert!(d.sim_accel > 1.3 * d.model_accel, "{} vs {}", d.sim_accel, d.model_accel);
-    // without the expectation the same pose is not as expected
-    let r = validate_pose(&check, &SimSettings::default()).unwrap();
-    assert!(!r.verdict.as_expected);
+}
+
+/// Negative controls of the bracket: an `eta` overstated by 5%, less
+/// friction in the simulation than in the metric, a mirrored task.
+#[test]
+fn the_bracket_fails_an_overstated_eta_a_weaker_ground_and_a_mirrored_task() {
+    let (check, eta) = pivot_check(50_f64.to_radians(), 0.12);
+    let settings = SimSettings::default();
+    assert_eq!(validate_pose(&check, &settings).unwrap().verdict.kind, VerdictKind::Pass);
+    // eta overstated by 5%: the resistance 0.98 * 1.05 eta wins over the grasp
+    let mut over = check.clone();
+    over.eta = 1.05 * eta;
+    let r = validate_pose(&over, &settings).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+    assert!(r.verdict.reason.contains("acceleration"), "{}", r.verdict.reason);
+    // the ground's friction 0.1 in the simulation against 0.25 in the metric: the edge slips
+    let mut weak = check.clone();
+    weak.supports = vec![Support::ground(nalgebra::Vector3::zeros(), nalgebra::Vector3::z(), 0.1)];
+    let r = validate_pose(&weak, &settings).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+    assert!(r.verdict.reason.contains("slipped"), "{}", r.verdict.reason);
+    // the task mirrored: the grasp's forces do not drive the object along -l
+    let mut mirrored_task = check.clone();
+    mirrored_task.task = TaskScrew::moment(-check.task.direction, check.task.point_m).unwrap();
+    let r = validate_pose(&mirrored_task, &settings).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+    assert!(r.verdict.reason.contains("acceleration"), "{}", r.verdict.reason);
 }
 
 #[test]
@@ -97,7 +141,7 @@ fn eta_below_zero_does_not_lift() {
         assert!(eta < 0.0);
         let r = validate_pose(&check, &SimSettings::default()).unwrap();
         assert_eq!(r.verdict.kind, VerdictKind::Pass, "{}", r.verdict.reason);
-        assert!(r.task_displacement <= r.tolerances.motion);
+        assert!(r.dynamic.task_displacement <= r.tolerances.motion);
     }
 }
 

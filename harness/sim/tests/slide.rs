@@ -2,7 +2,10 @@
 //! along world X through the centroid. The metric treats the edge vertices as
 //! sticking friction cones, so it lets the ground's friction push the cuboid
 //! along the task; physics slides the edge and kinetic friction opposes the
-//! motion. The harness must report that disagreement with its figures.
+//! motion. The harness must report that disagreement with its figures where
+//! it decides the bracket (SPEC section 10); where the metric's optimum
+//! already leaves the ground's friction opposing the motion, the bracket
+//! confirms eta.
 
 mod common;
 
@@ -22,7 +25,7 @@ fn every_feasible_slide_pose_reports_the_sticking_cone_disagreement() {
                 };
                 let r = validate_pose(&check, &SimSettings::default()).unwrap();
                 assert_eq!(r.constraint, Constraint::SlidingContacts);
-                let d = r.disagreement.as_ref().expect("sliding contacts always carry the figures");
+                let d = r.dynamic.disagreement.as_ref().expect("sliding contacts always carry the figures");
                 println!(
                     "x_E {x_e:.2} alpha {deg:2} {:+}X: eta {eta:.3} model {:.3} m/s² sim {:.3} m/s², ground along task: model {:+.3} N sim {:+.3} N -> {}",
                     dir,
@@ -32,9 +35,9 @@ fn every_feasible_slide_pose_reports_the_sticking_cone_disagreement() {
                     d.sim_environment_force_along_task_n,
                     r.verdict.kind.as_str()
                 );
-                if eta > 0.0 {
-                    assert_eq!(r.verdict.kind, VerdictKind::ModelDisagrees, "{}", r.verdict.reason);
-                    assert!(r.verdict.reason.contains("sticking") || r.verdict.reason.contains("slide"));
+                assert_ne!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+                if r.verdict.kind == VerdictKind::ModelDisagrees {
+                    assert!(r.verdict.reason.contains("sticking friction cones"), "{}", r.verdict.reason);
                     reported += 1;
                 }
             }
@@ -52,7 +55,7 @@ fn the_slide_disagreement_at_the_gws_pose_is_pinned() {
     let r = validate_pose(&check.expecting(VerdictKind::ModelDisagrees), &SimSettings::default()).unwrap();
     assert_eq!(r.verdict.kind, VerdictKind::ModelDisagrees);
     assert!(r.verdict.as_expected, "a known disagreement stated by the scenario is as expected");
-    let d = r.disagreement.unwrap();
+    let d = r.dynamic.disagreement.unwrap();
     // the model: eta / m, helped by the ground's friction along +X
     assert!((d.model_accel - eta / CUBOID_MASS).abs() < 1e-9);
     assert!((eta - 6.207).abs() < 0.01, "{eta}");
@@ -65,7 +68,7 @@ fn the_slide_disagreement_at_the_gws_pose_is_pinned() {
     // the gap in acceleration is the gap in the ground's force along X
     let gap_n = CUBOID_MASS * (d.model_accel - d.sim_accel);
     assert!((gap_n - (model_ground - d.sim_environment_force_along_task_n)).abs() < 0.05 * gap_n);
-    assert!(r.verdict.reason.contains("N") && r.verdict.reason.contains("m/s²"));
+    assert!(r.verdict.reason.contains(" N") && r.verdict.reason.contains("kinetic friction"), "{}", r.verdict.reason);
 }
 
 /// Reports go into results.json: the verdict kind and the figures are there by name.
@@ -76,7 +79,9 @@ fn reports_serialize_with_their_verdict_and_figures() {
     let v = serde_json::to_value(&r).unwrap();
     assert_eq!(v["verdict"]["kind"], "model_disagrees");
     assert_eq!(v["constraint"], "sliding_contacts");
-    assert!(v["disagreement"]["sim_environment_force_along_task_n"].is_number());
+    assert!(v["dynamic"]["disagreement"]["sim_environment_force_along_task_n"].is_number());
+    assert!(v["bracket"]["forward"]["accel_measured"].is_number());
+    assert_eq!(v["tolerances"]["bracket_delta"], 0.02);
     assert_eq!(v["tolerances"]["accel_rel"], 0.05);
     assert_eq!(v["horizon_s"], 0.05);
 }

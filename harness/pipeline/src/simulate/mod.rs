@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use grasp_metric::{ContactModel, GraspProblem, Solution, StatusKind};
 use grasp_scene::{Case, CaseResult, Expectation, MotionPose, Scenario, SceneModel, ValidationSettings};
-use grasp_sim::{validate_pose, PoseCheck, SimSettings, SimStep, StickingContact, Tolerances, Verdict, VerdictKind};
+use grasp_sim::{validate_pose, EnvironmentContact, PoseCheck, SimSettings, SimStep, Tolerances, Verdict, VerdictKind};
 use nalgebra::Vector3;
 use schemars::JsonSchema;
 use serde::Serialize;
@@ -260,15 +260,14 @@ fn pose_check(
         eta,
     );
     check.supports = scene.supports(&w);
-    check.sticking = problem
+    check.environment = problem
         .environment
         .iter()
-        .filter(|c| matches!(c.model, ContactModel::Sfce(f) | ContactModel::Pcwf(f) if f.mu > 0.0))
-        .map(|c| StickingContact {
-            name: c.name.clone(),
-            body_point_m: c.position(),
-            normal_world: w.rotation * c.normal(),
-            friction: friction_of(&c.model),
+        .zip(&solution.environment)
+        .filter(|(c, _)| !matches!(c.model, ContactModel::Fixed(_)))
+        .map(|(c, e)| EnvironmentContact {
+            model_force_world_n: Some(w.rotation * Vector3::new(e.wrench_body[0], e.wrench_body[1], e.wrench_body[2])),
+            ..EnvironmentContact::sticking(c.name.clone(), c.position(), w.rotation * c.normal(), friction_of(&c.model))
         })
         .collect();
     if !problem.environment.is_empty() {
@@ -289,6 +288,8 @@ fn sim_settings(model: &SceneModel, v: &ValidationSettings) -> SimSettings {
         accel_rel: v.acceleration_tolerance,
         slip_m: v.slip_tolerance_m,
         separation_m: v.slip_tolerance_m,
+        bracket_delta: v.bracket_delta,
+        bracket_accel: v.bracket_tolerance,
         ..Tolerances::default()
     };
     let mut s = SimSettings::default().with_horizon_s(v.horizon_s).with_tolerances(tolerances);

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use grasp_metric::prelude::*;
-use grasp_sim::{FingerLoad, PoseCheck, SimObject, SimShape, StickingContact, Support, TaskScrew};
+use grasp_sim::{EnvironmentContact, FingerLoad, PoseCheck, SimObject, SimShape, Support, TaskScrew};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 pub const K_T: f64 = 0.6;
@@ -141,16 +141,11 @@ pub fn ground() -> Support {
     Support::ground(Vector3::zeros(), Vector3::z(), MU_GROUND)
 }
 
-pub fn edge_sticking() -> Vec<StickingContact> {
+pub fn edge_sticking() -> Vec<EnvironmentContact> {
     edge_vertices_body()
         .iter()
         .enumerate()
-        .map(|(i, p)| StickingContact {
-            name: format!("e{}", i + 1),
-            body_point_m: *p,
-            normal_world: Vector3::z(),
-            friction: MU_GROUND,
-        })
+        .map(|(i, p)| EnvironmentContact::sticking(format!("e{}", i + 1), *p, Vector3::z(), MU_GROUND))
         .collect()
 }
 
@@ -164,7 +159,7 @@ pub fn pivot_check(alpha: f64, x_e: f64) -> (PoseCheck, f64) {
     let task = TaskScrew::moment(-Vector3::y(), Vector3::zeros()).unwrap();
     let mut check =
         PoseCheck::new(cuboid_object(alpha), loads_of(&solution, &problem), task, eta).with_support(ground());
-    check.sticking = edge_sticking();
+    check.environment = edge_sticking();
     check.model_environment_force_world_n = Some(env_force_world(&solution, alpha));
     (check, eta)
 }
@@ -187,7 +182,7 @@ pub fn slide_check(alpha: f64, x_e: f64, dir_x: f64) -> (PoseCheck, Option<f64>)
     let eta = solution.eta();
     let mut check = PoseCheck::new(cuboid_object(alpha), loads_of(&solution, &problem), task, eta.unwrap_or(f64::NAN))
         .with_support(ground());
-    check.sticking = edge_sticking();
+    check.environment = edge_sticking();
     if eta.is_some() {
         check.model_environment_force_world_n = Some(env_force_world(&solution, alpha));
     }
