@@ -68,14 +68,27 @@ fn door_handle_poses_with_positive_eta_turn_at_eta_over_i_hinge() {
             assert_eq!(p["verdict"]["kind"], "pass", "{} pose {}: {}", c["id"], p["index"], p["verdict"]["reason"]);
             assert_eq!(p["constraint"], "hinge");
             assert!((f(&p["effective_inertia"]) - i_hinge).abs() < 1e-9);
+            let dynamic = &p["dynamic"];
             if eta > 0.0 {
                 let predicted = eta / i_hinge;
-                let err = (f(&p["accel_measured"]) - predicted).abs() / predicted;
-                assert!(err < 0.05, "{} pose {}: accel {} vs {predicted}", c["id"], p["index"], p["accel_measured"]);
-                assert!(f(&p["task_displacement"]) > 0.0);
+                let err = (f(&dynamic["accel_measured"]) - predicted).abs() / predicted;
+                assert!(
+                    err < 0.05,
+                    "{} pose {}: accel {} vs {predicted}",
+                    c["id"],
+                    p["index"],
+                    dynamic["accel_measured"]
+                );
+                assert!(f(&dynamic["task_displacement"]) > 0.0);
+                // the bracket: 0.98 eta resisted, it turns at 0.02 eta / I
+                let fwd = &p["bracket"]["forward"];
+                assert!((f(&fwd["accel_expected"]) - 0.02 * predicted).abs() < 1e-9 * predicted);
+                assert!(f(&fwd["accel_error"]) <= 0.015, "{fwd}");
+                assert!(f(&p["bracket"]["backward"]["accel_measured"]) < 0.0);
                 positive += 1;
             } else {
-                assert!(f(&p["task_displacement"]) <= 1e-4, "eta <= 0 does not turn in the task direction");
+                assert!(p["bracket"].is_null());
+                assert!(f(&dynamic["task_displacement"]) <= 1e-4, "eta <= 0 does not turn in the task direction");
                 negative += 1;
             }
         }
@@ -109,36 +122,46 @@ fn door_handle_x_c_0_rollout_stops_at_the_zero_crossing() {
 fn pivot_passing_poses_hold_the_edge_and_turn_at_eta_over_i_edge() {
     let r = results("cuboid_pivot");
     let i_edge = 1.0 * (0.3f64.powi(2) + 0.1f64.powi(2)) / 3.0;
-    let mut passed = 0;
+    let (mut passed, mut validated) = (0, 0);
     for c in r["cases"].as_array().unwrap() {
         assert_ne!(c["simulation"]["status"], "failed", "{}", c["id"]);
         for p in c["simulation"]["details"]["poses"].as_array().unwrap() {
+            validated += 1;
             let v = &p["verdict"];
             if v["kind"] != "pass" {
+                // a physical reason, documented at that pose: never a blanket case expectation
+                assert_eq!(v["kind"], "model_disagrees", "{p}");
                 assert_eq!(v["as_expected"], true, "{p}");
-                assert!(v["kind"] != "fail" || p["why"].is_string(), "an expected fail says why: {p}");
+                assert!(p["why"].is_string(), "documented at the pose: {p}");
+                assert!(v["reason"].as_str().unwrap().contains("does not model"), "{p}");
                 continue;
             }
             assert_eq!(p["constraint"], "sticking_axis");
             let eta = f(&p["eta"]);
+            passed += 1;
             if eta > 0.0 {
-                // turned about the edge in the task direction without slipping
-                assert!(f(&p["task_displacement"]) > 0.0);
-                assert!(f(&p["max_slip_m"]) < 1e-3 && f(&p["max_separation_m"]) < 1e-3, "{p}");
+                // resisted by 0.98 eta: turned about the edge at 0.02 eta / I_edge without slipping
+                let fwd = &p["bracket"]["forward"];
+                assert!(f(&fwd["displacement"]) > 0.0);
+                assert!(f(&fwd["max_slip_m"]) < 1e-3 && f(&fwd["max_separation_m"]) < 1e-3, "{p}");
                 assert!((f(&p["effective_inertia"]) - i_edge).abs() < 1e-9);
-                let err = (f(&p["accel_measured"]) - eta / i_edge).abs() / (eta / i_edge);
-                assert!(err < 0.05, "{} pose {}: {err}", c["id"], p["index"]);
-                passed += 1;
+                assert!(f(&fwd["accel_error"]) <= 0.015, "{} pose {}: {fwd}", c["id"], p["index"]);
+                // the edge vertices' simulated forces are the metric's
+                for e in p["environment"].as_array().unwrap().iter().filter(|e| e["mode"] == "sticking") {
+                    let (model, sim) = (&e["model_force_world_n"], &e["sim_force_world_n"]);
+                    let d: f64 = (0..3).map(|k| (f(&model[k]) - f(&sim[k])).powi(2)).sum::<f64>().sqrt();
+                    assert!(d < 0.05 + 0.02 * f(&model[2]).abs(), "{e}");
+                }
             }
         }
     }
-    assert!(passed > 250, "{passed}");
-    // the documented disagreement at x_E = 0.4 L, alpha = 50 deg, with its figures
+    assert!(passed as f64 >= 0.99 * validated as f64, "{passed} of {validated}");
+    // x_E = 0.4 L, alpha = 50 deg: the bracket confirms eta; the full-eta run from rest slips
     let c = r["cases"].as_array().unwrap().iter().find(|c| c["id"] == "x_E=0.12/lift").unwrap();
     let p = &c["simulation"]["details"]["poses"][50];
-    assert_eq!(p["verdict"]["kind"], "model_disagrees");
-    assert_eq!(p["verdict"]["as_expected"], true);
-    assert!((f(&p["disagreement"]["required_friction_ratio"]) - 0.438).abs() < 0.01, "{p}");
+    assert_eq!(p["verdict"]["kind"], "pass");
+    assert_eq!(p["dynamic"]["assessment"], "model_disagrees");
+    assert!((f(&p["dynamic"]["disagreement"]["required_friction_ratio"]) - 0.438).abs() < 0.01, "{p}");
 }
 
 #[test]
@@ -150,22 +173,29 @@ fn slide_reports_model_disagrees_with_figures() {
         assert_eq!(sim["details"]["expectation"], "model_disagrees");
         let poses = sim["details"]["poses"].as_array().unwrap();
         assert!(!poses.is_empty());
+        let mut disagree = 0;
         for p in poses {
-            assert_eq!(p["verdict"]["kind"], "model_disagrees");
             assert_eq!(p["constraint"], "sliding_contacts");
-            let d = &p["disagreement"];
+            let d = &p["dynamic"]["disagreement"];
             // the model lets the ground push along the task; physics accelerates slower
             assert!(f(&d["sim_accel"]) < f(&d["model_accel"]), "{d}");
             assert!(f(&d["model_environment_force_along_task_n"]).is_finite());
             assert!(f(&d["sim_environment_force_along_task_n"]).is_finite());
-            let reason = p["verdict"]["reason"].as_str().unwrap();
-            assert!(reason.contains("m/s²") && reason.contains(" N"), "{reason}");
+            // the bracket either confirms eta (the optimum left the ground's friction opposing the
+            // motion) or disagrees, with the figures
+            if p["verdict"]["kind"] != "pass" {
+                assert_eq!(p["verdict"]["kind"], "model_disagrees");
+                let reason = p["verdict"]["reason"].as_str().unwrap();
+                assert!(reason.contains("kinetic friction") && reason.contains(" N"), "{reason}");
+                disagree += 1;
+            }
         }
+        assert!(disagree >= 30, "{} {disagree}", c["id"]);
     }
     // the paper's GWS pose: x_E = 0.4 L, alpha = 50 deg, +X
     let c = &r["cases"][2];
     assert_eq!(c["id"], "x_E=0.12/+X");
-    let d = &c["simulation"]["details"]["poses"][50]["disagreement"];
+    let d = &c["simulation"]["details"]["poses"][50]["dynamic"]["disagreement"];
     assert!((f(&d["model_accel"]) - 6.207).abs() < 0.01, "{d}");
     assert!((f(&d["model_environment_force_along_task_n"]) - 1.44).abs() < 0.02, "{d}");
     assert!(f(&d["sim_environment_force_along_task_n"]) < -0.3, "{d}");
