@@ -146,12 +146,17 @@ fn pivot_passing_poses_hold_the_edge_and_turn_at_eta_over_i_edge() {
                 assert!(f(&fwd["max_slip_m"]) < 1e-3 && f(&fwd["max_separation_m"]) < 1e-3, "{p}");
                 assert!((f(&p["effective_inertia"]) - i_edge).abs() < 1e-9);
                 assert!(f(&fwd["accel_error"]) <= 0.015, "{} pose {}: {fwd}", c["id"], p["index"]);
-                // the edge vertices' simulated forces are the metric's
+                // the edge's simulated force is the metric's (its split between the two
+                // vertices along the edge is statically indeterminate, so the sum is compared)
+                let (mut model, mut sim) = ([0.0; 3], [0.0; 3]);
                 for e in p["environment"].as_array().unwrap().iter().filter(|e| e["mode"] == "sticking") {
-                    let (model, sim) = (&e["model_force_world_n"], &e["sim_force_world_n"]);
-                    let d: f64 = (0..3).map(|k| (f(&model[k]) - f(&sim[k])).powi(2)).sum::<f64>().sqrt();
-                    assert!(d < 0.05 + 0.02 * f(&model[2]).abs(), "{e}");
+                    for k in 0..3 {
+                        model[k] += f(&e["model_force_world_n"][k]);
+                        sim[k] += f(&e["sim_force_world_n"][k]);
+                    }
                 }
+                let d: f64 = (0..3).map(|k| (model[k] - sim[k]).powi(2)).sum::<f64>().sqrt();
+                assert!(d < 0.05 + 0.02 * model[2].abs(), "{model:?} vs {sim:?}: {p}");
             }
         }
     }
