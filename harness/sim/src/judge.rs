@@ -1,10 +1,21 @@
-//! Judgement: the verdict rules of a pose check ([`judge_pose`]) and of a
-//! rollout ([`judge_rollout`]), as pure functions of the measurements, the
-//! metric's `eta` (or its predicted stop), the tolerances and the expected
-//! verdict (SPEC section 6). No simulation, no rapier type: the figures come
-//! from [`crate::measure_pose`] or [`crate::measure_rollout`], or by hand.
+//! Judgement: the verdict rules of a pose check and of a rollout
+//! ([`judge_rollout`]), as pure functions of the measurements, the metric's
+//! `eta` (or its predicted stop), the tolerances and the expected verdict. No
+//! simulation, no rapier type: the figures come from [`crate::measure_pose`],
+//! [`crate::measure_resisted`] or [`crate::measure_rollout`], or by hand.
 //!
-//! The rules of a pose, in order:
+//! A pose's verdict (SPEC section 10) is the bracket ([`judge_bracket`]) for
+//! `eta > 0`: resisted by `(1 - delta) eta` the object accelerates at
+//! `delta eta / I_eff` within `bracket_accel` of `eta / I_eff` where the
+//! motion is constrained (else moves forward), the contacts in their modes;
+//! resisted by `(1 + delta) eta` it does not accelerate (or move) forward.
+//! For `eta <= 0` ([`judge_at_rest`]) it does not move forward with nothing
+//! resisting. A non-pass is `model_disagrees` when the model leaves out what
+//! decides it (sticking cones the motion slides, contacts the problem does
+//! not have that carry force or block the motion), else `fail`.
+//!
+//! [`judge_pose`] assesses the run from rest with the full `eta` (the
+//! `dynamic` figures, not the verdict), by these rules, in order:
 //! - sliding contacts ([`Constraint::SlidingContacts`]): the metric's cone
 //!   model does not describe the motion. `pass` if the simulation agrees with
 //!   `eta` anyway (`eta > 0`: moved, and the acceleration is within
@@ -290,6 +301,17 @@ pub struct Bracket {
     pub backward: BracketRun,
 }
 
+/// Whether a normal force is more than a trace of the environment's total on
+/// the object (2% of it, and 1 mN).
+fn carries_force(normal_n: f64, total_normal_n: f64) -> bool {
+    normal_n > 0.02 * total_normal_n + 1e-3
+}
+
+/// The environment's total normal force on the object over the run's window, N.
+fn total_normal_n(m: &PoseMeasurement) -> f64 {
+    m.contact_forces.iter().map(|f| f.normal_n.max(0.0)).sum()
+}
+
 /// `0.5 a T^2`.
 fn displacement_of(accel: f64, horizon_s: f64) -> f64 {
     0.5 * accel * horizon_s * horizon_s
@@ -308,7 +330,7 @@ fn contact_findings(m: &PoseMeasurement, contacts: &[EnvironmentContact], tol: &
             tol.separation_m * 1e3
         ));
     }
-    let total_normal: f64 = m.contact_forces.iter().map(|f| f.normal_n.max(0.0)).sum();
+    let total_normal = total_normal_n(m);
     for (c, (motion, force)) in contacts.iter().zip(m.sticking.iter().zip(&m.contact_forces)) {
         match c.mode {
             ExpectedMode::Sliding { slip_world } => {
@@ -337,7 +359,7 @@ fn contact_findings(m: &PoseMeasurement, contacts: &[EnvironmentContact], tol: &
                 }
             }
             ExpectedMode::Separating => {
-                if force.normal_n > 0.02 * total_normal + 1e-3 {
+                if carries_force(force.normal_n, total_normal) {
                     out.push(format!(
                         "{} should come apart but carries {:.3} N of the environment's {:.3} N",
                         c.name, force.normal_n, total_normal
@@ -428,8 +450,8 @@ fn model_reason(m: &PoseMeasurement) -> Option<String> {
             m.sim_environment_force_along_task_n
         ));
     }
-    let total: f64 = m.contact_forces.iter().map(|f| f.normal_n.max(0.0)).sum();
-    if let Some(u) = m.contact_forces.iter().find(|f| !f.modelled && f.normal_n > 0.02 * total + 1e-3) {
+    let total = total_normal_n(m);
+    if let Some(u) = m.contact_forces.iter().find(|f| !f.modelled && carries_force(f.normal_n, total)) {
         return Some(format!(
             "the support carries {:.3} N at {} contact point(s) the metric does not model (of {:.3} N on the object)",
             u.normal_n, u.points, total

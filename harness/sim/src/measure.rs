@@ -304,18 +304,14 @@ pub fn measure_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseMea
     measure_resisted(check, settings, 0.0)
 }
 
-/// The resisting load `-r w` of the unit task wrench `w`, fixed in the body
-/// at its pose `world_from_body0` (the force at the task point, the moment `h l`).
+/// The resisting load `-r w` of the unit task wrench `w`
+/// ([`TaskScrew::unit_wrench`], moment about the world origin), fixed in the
+/// body at its pose `world_from_body0` (attached where the world origin is then).
 fn resistance_load(task: &TaskScrew, world_from_body0: &Isometry3<f64>, r: f64) -> FingerLoad {
-    let at_point = Isometry3::from_parts(nalgebra::Translation3::from(task.point_m), UnitQuaternion::identity());
-    let l = task.direction;
-    let (f, m) = match task.pitch_m {
-        None => (Vector3::zeros(), l),
-        Some(h) => (l, l * h),
-    };
+    let (f, m) = task.unit_wrench();
     FingerLoad::new(
         "resistance",
-        world_from_body0.inverse() * at_point,
+        world_from_body0.inverse(),
         [-r * f.x, -r * f.y, -r * f.z, -r * m.x, -r * m.y, -r * m.z],
     )
 }
@@ -402,11 +398,17 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
             finger_impulse += f * settings.dt_s;
         }
         world.step()?;
-        let pose_k = world.pose();
-        let points_world: Vec<Vector3<f64>> =
-            check.environment.iter().map(|c| (pose_k * Point3::from(c.body_point_m)).coords).collect();
-        let contacts = world.contacts();
-        let owners = assign(&contacts, &points_world);
+        let pose = world.pose();
+        let sample_now = sampled(k, n_steps, every);
+        let (contacts, owners) = if k <= n_window || sample_now {
+            let points_world: Vec<Vector3<f64>> =
+                check.environment.iter().map(|c| (pose * Point3::from(c.body_point_m)).coords).collect();
+            let contacts = world.contacts();
+            let owners = assign(&contacts, &points_world);
+            (contacts, owners)
+        } else {
+            (Vec::new(), Vec::new())
+        };
         if k == 1 {
             if let Some(m) = motion {
                 let scale = m.angular.norm() + m.linear.norm();
@@ -431,7 +433,6 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         }
         let tw = world.twist();
         let rate = check.task.power(&tw);
-        let pose = world.pose();
         s = check.task.displacement(&pose0, &pose);
         if k == n_window {
             s_rate_window = rate;
@@ -445,7 +446,7 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
             rep.max_slip_m = rep.max_slip_m.max(rep.slip_world_m.norm());
             rep.max_separation_m = rep.max_separation_m.max(along);
         }
-        if sampled(k, n_steps, every) {
+        if sample_now {
             let mut per_contact = vec![Vector3::zeros(); n_env];
             for (c, owner) in contacts.iter().zip(&owners) {
                 if let Some(i) = owner {

@@ -1,8 +1,9 @@
-//! One pose's check (SPEC section 6): the inputs ([`PoseCheck`]), the report
-//! ([`PoseReport`]) and [`validate_pose`], which measures
-//! ([`crate::measure_pose`]: the loads applied from rest over a short horizon
-//! in rapier) and then judges ([`crate::judge_pose`]: the figures against
-//! what `eta` predicts). The motion coordinate and the prediction
+//! One pose's check (SPEC sections 6 and 10): the inputs ([`PoseCheck`]), the
+//! report ([`PoseReport`]) and [`validate_pose`], which measures (the loads
+//! applied from rest over a short horizon in rapier: [`crate::measure_pose`]
+//! with nothing resisting, [`crate::measure_resisted`] for the bracket) and
+//! then judges ([`crate::judge_bracket`], [`crate::judge_at_rest`]; the
+//! `dynamic` figures by [`crate::judge_pose`]). The motion coordinate and the prediction
 //! `s'' = eta / I_eff` are explained in `measure.rs`, the verdict rules in
 //! `judge.rs`.
 

@@ -331,10 +331,10 @@ impl SimWorld {
         let ip = &self.world.integration_parameters;
         let (dt, substeps) = (ip.dt, ip.num_solver_iterations.max(1) as f64);
         let mut out = Vec::new();
+        let Some(object_collider) = self.world.colliders.get(self.collider) else { return out };
+        let object_pose = pose_from_glam(object_collider.position());
         for pair in self.world.contact_pairs_with(self.collider) {
             let object_is_first = pair.collider1 == self.collider;
-            let Some(object_collider) = self.world.colliders.get(self.collider) else { continue };
-            let object_pose = pose_from_glam(object_collider.position());
             // Rapier's impulses act on the first collider: its normal impulse along -n (n points
             // from the first collider to the second), its friction impulse as stored (both
             // pinned by the tests below).
