@@ -918,7 +918,7 @@ fn solve_eta(stdout: &[u8]) -> Result<Vec<Option<f64>>, String> {
     let eta = v["eta"].as_f64();
     match status {
         "optimal" if eta.is_some_and(f64::is_finite) => Ok(vec![eta]),
-        "infeasible" | "unbounded" | "solver_failure" if v["eta"].is_null() => Ok(vec![None]),
+        "infeasible" | "unbounded" | "solver_failure" | "blocked" if v["eta"].is_null() => Ok(vec![None]),
         _ => Err(format!("status {status:?} with eta {}", v["eta"])),
     }
 }

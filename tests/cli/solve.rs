@@ -144,3 +144,66 @@ fn a_missing_file_exits_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/problem.toml"));
 }
+
+#[test]
+fn explicit_modes_are_solved_and_reported() {
+    // tests/problems/block_sliding.toml: the ground slides along the push, one contact has lifted off
+    let path = repo().join("tests/problems/block_sliding.toml");
+    let out = harness().arg("solve").arg(&path).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "optimal");
+    let expected = 20.0 - 0.3 * 9.81;
+    assert!((v["eta"].as_f64().unwrap() - expected).abs() < 1e-6, "{} vs {expected}", v["eta"]);
+    let modes = v["modes"].as_array().unwrap();
+    let named: Vec<(&str, &str)> =
+        modes.iter().map(|m| (m["name"].as_str().unwrap(), m["mode"].as_str().unwrap())).collect();
+    assert_eq!(named, [("g1", "sliding"), ("g2", "sliding"), ("lifted", "separating")]);
+    assert_eq!(modes[0]["slip"], serde_json::json!([1.0, 0.0, 0.0]));
+    assert!(modes[2].get("slip").is_none());
+    // the friction opposes the push: f_t = -mu f_n at each sliding contact
+    for k in 0..2 {
+        let w = v["environment"][k]["wrench_contact"].as_array().unwrap();
+        let (ft, fnormal) = (w[0].as_f64().unwrap(), w[2].as_f64().unwrap());
+        assert!((ft + 0.3 * fnormal).abs() < 1e-9, "{w:?}");
+    }
+    let human = harness().arg("solve").arg(&path).output().unwrap();
+    let text = String::from_utf8_lossy(&human.stdout);
+    assert!(text.contains("environment modes: g1 sliding, g2 sliding, lifted separating"), "{text}");
+}
+
+#[test]
+fn modes_from_the_task_twist_separate_or_block() {
+    // tests/problems/cuboid_face_from_twist.toml: lifting about the pivot edge lifts the far edge off
+    let path = repo().join("tests/problems/cuboid_face_from_twist.toml");
+    let out = harness().arg("solve").arg(&path).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "optimal");
+    let modes: Vec<&str> = v["modes"].as_array().unwrap().iter().map(|m| m["mode"].as_str().unwrap()).collect();
+    assert_eq!(modes, ["sticking", "sticking", "separating", "separating"]);
+    for k in 2..4 {
+        assert_eq!(v["environment"][k]["wrench_contact"], serde_json::json!([0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+    }
+    // lowering drives the far edge into the ground: blocked, exit 0 as every other status
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lower = write_temp("lower.toml", &text.replace("direction = [0.0, -1.0, 0.0]", "direction = [0.0, 1.0, 0.0]"));
+    let out = harness().arg("solve").arg(&lower).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "blocked");
+    assert!(v["eta"].is_null());
+    assert_eq!(v["contacts"], serde_json::json!(["f1", "f2"]));
+    assert_eq!(v["solver"], "none");
+    assert_eq!(v["modes"][3]["mode"], "blocked");
+    let human = harness().arg("solve").arg(&lower).output().unwrap();
+    assert_eq!(human.status.code(), Some(0));
+    let printed = String::from_utf8_lossy(&human.stdout);
+    assert!(printed.contains("status: blocked: the task motion drives the object into f1, f2"), "{printed}");
+    // a finite wrench pitch has no default twist: exit 2 naming task.twist
+    let screw = write_temp("screw.toml", &text.replace("pitch = \"inf\"", "pitch = 0.01"));
+    let out = harness().arg("solve").arg(&screw).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("task.twist") && err.contains("finite wrench pitch"), "{err}");
+}

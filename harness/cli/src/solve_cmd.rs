@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use grasp_metric::{read_problem, GraspProblem, MetricSettings, MetricStatus, Solution};
+use grasp_metric::{read_problem, GraspProblem, MetricSettings, MetricStatus, ModeKind, Solution};
 
 use crate::exit;
 
@@ -13,8 +13,9 @@ pub fn run(file: &Path, as_json: bool) -> anyhow::Result<u8> {
     let solution = grasp_metric::solve(&problem, &MetricSettings::default())?;
     if as_json {
         // The JSON object of SPEC section 7: the solution's own serialisation
-        // (status with `supports` or `solver_status` where they apply, eta,
-        // wrenches, joint torques, solver, iterations, solve_us).
+        // (status with `supports`, `solver_status` or `contacts` where they
+        // apply, eta, wrenches, joint torques, every environment contact's
+        // mode, solver, iterations, solve_us).
         println!("{}", serde_json::to_string_pretty(&solution)?);
     } else {
         print_human(&problem, &solution);
@@ -38,9 +39,17 @@ fn print_human(problem: &GraspProblem, s: &Solution) {
         (MetricStatus::SolverFailure { solver_status }, _) => {
             println!("status: solver_failure (clarabel: {solver_status})")
         }
+        (MetricStatus::Blocked { contacts }, _) => println!(
+            "status: blocked: the task motion drives the object into {} (the motion cannot happen, whatever the forces)",
+            contacts.join(", ")
+        ),
         (MetricStatus::Optimal, None) => println!("status: optimal"),
     }
     println!("solver: {}   iterations: {}   solve time: {:.1} us", s.solver.name(), s.iterations, s.solve_us);
+    if s.modes.iter().any(|m| m.mode != ModeKind::Sticking) {
+        let modes: Vec<String> = s.modes.iter().map(|m| format!("{} {}", m.name, m.mode)).collect();
+        println!("environment modes: {}", modes.join(", "));
+    }
     if !s.is_optimal() {
         return;
     }

@@ -7,6 +7,8 @@
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+use crate::modes::ContactMode;
+
 /// Wrench component names in contact-frame order, as used in files.
 pub const COMPONENT_NAMES: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 
@@ -24,13 +26,23 @@ pub struct Friction {
     pub e_o: f64,
     /// Torsional scale `e_n`, m (read by `sfce` only).
     pub e_n_m: f64,
+    /// The torsion cap of the authors' code, m (read by `sfce` only): with
+    /// `Some(sigma)`, `|m_n| <= sigma f_n` alongside the ellipse. `None`: no cap.
+    pub sigma_m: Option<f64>,
 }
 
 impl Friction {
-    /// Isotropic friction with the given torsional length.
+    /// Isotropic friction with the given torsional length, no torsion cap.
     #[must_use]
     pub fn isotropic(mu: f64, e_n_m: f64) -> Self {
-        Self { mu, e_t: 1.0, e_o: 1.0, e_n_m }
+        Self { mu, e_t: 1.0, e_o: 1.0, e_n_m, sigma_m: None }
+    }
+
+    /// With the torsion cap `|m_n| <= sigma f_n` (`sfce` only), m.
+    #[must_use]
+    pub fn with_torsion_cap(mut self, sigma_m: f64) -> Self {
+        self.sigma_m = Some(sigma_m);
+        self
     }
 }
 
@@ -91,13 +103,32 @@ pub struct Contact {
     pub fn_min_n: Option<f64>,
     /// Optional upper bound on the normal force `f_n`, N.
     pub fn_max_n: Option<f64>,
+    /// How the contact behaves under the task motion (SPEC section 9):
+    /// sticking (the paper's cone, the default), sliding, separating or
+    /// blocked. Fingers and `fixed` supports are always sticking
+    /// ([`crate::GraspProblem::validate`] rejects anything else).
+    pub mode: ContactMode,
 }
 
 impl Contact {
-    /// A contact with no normal-force bounds.
+    /// A sticking contact with no normal-force bounds.
     #[must_use]
     pub fn new(name: impl Into<String>, body_from_contact: Isometry3<f64>, model: ContactModel) -> Self {
-        Self { name: name.into(), body_from_contact, model, fn_min_n: None, fn_max_n: None }
+        Self {
+            name: name.into(),
+            body_from_contact,
+            model,
+            fn_min_n: None,
+            fn_max_n: None,
+            mode: ContactMode::Sticking,
+        }
+    }
+
+    /// With a mode (environment contacts only; see [`ContactMode`]).
+    #[must_use]
+    pub fn with_mode(mut self, mode: ContactMode) -> Self {
+        self.mode = mode;
+        self
     }
 
     /// With an upper bound on the normal force.

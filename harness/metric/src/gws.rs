@@ -15,8 +15,9 @@
 use nalgebra::Vector6;
 
 use crate::error::MetricError;
+use crate::modes::ContactMode;
 use crate::problem::GraspProblem;
-use crate::socp::{MetricSolver, Outcome, TaskSpec};
+use crate::socp::{blocked_contacts, MetricSolver, Outcome, TaskSpec};
 
 /// Names of the six wrench coordinates, for axes and slices (`fx`, ..., `tz`).
 pub const WRENCH_AXES: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
@@ -109,6 +110,16 @@ fn shifted(problem: &GraspProblem, target: &Vector6<f64>) -> Result<GraspProblem
         return Err(MetricError::Invalid { field: "wrench".into(), message: "must be finite".into() });
     }
     problem.validate()?;
+    if let Some(i) = problem.environment.iter().position(|c| c.mode == ContactMode::Blocked) {
+        let names = blocked_contacts(problem);
+        return Err(MetricError::Invalid {
+            field: format!("environment[{i}].mode"),
+            message: format!(
+                "{names:?} blocked: the task motion drives the object into them, so the wrench space under that \
+                 motion is not defined (the metric's status is blocked); probe the sticking model instead"
+            ),
+        });
+    }
     let mut p = problem.clone();
     p.external = crate::Wrench::from_vector(&(problem.external.to_vector() - target));
     Ok(p)

@@ -15,7 +15,7 @@
 //! // Two antipodal soft fingers on a door handle, a hinge at the origin whose
 //! // spring holds 0.1 N·m about +z; the task is a moment about -z.
 //! let task = Screw::new(-Vector3::z(), Vector3::zeros(), Pitch::Infinite).unwrap();
-//! let friction = Friction { mu: 0.2, e_t: 1.0, e_o: 1.0, e_n_m: 0.03 };
+//! let friction = Friction { mu: 0.2, e_t: 1.0, e_o: 1.0, e_n_m: 0.03, sigma_m: None };
 //! let finger = |name: &str, y: f64, n: f64| {
 //!     let frame = contact_frame(Vector3::new(0.1, y, 0.0), Vector3::new(0.0, n, 0.0), Some(Vector3::x())).unwrap();
 //!     Contact::new(name, frame, ContactModel::Sfce(friction)).with_fn_max(20.0)
@@ -37,6 +37,7 @@ mod gws;
 mod ipm;
 mod kinematics;
 pub mod located;
+mod modes;
 mod problem;
 mod problem_file;
 mod screw;
@@ -51,6 +52,10 @@ pub use error::MetricError;
 pub use gws::{even_directions, Probe, WRENCH_AXES};
 pub use kinematics::{joint_coordinate, JointMotion};
 pub use located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};
+pub use modes::{
+    contact_velocity, mode_of, modes_from_twist, sliding_direction, ContactMode, ContactMotion, ModeKind, ModeReport,
+    MODE_TOLERANCE,
+};
 pub use problem::{GraspProblem, Manipulator, ELLIPSE_RANGE, MAX_FRICTION, MAX_WRENCH};
 pub use problem_file::{parse_problem, problem_schema, problem_to_toml, read_problem, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
@@ -61,7 +66,7 @@ pub use solution::{ContactWrench, JointTorques, MetricStatus, NoOptimum, Solutio
 /// The types most users need.
 pub mod prelude {
     pub use crate::{
-        contact_frame, solve, Component, Contact, ContactModel, Friction, GraspProblem, Manipulator, MetricSettings,
-        MetricSolver, MetricStatus, Pitch, Screw, Solution, SolverUsed, Wrench,
+        contact_frame, solve, Component, Contact, ContactMode, ContactModel, Friction, GraspProblem, Manipulator,
+        MetricSettings, MetricSolver, MetricStatus, Pitch, Screw, Solution, SolverUsed, Wrench,
     };
 }

@@ -5,6 +5,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::contact::{Component, Contact, ContactModel, COMPONENT_NAMES};
 use crate::error::MetricError;
+use crate::modes::ContactMode;
 use crate::screw::{Pitch, Screw, Wrench};
 
 /// The largest magnitude of a force bound, a held or boxed support
@@ -140,6 +141,7 @@ impl GraspProblem {
                     return bad(at("fn_min"), format!("fn_min ({min}) must not exceed fn_max ({max})"));
                 }
             }
+            validate_mode(section, c).or_else(|(field, message)| bad(at(field), message))?;
             match &c.model {
                 ContactModel::Sfce(fr) | ContactModel::Pcwf(fr) => {
                     if !(fr.mu.is_finite() && fr.mu > 0.0) {
@@ -160,6 +162,24 @@ impl GraspProblem {
                             return bad(
                                 format!("{section}[{i}].e[{k}]"),
                                 format!("must be within {:e}..={:e}, got {e:e}", ELLIPSE_RANGE.0, ELLIPSE_RANGE.1),
+                            );
+                        }
+                    }
+                    if let Some(sigma) = fr.sigma_m {
+                        if n_e == 2 {
+                            return bad(
+                                at("sigma"),
+                                "the torsion cap is read by sfce only (a pcwf contact carries no m_n); remove it"
+                                    .into(),
+                            );
+                        }
+                        if !(sigma.is_finite() && (0.0..=ELLIPSE_RANGE.1).contains(&sigma)) {
+                            return bad(
+                                at("sigma"),
+                                format!(
+                                    "must be a finite length >= 0 and at most {:e} m (|m_n| <= sigma f_n), got {sigma}",
+                                    ELLIPSE_RANGE.1
+                                ),
                             );
                         }
                     }
@@ -260,4 +280,55 @@ impl GraspProblem {
         }
         Ok(())
     }
+}
+
+/// Which contacts may have which mode: fingers and `fixed` supports only
+/// sticking; a sliding contact a finite slip that its model reads (not zero).
+/// `Err((field, message))`.
+fn validate_mode(section: &str, c: &Contact) -> Result<(), (&'static str, String)> {
+    if c.mode == ContactMode::Sticking {
+        return Ok(());
+    }
+    if section == "finger" {
+        return Err((
+            "mode",
+            format!(
+                "is {:?}, but a finger moves with the object and has no mode: only environment contacts may be \
+                 sliding, separating or blocked (remove it, or make it sticking)",
+                c.mode.name()
+            ),
+        ));
+    }
+    if let ContactModel::Fixed(_) = c.model {
+        return Err((
+            "mode",
+            format!(
+                "is {:?}, but a fixed support (a joint) has no mode: only sfce, pcwf and frictionless contacts may be \
+                 sliding, separating or blocked (remove it)",
+                c.mode.name()
+            ),
+        ));
+    }
+    if let ContactMode::Sliding { slip } = c.mode {
+        if let Some(k) = slip.iter().position(|v| !v.is_finite()) {
+            return Err(("slip", format!("entry {k} must be a finite number, got {}", slip[k])));
+        }
+        let read = match &c.model {
+            ContactModel::Sfce(fr) => (fr.e_t * slip[0]).hypot(fr.e_o * slip[1]).hypot(fr.e_n_m * slip[2]),
+            ContactModel::Pcwf(fr) => (fr.e_t * slip[0]).hypot(fr.e_o * slip[1]),
+            _ => 1.0,
+        };
+        if read == 0.0 {
+            let what = if matches!(c.model, ContactModel::Sfce(_)) {
+                "[s_t, s_o, w_n] must not be all zero"
+            } else {
+                "[s_t, s_o] must not be zero (a pcwf contact ignores the spin w_n)"
+            };
+            return Err((
+                "slip",
+                format!("{what}: friction opposes the slip's direction; a contact that does not slip is sticking"),
+            ));
+        }
+    }
+    Ok(())
 }

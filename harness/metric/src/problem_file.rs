@@ -17,8 +17,9 @@ use serde::{Deserialize, Serialize};
 use crate::contact::{contact_frame, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES};
 use crate::error::MetricError;
 use crate::located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};
+use crate::modes::{modes_from_twist, ContactMode, MODE_TOLERANCE};
 use crate::problem::{GraspProblem, Manipulator};
-use crate::screw::{Pitch, Screw, Wrench};
+use crate::screw::{Pitch, Screw, Twist, Wrench};
 
 /// The syntax of a problem file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,6 +74,40 @@ struct FileTask {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     point: Option<Exact<f64, 3>>,
     pitch: FilePitch,
+    /// The task's motion twist `[vx, vy, vz, wx, wy, wz]` in `{b}` (`v` the
+    /// velocity of `{b}`'s origin), read with `modes = "from_twist"`; default
+    /// SPEC section 9's (a translation along `l` for `h = 0`, a rotation about
+    /// the axis for `h = inf`; required for any other pitch).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    twist: Option<Exact<f64, 6>>,
+    /// `"from_twist"`: every environment contact's mode derived from the twist.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    modes: Option<FileModes>,
+    /// The tolerance of `modes = "from_twist"`, m per unit of task motion (default 1e-9).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mode_tolerance: Option<f64>,
+}
+
+/// How the environment contacts' modes are decided.
+#[derive(Debug, Deserialize, Serialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+enum FileModes {
+    /// From `[task] twist` (or its default), SPEC section 9.
+    FromTwist,
+}
+
+/// An environment contact's mode (SPEC section 9).
+#[derive(Debug, Deserialize, Serialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+enum FileMode {
+    /// The paper's friction cone (the default).
+    Sticking,
+    /// Friction on the cone's boundary against `slip`.
+    Sliding,
+    /// Lifted off: no wrench, its bounds dropped.
+    Separating,
+    /// Driven into its support: the solve's status is `blocked` (what a dump of a blocked pose writes).
+    Blocked,
 }
 
 #[derive(Debug, Deserialize, Serialize, JsonSchema)]
@@ -113,6 +148,15 @@ struct FileContact {
     fixed: Option<FileComponents<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     bounds: Option<FileComponents<Exact<f64, 2>>>,
+    /// sfce only: the torsion cap `|m_n| <= sigma f_n`, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sigma: Option<f64>,
+    /// Environment contacts only: `sticking` (default), `sliding`, `separating` or `blocked`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mode: Option<FileMode>,
+    /// With `mode = "sliding"`: `[s_t, s_o]` or `[s_t, s_o, w_n]` in the contact frame (only its direction matters).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    slip: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize, Serialize, JsonSchema)]
@@ -236,6 +280,62 @@ impl FileProblem {
         }
         for (i, c) in self.environment.into_iter().enumerate() {
             problem.environment.push(c.into_contact(&format!("environment[{i}]"))?);
+        }
+        let mut from_twist = None;
+        match (self.task.modes, self.task.twist, self.task.mode_tolerance) {
+            (Some(FileModes::FromTwist), twist, tol) => {
+                let twist = match twist {
+                    Some(t) => {
+                        let v: Vec<f64> =
+                            t.iter().enumerate().map(|(k, x)| finite(&format!("task.twist[{k}]"), *x)).collect::<Result<_, _>>()?;
+                        Twist::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]))
+                    }
+                    None => match task.task_motion_twist() {
+                        Some(t) => t,
+                        None => {
+                            return field_err(
+                                "task.twist",
+                                "is required with modes = \"from_twist\" for a finite wrench pitch other than 0 \
+                                 (the twist defaults only for h = 0, a translation along l, and h = \"inf\", a rotation \
+                                 about the axis): give [vx, vy, vz, wx, wy, wz] in {b}",
+                            )
+                        }
+                    },
+                };
+                let tol = tol.unwrap_or(MODE_TOLERANCE);
+                if !(tol.is_finite() && tol >= 0.0) {
+                    return field_err(
+                        "task.mode_tolerance",
+                        format!("must be a finite number >= 0 (m per unit of task motion), got {tol}"),
+                    );
+                }
+                from_twist = Some((twist, tol));
+            }
+            (None, Some(_), _) => {
+                return field_err("task.twist", "is read only with modes = \"from_twist\": add it, or remove twist")
+            }
+            (None, None, Some(_)) => {
+                return field_err(
+                    "task.mode_tolerance",
+                    "is read only with modes = \"from_twist\": add it, or remove mode_tolerance",
+                )
+            }
+            (None, None, None) => {}
+        }
+        if let Some((twist, tol)) = from_twist {
+            if let Some(i) = problem.environment.iter().position(|c| c.mode != ContactMode::Sticking) {
+                return field_err(
+                    format!("environment[{i}].mode"),
+                    "the modes come from the task's twist (modes = \"from_twist\"): remove mode and slip here, \
+                     or remove modes from [task]",
+                );
+            }
+            problem = modes_from_twist(&problem, &twist, tol)
+                .map_err(|e| match e {
+                    MetricError::Invalid { field, message } => FieldError { field, message },
+                    other => FieldError { field: "task".into(), message: other.to_string() },
+                })?
+                .0;
         }
         if let Some(ext) = self.external {
             let zero = Exact([0.0; 3]);
@@ -361,7 +461,16 @@ impl FileContact {
                         return field_err(format!("{}[{k}]", field("e")), format!("must be > 0, got {x}"));
                     }
                 }
-                let fr = Friction { mu, e_t: e[0], e_o: e[1], e_n_m: if sfce { e[2] } else { 1.0 } };
+                if !sfce {
+                    not_read("sigma", self.sigma.is_some())?;
+                }
+                let sigma_m = self.sigma.map(|v| finite(&field("sigma"), v)).transpose()?;
+                if let Some(v) = sigma_m {
+                    if v < 0.0 {
+                        return field_err(field("sigma"), format!("must be >= 0 (m: |m_n| <= sigma f_n), got {v}"));
+                    }
+                }
+                let fr = Friction { mu, e_t: e[0], e_o: e[1], e_n_m: if sfce { e[2] } else { 1.0 }, sigma_m };
                 if sfce {
                     ContactModel::Sfce(fr)
                 } else {
@@ -369,6 +478,7 @@ impl FileContact {
                 }
             }
             FileModel::Frictionless => {
+                not_read("sigma", self.sigma.is_some())?;
                 not_read("mu", self.mu.is_some())?;
                 not_read("e", self.e.is_some())?;
                 not_read("fixed", self.fixed.is_some())?;
@@ -376,6 +486,7 @@ impl FileContact {
                 ContactModel::Frictionless
             }
             FileModel::Fixed => {
+                not_read("sigma", self.sigma.is_some())?;
                 not_read("mu", self.mu.is_some())?;
                 not_read("e", self.e.is_some())?;
                 let values = self.fixed.unwrap_or_default().get();
@@ -405,6 +516,33 @@ impl FileContact {
                 ContactModel::Fixed(comps)
             }
         };
+        let mode = match (self.mode, self.slip) {
+            (Some(FileMode::Sliding), None) => {
+                return field_err(
+                    field("mode"),
+                    "\"sliding\" needs slip = [s_t, s_o] or [s_t, s_o, w_n] (the slip direction in the contact frame)",
+                )
+            }
+            (Some(FileMode::Sliding), Some(slip)) => {
+                if !(slip.len() == 2 || slip.len() == 3) {
+                    return field_err(
+                        field("slip"),
+                        format!("must be [s_t, s_o] or [s_t, s_o, w_n] (contact frame), got {} entries", slip.len()),
+                    );
+                }
+                let mut s = [0.0; 3];
+                for (k, x) in slip.iter().enumerate() {
+                    s[k] = finite(&format!("{}[{k}]", field("slip")), *x)?;
+                }
+                ContactMode::Sliding { slip: s }
+            }
+            (_, Some(_)) => {
+                return field_err(field("slip"), "is read only with mode = \"sliding\"; remove it, or set the mode")
+            }
+            (None | Some(FileMode::Sticking), None) => ContactMode::Sticking,
+            (Some(FileMode::Separating), None) => ContactMode::Separating,
+            (Some(FileMode::Blocked), None) => ContactMode::Blocked,
+        };
         let fn_min = self.fn_min.map(|v| finite(&field("fn_min"), v)).transpose()?;
         let fn_max = self.fn_max.map(|v| finite(&field("fn_max"), v)).transpose()?;
         if let Some(v) = fn_max {
@@ -417,7 +555,7 @@ impl FileContact {
                 return field_err(field("fn_min"), format!("fn_min ({lo}) must not exceed fn_max ({hi})"));
             }
         }
-        Ok(Contact { name: self.name, body_from_contact: frame, model, fn_min_n: fn_min, fn_max_n: fn_max })
+        Ok(Contact { name: self.name, body_from_contact: frame, model, fn_min_n: fn_min, fn_max_n: fn_max, mode })
     }
 }
 
@@ -464,11 +602,12 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
     let v3 = |v: Vector3<f64>| Exact([v.x, v.y, v.z]);
     let contact = |c: &Contact| {
         let r = c.body_from_contact.rotation;
-        let (mut mu, mut e, mut fixed, mut bounds) = (None, None, None, None);
+        let (mut mu, mut e, mut fixed, mut bounds, mut sigma) = (None, None, None, None, None);
         let model = match &c.model {
             ContactModel::Sfce(f) => {
                 mu = Some(f.mu);
                 e = Some(vec![f.e_t, f.e_o, f.e_n_m]);
+                sigma = f.sigma_m;
                 FileModel::Sfce
             }
             ContactModel::Pcwf(f) => {
@@ -504,6 +643,17 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
             fn_min: c.fn_min_n,
             fixed,
             bounds,
+            sigma,
+            mode: match c.mode {
+                ContactMode::Sticking => None,
+                ContactMode::Sliding { .. } => Some(FileMode::Sliding),
+                ContactMode::Separating => Some(FileMode::Separating),
+                ContactMode::Blocked => Some(FileMode::Blocked),
+            },
+            slip: match c.mode {
+                ContactMode::Sliding { slip } => Some(slip.to_vec()),
+                _ => None,
+            },
         }
     };
     let finite_or_none = |v: &DVector<f64>| v.iter().all(|x| x.is_finite()).then(|| v.iter().copied().collect());
@@ -515,6 +665,9 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
                 Pitch::Finite(h) => FilePitch::Number(h),
                 Pitch::Infinite => FilePitch::Text("inf".into()),
             },
+            twist: None,
+            modes: None,
+            mode_tolerance: None,
         },
         finger: problem.fingers.iter().map(contact).collect(),
         environment: problem.environment.iter().map(contact).collect(),

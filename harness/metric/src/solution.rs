@@ -4,6 +4,8 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::modes::ModeReport;
+
 /// What one solve found.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "status", rename_all = "snake_case")]
@@ -22,10 +24,17 @@ pub enum MetricStatus {
         /// Clarabel's own status.
         solver_status: String,
     },
+    /// The task motion drives the object into the named supports' contacts
+    /// (SPEC section 9): the motion cannot happen, whatever the forces. No
+    /// solver runs.
+    Blocked {
+        /// The environment contacts whose mode is blocked.
+        contacts: Vec<String>,
+    },
 }
 
 impl MetricStatus {
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`.
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`.
     #[must_use]
     pub fn as_str(&self) -> &'static str {
         self.kind().as_str()
@@ -39,6 +48,7 @@ impl MetricStatus {
             MetricStatus::Infeasible => StatusKind::Infeasible,
             MetricStatus::Unbounded { .. } => StatusKind::Unbounded,
             MetricStatus::SolverFailure { .. } => StatusKind::SolverFailure,
+            MetricStatus::Blocked { .. } => StatusKind::Blocked,
         }
     }
 }
@@ -56,14 +66,21 @@ pub enum StatusKind {
     Unbounded,
     /// Numerical trouble.
     SolverFailure,
+    /// The task motion drives the object into a support (SPEC section 9).
+    Blocked,
 }
 
 impl StatusKind {
     /// Every kind, in the order of the SPEC.
-    pub const ALL: [StatusKind; 4] =
-        [StatusKind::Optimal, StatusKind::Infeasible, StatusKind::Unbounded, StatusKind::SolverFailure];
+    pub const ALL: [StatusKind; 5] = [
+        StatusKind::Optimal,
+        StatusKind::Infeasible,
+        StatusKind::Unbounded,
+        StatusKind::SolverFailure,
+        StatusKind::Blocked,
+    ];
 
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`.
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`.
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
@@ -71,6 +88,7 @@ impl StatusKind {
             StatusKind::Infeasible => "infeasible",
             StatusKind::Unbounded => "unbounded",
             StatusKind::SolverFailure => "solver_failure",
+            StatusKind::Blocked => "blocked",
         }
     }
 
@@ -115,7 +133,8 @@ pub enum SolverUsed {
     DenseIpm,
     /// clarabel (every non-optimal outcome, and what the dense method declined).
     Clarabel,
-    /// No solver ran: the outcome was decided before (a task along free support components).
+    /// No solver ran: the outcome was decided before (a task along free support
+    /// components, or a blocked contact).
     None,
 }
 
@@ -147,6 +166,9 @@ pub struct Solution {
     pub environment: Vec<ContactWrench>,
     /// Joint torques per manipulator (empty unless optimal).
     pub joint_torques: Vec<JointTorques>,
+    /// The mode of every environment contact that is not a `fixed` support,
+    /// in the problem's order, whatever the status (SPEC section 9).
+    pub modes: Vec<ModeReport>,
     /// Which solver produced the answer.
     pub solver: SolverUsed,
     /// Interior-point iterations over every solver call of this solve.
@@ -170,6 +192,11 @@ pub enum NoOptimum {
         /// Clarabel's own status.
         solver_status: String,
     },
+    /// See [`MetricStatus::Blocked`].
+    Blocked {
+        /// The environment contacts whose mode is blocked.
+        contacts: Vec<String>,
+    },
 }
 
 impl From<NoOptimum> for MetricStatus {
@@ -178,6 +205,7 @@ impl From<NoOptimum> for MetricStatus {
             NoOptimum::Infeasible => MetricStatus::Infeasible,
             NoOptimum::Unbounded { supports } => MetricStatus::Unbounded { supports },
             NoOptimum::SolverFailure { solver_status } => MetricStatus::SolverFailure { solver_status },
+            NoOptimum::Blocked { contacts } => MetricStatus::Blocked { contacts },
         }
     }
 }
@@ -199,6 +227,7 @@ impl Solution {
             fingers,
             environment,
             joint_torques,
+            modes: Vec::new(),
             solver: SolverUsed::None,
             iterations,
             solve_us,
@@ -214,6 +243,7 @@ impl Solution {
             fingers: Vec::new(),
             environment: Vec::new(),
             joint_torques: Vec::new(),
+            modes: Vec::new(),
             solver: SolverUsed::None,
             iterations,
             solve_us,

@@ -17,7 +17,7 @@ fn contact(name: String) -> impl Strategy<Value = Contact> {
     (point(), unit_vec(), 0..3usize, 0.1..1.0f64, 0.3..2.0f64, 0.3..2.0f64, 0.01..0.08f64, 2.0..40.0f64).prop_map(
         move |(p, n, kind, mu, e_t, e_o, e_n, fn_max)| {
             let frame = contact_frame(p, n, None).unwrap();
-            let fr = Friction { mu, e_t, e_o, e_n_m: e_n };
+            let fr = Friction { mu, e_t, e_o, e_n_m: e_n, sigma_m: None };
             let model = match kind {
                 0 => ContactModel::Sfce(fr),
                 1 => ContactModel::Pcwf(fr),

@@ -4,7 +4,9 @@
 mod common;
 
 use common::*;
-use grasp_metric::{parse_problem, problem_to_toml, solve, LocatedError, MetricError, MetricSettings, ProblemFormat};
+use grasp_metric::{
+    parse_problem, problem_to_toml, solve, ContactMode, LocatedError, MetricError, MetricSettings, ProblemFormat,
+};
 
 const DOOR: &str = r#"
 [task]
@@ -311,6 +313,159 @@ fn zero_and_non_finite_tangent_hints_are_rejected_with_their_field() {
 fn every_message_names_the_file_line_and_column() {
     let m = parse(&DOOR.replacen("mu = 0.2", "mu = 0.0", 1)).unwrap_err().to_string();
     assert!(m.starts_with("p.toml:13:1: finger[0].mu: "), "{m}");
+}
+
+/// The block of `tests/problems/block_sliding.toml`, without its separating contact.
+const BLOCK: &str = r#"
+[task]
+direction = [1.0, 0.0, 0.0]
+pitch = 0.0
+
+[[finger]]
+name = "push"
+position = [-0.1, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+model = "frictionless"
+fn_max = 20.0
+
+[[environment]]
+name = "g1"
+position = [-0.1, 0.0, -0.05]
+normal = [0.0, 0.0, 1.0]
+tangent = [1.0, 0.0, 0.0]
+model = "pcwf"
+mu = 0.3
+mode = "sliding"
+slip = [1.0, 0.0]
+
+[[environment]]
+name = "g2"
+position = [0.1, 0.0, -0.05]
+normal = [0.0, 0.0, 1.0]
+tangent = [1.0, 0.0, 0.0]
+model = "pcwf"
+mu = 0.3
+mode = "sliding"
+slip = [1.0, 0.0]
+
+[external]
+force = [0.0, 0.0, -9.81]
+"#;
+
+fn eta_of(text: &str) -> f64 {
+    let p = parse(text).unwrap_or_else(|e| panic!("{e}"));
+    solve(&p, &MetricSettings::default()).unwrap().eta().unwrap()
+}
+
+#[test]
+fn explicit_and_derived_modes_give_the_closed_form() {
+    let sliding = 20.0 - 0.3 * 9.81;
+    assert!((eta_of(BLOCK) - sliding).abs() < 1e-6, "{}", eta_of(BLOCK));
+    let sticking = BLOCK.replace("mode = \"sliding\"\nslip = [1.0, 0.0]\n", "");
+    assert!((eta_of(&sticking) - (20.0 + 0.3 * 9.81)).abs() < 1e-6);
+    // the same modes from the task's twist: its default (a translation along l for h = 0), or given
+    let derived = sticking.replace("pitch = 0.0\n", "pitch = 0.0\nmodes = \"from_twist\"\n");
+    assert!((eta_of(&derived) - sliding).abs() < 1e-6);
+    let given = derived.replace("modes = ", "twist = [2.0, 0.0, 0.0, 0.0, 0.0, 0.0]\nmodes = ");
+    assert!((eta_of(&given) - sliding).abs() < 1e-6);
+    let p = parse(&given).unwrap();
+    assert!(p
+        .environment
+        .iter()
+        .all(|c| matches!(c.mode, ContactMode::Sliding { slip } if (slip[0] - 2.0).abs() < 1e-12)));
+    // slipping backwards, the friction helps the push; a tolerance above the slip keeps the contacts sticking
+    let backwards = derived.replace("modes = ", "twist = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]\nmodes = ");
+    assert!((eta_of(&backwards) - (20.0 + 0.3 * 9.81)).abs() < 1e-6);
+    let tolerant = derived.replace("modes = ", "mode_tolerance = 2.0\nmodes = ");
+    assert!(parse(&tolerant).unwrap().environment.iter().all(|c| c.mode == ContactMode::Sticking));
+    // lifting it: every ground contact separates
+    let lifted = derived.replace("modes = ", "twist = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]\nmodes = ");
+    assert!(parse(&lifted).unwrap().environment.iter().all(|c| c.mode == ContactMode::Separating));
+}
+
+#[test]
+fn the_shipped_mode_files_solve_to_their_closed_forms() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/problems");
+    let block = grasp_metric::read_problem(&dir.join("block_sliding.toml")).unwrap();
+    let s = solve(&block, &MetricSettings::default()).unwrap();
+    assert!((s.eta().unwrap() - (20.0 - 0.3 * 9.81)).abs() < 1e-6, "{:?}", s.eta());
+    let modes: Vec<&str> = s.modes.iter().map(|m| m.mode.as_str()).collect();
+    assert_eq!(modes, ["sliding", "sliding", "separating"]);
+    assert_eq!(s.environment[2].wrench_contact, [0.0; 6]);
+    let face = grasp_metric::read_problem(&dir.join("cuboid_face_from_twist.toml")).unwrap();
+    let modes: Vec<ContactMode> = face.environment.iter().map(|c| c.mode).collect();
+    use ContactMode::{Separating, Sticking};
+    assert_eq!(modes, [Sticking, Sticking, Separating, Separating]);
+    // equal to the paper's two-vertex model of the pivot edge
+    let edge = solve(&cuboid(0.0, 0.06, CuboidTask::Lift), &MetricSettings::default()).unwrap().eta().unwrap();
+    let s = solve(&face, &MetricSettings::default()).unwrap();
+    assert!((s.eta().unwrap() - edge).abs() < 1e-6 * (1.0 + edge.abs()), "{:?} vs {edge}", s.eta());
+    let text = std::fs::read_to_string(dir.join("cuboid_face_from_twist.toml")).unwrap();
+    let lower = parse(&text.replace("direction = [0.0, -1.0, 0.0]", "direction = [0.0, 1.0, 0.0]")).unwrap();
+    let s = solve(&lower, &MetricSettings::default()).unwrap();
+    assert_eq!(*s.status(), grasp_metric::MetricStatus::Blocked { contacts: vec!["f1".into(), "f2".into()] });
+}
+
+#[test]
+fn written_problems_keep_their_modes_and_torsion_caps() {
+    let text = std::fs::read_to_string(
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/problems/block_sliding.toml"),
+    )
+    .unwrap();
+    let p = parse(&text).unwrap();
+    let mut blocked = p.clone();
+    blocked.environment[0].mode = ContactMode::Blocked;
+    for p in [p, blocked] {
+        let written = problem_to_toml(&p);
+        let q = parse(&written).unwrap_or_else(|e| panic!("{e}\n{written}"));
+        for (a, b) in p.environment.iter().zip(&q.environment) {
+            assert_eq!(a.mode, b.mode, "{written}");
+            assert_eq!(a.model, b.model, "{written}");
+        }
+        let (a, b) = (solve(&p, &MetricSettings::default()).unwrap(), solve(&q, &MetricSettings::default()).unwrap());
+        assert_eq!(a.status(), b.status());
+        assert_eq!(a.eta().is_some(), b.eta().is_some());
+        if let (Some(x), Some(y)) = (a.eta(), b.eta()) {
+            assert!((x - y).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn mode_fields_are_checked_with_their_place() {
+    let m = expect_error(&BLOCK.replacen("slip = [1.0, 0.0]\n", "", 1), "environment[0].mode", 20);
+    assert!(m.contains("needs slip = [s_t, s_o] or [s_t, s_o, w_n]"), "{m}");
+    let m = expect_error(&BLOCK.replacen("mode = \"sliding\"\n", "", 1), "environment[0].slip", 20);
+    assert!(m.contains("is read only with mode = \"sliding\""), "{m}");
+    let m =
+        expect_error(&BLOCK.replacen("slip = [1.0, 0.0]", "slip = [1.0, 0.0, 0.0, 1.0]", 1), "environment[0].slip", 21);
+    assert!(m.contains("must be [s_t, s_o] or [s_t, s_o, w_n]"), "{m}");
+    let m = expect_error(&BLOCK.replacen("slip = [1.0, 0.0]", "slip = [0.0, 0.0, 1.0]", 1), "environment[0].slip", 21);
+    assert!(m.contains("must not be zero"), "{m}");
+    let m = expect_error(&BLOCK.replacen("mode = \"sliding\"", "mode = \"rolling\"", 1), "environment[0].mode", 20);
+    assert!(m.contains("sticking") && m.contains("separating"), "{m}");
+    let m =
+        expect_error(&BLOCK.replace("fn_max = 20.0\n", "fn_max = 20.0\nmode = \"separating\"\n"), "finger[0].mode", 12);
+    assert!(m.contains("a finger moves with the object"), "{m}");
+    let m = expect_error(&BLOCK.replacen("mu = 0.3\n", "mu = 0.3\nsigma = 0.01\n", 1), "environment[0].sigma", 20);
+    assert!(m.contains("not read by the Pcwf model"), "{m}");
+    let with_twist = BLOCK.replace("pitch = 0.0\n", "pitch = 0.0\ntwist = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n");
+    let m = expect_error(&with_twist, "task.twist", 5);
+    assert!(m.contains("is read only with modes = \"from_twist\""), "{m}");
+    let derived = BLOCK.replace("pitch = 0.0\n", "pitch = 0.0\nmodes = \"from_twist\"\n");
+    let m = expect_error(&derived, "environment[0].mode", 21);
+    assert!(m.contains("the modes come from the task's twist"), "{m}");
+    let sticking = BLOCK.replace("mode = \"sliding\"\nslip = [1.0, 0.0]\n", "");
+    let screw = sticking.replace("pitch = 0.0\n", "pitch = 0.02\nmodes = \"from_twist\"\n");
+    let m = expect_error(&screw, "task.twist", 2);
+    assert!(m.contains("is required with modes = \"from_twist\" for a finite wrench pitch"), "{m}");
+    let m = expect_error(&sticking.replace("pitch = 0.0\n", "pitch = 0.0\nmodes = \"sometimes\"\n"), "task.modes", 5);
+    assert!(m.contains("from_twist"), "{m}");
+    let bad_tol = sticking.replace("pitch = 0.0\n", "pitch = 0.0\nmodes = \"from_twist\"\nmode_tolerance = -1.0\n");
+    expect_error(&bad_tol, "task.mode_tolerance", 6);
+    let bad_twist = sticking
+        .replace("pitch = 0.0\n", "pitch = 0.0\nmodes = \"from_twist\"\ntwist = [1.0, 0.0, nan, 0.0, 0.0, 0.0]\n");
+    expect_error(&bad_twist, "task.twist[2]", 6);
 }
 
 mod schema {

@@ -58,7 +58,7 @@ pub(crate) fn friction_model(
         let what = if sfce { "[e_t, e_o, e_n]" } else { "[e_t, e_o]" };
         return field_err(format!("{at}.e"), format!("must be {what}, got {} entries", e.len()));
     }
-    let fr = Friction { mu, e_t: e[0], e_o: e[1], e_n_m: if sfce { e[2] } else { 1.0 } };
+    let fr = Friction { mu, e_t: e[0], e_o: e[1], e_n_m: if sfce { e[2] } else { 1.0 }, sigma_m: None };
     Ok(if sfce { ContactModel::Sfce(fr) } else { ContactModel::Pcwf(fr) })
 }
 

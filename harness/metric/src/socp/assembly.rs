@@ -1,12 +1,15 @@
 //! The numbers of one SOCP instance: the equilibrium rows (projected off the
-//! free span), the non-negative rows (force bounds, boxes, joint torques) and
-//! the friction cones, as clarabel's `A x + s = b` and, for the dense method,
-//! as its `A x = b, G x + s = h`.
+//! free span), the non-negative rows (force bounds, boxes, `f_n >= 0` of
+//! frictionless and sliding contacts, torsion caps, joint torques) and the
+//! friction cones of sticking contacts, as clarabel's `A x + s = b` and, for
+//! the dense method, as its `A x = b, G x + s = h`. A sliding contact's one
+//! column is the combination `G_i d` of its adjoint's columns.
 
 use std::cell::OnceCell;
 
 use crate::contact::{Component, Contact, ContactModel};
 use crate::ipm;
+use crate::modes::{sliding_direction, ContactMode};
 use crate::problem::GraspProblem;
 use crate::screw::wrench_adjoint;
 use crate::settings::MetricSettings;
@@ -22,6 +25,9 @@ pub(crate) struct Assembled {
     pub(super) layout: Layout,
     /// Adjoint of every contact.
     pub(super) adjoints: Vec<Matrix6<f64>>,
+    /// Every contact's sliding direction `d` (its wrench is `f_n d`), zero
+    /// unless it is sliding.
+    pub(super) sliding: Vec<[f64; 6]>,
     /// `-f_ext - sum of held components`, in `{b}`, unprojected.
     pub(super) rhs_body: Vector6<f64>,
     /// Objective weights of the task columns.
@@ -82,6 +88,15 @@ pub(super) fn assemble(
     let mut layout = Layout::new(problem, task.basis.len());
     let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
     let adjoints: Vec<Matrix6<f64>> = contacts.iter().map(|c| wrench_adjoint(&c.body_from_contact)).collect();
+    let sliding: Vec<[f64; 6]> = contacts
+        .iter()
+        .map(|c| match c.mode {
+            ContactMode::Sliding { slip } if !matches!(c.model, ContactModel::Fixed(_)) => {
+                sliding_direction(&c.model, &slip)
+            }
+            _ => [0.0; 6],
+        })
+        .collect();
     // The direction the pre-check tests against the free span: the metric's
     // unit wrench, or the objective's combination of the basis.
     let unit: Vector6<f64> = task.basis.iter().zip(&task.objective).map(|(b, d)| b * *d).sum();
@@ -144,11 +159,25 @@ pub(super) fn assemble(
             Some(sp) => &sp.projection * DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
             None => DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
         };
+        let mut along: Option<(usize, DVector<f64>)> = None;
         for (k, slot) in s.iter().enumerate() {
-            if let Slot::Var(col) = slot {
-                for r in 0..n_eq {
-                    t.push(r, *col, pg[(r, k)]);
+            match *slot {
+                Slot::Var(col) => {
+                    for r in 0..n_eq {
+                        t.push(r, col, pg[(r, k)]);
+                    }
                 }
+                // one column per sliding contact: P G_i d
+                Slot::Along(col) => {
+                    let (_, sum) = along.get_or_insert_with(|| (col, DVector::zeros(n_eq)));
+                    sum.axpy(sliding[ci][k], &pg.column(k), 1.0);
+                }
+                _ => {}
+            }
+        }
+        if let Some((col, sum)) = along {
+            for r in 0..n_eq {
+                t.push(r, col, sum[r]);
             }
         }
     }
@@ -157,37 +186,45 @@ pub(super) fn assemble(
 
     // Non-negative rows: s = b - A x >= 0.
     let mut row = n_eq;
-    let mut nonneg = |t: &mut Triplets, b: &mut [f64], col: usize, a: f64, rhs: f64| {
-        t.push(row, col, a);
+    let mut nonneg = |t: &mut Triplets, b: &mut [f64], entries: &[(usize, f64)], rhs: f64| {
+        for &(col, a) in entries {
+            t.push(row, col, a);
+        }
         b[row] = rhs;
         row += 1;
     };
     for (ci, c) in contacts.iter().enumerate() {
         let s = &layout.slots[ci];
-        let fn_col = match s[2] {
-            Slot::Var(col) => Some(col),
-            _ => None,
-        };
-        if let ContactModel::Frictionless = c.model {
-            nonneg(&mut t, &mut b, fn_col.expect("frictionless f_n is a variable"), -1.0, 0.0);
+        let fn_col = s[2].column();
+        if matches!(s[2], Slot::Along(_)) || (c.model == ContactModel::Frictionless && fn_col.is_some()) {
+            nonneg(&mut t, &mut b, &[(fn_col.expect("f_n is a variable"), -1.0)], 0.0);
         }
         if let ContactModel::Fixed(components) = &c.model {
             for (k, comp) in components.iter().enumerate() {
                 if let (Component::Boxed { min, max }, Slot::Var(col)) = (comp, s[k]) {
                     if max.is_finite() {
-                        nonneg(&mut t, &mut b, col, 1.0, *max);
+                        nonneg(&mut t, &mut b, &[(col, 1.0)], *max);
                     }
                     if min.is_finite() {
-                        nonneg(&mut t, &mut b, col, -1.0, -*min);
+                        nonneg(&mut t, &mut b, &[(col, -1.0)], -*min);
                     }
                 }
             }
         }
-        if let Some(max) = c.fn_max_n {
-            nonneg(&mut t, &mut b, fn_col.expect("bounded f_n is a variable"), 1.0, max);
+        let rows = layout.rows[ci];
+        if let (true, Some(max)) = (rows.fn_max, c.fn_max_n) {
+            nonneg(&mut t, &mut b, &[(fn_col.expect("bounded f_n is a variable"), 1.0)], max);
         }
-        if let Some(min) = c.fn_min_n {
-            nonneg(&mut t, &mut b, fn_col.expect("bounded f_n is a variable"), -1.0, -min);
+        if let (true, Some(min)) = (rows.fn_min, c.fn_min_n) {
+            nonneg(&mut t, &mut b, &[(fn_col.expect("bounded f_n is a variable"), -1.0)], -min);
+        }
+        if let (true, ContactModel::Sfce(fr), Some(m_col)) = (rows.torsion_cap, &c.model, s[5].column()) {
+            // |m_n| <= sigma f_n: sigma f_n - m_n >= 0 and sigma f_n + m_n >= 0
+            let sigma = fr.sigma_m.expect("a torsion-cap row has a cap");
+            let f_col = fn_col.expect("a sticking sfce f_n is a variable");
+            for sign in [1.0, -1.0] {
+                nonneg(&mut t, &mut b, &[(f_col, -sigma), (m_col, sign)], 0.0);
+            }
         }
     }
     // Joint torques: tau_min <= J^T f + g <= tau_max.
@@ -219,6 +256,7 @@ pub(super) fn assemble(
     for (ci, c) in contacts.iter().enumerate() {
         let s = &layout.slots[ci];
         let (fr, comps): (_, &[usize]) = match &c.model {
+            _ if !matches!(s[2], Slot::Var(_)) => continue, // sliding or separating: no cone
             ContactModel::Sfce(fr) => (fr, &[0, 1, 5]),
             ContactModel::Pcwf(fr) => (fr, &[0, 1]),
             _ => continue,
@@ -243,6 +281,7 @@ pub(super) fn assemble(
     Ok(Assembled {
         layout,
         adjoints,
+        sliding,
         rhs_body,
         objective: task.objective.clone(),
         span,

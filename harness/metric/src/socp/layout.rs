@@ -1,9 +1,17 @@
 //! The structure of one SOCP instance: which wrench components of which
-//! contact are variables, held constants or eliminated free components, and
-//! how many rows of each cone there are. Two instances with equal layouts
-//! have the same sparsity pattern (what [`super::MetricSolver`] reuses).
+//! contact are variables, held constants, eliminated free components or
+//! multiples of a sliding contact's one variable, and how many rows of each
+//! cone there are. Two instances with equal layouts have the same sparsity
+//! pattern (what [`super::MetricSolver`] reuses).
+//!
+//! Contact modes (SPEC section 9) are structure: a `sliding` contact has one
+//! column (`f_n`, whose wrench is `f_n d` with `d` its sliding direction:
+//! data, not structure) and non-negative rows only; a `separating` contact
+//! has no column and no row (its force bounds are dropped). A `blocked`
+//! contact never reaches the layout (the solve stops before).
 
 use crate::contact::{Component, Contact, ContactModel};
+use crate::modes::ContactMode;
 use crate::problem::GraspProblem;
 use clarabel::solver::{NonnegativeConeT, SecondOrderConeT, SupportedConeT, ZeroConeT};
 
@@ -19,6 +27,31 @@ pub(super) enum Slot {
     Held,
     /// Eliminated free component: index into the free list.
     Free(usize),
+    /// A sliding contact's component: `d_k` times the variable in this
+    /// column (`f_n`; `d` is the contact's sliding direction, data).
+    Along(usize),
+}
+
+impl Slot {
+    /// The column of a variable this component is (a multiple of).
+    pub(super) fn column(self) -> Option<usize> {
+        match self {
+            Slot::Var(col) | Slot::Along(col) => Some(col),
+            _ => None,
+        }
+    }
+}
+
+/// Which non-negative rows a contact has, beyond what its slots say: equal
+/// counts of rows with different owners are different sparsity patterns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct ContactRows {
+    /// `f_n >= f_n_min`.
+    pub(super) fn_min: bool,
+    /// `f_n <= f_n_max`.
+    pub(super) fn_max: bool,
+    /// The torsion cap `|m_n| <= sigma f_n` (two rows; sticking `sfce` only).
+    pub(super) torsion_cap: bool,
 }
 
 /// The structure of the SOCP: equal structures share a sparsity pattern.
@@ -28,6 +61,8 @@ pub(super) struct Layout {
     pub(super) n_task: usize,
     /// Per contact (fingers then environment) and component.
     pub(super) slots: Vec<[Slot; 6]>,
+    /// Per contact, its optional non-negative rows.
+    pub(super) rows: Vec<ContactRows>,
     /// `(contact, component)` of each eliminated free component.
     pub(super) free: Vec<(usize, usize)>,
     /// Columns: the task columns, then every contact's variables.
@@ -55,20 +90,40 @@ impl Layout {
         let mut free = Vec::new();
         let mut n_nonneg = 0;
         let mut socs = Vec::new();
+        let mut rows = Vec::with_capacity(contacts.len());
         for (ci, c) in contacts.iter().enumerate() {
             let mut s = [Slot::Zero; 6];
+            let mut r = ContactRows { fn_min: c.fn_min_n.is_some(), fn_max: c.fn_max_n.is_some(), torsion_cap: false };
+            let fn_bounds = usize::from(r.fn_min) + usize::from(r.fn_max);
+            let sliding = matches!(c.mode, ContactMode::Sliding { .. });
+            if c.mode == ContactMode::Separating {
+                // no wrench: no column, no row, the bounds dropped
+                slots.push(s);
+                rows.push(ContactRows { fn_min: false, fn_max: false, torsion_cap: false });
+                continue;
+            }
             let mut var = |k: usize, s: &mut [Slot; 6]| {
                 s[k] = Slot::Var(n_vars);
                 n_vars += 1;
             };
-            let fn_bounds = usize::from(c.fn_min_n.is_some()) + usize::from(c.fn_max_n.is_some());
             match &c.model {
-                ContactModel::Sfce(_) => {
+                ContactModel::Sfce(_) | ContactModel::Pcwf(_) if sliding => {
+                    // one column f_n >= 0: the wrench is f_n d
+                    let comps: &[usize] =
+                        if matches!(c.model, ContactModel::Sfce(_)) { &[0, 1, 2, 5] } else { &[0, 1, 2] };
+                    for &k in comps {
+                        s[k] = Slot::Along(n_vars);
+                    }
+                    n_vars += 1;
+                    n_nonneg += 1 + fn_bounds;
+                }
+                ContactModel::Sfce(fr) => {
                     for k in [0, 1, 2, 5] {
                         var(k, &mut s);
                     }
                     socs.push(4);
-                    n_nonneg += fn_bounds;
+                    r.torsion_cap = fr.sigma_m.is_some();
+                    n_nonneg += fn_bounds + 2 * usize::from(r.torsion_cap);
                 }
                 ContactModel::Pcwf(_) => {
                     for k in [0, 1, 2] {
@@ -101,6 +156,7 @@ impl Layout {
                 }
             }
             slots.push(s);
+            rows.push(r);
         }
         let manipulators = problem
             .manipulators
@@ -112,7 +168,7 @@ impl Layout {
                 (m.finger, hi, lo)
             })
             .collect();
-        Self { n_task, slots, free, n_vars, n_eq: 6, n_nonneg, socs, manipulators }
+        Self { n_task, slots, rows, free, n_vars, n_eq: 6, n_nonneg, socs, manipulators }
     }
 
     /// Rows of `A` (equality, non-negative, then cone rows).

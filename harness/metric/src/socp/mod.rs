@@ -56,6 +56,7 @@ mod solver;
 mod span;
 
 pub(crate) use assembly::Assembled;
+pub(crate) use solver::blocked_contacts;
 pub use solver::{solve, MetricSolver};
 
 use crate::problem::GraspProblem;

@@ -1,7 +1,7 @@
 //! The [`Solution`] from the solver's optimal `x`: every contact's wrench
-//! (variables, held values and the free components recovered by least
-//! squares on the full equilibrium), in its frame and in `{b}`, and the
-//! joint torques.
+//! (variables, held values, a sliding contact's `f_n d`, and the free
+//! components recovered by least squares on the full equilibrium), in its
+//! frame and in `{b}`, the joint torques and the environment's modes.
 
 use std::time::Instant;
 
@@ -25,6 +25,7 @@ pub(super) fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterat
         for (k, slot) in s.iter().enumerate() {
             wrenches[ci][k] = match *slot {
                 Slot::Var(col) => x[col],
+                Slot::Along(col) => asm.sliding[ci][k] * x[col],
                 Slot::Held => held_value(contacts[ci], k),
                 Slot::Zero | Slot::Free(_) => 0.0,
             };

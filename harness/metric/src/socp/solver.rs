@@ -8,13 +8,14 @@ use std::time::Instant;
 
 use crate::error::MetricError;
 use crate::ipm::{self, DenseOutcome};
+use crate::modes::{ContactMode, ModeReport};
 use crate::problem::GraspProblem;
 use crate::settings::MetricSettings;
 use crate::solution::{NoOptimum, Solution, SolverUsed};
 use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus};
 
 use super::assembly::{assemble, dense_problem, objective, zero_p, Assembled, Unbounded};
-use super::layout::{Layout, Slot};
+use super::layout::Layout;
 use super::phase_one::phase_one;
 use super::recovery::{empty, recover};
 use super::span::FreeSpan;
@@ -50,18 +51,27 @@ impl MetricSolver {
     }
 
     /// Solves one problem. `Err` only for an invalid problem; every solver
-    /// outcome is a [`MetricStatus`].
+    /// outcome is a [`MetricStatus`]. A problem with a `blocked` environment
+    /// contact is [`MetricStatus::Blocked`] (naming them) without a solver.
+    /// The solution reports every environment contact's mode.
     pub fn solve(&mut self, problem: &GraspProblem) -> Result<Solution, MetricError> {
         problem.validate()?;
         let start = Instant::now();
-        let (outcome, iterations, solver) = self.run_task(problem, &TaskSpec::metric(problem))?;
-        let mut solution = match outcome {
-            Outcome::Optimal(x, asm) => recover(problem, &asm, &x, iterations, start),
-            Outcome::Infeasible => empty(NoOptimum::Infeasible, iterations, start),
-            Outcome::Unbounded(supports) => empty(NoOptimum::Unbounded { supports }, iterations, start),
-            Outcome::Failure(solver_status) => empty(NoOptimum::SolverFailure { solver_status }, iterations, start),
+        let blocked = blocked_contacts(problem);
+        let mut solution = if blocked.is_empty() {
+            let (outcome, iterations, solver) = self.run_task(problem, &TaskSpec::metric(problem))?;
+            let mut solution = match outcome {
+                Outcome::Optimal(x, asm) => recover(problem, &asm, &x, iterations, start),
+                Outcome::Infeasible => empty(NoOptimum::Infeasible, iterations, start),
+                Outcome::Unbounded(supports) => empty(NoOptimum::Unbounded { supports }, iterations, start),
+                Outcome::Failure(solver_status) => empty(NoOptimum::SolverFailure { solver_status }, iterations, start),
+            };
+            solution.solver = solver;
+            solution
+        } else {
+            empty(NoOptimum::Blocked { contacts: blocked }, 0, start)
         };
-        solution.solver = solver;
+        solution.modes = ModeReport::of_problem(problem);
         Ok(solution)
     }
 
@@ -75,6 +85,7 @@ impl MetricSolver {
         problem: &GraspProblem,
         task: &TaskSpec,
     ) -> Result<(Outcome, u32, SolverUsed), MetricError> {
+        debug_assert!(blocked_contacts(problem).is_empty(), "a blocked problem has no SOCP");
         let assembled = match assemble(problem, &self.settings, task, &mut self.span) {
             Ok(a) => a,
             Err(Unbounded { supports }) => return Ok((Outcome::Unbounded(supports), 0, SolverUsed::None)),
@@ -166,13 +177,18 @@ pub fn solve(problem: &GraspProblem, settings: &MetricSettings) -> Result<Soluti
     MetricSolver::without_reuse(settings.clone())?.solve(problem)
 }
 
+/// The environment contacts whose mode is blocked, in order.
+pub(crate) fn blocked_contacts(problem: &GraspProblem) -> Vec<String> {
+    problem.environment.iter().filter(|c| c.mode == ContactMode::Blocked).map(|c| c.name.clone()).collect()
+}
+
 /// Contacts whose variables move along clarabel's certificate of unboundedness.
 fn ray_supports(problem: &GraspProblem, layout: &Layout, ray: &[f64]) -> Vec<String> {
     let scale = ray.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let names: Vec<&str> = problem.contacts().map(|(_, _, c)| c.name.as_str()).collect();
     let mut out = Vec::new();
     for (ci, s) in layout.slots.iter().enumerate() {
-        let moves = s.iter().any(|slot| matches!(slot, Slot::Var(col) if ray[*col].abs() > 1e-6 * scale));
+        let moves = s.iter().any(|slot| slot.column().is_some_and(|col| ray[col].abs() > 1e-6 * scale));
         if moves {
             out.push(names[ci].to_string());
         }

@@ -14,7 +14,7 @@ pub const DOOR_K_T: f64 = 0.6;
 /// The door handle problem at contact position `x_c` (m) and turn `theta` (rad).
 pub fn door(x_c: f64, theta: f64) -> GraspProblem {
     let task = Screw::new(-Vector3::z(), Vector3::zeros(), Pitch::Infinite).unwrap();
-    let friction = Friction { mu: DOOR_MU, e_t: 1.0, e_o: 1.0, e_n_m: 0.03 };
+    let friction = Friction { mu: DOOR_MU, e_t: 1.0, e_o: 1.0, e_n_m: 0.03, sigma_m: None };
     let finger = |name: &str, y: f64, ny: f64| {
         let frame = contact_frame(Vector3::new(x_c, y, 0.0), Vector3::new(0.0, ny, 0.0), Some(Vector3::x())).unwrap();
         Contact::new(name, frame, ContactModel::Sfce(friction)).with_fn_max(DOOR_FN_MAX)
@@ -63,8 +63,8 @@ pub fn cuboid(alpha: f64, x_e: f64, task: CuboidTask) -> GraspProblem {
         CuboidTask::MinusX => Screw::new(-x_world_b, Vector3::zeros(), Pitch::Finite(0.0)),
     }
     .unwrap();
-    let finger_fr = Friction { mu: 0.15, e_t: 1.0, e_o: 1.0, e_n_m: 0.06 };
-    let ground_fr = Friction { mu: 0.25, e_t: 1.0, e_o: 1.0, e_n_m: 1.0 };
+    let finger_fr = Friction { mu: 0.15, e_t: 1.0, e_o: 1.0, e_n_m: 0.06, sigma_m: None };
+    let ground_fr = Friction { mu: 0.25, e_t: 1.0, e_o: 1.0, e_n_m: 1.0, sigma_m: None };
     let finger = |name: &str, y: f64, ny: f64, fn_max: f64| {
         let frame = contact_frame(Vector3::new(x_e, y, 0.0), Vector3::new(0.0, ny, 0.0), Some(Vector3::x())).unwrap();
         Contact::new(name, frame, ContactModel::Sfce(finger_fr)).with_fn_max(fn_max)
@@ -78,6 +78,13 @@ pub fn cuboid(alpha: f64, x_e: f64, task: CuboidTask) -> GraspProblem {
     p.environment = vec![ground("e1", CUB_W / 2.0), ground("e2", -CUB_W / 2.0)];
     p.external = Wrench::from_force_at_point(-up_b * CUB_WEIGHT, Vector3::zeros(), Vector3::zeros());
     p
+}
+
+/// `p` with its environment contacts' modes derived from the task's default
+/// motion twist (SPEC section 9), default tolerance.
+pub fn with_task_modes(p: &GraspProblem) -> GraspProblem {
+    let twist = p.task.task_motion_twist().expect("a task of pitch 0 or inf");
+    grasp_metric::modes_from_twist(p, &twist, grasp_metric::MODE_TOLERANCE).unwrap().0
 }
 
 /// A rigid transform applied to a whole problem: every contact frame, the

@@ -27,7 +27,7 @@ pub fn handle_pose(theta: f64) -> Isometry3<f64> {
 pub fn door_problem(x_c: f64, theta: f64) -> GraspProblem {
     let (_, h, _) = HANDLE;
     let task = Screw::new(-Vector3::z(), Vector3::zeros(), Pitch::Infinite).unwrap();
-    let friction = Friction { mu: 0.2, e_t: 1.0, e_o: 1.0, e_n_m: 0.03 };
+    let friction = Friction { mu: 0.2, e_t: 1.0, e_o: 1.0, e_n_m: 0.03, sigma_m: None };
     let finger = |name: &str, y: f64, n: f64| {
         let frame = contact_frame(Vector3::new(x_c, y, 0.0), Vector3::new(0.0, n, 0.0), Some(Vector3::x())).unwrap();
         Contact::new(name, frame, ContactModel::Sfce(friction)).with_fn_max(20.0)
@@ -103,12 +103,12 @@ pub fn cuboid_problem(alpha: f64, x_e: f64, task: Screw) -> GraspProblem {
     let world_from_body = cuboid_pose(alpha);
     let body_from_world = world_from_body.inverse();
     let up_body = body_from_world.rotation * Vector3::z();
-    let finger_friction = Friction { mu: 0.15, e_t: 1.0, e_o: 1.0, e_n_m: 0.06 };
+    let finger_friction = Friction { mu: 0.15, e_t: 1.0, e_o: 1.0, e_n_m: 0.06, sigma_m: None };
     let finger = |name: &str, y: f64, n: f64, fn_max: f64| {
         let frame = contact_frame(Vector3::new(x_e, y, 0.0), Vector3::new(0.0, n, 0.0), Some(Vector3::x())).unwrap();
         Contact::new(name, frame, ContactModel::Sfce(finger_friction)).with_fn_max(fn_max)
     };
-    let ground = Friction { mu: MU_GROUND, e_t: 1.0, e_o: 1.0, e_n_m: 0.0 };
+    let ground = Friction { mu: MU_GROUND, e_t: 1.0, e_o: 1.0, e_n_m: 0.0, sigma_m: None };
     let mut problem = GraspProblem::new(task);
     problem.fingers = vec![finger("c1", w / 2.0, -1.0, 25.0), finger("c2", -w / 2.0, 1.0, 30.0)];
     problem.environment = edge_vertices_body()
