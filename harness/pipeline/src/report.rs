@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::{ContactWrench, JointTorques, MetricStatus, SolverUsed, StatusKind};
+use grasp_metric::{ContactWrench, JointTorques, MetricStatus, ModeReport, SolverUsed, StatusKind};
 use grasp_scene::{CaseResult, GlobalResult, PoseResult};
 use schemars::JsonSchema;
 use serde::Serialize;
@@ -97,6 +97,9 @@ pub struct PoseReport {
     /// For `solver_failure`: clarabel's own status.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub solver_status: Option<String>,
+    /// For `blocked`: the environment contacts the task motion drives into their supports.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<Vec<String>>,
     /// Wall time of the solve, µs.
     pub solve_us: f64,
     /// The solver that decided.
@@ -109,6 +112,9 @@ pub struct PoseReport {
     pub environment: Vec<ContactWrench>,
     /// Joint torques per manipulator at the optimum.
     pub joint_torques: Vec<JointTorques>,
+    /// The mode of every environment contact that is not a joint (`sticking`
+    /// throughout with the paper's model), whatever the status.
+    pub modes: Vec<ModeReport>,
 }
 
 impl PoseReport {
@@ -116,10 +122,11 @@ impl PoseReport {
     #[must_use]
     pub fn new(p: &PoseResult) -> Self {
         let s = &p.solution;
-        let (supports, solver_status) = match &s.status() {
-            MetricStatus::Unbounded { supports } => (Some(supports.clone()), None),
-            MetricStatus::SolverFailure { solver_status } => (None, Some(solver_status.clone())),
-            _ => (None, None),
+        let (supports, solver_status, contacts) = match &s.status() {
+            MetricStatus::Unbounded { supports } => (Some(supports.clone()), None, None),
+            MetricStatus::SolverFailure { solver_status } => (None, Some(solver_status.clone()), None),
+            MetricStatus::Blocked { contacts } => (None, None, Some(contacts.clone())),
+            _ => (None, None, None),
         };
         Self {
             index: p.index,
@@ -128,12 +135,14 @@ impl PoseReport {
             status: s.status().kind(),
             supports,
             solver_status,
+            contacts,
             solve_us: s.solve_us,
             solver: s.solver,
             iterations: s.iterations,
             fingers: s.fingers.clone(),
             environment: s.environment.clone(),
             joint_torques: s.joint_torques.clone(),
+            modes: s.modes.clone(),
         }
     }
 }

@@ -5,16 +5,20 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use grasp_metric::{ContactModel, Exact, Friction, Pitch, Screw};
+use grasp_metric::{ContactModel, Exact, Friction, Pitch, Screw, Twist, MODE_TOLERANCE};
 use nalgebra::{Unit, Vector3};
 
 use crate::error::{field_err, FieldError};
 use crate::expr::Num;
 use crate::extract::finger_contact;
-use crate::file::{FingerFile, ModelFile, ScenarioFile, SupportFile, SupportKind};
+use crate::file::{
+    ContactModesFile, ContactModesModelFile, FingerFile, ModelFile, ScenarioFile, SupportFile, SupportKind,
+};
 use crate::limits::{MAX_COORDINATE_M, MAX_LENGTH_M, MAX_POSES, MAX_STEPS_PER_SEGMENT};
 use crate::manipulator::build_manipulator;
-use crate::model::{JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel};
+use crate::model::{
+    ContactModes, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
+};
 use crate::resolve::Resolver;
 use crate::shape::build_shape;
 
@@ -28,8 +32,12 @@ pub(crate) fn friction_model(
     model: ModelFile,
     mu: &Option<Num>,
     e: &Option<Vec<Num>>,
+    sigma: &Option<Num>,
     at: &str,
 ) -> Result<ContactModel, FieldError> {
+    if sigma.is_some() && model != ModelFile::Sfce {
+        return field_err(format!("{at}.sigma"), "the torsion cap is read by sfce only; remove it");
+    }
     if model == ModelFile::Frictionless {
         if mu.is_some() {
             return field_err(format!("{at}.mu"), "is not read by the frictionless model; remove it");
@@ -58,8 +66,29 @@ pub(crate) fn friction_model(
         let what = if sfce { "[e_t, e_o, e_n]" } else { "[e_t, e_o]" };
         return field_err(format!("{at}.e"), format!("must be {what}, got {} entries", e.len()));
     }
-    let fr = Friction { mu, e_t: e[0], e_o: e[1], e_n_m: if sfce { e[2] } else { 1.0 }, sigma_m: None };
+    let sigma_m = sigma.as_ref().map(|v| r.non_negative(v, &format!("{at}.sigma"))).transpose()?;
+    let fr = Friction { mu, e_t: e[0], e_o: e[1], e_n_m: if sfce { e[2] } else { 1.0 }, sigma_m };
     Ok(if sfce { ContactModel::Sfce(fr) } else { ContactModel::Pcwf(fr) })
+}
+
+/// `[contact_modes]`: the paper's sticking cones unless `model = "from_motion"`.
+fn contact_modes_of(file: Option<&ContactModesFile>) -> Result<ContactModes, FieldError> {
+    let Some(f) = file else { return Ok(ContactModes::Sticking) };
+    let tolerance = f.tolerance.unwrap_or(MODE_TOLERANCE);
+    if !(tolerance.is_finite() && tolerance >= 0.0) {
+        return field_err(
+            "contact_modes.tolerance",
+            format!("must be a finite number >= 0 (m per unit of task motion), got {tolerance}"),
+        );
+    }
+    match f.model.unwrap_or(ContactModesModelFile::Sticking) {
+        ContactModesModelFile::Sticking if f.tolerance.is_some() => field_err(
+            "contact_modes.tolerance",
+            "is read only with model = \"from_motion\" (the sticking model has no modes): remove it",
+        ),
+        ContactModesModelFile::Sticking => Ok(ContactModes::Sticking),
+        ContactModesModelFile::FromMotion => Ok(ContactModes::FromMotion { tolerance }),
+    }
 }
 
 fn bounds(
@@ -229,6 +258,7 @@ pub(crate) fn build_model(
         }
     }
 
+    let contact_modes = contact_modes_of(file.contact_modes.as_ref())?;
     if file.task.is_empty() {
         return field_err(
             "task",
@@ -288,7 +318,61 @@ pub(crate) fn build_model(
                 }
             }
         }
-        tasks.push(TaskModel { name: t.name.clone(), direction, point_m: point, pitch, frame });
+        let twist = match &t.twist {
+            Some(tw) => {
+                let v: Vec<f64> = tw
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| r.num(x, &format!("{at}.twist[{k}]")))
+                    .collect::<Result<_, _>>()?;
+                let twist = Twist::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]));
+                if twist.to_vector().norm() == 0.0 {
+                    return field_err(
+                        format!("{at}.twist"),
+                        "is zero: a task motion that moves nothing leaves every contact sticking; remove it (or give the motion)",
+                    );
+                }
+                Some(twist)
+            }
+            None => None,
+        };
+        match contact_modes {
+            ContactModes::Sticking if twist.is_some() => {
+                return field_err(
+                    format!("{at}.twist"),
+                    "is read only with [contact_modes] model = \"from_motion\": add that, or remove twist",
+                )
+            }
+            ContactModes::FromMotion { .. } if twist.is_none() => {
+                // the default twist exists for a pure force (h = 0) and a pure moment (h = inf) only
+                let pitches: Vec<Option<Pitch>> = match (direction, pitch) {
+                    (Some(_), p) => vec![p],
+                    (None, _) => segments
+                        .iter()
+                        .map(|g| match g.twist.pitch {
+                            Pitch::Infinite => Some(Pitch::Finite(0.0)),
+                            Pitch::Finite(0.0) => Some(Pitch::Infinite),
+                            Pitch::Finite(_) => Some(g.wrench_pitch.unwrap_or(Pitch::Infinite)),
+                        })
+                        .collect(),
+                };
+                if let Some(Some(Pitch::Finite(h))) =
+                    pitches.iter().find(|p| matches!(p, Some(Pitch::Finite(h)) if *h != 0.0))
+                {
+                    return field_err(
+                        format!("{at}.twist"),
+                        format!(
+                            "is required with [contact_modes] model = \"from_motion\" for task {:?}: its wrench pitch {h} m \
+                             has no default motion (only a pure force, h = 0, and a pure moment, h = \"inf\", do); give \
+                             [vx, vy, vz, wx, wy, wz] in the task's frame",
+                            t.name
+                        ),
+                    );
+                }
+            }
+            _ => {}
+        }
+        tasks.push(TaskModel { name: t.name.clone(), direction, point_m: point, pitch, frame, twist });
     }
 
     Ok(SceneModel {
@@ -300,6 +384,7 @@ pub(crate) fn build_model(
         tasks,
         gravity_mps2: gravity,
         contact_tolerance_m: tol,
+        contact_modes,
     })
 }
 
@@ -311,7 +396,7 @@ fn build_finger(
     tol: f64,
     at: &str,
 ) -> Result<crate::model::FingerModel, FieldError> {
-    let model = friction_model(r, f.model, &f.mu, &f.e, at)?;
+    let model = friction_model(r, f.model, &f.mu, &f.e, &f.sigma, at)?;
     let (fn_min, fn_max) = bounds(r, &f.fn_min, &f.fn_max, at)?;
     let point = r.point(&f.at, &format!("{at}.at"))?;
     let approach = f.approach.as_ref().map(|a| r.direction(a, &format!("{at}.approach"))).transpose()?;
@@ -376,10 +461,12 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     let mut extra: Vec<(&str, bool)> = present.to_vec();
     extra.push(("limits", s.limits.is_some()));
     extra.push(("friction", s.friction.is_some()));
+    extra.push(("sigma", s.sigma.is_some()));
     let allowed_extra: &[&str] = match s.kind {
         SupportKind::Hinge => &["limits"],
         SupportKind::Slide => &["limits", "friction"],
-        _ => &[],
+        SupportKind::Ground | SupportKind::Static => &["sigma"],
+        SupportKind::Weld => &[],
     };
     for (f, p) in extra {
         if p && !allowed.contains(&f) && !allowed_extra.contains(&f) {
@@ -388,7 +475,7 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     }
     let name = s.name.clone();
     if is_contact {
-        let model = friction_model(r, s.model.unwrap_or(ModelFile::Pcwf), &s.mu, &s.e, at)?;
+        let model = friction_model(r, s.model.unwrap_or(ModelFile::Pcwf), &s.mu, &s.e, &s.sigma, at)?;
         let (fn_min_n, fn_max_n) = bounds(r, &s.fn_min, &s.fn_max, at)?;
         let tangent_world =
             s.tangent.as_ref().map(|t| r.direction(t, &format!("{at}.tangent")).map(Unit::into_inner)).transpose()?;

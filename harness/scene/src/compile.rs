@@ -1,16 +1,19 @@
 //! Compiling one pose into the instantaneous problem of SPEC section 7: the
 //! fingers' contacts as they are in `{b}`, environment contacts found anew,
 //! joints as `fixed` supports whose spring component comes from the joint
-//! coordinate, gravity rotated into `{b}`, the task screw in `{b}`.
+//! coordinate, gravity rotated into `{b}`, the task screw in `{b}`, and with
+//! `[contact_modes] model = "from_motion"` every environment contact's mode
+//! from the task's motion twist in `{b}` (SPEC section 9).
 
 use grasp_metric::{
-    contact_frame, joint_coordinate, Component, Contact, ContactModel, GraspProblem, Pitch, Screw, Wrench,
+    contact_frame, joint_coordinate, modes_from_twist, Component, Contact, ContactModel, ContactMotion, GraspProblem,
+    Pitch, Screw, Twist, Wrench,
 };
 use nalgebra::{Point3, Vector3};
 
 use crate::convert::transform_point;
 use crate::extract::{contact_points, contact_points_ground, support_contacts};
-use crate::model::{JointKind, SceneModel, SupportModel, TaskFrame, TaskModel};
+use crate::model::{ContactModes, JointKind, SceneModel, SupportModel, TaskFrame, TaskModel};
 use crate::motion::MotionPose;
 
 /// Why a pose could not be compiled (a modelling problem of the scenario,
@@ -65,8 +68,50 @@ pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
     }
 }
 
-/// Compiles the problem at one pose for one task.
+/// The task's motion twist in `{b}` at a pose (SPEC section 9): the task's
+/// `twist` moved from its frame into `{b}`, else the default of the task
+/// screw in `{b}` (a translation along `l` for `h = 0`, a rotation about the
+/// axis through the task's point for `h = inf`); `None` for another pitch
+/// without a twist (the scenario reader refuses that with modes from the motion).
+#[must_use]
+pub fn task_twist_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Option<Twist> {
+    match (task.twist, task.frame) {
+        (Some(t), TaskFrame::Body) => Some(t),
+        (Some(t), TaskFrame::World) => Some(t.transformed(&pose.world_from_body.inverse())),
+        (None, _) => task_in_body(model, task, pose).task_motion_twist(),
+    }
+}
+
+/// Compiles the problem at one pose for one task (see [`compile_pose_with_motion`]).
 pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Result<GraspProblem, CompileError> {
+    compile_pose_with_motion(model, task, pose).map(|(problem, _)| problem)
+}
+
+/// Compiles the problem at one pose for one task and, with modes from the
+/// motion, how the task twist moves each environment contact (empty with
+/// the sticking model).
+pub fn compile_pose_with_motion(
+    model: &SceneModel,
+    task: &TaskModel,
+    pose: &MotionPose,
+) -> Result<(GraspProblem, Vec<ContactMotion>), CompileError> {
+    let problem = compile_sticking(model, task, pose)?;
+    let ContactModes::FromMotion { tolerance } = model.contact_modes else {
+        return Ok((problem, Vec::new()));
+    };
+    let field = || format!("task[{}]", model.tasks.iter().position(|t| t.name == task.name).unwrap_or(0));
+    let Some(twist) = task_twist_in_body(model, task, pose) else {
+        return Err(CompileError {
+            field: format!("{}.twist", field()),
+            message: format!("task {:?} needs a twist for modes from the motion (a finite wrench pitch)", task.name),
+        });
+    };
+    modes_from_twist(&problem, &twist, tolerance)
+        .map_err(|e| CompileError { field: field(), message: format!("modes from the task's twist: {e}") })
+}
+
+/// The problem at one pose with the paper's sticking model.
+fn compile_sticking(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Result<GraspProblem, CompileError> {
     let body_from_world = pose.world_from_body.inverse();
     let mut problem = GraspProblem::new(task_in_body(model, task, pose));
     for (i, f) in model.fingers.iter().enumerate() {

@@ -4,9 +4,9 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::{GraspProblem, MetricSettings, MetricSolver, MetricStatus, Solution, StatusKind};
+use grasp_metric::{ContactMotion, GraspProblem, MetricSettings, MetricSolver, MetricStatus, Solution, StatusKind};
 
-use crate::compile::compile_pose;
+use crate::compile::compile_pose_with_motion;
 use crate::error::SceneError;
 use crate::scenario::{Case, Scenario};
 
@@ -19,8 +19,12 @@ pub struct PoseResult {
     pub s: f64,
     /// The compiled problem (what `--dump-problems` writes).
     pub problem: GraspProblem,
-    /// The solve.
+    /// The solve (its `modes` report every environment contact's mode).
     pub solution: Solution,
+    /// With `[contact_modes] model = "from_motion"`: how the task's motion
+    /// twist moves each environment contact (normal velocity, slip) and the
+    /// mode it gives; empty with the sticking model.
+    pub contact_motion: Vec<ContactMotion>,
 }
 
 /// The global outcome of a case (`global` in `results.json`).
@@ -63,8 +67,8 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
     let task = &model.tasks[case.task];
     let mut poses = Vec::new();
     for pose in scenario.poses(case.variant) {
-        let problem =
-            compile_pose(model, task, &pose).map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
+        let (problem, contact_motion) = compile_pose_with_motion(model, task, &pose)
+            .map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
         let solution = solver.solve(&problem).map_err(|e| match e {
             // a value the scenario produced (a spring's moment, a bound) that the metric refuses
             grasp_metric::MetricError::Invalid { field, message } => {
@@ -79,7 +83,7 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
             }
             other => SceneError::Metric(other),
         })?;
-        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution });
+        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution, contact_motion });
     }
     let global = global_result(&poses);
     Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })

@@ -54,8 +54,34 @@ pub(crate) struct ScenarioFile {
     pub motion: Vec<SegmentFile>,
     #[serde(default)]
     pub task: Vec<TaskFile>,
+    /// Which contact model the environment contacts follow: the paper's
+    /// sticking cones (the default) or modes from the task motion.
+    pub contact_modes: Option<ContactModesFile>,
     pub validation: Option<ValidationFile>,
     pub output: Option<OutputFile>,
+}
+
+/// `[contact_modes]`: the paper's sticking cones, or every environment
+/// contact's mode (sticking, sliding, separating, blocked) derived from the
+/// task's motion twist at each pose (SPEC section 9).
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct ContactModesFile {
+    /// `"sticking"` (default) or `"from_motion"`.
+    pub model: Option<ContactModesModelFile>,
+    /// m per unit of task motion (default 1e-9): a contact whose normal
+    /// velocity and slip are within it is sticking.
+    pub tolerance: Option<f64>,
+}
+
+/// `model` of `[contact_modes]`.
+#[derive(Debug, Deserialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub(crate) enum ContactModesModelFile {
+    /// The paper's friction cones at every environment contact.
+    Sticking,
+    /// Modes from the task's motion twist at each pose.
+    FromMotion,
 }
 
 /// A parameter: one value (a constant), a list (swept: one curve per value),
@@ -161,6 +187,8 @@ pub(crate) struct FingerFile {
     pub model: ModelFile,
     pub mu: Option<Num>,
     pub e: Option<Vec<Num>>,
+    /// sfce only: the torsion cap `|m_n| <= sigma f_n`, m.
+    pub sigma: Option<Num>,
     pub fn_max: Option<Num>,
     pub fn_min: Option<Num>,
     pub manipulator: Option<ManipulatorFile>,
@@ -242,6 +270,8 @@ pub(crate) struct SupportFile {
     pub model: Option<ModelFile>,
     pub mu: Option<Num>,
     pub e: Option<Vec<Num>>,
+    /// Ground/static sfce contacts: the torsion cap `|m_n| <= sigma f_n`, m.
+    pub sigma: Option<Num>,
     pub tangent: Option<Vec3>,
     pub fn_max: Option<Num>,
     pub fn_min: Option<Num>,
@@ -284,6 +314,12 @@ pub(crate) struct TaskFile {
     pub pitch: Option<Num>,
     /// "world" (default) or "body".
     pub frame: Option<String>,
+    /// With `[contact_modes] model = "from_motion"`: the task's motion twist
+    /// `[vx, vy, vz, wx, wy, wz]` per unit of task motion, in `frame` (`v` the
+    /// velocity of the frame's origin). Default: a translation along the
+    /// direction for a pure force, a rotation about the axis through `point`
+    /// for a pure moment; required for any other wrench pitch.
+    pub twist: Option<Exact<Num, 6>>,
 }
 
 /// Settings of the simulation check.

@@ -72,7 +72,7 @@ mod settings;
 mod shape;
 
 pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};
-pub use compile::{compile_pose, task_in_body, CompileError};
+pub use compile::{compile_pose, compile_pose_with_motion, task_in_body, task_twist_in_body, CompileError};
 pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;
 pub use evaluate::{
@@ -86,7 +86,8 @@ pub use manipulator::{Follow, ManipulatorModel};
 pub use meaning::semantic_warnings;
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
-    FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
+    ContactModes, FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame,
+    TaskModel,
 };
 pub use motion::{poses, MotionPose};
 pub use scenario::{format_value, Case, Parameter, Scenario};

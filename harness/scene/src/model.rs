@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::{Contact, ContactModel, Pitch, Screw};
+use grasp_metric::{Contact, ContactModel, Pitch, Screw, Twist};
 use nalgebra::{Isometry3, Unit, Vector3};
 
 use crate::manipulator::ManipulatorModel;
@@ -187,6 +187,22 @@ pub struct TaskModel {
     pub pitch: Option<Pitch>,
     /// The frame of `direction` and `point`.
     pub frame: TaskFrame,
+    /// The task's motion twist in `frame` (`v` the velocity of the frame's
+    /// origin), for modes from the motion; `None`: SPEC section 9's default.
+    pub twist: Option<Twist>,
+}
+
+/// Which contact model the environment contacts follow (`[contact_modes]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactModes {
+    /// The paper's sticking friction cones (the default).
+    Sticking,
+    /// Every environment contact's mode from the task's motion twist at each
+    /// pose (SPEC section 9), with this tolerance (m per unit of task motion).
+    FromMotion {
+        /// The tolerance of [`grasp_metric::modes_from_twist`].
+        tolerance: f64,
+    },
 }
 
 /// Everything of one assignment of the swept parameters.
@@ -208,4 +224,6 @@ pub struct SceneModel {
     pub gravity_mps2: Vector3<f64>,
     /// Contact distance tolerance, m.
     pub contact_tolerance_m: f64,
+    /// The environment contacts' model: sticking cones or modes from the motion.
+    pub contact_modes: ContactModes,
 }
