@@ -11,6 +11,11 @@
 //! - [`MetricSolver::contains`]: whether a wrench is in `W` (a feasibility solve).
 //!
 //! Wrench coordinates are indexed `0..6` as `[f_x, f_y, f_z, tau_x, tau_y, tau_z]`.
+//!
+//! Contact modes apply as in the metric (a sliding contact's friction is
+//! fixed against its slip, a separating contact contributes nothing); a
+//! problem with a `blocked` contact has no wrench space under its motion and
+//! every probe refuses it (an error at the contact's `mode`).
 
 use nalgebra::Vector6;
 

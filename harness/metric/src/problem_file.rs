@@ -3,6 +3,11 @@
 //! [`LocatedError`], located by [`FieldLocator`]), and writing (what
 //! `harness run --dump-problems` produces).
 //!
+//! Environment contacts may state their mode (`mode`, `slip`; SPEC section
+//! 9), or `[task] modes = "from_twist"` derives them from `twist` (or the
+//! task's default twist) with [`crate::modes_from_twist`]; `sfce` contacts
+//! may carry the torsion cap `sigma`.
+//!
 //! Arrays have exactly the length the field takes, in TOML as in JSON.
 //! Directions (`task.direction`, `normal`, `tangent`) are normalised without
 //! overflow, so `[0, 0, 1e160]` reads as `[0, 0, 1]`; a zero or non-finite

@@ -7,6 +7,11 @@
 //! parameter variant) -> [`poses`] -> [`compile_pose`] -> the metric ->
 //! [`evaluate_case`] (local `eta`, global `eta*`).
 //!
+//! Contact modes: with `[contact_modes] model = "from_motion"` each pose's
+//! environment contacts get their modes (sticking, sliding, separating,
+//! blocked) from the task's motion twist in `{b}` ([`compile_pose_with_motion`],
+//! SPEC section 9); the default is the paper's sticking model.
+//!
 //! Frames: `{b}` is the object's body frame, the world is fixed; transforms
 //! are named `a_from_b`. Contact normals point INTO the object. Boxes take
 //! full edge lengths (`size`), not half-extents.

@@ -5,7 +5,11 @@
 //! Variables are `eta` followed by the *active* components of every contact:
 //! `sfce` gives `(f_t, f_o, f_n, m_n)`, `pcwf` `(f_t, f_o, f_n)`,
 //! `frictionless` `f_n`, and a `fixed` support one variable per boxed
-//! component. Components held at a value are constants (they move to the
+//! component. An environment contact's mode (SPEC section 9) changes that: a
+//! `sliding` contact is one variable `f_n >= 0` whose column is `G_i d` (`d`
+//! the sliding direction of [`crate::sliding_direction`]), a `separating` one
+//! has no variable and no row, and a `blocked` one stops the solve before the
+//! assembly (status `blocked`). Components held at a value are constants (they move to the
 //! right-hand side). Free components of `fixed` supports that no other
 //! constraint touches are eliminated: the equilibrium
 //! `G_c f_c + G_e f_e + f_ext = eta w_S` is projected onto the orthogonal
@@ -14,8 +18,9 @@
 //! are recovered by least squares on the full six rows.
 //!
 //! Rows: the projected equilibrium (zero cone), then the non-negative rows
-//! (normal-force bounds, boxes, frictionless `f_n >= 0`, joint torques), then
-//! one second-order cone per frictional contact.
+//! (frictionless and sliding `f_n >= 0`, boxes, normal-force bounds, the
+//! torsion cap `|m_n| <= sigma f_n` of sticking `sfce` contacts, joint
+//! torques), then one second-order cone per sticking frictional contact.
 //!
 //! # Solvers
 //! The dense method of [`crate::ipm`] runs first (unless
@@ -33,9 +38,10 @@
 //!
 //! # Structure reuse
 //! [`MetricSolver`] keeps the clarabel solver of the last problem. When the
-//! next problem has the same structure (same contacts, models, bounded
-//! components and projected row count), only the values of `A` and `b` are
-//! updated (clarabel's data-update API) and the symbolic factorisation is kept.
+//! next problem has the same structure (same contacts, models, modes, bounded
+//! components, owners of the bound rows and projected row count), only the
+//! values of `A` and `b` are updated (clarabel's data-update API) and the
+//! symbolic factorisation is kept. A slip direction is data, a mode structure.
 //!
 //! # Files
 //! One concept per file: `layout` (the structure of an instance: which

@@ -51,8 +51,8 @@ impl MetricSolver {
     }
 
     /// Solves one problem. `Err` only for an invalid problem; every solver
-    /// outcome is a [`MetricStatus`]. A problem with a `blocked` environment
-    /// contact is [`MetricStatus::Blocked`] (naming them) without a solver.
+    /// outcome is a [`crate::MetricStatus`]. A problem with a `blocked` environment
+    /// contact is [`crate::MetricStatus::Blocked`] (naming them) without a solver.
     /// The solution reports every environment contact's mode.
     pub fn solve(&mut self, problem: &GraspProblem) -> Result<Solution, MetricError> {
         problem.validate()?;
