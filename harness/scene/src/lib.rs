@@ -7,6 +7,11 @@
 //! parameter variant) -> [`poses`] -> [`compile_pose`] -> the metric ->
 //! [`evaluate_case`] (local `eta`, global `eta*`).
 //!
+//! Contact modes: with `[contact_modes] model = "from_motion"` each pose's
+//! environment contacts get their modes (sticking, sliding, separating,
+//! blocked) from the task's motion twist in `{b}` ([`compile_pose_with_motion`],
+//! SPEC section 9); the default is the paper's sticking model.
+//!
 //! Frames: `{b}` is the object's body frame, the world is fixed; transforms
 //! are named `a_from_b`. Contact normals point INTO the object. Boxes take
 //! full edge lengths (`size`), not half-extents.
@@ -72,7 +77,7 @@ mod settings;
 mod shape;
 
 pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};
-pub use compile::{compile_pose, task_in_body, CompileError};
+pub use compile::{compile_pose, compile_pose_with_motion, task_in_body, task_twist_in_body, CompileError};
 pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;
 pub use evaluate::{
@@ -86,7 +91,8 @@ pub use manipulator::{Follow, ManipulatorModel};
 pub use meaning::semantic_warnings;
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
-    FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
+    ContactModes, FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame,
+    TaskModel,
 };
 pub use motion::{poses, MotionPose};
 pub use scenario::{format_value, Case, Parameter, Scenario};
