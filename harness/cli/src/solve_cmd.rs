@@ -38,6 +38,9 @@ fn print_human(problem: &GraspProblem, s: &Solution) {
         (MetricStatus::SolverFailure { solver_status }, _) => {
             println!("status: solver_failure (clarabel: {solver_status})")
         }
+        (MetricStatus::Unreachable { finger, residual_m }, _) => {
+            println!("status: unreachable (the manipulator of {finger} stays {residual_m:.3e} m from its contact)")
+        }
         (MetricStatus::Optimal, None) => println!("status: optimal"),
     }
     println!("solver: {}   iterations: {}   solve time: {:.1} us", s.solver.name(), s.iterations, s.solve_us);

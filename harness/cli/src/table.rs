@@ -59,6 +59,7 @@ mod tests {
                     Some(e) => Solution::optimal(*e, vec![], vec![], vec![], 0, 0.0),
                     None => Solution::not_optimal(NoOptimum::Infeasible, 0, 0.0),
                 },
+                chains: Vec::new(),
             })
             .collect()
     }

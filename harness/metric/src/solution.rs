@@ -22,10 +22,18 @@ pub enum MetricStatus {
         /// Clarabel's own status.
         solver_status: String,
     },
+    /// A manipulator following the motion (`follow = "ik"`) cannot reach its
+    /// contact: no solve, no `eta`.
+    Unreachable {
+        /// The finger whose chain is out of reach.
+        finger: String,
+        /// How far its fingertip stays from the contact, m.
+        residual_m: f64,
+    },
 }
 
 impl MetricStatus {
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`.
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `unreachable`.
     #[must_use]
     pub fn as_str(&self) -> &'static str {
         self.kind().as_str()
@@ -39,6 +47,7 @@ impl MetricStatus {
             MetricStatus::Infeasible => StatusKind::Infeasible,
             MetricStatus::Unbounded { .. } => StatusKind::Unbounded,
             MetricStatus::SolverFailure { .. } => StatusKind::SolverFailure,
+            MetricStatus::Unreachable { .. } => StatusKind::Unreachable,
         }
     }
 }
@@ -56,14 +65,21 @@ pub enum StatusKind {
     Unbounded,
     /// Numerical trouble.
     SolverFailure,
+    /// A manipulator cannot reach its contact.
+    Unreachable,
 }
 
 impl StatusKind {
     /// Every kind, in the order of the SPEC.
-    pub const ALL: [StatusKind; 4] =
-        [StatusKind::Optimal, StatusKind::Infeasible, StatusKind::Unbounded, StatusKind::SolverFailure];
+    pub const ALL: [StatusKind; 5] = [
+        StatusKind::Optimal,
+        StatusKind::Infeasible,
+        StatusKind::Unbounded,
+        StatusKind::SolverFailure,
+        StatusKind::Unreachable,
+    ];
 
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`.
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `unreachable`.
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
@@ -71,6 +87,7 @@ impl StatusKind {
             StatusKind::Infeasible => "infeasible",
             StatusKind::Unbounded => "unbounded",
             StatusKind::SolverFailure => "solver_failure",
+            StatusKind::Unreachable => "unreachable",
         }
     }
 
@@ -170,6 +187,13 @@ pub enum NoOptimum {
         /// Clarabel's own status.
         solver_status: String,
     },
+    /// See [`MetricStatus::Unreachable`].
+    Unreachable {
+        /// The finger whose chain is out of reach.
+        finger: String,
+        /// How far its fingertip stays from the contact, m.
+        residual_m: f64,
+    },
 }
 
 impl From<NoOptimum> for MetricStatus {
@@ -178,6 +202,7 @@ impl From<NoOptimum> for MetricStatus {
             NoOptimum::Infeasible => MetricStatus::Infeasible,
             NoOptimum::Unbounded { supports } => MetricStatus::Unbounded { supports },
             NoOptimum::SolverFailure { solver_status } => MetricStatus::SolverFailure { solver_status },
+            NoOptimum::Unreachable { finger, residual_m } => MetricStatus::Unreachable { finger, residual_m },
         }
     }
 }

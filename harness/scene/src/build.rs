@@ -208,12 +208,9 @@ pub(crate) fn build_model(
     }
     // follow = "ik": the joint angles along the motion, each pose warm-started from the previous
     let motion_poses = crate::motion::poses(&segments, &world_from_body_start);
-    for (i, f) in fingers.iter_mut().enumerate() {
+    for f in &mut fingers {
         if let Some(m) = &mut f.manipulator {
-            m.solve_along(&motion_poses, &f.contact.body_from_contact).map_err(|message| FieldError {
-                field: format!("finger[{i}].manipulator"),
-                message: format!("finger {:?} at {message}", f.contact.name),
-            })?;
+            m.solve_along(&motion_poses, &f.contact.body_from_contact);
         }
     }
     for (i, s) in supports.iter().enumerate() {
@@ -340,7 +337,8 @@ fn build_finger(
     finger.contact.fn_max_n = fn_max;
     if let Some(m) = &f.manipulator {
         let world_from_contact = object.world_from_body_start * finger.contact.body_from_contact;
-        finger.manipulator = Some(build_manipulator(r, m, &world_from_contact, gravity, &format!("{at}.manipulator"))?);
+        finger.manipulator =
+            Some(build_manipulator(r, m, &world_from_contact, gravity, tol, &format!("{at}.manipulator"))?);
     }
     Ok(finger)
 }

@@ -65,19 +65,85 @@ pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
     }
 }
 
-/// Compiles the problem at one pose for one task.
+/// A finger's manipulator at one compiled pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainState {
+    /// The finger's name.
+    pub finger: String,
+    /// The finger's index in the problem's fingers.
+    pub finger_index: usize,
+    /// The joints' names ([`crate::ManipulatorModel::joint_names`]).
+    pub joint_names: Vec<String>,
+    /// The joint coordinates at the pose, rad (m for a prismatic joint):
+    /// the grasp's (`held`) or the solved ones (`ik`; the closest the solve
+    /// came when out of reach).
+    pub angles_rad: Vec<f64>,
+    /// `follow = "ik"` out of reach: how far the fingertip stays from its contact, m.
+    pub unreachable_residual_m: Option<f64>,
+}
+
+/// One pose compiled: the problem and every finger's manipulator at it.
+#[derive(Clone, Debug)]
+pub struct CompiledPose {
+    /// The problem (with `J` and `g` at the chains' angles, also where one is out of reach).
+    pub problem: GraspProblem,
+    /// Per finger on a manipulator, in finger order.
+    pub chains: Vec<ChainState>,
+}
+
+impl CompiledPose {
+    /// The first chain that cannot reach its contact (the pose is `unreachable`).
+    #[must_use]
+    pub fn unreachable(&self) -> Option<&ChainState> {
+        self.chains.iter().find(|c| c.unreachable_residual_m.is_some())
+    }
+}
+
+/// Compiles the problem at one pose for one task. A pose where a `follow =
+/// "ik"` chain cannot reach its contact is an error here (naming the
+/// finger, the pose and the residual): its `J` would be that of angles that
+/// do not touch; [`compile_pose_with_chains`] reports it instead.
 pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Result<GraspProblem, CompileError> {
+    let compiled = compile_pose_with_chains(model, task, pose)?;
+    if let Some(c) = compiled.unreachable() {
+        return Err(CompileError {
+            field: format!("finger[{}].manipulator", c.finger_index),
+            message: format!(
+                "finger {:?} at pose {} (s = {}): {}",
+                c.finger,
+                pose.index,
+                pose.s,
+                crate::manipulator::unreachable_message(c.unreachable_residual_m.unwrap_or(f64::NAN))
+            ),
+        });
+    }
+    Ok(compiled.problem)
+}
+
+/// Compiles the problem at one pose for one task, with every manipulator's
+/// joint coordinates there and whether it reaches its contact.
+pub fn compile_pose_with_chains(
+    model: &SceneModel,
+    task: &TaskModel,
+    pose: &MotionPose,
+) -> Result<CompiledPose, CompileError> {
     let body_from_world = pose.world_from_body.inverse();
     let mut problem = GraspProblem::new(task_in_body(model, task, pose));
+    let mut chains = Vec::new();
     for (i, f) in model.fingers.iter().enumerate() {
         problem.fingers.push(f.contact.clone());
         if let Some(chain) = &f.manipulator {
-            let mut m = chain.at_pose(pose, &f.contact.body_from_contact).map_err(|message| CompileError {
-                field: format!("finger[{i}].manipulator"),
-                message: format!("finger {:?} at pose {} (s = {}): {message}", f.contact.name, pose.index, pose.s),
-            })?;
+            let at = chain.at_pose(pose, &f.contact.body_from_contact);
+            let mut m = at.manipulator;
             m.finger = i;
             problem.manipulators.push(m);
+            chains.push(ChainState {
+                finger: f.contact.name.clone(),
+                finger_index: i,
+                joint_names: chain.joint_names.clone(),
+                angles_rad: at.angles_rad.iter().copied().collect(),
+                unreachable_residual_m: at.unreachable_residual_m,
+            });
         }
     }
     let world_from_object = pose.world_from_body * model.object.shape.owner_from_shape;
@@ -158,5 +224,5 @@ pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
         let weight_b = body_from_world.rotation * (model.gravity_mps2 * model.object.mass_kg);
         problem.external = Wrench::from_force_at_point(weight_b, model.object.center_of_mass_m, Vector3::zeros());
     }
-    Ok(problem)
+    Ok(CompiledPose { problem, chains })
 }

@@ -4,9 +4,9 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::{GraspProblem, MetricSettings, MetricSolver, MetricStatus, Solution, StatusKind};
+use grasp_metric::{GraspProblem, MetricSettings, MetricSolver, MetricStatus, NoOptimum, Solution, StatusKind};
 
-use crate::compile::compile_pose;
+use crate::compile::{compile_pose_with_chains, ChainState};
 use crate::error::SceneError;
 use crate::scenario::{Case, Scenario};
 
@@ -19,8 +19,10 @@ pub struct PoseResult {
     pub s: f64,
     /// The compiled problem (what `--dump-problems` writes).
     pub problem: GraspProblem,
-    /// The solve.
+    /// The solve (`unreachable`, without a solve, when a manipulator cannot reach its contact).
     pub solution: Solution,
+    /// Every finger's manipulator at the pose: its joint coordinates.
+    pub chains: Vec<ChainState>,
 }
 
 /// The global outcome of a case (`global` in `results.json`).
@@ -63,8 +65,23 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
     let task = &model.tasks[case.task];
     let mut poses = Vec::new();
     for pose in scenario.poses(case.variant) {
-        let problem =
-            compile_pose(model, task, &pose).map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
+        let compiled = compile_pose_with_chains(model, task, &pose)
+            .map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
+        if let Some(c) = compiled.unreachable() {
+            let why = NoOptimum::Unreachable {
+                finger: c.finger.clone(),
+                residual_m: c.unreachable_residual_m.unwrap_or(f64::NAN),
+            };
+            poses.push(PoseResult {
+                index: pose.index,
+                s: pose.s,
+                problem: compiled.problem,
+                solution: Solution::not_optimal(why, 0, 0.0),
+                chains: compiled.chains,
+            });
+            continue;
+        }
+        let problem = compiled.problem;
         let solution = solver.solve(&problem).map_err(|e| match e {
             // a value the scenario produced (a spring's moment, a bound) that the metric refuses
             grasp_metric::MetricError::Invalid { field, message } => {
@@ -79,7 +96,7 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
             }
             other => SceneError::Metric(other),
         })?;
-        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution });
+        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution, chains: compiled.chains });
     }
     let global = global_result(&poses);
     Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })

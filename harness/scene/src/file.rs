@@ -166,23 +166,39 @@ pub(crate) struct FingerFile {
     pub manipulator: Option<ManipulatorFile>,
 }
 
-/// A serial manipulator holding a finger (product of exponentials, world frame).
+/// A serial manipulator holding a finger (product of exponentials, world
+/// frame): revolute `joints` written here, or a `urdf` chain.
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ManipulatorFile {
-    /// One revolute joint per entry: its axis and a point on it in the home pose (world).
+    /// One revolute joint per entry: its axis and a point on it in the home pose (world). Not with `urdf`.
+    #[serde(default)]
     pub joints: Vec<JointFile>,
-    /// Joint angles at the grasp, rad (default all zero = the home pose).
+    /// A URDF file holding the chain instead of `joints` and `link`: a path
+    /// relative to the scenario file (next to it, in `../assets/` or in `assets/`).
+    pub urdf: Option<String>,
+    /// `urdf`: the link the chain starts from (placed by `base_position`, `base_rotation`).
+    pub base_link: Option<String>,
+    /// `urdf`: the link whose origin touches the contact at the grasp.
+    pub tip_link: Option<String>,
+    /// `urdf`: the base link's frame in the world, m (default the origin).
+    pub base_position: Option<Vec3>,
+    /// `urdf`: the base link's orientation in the world (default none).
+    pub base_rotation: Option<RotationFile>,
+    /// Joint coordinates at the grasp, rad (m for a prismatic joint; default all zero = the home pose).
     pub angles: Option<Vec<Num>>,
+    /// Lower joint-torque limits, N·m (N for a prismatic joint); default none, or the URDF's `-effort`.
     pub torque_min: Option<Vec<Num>>,
+    /// Upper joint-torque limits, N·m; default none, or the URDF's `effort`.
     pub torque_max: Option<Vec<Num>>,
-    /// Links for the gravity torques: link `i` moves with joints `0..=i`.
+    /// Links for the gravity torques: link `i` moves with joints `0..=i`. Not with `urdf`.
     #[serde(default)]
     pub link: Vec<LinkFile>,
     /// How the chain follows the motion (default `held`).
     pub follow: Option<FollowFile>,
-    /// Joint-angle limits, rad (one per joint; default none).
+    /// Lower joint limits, rad or m (one per joint); default none, or the URDF's `lower`.
     pub angle_min: Option<Vec<Num>>,
+    /// Upper joint limits, rad or m; default none, or the URDF's `upper`.
     pub angle_max: Option<Vec<Num>>,
 }
 

@@ -70,9 +70,10 @@ mod resolve;
 mod scenario;
 mod settings;
 mod shape;
+mod urdf;
 
 pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};
-pub use compile::{compile_pose, task_in_body, CompileError};
+pub use compile::{compile_pose, compile_pose_with_chains, task_in_body, ChainState, CompileError, CompiledPose};
 pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;
 pub use evaluate::{
@@ -82,7 +83,7 @@ pub use evaluate::{
 pub use expr::Num;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
 pub use file::scenario_schema;
-pub use manipulator::{Follow, ManipulatorModel};
+pub use manipulator::{ChainPose, Follow, ManipulatorModel, IK_DAMPING, IK_MAX_ITERATIONS, IK_TOLERANCE_M};
 pub use meaning::semantic_warnings;
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{

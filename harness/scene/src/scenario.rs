@@ -349,11 +349,12 @@ impl Scenario {
             output,
             locator,
         };
-        // every pose of every variant must compile (penetrations, missing contacts)
+        // every pose of every variant must compile (penetrations, missing
+        // contacts); a chain out of reach is the pose's status, not an error
         for (vi, m) in scenario.variants.iter().enumerate() {
             for pose in scenario.poses(vi) {
                 for t in &m.tasks {
-                    crate::compile::compile_pose(m, t, &pose)
+                    crate::compile::compile_pose_with_chains(m, t, &pose)
                         .map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
                 }
             }

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use grasp_metric::MetricStatus;
 use grasp_scene::{compile_pose, Scenario};
 use nalgebra::{DVector, Vector3};
 
@@ -263,17 +264,68 @@ fn ik_follows_a_circular_motion_of_the_contact_on_the_warm_started_elbow_branch(
     }
 }
 
+/// The contact of [`two_link`] (the +x face's centre) after the cube moved by
+/// `s` along +x, and after it turned by `s` about +z.
+fn contact_translated(s: f64) -> Vector3<f64> {
+    Vector3::new(CONTACT[0] + s, 0.0, 0.0)
+}
+
 #[test]
-fn ik_beyond_the_reach_is_a_located_error_naming_the_finger_the_pose_and_the_residual() {
-    // a translation of the cube along +x by 0.2 m: the arm (reach 0.55 m from its base) loses the contact
+fn ik_beyond_the_reach_is_the_poses_unreachable_status_naming_the_finger_and_the_residual() {
+    // a translation of the cube along +x by 0.2 m: the arm (reach L1 + L2 = 0.55 m from its base)
+    // loses the contact at s = 0.0746 (between poses 7 and 8)
     let motion = "axis = [1.0, 0.0, 0.0]\npoint = [0.0, 0.0, 0.0]\npitch = \"inf\"\nmagnitude = 0.2\nsteps = 20";
-    let text = two_link([0.0, -9.81, 0.0], [0.4, 0.9], "follow = \"ik\"", motion);
-    let e = Scenario::parse(&text, Path::new("two_link.toml")).expect_err("out of reach").to_string();
-    assert!(e.contains("finger[0].manipulator") && e.contains("\"tip\""), "{e}");
-    assert!(e.contains("pose ") && e.contains("cannot reach") && e.contains("tolerance 1e-6 m"), "{e}");
-    // held never solves: the same motion loads
-    let held = two_link([0.0, -9.81, 0.0], [0.4, 0.9], "", motion);
-    Scenario::parse(&held, Path::new("two_link.toml")).unwrap();
+    let q0 = [0.4, 0.9];
+    let b = base(q0);
+    let s = load(&two_link([0.0, -9.81, 0.0], q0, "follow = \"ik\"", motion));
+    let results = grasp_scene::evaluate_cases(&s, &grasp_metric::MetricSettings::default()).unwrap();
+    let case = &results[0];
+    let mut first_unreachable = None;
+    for p in &case.poses {
+        let d = (contact_translated(p.s) - b).norm();
+        assert_eq!(p.chains.len(), 1);
+        let chain = &p.chains[0];
+        assert_eq!((chain.finger.as_str(), chain.finger_index), ("tip", 0));
+        assert_eq!(chain.joint_names, ["joints[0]", "joints[1]"]);
+        if d > L1 + L2 {
+            first_unreachable.get_or_insert(p.index);
+            let MetricStatus::Unreachable { finger, residual_m } = p.solution.status() else {
+                panic!("pose {} (d = {d}) is {:?}", p.index, p.solution.status())
+            };
+            assert_eq!(finger, "tip");
+            // the closest the arm comes is stretched towards the contact: d - (L1 + L2)
+            let want = d - (L1 + L2);
+            assert!(
+                (residual_m - want).abs() < 1e-8 && *residual_m >= want - 1e-12,
+                "pose {}: {residual_m} vs {want}",
+                p.index
+            );
+            assert_eq!(chain.unreachable_residual_m, Some(*residual_m));
+            assert_eq!(p.solution.eta(), None);
+            assert_eq!(p.solution.status().as_str(), "unreachable");
+            // the angles reported are the stretched arm's: q2 = 0, q1 towards the contact
+            let to = contact_translated(p.s) - b;
+            assert!(angle_diff(chain.angles_rad[1], 0.0).abs() < 1e-3, "pose {}: {:?}", p.index, chain.angles_rad);
+            assert!(angle_diff(chain.angles_rad[0], to.y.atan2(to.x)).abs() < 1e-3, "pose {}", p.index);
+        } else {
+            // solved (the hinge makes the translation's task unbounded: not this test's subject)
+            assert_ne!(p.solution.status().kind(), grasp_metric::StatusKind::Unreachable, "pose {} (d = {d})", p.index);
+            assert_eq!(chain.unreachable_residual_m, None);
+        }
+    }
+    assert_eq!(first_unreachable, Some(8));
+    assert_eq!(case.global.eta, None);
+    // compile_pose (the grasp wrench space, the rollout) still refuses such a pose, located
+    let m = &s.variants[0];
+    let e = compile_pose(m, &m.tasks[0], &s.poses(0)[8]).unwrap_err();
+    assert_eq!(e.field, "finger[0].manipulator");
+    assert!(e.message.contains("\"tip\"") && e.message.contains("pose 8 "), "{e}");
+    assert!(e.message.contains("cannot reach") && e.message.contains("tolerance 1e-6 m"), "{e}");
+    // held never solves: every pose is optimal
+    let held = load(&two_link([0.0, -9.81, 0.0], q0, "", motion));
+    let results = grasp_scene::evaluate_cases(&held, &grasp_metric::MetricSettings::default()).unwrap();
+    assert!(results[0].poses.iter().all(|p| p.solution.status().kind() != grasp_metric::StatusKind::Unreachable
+        && p.chains[0].unreachable_residual_m.is_none()));
 }
 
 #[test]
@@ -293,15 +345,43 @@ fn ik_stays_within_the_angle_limits_and_reports_what_they_forbid() {
         assert!(angle_diff(q[1], want[1]).abs() < 1e-8);
         q2_range = (q2_range.0.min(q[1]), q2_range.1.max(q[1]));
     }
-    // an elbow limit inside the range the motion needs: the first pose beyond it is out of reach
-    let tight = two_link(
+    // an elbow limit inside the range the motion needs: every pose beyond it is unreachable, with
+    // the elbow at its limit and the residual the distance from the contact to the circle the
+    // fingertip sweeps with the elbow there, |d - |L1 + L2 e^(i q2max)||
+    let q2max = 0.5 * (q0[1] + q2_range.1);
+    let tight = load(&two_link(
         [0.0, -9.81, 0.0],
         q0,
-        &format!("follow = \"ik\"\nangle_max = [6, {:?}]", 0.5 * (q0[1] + q2_range.1)),
+        &format!("follow = \"ik\"\nangle_max = [6, {q2max:?}]\ntorque_min = [-20, -20]\ntorque_max = [20, 20]"),
         motion,
-    );
-    let e = Scenario::parse(&tight, Path::new("two_link.toml")).expect_err("limited").to_string();
-    assert!(e.contains("cannot reach"), "{e}");
+    ));
+    let results = grasp_scene::evaluate_cases(&tight, &grasp_metric::MetricSettings::default()).unwrap();
+    let radius = (L1 * L1 + L2 * L2 + 2.0 * L1 * L2 * q2max.cos()).sqrt();
+    let (mut reached, mut unreachable) = (0, 0);
+    for p in &results[0].poses {
+        let need = ik_closed_form(b, p.s, 1.0)[1];
+        let chain = &p.chains[0];
+        assert!(chain.angles_rad[1] <= q2max, "pose {}: the elbow beyond its limit", p.index);
+        if need > q2max + 1e-6 {
+            unreachable += 1;
+            let MetricStatus::Unreachable { residual_m, .. } = p.solution.status() else {
+                panic!("pose {} needs q2 = {need} > {q2max}: {:?}", p.index, p.solution.status())
+            };
+            let d = (0.05 * Vector3::new(p.s.cos(), p.s.sin(), 0.0) - b).norm();
+            assert!(
+                (residual_m - (d - radius).abs()).abs() < 1e-12,
+                "pose {}: {residual_m} vs {}",
+                p.index,
+                (d - radius).abs()
+            );
+            assert!((chain.angles_rad[1] - q2max).abs() < 1e-9, "pose {}: the elbow at its limit", p.index);
+        } else if need < q2max - 1e-6 {
+            reached += 1;
+            assert!(p.solution.is_optimal(), "pose {}: {:?}", p.index, p.solution.status());
+            assert!(angle_diff(chain.angles_rad[1], need).abs() < 1e-8, "pose {}", p.index);
+        }
+    }
+    assert!(reached > 10 && unreachable > 10, "{reached} reached, {unreachable} unreachable");
     // grasp angles outside the limits are refused
     let outside = two_link([0.0, -9.81, 0.0], q0, "angle_max = [0.3, 6]", motion);
     let e = Scenario::parse(&outside, Path::new("two_link.toml")).expect_err("outside").to_string();
@@ -405,4 +485,507 @@ fn an_ik_scenario_evaluates_every_pose_with_the_solved_j_and_g() {
         assert_eq!(p.problem.manipulators[0].jacobian, j, "pose {k}");
         assert_eq!(p.problem.manipulators[0].gravity_torque_nm, g, "pose {k}");
     }
+}
+
+// ---------------------------------------------------------------------------
+// URDF chains
+
+/// The shipped planar arm `assets/urdf/planar_arm_3r.urdf`: link lengths,
+/// masses with their centres (from each link's joint), efforts and angle limits.
+const ARM_LENGTHS: [f64; 3] = [0.35, 0.30, 0.10];
+const ARM_MASSES: [(f64, f64); 3] = [(1.2, 0.175), (0.8, 0.15), (0.15, 0.05)];
+const ARM_EFFORTS: [f64; 3] = [6.0, 4.0, 1.5];
+const ARM_LIMITS: [f64; 3] = [2.6, 2.6, 2.0];
+
+/// The arm's tip in its base frame at angles `q` (the plane z = 0).
+fn arm_tip_local(q: [f64; 3]) -> Vector3<f64> {
+    let (mut x, mut y, mut a) = (0.0, 0.0, 0.0);
+    for i in 0..3 {
+        a += q[i];
+        x += ARM_LENGTHS[i] * a.cos();
+        y += ARM_LENGTHS[i] * a.sin();
+    }
+    Vector3::new(x, y, 0.0)
+}
+
+fn vec_toml(v: &Vector3<f64>) -> String {
+    format!("[{:?}, {:?}, {:?}]", v.x, v.y, v.z)
+}
+
+/// [`two_link`]'s cube with its finger on the chain `manipulator` (the body of
+/// `[finger.manipulator]`) instead of the two-link arm.
+fn cube_with(gravity: [f64; 3], manipulator: &str, motion: &str) -> String {
+    let text = two_link(gravity, [0.4, 0.9], "", motion);
+    let start = text.find("joints = ").unwrap();
+    let end = text[start..].find("\n\n").unwrap() + start;
+    format!("{}{}{}", &text[..start], manipulator, &text[end..])
+}
+
+/// The shipped arm placed with its base rotated by `angle` about `axis` and
+/// positioned so that its tip is at the cube's contact at angles `q`: as a
+/// URDF chain, and the same chain written as screw axes and links (the
+/// URDF's effort and angle limits written out).
+fn arm_both_ways(axis: [f64; 3], angle: f64, q: [f64; 3], extra: &str) -> (String, String) {
+    let axis_unit = nalgebra::Unit::new_normalize(Vector3::from(axis));
+    let r = nalgebra::UnitQuaternion::from_axis_angle(&axis_unit, angle);
+    let base = Vector3::from(CONTACT) - r * arm_tip_local(q);
+    let angles = format!("[{:?}, {:?}, {:?}]", q[0], q[1], q[2]);
+    let urdf = format!(
+        "urdf = \"urdf/planar_arm_3r.urdf\"\nbase_link = \"base\"\ntip_link = \"tip\"\nbase_position = {}\nbase_rotation = {{ axis = [{:?}, {:?}, {:?}], angle = {angle:?} }}\nangles = {angles}\n{extra}",
+        vec_toml(&base),
+        axis[0],
+        axis[1],
+        axis[2]
+    );
+    let z = r * Vector3::z();
+    let mut joints = Vec::new();
+    let mut links = Vec::new();
+    let mut along = 0.0;
+    for i in 0..3 {
+        joints.push(format!(
+            "{{ axis = {}, point = {} }}",
+            vec_toml(&z),
+            vec_toml(&(base + r * Vector3::new(along, 0.0, 0.0)))
+        ));
+        let (m, c) = ARM_MASSES[i];
+        links.push(format!(
+            "{{ mass = {m:?}, center_of_mass = {} }}",
+            vec_toml(&(base + r * Vector3::new(along + c, 0.0, 0.0)))
+        ));
+        along += ARM_LENGTHS[i];
+    }
+    let list = |v: [f64; 3], sign: f64| format!("[{:?}, {:?}, {:?}]", sign * v[0], sign * v[1], sign * v[2]);
+    let written = format!(
+        "joints = [{}]\nlink = [{}]\nangles = {angles}\ntorque_min = {}\ntorque_max = {}\nangle_min = {}\nangle_max = {}\n{extra}",
+        joints.join(", "),
+        links.join(", "),
+        list(ARM_EFFORTS, -1.0),
+        list(ARM_EFFORTS, 1.0),
+        list(ARM_LIMITS, -1.0),
+        list(ARM_LIMITS, 1.0),
+    );
+    (urdf, written)
+}
+
+#[test]
+fn a_urdf_chain_gives_the_same_j_g_and_limits_as_the_chain_written_as_screw_axes() {
+    let gravity = [1.5, -9.81, -2.0];
+    let turn = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 10.0\nsteps = 2";
+    // held, with the arm's plane tilted: J and g at the grasp
+    for (axis, angle, q) in [
+        ([0.3, -0.5, 0.8], 0.7, [0.5, -0.8, 0.6]),
+        ([1.0, 0.0, 0.0], std::f64::consts::FRAC_PI_2, [-1.1, 2.2, -0.4]),
+        ([0.0, 0.0, 1.0], 0.0, [0.0, 0.0, 0.0]),
+    ] {
+        let (urdf, written) = arm_both_ways(axis, angle, q, "");
+        let a = load(&cube_with(gravity, &urdf, turn));
+        let b = load(&cube_with(gravity, &written, turn));
+        let (ja, ga) = compiled(&a, 0);
+        let (jb, gb) = compiled(&b, 0);
+        assert_close(&ja, &jb, 1e-12, &format!("J at q = {q:?}"));
+        assert!((&ga - &gb).amax() < 1e-12, "g at q = {q:?}: {ga} vs {gb}");
+        assert!(ga.amax() > 0.1, "the links load the joints: {ga}");
+        let ma = a.variants[0].fingers[0].manipulator.as_ref().unwrap();
+        let mb = b.variants[0].fingers[0].manipulator.as_ref().unwrap();
+        assert_eq!(ma.joint_names, ["shoulder", "elbow", "wrist"]);
+        assert_eq!(mb.joint_names, ["joints[0]", "joints[1]", "joints[2]"]);
+        // the efforts are the torque limits, lower and upper the angle limits
+        assert_eq!(ma.at_grasp.torque_min_nm, mb.at_grasp.torque_min_nm);
+        assert_eq!(ma.at_grasp.torque_max_nm, mb.at_grasp.torque_max_nm);
+        assert_eq!(ma.angle_min_rad, mb.angle_min_rad);
+        assert_eq!(ma.angle_max_rad, mb.angle_max_rad);
+        // the fingertip at the grasp is the tip link's origin
+        let tip = ma.fingertip(&ma.grasp_angles_rad).translation.vector;
+        assert!((tip - Vector3::from(CONTACT)).norm() < 1e-12);
+    }
+    // ik, the arm in the plane of the motion (base turned about z): the same angles, J, g and eta at every pose
+    let motion = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 60.0\nsteps = 20";
+    let (urdf, written) = arm_both_ways([0.0, 0.0, 1.0], 2.5, [0.6, -1.2, 0.7], "follow = \"ik\"");
+    let a = load(&cube_with(gravity, &urdf, motion));
+    let b = load(&cube_with(gravity, &written, motion));
+    let settings = grasp_metric::MetricSettings::default();
+    let ra = grasp_scene::evaluate_cases(&a, &settings).unwrap();
+    let rb = grasp_scene::evaluate_cases(&b, &settings).unwrap();
+    for (pa, pb) in ra[0].poses.iter().zip(&rb[0].poses) {
+        let k = pa.index;
+        assert!(pa.chains[0].unreachable_residual_m.is_none(), "pose {k} reachable");
+        for (x, y) in pa.chains[0].angles_rad.iter().zip(&pb.chains[0].angles_rad) {
+            assert!(
+                (x - y).abs() < 1e-10,
+                "pose {k}: angles {:?} vs {:?}",
+                pa.chains[0].angles_rad,
+                pb.chains[0].angles_rad
+            );
+        }
+        let (ma, mb) = (&pa.problem.manipulators[0], &pb.problem.manipulators[0]);
+        assert_close(&ma.jacobian, &mb.jacobian, 1e-10, &format!("J at pose {k}"));
+        assert!((&ma.gravity_torque_nm - &mb.gravity_torque_nm).amax() < 1e-10, "g at pose {k}");
+        let (ea, eb) = (pa.solution.eta().unwrap(), pb.solution.eta().unwrap());
+        assert!((ea - eb).abs() < 1e-9 * (1.0 + eb.abs()), "eta at pose {k}: {ea} vs {eb}");
+    }
+    assert!(ra[0].poses.len() == 21);
+}
+
+#[test]
+fn the_scenario_overrides_the_urdfs_effort_and_angle_limits_side_by_side() {
+    let turn = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 10.0\nsteps = 2";
+    let (urdf, _) = arm_both_ways(
+        [0.0, 0.0, 1.0],
+        0.0,
+        [0.5, -0.8, 0.6],
+        "torque_max = [1.0, 2.0, 3.0]\nangle_min = [-1.0, -1.5, -0.5]",
+    );
+    let s = load(&cube_with([0.0, -9.81, 0.0], &urdf, turn));
+    let m = s.variants[0].fingers[0].manipulator.as_ref().unwrap();
+    assert_eq!(m.at_grasp.torque_max_nm.as_slice(), [1.0, 2.0, 3.0]);
+    assert_eq!(m.at_grasp.torque_min_nm.as_slice(), [-6.0, -4.0, -1.5]);
+    assert_eq!(m.angle_min_rad.as_slice(), [-1.0, -1.5, -0.5]);
+    assert_eq!(m.angle_max_rad.as_slice(), [2.6, 2.6, 2.0]);
+    // the grasp's angles must lie within the URDF's limits, and the message names the joint and its line
+    let (outside, _) = arm_both_ways([0.0, 0.0, 1.0], 0.0, [0.5, -0.8, 2.1], "");
+    let e = Scenario::parse(&cube_with([0.0, -9.81, 0.0], &outside, turn), Path::new("arm.toml"))
+        .expect_err("outside")
+        .to_string();
+    assert!(e.contains("angles[2]") && e.contains("[-2, 2]") && e.contains("URDF joint \"wrist\""), "{e}");
+    assert!(e.contains("planar_arm_3r.urdf line 62"), "{e}");
+}
+
+/// A joint of the spatial test chain: name, type, parent, child, origin xyz
+/// and rpy, axis, and `<limit lower upper effort>` (`None`: no element).
+type JointRow =
+    (&'static str, &'static str, &'static str, &'static str, [f64; 3], [f64; 3], [f64; 3], Option<[f64; 3]>);
+
+/// A spatial chain with every kind of joint the reader takes, origins with
+/// rpy, axes off the frame's axes, fixed joints inside the chain, links that
+/// hang from it off the path (fixed, and behind a movable side joint), a link
+/// beyond the tip, and links above and beside the base that load nothing.
+const SPATIAL_JOINTS: [JointRow; 10] = [
+    ("mount", "fixed", "stand", "base", [0.1, 0.0, 0.0], [0.0, 0.0, 0.3], [1.0, 0.0, 0.0], None),
+    ("beside", "revolute", "base", "side", [0.0, 0.2, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], Some([-1.0, 1.0, 5.0])),
+    ("j1", "revolute", "base", "l1", [0.05, 0.02, 0.1], [0.3, -0.2, 0.5], [0.0, 0.0, 1.0], Some([-3.0, 3.0, 7.0])),
+    ("j2", "prismatic", "l1", "l2", [0.2, 0.0, 0.05], [0.0, 0.7, 0.0], [1.0, 1.0, 0.0], Some([-0.1, 0.3, 40.0])),
+    ("bend", "fixed", "l2", "l2b", [0.1, -0.05, 0.0], [0.2, 0.1, -0.4], [1.0, 0.0, 0.0], None),
+    ("spin", "revolute", "l2", "side_arm", [0.0, 0.0, 0.1], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], Some([-1.0, 1.0, 2.0])),
+    ("j3", "continuous", "l2b", "l3", [0.0, 0.15, 0.0], [-0.5, 0.0, 0.3], [0.3, -0.4, 0.866], Some([0.0, 0.0, 2.5])),
+    ("sensor_mount", "fixed", "l3", "sensor", [0.02, 0.0, 0.05], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0], None),
+    ("j4", "revolute", "l3", "l4", [0.12, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 1.0, 0.0], Some([-2.0, 2.0, 3.0])),
+    ("tip_mount", "fixed", "l4", "tip", [0.08, 0.0, 0.01], [0.0, -0.3, 0.0], [1.0, 0.0, 0.0], None),
+];
+/// The links with an inertial: name, mass, centre of mass (xyz of the
+/// inertial's origin, with an rpy that must not matter), and the movable
+/// chain joints (indices into j1..j4) whose motion carries them.
+const SPATIAL_LINKS: [(&str, f64, [f64; 3], &[usize]); 11] = [
+    ("stand", 9.0, [0.0, 0.0, 0.5], &[]),
+    ("base", 3.0, [0.0, 0.0, -0.1], &[]),
+    ("side", 2.0, [0.1, 0.0, 0.0], &[]),
+    ("l1", 1.1, [0.1, 0.01, -0.02], &[0]),
+    ("l2", 0.7, [0.05, 0.0, 0.03], &[0, 1]),
+    ("l2b", 0.3, [0.0, 0.02, 0.0], &[0, 1]),
+    ("side_arm", 0.5, [0.1, 0.0, 0.0], &[0, 1]),
+    ("l3", 0.4, [0.03, 0.03, 0.0], &[0, 1, 2]),
+    ("sensor", 0.25, [0.0, 0.0, 0.01], &[0, 1, 2]),
+    ("l4", 0.2, [0.04, 0.0, 0.0], &[0, 1, 2, 3]),
+    ("pad", 0.05, [0.0, 0.0, 0.0], &[0, 1, 2, 3]),
+];
+
+fn spatial_urdf() -> String {
+    let v = |a: [f64; 3]| format!("{:?} {:?} {:?}", a[0], a[1], a[2]);
+    let mut s = String::from("<?xml version=\"1.0\"?>\n<robot name=\"spatial\">\n");
+    for (name, mass, com, _) in SPATIAL_LINKS {
+        s += &format!(
+            "  <link name=\"{name}\">\n    <inertial>\n      <origin xyz=\"{}\" rpy=\"0.3 0.2 0.1\"/>\n      <mass value=\"{mass:?}\"/>\n      <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/>\n    </inertial>\n  </link>\n",
+            v(com)
+        );
+    }
+    s += "  <link name=\"tip\"/>\n";
+    for (name, kind, parent, child, xyz, rpy, axis, limit) in SPATIAL_JOINTS {
+        s += &format!(
+            "  <joint name=\"{name}\" type=\"{kind}\">\n    <origin xyz=\"{}\" rpy=\"{}\"/>\n    <parent link=\"{parent}\"/>\n    <child link=\"{child}\"/>\n    <axis xyz=\"{}\"/>\n",
+            v(xyz),
+            v(rpy),
+            v(axis)
+        );
+        if let Some([lo, hi, effort]) = limit {
+            s += &format!("    <limit lower=\"{lo:?}\" upper=\"{hi:?}\" effort=\"{effort:?}\" velocity=\"1.0\"/>\n");
+        }
+        s += "  </joint>\n";
+    }
+    // a link beyond the tip
+    s += "  <link name=\"pad\"/>\n";
+    s.replace(
+        "  <link name=\"pad\"/>\n",
+        "  <joint name=\"after_tip\" type=\"fixed\">\n    <origin xyz=\"0 0 0.01\"/>\n    <parent link=\"tip\"/>\n    <child link=\"pad\"/>\n  </joint>\n",
+    ) + "</robot>\n"
+}
+
+/// A 4 x 4 homogeneous matrix from a rotation matrix and a translation.
+fn homogeneous(r: &nalgebra::Matrix3<f64>, p: &Vector3<f64>) -> nalgebra::Matrix4<f64> {
+    let mut t = nalgebra::Matrix4::identity();
+    t.fixed_view_mut::<3, 3>(0, 0).copy_from(r);
+    t.fixed_view_mut::<3, 1>(0, 3).copy_from(p);
+    t
+}
+
+/// URDF's rpy written out: `Rz(yaw) Ry(pitch) Rx(roll)`.
+fn rpy_matrix(rpy: [f64; 3]) -> nalgebra::Matrix3<f64> {
+    let (sr, cr) = rpy[0].sin_cos();
+    let (sp, cp) = rpy[1].sin_cos();
+    let (sy, cy) = rpy[2].sin_cos();
+    let rx = nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, cr, -sr, 0.0, sr, cr);
+    let ry = nalgebra::Matrix3::new(cp, 0.0, sp, 0.0, 1.0, 0.0, -sp, 0.0, cp);
+    let rz = nalgebra::Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0);
+    rz * ry * rx
+}
+
+/// The se(3) matrix of the twist `(omega, v)` times `q`.
+fn twist_matrix(omega: &Vector3<f64>, v: &Vector3<f64>, q: f64) -> nalgebra::Matrix4<f64> {
+    let mut m = nalgebra::Matrix4::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(omega.cross_matrix() * q));
+    m.fixed_view_mut::<3, 1>(0, 3).copy_from(&(v * q));
+    m
+}
+
+/// The frames of every link of the spatial chain, by the URDF's own
+/// recursion (parent * origin * the joint's motion), base at `world_from_base`.
+fn spatial_frames(
+    world_from_base: &nalgebra::Matrix4<f64>,
+    q: &[f64; 4],
+) -> std::collections::HashMap<&'static str, nalgebra::Matrix4<f64>> {
+    let mut frames = std::collections::HashMap::new();
+    frames.insert("base", *world_from_base);
+    let chain = ["j1", "j2", "j3", "j4"];
+    let mut rows: Vec<_> = SPATIAL_JOINTS.iter().filter(|j| j.0 != "mount").collect();
+    rows.push(&("after_tip", "fixed", "tip", "pad", [0.0, 0.0, 0.01], [0.0; 3], [1.0, 0.0, 0.0], None));
+    while !rows.is_empty() {
+        rows.retain(|&&(name, kind, parent, child, xyz, rpy, axis, _)| {
+            let Some(parent_frame) = frames.get(parent).copied() else { return true };
+            let qi = chain.iter().position(|c| *c == name).map_or(0.0, |i| q[i]);
+            let a = Vector3::from(axis).normalize();
+            let motion = match kind {
+                "prismatic" => homogeneous(&nalgebra::Matrix3::identity(), &(a * qi)),
+                "fixed" => nalgebra::Matrix4::identity(),
+                _ => {
+                    // Rodrigues' formula, written out
+                    let k = a.cross_matrix();
+                    let r = nalgebra::Matrix3::identity() + k * qi.sin() + k * k * (1.0 - qi.cos());
+                    homogeneous(&r, &Vector3::zeros())
+                }
+            };
+            frames.insert(child, parent_frame * homogeneous(&rpy_matrix(rpy), &Vector3::from(xyz)) * motion);
+            false
+        });
+    }
+    frames
+}
+
+/// A twist `(omega, v)`, world.
+type Twist = (Vector3<f64>, Vector3<f64>);
+
+/// The product of exponentials of the spatial chain at `q`: the space-frame
+/// screws `S_i = (omega_i, v_i)` of j1..j4 at the home pose, the space
+/// Jacobian's columns `Ad(e^[S_1] q_1 ... e^[S_(i-1)] q_(i-1)) S_i`, and
+/// `e^[S_1] q_1 ... e^[S_4] q_4` (the motion of the tip link from home).
+fn spatial_poe(world_from_base: &nalgebra::Matrix4<f64>, q: &[f64; 4]) -> (Vec<Twist>, nalgebra::Matrix4<f64>) {
+    let home = spatial_frames(world_from_base, &[0.0; 4]);
+    let mut columns = Vec::new();
+    let mut t = nalgebra::Matrix4::identity();
+    for (i, (joint, child)) in [("j1", "l1"), ("j2", "l2"), ("j3", "l3"), ("j4", "l4")].into_iter().enumerate() {
+        let row = SPATIAL_JOINTS.iter().find(|j| j.0 == joint).unwrap();
+        // the joint's frame at home is its child's frame (the motion is the identity at 0)
+        let m = home[child];
+        let r = m.fixed_view::<3, 3>(0, 0).into_owned();
+        let p = m.fixed_view::<3, 1>(0, 3).into_owned();
+        let a = r * Vector3::from(row.6).normalize();
+        let (omega, v) = if row.1 == "prismatic" { (Vector3::zeros(), a) } else { (a, -a.cross(&p)) };
+        // the column: the screw carried by the joints before it
+        let rt = t.fixed_view::<3, 3>(0, 0).into_owned();
+        let pt = t.fixed_view::<3, 1>(0, 3).into_owned();
+        columns.push((rt * omega, pt.cross(&(rt * omega)) + rt * v));
+        t *= twist_matrix(&omega, &v, q[i]).exp();
+    }
+    (columns, t)
+}
+
+#[test]
+fn a_spatial_urdf_chain_matches_an_independent_product_of_exponentials() {
+    let dir = std::env::temp_dir().join(format!("grasp-urdf-spatial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("spatial.urdf"), spatial_urdf()).unwrap();
+    let gravity = [1.0, -3.0, -9.0];
+    let base_axis = Vector3::new(0.2, 0.9, -0.4).normalize();
+    let base_rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(base_axis), 0.8);
+    for (qi, q) in [[0.4, 0.12, -0.7, 0.9], [0.0, 0.0, 0.0, 0.0], [-2.5, -0.05, 4.0, -1.7]].into_iter().enumerate() {
+        // the base placed so that the tip link's origin is at the contact at q
+        let at_origin = spatial_frames(&homogeneous(base_rot.matrix(), &Vector3::zeros()), &q)["tip"];
+        let base = Vector3::from(CONTACT) - at_origin.fixed_view::<3, 1>(0, 3);
+        let world_from_base = homogeneous(base_rot.matrix(), &base);
+        let manipulator = format!(
+            "urdf = \"spatial.urdf\"\nbase_link = \"base\"\ntip_link = \"tip\"\nbase_position = {}\nbase_rotation = {{ axis = {}, angle = 0.8 }}\nangles = [{:?}, {:?}, {:?}, {:?}]",
+            vec_toml(&base),
+            vec_toml(&base_axis),
+            q[0],
+            q[1],
+            q[2],
+            q[3]
+        );
+        let turn = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 10.0\nsteps = 2";
+        let path = dir.join(format!("spatial_{qi}.toml"));
+        let s = Scenario::parse(&cube_with(gravity, &manipulator, turn), &path).unwrap_or_else(|e| panic!("{e}"));
+        let (j, g) = compiled(&s, 0);
+        let (columns, t) = spatial_poe(&world_from_base, &q);
+        // the PoE derivation is right: its motion of the tip link is the URDF recursion's
+        let frames = spatial_frames(&world_from_base, &q);
+        let home = spatial_frames(&world_from_base, &[0.0; 4]);
+        assert!((t * home["tip"] - frames["tip"]).amax() < 1e-12, "PoE vs URDF recursion at q = {q:?}");
+        // J: the contact point's twist in {c}
+        let contact = s.variants[0].object.world_from_body_start * s.variants[0].fingers[0].contact.body_from_contact;
+        let r_cw = contact.rotation.inverse();
+        let pc = contact.translation.vector;
+        for (i, (omega, v)) in columns.iter().enumerate() {
+            let vc = r_cw * (v + omega.cross(&pc));
+            let wc = r_cw * omega;
+            for r in 0..3 {
+                assert!((j[(r, i)] - vc[r]).abs() < 1e-12, "q = {q:?}: J[{r}, {i}] = {} want {}", j[(r, i)], vc[r]);
+                assert!((j[(r + 3, i)] - wc[r]).abs() < 1e-12, "q = {q:?}: J[{}, {i}]", r + 3);
+            }
+        }
+        // g: minus the virtual work of every link's weight at a unit rate of each joint
+        let gvec = Vector3::from(gravity);
+        let mut want = [0.0; 4];
+        for (name, mass, com, moves_with) in SPATIAL_LINKS.into_iter().filter(|l| !l.3.is_empty()) {
+            let c = frames[name] * nalgebra::Vector4::new(com[0], com[1], com[2], 1.0);
+            let c = Vector3::new(c.x, c.y, c.z);
+            for &i in moves_with {
+                let (omega, v) = &columns[i];
+                want[i] -= (gvec * mass).dot(&(v + omega.cross(&c)));
+            }
+        }
+        for i in 0..4 {
+            assert!((g[i] - want[i]).abs() < 1e-12, "q = {q:?}: g[{i}] = {} want {}", g[i], want[i]);
+        }
+        // the limits: lower/upper and effort of j1, j2, j4; a continuous joint has no angle limits
+        let m = s.variants[0].fingers[0].manipulator.as_ref().unwrap();
+        assert_eq!(m.joint_names, ["j1", "j2", "j3", "j4"]);
+        assert_eq!(m.angle_min_rad.as_slice(), [-3.0, -0.1, f64::NEG_INFINITY, -2.0]);
+        assert_eq!(m.angle_max_rad.as_slice(), [3.0, 0.3, f64::INFINITY, 2.0]);
+        assert_eq!(m.at_grasp.torque_max_nm.as_slice(), [7.0, 40.0, 2.5, 3.0]);
+        assert_eq!(m.at_grasp.torque_min_nm.as_slice(), [-7.0, -40.0, -2.5, -3.0]);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Loads `manipulator` on the cube from a scenario file at `path` and returns
+/// the error, checking that it is bad input (exit code 2) located at `field`
+/// on the line where that field is written.
+fn urdf_error(path: &Path, manipulator: &str, field: &str) -> String {
+    let turn = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 10.0\nsteps = 2";
+    let text = cube_with([0.0, -9.81, 0.0], manipulator, turn);
+    let e = Scenario::parse(&text, path).expect_err(field);
+    assert!(e.is_bad_input(), "{e}");
+    let key = field.rsplit('.').next().unwrap();
+    let line =
+        text.lines().position(|l| l.starts_with(&format!("{key} ="))).map(|i| i + 1).expect("the field is written");
+    let e = e.to_string();
+    assert!(
+        e.starts_with(&format!("{}:{line}:", path.display()))
+            && e.contains(&format!(": finger[0].manipulator.{field}: ")),
+        "{field} at line {line}: {e}"
+    );
+    e
+}
+
+#[test]
+fn urdf_errors_are_located_at_the_field_and_name_the_urdfs_line() {
+    let dir = std::env::temp_dir().join(format!("grasp-urdf-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("arm.toml");
+    let shipped = include_str!("../../../assets/urdf/planar_arm_3r.urdf");
+    let (good, _) = arm_both_ways([0.0, 0.0, 1.0], 0.0, [0.5, -0.8, 0.6], "");
+    Scenario::parse(&cube_with([0.0, -9.81, 0.0], &good, TURN), &scenario).unwrap();
+    let with = |from: &str, to: &str| good.replacen(from, to, 1);
+
+    // the file: missing, absolute, leaving the scenario's tree
+    let e = urdf_error(&scenario, &with("urdf/planar_arm_3r.urdf", "urdf/missing.urdf"), "urdf");
+    assert!(e.contains("\"urdf/missing.urdf\" not found"), "{e}");
+    let abs = dir.join("abs.urdf");
+    std::fs::write(&abs, shipped).unwrap();
+    let e = urdf_error(&scenario, &with("urdf/planar_arm_3r.urdf", &abs.display().to_string()), "urdf");
+    assert!(e.contains("is an absolute path"), "{e}");
+    for escaping in ["../abs.urdf", "urdf/../../abs.urdf", "../../assets/urdf/planar_arm_3r.urdf"] {
+        let e = urdf_error(&scenario, &with("urdf/planar_arm_3r.urdf", escaping), "urdf");
+        assert!(e.contains("leaves the scenario's folder"), "{escaping}: {e}");
+    }
+    // ... while next to the scenario, and ../assets/ beside it, are read
+    std::fs::write(dir.join("local.urdf"), shipped).unwrap();
+    Scenario::parse(&cube_with([0.0, -9.81, 0.0], &with("urdf/planar_arm_3r.urdf", "./local.urdf"), TURN), &scenario)
+        .unwrap();
+    let in_scenarios = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/arm.toml");
+    let sibling = with("urdf/planar_arm_3r.urdf", "../assets/urdf/planar_arm_3r.urdf");
+    Scenario::parse(&cube_with([0.0, -9.81, 0.0], &sibling, TURN), &in_scenarios).unwrap();
+
+    // the links: unknown, or a tip that does not hang from the base
+    let e = urdf_error(&scenario, &with("base_link = \"base\"", "base_link = \"bse\""), "base_link");
+    assert!(e.contains("no link \"bse\"") && e.contains("base, upper_arm, forearm, finger, tip"), "{e}");
+    let e = urdf_error(&scenario, &with("tip_link = \"tip\"", "tip_link = \"top\""), "tip_link");
+    assert!(e.contains("no link \"top\""), "{e}");
+    let e = urdf_error(
+        &scenario,
+        &with("base_link = \"base\"", "base_link = \"forearm\"")
+            .replace("tip_link = \"tip\"", "tip_link = \"upper_arm\""),
+        "tip_link",
+    );
+    assert!(
+        e.contains("\"upper_arm\" does not hang from base_link \"forearm\"") && e.contains("upper_arm <- base"),
+        "{e}"
+    );
+    let e = urdf_error(&scenario, &with("base_link = \"base\"", "base_link = \"finger\""), "urdf");
+    assert!(e.contains("has no movable joint"), "{e}");
+
+    // the joints: a type a chain cannot take, a type URDF does not have (with the URDF's line)
+    std::fs::write(
+        dir.join("planar.urdf"),
+        shipped.replacen("name=\"elbow\" type=\"revolute\"", "name=\"elbow\" type=\"planar\"", 1),
+    )
+    .unwrap();
+    let e = urdf_error(&scenario, &with("urdf/planar_arm_3r.urdf", "planar.urdf"), "urdf");
+    assert!(
+        e.contains("joint \"elbow\" (planar.urdf line 42)")
+            && e.contains("is planar: a chain takes revolute, continuous, prismatic and fixed joints"),
+        "{e}"
+    );
+    std::fs::write(
+        dir.join("ball.urdf"),
+        shipped.replacen("name=\"wrist\" type=\"revolute\"", "name=\"wrist\" type=\"ball\"", 1),
+    )
+    .unwrap();
+    let e = urdf_error(&scenario, &with("urdf/planar_arm_3r.urdf", "ball.urdf"), "urdf");
+    assert!(e.contains("ball.urdf line 62: joint \"wrist\" has type \"ball\"; URDF joint types are revolute"), "{e}");
+    std::fs::write(dir.join("broken.urdf"), &shipped[..shipped.len() / 2]).unwrap();
+    let e = urdf_error(&scenario, &with("urdf/planar_arm_3r.urdf", "broken.urdf"), "urdf");
+    assert!(e.contains("URDF broken.urdf: not valid XML"), "{e}");
+    std::fs::write(dir.join("zero_axis.urdf"), shipped.replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 0\"/>", 1))
+        .unwrap();
+    let e = urdf_error(&scenario, &with("urdf/planar_arm_3r.urdf", "zero_axis.urdf"), "urdf");
+    assert!(e.contains("joint \"shoulder\" (zero_axis.urdf line 22): its axis must be a non-zero direction"), "{e}");
+
+    // the fields: a URDF chain's tip away from the contact, fields that belong to the other kind of chain
+    let e = urdf_error(&scenario, &with("angles = [0.5", "angles = [0.55"), "tip_link");
+    assert!(e.contains("the tip link's origin is") && e.contains("from the contact at the grasp's angles"), "{e}");
+    let e = urdf_error(&scenario, &format!("{good}joints = [ {{ axis = [0, 0, 1], point = [0, 0, 0] }} ]\n"), "joints");
+    assert!(e.contains("give `joints` or a `urdf` chain, not both"), "{e}");
+    let e = urdf_error(&scenario, &format!("{good}link = [ {{ mass = 1.0, center_of_mass = [0, 0, 0] }} ]\n"), "link");
+    assert!(e.contains("takes its links' masses from the file"), "{e}");
+    // (a missing field is located at its table)
+    let e =
+        Scenario::parse(&cube_with([0.0, -9.81, 0.0], &good.replace("base_link = \"base\"\n", ""), TURN), &scenario)
+            .expect_err("no base_link")
+            .to_string();
+    assert!(
+        e.contains(": finger[0].manipulator.base_link: is required with `urdf` (the first link of the chain)"),
+        "{e}"
+    );
+    let written = "joints = [ { axis = [0, 0, 1], point = [0, 0, 0] } ]\nbase_link = \"base\"\n";
+    let e = urdf_error(&scenario, written, "base_link");
+    assert!(e.contains("is read only with a `urdf` chain"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
 }
