@@ -46,7 +46,10 @@ pub use error::{is_bad_input, PipelineError};
 pub use evaluate::{
     case_dir_name, evaluate_scenario, evaluate_scenario_with, EvaluateOptions, ScenarioEvaluation, RESULTS_FILE_NAME,
 };
-pub use report::{results_schema, CaseReport, PoseReport, RecordingReport, RecordingStatus, ScenarioReport};
+pub use report::{
+    results_schema, BindingLimit, CaseReport, ManipulatorReport, PoseReport, RecordingReport, RecordingStatus,
+    ScenarioReport, UnreachableReport, BINDING_TOLERANCE,
+};
 pub use simulate::{
     simulate_case, CaseSimStatus, CaseSimulation, CheckCounts, CheckDetails, CheckSettings, NotRunDetails,
     PoseCheckEntry, PoseCheckOutcome, RolloutEntry, RolloutStatus, SimulationDetails, SimulationReport, SkippedPose,

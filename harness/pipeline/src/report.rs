@@ -7,7 +7,7 @@
 use std::collections::BTreeMap;
 
 use grasp_metric::{ContactWrench, JointTorques, MetricStatus, SolverUsed, StatusKind};
-use grasp_scene::{CaseResult, GlobalResult, PoseResult};
+use grasp_scene::{CaseResult, ChainState, GlobalResult, PoseResult};
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -109,6 +109,102 @@ pub struct PoseReport {
     pub environment: Vec<ContactWrench>,
     /// Joint torques per manipulator at the optimum.
     pub joint_torques: Vec<JointTorques>,
+    /// For `unreachable`: the finger whose manipulator cannot reach its contact, and how far.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unreachable: Option<UnreachableReport>,
+    /// Every finger's manipulator at the pose: its joint coordinates and, at
+    /// the optimum, its joint torques and the limits they reach.
+    pub manipulators: Vec<ManipulatorReport>,
+}
+
+/// Where a pose is `unreachable`.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct UnreachableReport {
+    /// The finger.
+    pub finger: String,
+    /// How far its fingertip stays from the contact (the closest the chain came), m.
+    pub residual_m: f64,
+}
+
+/// A joint torque within `BINDING_TOLERANCE * max(1, |limit|)` of a limit binds it.
+pub const BINDING_TOLERANCE: f64 = 1e-6;
+
+/// Which torque limit of a joint binds at the optimum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum BindingLimit {
+    /// `torque_min`.
+    Min,
+    /// `torque_max`.
+    Max,
+}
+
+/// One finger's manipulator at one pose.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct ManipulatorReport {
+    /// The finger it holds.
+    pub finger: String,
+    /// The joints' names (`joints[i]` for a chain written in the scenario, the URDF's names).
+    pub joints: Vec<String>,
+    /// The joint coordinates at the pose, one per joint, rad (m for a prismatic
+    /// joint): the grasp's for `follow = "held"`, the solved ones for `ik` (the
+    /// closest the chain came when `unreachable`).
+    pub angles: Vec<f64>,
+    /// `follow = "ik"` out of reach: how far the fingertip stays from its contact, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unreachable_residual_m: Option<f64>,
+    /// The joint torques `J^T f_c + g` at the optimum, N·m (N for a prismatic joint); empty unless optimal.
+    pub torque_nm: Vec<f64>,
+    /// The lower torque limits, one per joint; null for none.
+    pub torque_min_nm: Vec<Option<f64>>,
+    /// The upper torque limits; null for none.
+    pub torque_max_nm: Vec<Option<f64>>,
+    /// Per joint, the limit its torque reaches at the optimum (within
+    /// `1e-6 * max(1, |limit|)`), null for neither; empty unless optimal.
+    pub binding: Vec<Option<BindingLimit>>,
+}
+
+impl ManipulatorReport {
+    fn new(p: &PoseResult, chain: &ChainState) -> Self {
+        let limits = p.problem.manipulators.iter().find(|m| m.finger == chain.finger_index);
+        let finite = |v: f64| v.is_finite().then_some(v);
+        let torque_min_nm: Vec<Option<f64>> =
+            limits.map_or_else(Vec::new, |m| m.torque_min_nm.iter().copied().map(finite).collect());
+        let torque_max_nm: Vec<Option<f64>> =
+            limits.map_or_else(Vec::new, |m| m.torque_max_nm.iter().copied().map(finite).collect());
+        let torque_nm: Vec<f64> = p
+            .solution
+            .joint_torques
+            .iter()
+            .find(|t| t.finger == chain.finger)
+            .map_or_else(Vec::new, |t| t.torque_nm.clone());
+        let reaches = |tau: f64, limit: Option<f64>| {
+            limit.is_some_and(|l| (tau - l).abs() <= BINDING_TOLERANCE * l.abs().max(1.0))
+        };
+        let binding = torque_nm
+            .iter()
+            .enumerate()
+            .map(|(j, &tau)| {
+                if reaches(tau, torque_min_nm.get(j).copied().flatten()) {
+                    Some(BindingLimit::Min)
+                } else if reaches(tau, torque_max_nm.get(j).copied().flatten()) {
+                    Some(BindingLimit::Max)
+                } else {
+                    None
+                }
+            })
+            .collect();
+        Self {
+            finger: chain.finger.clone(),
+            joints: chain.joint_names.clone(),
+            angles: chain.angles_rad.clone(),
+            unreachable_residual_m: chain.unreachable_residual_m,
+            torque_nm,
+            torque_min_nm,
+            torque_max_nm,
+            binding,
+        }
+    }
 }
 
 impl PoseReport {
@@ -116,6 +212,12 @@ impl PoseReport {
     #[must_use]
     pub fn new(p: &PoseResult) -> Self {
         let s = &p.solution;
+        let unreachable = match s.status() {
+            MetricStatus::Unreachable { finger, residual_m } => {
+                Some(UnreachableReport { finger: finger.clone(), residual_m: *residual_m })
+            }
+            _ => None,
+        };
         let (supports, solver_status) = match &s.status() {
             MetricStatus::Unbounded { supports } => (Some(supports.clone()), None),
             MetricStatus::SolverFailure { solver_status } => (None, Some(solver_status.clone())),
@@ -134,6 +236,8 @@ impl PoseReport {
             fingers: s.fingers.clone(),
             environment: s.environment.clone(),
             joint_torques: s.joint_torques.clone(),
+            unreachable,
+            manipulators: p.chains.iter().map(|c| ManipulatorReport::new(p, c)).collect(),
         }
     }
 }

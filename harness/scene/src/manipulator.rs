@@ -32,7 +32,7 @@ pub const IK_TOLERANCE_M: f64 = 1e-6;
 /// the smallest, raised while steps fail (see [`IK_MAX_RETRIES`]).
 pub const IK_DAMPING: f64 = 1e-3;
 /// `follow = "ik"`: at most this many steps per pose.
-pub const IK_MAX_ITERATIONS: usize = 100;
+pub const IK_MAX_ITERATIONS: usize = 1000;
 /// `follow = "ik"`: the iteration stops once the residual is below this (m),
 /// well inside [`IK_TOLERANCE_M`], so that the angles are converged.
 const IK_CONVERGED_M: f64 = 1e-13;

@@ -296,7 +296,7 @@ fn ik_beyond_the_reach_is_the_poses_unreachable_status_naming_the_finger_and_the
             // the closest the arm comes is stretched towards the contact: d - (L1 + L2)
             let want = d - (L1 + L2);
             assert!(
-                (residual_m - want).abs() < 1e-8 && *residual_m >= want - 1e-12,
+                (residual_m - want).abs() < 1e-10 && *residual_m >= want - 1e-12,
                 "pose {}: {residual_m} vs {want}",
                 p.index
             );
@@ -597,6 +597,18 @@ fn a_urdf_chain_gives_the_same_j_g_and_limits_as_the_chain_written_as_screw_axes
         // the fingertip at the grasp is the tip link's origin
         let tip = ma.fingertip(&ma.grasp_angles_rad).translation.vector;
         assert!((tip - Vector3::from(CONTACT)).norm() < 1e-12);
+        // the joints' axes at the grasp (for drawing the arm): the base turned by the angles before each
+        let r = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::from(axis)), angle);
+        let base = Vector3::from(CONTACT) - r * arm_tip_local(q);
+        let mut at = Vector3::zeros();
+        let mut turned = 0.0;
+        for (i, (motion, direction, point)) in ma.joint_axes(&ma.grasp_angles_rad).into_iter().enumerate() {
+            assert_eq!(motion, grasp_metric::JointMotion::Revolute);
+            assert!((direction - r * Vector3::z()).norm() < 1e-12, "joint {i} axis");
+            assert!((point - (base + r * at)).norm() < 1e-12, "joint {i} at {point} want {}", base + r * at);
+            turned += q[i];
+            at += ARM_LENGTHS[i] * Vector3::new(turned.cos(), turned.sin(), 0.0);
+        }
     }
     // ik, the arm in the plane of the motion (base turned about z): the same angles, J, g and eta at every pose
     let motion = "axis = [0.0, 0.0, 1.0]\npoint = [0.0, 0.0, 0.0]\nangle_deg = 60.0\nsteps = 20";
