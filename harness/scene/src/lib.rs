@@ -83,7 +83,9 @@ pub use evaluate::{
 pub use expr::Num;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
 pub use file::scenario_schema;
-pub use manipulator::{ChainPose, Follow, ManipulatorModel, IK_DAMPING, IK_MAX_ITERATIONS, IK_TOLERANCE_M};
+pub use manipulator::{
+    ChainPose, Follow, ManipulatorModel, IK_DAMPING, IK_MAX_ITERATIONS, IK_MAX_RETRIES, IK_TOLERANCE_M,
+};
 pub use meaning::semantic_warnings;
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
