@@ -60,6 +60,7 @@ mod tests {
                     None => Solution::not_optimal(NoOptimum::Infeasible, 0, 0.0),
                 },
                 contact_motion: Vec::new(),
+                chains: Vec::new(),
             })
             .collect()
     }

@@ -31,10 +31,18 @@ pub enum MetricStatus {
         /// The environment contacts whose mode is blocked.
         contacts: Vec<String>,
     },
+    /// A manipulator following the motion (`follow = "ik"`) cannot reach its
+    /// contact: no solve, no `eta`.
+    Unreachable {
+        /// The finger whose chain is out of reach.
+        finger: String,
+        /// How far its fingertip stays from the contact, m.
+        residual_m: f64,
+    },
 }
 
 impl MetricStatus {
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`.
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`, `unreachable`.
     #[must_use]
     pub fn as_str(&self) -> &'static str {
         self.kind().as_str()
@@ -49,6 +57,7 @@ impl MetricStatus {
             MetricStatus::Unbounded { .. } => StatusKind::Unbounded,
             MetricStatus::SolverFailure { .. } => StatusKind::SolverFailure,
             MetricStatus::Blocked { .. } => StatusKind::Blocked,
+            MetricStatus::Unreachable { .. } => StatusKind::Unreachable,
         }
     }
 }
@@ -68,19 +77,22 @@ pub enum StatusKind {
     SolverFailure,
     /// The task motion drives the object into a support (SPEC section 9).
     Blocked,
+    /// A manipulator cannot reach its contact.
+    Unreachable,
 }
 
 impl StatusKind {
     /// Every kind, in the order of the SPEC.
-    pub const ALL: [StatusKind; 5] = [
+    pub const ALL: [StatusKind; 6] = [
         StatusKind::Optimal,
         StatusKind::Infeasible,
         StatusKind::Unbounded,
         StatusKind::SolverFailure,
         StatusKind::Blocked,
+        StatusKind::Unreachable,
     ];
 
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`.
+    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`, `unreachable`.
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
@@ -89,6 +101,7 @@ impl StatusKind {
             StatusKind::Unbounded => "unbounded",
             StatusKind::SolverFailure => "solver_failure",
             StatusKind::Blocked => "blocked",
+            StatusKind::Unreachable => "unreachable",
         }
     }
 
@@ -197,6 +210,13 @@ pub enum NoOptimum {
         /// The environment contacts whose mode is blocked.
         contacts: Vec<String>,
     },
+    /// See [`MetricStatus::Unreachable`].
+    Unreachable {
+        /// The finger whose chain is out of reach.
+        finger: String,
+        /// How far its fingertip stays from the contact, m.
+        residual_m: f64,
+    },
 }
 
 impl From<NoOptimum> for MetricStatus {
@@ -206,6 +226,7 @@ impl From<NoOptimum> for MetricStatus {
             NoOptimum::Unbounded { supports } => MetricStatus::Unbounded { supports },
             NoOptimum::SolverFailure { solver_status } => MetricStatus::SolverFailure { solver_status },
             NoOptimum::Blocked { contacts } => MetricStatus::Blocked { contacts },
+            NoOptimum::Unreachable { finger, residual_m } => MetricStatus::Unreachable { finger, residual_m },
         }
     }
 }

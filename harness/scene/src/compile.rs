@@ -82,22 +82,77 @@ pub fn task_twist_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPos
     }
 }
 
-/// Compiles the problem at one pose for one task (see [`compile_pose_with_motion`]).
-pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Result<GraspProblem, CompileError> {
-    compile_pose_with_motion(model, task, pose).map(|(problem, _)| problem)
+/// A finger's manipulator at one compiled pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainState {
+    /// The finger's name.
+    pub finger: String,
+    /// The finger's index in the problem's fingers.
+    pub finger_index: usize,
+    /// The joints' names ([`crate::ManipulatorModel::joint_names`]).
+    pub joint_names: Vec<String>,
+    /// The joint coordinates at the pose, rad (m for a prismatic joint):
+    /// the grasp's (`held`) or the solved ones (`ik`; the closest the solve
+    /// came when out of reach).
+    pub angles_rad: Vec<f64>,
+    /// `follow = "ik"` out of reach: how far the fingertip stays from its contact, m.
+    pub unreachable_residual_m: Option<f64>,
 }
 
-/// Compiles the problem at one pose for one task and, with modes from the
-/// motion, how the task twist moves each environment contact (empty with
-/// the sticking model).
-pub fn compile_pose_with_motion(
+/// One pose compiled: the problem and every finger's manipulator at it.
+#[derive(Clone, Debug)]
+pub struct CompiledPose {
+    /// The problem (with `J` and `g` at the chains' angles, also where one is out of reach).
+    pub problem: GraspProblem,
+    /// Per finger on a manipulator, in finger order.
+    pub chains: Vec<ChainState>,
+    /// With `[contact_modes] model = "from_motion"`: how the task's motion
+    /// twist moves each environment contact (normal velocity, slip) and the
+    /// mode it gives (the problem's contacts carry those modes); empty with
+    /// the sticking model.
+    pub contact_motion: Vec<ContactMotion>,
+}
+
+impl CompiledPose {
+    /// The first chain that cannot reach its contact (the pose is `unreachable`).
+    #[must_use]
+    pub fn unreachable(&self) -> Option<&ChainState> {
+        self.chains.iter().find(|c| c.unreachable_residual_m.is_some())
+    }
+}
+
+/// Compiles the problem at one pose for one task. A pose where a `follow =
+/// "ik"` chain cannot reach its contact is an error here (naming the
+/// finger, the pose and the residual): its `J` would be that of angles that
+/// do not touch; [`compile_pose_with_chains`] reports it instead.
+pub fn compile_pose(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Result<GraspProblem, CompileError> {
+    let compiled = compile_pose_with_chains(model, task, pose)?;
+    if let Some(c) = compiled.unreachable() {
+        return Err(CompileError {
+            field: format!("finger[{}].manipulator", c.finger_index),
+            message: format!(
+                "finger {:?} at pose {} (s = {}): {}",
+                c.finger,
+                pose.index,
+                pose.s,
+                crate::manipulator::unreachable_message(c.unreachable_residual_m.unwrap_or(f64::NAN))
+            ),
+        });
+    }
+    Ok(compiled.problem)
+}
+
+/// Compiles the problem at one pose for one task, with every manipulator's
+/// joint coordinates there and whether it reaches its contact, and with
+/// modes from the motion every environment contact's mode.
+pub fn compile_pose_with_chains(
     model: &SceneModel,
     task: &TaskModel,
     pose: &MotionPose,
-) -> Result<(GraspProblem, Vec<ContactMotion>), CompileError> {
-    let problem = compile_sticking(model, task, pose)?;
+) -> Result<CompiledPose, CompileError> {
+    let (problem, chains) = compile_sticking(model, task, pose)?;
     let ContactModes::FromMotion { tolerance } = model.contact_modes else {
-        return Ok((problem, Vec::new()));
+        return Ok(CompiledPose { problem, chains, contact_motion: Vec::new() });
     };
     let field = || format!("task[{}]", model.tasks.iter().position(|t| t.name == task.name).unwrap_or(0));
     let Some(twist) = task_twist_in_body(model, task, pose) else {
@@ -106,23 +161,34 @@ pub fn compile_pose_with_motion(
             message: format!("task {:?} needs a twist for modes from the motion (a finite wrench pitch)", task.name),
         });
     };
-    modes_from_twist(&problem, &twist, tolerance)
-        .map_err(|e| CompileError { field: field(), message: format!("modes from the task's twist: {e}") })
+    let (problem, contact_motion) = modes_from_twist(&problem, &twist, tolerance)
+        .map_err(|e| CompileError { field: field(), message: format!("modes from the task's twist: {e}") })?;
+    Ok(CompiledPose { problem, chains, contact_motion })
 }
 
-/// The problem at one pose with the paper's sticking model.
-fn compile_sticking(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> Result<GraspProblem, CompileError> {
+/// The problem at one pose with the paper's sticking model, and the chains' states.
+fn compile_sticking(
+    model: &SceneModel,
+    task: &TaskModel,
+    pose: &MotionPose,
+) -> Result<(GraspProblem, Vec<ChainState>), CompileError> {
     let body_from_world = pose.world_from_body.inverse();
     let mut problem = GraspProblem::new(task_in_body(model, task, pose));
+    let mut chains = Vec::new();
     for (i, f) in model.fingers.iter().enumerate() {
         problem.fingers.push(f.contact.clone());
         if let Some(chain) = &f.manipulator {
-            let mut m = chain.at_pose(pose, &f.contact.body_from_contact).map_err(|message| CompileError {
-                field: format!("finger[{i}].manipulator"),
-                message: format!("finger {:?} at pose {} (s = {}): {message}", f.contact.name, pose.index, pose.s),
-            })?;
+            let at = chain.at_pose(pose, &f.contact.body_from_contact);
+            let mut m = at.manipulator;
             m.finger = i;
             problem.manipulators.push(m);
+            chains.push(ChainState {
+                finger: f.contact.name.clone(),
+                finger_index: i,
+                joint_names: chain.joint_names.clone(),
+                angles_rad: at.angles_rad.iter().copied().collect(),
+                unreachable_residual_m: at.unreachable_residual_m,
+            });
         }
     }
     let world_from_object = pose.world_from_body * model.object.shape.owner_from_shape;
@@ -203,5 +269,5 @@ fn compile_sticking(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
         let weight_b = body_from_world.rotation * (model.gravity_mps2 * model.object.mass_kg);
         problem.external = Wrench::from_force_at_point(weight_b, model.object.center_of_mass_m, Vector3::zeros());
     }
-    Ok(problem)
+    Ok((problem, chains))
 }

@@ -4,9 +4,12 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::{ContactMotion, GraspProblem, MetricSettings, MetricSolver, MetricStatus, Solution, StatusKind};
+use grasp_metric::{
+    ContactMotion, GraspProblem, MetricSettings, MetricSolver, MetricStatus, ModeReport, NoOptimum, Solution,
+    StatusKind,
+};
 
-use crate::compile::compile_pose_with_motion;
+use crate::compile::{compile_pose_with_chains, ChainState, CompiledPose};
 use crate::error::SceneError;
 use crate::scenario::{Case, Scenario};
 
@@ -19,12 +22,15 @@ pub struct PoseResult {
     pub s: f64,
     /// The compiled problem (what `--dump-problems` writes).
     pub problem: GraspProblem,
-    /// The solve (its `modes` report every environment contact's mode).
+    /// The solve (its `modes` report every environment contact's mode;
+    /// `unreachable`, without a solve, when a manipulator cannot reach its contact).
     pub solution: Solution,
     /// With `[contact_modes] model = "from_motion"`: how the task's motion
     /// twist moves each environment contact (normal velocity, slip) and the
     /// mode it gives; empty with the sticking model.
     pub contact_motion: Vec<ContactMotion>,
+    /// Every finger's manipulator at the pose: its joint coordinates.
+    pub chains: Vec<ChainState>,
 }
 
 /// The global outcome of a case (`global` in `results.json`).
@@ -67,8 +73,26 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
     let task = &model.tasks[case.task];
     let mut poses = Vec::new();
     for pose in scenario.poses(case.variant) {
-        let (problem, contact_motion) = compile_pose_with_motion(model, task, &pose)
+        let compiled = compile_pose_with_chains(model, task, &pose)
             .map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
+        if let Some(c) = compiled.unreachable() {
+            let why = NoOptimum::Unreachable {
+                finger: c.finger.clone(),
+                residual_m: c.unreachable_residual_m.unwrap_or(f64::NAN),
+            };
+            let mut solution = Solution::not_optimal(why, 0, 0.0);
+            solution.modes = ModeReport::of_problem(&compiled.problem);
+            poses.push(PoseResult {
+                index: pose.index,
+                s: pose.s,
+                problem: compiled.problem,
+                solution,
+                contact_motion: compiled.contact_motion,
+                chains: compiled.chains,
+            });
+            continue;
+        }
+        let CompiledPose { problem, chains, contact_motion } = compiled;
         let solution = solver.solve(&problem).map_err(|e| match e {
             // a value the scenario produced (a spring's moment, a bound) that the metric refuses
             grasp_metric::MetricError::Invalid { field, message } => {
@@ -83,7 +107,7 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
             }
             other => SceneError::Metric(other),
         })?;
-        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution, contact_motion });
+        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution, contact_motion, chains });
     }
     let global = global_result(&poses);
     Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })
