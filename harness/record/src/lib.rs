@@ -49,9 +49,11 @@
 //! `body_from_contact`); quantities carry their unit (`_m`, `_n`, `_s`,
 //! `_us`); one message type per topic, named `<Topic>Msg`, with schema
 //! `grasp.<Topic>`. See [`messages`] for the topics and the log's clock, and
-//! [`scene`] for the Foxglove frames and drawings.
+//! [`scene`] for the Foxglove frames and drawings ([`drawing`]: the geometry
+//! both viewers draw).
 #![warn(missing_docs)]
 
+pub mod drawing;
 mod error;
 pub mod foxglove;
 mod from_results;

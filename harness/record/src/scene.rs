@@ -1,31 +1,38 @@
 //! Drawing a pose for the Foxglove 3D panel: shapes, force arrows and the
 //! task screw as `foxglove.SceneUpdate` entities, and the frames as
-//! `foxglove.FrameTransform`s.
+//! `foxglove.FrameTransform`s. The geometry is [`crate::drawing`]'s, the
+//! same as the Rerun recording's.
 //!
 //! Frame ids: `world`; `object` (the object's `{b}`); `finger/<name>` (a
 //! fingertip, child of `object`); `contact/<name>` (a contact frame
 //! `(t, o, n)`, child of `object`, fingers and environment contacts alike);
 //! `support/<name>` (child of `world`); `sim/object` (the simulated object,
-//! child of `world`). Force arrows: 0.01 m per N (`FORCE_SCALE_M_PER_N`).
+//! child of `world`). Force arrows: scaled per case so that the longest is
+//! half the object's size ([`CaseScale`]), outside the object, ending at their
+//! contacts, labelled in N.
 
 use nalgebra::{UnitQuaternion, Vector3 as NVector3};
 
+use crate::drawing;
+pub use crate::drawing::CaseScale;
 use crate::foxglove::*;
 use crate::model::{Geometry, PoseRecord, SceneRecord, ShapeRecord, TransformRecord};
 
-/// Length of a force arrow per newton, m/N.
-pub const FORCE_SCALE_M_PER_N: f64 = 0.01;
-/// Half-length of the drawn task-screw axis, m.
-pub const SCREW_HALF_LENGTH_M: f64 = 0.2;
-/// Side of the square drawn for a ground plane, m.
-pub const PLANE_SIZE_M: f64 = 1.0;
-
-const OBJECT: Color = Color { r: 0.55, g: 0.6, b: 0.7, a: 0.8 };
-const FINGER: Color = Color { r: 0.9, g: 0.6, b: 0.2, a: 0.9 };
+const OBJECT: Color = Color { r: 0.55, g: 0.6, b: 0.7, a: 0.45 };
+const FINGER: Color = Color { r: 0.9, g: 0.6, b: 0.2, a: 1.0 };
 const SUPPORT: Color = Color { r: 0.4, g: 0.4, b: 0.4, a: 0.5 };
 const FINGER_FORCE: Color = Color { r: 0.9, g: 0.1, b: 0.1, a: 1.0 };
 const ENV_FORCE: Color = Color { r: 0.1, g: 0.4, b: 0.9, a: 1.0 };
 const TASK: Color = Color { r: 0.1, g: 0.7, b: 0.2, a: 1.0 };
+/// The contact frames' axes t, o, n (x, y, z of the frame): muted red, green, blue.
+const FRAME_AXES: [Color; 3] = [
+    Color { r: 0.85, g: 0.45, b: 0.45, a: 1.0 },
+    Color { r: 0.45, g: 0.8, b: 0.45, a: 1.0 },
+    Color { r: 0.45, g: 0.55, b: 0.9, a: 1.0 },
+];
+/// Diameter of the marker drawn at each fingertip, as a fraction of the object's size (a
+/// fingertip of a few millimetres is lost next to a handle of 20 cm).
+pub const FINGER_MARKER_FRACTION: f64 = 0.06;
 
 fn pose_of(t: &TransformRecord) -> Pose {
     Pose::from(t)
@@ -35,8 +42,8 @@ fn offset_z(t: &TransformRecord, dz: f64) -> TransformRecord {
     t.then(&TransformRecord { translation_m: [0.0, 0.0, dz], rotation_xyzw: [0.0, 0.0, 0.0, 1.0] })
 }
 
-/// Adds a shape's primitives to an entity.
-pub fn add_shape(e: &mut SceneEntity, s: &ShapeRecord, color: Color) {
+/// Adds a shape's primitives to an entity (a plane as a square of side `plane_m`).
+pub fn add_shape(e: &mut SceneEntity, s: &ShapeRecord, color: Color, plane_m: f64) {
     let place = &s.owner_from_shape;
     match &s.geometry {
         Geometry::Box { size_m } => e.cubes.push(CubePrimitive { pose: pose_of(place), size: (*size_m).into(), color }),
@@ -73,7 +80,7 @@ pub fn add_shape(e: &mut SceneEntity, s: &ShapeRecord, color: Color) {
         }),
         Geometry::Plane => e.cubes.push(CubePrimitive {
             pose: pose_of(&offset_z(place, -0.0005)),
-            size: [PLANE_SIZE_M, PLANE_SIZE_M, 0.001].into(),
+            size: [plane_m, plane_m, 0.001].into(),
             color,
         }),
     }
@@ -88,7 +95,7 @@ fn arrow(tail: [f64; 3], vector: [f64; 3], diameter: f64, color: Color) -> Optio
     let rot = UnitQuaternion::rotation_between(&NVector3::x(), &v)
         .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&NVector3::z_axis(), std::f64::consts::PI));
     let q = rot.quaternion();
-    let head = (0.25 * len).min(0.03);
+    let head = (0.3 * len).min(4.0 * diameter);
     Some(ArrowPrimitive {
         pose: Pose { position: tail.into(), orientation: Quaternion { x: q.i, y: q.j, z: q.k, w: q.w } },
         shaft_length: (len - head).max(0.0),
@@ -139,87 +146,126 @@ pub fn world_frame(t: Time, child: &str, x: &TransformRecord) -> FrameTransform 
     }
 }
 
-/// The shapes of one pose (ids `object`, `finger/<name>`, `support/<name>`).
+/// The shapes of one pose (ids `object`, `finger/<name>`, `support/<name>`): a fingertip also
+/// gets a marker ([`FINGER_MARKER_FRACTION`] of the object's size) so that it is seen, a joint
+/// its axis with a label, a ground plane a square around the object ([`drawing::plane_size_m`]).
 #[must_use]
-pub fn shapes_update(t: Time, life: Duration, scene: &SceneRecord) -> SceneUpdate {
+pub fn shapes_update(t: Time, life: Duration, scene: &SceneRecord, scale: &CaseScale) -> SceneUpdate {
+    let d = scale.size_m;
     let mut entities = Vec::new();
     let mut object = SceneEntity::new(t, "object", "object".into(), life);
     for s in &scene.object.shapes {
-        add_shape(&mut object, s, OBJECT);
+        add_shape(&mut object, s, OBJECT, 0.0);
     }
     entities.push(object);
     for f in &scene.fingers {
         let frame = format!("finger/{}", f.name);
         let mut e = SceneEntity::new(t, &frame, frame.clone(), life);
         for s in &f.shapes {
-            add_shape(&mut e, s, FINGER);
+            add_shape(&mut e, s, FINGER, 0.0);
         }
+        let m = FINGER_MARKER_FRACTION * d;
+        e.spheres.push(SpherePrimitive {
+            pose: pose_of(&TransformRecord::IDENTITY),
+            size: [m, m, m].into(),
+            color: Color { a: 0.6, ..FINGER },
+        });
         entities.push(e);
     }
     for sup in &scene.supports {
         let frame = format!("support/{}", sup.name);
         let mut e = SceneEntity::new(t, &frame, frame.clone(), life);
+        let plane = drawing::plane_size_m(scene, &sup.world_from_support);
         for s in &sup.shapes {
-            add_shape(&mut e, s, SUPPORT);
+            add_shape(&mut e, s, SUPPORT, plane);
         }
         if sup.shapes.is_empty() {
-            // a joint: its axis (z of the support frame)
-            e.arrows.extend(arrow([0.0, 0.0, -0.05], [0.0, 0.0, 0.1], 0.004, SUPPORT));
+            // a joint: its axis (z of the support frame), named
+            e.arrows.extend(arrow([0.0, 0.0, -0.4 * d], [0.0, 0.0, 0.8 * d], 0.01 * d, SUPPORT));
+            e.texts.push(text(
+                [0.0, 0.0, 0.4 * d],
+                format!("{} ({} axis)", sup.name, sup.kind),
+                Color { a: 1.0, ..SUPPORT },
+            ));
         }
         entities.push(e);
     }
     SceneUpdate { deletions: Vec::new(), entities }
 }
 
-/// The optimal forces of one pose, in `object`: finger forces red, support
-/// reactions blue, tails at the contact points, 0.01 m per N.
+fn text(at: [f64; 3], text: String, color: Color) -> TextPrimitive {
+    TextPrimitive {
+        pose: Pose::from(&TransformRecord { translation_m: at, rotation_xyzw: [0.0, 0.0, 0.0, 1.0] }),
+        billboard: true,
+        font_size: LABEL_FONT_PX,
+        scale_invariant: true,
+        color,
+        text,
+    }
+}
+
+fn line(points: &[[f64; 3]], thickness_px: f64, color: Color) -> LinePrimitive {
+    LinePrimitive {
+        kind: 0,
+        pose: Pose::from(&TransformRecord::IDENTITY),
+        thickness: thickness_px,
+        scale_invariant: true,
+        points: points.iter().map(|p| Point3::from(*p)).collect(),
+        color,
+        colors: Vec::new(),
+        indices: Vec::new(),
+    }
+}
+
+/// Font size of the labels, px.
+pub const LABEL_FONT_PX: f64 = 14.0;
+
+/// The optimal forces of one pose, in `object` ([`drawing::force_arrows`]): finger forces red,
+/// support reactions blue, outside the object and ending at their contacts, each labelled with
+/// its magnitude in N at its tail; the contact frames' axes (t, o, n) beside them.
 #[must_use]
-pub fn forces_update(t: Time, life: Duration, pose: &PoseRecord) -> SceneUpdate {
+pub fn forces_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseScale) -> SceneUpdate {
     let mut e = SceneEntity::new(t, "object", "forces".into(), life);
-    let contacts = pose.problem.fingers.iter().chain(&pose.problem.environment);
-    let wrenches: Vec<_> = pose.solution.fingers.iter().chain(&pose.solution.environment).collect();
-    for c in contacts {
-        let is_finger = pose.problem.fingers.iter().any(|f| f.name == c.name);
-        if let Some(w) = wrenches.iter().find(|w| w.name == c.name) {
-            let f = [w.wrench_body[0], w.wrench_body[1], w.wrench_body[2]];
-            let v = f.map(|x| x * FORCE_SCALE_M_PER_N);
-            let color = if is_finger { FINGER_FORCE } else { ENV_FORCE };
-            e.arrows.extend(arrow(c.body_from_contact.translation_m, v, 0.003, color));
-            e.metadata.push(KeyValuePair { key: c.name.clone(), value: format!("{:?} N", f) });
+    let d = scale.size_m;
+    for a in drawing::force_arrows(pose, scale) {
+        let color = if a.finger { FINGER_FORCE } else { ENV_FORCE };
+        e.arrows.extend(arrow(a.tail_m, a.vector_m, 0.015 * d, color));
+        e.texts.push(text(a.tail_m, a.label.clone(), color));
+        e.metadata.push(KeyValuePair { key: a.name.clone(), value: a.label });
+    }
+    let axis = scale.frame_axis_m();
+    for c in pose.problem.fingers.iter().chain(&pose.problem.environment) {
+        let o = c.body_from_contact.translation_m;
+        for (k, color) in FRAME_AXES.iter().enumerate() {
+            let mut v = [0.0; 3];
+            v[k] = axis;
+            let v = c.body_from_contact.transform_vector(v);
+            e.arrows.extend(arrow(o, v, 0.006 * d, *color));
         }
     }
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
 }
 
-/// The task screw of one pose, in `object`: its axis, an arrow along `l`, a label with `eta`.
+/// The task screw of one pose, in `object`, where it acts ([`drawing::task_drawing`]): a pure
+/// moment as a curl about its axis through `q` and a short arrow along `l`; a force (or a
+/// screw of finite pitch) as its line of action through `q` and an arrow along `l`; the label
+/// names the task and `eta` with its unit.
 #[must_use]
-pub fn task_update(t: Time, life: Duration, pose: &PoseRecord) -> SceneUpdate {
-    let s = &pose.problem.task;
+pub fn task_update(t: Time, life: Duration, pose: &PoseRecord, task: &str, scale: &CaseScale) -> SceneUpdate {
+    let drawing = drawing::task_drawing(pose, task, scale);
+    let d = scale.size_m;
     let mut e = SceneEntity::new(t, "object", "task".into(), life);
-    let at = |k: f64| {
-        [s.point_m[0] + k * s.direction[0], s.point_m[1] + k * s.direction[1], s.point_m[2] + k * s.direction[2]]
-    };
-    e.lines.push(LinePrimitive {
-        kind: 0,
-        pose: Pose::from(&TransformRecord::IDENTITY),
-        thickness: 0.002,
-        scale_invariant: false,
-        points: vec![at(-SCREW_HALF_LENGTH_M).into(), at(SCREW_HALF_LENGTH_M).into()],
-        color: TASK,
-        colors: Vec::new(),
-        indices: Vec::new(),
-    });
-    e.arrows.extend(arrow(s.point_m, s.direction.map(|x| 0.1 * x), 0.005, TASK));
-    let eta = pose.solution.eta.map_or_else(|| pose.solution.status.clone(), |v| format!("eta = {v:.4}"));
-    let pitch = s.pitch_m.map_or("inf".to_string(), |h| format!("{h}"));
-    e.texts.push(TextPrimitive {
-        pose: Pose::from(&TransformRecord { translation_m: at(0.12), rotation_xyzw: [0.0, 0.0, 0.0, 1.0] }),
-        billboard: true,
-        font_size: 14.0,
-        scale_invariant: true,
-        color: TASK,
-        text: format!("pose {} s = {:.4}: {eta} (h = {pitch})", pose.index, pose.s),
-    });
+    if let Some(l) = &drawing.line_m {
+        e.lines.push(line(l, 2.0, TASK));
+    }
+    if !drawing.curl_m.is_empty() {
+        e.lines.push(line(&drawing.curl_m, 3.0, TASK));
+    }
+    if let Some((tail, v)) = drawing.curl_head_m {
+        e.arrows.extend(arrow(tail, v, 0.015 * d, TASK));
+    }
+    e.arrows.extend(arrow(drawing.point_m, drawing.arrow_m, 0.015 * d, TASK));
+    e.texts.push(text(drawing.label_at_m, format!("pose {}: {}", pose.index, drawing.label), TASK));
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
 }
 
@@ -228,7 +274,7 @@ pub fn task_update(t: Time, life: Duration, pose: &PoseRecord) -> SceneUpdate {
 pub fn sim_update(t: Time, life: Duration, scene: &SceneRecord) -> SceneUpdate {
     let mut e = SceneEntity::new(t, "sim/object", "sim/object".into(), life);
     for s in &scene.object.shapes {
-        add_shape(&mut e, s, Color { r: 0.8, g: 0.3, b: 0.8, a: 0.5 });
+        add_shape(&mut e, s, Color { r: 0.8, g: 0.3, b: 0.8, a: 0.5 }, 0.0);
     }
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
 }

@@ -82,6 +82,7 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
             start_ns: start,
         };
         msgs.push(Pending { log_time: start, topic: topic(TOPIC_CASE), data: json(&case_msg)? });
+        let scale = scene::CaseScale::of(scene_rec, &case.poses);
         let pose_time: BTreeMap<usize, u64> =
             case.poses.iter().enumerate().map(|(k, p)| (p.index, start + k as u64 * NS_PER_POSE)).collect();
         for pose in &case.poses {
@@ -108,11 +109,11 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
             for f in scene::pose_frames(ft, scene_rec, pose) {
                 msgs.push(Pending { log_time: t, topic: topic(TOPIC_TF), data: json(&f)? });
             }
-            let shapes = scene::shapes_update(ft, life, scene_rec);
+            let shapes = scene::shapes_update(ft, life, scene_rec, &scale);
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_SHAPES), data: json(&shapes)? });
-            let forces = scene::forces_update(ft, life, pose);
+            let forces = scene::forces_update(ft, life, pose, &scale);
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_FORCES), data: json(&forces)? });
-            let task = scene::task_update(ft, life, pose);
+            let task = scene::task_update(ft, life, pose, &case.task, &scale);
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_TASK), data: json(&task)? });
         }
         if let Some(sim) = &case.simulation {

@@ -9,7 +9,9 @@
 //! ```
 //!
 //! Entity paths (`<case>` is the case id with every character outside
-//! `[A-Za-z0-9_.-]` replaced by `_`, e.g. `x_c_0.05_turn`):
+//! `[A-Za-z0-9_.-]` replaced by `_`, e.g. `x_c_0.05_turn`). Lengths follow
+//! the object ([`grasp_record::drawing::CaseScale`]): the longest force
+//! arrow of a case is half the object's size.
 //!
 //! | path | what | timeline |
 //! | --- | --- | --- |
@@ -18,16 +20,17 @@
 //! | `world` | `ViewCoordinates` right-handed, z up | static |
 //! | `scenario` | `TextDocument`: the scenario file | static |
 //! | `world/<case>/object` | `Transform3D` world_from_body | `pose` |
-//! | `world/<case>/object/shape` | the object's shapes (`Boxes3D`, `Ellipsoids3D`, `Cylinders3D`, `Capsules3D`, `Mesh3D`) in `{b}` | static |
-//! | `world/<case>/object/fingers/<finger>` | `Transform3D` body_from_fingertip, and `/shape` | static |
-//! | `world/<case>/object/contacts/<contact>` | `Transform3D` body_from_contact and `TransformAxes3D` (t, o, n = x, y, z) | `pose` |
-//! | `world/<case>/object/forces/fingers` | `Arrows3D`: optimal finger forces in `{b}`, 0.01 m/N, from the contact points | `pose` |
-//! | `world/<case>/object/forces/environment` | `Arrows3D`: support reactions, same scale | `pose` |
-//! | `world/<case>/object/task_screw/axis` | `LineStrips3D`: the task screw's axis through `q` | `pose` |
-//! | `world/<case>/object/task_screw/direction` | `Arrows3D`: `l` at `q`, labelled with `eta` | `pose` |
-//! | `world/<case>/supports/<support>` | `Transform3D` world_from_support, and `/shape` (ground: a 1 m square; joints: an axis arrow) | static |
+//! | `world/<case>/object/shape/<i>` | the object's shapes (`Boxes3D`, `Ellipsoids3D`, `Cylinders3D`, `Capsules3D`, `Mesh3D`) in `{b}`, translucent | static |
+//! | `world/<case>/object/fingers/<finger>` | `Transform3D` body_from_fingertip, `/shape/<i>` and `/marker` (a `Points3D` of fixed screen size, so a fingertip of millimetres is seen) | static |
+//! | `world/<case>/object/contacts/<contact>` | `Transform3D` body_from_contact; `/axes`: `Arrows3D` t, o, n (muted red, green, blue), a fifth of the object's size | `pose` |
+//! | `world/<case>/object/forces/fingers` | `Arrows3D`: the optimal finger forces in `{b}`, outside the object, each ending at its contact, labelled `c1 20.0 N` | `pose` |
+//! | `world/<case>/object/forces/environment` | `Arrows3D`: the support reactions, the same way (blue) | `pose` |
+//! | `world/<case>/object/task_screw/direction` | `Arrows3D`: `l` at `q` (the label names the task and `eta` with its unit) | `pose` |
+//! | `world/<case>/object/task_screw/curl` | `LineStrips3D` and `/curl/head` `Arrows3D`: a pure moment's (or a screw's) turning sense about its axis through `q` | `pose` |
+//! | `world/<case>/object/task_screw/line` | `LineStrips3D`: the line of action through `q` of a force or a screw of finite pitch (empty for a pure moment) | `pose` |
+//! | `world/<case>/supports/<support>` | `Transform3D` world_from_support, and `/shape` (a ground: a square around the object) or `/axis` (a joint: its axis, labelled) | static |
 //! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape`; a pose check only at pose `k` (a recursive `Clear` of `sim/pose_<k>` at pose `k + 1`), each check cleared on `sim_time` when it ends | `sim_time` (and `pose` for pose checks) |
-//! | `world/<case>/sim/<check>/applied` | `Arrows3D`: forces the harness applies, world, 0.01 m/N | `sim_time` |
+//! | `world/<case>/sim/<check>/applied` | `Arrows3D`: the forces the harness applies, world, ending at their points, labelled in N | `sim_time` |
 //! | `world/<case>/sim/<check>/environment` | `Arrows3D`: environment contact forces, world | `sim_time` |
 //! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id, coloured by [`case_color`]: a tab10 hue per variant, a lighter shade for a second task) | `pose`, motion coordinate |
 //! | `eta/zero` | `Scalars` 0 at the first and the last pose: the `eta = 0` line | `pose`, motion coordinate |
@@ -39,24 +42,28 @@
 //! timeline and timelines are integers or times; every entity on `pose` is
 //! on it too) and `sim_time` (duration, s:
 //! the checks one after the other, each starting [`SIM_GAP_S`] after the
-//! previous one ended, in case order). The default [`blueprint`]: a 3D
-//! view per case in tabs on the left; the `eta` curves over the verdict log
-//! (and the scenario's text, when it has a description) on the right; the
-//! time panel on the motion coordinate.
+//! previous one ended, in case order). The default blueprint ([`layout`]):
+//! per case a tab with the model at the current pose over that pose's
+//! simulation check (each 3D view's camera on the object's sweep, looking
+//! along the motion's axis); the `eta` curves (x: the whole motion; y: room
+//! for the legend at the top) over the verdict log (level and text) and the
+//! scenario's text; the time panel on the motion coordinate, paused.
 #![warn(missing_docs)]
 
+mod blueprint;
 mod gws;
 
 pub use gws::{write_gws_rrd, GWS_RRD_FILE_NAME};
 
 use std::path::{Path, PathBuf};
 
+use grasp_record::drawing::{self, Bounds, CaseScale};
 use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::{
-    Blueprint, ContainerLike, Horizontal, Spatial3DView, Tabs, TextDocumentView, TextLogView, TimePanel,
-    TimeSeriesView, Vertical,
-};
+use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
+use rerun::external::re_sdk_types::blueprint::archetypes as bp;
 use rerun::{RecordingStream, RecordingStreamBuilder};
+
+use blueprint::{Layout, Node, View};
 
 /// The application id of every recording.
 pub const APPLICATION_ID: &str = "grasp-harness";
@@ -64,12 +71,12 @@ pub const APPLICATION_ID: &str = "grasp-harness";
 pub const RERUN_VERSION: &str = "0.36.3";
 /// File name of the recording in a run's output directory.
 pub const RRD_FILE_NAME: &str = "run.rrd";
-/// Length of a force arrow per newton, m/N.
-pub const FORCE_SCALE_M_PER_N: f64 = 0.01;
-/// Length of the contact-frame axes, m.
-pub const AXIS_LENGTH_M: f32 = 0.02;
-/// Half-length of the drawn task-screw axis, m.
-pub const SCREW_HALF_LENGTH_M: f64 = 0.2;
+/// Radius of a fingertip's marker, ui points.
+pub const FINGER_MARKER_UI: f32 = 5.0;
+/// Radius of the force arrows, ui points.
+pub const FORCE_ARROW_UI: f32 = 2.5;
+/// Radius of the contact-frame axes, ui points.
+pub const FRAME_AXIS_UI: f32 = 1.0;
 
 /// What can go wrong.
 #[derive(Debug, thiserror::Error)]
@@ -114,13 +121,16 @@ fn transform(t: &TransformRecord) -> rerun::Transform3D {
     rerun::Transform3D::from_translation_rotation(f3(t.translation_m), quat(t))
 }
 
-const OBJECT: [u8; 4] = [140, 153, 178, 200];
-const FINGER: [u8; 4] = [230, 153, 51, 230];
-const SUPPORT: [u8; 4] = [102, 102, 102, 128];
-const SIM: [u8; 4] = [204, 77, 204, 128];
+const OBJECT: [u8; 4] = [140, 153, 178, 110];
+const FINGER: [u8; 4] = [230, 153, 51, 255];
+const SUPPORT: [u8; 4] = [170, 170, 170, 255];
+const SUPPORT_AXIS: [u8; 4] = [150, 150, 150, 255];
+const SIM: [u8; 4] = [204, 77, 204, 150];
 const FINGER_FORCE: [u8; 4] = [230, 25, 25, 255];
 const ENV_FORCE: [u8; 4] = [25, 102, 230, 255];
 const TASK: [u8; 4] = [25, 178, 51, 255];
+/// The contact frames' t, o, n axes: muted red, green, blue (the forces are saturated).
+const FRAME_AXES: [[u8; 4]; 3] = [[220, 120, 120, 255], [120, 200, 120, 255], [120, 140, 230, 255]];
 
 fn col([r, g, b, a]: [u8; 4]) -> rerun::Color {
     rerun::Color::from_unmultiplied_rgba(r, g, b, a)
@@ -136,12 +146,14 @@ fn put(rec: &RecordingStream, static_: bool, path: String, a: &dyn rerun::AsComp
 }
 
 /// Logs shapes as children `path/0`, `path/1`, ... of `path`: static, or at the current time.
+/// A plane is drawn as a square of side `plane_m`.
 fn log_shapes(
     rec: &RecordingStream,
     static_: bool,
     path: &str,
     shapes: &[ShapeRecord],
     rgba: [u8; 4],
+    plane_m: f64,
 ) -> Result<(), RerunError> {
     let color = col(rgba);
     for (i, s) in shapes.iter().enumerate() {
@@ -192,58 +204,227 @@ fn log_shapes(
             Geometry::Mesh { vertices_m, triangles } => {
                 let positions: Vec<[f32; 3]> =
                     vertices_m.iter().map(|v| f3(s.owner_from_shape.transform_point(*v))).collect();
+                let normals = vertex_normals(&positions, triangles);
                 put(
                     rec,
                     static_,
                     p,
-                    &rerun::Mesh3D::new(positions).with_triangle_indices(triangles.clone()).with_albedo_factor(
-                        rerun::datatypes::Rgba32::from_unmultiplied_rgba(rgba[0], rgba[1], rgba[2], rgba[3]),
-                    ),
+                    &rerun::Mesh3D::new(positions)
+                        .with_triangle_indices(triangles.clone())
+                        .with_vertex_normals(normals)
+                        .with_albedo_factor(rerun::datatypes::Rgba32::from_unmultiplied_rgba(
+                            rgba[0], rgba[1], rgba[2], rgba[3],
+                        )),
                 )?
             }
             Geometry::Plane => put(
                 rec,
                 static_,
                 p,
-                &rerun::Boxes3D::from_centers_and_sizes([center], [[1.0, 1.0, 0.001]])
+                // an outline (the view's grid is the floor): a filled square would catch the
+                // pointer and cover the view with its tooltip
+                &rerun::Boxes3D::from_centers_and_sizes([center], [[plane_m as f32, plane_m as f32, 0.0]])
                     .with_quaternions([q])
                     .with_colors([color])
-                    .with_fill_mode(rerun::FillMode::Solid),
+                    .with_radii([rerun::components::Radius::new_ui_points(1.5)])
+                    .with_fill_mode(rerun::FillMode::MajorWireframe),
             )?,
         }
     }
     Ok(())
 }
 
-/// The default layout: a 3D view per case (tabs: the model at the current pose, its forces, task
-/// screw and the pose's simulation check) | the `eta` curves over the verdict log (and the
-/// scenario's text, when it has a description); the time panel on the motion coordinate, so that
-/// the `eta` plot's x axis is `s`.
+/// Per-vertex normals of a triangle mesh (counter-clockwise seen from outside): the area-weighted
+/// mean of the faces' normals around each vertex.
 #[must_use]
-pub fn blueprint(record: &RunRecord) -> Blueprint {
-    let views: Vec<ContainerLike> = record
-        .cases
-        .iter()
-        .map(|c| Spatial3DView::new(c.id.clone()).with_origin(format!("world/{}", case_part(&c.id))).into())
-        .collect();
+pub fn vertex_normals(positions: &[[f32; 3]], triangles: &[[u32; 3]]) -> Vec<[f32; 3]> {
+    let mut n = vec![[0.0f64; 3]; positions.len()];
+    let p = |i: u32| positions[i as usize].map(f64::from);
+    for t in triangles {
+        if t.iter().any(|&i| i as usize >= positions.len()) {
+            continue;
+        }
+        let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+        let (u, v) = ([0, 1, 2].map(|k| b[k] - a[k]), [0, 1, 2].map(|k| c[k] - a[k]));
+        let f = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+        for &i in t {
+            for k in 0..3 {
+                n[i as usize][k] += f[k];
+            }
+        }
+    }
+    n.into_iter()
+        .map(|v| {
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if l > 0.0 {
+                [(v[0] / l) as f32, (v[1] / l) as f32, (v[2] / l) as f32]
+            } else {
+                [0.0, 0.0, 1.0]
+            }
+        })
+        .collect()
+}
+
+/// How a case's 3D views look at it: the camera, its target and the case's scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CaseView {
+    /// The drawing scale ([`CaseScale::of`]).
+    pub scale: CaseScale,
+    /// The object's sweep in the world: its bounds at every pose, widened by the longest force
+    /// arrow.
+    pub sweep: Bounds,
+    /// The camera's position, world, m.
+    pub eye: [f64; 3],
+    /// The point the camera looks at (and orbits), world, m.
+    pub target: [f64; 3],
+}
+
+/// The motion's rotation axis in the world (first to last pose), if it turns.
+fn motion_axis(case: &grasp_record::CaseRecord) -> Option<[f64; 3]> {
+    let (a, b) = (case.poses.first()?, case.poses.last()?);
+    let r = b.world_from_body.to_isometry().rotation * a.world_from_body.to_isometry().rotation.inverse();
+    let (axis, angle) = r.axis_angle()?;
+    (angle > 1e-6).then(|| [axis.x, axis.y, axis.z])
+}
+
+impl CaseView {
+    /// The view of a case: the camera looks at the centre of the object's sweep along the
+    /// motion's rotation axis (from above where the axis is vertical, else from the side where
+    /// `-y` is), tilted so that the third dimension shows, from far enough that the sweep fits.
+    #[must_use]
+    pub fn of(scene: &grasp_record::SceneRecord, case: &grasp_record::CaseRecord) -> CaseView {
+        let scale = CaseScale::of(scene, &case.poses);
+        let start = scale.object.transformed(&scene.object.world_from_body_start);
+        let sweep = case.poses.iter().fold(start, |b, p| b.union(&scale.object.transformed(&p.world_from_body)));
+        let m = 0.25 * scale.size_m;
+        let sweep = Bounds { min: sweep.min.map(|x| x - m), max: sweep.max.map(|x| x + m) };
+        let target = sweep.center();
+        let dir = match motion_axis(case) {
+            Some(a) if a[2].abs() >= 0.7 => {
+                let a = if a[2] < 0.0 { a.map(|x| -x) } else { a };
+                [a[0] + 0.25, a[1] - 0.5, a[2]]
+            }
+            Some(a) => {
+                let a = if 0.3 * a[0] - a[1] < 0.0 { a.map(|x| -x) } else { a };
+                // sideways: z x a (horizontal, perpendicular to the axis)
+                let side = [-a[1], a[0], 0.0];
+                [a[0] + 0.5 * side[0], a[1] + 0.5 * side[1], a[2] + 0.8]
+            }
+            None => [0.6, -1.0, 0.7],
+        };
+        let n = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+        let half_diagonal = {
+            let e = [0, 1, 2].map(|i| sweep.max[i] - sweep.min[i]);
+            0.5 * (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+        };
+        // the viewer's default vertical field of view is about 55 degrees
+        let dist = 0.8 * half_diagonal / (27.5f64).to_radians().sin();
+        let eye = [0, 1, 2].map(|i| target[i] + dist * dir[i] / n);
+        CaseView { scale, sweep, eye, target }
+    }
+}
+
+/// The default layout (see the crate's notes): per case a tab (the model over the simulation
+/// check), the `eta` curves over the verdict log and the scenario's text, the time panel.
+pub(crate) fn layout(record: &RunRecord) -> Layout {
     let axis = MotionAxis::of(record);
+    let mut tabs = Vec::new();
+    for case in &record.cases {
+        let Some(scene) = record.scenario.variants.get(case.variant) else { continue };
+        let v = CaseView::of(scene, case);
+        let origin = format!("world/{}", case_part(&case.id));
+        let eye = bp::EyeControls3D::new()
+            .with_kind(Eye3DKind::Orbital)
+            .with_position(f3(v.eye))
+            .with_look_target(f3(v.target))
+            .with_eye_up([0.0f32, 0.0, 1.0]);
+        let grid = bp::LineGrid3D::new().with_spacing((0.1 * v.scale.size_m) as f32);
+        let model = View::new("3D", format!("{}: the model at the pose", case.id), origin.clone())
+            .with_contents(["+ $origin/**", "- $origin/sim/**"])
+            .with_property("EyeControls3D", &eye)
+            .with_property("LineGrid3D", &grid);
+        let sim = View::new("3D", format!("{}: the pose's simulation check", case.id), origin.clone())
+            .with_contents(["+ $origin/sim/**", "+ $origin/supports/**"])
+            .with_property("EyeControls3D", &eye)
+            .with_property("LineGrid3D", &grid);
+        tabs.push(Node::container(
+            ContainerKind::Vertical,
+            case.id.clone(),
+            vec![Node::View(model), Node::View(sim)],
+            vec![3.0, 2.0],
+        ));
+    }
     let x = if axis.timeline == S_MDEG { "s (millidegrees)" } else { "s (micrometres)" };
-    let mut right: Vec<ContainerLike> = vec![
-        TimeSeriesView::new(format!("eta (N or N·m) over {x}")).with_origin("eta").into(),
-        TextLogView::new("verdicts: non-passes and rollouts").with_origin("verdicts").into(),
-    ];
+    let (first, last) = record
+        .cases
+        .first()
+        .map_or((0, 1), |c| (c.poses.first().map_or(0, |p| axis.at(p.s)), c.poses.last().map_or(1, |p| axis.at(p.s))));
+    let (lo, hi) = (first.min(last), first.max(last));
+    let pad = ((hi - lo) / 50).max(1);
+    let range = rerun::datatypes::TimeRange {
+        start: rerun::datatypes::TimeRangeBoundary::Absolute((lo - pad).into()),
+        end: rerun::datatypes::TimeRangeBoundary::Absolute((hi + pad).into()),
+    };
+    let etas = record.cases.iter().flat_map(|c| c.poses.iter().filter_map(|p| p.solution.eta));
+    let (e_lo, e_hi) = etas.fold((0.0f64, 0.0f64), |(a, b), e| (a.min(e), b.max(e)));
+    let span = (e_hi - e_lo).max(1e-3);
+    let unit = eta_unit(record);
+    let plot = View::new("TimeSeries", format!("eta ({unit}) over {x}"), "eta")
+        .with_property(
+            "TimeAxis",
+            &bp::TimeAxis::new()
+                .with_link(LinkAxis::Independent)
+                .with_view_range(rerun::blueprint::components::TimeRange(range)),
+        )
+        // room at the top for the legend, so that it covers no curve
+        .with_property("ScalarAxis", &bp::ScalarAxis::new().with_range([e_lo - 0.05 * span, e_hi + 0.45 * span]))
+        .with_property("PlotLegend", &bp::PlotLegend::new().with_corner(Corner2D::RightTop));
+    use rerun::blueprint::datatypes::{TextLogColumn, TextLogColumnKind, TimelineColumn};
+    let columns = bp::TextLogColumns::new()
+        .with_timeline_columns([TimelineColumn { visible: true.into(), timeline: axis.timeline.into() }])
+        .with_text_log_columns([
+            TextLogColumn { visible: false.into(), kind: TextLogColumnKind::EntityPath },
+            TextLogColumn { visible: true.into(), kind: TextLogColumnKind::LogLevel },
+            TextLogColumn { visible: true.into(), kind: TextLogColumnKind::Body },
+        ]);
+    let log =
+        View::new("TextLog", "verdicts: non-passes and rollouts", "verdicts").with_property("TextLogColumns", &columns);
+    let mut right = vec![Node::View(plot), Node::View(log)];
     let mut shares = vec![3.0, 2.0];
     if record.scenario.description.is_some() {
-        right.push(TextDocumentView::new(format!("scenario {}", record.scenario.name)).with_origin("scenario").into());
-        shares.push(1.5);
+        right.push(Node::View(View::new("TextDocument", format!("scenario {}", record.scenario.name), "scenario")));
+        shares.push(1.2);
     }
-    Blueprint::new(Horizontal::new([Tabs::new(views).into(), Vertical::new(right).with_row_shares(shares).into()]))
-        .with_time_panel(
-            TimePanel::new()
-                .with_timeline(axis.timeline)
-                .with_play_state(rerun::blueprint::components::PlayState::Paused)
-                .with_fps(POSES_PER_SECOND * axis.units_per_pose(record)),
-        )
+    let root = Node::container(
+        ContainerKind::Horizontal,
+        record.scenario.name.clone(),
+        vec![
+            Node::container(ContainerKind::Tabs, "cases", tabs, Vec::new()),
+            Node::container(ContainerKind::Vertical, "eta and verdicts", right, shares),
+        ],
+        vec![3.0, 2.0],
+    );
+    let time_panel = bp::TimePanelBlueprint::new()
+        .with_state(PanelState::Collapsed)
+        .with_timeline(axis.timeline)
+        .with_play_state(PlayState::Paused)
+        .with_fps(POSES_PER_SECOND * axis.units_per_pose(record));
+    Layout { root, blueprint_panel: PanelState::Expanded, selection_panel: PanelState::Collapsed, time_panel }
+}
+
+/// The unit of `eta` over the run's tasks, as the plots name it: N·m when every task is a pure
+/// moment, N when none is, else `N or N·m`.
+#[must_use]
+pub fn eta_unit(record: &RunRecord) -> &'static str {
+    let pitches: Vec<bool> =
+        record.cases.iter().flat_map(|c| c.poses.iter().map(|p| p.problem.task.pitch_m.is_none())).collect();
+    if !pitches.is_empty() && pitches.iter().all(|&m| m) {
+        "N·m"
+    } else if pitches.iter().all(|&m| !m) {
+        "N"
+    } else {
+        "N or N·m"
+    }
 }
 
 /// A recording id unique per written recording (`<scenario>-<ms>-<ns><pid><n>`), so that two runs
@@ -265,8 +446,7 @@ fn builder(record: &RunRecord) -> RecordingStreamBuilder {
         .recording_id(unique_recording_id(record))
         // a fixed recording id switches the properties (name, start time) off: on again
         .send_properties(true)
-        .recording_name(record.scenario.name.clone())
-        .with_default_blueprint(blueprint(record));
+        .recording_name(record.scenario.name.clone());
     if record.created_unix_ms > 0 {
         let ns = i64::try_from(record.created_unix_ms).unwrap_or(i64::MAX / 1_000_000).saturating_mul(1_000_000);
         b = b.recording_started(rerun::components::Timestamp::from(ns));
@@ -289,7 +469,11 @@ fn log_properties(rec: &RecordingStream, record: &RunRecord) -> Result<(), Rerun
 }
 
 fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, rgba: [u8; 4]) -> rerun::Arrows3D {
-    rerun::Arrows3D::from_vectors(vectors).with_origins(origins).with_labels(labels).with_colors([col(rgba)])
+    rerun::Arrows3D::from_vectors(vectors)
+        .with_origins(origins)
+        .with_labels(labels)
+        .with_colors([col(rgba)])
+        .with_radii([rerun::components::Radius::new_ui_points(FORCE_ARROW_UI)])
 }
 
 /// Gap on `sim_time` between two checks, s.
@@ -384,6 +568,7 @@ fn log_check(
     scene: &grasp_record::SceneRecord,
     check: &grasp_record::SimCheckRecord,
     axis: &MotionAxis,
+    scale: &CaseScale,
     t0: f64,
 ) -> Result<f64, RerunError> {
     let at = check.pose.and_then(|k| case.poses.iter().find(|q| q.index == k));
@@ -398,33 +583,31 @@ fn log_check(
         rec.set_duration_secs("sim_time", t0 + t_s);
     };
     set_time(0.0);
-    log_shapes(rec, false, &format!("{p}/object/shape"), &scene.object.shapes, SIM)?;
+    log_shapes(rec, false, &format!("{p}/object/shape"), &scene.object.shapes, SIM, 0.0)?;
     let mut end = 0.0_f64;
     for step in &check.steps {
         set_time(step.t_s);
         end = end.max(step.t_s);
         rec.log(format!("{p}/object"), &transform(&step.world_from_body))?;
-        let scaled = |f: [f64; 3]| f3(f.map(|x| x * FORCE_SCALE_M_PER_N));
+        let scaled = |f: [f64; 3]| f.map(|x| x * scale.force_m_per_n);
+        // ending at the point of application, as the model's arrows end at their contacts
+        let ending = |point: [f64; 3], f: [f64; 3]| {
+            let v = scaled(f);
+            (f3([0, 1, 2].map(|i| point[i] - v[i])), f3(v))
+        };
         let a = &step.applied;
-        rec.log(
-            format!("{p}/applied"),
-            &arrows(
-                a.iter().map(|x| f3(x.point_world_m)).collect(),
-                a.iter().map(|x| scaled(x.force_world_n)).collect(),
-                a.iter().map(|x| x.name.clone()).collect(),
-                FINGER_FORCE,
-            ),
-        )?;
+        let (o, v): (Vec<_>, Vec<_>) = a.iter().map(|x| ending(x.point_world_m, x.force_world_n)).unzip();
+        let labels = a
+            .iter()
+            .map(|x| {
+                let f = x.force_world_n;
+                format!("{} {} N", x.name, drawing::fmt3((f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()))
+            })
+            .collect();
+        rec.log(format!("{p}/applied"), &arrows(o, v, labels, FINGER_FORCE))?;
         let e = &step.environment_contacts;
-        rec.log(
-            format!("{p}/environment"),
-            &arrows(
-                e.iter().map(|x| f3(x.point_world_m)).collect(),
-                e.iter().map(|x| scaled(x.force_world_n)).collect(),
-                e.iter().map(|x| x.name.clone()).collect(),
-                ENV_FORCE,
-            ),
-        )?;
+        let (o, v): (Vec<_>, Vec<_>) = e.iter().map(|x| ending(x.point_world_m, x.force_world_n)).unzip();
+        rec.log(format!("{p}/environment"), &arrows(o, v, Vec::new(), ENV_FORCE))?;
     }
     if let Some(v) = &check.verdict {
         let listed = v.kind != "pass" || check.pose.is_none();
@@ -496,8 +679,113 @@ pub fn zero_line_entity(record: &RunRecord) -> String {
 
 const ZERO_LINE: [u8; 4] = [200, 200, 200, 255];
 
-/// Logs the whole run into a recording stream.
+/// Logs the static part of a case: the object's, fingers' and supports' shapes.
+fn log_case_statics(
+    rec: &RecordingStream,
+    root: &str,
+    scene: &grasp_record::SceneRecord,
+    scale: &CaseScale,
+) -> Result<(), RerunError> {
+    let d = scale.size_m;
+    log_shapes(rec, true, &format!("{root}/object/shape"), &scene.object.shapes, OBJECT, 0.0)?;
+    for f in &scene.fingers {
+        let p = format!("{root}/object/fingers/{}", f.name);
+        rec.log_static(p.clone(), &transform(&f.body_from_fingertip))?;
+        log_shapes(rec, true, &format!("{p}/shape"), &f.shapes, FINGER, 0.0)?;
+        rec.log_static(
+            format!("{p}/marker"),
+            &rerun::Points3D::new([[0.0f32; 3]])
+                .with_radii([rerun::components::Radius::new_ui_points(FINGER_MARKER_UI)])
+                .with_colors([col(FINGER)]),
+        )?;
+    }
+    for s in &scene.supports {
+        let p = format!("{root}/supports/{}", s.name);
+        rec.log_static(p.clone(), &transform(&s.world_from_support))?;
+        if s.shapes.is_empty() {
+            rec.log_static(
+                format!("{p}/axis"),
+                &rerun::Arrows3D::from_vectors([[0.0, 0.0, (0.8 * d) as f32]])
+                    .with_origins([[0.0, 0.0, (-0.4 * d) as f32]])
+                    .with_colors([col(SUPPORT_AXIS)])
+                    .with_radii([rerun::components::Radius::new_ui_points(1.5)]),
+            )?;
+        } else {
+            let plane = drawing::plane_size_m(scene, &s.world_from_support);
+            log_shapes(rec, true, &format!("{p}/shape"), &s.shapes, SUPPORT, plane)?;
+        }
+    }
+    Ok(())
+}
+
+/// Logs one pose of a case in `{b}`: the object's pose, the contact frames, the force arrows and
+/// the task screw.
+fn log_pose(
+    rec: &RecordingStream,
+    root: &str,
+    task: &str,
+    pose: &grasp_record::PoseRecord,
+    scale: &CaseScale,
+) -> Result<(), RerunError> {
+    rec.log(format!("{root}/object"), &transform(&pose.world_from_body))?;
+    let axis = scale.frame_axis_m() as f32;
+    for c in pose.problem.fingers.iter().chain(&pose.problem.environment) {
+        let p = format!("{root}/object/contacts/{}", c.name);
+        rec.log(p.clone(), &transform(&c.body_from_contact))?;
+        rec.log(
+            format!("{p}/axes"),
+            &rerun::Arrows3D::from_vectors([[axis, 0.0, 0.0], [0.0, axis, 0.0], [0.0, 0.0, axis]])
+                .with_colors(FRAME_AXES.map(col))
+                .with_radii([rerun::components::Radius::new_ui_points(FRAME_AXIS_UI)]),
+        )?;
+    }
+    let all = drawing::force_arrows(pose, scale);
+    for (group, finger, color) in [("fingers", true, FINGER_FORCE), ("environment", false, ENV_FORCE)] {
+        let mine: Vec<&drawing::ForceArrow> = all.iter().filter(|a| a.finger == finger).collect();
+        rec.log(
+            format!("{root}/object/forces/{group}"),
+            &arrows(
+                mine.iter().map(|a| f3(a.tail_m)).collect(),
+                mine.iter().map(|a| f3(a.vector_m)).collect(),
+                mine.iter().map(|a| a.label.clone()).collect(),
+                color,
+            ),
+        )?;
+    }
+    let t = drawing::task_drawing(pose, task, scale);
+    let ts = format!("{root}/object/task_screw");
+    let strips: Vec<Vec<[f32; 3]>> = t.line_m.iter().map(|l| vec![f3(l[0]), f3(l[1])]).collect();
+    rec.log(
+        format!("{ts}/line"),
+        &rerun::LineStrips3D::new(strips)
+            .with_colors([col(TASK)])
+            .with_radii([rerun::components::Radius::new_ui_points(1.0)]),
+    )?;
+    let curl: Vec<Vec<[f32; 3]>> =
+        if t.curl_m.is_empty() { Vec::new() } else { vec![t.curl_m.iter().map(|p| f3(*p)).collect()] };
+    rec.log(
+        format!("{ts}/curl"),
+        &rerun::LineStrips3D::new(curl)
+            .with_colors([col(TASK)])
+            .with_radii([rerun::components::Radius::new_ui_points(FORCE_ARROW_UI)]),
+    )?;
+    // the label goes where the drawing puts it: a moment's at its curl's head, a force's at its arrow
+    let moment = t.line_m.is_none();
+    let (head_o, head_v): (Vec<[f32; 3]>, Vec<[f32; 3]>) = t.curl_head_m.iter().map(|(o, v)| (f3(*o), f3(*v))).unzip();
+    let head_labels = if moment { vec![t.label.clone()] } else { Vec::new() };
+    rec.log(
+        format!("{ts}/curl/head"),
+        &arrows(head_o, head_v, head_labels, TASK)
+            .with_radii([rerun::components::Radius::new_ui_points(2.0 * FORCE_ARROW_UI)]),
+    )?;
+    let direction_labels = if moment { Vec::new() } else { vec![t.label.clone()] };
+    rec.log(format!("{ts}/direction"), &arrows(vec![f3(t.point_m)], vec![f3(t.arrow_m)], direction_labels, TASK))?;
+    Ok(())
+}
+
+/// Logs the whole run into a recording stream (its default blueprint included).
 pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunError> {
+    blueprint::send(rec, &layout(record), &record.scenario.name)?;
     log_properties(rec, record)?;
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     let mut doc = format!("# {}\n\n", record.scenario.name);
@@ -531,28 +819,9 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         let cp = case_part(&case.id);
         let root = format!("world/{cp}");
         let Some(scene) = record.scenario.variants.get(case.variant) else { continue };
+        let scale = CaseScale::of(scene, &case.poses);
         rec.reset_time();
-        log_shapes(rec, true, &format!("{root}/object/shape"), &scene.object.shapes, OBJECT)?;
-        for f in &scene.fingers {
-            let p = format!("{root}/object/fingers/{}", f.name);
-            rec.log_static(p.clone(), &transform(&f.body_from_fingertip))?;
-            log_shapes(rec, true, &format!("{p}/shape"), &f.shapes, FINGER)?;
-        }
-        for s in &scene.supports {
-            let p = format!("{root}/supports/{}", s.name);
-            rec.log_static(p.clone(), &transform(&s.world_from_support))?;
-            if s.shapes.is_empty() {
-                rec.log_static(
-                    format!("{p}/axis"),
-                    &rerun::Arrows3D::from_vectors([[0.0, 0.0, 0.1]])
-                        .with_origins([[0.0, 0.0, -0.05]])
-                        .with_labels([format!("{} ({})", s.name, s.kind)])
-                        .with_colors([col(SUPPORT)]),
-                )?;
-            } else {
-                log_shapes(rec, true, &format!("{p}/shape"), &s.shapes, SUPPORT)?;
-            }
-        }
+        log_case_statics(rec, &root, scene, &scale)?;
         let task = scene.tasks.iter().position(|t| *t == case.task).unwrap_or(0);
         rec.log_static(
             format!("eta/{cp}"),
@@ -563,43 +832,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         )?;
         for pose in &case.poses {
             set_pose_time(rec, &axis, pose);
-            rec.log(format!("{root}/object"), &transform(&pose.world_from_body))?;
-            for c in pose.problem.fingers.iter().chain(&pose.problem.environment) {
-                let p = format!("{root}/object/contacts/{}", c.name);
-                rec.log(p.clone(), &transform(&c.body_from_contact))?;
-                rec.log(p, &rerun::TransformAxes3D::new(AXIS_LENGTH_M))?;
-            }
-            for (group, contacts, wrenches, color) in [
-                ("fingers", &pose.problem.fingers, &pose.solution.fingers, FINGER_FORCE),
-                ("environment", &pose.problem.environment, &pose.solution.environment, ENV_FORCE),
-            ] {
-                let (mut o, mut v, mut l) = (Vec::new(), Vec::new(), Vec::new());
-                for w in wrenches.iter() {
-                    if let Some(c) = contacts.iter().find(|c| c.name == w.name) {
-                        o.push(f3(c.body_from_contact.translation_m));
-                        v.push(f3(
-                            [w.wrench_body[0], w.wrench_body[1], w.wrench_body[2]].map(|x| x * FORCE_SCALE_M_PER_N)
-                        ));
-                        l.push(w.name.clone());
-                    }
-                }
-                rec.log(format!("{root}/object/forces/{group}"), &arrows(o, v, l, color))?;
-            }
-            let s = &pose.problem.task;
-            let at = |k: f64| f3([0, 1, 2].map(|i| s.point_m[i] + k * s.direction[i]));
-            rec.log(
-                format!("{root}/object/task_screw/axis"),
-                &rerun::LineStrips3D::new([[at(-SCREW_HALF_LENGTH_M), at(SCREW_HALF_LENGTH_M)]])
-                    .with_colors([col(TASK)]),
-            )?;
-            let label = match pose.solution.eta {
-                Some(eta) => format!("eta = {eta:.4}"),
-                None => pose.solution.status.clone(),
-            };
-            rec.log(
-                format!("{root}/object/task_screw/direction"),
-                &arrows(vec![f3(s.point_m)], vec![f3(s.direction.map(|x| 0.1 * x))], vec![label], TASK),
-            )?;
+            log_pose(rec, &root, &case.task, pose, &scale)?;
             match pose.solution.eta {
                 Some(eta) => rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?,
                 None => rec.log(
@@ -611,7 +844,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         }
         if let Some(sim) = &case.simulation {
             for check in &sim.checks {
-                sim_t0 = log_check(rec, case, scene, check, &axis, sim_t0)?;
+                sim_t0 = log_check(rec, case, scene, check, &axis, &scale, sim_t0)?;
             }
         }
     }

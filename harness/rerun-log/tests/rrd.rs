@@ -168,7 +168,11 @@ fn the_recording_has_the_expected_entities() {
         format!("/world/{c0}/object/contacts/hinge"),
         format!("/world/{c0}/object/forces/fingers"),
         format!("/world/{c0}/object/forces/environment"),
-        format!("/world/{c0}/object/task_screw/axis"),
+        format!("/world/{c0}/object/contacts/c1/axes"),
+        format!("/world/{c0}/object/fingers/c1/marker"),
+        format!("/world/{c0}/object/task_screw/line"),
+        format!("/world/{c0}/object/task_screw/curl"),
+        format!("/world/{c0}/object/task_screw/curl/head"),
         format!("/world/{c0}/object/task_screw/direction"),
         format!("/world/{c0}/supports/hinge"),
         format!("/world/{c0}/supports/hinge/axis"),
@@ -351,38 +355,325 @@ fn the_eta_curves_have_fixed_distinct_colours_names_a_zero_line_and_the_motion_c
     assert_eq!(zero, [0, 60_000], "the zero line spans the motion");
 }
 
+/// The blueprint's chunks by entity path (`/view/<id>`, `/view/<id>/EyeControls3D`, ...), and
+/// the activation commands of the file.
+/// A blueprint's chunks by entity path, and the file's activation commands (make_active, make_default).
+type BlueprintChunks = (BTreeMap<String, Vec<Chunk>>, Vec<(bool, bool)>);
+
+fn blueprint_of(path: &Path) -> BlueprintChunks {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut by_entity: BTreeMap<String, Vec<Chunk>> = BTreeMap::new();
+    let mut activations = Vec::new();
+    for msg in DecoderApp::decode_eager(file).unwrap() {
+        match msg.unwrap() {
+            LogMsg::ArrowMsg(store, arrow) if store.kind() == rerun::StoreKind::Blueprint => {
+                let c = Chunk::from_arrow_msg(&arrow).unwrap();
+                by_entity.entry(c.entity_path().to_string()).or_default().push(c);
+            }
+            LogMsg::BlueprintActivationCommand(cmd) => activations.push((cmd.make_active, cmd.make_default)),
+            _ => {}
+        }
+    }
+    (by_entity, activations)
+}
+
+fn first_text<C: rerun::Component + std::ops::Deref<Target = rerun::datatypes::Utf8>>(
+    chunks: &[Chunk],
+    component: &'static str,
+) -> Option<String> {
+    chunks.iter().find_map(|c| c.iter_component::<C>(component.into()).next().map(|v| v[0].as_str().to_string()))
+}
+
 #[test]
-fn the_blueprint_has_the_3d_eta_verdict_and_scenario_views_on_the_motion_coordinate() {
+fn the_blueprint_has_a_model_and_a_check_view_per_case_the_eta_plot_the_verdicts_and_the_scenario() {
+    use rerun::blueprint::components::{QueryExpression, ViewClass};
     let r = record();
     assert!(r.scenario.description.is_some());
     let path = tmp("blueprint.rrd");
     write_rrd_checked(&path, &r);
-    let all = chunks(&path);
-    let class = "ViewBlueprint:class_identifier".into();
-    let name = "ViewBlueprint:display_name".into();
-    let (mut views, mut timelines) = (Vec::new(), Vec::new());
-    for (_, _, c) in all.iter().filter(|(k, _, _)| *k == rerun::StoreKind::Blueprint) {
-        let classes: Vec<String> =
-            c.iter_component::<rerun::blueprint::components::ViewClass>(class).map(|v| v[0].0.to_string()).collect();
-        let names: Vec<String> =
-            c.iter_component::<rerun::components::Name>(name).map(|v| v[0].0.to_string()).collect();
-        views.extend(classes.into_iter().zip(names));
-        timelines.extend(
-            c.iter_component::<rerun::blueprint::components::TimelineName>("TimePanelBlueprint:timeline".into())
-                .map(|v| v[0].0.to_string()),
-        );
-    }
-    // the SDK logs the views in hash order
+    let (bp, activations) = blueprint_of(&path);
+    assert_eq!(activations, [(true, true)], "the blueprint is activated when the file is opened");
+    let views: Vec<(String, String, String)> = bp
+        .iter()
+        .filter(|(e, _)| e.starts_with("/view/") && e.matches('/').count() == 2)
+        .map(|(e, c)| {
+            let class = first_text::<ViewClass>(c, "ViewBlueprint:class_identifier").unwrap();
+            let name = first_text::<rerun::components::Name>(c, "ViewBlueprint:display_name").unwrap();
+            (e.clone(), class, name)
+        })
+        .collect();
     let of = |k: &str| {
-        let mut v = views.iter().filter(|(c, _)| c == k).map(|(_, n)| n.clone()).collect::<Vec<_>>();
+        let mut v: Vec<String> = views.iter().filter(|(_, c, _)| c == k).map(|(_, _, n)| n.clone()).collect();
         v.sort();
         v
     };
-    let mut cases: Vec<String> = r.cases.iter().map(|c| c.id.clone()).collect();
-    cases.sort();
-    assert_eq!(of("3D"), cases, "a 3D view per case: {views:?}");
-    assert_eq!(of("TimeSeries"), ["eta (N or N·m) over s (millidegrees)"]);
-    assert_eq!(of("TextLog").len(), 1);
+    let mut expected: Vec<String> = r
+        .cases
+        .iter()
+        .flat_map(|c| [format!("{}: the model at the pose", c.id), format!("{}: the pose's simulation check", c.id)])
+        .collect();
+    expected.sort();
+    assert_eq!(of("3D"), expected, "a model view and a check view per case");
+    assert_eq!(of("TimeSeries"), ["eta (N·m) over s (millidegrees)"], "the door handle's task is a pure moment");
+    assert_eq!(of("TextLog"), ["verdicts: non-passes and rollouts"]);
     assert_eq!(of("TextDocument"), ["scenario door_handle"]);
+    for (e, class, name) in &views {
+        let prop = |p: &str| bp.get(&format!("{e}/{p}")).cloned().unwrap_or_default();
+        let queries: Vec<String> = prop("ViewContents")
+            .iter()
+            .flat_map(|c| {
+                c.iter_component::<QueryExpression>("ViewContents:query".into())
+                    .flat_map(|v| v.iter().map(|q| q.as_str().to_string()).collect::<Vec<_>>())
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        match class.as_str() {
+            "3D" => {
+                let model = name.ends_with("the model at the pose");
+                let want: &[&str] = if model {
+                    &["+ $origin/**", "- $origin/sim/**"]
+                } else {
+                    &["+ $origin/sim/**", "+ $origin/supports/**"]
+                };
+                assert_eq!(queries, want, "{name}: the model without the check, the check on its own");
+                let eye = prop("EyeControls3D");
+                let pos = first_vec3(&eye, "EyeControls3D:position").expect("a camera position");
+                let target = first_vec3(&eye, "EyeControls3D:look_target").expect("a camera target");
+                let d = (0..3).map(|i| (pos[i] - target[i]).powi(2)).sum::<f32>().sqrt();
+                assert!(d > 0.2 && d < 2.0, "{name}: the camera {d} m from the handle's sweep");
+            }
+            "TimeSeries" => {
+                assert!(
+                    !prop("TimeAxis").is_empty() && !prop("ScalarAxis").is_empty() && !prop("PlotLegend").is_empty()
+                );
+            }
+            "TextLog" => assert!(!prop("TextLogColumns").is_empty(), "the entity column is hidden"),
+            _ => {}
+        }
+    }
+    let timelines: Vec<String> = bp["/time_panel"]
+        .iter()
+        .flat_map(|c| {
+            c.iter_component::<rerun::blueprint::components::TimelineName>("TimePanelBlueprint:timeline".into())
+                .map(|v| v[0].0.to_string())
+                .collect::<Vec<_>>()
+        })
+        .collect();
     assert_eq!(timelines, [grasp_rerun::S_MDEG], "the time panel on the motion coordinate");
+    // the same run gives the same blueprint (ids from names)
+    let again = tmp("blueprint-again.rrd");
+    write_rrd_checked(&again, &r);
+    let ids = |b: &BTreeMap<String, Vec<Chunk>>| b.keys().cloned().collect::<Vec<_>>();
+    assert_eq!(ids(&bp), ids(&blueprint_of(&again).0));
+}
+
+fn first_vec3(chunks: &[Chunk], component: &'static str) -> Option<[f32; 3]> {
+    chunks.iter().find_map(|c| c.iter_slices::<[f32; 3]>(component.into()).next().and_then(|v| v.first().copied()))
+}
+
+/// Per pose: the rows of an entity's component (`(pose, values)`), from every chunk of it.
+fn per_pose<C: rerun::Component + Clone>(
+    all: &[(rerun::StoreKind, String, Chunk)],
+    entity: &str,
+    component: rerun::ComponentIdentifier,
+) -> BTreeMap<i64, Vec<C>> {
+    let mut out = BTreeMap::new();
+    for (_, _, c) in
+        all.iter().filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path() == &entity.into())
+    {
+        let times: Vec<i64> = c.iter_component_indices("pose".into(), component).map(|(t, _)| t.as_i64()).collect();
+        let values: Vec<Vec<C>> = c.iter_component::<C>(component).map(|v| v.to_vec()).collect();
+        assert_eq!(times.len(), values.len(), "{entity}");
+        out.extend(times.into_iter().zip(values));
+    }
+    out
+}
+
+fn v3(v: &rerun::components::Vector3D) -> [f64; 3] {
+    v.0 .0.map(f64::from)
+}
+
+fn p3(p: &rerun::components::Position3D) -> [f64; 3] {
+    p.0 .0.map(f64::from)
+}
+
+#[test]
+fn force_arrows_are_scaled_to_the_object_drawn_outside_it_ending_at_their_contacts_and_labelled_in_newtons() {
+    let r = record();
+    let path = tmp("forces.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    // the door handle: x in [0, L], y in [-H/2, H/2], z in [-W/2, W/2]
+    let (l, h) = (0.20, 0.04);
+    for case in &r.cases {
+        let e = format!("/world/{}/object/forces/fingers", grasp_rerun::case_part(&case.id));
+        let vectors =
+            per_pose::<rerun::components::Vector3D>(&all, &e, rerun::Arrows3D::descriptor_vectors().component);
+        let origins =
+            per_pose::<rerun::components::Position3D>(&all, &e, rerun::Arrows3D::descriptor_origins().component);
+        let labels = per_pose::<rerun::components::Text>(&all, &e, rerun::Arrows3D::descriptor_labels().component);
+        assert_eq!(vectors.len(), case.poses.len(), "{e}: every pose");
+        let mut longest = 0.0f64;
+        for pose in &case.poses {
+            let k = pose.index as i64;
+            let (v, o, t) = (&vectors[&k], &origins[&k], &labels[&k]);
+            assert_eq!(v.len(), 2, "two fingers");
+            for (i, w) in pose.solution.fingers.iter().enumerate() {
+                let contact = pose.problem.fingers.iter().find(|c| c.name == w.name).unwrap();
+                let (vi, oi) = (v3(&v[i]), p3(&o[i]));
+                let at = contact.body_from_contact.translation_m;
+                assert!((0..3).all(|j| (oi[j] + vi[j] - at[j]).abs() < 1e-5), "{e} pose {k}: ends at {}", w.name);
+                let f = (w.wrench_body[0].powi(2) + w.wrench_body[1].powi(2) + w.wrench_body[2].powi(2)).sqrt();
+                let len = (vi[0].powi(2) + vi[1].powi(2) + vi[2].powi(2)).sqrt();
+                longest = longest.max(len);
+                if f > 0.5 {
+                    // the tail is outside the handle (the fingers push on its top and bottom faces)
+                    assert!(
+                        oi[1].abs() > h / 2.0 + 1e-3,
+                        "{e} pose {k}: {} starts at {oi:?}, inside the object",
+                        w.name
+                    );
+                }
+                assert_eq!(t[i].as_str(), format!("{} {} N", w.name, grasp_record::drawing::fmt3(f)), "{e} pose {k}");
+            }
+        }
+        assert!((longest - 0.5 * l).abs() < 1e-6, "{e}: the longest arrow is half the handle ({longest} m)");
+    }
+}
+
+#[test]
+fn a_pure_moment_is_a_curl_about_its_axis_through_q_and_no_line() {
+    let r = record();
+    let path = tmp("task.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let c0 = grasp_rerun::case_part(&r.cases[0].id);
+    let root = format!("/world/{c0}/object/task_screw");
+    let strips = rerun::LineStrips3D::descriptor_strips().component;
+    let lines = per_pose::<rerun::components::LineStrip3D>(&all, &format!("{root}/line"), strips);
+    let curls = per_pose::<rerun::components::LineStrip3D>(&all, &format!("{root}/curl"), strips);
+    let origins = per_pose::<rerun::components::Position3D>(
+        &all,
+        &format!("{root}/direction"),
+        rerun::Arrows3D::descriptor_origins().component,
+    );
+    let vectors = per_pose::<rerun::components::Vector3D>(
+        &all,
+        &format!("{root}/direction"),
+        rerun::Arrows3D::descriptor_vectors().component,
+    );
+    let labels = per_pose::<rerun::components::Text>(
+        &all,
+        &format!("{root}/curl/head"),
+        rerun::Arrows3D::descriptor_labels().component,
+    );
+    for pose in &r.cases[0].poses {
+        let k = pose.index as i64;
+        let s = &pose.problem.task;
+        assert!(s.pitch_m.is_none());
+        assert!(lines[&k].is_empty(), "pose {k}: a pure moment has no line of action");
+        let q = s.point_m;
+        let o = p3(&origins[&k][0]);
+        assert!((0..3).all(|i| (o[i] - q[i]).abs() < 1e-6), "pose {k}: the moment arrow at q = {q:?}, not {o:?}");
+        let v = v3(&vectors[&k][0]);
+        let n = (v[0].powi(2) + v[1].powi(2) + v[2].powi(2)).sqrt();
+        assert!((0..3).all(|i| (v[i] / n - s.direction[i]).abs() < 1e-5), "pose {k}: along l");
+        // the curl: a circle about the axis through q, in the plane through q normal to l
+        let curl = &curls[&k];
+        assert_eq!(curl.len(), 1);
+        let radii: Vec<f64> = curl[0]
+            .0
+            .iter()
+            .map(|p| {
+                let d: Vec<f64> = (0..3).map(|i| f64::from(p.0[i]) - q[i]).collect();
+                let along = (0..3).map(|i| d[i] * s.direction[i]).sum::<f64>();
+                assert!(along.abs() < 1e-5, "pose {k}: the curl lies in the plane through q normal to l");
+                (d.iter().map(|x| x * x).sum::<f64>() - along * along).sqrt()
+            })
+            .collect();
+        assert!(
+            radii.iter().all(|r| (r - radii[0]).abs() < 1e-5 && *r > 0.2),
+            "pose {k}: a circle about the hinge around the handle"
+        );
+        let eta = pose.solution.eta.unwrap();
+        assert_eq!(labels[&k][0].as_str(), format!("turn: eta = {} N·m", grasp_record::drawing::fmt3(eta)));
+    }
+}
+
+#[test]
+fn a_force_task_is_its_line_of_action_through_q_with_an_arrow_along_l() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/drawer.toml");
+    let scenario = Scenario::load(&path).unwrap();
+    let results = evaluate_cases(&scenario, &MetricSettings::default()).unwrap();
+    let r = RunRecord::from_results(&scenario, &results);
+    let out = tmp("drawer.rrd");
+    write_rrd_checked(&out, &r);
+    let all = chunks(&out);
+    let c0 = grasp_rerun::case_part(&r.cases[0].id);
+    let root = format!("/world/{c0}/object/task_screw");
+    let lines = per_pose::<rerun::components::LineStrip3D>(
+        &all,
+        &format!("{root}/line"),
+        rerun::LineStrips3D::descriptor_strips().component,
+    );
+    let curls = per_pose::<rerun::components::LineStrip3D>(
+        &all,
+        &format!("{root}/curl"),
+        rerun::LineStrips3D::descriptor_strips().component,
+    );
+    let labels = per_pose::<rerun::components::Text>(
+        &all,
+        &format!("{root}/direction"),
+        rerun::Arrows3D::descriptor_labels().component,
+    );
+    for pose in &r.cases[0].poses {
+        let k = pose.index as i64;
+        let s = &pose.problem.task;
+        assert_eq!(s.pitch_m, Some(0.0), "a pure force");
+        let line = &lines[&k];
+        assert_eq!(line.len(), 1, "pose {k}: the line of action");
+        for p in &line[0].0 {
+            // on the line through q along l
+            let d: Vec<f64> = (0..3).map(|i| f64::from(p.0[i]) - s.point_m[i]).collect();
+            let along = (0..3).map(|i| d[i] * s.direction[i]).sum::<f64>();
+            let off = (d.iter().map(|x| x * x).sum::<f64>() - along * along).max(0.0).sqrt();
+            assert!(off < 1e-5, "pose {k}: {p:?} off the line of action by {off}");
+        }
+        assert!(curls[&k].is_empty(), "pose {k}: no curl for a force");
+        assert!(labels[&k][0].as_str().starts_with("pull: eta = ") && labels[&k][0].as_str().ends_with(" N"));
+    }
+}
+
+#[test]
+fn contact_frames_are_a_fifth_of_the_object_and_fingers_have_a_marker_in_screen_points() {
+    let r = record();
+    let path = tmp("frames.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let c0 = grasp_rerun::case_part(&r.cases[0].id);
+    let axes = per_pose::<rerun::components::Vector3D>(
+        &all,
+        &format!("/world/{c0}/object/contacts/c1/axes"),
+        rerun::Arrows3D::descriptor_vectors().component,
+    );
+    for (k, v) in &axes {
+        assert_eq!(v.len(), 3, "pose {k}: t, o, n");
+        for a in v {
+            let n = v3(a).iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!((n - 0.2 * 0.20).abs() < 1e-6, "pose {k}: {n} m");
+        }
+    }
+    let marker = all
+        .iter()
+        .find(|(k, _, c)| {
+            *k == rerun::StoreKind::Recording
+                && c.entity_path() == &format!("/world/{c0}/object/fingers/c1/marker").into()
+        })
+        .map(|(_, _, c)| c)
+        .expect("a marker per finger");
+    let radius = marker
+        .iter_component::<rerun::components::Radius>(rerun::Points3D::descriptor_radii().component)
+        .next()
+        .unwrap()[0];
+    assert!(radius.0 .0 < 0.0, "negative: ui points, the same size at any zoom");
 }

@@ -1,0 +1,445 @@
+//! The geometry both viewers draw for a pose (the Rerun recording and the
+//! Foxglove scene messages): the object's bounds and the case's scale, the
+//! force arrows (outside the object, ending at their contact, labelled in N),
+//! and the task screw where it acts. Everything is in `{b}`, as the pose's
+//! problem is.
+//!
+//! Scale: the longest force arrow of a case (any pose, fingers and supports)
+//! is [`FORCE_ARROW_FRACTION`] of the object's size (the largest edge of its
+//! bounding box), so arrows compare between poses of a case and never dwarf
+//! the object. A pure-moment task (`h = inf`) is drawn as a curled arrow about
+//! its axis through `q` (the turning sense, right-handed about `l`) with a
+//! short arrow along `l` at `q`, and no line: a moment has no line of action.
+//! A force or a screw of finite pitch is drawn as its line of action through
+//! `q` with an arrow along `l` at `q` (and the curl too when `h != 0`).
+
+use crate::model::{Geometry, PoseRecord, SceneRecord, ShapeRecord, TransformRecord};
+
+/// The longest force arrow of a case is this fraction of the object's size.
+pub const FORCE_ARROW_FRACTION: f64 = 0.5;
+/// Length of the contact-frame axes, as a fraction of the object's size.
+pub const FRAME_AXIS_FRACTION: f64 = 0.2;
+/// Size used when the object has no extent (no shapes), m.
+pub const FALLBACK_SIZE_M: f64 = 0.1;
+/// A ground plane is drawn as a square reaching this many object sizes beyond the object.
+pub const PLANE_MARGIN_SIZES: f64 = 0.5;
+
+/// An axis-aligned box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// Lower corner.
+    pub min: [f64; 3],
+    /// Upper corner.
+    pub max: [f64; 3],
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn scale(a: [f64; 3], k: f64) -> [f64; 3] {
+    [a[0] * k, a[1] * k, a[2] * k]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
+    let n = norm(a);
+    (n > 1e-12).then(|| scale(a, 1.0 / n))
+}
+
+impl Bounds {
+    /// The bounds of some points (`None` when there are none).
+    #[must_use]
+    pub fn of_points(points: impl IntoIterator<Item = [f64; 3]>) -> Option<Bounds> {
+        points.into_iter().fold(None, |b: Option<Bounds>, p| {
+            Some(match b {
+                None => Bounds { min: p, max: p },
+                Some(b) => {
+                    Bounds { min: [0, 1, 2].map(|i| b.min[i].min(p[i])), max: [0, 1, 2].map(|i| b.max[i].max(p[i])) }
+                }
+            })
+        })
+    }
+
+    /// The centre.
+    #[must_use]
+    pub fn center(&self) -> [f64; 3] {
+        scale(add(self.min, self.max), 0.5)
+    }
+
+    /// The largest edge, m.
+    #[must_use]
+    pub fn size(&self) -> f64 {
+        (0..3).map(|i| self.max[i] - self.min[i]).fold(0.0, f64::max)
+    }
+
+    /// The eight corners.
+    #[must_use]
+    pub fn corners(&self) -> [[f64; 3]; 8] {
+        let (a, b) = (self.min, self.max);
+        std::array::from_fn(|k| {
+            [
+                if k & 1 == 0 { a[0] } else { b[0] },
+                if k & 2 == 0 { a[1] } else { b[1] },
+                if k & 4 == 0 { a[2] } else { b[2] },
+            ]
+        })
+    }
+
+    /// The bounds of the box's corners mapped by `t`.
+    #[must_use]
+    pub fn transformed(&self, t: &TransformRecord) -> Bounds {
+        Bounds::of_points(self.corners().map(|c| t.transform_point(c))).unwrap_or(*self)
+    }
+
+    /// The smallest box holding both.
+    #[must_use]
+    pub fn union(&self, other: &Bounds) -> Bounds {
+        Bounds {
+            min: [0, 1, 2].map(|i| self.min[i].min(other.min[i])),
+            max: [0, 1, 2].map(|i| self.max[i].max(other.max[i])),
+        }
+    }
+}
+
+/// Points bounding a shape in its owner's frame (a plane has none: it is infinite).
+fn shape_points(s: &ShapeRecord) -> Vec<[f64; 3]> {
+    let local: Vec<[f64; 3]> = match &s.geometry {
+        Geometry::Box { size_m } => {
+            let h = scale(*size_m, 0.5);
+            Bounds { min: scale(h, -1.0), max: h }.corners().to_vec()
+        }
+        Geometry::Sphere { radius_m } => {
+            let r = *radius_m;
+            Bounds { min: [-r; 3], max: [r; 3] }.corners().to_vec()
+        }
+        Geometry::Cylinder { radius_m, length_m } => {
+            let (r, h) = (*radius_m, length_m / 2.0);
+            Bounds { min: [-r, -r, -h], max: [r, r, h] }.corners().to_vec()
+        }
+        Geometry::Capsule { radius_m, length_m } => {
+            let (r, h) = (*radius_m, length_m / 2.0 + radius_m);
+            Bounds { min: [-r, -r, -h], max: [r, r, h] }.corners().to_vec()
+        }
+        Geometry::Mesh { vertices_m, .. } => vertices_m.clone(),
+        Geometry::Plane => Vec::new(),
+    };
+    local.into_iter().map(|p| s.owner_from_shape.transform_point(p)).collect()
+}
+
+/// The bounds of shapes in their owner's frame (`None` when they have no extent).
+#[must_use]
+pub fn shapes_bounds(shapes: &[ShapeRecord]) -> Option<Bounds> {
+    Bounds::of_points(shapes.iter().flat_map(shape_points))
+}
+
+/// How one case is drawn: the object's bounds in `{b}`, its size and the force scale.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CaseScale {
+    /// The object's bounds in `{b}`.
+    pub object: Bounds,
+    /// The object's size (largest edge of its bounds), m.
+    pub size_m: f64,
+    /// Length of a force arrow per newton, m/N.
+    pub force_m_per_n: f64,
+    /// The largest contact force of the case, N.
+    pub max_force_n: f64,
+}
+
+fn force_of(w: &[f64; 6]) -> [f64; 3] {
+    [w[0], w[1], w[2]]
+}
+
+impl CaseScale {
+    /// The scale of a case: the longest force arrow over all its poses is
+    /// [`FORCE_ARROW_FRACTION`] of the object's size.
+    #[must_use]
+    pub fn of(scene: &SceneRecord, poses: &[PoseRecord]) -> CaseScale {
+        let object = shapes_bounds(&scene.object.shapes)
+            .unwrap_or(Bounds { min: [-FALLBACK_SIZE_M / 2.0; 3], max: [FALLBACK_SIZE_M / 2.0; 3] });
+        let size_m = if object.size() > 1e-9 { object.size() } else { FALLBACK_SIZE_M };
+        let max_force_n = poses
+            .iter()
+            .flat_map(|p| p.solution.fingers.iter().chain(&p.solution.environment))
+            .map(|w| norm(force_of(&w.wrench_body)))
+            .fold(0.0, f64::max);
+        let longest = FORCE_ARROW_FRACTION * size_m;
+        let force_m_per_n = if max_force_n > 1e-9 { longest / max_force_n } else { longest };
+        CaseScale { object, size_m, force_m_per_n, max_force_n }
+    }
+
+    /// Length of the contact-frame axes, m.
+    #[must_use]
+    pub fn frame_axis_m(&self) -> f64 {
+        FRAME_AXIS_FRACTION * self.size_m
+    }
+}
+
+/// A number with three significant digits (no exponent for the harness's ranges).
+#[must_use]
+pub fn fmt3(x: f64) -> String {
+    let a = x.abs();
+    let s = if a >= 100.0 {
+        format!("{x:.0}")
+    } else if a >= 10.0 {
+        format!("{x:.1}")
+    } else if a >= 1.0 {
+        format!("{x:.2}")
+    } else {
+        format!("{x:.3}")
+    };
+    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
+/// One contact's optimal force, drawn outside the object: the arrow ends at the contact.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForceArrow {
+    /// The contact's name.
+    pub name: String,
+    /// A finger (else a support).
+    pub finger: bool,
+    /// The contact point in `{b}`, m: where the arrow ends.
+    pub contact_m: [f64; 3],
+    /// The arrow's tail in `{b}`, m (`contact - vector`).
+    pub tail_m: [f64; 3],
+    /// The arrow in `{b}`, m (the force times [`CaseScale::force_m_per_n`]).
+    pub vector_m: [f64; 3],
+    /// The force's magnitude, N.
+    pub force_n: f64,
+    /// The magnitude of the moment at the contact (`m_t, m_o, m_n`), N·m.
+    pub moment_nm: f64,
+    /// `c1 20.0 N` (a support's also `, 0.120 N·m` where it carries a moment: a joint's spring).
+    pub label: String,
+}
+
+/// The moment below which a label leaves it out, N·m (it would print as 0.000).
+pub const MOMENT_LABEL_MIN_NM: f64 = 5e-4;
+
+/// The optimal forces of a pose, fingers first, then the supports.
+#[must_use]
+pub fn force_arrows(pose: &PoseRecord, scale: &CaseScale) -> Vec<ForceArrow> {
+    let mut out = Vec::new();
+    for (finger, contacts, wrenches) in [
+        (true, &pose.problem.fingers, &pose.solution.fingers),
+        (false, &pose.problem.environment, &pose.solution.environment),
+    ] {
+        for w in wrenches {
+            let Some(c) = contacts.iter().find(|c| c.name == w.name) else { continue };
+            let f = force_of(&w.wrench_body);
+            let vector_m = self::scale(f, scale.force_m_per_n);
+            let contact_m = c.body_from_contact.translation_m;
+            let force_n = norm(f);
+            let moment_nm = norm([w.wrench_contact[3], w.wrench_contact[4], w.wrench_contact[5]]);
+            let mut label = format!("{} {} N", w.name, fmt3(force_n));
+            if !finger && moment_nm >= MOMENT_LABEL_MIN_NM {
+                label.push_str(&format!(", {} N·m", fmt3(moment_nm)));
+            }
+            out.push(ForceArrow {
+                name: w.name.clone(),
+                finger,
+                contact_m,
+                tail_m: sub(contact_m, vector_m),
+                vector_m,
+                force_n,
+                moment_nm,
+                label,
+            });
+        }
+    }
+    out
+}
+
+/// An arrow: its tail and its vector, m.
+pub type Arrow = ([f64; 3], [f64; 3]);
+
+/// How the task screw of a pose is drawn, in `{b}`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskDrawing {
+    /// `q`, the screw's point, m.
+    pub point_m: [f64; 3],
+    /// The arrow along `l` at `q`: its vector, m (its tail is `q`).
+    pub arrow_m: [f64; 3],
+    /// The line of action through `q` (a force or a screw of finite pitch); `None` for a pure moment.
+    pub line_m: Option<[[f64; 3]; 2]>,
+    /// The curl about the axis through `q` (a pure moment, or a screw of nonzero pitch): an arc,
+    /// right-handed about `l`; empty for a pure force.
+    pub curl_m: Vec<[f64; 3]>,
+    /// The curl's arrowhead: tail and vector, m.
+    pub curl_head_m: Option<Arrow>,
+    /// Where the label goes, m.
+    pub label_at_m: [f64; 3],
+    /// `turn: eta = 0.160 N·m` (the unit as the plots name it: N·m for a pure moment, else N).
+    pub label: String,
+}
+
+/// A unit vector perpendicular to `l`: towards `toward` (projected), else the axis of `{b}`
+/// least aligned with `l` (z, then x, then y on ties), projected.
+fn perpendicular(l: [f64; 3], toward: [f64; 3]) -> [f64; 3] {
+    let project = |v: [f64; 3]| sub(v, scale(l, dot(v, l)));
+    if let Some(u) = unit(project(toward)).filter(|_| norm(project(toward)) > 1e-6) {
+        return u;
+    }
+    let axes = [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let best = axes.into_iter().fold(axes[0], |b, a| if dot(a, l).abs() < dot(b, l).abs() - 1e-12 { a } else { b });
+    unit(project(best)).unwrap_or([1.0, 0.0, 0.0])
+}
+
+/// Points of the curl: an arc of radius `r` about the axis through `centre` along `l`, from 30
+/// to 315 degrees past `u` (the gap faces `u`), and its arrowhead on to 345 degrees.
+fn curl(centre: [f64; 3], l: [f64; 3], u: [f64; 3], r: f64, sense: f64) -> (Vec<[f64; 3]>, Arrow) {
+    let w = cross(l, u);
+    let at = |deg: f64| {
+        let a = sense * deg.to_radians();
+        add(centre, add(scale(u, r * a.cos()), scale(w, r * a.sin())))
+    };
+    let n = 40;
+    let points: Vec<[f64; 3]> = (0..=n).map(|k| at(30.0 + (315.0 - 30.0) * k as f64 / n as f64)).collect();
+    let tail = at(315.0);
+    (points, (tail, sub(at(345.0), tail)))
+}
+
+/// The task screw of a pose drawn where it acts (see the module's notes).
+#[must_use]
+pub fn task_drawing(pose: &PoseRecord, task: &str, scale: &CaseScale) -> TaskDrawing {
+    let s = &pose.problem.task;
+    let l = unit(s.direction).unwrap_or([0.0, 0.0, 1.0]);
+    let q = s.point_m;
+    let d = scale.size_m;
+    let eta = pose.solution.eta;
+    // the object's reach about the axis through q: the farthest corner's distance from it
+    let reach = scale
+        .object
+        .corners()
+        .iter()
+        .map(|c| {
+            let v = sub(*c, q);
+            norm(sub(v, self::scale(l, dot(v, l))))
+        })
+        .fold(0.0, f64::max);
+    let toward = sub(scale.object.center(), q);
+    let u = perpendicular(l, toward);
+    let value = |unit: &str| match eta {
+        Some(v) => format!("{task}: eta = {} {unit}", fmt3(v)),
+        None => format!("{task}: {}", pose.solution.status),
+    };
+    match s.pitch_m {
+        None => {
+            // a pure moment: the curl encircles the object about the axis through q
+            let r = (1.1 * reach).clamp(0.3 * d, 1.5 * d);
+            let (curl_m, head) = curl(q, l, u, r, 1.0);
+            TaskDrawing {
+                point_m: q,
+                arrow_m: self::scale(l, 0.35 * r),
+                line_m: None,
+                label_at_m: add(head.0, head.1),
+                curl_m,
+                curl_head_m: Some(head),
+                label: value("N·m"),
+            }
+        }
+        Some(h) => {
+            // the line of action through q, across the object's extent along l
+            let ts: Vec<f64> = scale.object.corners().iter().map(|c| dot(sub(*c, q), l)).collect();
+            let lo = ts.iter().copied().fold(0.0, f64::min) - 0.25 * d;
+            let hi = ts.iter().copied().fold(0.0, f64::max) + 0.25 * d;
+            let arrow_m = self::scale(l, 0.4 * d);
+            let (curl_m, curl_head_m) = if h.abs() > 1e-12 {
+                let (c, head) = curl(add(q, self::scale(l, 0.2 * d)), l, u, 0.12 * d, h.signum());
+                (c, Some(head))
+            } else {
+                (Vec::new(), None)
+            };
+            let mut label = value("N");
+            if h.abs() > 1e-12 {
+                label.push_str(&format!(" (pitch {} m)", fmt3(h)));
+            }
+            TaskDrawing {
+                point_m: q,
+                arrow_m,
+                line_m: Some([add(q, self::scale(l, lo)), add(q, self::scale(l, hi))]),
+                label_at_m: add(q, arrow_m),
+                curl_m,
+                curl_head_m,
+                label,
+            }
+        }
+    }
+}
+
+/// The side of the square drawn for a ground plane of `scene`, m: it reaches
+/// [`PLANE_MARGIN_SIZES`] object sizes beyond the object at the start of the motion.
+#[must_use]
+pub fn plane_size_m(scene: &SceneRecord, world_from_support: &TransformRecord) -> f64 {
+    let object = shapes_bounds(&scene.object.shapes);
+    let size = object.map_or(FALLBACK_SIZE_M, |b| b.size().max(1e-9));
+    let reach = object
+        .map(|b| {
+            let support_from_world = TransformRecord::from(&world_from_support.to_isometry().inverse());
+            let in_support = b.transformed(&scene.object.world_from_body_start).transformed(&support_from_world);
+            in_support.corners().iter().map(|c| c[0].abs().max(c[1].abs())).fold(0.0, f64::max)
+        })
+        .unwrap_or(0.0);
+    2.0 * (reach + PLANE_MARGIN_SIZES * size)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_have_three_significant_digits_and_no_negative_zero() {
+        assert_eq!(fmt3(20.0), "20.0");
+        assert_eq!(fmt3(123.4), "123");
+        assert_eq!(fmt3(1.2345), "1.23");
+        assert_eq!(fmt3(0.16), "0.160");
+        assert_eq!(fmt3(-0.0001), "0.000");
+        assert_eq!(fmt3(-0.4683), "-0.468");
+    }
+
+    #[test]
+    fn the_curl_turns_right_handed_about_l() {
+        let (points, (tail, v)) = curl([0.0; 3], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0, 1.0);
+        // about +z, from +x towards +y
+        assert!(points[1][1] > 0.0 && points[0][1] > 0.0);
+        let turn = cross(tail, v);
+        assert!(turn[2] > 0.0, "{turn:?}");
+        let (_, (tail, v)) = curl([0.0; 3], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0], 1.0, -1.0);
+        assert!(cross(tail, v)[2] < 0.0);
+    }
+
+    #[test]
+    fn bounds_of_a_rotated_box() {
+        let s = ShapeRecord {
+            kind: "box".into(),
+            owner_from_shape: TransformRecord {
+                translation_m: [0.1, 0.0, 0.0],
+                rotation_xyzw: [0.0, 0.0, std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2],
+            },
+            geometry: Geometry::Box { size_m: [0.2, 0.04, 0.02] },
+        };
+        let b = shapes_bounds(&[s]).unwrap();
+        for (got, want) in b.min.iter().zip([0.08, -0.1, -0.01]).chain(b.max.iter().zip([0.12, 0.1, 0.01])) {
+            assert!((got - want).abs() < 1e-12, "{b:?}");
+        }
+        assert!((b.size() - 0.2).abs() < 1e-12);
+    }
+}
