@@ -132,19 +132,12 @@ where
     if points.is_empty() {
         return root.present().map_err(e);
     }
-    // A robust extent per axis (2nd to 98th percentile, widened): where the
-    // set is unbounded (a support whose force has no upper limit), a few rays
-    // run very far and would flatten the picture; they are clamped to the frame.
-    let ranges: Vec<std::ops::Range<f64>> = (0..axes.len())
-        .map(|k| {
-            let mut v: Vec<f64> = points.iter().map(|p| p.coords[k]).collect();
-            v.sort_by(f64::total_cmp);
-            let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
-            let (lo, hi) = (q(0.02).min(0.0), q(0.98).max(0.0));
-            let pad = ((hi - lo) * 0.3).max(1e-6);
-            (lo - pad)..(hi + pad)
-        })
-        .collect();
+    // A robust extent per axis (2nd to 98th percentile, widened; the same frame as gws.rrd's):
+    // where the set is unbounded (a support whose force has no upper limit), a few rays run very
+    // far and would flatten the picture; they are clamped to the frame.
+    let coords: Vec<Vec<f64>> = points.iter().map(|p| p.coords.clone()).collect();
+    let ranges: Vec<std::ops::Range<f64>> =
+        grasp_record::clip_ranges(&coords, axes.len()).into_iter().map(|(lo, hi)| lo..hi).collect();
     let range = |k: usize| ranges[k].clone();
     let clamped: Vec<BoundaryPoint> = points
         .iter()

@@ -464,7 +464,13 @@ impl GwsBoundary {
             points: self.boundary.iter().map(xyz).collect(),
             triangles: self.faces.iter().map(|f| [f[0] as u32, f[1] as u32, f[2] as u32]).collect(),
             polygon: self.polygon.iter().map(|&i| i as u32).collect(),
-            tasks: self.boundary.iter().filter_map(|p| p.task.as_ref().map(|t| (t.clone(), xyz(p)))).collect(),
+            tasks: self
+                .boundary
+                .iter()
+                .filter_map(|p| {
+                    p.task.as_ref().map(|t| grasp_record::GwsTask { name: t.clone(), point: xyz(p), eta: p.value })
+                })
+                .collect(),
         }
     }
 }

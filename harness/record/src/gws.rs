@@ -41,8 +41,54 @@ pub struct GwsSurface {
     pub triangles: Vec<[u32; 3]>,
     /// The closed polygon (2D), indices into `points` in order.
     pub polygon: Vec<u32>,
-    /// Task wrenches on the boundary: name and point.
-    pub tasks: Vec<(String, [f64; 3])>,
+    /// Task wrenches on the boundary.
+    pub tasks: Vec<GwsTask>,
+}
+
+/// A task wrench on the boundary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct GwsTask {
+    /// The task's name.
+    pub name: String,
+    /// Its boundary point (in the chosen axes).
+    pub point: [f64; 3],
+    /// Its `eta`: the ray length along the task's wrench.
+    pub eta: f64,
+}
+
+/// The share of the boundary points a view keeps inside its frame on each axis: the 2nd to
+/// the 98th percentile (where the set is unbounded, a few rays run very far).
+pub const CLIP_PERCENTILES: (f64, f64) = (0.02, 0.98);
+/// Padding of the clip range on each side, as a fraction of its width.
+pub const CLIP_PAD: f64 = 0.3;
+
+/// The frame a picture of the boundary clamps its points to, per axis: from the 2nd to the
+/// 98th percentile of the points' coordinates, widened to hold the origin and padded by
+/// [`CLIP_PAD`] of its width on each side (`boundary.png`, `gws.rrd` alike).
+#[must_use]
+pub fn clip_ranges(points: &[Vec<f64>], axes: usize) -> Vec<(f64, f64)> {
+    (0..axes)
+        .map(|k| {
+            let mut v: Vec<f64> = points.iter().filter_map(|p| p.get(k).copied()).collect();
+            if v.is_empty() {
+                return (-1.0, 1.0);
+            }
+            v.sort_by(f64::total_cmp);
+            let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+            let (lo, hi) = (q(CLIP_PERCENTILES.0).min(0.0), q(CLIP_PERCENTILES.1).max(0.0));
+            let pad = ((hi - lo) * CLIP_PAD).max(1e-6);
+            (lo - pad, hi + pad)
+        })
+        .collect()
+}
+
+impl GwsSurface {
+    /// [`clip_ranges`] of the surface's points on its axes.
+    #[must_use]
+    pub fn clip_ranges(&self) -> Vec<(f64, f64)> {
+        let pts: Vec<Vec<f64>> = self.points.iter().map(|p| p[..self.axes.len().min(3)].to_vec()).collect();
+        clip_ranges(&pts, self.axes.len().min(3))
+    }
 }
 
 fn identity() -> Pose {
@@ -78,9 +124,9 @@ pub fn gws_scene(s: &GwsSurface) -> SceneUpdate {
         });
     }
     let span = s.points.iter().flat_map(|p| p.iter()).fold(0.0f64, |m, v| m.max(v.abs())).max(1e-3);
-    for (name, p) in &s.tasks {
+    for t in &s.tasks {
         let d = span * 0.03;
-        let pose = Pose { position: Vector3::from(*p), ..identity() };
+        let pose = Pose { position: Vector3::from(t.point), ..identity() };
         e.spheres.push(SpherePrimitive {
             pose,
             size: Vector3 { x: d, y: d, z: d },
@@ -92,7 +138,7 @@ pub fn gws_scene(s: &GwsSurface) -> SceneUpdate {
             font_size: 14.0,
             scale_invariant: true,
             color: Color { r: 0.0, g: 0.0, b: 0.0, a: 1.0 },
-            text: format!("task {name}"),
+            text: format!("task {}: eta = {}", t.name, crate::drawing::fmt3(t.eta)),
         });
     }
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
@@ -149,7 +195,7 @@ mod tests {
             points: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -1.0, -1.0]],
             triangles: vec![[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]],
             polygon: Vec::new(),
-            tasks: vec![("lift".into(), [0.0, 0.0, 1.0])],
+            tasks: vec![GwsTask { name: "lift".into(), point: [0.0, 0.0, 1.0], eta: 1.0 }],
         };
         let dir = std::env::temp_dir().join(format!("grasp-record-gws-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
@@ -162,5 +208,16 @@ mod tests {
         assert_eq!(scene.entities[0].triangles[0].indices.len(), 12);
         let back: GwsSurface = serde_json::from_slice(&msgs[1].data).unwrap();
         assert_eq!(back, s);
+        assert_eq!(scene.entities[0].texts[0].text, "task lift: eta = 1.00");
+    }
+
+    #[test]
+    fn the_clip_frame_is_the_2nd_to_98th_percentile_with_the_origin_and_padding() {
+        // 100 points 1..=100 on one axis, one far ray at 8000
+        let mut pts: Vec<Vec<f64>> = (1..=100).map(|i| vec![f64::from(i)]).collect();
+        pts.push(vec![8000.0]);
+        let r = clip_ranges(&pts, 1)[0];
+        // q(0.02) = 3, q(0.98) = 99: lo = min(3, 0) = 0, hi = 99, pad 29.7
+        assert!((r.0 + 29.7).abs() < 1e-9 && (r.1 - 128.7).abs() < 1e-9, "{r:?}");
     }
 }

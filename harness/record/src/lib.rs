@@ -66,7 +66,9 @@ mod write;
 
 pub use error::RecordError;
 pub use from_results::{problem_record, scene_record, screw_record, solution_record};
-pub use gws::{gws_scene, write_gws_mcap, GwsSurface, GWS_MCAP_FILE_NAME};
+pub use gws::{
+    clip_ranges, gws_scene, write_gws_mcap, GwsSurface, GwsTask, CLIP_PAD, CLIP_PERCENTILES, GWS_MCAP_FILE_NAME,
+};
 pub use messages::{NS_PER_POSE, TOPICS};
 pub use model::*;
 pub use read::{read_mcap, read_run, Damage, ReadOutcome, MAX_CHUNK_COMPRESSION_RATIO, MAX_CHUNK_UNCOMPRESSED_BYTES};

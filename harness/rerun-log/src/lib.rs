@@ -432,10 +432,17 @@ pub fn eta_unit(record: &RunRecord) -> &'static str {
 /// depends on it.
 #[must_use]
 pub fn unique_recording_id(record: &RunRecord) -> String {
+    unique_id(&case_part(&record.scenario.name), record.created_unix_ms)
+}
+
+/// `<prefix>-<ms>-<ns><pid><n>`: the creation time (ms), the clock's nanoseconds, the process
+/// id and a counter of the process.
+pub(crate) fn unique_id(prefix: &str, created_unix_ms: u64) -> String {
     static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
-    format!("{}-{}-{nanos:09}{:x}{n}", case_part(&record.scenario.name), record.created_unix_ms, std::process::id())
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+    let ms = if created_unix_ms > 0 { u128::from(created_unix_ms) } else { now.as_millis() };
+    format!("{prefix}-{ms}-{:09}{:x}{n}", now.subsec_nanos(), std::process::id())
 }
 
 /// The harness version written into the recording's properties.

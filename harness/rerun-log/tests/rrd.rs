@@ -214,25 +214,89 @@ fn a_replay_of_the_mcap_log_carries_the_same_poses_and_eta() {
 }
 
 #[test]
-fn the_wrench_space_recording_has_its_entities() {
+fn the_wrench_space_recording_is_clipped_scaled_lit_with_axes_origin_and_task_arrows() {
+    // an unbounded direction: one ray runs to 8000 N, the rest within 15 N; ty within 1 N·m
+    let mut points = vec![[15.0, 0.0, 0.0], [0.0, 12.0, 0.0], [0.0, 0.0, 1.0], [-10.0, -10.0, -0.8]];
+    for i in 0..60 {
+        let a = f64::from(i) * 0.1;
+        points.push([14.0 * a.cos(), 11.0 * a.sin(), 0.9 * (0.5 * a).cos()]);
+    }
+    points.push([8000.0, 6000.0, 500.0]);
+    let n = points.len() as u32;
+    let triangles: Vec<[u32; 3]> = (0..n - 2).map(|i| [i, i + 1, i + 2]).collect();
     let s = grasp_record::GwsSurface {
         scenario: "cuboid".into(),
         case: "x_E=0.12/+X".into(),
         pose: 50,
         axes: vec!["fx".into(), "fz".into(), "ty".into()],
         method: "ray_shooting".into(),
-        points: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -1.0, -1.0]],
-        triangles: vec![[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]],
+        points,
+        triangles,
         polygon: Vec::new(),
-        tasks: vec![("+X".into(), [0.5, 0.0, 0.0])],
+        tasks: vec![grasp_record::GwsTask { name: "+X".into(), point: [4.0, -4.7, 0.0], eta: 6.2073 }],
     };
     let dir = std::env::temp_dir().join(format!("grasp-rerun-gws-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = grasp_rerun::write_gws_rrd(&dir, &s).unwrap();
+    let all = chunks(&path);
     let (paths, _) = decode(&path);
-    for p in ["/gws/axes", "/gws/surface", "/gws/boundary", "/gws/tasks"] {
+    for p in [
+        "/description",
+        "/gws/surface",
+        "/gws/boundary",
+        "/gws/tasks",
+        "/gws/origin",
+        "/gws/axes/fx",
+        "/gws/axes/ty/ends",
+    ] {
         assert!(paths.contains(p), "{p} in {paths:?}");
     }
+    let get = |e: &str| {
+        all.iter()
+            .find(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path() == &e.into())
+            .unwrap()
+            .2
+            .clone()
+    };
+    let mesh = get("/gws/surface");
+    let verts: Vec<[f32; 3]> =
+        mesh.iter_slices::<[f32; 3]>(rerun::Mesh3D::descriptor_vertex_positions().component).next().unwrap().to_vec();
+    assert!(verts.iter().flatten().all(|x| x.abs() <= 1.0 + 1e-6), "clipped and scaled to [-1, 1]");
+    let normals = mesh.iter_slices::<[f32; 3]>(rerun::Mesh3D::descriptor_vertex_normals().component).next();
+    assert_eq!(normals.map(|v| v.len()), Some(verts.len()), "a normal per vertex");
+    // the far ray is clamped to the frame, not 8000 N out
+    let far = verts.last().unwrap();
+    assert!((far[0] - 1.0).abs() < 1e-6, "{far:?}");
+    let boundary = get("/gws/boundary");
+    let r = boundary
+        .iter_component::<rerun::components::Radius>(rerun::Points3D::descriptor_radii().component)
+        .next()
+        .unwrap()[0];
+    assert!(r.0 .0 < 0.0, "points sized in screen points");
+    let tasks = get("/gws/tasks");
+    let label: Vec<String> = get("/gws/tasks/names")
+        .iter_component::<rerun::components::Text>(rerun::Points3D::descriptor_labels().component)
+        .flat_map(|v| v.iter().map(|t| t.as_str().to_string()).collect::<Vec<_>>())
+        .collect();
+    assert_eq!(label, ["task +X: eta = 6.21"]);
+    let origin = tasks.iter_slices::<[f32; 3]>(rerun::Arrows3D::descriptor_origins().component).next().unwrap()[0];
+    assert_eq!(origin, [0.0; 3], "from the origin");
+    let ends: Vec<String> = get("/gws/axes/fx/ends")
+        .iter_component::<rerun::components::Text>(rerun::Points3D::descriptor_labels().component)
+        .flat_map(|v| v.iter().map(|t| t.as_str().to_string()).collect::<Vec<_>>())
+        .collect();
+    assert!(ends[0].starts_with("fx = ") && ends[0].ends_with(" N"), "{ends:?}");
+    let (bp, activations) = blueprint_of(&path);
+    assert_eq!(activations, [(true, true)]);
+    let views: Vec<String> = bp
+        .iter()
+        .filter(|(e, _)| e.starts_with("/view/") && e.matches('/').count() == 2)
+        .map(|(_, c)| {
+            first_text::<rerun::blueprint::components::ViewClass>(c, "ViewBlueprint:class_identifier").unwrap()
+        })
+        .collect();
+    assert_eq!(views.len(), 2, "the 3D view and the text: {views:?}");
+    assert!(bp.keys().any(|k| k.ends_with("/EyeControls3D")), "a camera on the frame");
 }
 
 /// The `pose` and `sim_time` (ns) times of a chunk's rows (`None` where it has not the timeline).
