@@ -13,7 +13,7 @@
 //! A force or a screw of finite pitch is drawn as its line of action through
 //! `q` with an arrow along `l` at `q` (and the curl too when `h != 0`).
 
-use crate::model::{Geometry, PoseRecord, SceneRecord, ShapeRecord, TransformRecord};
+use crate::model::{Geometry, PoseRecord, SceneRecord, ShapeRecord, SimCheckRecord, TransformRecord, VerdictRecord};
 
 /// The longest force arrow of a case is this fraction of the object's size.
 pub const FORCE_ARROW_FRACTION: f64 = 0.5;
@@ -399,6 +399,50 @@ pub fn plane_size_m(scene: &SceneRecord, world_from_support: &TransformRecord) -
         })
         .unwrap_or(0.0);
     2.0 * (reach + PLANE_MARGIN_SIZES * size)
+}
+
+/// The level of a line of the verdict log (Rerun's text log, Foxglove's `/verdicts`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LogLevel {
+    /// A pass (a rollout's).
+    Info,
+    /// A non-pass the scenario documents (expects), or a pose that is not optimal.
+    Warn,
+    /// A non-pass the scenario does not expect.
+    Error,
+}
+
+/// The name of a check in the logs: `pose_<k>` or `rollout`.
+#[must_use]
+pub fn check_name(check: &SimCheckRecord) -> String {
+    check.pose.map_or("rollout".to_string(), |k| format!("pose_{k}"))
+}
+
+/// Whether a check's verdict is listed in the verdict log: every non-pass and every rollout
+/// (passing pose checks are many and say nothing new).
+#[must_use]
+pub fn verdict_listed(check: &SimCheckRecord, v: &VerdictRecord) -> bool {
+    v.kind != "pass" || check.pose.is_none()
+}
+
+/// The line and level of a verdict, as `results.json` judges it: a pass is INFO, a non-pass the
+/// scenario expects (documented) WARN with `expected X, got X`, any other ERROR.
+#[must_use]
+pub fn verdict_line(case: &str, check: &str, v: &VerdictRecord) -> (String, LogLevel) {
+    if v.kind == "pass" {
+        (format!("{case} {check}: pass ({})", v.reason), LogLevel::Info)
+    } else {
+        let expected = v.expected.as_deref().unwrap_or("pass");
+        let level = if v.as_expected { LogLevel::Warn } else { LogLevel::Error };
+        let how = if v.as_expected { "documented" } else { "not as expected" };
+        (format!("{case} {check}: {} ({how}: expected {expected}, got {}): {}", v.kind, v.kind, v.reason), level)
+    }
+}
+
+/// The line of a pose whose solve is not optimal (WARN), `None` for an optimal one.
+#[must_use]
+pub fn pose_line(case: &str, pose: &PoseRecord) -> Option<String> {
+    pose.solution.eta.is_none().then(|| format!("{case} pose {}: {}", pose.index, pose.solution.status))
 }
 
 #[cfg(test)]

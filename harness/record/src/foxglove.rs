@@ -1,5 +1,5 @@
 //! The Foxglove well-known schemas the log uses (`foxglove.FrameTransform`,
-//! `foxglove.SceneUpdate` and the primitives inside), as serde types whose
+//! `foxglove.SceneUpdate` and the primitives inside, `foxglove.Log`), as serde types whose
 //! JSON encoding is the one Foxglove reads. Only the fields the harness sets
 //! are modelled; field names and meanings are Foxglove's.
 
@@ -339,4 +339,41 @@ pub struct SceneUpdate {
     pub deletions: Vec<SceneEntityDeletion>,
     /// Entities to add or replace.
     pub entities: Vec<SceneEntity>,
+}
+
+/// `foxglove.LogLevel`: `INFO`.
+pub const LOG_INFO: u8 = 2;
+/// `foxglove.LogLevel`: `WARNING`.
+pub const LOG_WARNING: u8 = 3;
+/// `foxglove.LogLevel`: `ERROR`.
+pub const LOG_ERROR: u8 = 4;
+
+/// `foxglove.Log`: a line of Foxglove's Log panel.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "foxglove.Log")]
+pub struct Log {
+    /// Timestamp.
+    pub timestamp: Time,
+    /// `foxglove.LogLevel`: 0 unknown, 1 debug, 2 info, 3 warning, 4 error, 5 fatal.
+    pub level: u8,
+    /// The text.
+    pub message: String,
+    /// Who logs it (the case id).
+    pub name: String,
+    /// Source file (the scenario file).
+    pub file: String,
+    /// Line in the file (0: none).
+    pub line: u32,
+}
+
+impl Log {
+    /// The level of a verdict-log line.
+    #[must_use]
+    pub fn level_of(level: crate::drawing::LogLevel) -> u8 {
+        match level {
+            crate::drawing::LogLevel::Info => LOG_INFO,
+            crate::drawing::LogLevel::Warn => LOG_WARNING,
+            crate::drawing::LogLevel::Error => LOG_ERROR,
+        }
+    }
 }

@@ -35,9 +35,12 @@ pub const TOPIC_SIM_CASE: &str = "/sim/case";
 pub const TOPIC_SIM_STATE: &str = "/sim/state";
 /// Topic of the simulation verdicts.
 pub const TOPIC_SIM_VERDICT: &str = "/sim/verdict";
+/// Topic of the verdict log for Foxglove's Log panel (`foxglove.Log`): the same lines and levels
+/// as the Rerun recording's `verdicts` (non-passes, rollouts, poses that are not optimal).
+pub const TOPIC_VERDICTS: &str = "/verdicts";
 
 /// Every topic with its schema name, in channel-id order.
-pub const TOPICS: [(&str, &str); 12] = [
+pub const TOPICS: [(&str, &str); 13] = [
     (TOPIC_SCENARIO, "grasp.Scenario"),
     (TOPIC_CASE, "grasp.Case"),
     (TOPIC_POSE_PROBLEM, "grasp.PoseProblem"),
@@ -50,6 +53,7 @@ pub const TOPICS: [(&str, &str); 12] = [
     (TOPIC_SIM_CASE, "grasp.SimCase"),
     (TOPIC_SIM_STATE, "grasp.SimState"),
     (TOPIC_SIM_VERDICT, "grasp.SimVerdict"),
+    (TOPIC_VERDICTS, "foxglove.Log"),
 ];
 
 /// The log's clock: one second per pose; cases follow one another.
@@ -191,6 +195,7 @@ pub fn schema_json(name: &str) -> Vec<u8> {
         "grasp.SimVerdict" => schema_of::<SimVerdictMsg>(name),
         "foxglove.FrameTransform" => schema_of::<crate::foxglove::FrameTransform>(name),
         "foxglove.SceneUpdate" => schema_of::<crate::foxglove::SceneUpdate>(name),
+        "foxglove.Log" => schema_of::<crate::foxglove::Log>(name),
         other => panic!("no schema named {other}"),
     }
 }

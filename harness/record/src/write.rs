@@ -14,8 +14,9 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions};
 use serde::Serialize;
 
+use crate::drawing;
 use crate::error::RecordError;
-use crate::foxglove::{Duration, Time};
+use crate::foxglove::{Duration, Log, Time};
 use crate::messages::*;
 use crate::model::RunRecord;
 use crate::scene;
@@ -115,6 +116,10 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_FORCES), data: json(&forces)? });
             let task = scene::task_update(ft, life, pose, &case.task, &scale);
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_TASK), data: json(&task)? });
+            if let Some(line) = drawing::pose_line(&case.id, pose) {
+                let log = log_line(ft, line, drawing::LogLevel::Warn, &case.id, &record.scenario.file);
+                msgs.push(Pending { log_time: t, topic: topic(TOPIC_VERDICTS), data: json(&log)? });
+            }
         }
         if let Some(sim) = &case.simulation {
             let sim_case = SimCaseMsg {
@@ -156,6 +161,11 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
                         SimVerdictMsg { case: ci, id: case.id.clone(), check: k, pose: check.pose, verdict: v.clone() };
                     let t = base + ns(duration_s);
                     msgs.push(Pending { log_time: t, topic: topic(TOPIC_SIM_VERDICT), data: json(&m)? });
+                    if drawing::verdict_listed(check, v) {
+                        let (line, level) = drawing::verdict_line(&case.id, &drawing::check_name(check), v);
+                        let log = log_line(Time::from_ns(t), line, level, &case.id, &record.scenario.file);
+                        msgs.push(Pending { log_time: t, topic: topic(TOPIC_VERDICTS), data: json(&log)? });
+                    }
                 }
             }
         }
@@ -164,6 +174,10 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
         out.extend(msgs);
     }
     Ok(out)
+}
+
+fn log_line(t: Time, message: String, level: drawing::LogLevel, case: &str, file: &str) -> Log {
+    Log { timestamp: t, level: Log::level_of(level), message, name: case.to_string(), file: file.to_string(), line: 0 }
 }
 
 /// The wall-clock metadata: creation time and the solve time of every pose.

@@ -126,3 +126,125 @@ fn a_pose_check_is_shown_at_its_pose_only() {
     assert!(end <= 4 * NS_PER_POSE, "shown until {end} ns, past the next pose");
     assert!(life.sec > 0 || life.nsec > 0, "a lifetime (0 would be forever)");
 }
+
+#[test]
+fn the_verdict_log_lists_non_passes_and_rollouts_at_the_levels_results_json_gives_them() {
+    let (scenario, results) = solve("door_handle.toml");
+    let mut record = RunRecord::from_results(&scenario, &results);
+    let check = |pose: Option<usize>, kind: &str, expected: Option<&str>, as_expected: bool| SimCheckRecord {
+        pose,
+        steps: Vec::new(),
+        verdict: Some(VerdictRecord {
+            kind: kind.into(),
+            expected: expected.map(Into::into),
+            as_expected,
+            reason: "synthetic".into(),
+            details: serde_json::json!({}),
+        }),
+    };
+    record.cases[0].simulation = Some(SimRecord {
+        status: "failed".into(),
+        details: serde_json::json!({}),
+        checks: vec![
+            check(Some(2), "pass", None, true),
+            check(Some(3), "model_disagrees", Some("model_disagrees"), true),
+            check(Some(4), "fail", None, false),
+            check(None, "pass", None, true),
+        ],
+    });
+    let logs: Vec<(u64, foxglove::Log)> = mcap::MessageStream::new(&to_mcap_bytes(&record).unwrap())
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/verdicts")
+        .map(|m| (m.log_time, serde_json::from_slice(&m.data).unwrap()))
+        .collect();
+    let lines: Vec<(u8, &str)> = logs.iter().map(|(_, l)| (l.level, l.message.as_str())).collect();
+    assert_eq!(lines.len(), 3, "no passing pose check: {lines:#?}");
+    assert_eq!(lines[0].0, foxglove::LOG_WARNING);
+    assert!(lines[0]
+        .1
+        .starts_with("x_c=0/turn pose_3: model_disagrees (documented: expected model_disagrees, got model_disagrees)"));
+    assert_eq!(lines[1].0, foxglove::LOG_ERROR);
+    assert!(lines[1].1.contains("pose_4: fail (not as expected: expected pass, got fail)"));
+    assert_eq!(lines[2].0, foxglove::LOG_INFO);
+    assert!(lines[2].1.starts_with("x_c=0/turn rollout: pass"));
+    // at the checked pose's time (1 s per pose)
+    assert_eq!(logs[0].0, 3 * NS_PER_POSE);
+    assert!(logs.iter().all(|(_, l)| l.name == "x_c=0/turn" && l.file == record.scenario.file));
+}
+
+/// `/topic{field==value}.a.b` -> (topic, filter, fields).
+fn message_path(p: &str) -> (String, Option<(String, f64)>, Vec<String>) {
+    let end = p.find(['{', '.']).unwrap_or(p.len());
+    let topic = p[..end].to_string();
+    let mut rest = &p[end..];
+    let mut filter = None;
+    if let Some(r) = rest.strip_prefix('{') {
+        let close = r.find('}').unwrap();
+        let (field, value) = r[..close].split_once("==").unwrap();
+        filter = Some((field.to_string(), value.parse().unwrap()));
+        rest = &r[close + 1..];
+    }
+    (topic, filter, rest.split('.').filter(|s| !s.is_empty()).map(str::to_string).collect())
+}
+
+#[test]
+fn the_shipped_foxglove_layout_reads_topics_and_fields_the_log_has() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/foxglove/grasp-harness.json");
+    let layout: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let (scenario, results) = solve("door_handle.toml");
+    let record = with_simulation(RunRecord::from_results(&scenario, &results), 5);
+    let bytes = to_mcap_bytes(&record).unwrap();
+    let msgs: Vec<(String, String, serde_json::Value)> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .map(|m| {
+            let schema = m.channel.schema.as_ref().unwrap().name.clone();
+            (m.channel.topic.clone(), schema, serde_json::from_slice(&m.data).unwrap())
+        })
+        .collect();
+    let schema_of = |topic: &str| msgs.iter().find(|(t, _, _)| t == topic).map(|(_, s, _)| s.clone());
+    let panels = layout["configById"].as_object().unwrap();
+    let kinds: Vec<&str> = panels.keys().map(|k| k.split('!').next().unwrap()).collect();
+    assert_eq!(kinds, ["3D", "Plot", "RosOut"], "a 3D panel, the eta plot and the verdict log");
+    // every panel named in the layout tree is configured
+    let tree = layout["layout"].to_string();
+    assert!(panels.keys().all(|k| tree.contains(k.as_str())));
+    let three_d = &panels["3D!grasp-scene"];
+    assert_eq!(three_d["followTf"], "world");
+    for topic in three_d["topics"].as_object().unwrap().keys() {
+        assert_eq!(schema_of(topic).as_deref(), Some("foxglove.SceneUpdate"), "{topic}");
+    }
+    assert_eq!(
+        schema_of(panels["RosOut!grasp-verdicts"]["topicToRender"].as_str().unwrap()).as_deref(),
+        Some("foxglove.Log")
+    );
+    let plot = &panels["Plot!grasp-eta"];
+    let mut series = 0;
+    for p in plot["paths"].as_array().unwrap() {
+        let value = p["value"].as_str().unwrap();
+        if value.parse::<f64>().is_ok() {
+            assert_eq!(value, "0", "the reference line at eta = 0");
+            continue;
+        }
+        for path in [value, p["xValuePath"].as_str().unwrap()] {
+            let (topic, filter, fields) = message_path(path);
+            let mut found = 0;
+            for (_, _, m) in msgs.iter().filter(|(t, _, _)| *t == topic) {
+                if let Some((f, v)) = &filter {
+                    assert!(m.get(f).is_some(), "{path}: no field {f} to filter on");
+                    if m[f].as_f64() != Some(*v) {
+                        continue;
+                    }
+                }
+                let leaf = fields.iter().fold(m, |m, f| &m[f]);
+                assert!(leaf.is_number(), "{path}: {leaf}");
+                found += 1;
+            }
+            let case = filter.map(|(_, v)| v as usize).unwrap();
+            assert_eq!(found, record.cases.get(case).map_or(0, |c| c.poses.len()), "{path}");
+        }
+        series += 1;
+    }
+    assert!(series >= record.cases.len(), "a series per case");
+}

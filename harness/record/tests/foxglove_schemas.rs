@@ -24,6 +24,7 @@ fn official(name: &str) -> Value {
     let file = match name {
         "foxglove.FrameTransform" => "FrameTransform.json",
         "foxglove.SceneUpdate" => "SceneUpdate.json",
+        "foxglove.Log" => "Log.json",
         other => panic!("no vendored schema for {other}"),
     };
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas/foxglove").join(file);
@@ -229,8 +230,10 @@ fn every_foxglove_message_of_a_run_is_valid_against_the_official_schema() {
     let (scenario, results) = solve("door_handle.toml");
     let record = with_simulation(RunRecord::from_results(&scenario, &results), 50);
     let bytes = to_mcap_bytes(&record).unwrap();
-    let schemas: BTreeMap<&str, Value> =
-        ["foxglove.FrameTransform", "foxglove.SceneUpdate"].into_iter().map(|n| (n, official(n))).collect();
+    let schemas: BTreeMap<&str, Value> = ["foxglove.FrameTransform", "foxglove.SceneUpdate", "foxglove.Log"]
+        .into_iter()
+        .map(|n| (n, official(n)))
+        .collect();
     let mut checked: BTreeMap<String, usize> = BTreeMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
@@ -246,7 +249,7 @@ fn every_foxglove_message_of_a_run_is_valid_against_the_official_schema() {
         *checked.entry(m.channel.topic.clone()).or_default() += 1;
     }
     let topics: Vec<&str> = checked.keys().map(String::as_str).collect();
-    assert_eq!(topics, ["/scene/forces", "/scene/shapes", "/scene/sim", "/scene/task", "/tf"]);
+    assert_eq!(topics, ["/scene/forces", "/scene/shapes", "/scene/sim", "/scene/task", "/tf", "/verdicts"]);
     assert!(checked.values().all(|n| *n > 0));
 }
 
@@ -324,5 +327,5 @@ fn the_embedded_foxglove_schemas_declare_every_official_field() {
         seen.push(schema.name.clone());
     }
     seen.sort();
-    assert_eq!(seen, ["foxglove.FrameTransform", "foxglove.SceneUpdate"]);
+    assert_eq!(seen, ["foxglove.FrameTransform", "foxglove.Log", "foxglove.SceneUpdate"]);
 }

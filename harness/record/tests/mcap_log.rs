@@ -90,6 +90,8 @@ fn message_counts_per_topic() {
         ("/sim/case", 1),
         ("/sim/state", sim_steps),
         ("/sim/verdict", 2),
+        // the rollout's verdict (the pose check passes; every pose is optimal)
+        ("/verdicts", 1),
     ])
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))

@@ -550,17 +550,20 @@ fn set_pose_time(rec: &RecordingStream, axis: &MotionAxis, pose: &grasp_record::
     rec.set_time_sequence(axis.timeline, axis.at(pose.s));
 }
 
-/// The text-log line and level of a verdict, as `results.json` judges it: a pass is INFO, a
-/// non-pass the scenario expects (documented) WARN, any other ERROR.
+/// The text-log line and level of a verdict, as `results.json` judges it
+/// ([`grasp_record::drawing::verdict_line`]): a pass is INFO, a non-pass the scenario expects
+/// (documented) WARN, any other ERROR.
 #[must_use]
 pub fn verdict_line(case: &str, check: &str, v: &grasp_record::VerdictRecord) -> (String, rerun::TextLogLevel) {
-    if v.kind == "pass" {
-        (format!("{case} {check}: pass ({})", v.reason), rerun::TextLogLevel::INFO.into())
-    } else {
-        let expected = v.expected.as_deref().unwrap_or("pass");
-        let level = if v.as_expected { rerun::TextLogLevel::WARN } else { rerun::TextLogLevel::ERROR };
-        let how = if v.as_expected { "documented" } else { "not as expected" };
-        (format!("{case} {check}: {} ({how}: expected {expected}, got {}): {}", v.kind, v.kind, v.reason), level.into())
+    let (text, level) = drawing::verdict_line(case, check, v);
+    (text, text_log_level(level))
+}
+
+fn text_log_level(level: drawing::LogLevel) -> rerun::TextLogLevel {
+    match level {
+        drawing::LogLevel::Info => rerun::TextLogLevel::INFO.into(),
+        drawing::LogLevel::Warn => rerun::TextLogLevel::WARN.into(),
+        drawing::LogLevel::Error => rerun::TextLogLevel::ERROR.into(),
     }
 }
 
@@ -580,7 +583,7 @@ fn log_check(
 ) -> Result<f64, RerunError> {
     let at = check.pose.and_then(|k| case.poses.iter().find(|q| q.index == k));
     let root = format!("world/{}", case_part(&case.id));
-    let name = check.pose.map_or("rollout".to_string(), |k| format!("pose_{k}"));
+    let name = drawing::check_name(check);
     let p = format!("{root}/sim/{name}");
     let set_time = |t_s: f64| {
         rec.reset_time();
@@ -617,8 +620,7 @@ fn log_check(
         rec.log(format!("{p}/environment"), &arrows(o, v, Vec::new(), ENV_FORCE))?;
     }
     if let Some(v) = &check.verdict {
-        let listed = v.kind != "pass" || check.pose.is_none();
-        if listed {
+        if drawing::verdict_listed(check, v) {
             rec.reset_time();
             // a rollout's line: at the pose nearest to the zero crossing it checks (else the first)
             if let Some(pose) = at.or_else(|| rollout_pose(case)) {
@@ -840,13 +842,11 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         for pose in &case.poses {
             set_pose_time(rec, &axis, pose);
             log_pose(rec, &root, &case.task, pose, &scale)?;
-            match pose.solution.eta {
-                Some(eta) => rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?,
-                None => rec.log(
-                    "verdicts",
-                    &rerun::TextLog::new(format!("{} pose {}: {}", case.id, pose.index, pose.solution.status))
-                        .with_level(rerun::TextLogLevel::WARN),
-                )?,
+            if let Some(eta) = pose.solution.eta {
+                rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?;
+            }
+            if let Some(line) = drawing::pose_line(&case.id, pose) {
+                rec.log("verdicts", &rerun::TextLog::new(line).with_level(text_log_level(drawing::LogLevel::Warn)))?;
             }
         }
         if let Some(sim) = &case.simulation {
