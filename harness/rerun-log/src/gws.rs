@@ -109,7 +109,7 @@ fn layout(s: &GwsSurface, frame: &Frame) -> Layout {
         let diag = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f32>().sqrt();
         let dir = [0.55f32, -0.7, 0.45];
         let n = dir.iter().map(|x| x * x).sum::<f32>().sqrt();
-        let d = 1.15 * diag;
+        let d = 1.3 * diag;
         bp::EyeControls3D::new()
             .with_kind(Eye3DKind::Orbital)
             .with_position(std::array::from_fn::<f32, 3, _>(|k| centre[k] + d * dir[k] / n))

@@ -377,7 +377,7 @@ pub(crate) fn layout(record: &RunRecord) -> Layout {
                 .with_view_range(rerun::blueprint::components::TimeRange(range)),
         )
         // room at the top for the legend, so that it covers no curve
-        .with_property("ScalarAxis", &bp::ScalarAxis::new().with_range([e_lo - 0.05 * span, e_hi + 0.45 * span]))
+        .with_property("ScalarAxis", &bp::ScalarAxis::new().with_range([e_lo - 0.05 * span, e_hi + 0.6 * span]))
         .with_property("PlotLegend", &bp::PlotLegend::new().with_corner(Corner2D::RightTop));
     use rerun::blueprint::datatypes::{TextLogColumn, TextLogColumnKind, TimelineColumn};
     let columns = bp::TextLogColumns::new()
