@@ -295,8 +295,9 @@ pub struct TaskDrawing {
 /// least aligned with `l` (z, then x, then y on ties), projected.
 fn perpendicular(l: [f64; 3], toward: [f64; 3]) -> [f64; 3] {
     let project = |v: [f64; 3]| sub(v, scale(l, dot(v, l)));
-    if let Some(u) = unit(project(toward)).filter(|_| norm(project(toward)) > 1e-6) {
-        return u;
+    let p = project(toward);
+    if norm(p) > 1e-6 {
+        return scale(p, 1.0 / norm(p));
     }
     let axes = [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     let best = axes.into_iter().fold(axes[0], |b, a| if dot(a, l).abs() < dot(b, l).abs() - 1e-12 { a } else { b });

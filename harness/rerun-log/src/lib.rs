@@ -42,7 +42,7 @@
 //! timeline and timelines are integers or times; every entity on `pose` is
 //! on it too) and `sim_time` (duration, s:
 //! the checks one after the other, each starting [`SIM_GAP_S`] after the
-//! previous one ended, in case order). The default blueprint ([`layout`]):
+//! previous one ended, in case order). The default blueprint:
 //! per case a tab with the model at the current pose over that pose's
 //! simulation check (each 3D view's camera on the object's sweep, looking
 //! along the motion's axis); the `eta` curves (x: the whole motion; y: room
