@@ -228,3 +228,38 @@ fn a_scenario_expecting_a_pass_that_the_simulation_fails_exits_1() {
     let (code, _) = run(&["--no-sim", file.to_str().unwrap()], &dir.join("out2"));
     assert_eq!(code, 0);
 }
+
+/// The companion scenarios with contact modes from the motion (issue 13):
+/// every pose of the slide passes with its ground contacts sliding, the
+/// pivot's blocked poses are checked and pass, and `eta.csv` names the
+/// contacts that are not sticking.
+#[test]
+fn the_modes_companions_pass_every_pose_and_name_their_modes() {
+    let out = tmp("modes");
+    let (code, text) = run(&["scenarios/cuboid_slide_modes.toml", "scenarios/cuboid_pivot_modes.toml"], &out);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("contact modes: sliding at 91 poses"), "{text}");
+    for (name, validated) in [("cuboid_slide_modes", 364), ("cuboid_pivot_modes", 546)] {
+        let r: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(name).join("results.json")).unwrap()).unwrap();
+        let (mut pass, mut total, mut blocked) = (0, 0, 0);
+        for c in r["cases"].as_array().unwrap() {
+            let d = &c["simulation"]["details"];
+            pass += d["counts"]["pass"].as_u64().unwrap();
+            total += d["counts"]["validated"].as_u64().unwrap();
+            for p in d["poses"].as_array().unwrap() {
+                if p.get("drive").is_some() {
+                    blocked += 1;
+                    assert!(p["environment"].as_array().unwrap().iter().any(|e| e["mode"] == "blocked"));
+                }
+            }
+        }
+        assert_eq!((pass, total), (validated, validated), "{name}");
+        assert_eq!(blocked, if name == "cuboid_pivot_modes" { 6 } else { 0 }, "{name}");
+    }
+    let csv = std::fs::read_to_string(out.join("cuboid_pivot_modes").join("eta.csv")).unwrap();
+    assert!(csv.starts_with("case,task,params,index,s,eta,status,solve_us,modes\n"), "{csv}");
+    let row = csv.lines().find(|l| l.starts_with("x_E=0/lower,lower,x_E=0,0,")).unwrap();
+    assert!(row.contains(",blocked,") && row.ends_with("e3=blocked;e4=blocked"), "{row}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -1,6 +1,7 @@
 //! The summary table `harness run` prints: case, global eta, where, status,
 //! zero crossings, simulation verdict.
 
+use grasp_metric::ModeKind;
 use grasp_pipeline::ScenarioEvaluation;
 use grasp_scene::{zero_crossings, Crossing, PoseResult};
 
@@ -16,10 +17,32 @@ fn crossings_text(poses: &[PoseResult], unit: &dyn Fn(f64) -> String) -> String 
         .join(", ")
 }
 
+/// With contact modes from the motion, the line under a case's row: how many
+/// poses have a sliding, a separating or a blocked environment contact, and
+/// where the blocked ones are; `None` when every contact sticks.
+fn modes_text(poses: &[PoseResult], unit: &dyn Fn(f64) -> String) -> Option<String> {
+    let with = |kind: ModeKind| -> Vec<&PoseResult> {
+        poses.iter().filter(|p| p.solution.modes.iter().any(|m| m.mode == kind)).collect()
+    };
+    let (sliding, separating, blocked) = (with(ModeKind::Sliding), with(ModeKind::Separating), with(ModeKind::Blocked));
+    if sliding.is_empty() && separating.is_empty() && blocked.is_empty() {
+        return None;
+    }
+    let n = |v: &[&PoseResult]| format!("{} pose{}", v.len(), if v.len() == 1 { "" } else { "s" });
+    let mut parts = vec![format!("sliding at {}", n(&sliding)), format!("separating at {}", n(&separating))];
+    if !blocked.is_empty() {
+        let at: Vec<String> = blocked.iter().take(4).map(|p| format!("pose {} ({})", p.index, unit(p.s))).collect();
+        let more = if blocked.len() > 4 { ", ..." } else { "" };
+        parts.push(format!("blocked at {}: {}{more}", n(&blocked), at.join(", ")));
+    }
+    Some(format!("contact modes: {}", parts.join("; ")))
+}
+
 /// One row per case; `where` is the pose index and motion coordinate of the
 /// minimum, or of the pose that makes the motion not optimal; `eta = 0 at`
 /// lists every zero crossing, down and up; `sim` is the case's simulation
-/// status.
+/// status. With contact modes from the motion a second line counts the
+/// poses with sliding, separating and blocked contacts.
 pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
     let unit = |s: f64| if s_in_degrees { format!("{:.1} deg", s.to_degrees()) } else { format!("{s:.4} m") };
     println!("{}", evaluation.scenario.name);
@@ -36,6 +59,9 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
             "  {:<28} {:>12} {:>20} {:<14} {:<12} {}",
             r.id, eta, place, r.global.status, cross, sim.report.status
         );
+        if let Some(modes) = modes_text(&r.poses, &unit) {
+            println!("    {modes}");
+        }
     }
 }
 

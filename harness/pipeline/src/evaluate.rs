@@ -125,18 +125,27 @@ impl ScenarioEvaluation<'_> {
         Ok(path)
     }
 
-    /// `eta.csv`: one row per pose of every case.
+    /// `eta.csv`: one row per pose of every case; `modes` lists the
+    /// environment contacts that are not sticking (`name=mode`, `;`-separated;
+    /// empty with the paper's sticking model).
     #[must_use]
     pub fn eta_csv(&self) -> String {
-        let mut out = String::from("case,task,params,index,s,eta,status,solve_us\n");
+        let mut out = String::from("case,task,params,index,s,eta,status,solve_us,modes\n");
         for r in &self.results {
             let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
             let params = params.join(";");
             for p in &r.poses {
                 let eta = p.solution.eta().map_or(String::new(), |e| format!("{e}"));
+                let modes: Vec<String> = p
+                    .solution
+                    .modes
+                    .iter()
+                    .filter(|m| m.mode != grasp_metric::ModeKind::Sticking)
+                    .map(|m| format!("{}={}", m.name, m.mode.as_str()))
+                    .collect();
                 let _ = writeln!(
                     out,
-                    "{},{},{},{},{},{},{},{:.1}",
+                    "{},{},{},{},{},{},{},{:.1},{}",
                     r.id,
                     r.task,
                     params,
@@ -144,7 +153,8 @@ impl ScenarioEvaluation<'_> {
                     p.s,
                     eta,
                     p.solution.status().as_str(),
-                    p.solution.solve_us
+                    p.solution.solve_us,
+                    modes.join(";")
                 );
             }
         }

@@ -280,3 +280,24 @@ fn mode_settings_are_checked_with_their_place() {
     let m = error_at(&capped.replace("sigma = 0.002", "sigma = -0.002"), "finger[0].sigma");
     assert!(m.contains(">= 0"), "{m}");
 }
+
+/// The shipped companion scenarios are what these tests derive from the
+/// paper's scenarios: every pose's status and `eta` equal.
+#[test]
+fn the_shipped_companion_scenarios_equal_the_derived_ones() {
+    let slide_derived = shipped("cuboid_slide.toml").replace("keep = \"motion_axis\"", "keep = \"all\"")
+        + "\n[contact_modes]\nmodel = \"from_motion\"\n";
+    for (name, derived) in [("cuboid_pivot_modes.toml", pivot_with_modes()), ("cuboid_slide_modes.toml", slide_derived)]
+    {
+        let (_, a) = run(&shipped(name));
+        let (_, b) = run(&derived);
+        assert_eq!(a.len(), b.len(), "{name}");
+        for (ca, cb) in a.iter().zip(&b) {
+            assert_eq!(ca.id, cb.id);
+            for (pa, pb) in ca.poses.iter().zip(&cb.poses) {
+                assert_eq!(pa.solution.status(), pb.solution.status(), "{name} {} pose {}", ca.id, pa.index);
+                assert_eq!(pa.solution.eta(), pb.solution.eta(), "{name} {} pose {}", ca.id, pa.index);
+            }
+        }
+    }
+}

@@ -366,7 +366,7 @@ fn contact_findings(m: &PoseMeasurement, contacts: &[EnvironmentContact], tol: &
                     ));
                 }
             }
-            ExpectedMode::Sticking => {}
+            ExpectedMode::Sticking | ExpectedMode::Blocked => {}
         }
     }
     out
@@ -530,6 +530,53 @@ pub fn judge_at_rest(m: &PoseMeasurement, eta: f64, expected: Option<VerdictKind
             Some(why) => (VerdictKind::ModelDisagrees, format!("{what}; {why}")),
             None => (VerdictKind::Fail, what),
         }
+    };
+    Verdict::new(kind, reason, expected)
+}
+
+/// Decides a `blocked` pose's verdict (SPEC section 9) from the run driven
+/// along the task by `drive` (N·m or N) with the object held to the task's
+/// motion: the supports must stop it, so it must not move forward, and the
+/// contacts the metric found blocked must be what stops it (at least one
+/// carries force). Pure.
+#[must_use]
+pub fn judge_blocked(
+    m: &PoseMeasurement,
+    drive: f64,
+    contacts: &[EnvironmentContact],
+    expected: Option<VerdictKind>,
+    tolerances: &Tolerances,
+) -> Verdict {
+    let (s, unit) = (m.task_displacement, m.task_unit);
+    let total = total_normal_n(m);
+    let idle: Vec<&str> = contacts
+        .iter()
+        .zip(&m.contact_forces)
+        .filter(|(c, f)| c.mode == ExpectedMode::Blocked && !carries_force(f.normal_n, total))
+        .map(|(c, _)| c.name.as_str())
+        .collect();
+    let any_blocked = contacts.iter().any(|c| c.mode == ExpectedMode::Blocked);
+    let (kind, reason) = if s > tolerances.motion {
+        (
+            VerdictKind::Fail,
+            format!(
+                "the metric says blocked, but driven along the task by {drive:.4} the object moved forward {s:.3e} {unit} (> {:.1e})",
+                tolerances.motion
+            ),
+        )
+    } else if any_blocked && idle.len() == contacts.iter().filter(|c| c.mode == ExpectedMode::Blocked).count() {
+        (
+            VerdictKind::Fail,
+            format!(
+                "driven along the task by {drive:.4} the object did not move ({s:.3e} {unit}), but none of the blocked contacts ({}) carries force: something else stopped it",
+                idle.join(", ")
+            ),
+        )
+    } else {
+        (
+            VerdictKind::Pass,
+            format!("blocked: driven along the task by {drive:.4}, the object did not move forward ({s:.3e} {unit}) and the blocked contacts push back"),
+        )
     };
     Verdict::new(kind, reason, expected)
 }

@@ -72,8 +72,8 @@ mod world;
 
 pub use error::SimError;
 pub use judge::{
-    judge_at_rest, judge_bracket, judge_pose, judge_rollout, Bracket, BracketRun, Disagreement, DynamicReaction,
-    PoseJudgement, SLIP_EVIDENCE,
+    judge_at_rest, judge_blocked, judge_bracket, judge_pose, judge_rollout, Bracket, BracketRun, Disagreement,
+    DynamicReaction, PoseJudgement, SLIP_EVIDENCE,
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
@@ -89,7 +89,9 @@ pub use settings::{SimSettings, Tolerances};
 pub use support::{CombineRule, EnvironmentContact, ExpectedMode, Support};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
-pub use validate::{validate_pose, ContactReport, DynamicReport, PoseCheck, PoseReport};
+pub use validate::{
+    validate_blocked, validate_pose, BlockedReport, ContactReport, DynamicReport, PoseCheck, PoseReport,
+};
 pub use verdict::{Verdict, VerdictKind};
 
 /// The types most users need.

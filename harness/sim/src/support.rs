@@ -205,6 +205,9 @@ pub enum ExpectedMode {
     },
     /// Dropped: the contact must come apart (carry no force).
     Separating,
+    /// The task motion drives the object into the support here: the contact
+    /// must push back (carry force) and the object must not move forward.
+    Blocked,
 }
 
 impl ExpectedMode {
@@ -215,6 +218,7 @@ impl ExpectedMode {
             ExpectedMode::Sticking => "sticking",
             ExpectedMode::Sliding { .. } => "sliding",
             ExpectedMode::Separating => "separating",
+            ExpectedMode::Blocked => "blocked",
         }
     }
 }

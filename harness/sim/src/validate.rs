@@ -281,3 +281,72 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         wall_us: started.elapsed().as_secs_f64() * 1e6,
     })
 }
+
+/// The report of a pose the metric found `blocked` (SPEC section 9): the
+/// object held to the task's motion by a joint on it, driven along the task,
+/// with the environment's supports.
+#[derive(Clone, Debug, Serialize, JsonSchema)]
+pub struct BlockedReport {
+    /// The verdict (`pass`: the object did not move forward along the task).
+    pub verdict: Verdict,
+    /// The driving wrench's coefficient along the unit task wrench, N·m or N.
+    pub drive: f64,
+    /// What constrains the motion (the joint on the task's motion).
+    pub constraint: Constraint,
+    /// Unit of the task coordinate (`rad` or `m`).
+    pub task_unit: &'static str,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Horizon, s.
+    pub horizon_s: f64,
+    /// The tolerances.
+    pub tolerances: Tolerances,
+    /// Displacement along the task at the end of the horizon.
+    pub task_displacement: f64,
+    /// Measured acceleration along the task.
+    pub accel_measured: f64,
+    /// Per environment contact: its mode, the simulated force.
+    pub environment: Vec<ContactReport>,
+    /// The sampled trajectory (not serialized).
+    #[serde(skip)]
+    pub trajectory: Vec<SimStep>,
+    /// Wall time, µs.
+    pub wall_us: f64,
+}
+
+/// Checks a `blocked` pose: `check` holds the object, its supports and the
+/// task, and `check.supports` the joint that holds the object to the task's
+/// motion (a hinge on a rotation, a slide on a translation; the caller adds
+/// it); no finger loads are needed. The object is driven along the task by
+/// `drive` times the unit task wrench over the horizon; the supports must
+/// stop it: it must not move forward ([`crate::judge_blocked`]).
+pub fn validate_blocked(check: &PoseCheck, settings: &SimSettings, drive: f64) -> Result<BlockedReport, SimError> {
+    let started = Instant::now();
+    settings.validate()?;
+    if !(drive.is_finite() && drive > 0.0) {
+        return Err(SimError::Invalid { field: "drive".into(), message: format!("must be positive, got {drive}") });
+    }
+    if !check.supports.iter().any(|s| matches!(s, Support::Hinge { .. } | Support::Slide { .. })) {
+        return Err(SimError::Invalid {
+            field: "supports".into(),
+            message: "a blocked pose's check needs a hinge or a slide on the task's motion".into(),
+        });
+    }
+    let tolerances = settings.tolerances;
+    let mut m = measure_resisted(check, settings, -drive)?;
+    let verdict = crate::judge::judge_blocked(&m, drive, &check.environment, check.expected, &tolerances);
+    Ok(BlockedReport {
+        verdict,
+        drive,
+        constraint: m.constraint,
+        task_unit: m.task_unit,
+        dt_s: m.dt_s,
+        horizon_s: m.horizon_s,
+        tolerances,
+        task_displacement: m.task_displacement,
+        accel_measured: m.accel_measured,
+        environment: contact_reports(&m, &check.environment),
+        trajectory: std::mem::take(&mut m.trajectory),
+        wall_us: started.elapsed().as_secs_f64() * 1e6,
+    })
+}

@@ -14,6 +14,7 @@ mod common;
 
 use common::*;
 use grasp_sim::*;
+use nalgebra::Vector3;
 
 #[test]
 fn lift_turns_the_cuboid_about_its_edge_at_eta_over_i_edge_without_slip() {
@@ -156,4 +157,63 @@ fn mirrored_or_wrong_frame_forces_fail_the_pivot_check() {
     // the contact-frame wrench read as if it were in {b}
     let r = validate_pose(&wrong_frame(&check), &SimSettings::default()).unwrap();
     assert_eq!(r.verdict.kind, VerdictKind::Fail, "{}", r.verdict.reason);
+}
+
+/// The cuboid flat on the ground, held to the rotation about its pivot edge
+/// (a hinge on the world y axis), the far edge of its bottom face marked
+/// `blocked`, no fingers: the check of a `blocked` pose driven about `axis`.
+fn blocked_flat(axis: Vector3<f64>, with_ground: bool) -> PoseCheck {
+    let (l, _, _) = CUBOID;
+    let task = TaskScrew::moment(axis, Vector3::zeros()).unwrap();
+    let mut check = PoseCheck::new(cuboid_object(0.0), Vec::new(), task, 0.0).with_support(Support::hinge(
+        Vector3::zeros(),
+        Vector3::y(),
+        0.0,
+        0.0,
+        0.0,
+    ));
+    if with_ground {
+        check = check.with_support(ground());
+    }
+    check.environment = edge_sticking();
+    for (i, p) in edge_vertices_body().iter().enumerate() {
+        let far = p + Vector3::new(l, 0.0, 0.0);
+        check.environment.push(EnvironmentContact {
+            mode: ExpectedMode::Blocked,
+            ..EnvironmentContact::sticking(format!("far{}", i + 1), far, Vector3::z(), MU_GROUND)
+        });
+    }
+    check
+}
+
+/// Lowering at 0 deg (a moment about +y) drives the far edge into the
+/// ground: held to the edge's rotation, the cuboid does not turn and the far
+/// edge pushes back (m g L/2 + drive = F L).
+#[test]
+fn a_blocked_lowering_at_0_degrees_does_not_turn_and_the_far_edge_pushes_back() {
+    let (l, _, _) = CUBOID;
+    let drive = 1.5;
+    let r = validate_blocked(&blocked_flat(Vector3::y(), true), &SimSettings::default(), drive).unwrap();
+    assert_eq!(r.verdict.kind, VerdictKind::Pass, "{}", r.verdict.reason);
+    assert_eq!(r.constraint, Constraint::Hinge);
+    let far: f64 = r.environment.iter().filter(|c| c.mode == "blocked").map(|c| c.sim_normal_n).sum();
+    let expected = (CUBOID_MASS * G * l / 2.0 + drive) / l;
+    assert!((far - expected).abs() < 0.02 * expected, "far edge {far} N, expected {expected} N");
+}
+
+/// Negative controls: the lift at 0 deg (the far edge would come apart)
+/// claimed blocked, and the lowering without the ground, both turn forward
+/// and fail.
+#[test]
+fn a_false_blocked_claim_fails() {
+    let settings = SimSettings::default();
+    let lift = validate_blocked(&blocked_flat(-Vector3::y(), true), &settings, 5.0).unwrap();
+    assert_eq!(lift.verdict.kind, VerdictKind::Fail, "{}", lift.verdict.reason);
+    assert!(lift.task_displacement > 1e-3, "{}", lift.verdict.reason);
+    let no_ground = validate_blocked(&blocked_flat(Vector3::y(), false), &settings, 1.5).unwrap();
+    assert_eq!(no_ground.verdict.kind, VerdictKind::Fail, "{}", no_ground.verdict.reason);
+    // without a joint on the task's motion there is nothing to check against
+    let mut free = blocked_flat(Vector3::y(), true);
+    free.supports.retain(|s| !matches!(s, Support::Hinge { .. }));
+    assert!(validate_blocked(&free, &settings, 1.5).is_err());
 }

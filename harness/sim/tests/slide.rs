@@ -85,3 +85,45 @@ fn reports_serialize_with_their_verdict_and_figures() {
     assert_eq!(v["tolerances"]["accel_rel"], 0.05);
     assert_eq!(v["horizon_s"], 0.05);
 }
+
+/// The slide with contact modes from the task's motion (SPEC section 9): the
+/// edge slides along the task, the metric's friction lies against the slip,
+/// and the bracket confirms `eta` (the edge sliding the predicted way at
+/// `mu`); the same check told the edge slips the other way does not pass.
+#[test]
+fn with_modes_from_the_motion_the_sliding_edge_confirms_eta_and_a_reversed_slip_does_not() {
+    use grasp_metric::{modes_from_twist, solve, MetricSettings, Pitch, Screw, Twist, MODE_TOLERANCE};
+    use nalgebra::Vector3;
+    let settings = SimSettings::default();
+    let mut checked = 0;
+    for (deg, dir) in [(30.0_f64, 1.0), (50.0, 1.0), (50.0, -1.0), (70.0, 1.0)] {
+        let alpha = deg.to_radians();
+        let world_from_body = cuboid_pose(alpha);
+        let dir_body = world_from_body.inverse().rotation * Vector3::new(dir, 0.0, 0.0);
+        let task_body = Screw::new(dir_body, Vector3::zeros(), Pitch::Finite(0.0)).unwrap();
+        let sticking = cuboid_problem(alpha, 0.12, task_body);
+        let twist = Twist::new(dir_body, Vector3::zeros());
+        let (problem, _) = modes_from_twist(&sticking, &twist, MODE_TOLERANCE).unwrap();
+        assert!(problem.environment.iter().all(|c| c.mode.name() == "sliding"));
+        let solution = solve(&problem, &MetricSettings::default()).unwrap();
+        let Some(eta) = solution.eta() else { continue };
+        let (mut check, _) = slide_check(alpha, 0.12, dir);
+        check.loads = loads_of(&solution, &problem);
+        check.eta = eta;
+        check.model_environment_force_world_n = Some(env_force_world(&solution, alpha));
+        let slip = |s: f64| ExpectedMode::Sliding { slip_world: Vector3::new(s * dir, 0.0, 0.0) };
+        for c in &mut check.environment {
+            c.mode = slip(1.0);
+        }
+        let r = validate_pose(&check, &settings).unwrap();
+        assert_eq!(r.verdict.kind, VerdictKind::Pass, "{deg} deg {dir:+}: {}", r.verdict.reason);
+        for c in &mut check.environment {
+            c.mode = slip(-1.0);
+        }
+        let wrong = validate_pose(&check, &settings).unwrap();
+        assert_ne!(wrong.verdict.kind, VerdictKind::Pass, "{deg} deg {dir:+}: {}", wrong.verdict.reason);
+        assert!(wrong.verdict.reason.contains("not the predicted"), "{}", wrong.verdict.reason);
+        checked += 1;
+    }
+    assert!(checked >= 3, "{checked} poses checked");
+}

@@ -8,10 +8,13 @@
 //! `poses`): the object (shape, mass, centre of mass, pose, weight neglected),
 //! the supports (ground planes and static shapes with their friction; hinges
 //! and slides as joints with stiffness, rest, damping and limits at the joint
-//! coordinate of the pose; welds), the environment contacts the SOCP treated
-//! as friction cones as sticking contacts, the pose's optimal finger wrenches,
-//! the task screw in the world, `eta`, and the expectation of the scenario.
-//! Poses whose solve is not optimal are not simulated (reported as skipped).
+//! coordinate of the pose; welds), the environment contacts in the modes the
+//! metric gave them (sticking, sliding with their slip in the world,
+//! separating), the pose's optimal finger wrenches, the task screw in the
+//! world, `eta`, and the expectation of the scenario. A `blocked` pose is
+//! checked without fingers, held to the task's motion and driven along it
+//! ([`grasp_sim::validate_blocked`]); other poses whose solve is not optimal
+//! are not simulated (reported as skipped).
 //!
 //! One rule decides "as expected": [`grasp_sim::VerdictKind::acceptable`] (a
 //! pass always is; anything else only when the scenario expects it).
@@ -21,10 +24,13 @@ mod rollout;
 
 use std::time::Instant;
 
-use grasp_metric::{ContactModel, GraspProblem, Solution, StatusKind};
+use grasp_metric::{Contact, ContactMode, ContactModel, GraspProblem, MetricStatus, Solution, StatusKind};
 use grasp_scene::{Case, CaseResult, Expectation, MotionPose, Scenario, SceneModel, ValidationSettings};
-use grasp_sim::{validate_pose, EnvironmentContact, PoseCheck, SimSettings, SimStep, Tolerances, Verdict, VerdictKind};
-use nalgebra::Vector3;
+use grasp_sim::{
+    validate_blocked, validate_pose, EnvironmentContact, ExpectedMode, PoseCheck, SimSettings, SimStep, Tolerances,
+    Verdict, VerdictKind,
+};
+use nalgebra::{Isometry3, Vector3};
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -194,6 +200,9 @@ pub struct PoseCheckEntry {
 pub enum PoseCheckOutcome {
     /// The simulation ran: its figures and verdict.
     Simulated(Box<grasp_sim::PoseReport>),
+    /// A `blocked` pose: the object held to the task's motion and driven
+    /// along it must not move forward.
+    Blocked(Box<grasp_sim::BlockedReport>),
     /// The simulation could not run: a `fail` verdict that says why.
     NotSimulated {
         /// The verdict.
@@ -207,6 +216,7 @@ impl PoseCheckOutcome {
     pub fn verdict(&self) -> &Verdict {
         match self {
             PoseCheckOutcome::Simulated(r) => &r.verdict,
+            PoseCheckOutcome::Blocked(r) => &r.verdict,
             PoseCheckOutcome::NotSimulated { verdict } => verdict,
         }
     }
@@ -267,6 +277,7 @@ fn pose_check(
         .filter(|(c, _)| !matches!(c.model, ContactModel::Fixed(_)))
         .map(|(c, e)| EnvironmentContact {
             model_force_world_n: Some(w.rotation * Vector3::new(e.wrench_body[0], e.wrench_body[1], e.wrench_body[2])),
+            mode: expected_mode(c, &w),
             ..EnvironmentContact::sticking(c.name.clone(), c.position(), w.rotation * c.normal(), friction_of(&c.model))
         })
         .collect();
@@ -281,6 +292,98 @@ fn pose_check(
     }
     check.expected = expected_kind(expect);
     Ok(check)
+}
+
+/// The mode the metric gave an environment contact, as the simulation checks
+/// it: a sliding contact's slip (its point's velocity along `t` and `o` under
+/// the task twist) in the world. A contact that only spins (an `sfce` slip of
+/// `[0, 0, w_n]`) slides without a direction to check: its friction moment
+/// is the metric's, so it is checked as sliding with no slip direction.
+fn expected_mode(c: &Contact, world_from_body: &Isometry3<f64>) -> ExpectedMode {
+    match c.mode {
+        ContactMode::Sticking => ExpectedMode::Sticking,
+        ContactMode::Blocked => ExpectedMode::Blocked,
+        ContactMode::Separating => ExpectedMode::Separating,
+        ContactMode::Sliding { slip } => {
+            let slip_contact = Vector3::new(slip[0], slip[1], 0.0);
+            ExpectedMode::Sliding {
+                slip_world: world_from_body.rotation * (c.body_from_contact.rotation * slip_contact),
+            }
+        }
+    }
+}
+
+/// The check of a `blocked` pose (SPEC section 9): the object with its
+/// supports and the environment contacts in their modes, no fingers, held
+/// to the task's motion twist by a joint on it (a hinge on the axis of a
+/// rotation, a slide along a translation), and how hard to drive it
+/// ([`blocked_drive`]); `None` for another motion.
+fn blocked_check(
+    scene: &SimScene<'_>,
+    model: &SceneModel,
+    case: &Case,
+    pose: &MotionPose,
+    problem: &GraspProblem,
+    expect: Expectation,
+) -> Result<Option<(PoseCheck, f64)>, PipelineError> {
+    let w = pose.world_from_body;
+    let Some(twist_body) = grasp_scene::task_twist_in_body(model, &model.tasks[case.task], pose) else {
+        return Ok(None);
+    };
+    let twist = twist_body.transformed(&w);
+    let (omega, v) = (twist.angular, twist.linear);
+    let joint = if omega.norm() > 1e-12 && v.dot(&omega).abs() <= 1e-9 * v.norm().max(omega.norm()) {
+        // a pure rotation about the axis through p = omega x v / |omega|^2
+        let axis = omega.normalize();
+        let anchor_m = omega.cross(&v) / omega.norm_squared();
+        grasp_sim::Support::hinge(anchor_m, axis, 0.0, 0.0, 0.0)
+    } else if omega.norm() <= 1e-12 && v.norm() > 1e-12 {
+        grasp_sim::Support::Slide {
+            anchor_m: w.translation.vector,
+            axis: v.normalize(),
+            position_m: 0.0,
+            rest_position_m: 0.0,
+            stiffness_n_per_m: 0.0,
+            damping_ns_per_m: 0.0,
+            limits_m: None,
+            friction_note: None,
+        }
+    } else {
+        return Ok(None);
+    };
+    let mut check = PoseCheck::new(scene.object(w), Vec::new(), task_world(&problem.task, &w)?, 0.0);
+    check.supports = scene.supports(&w);
+    check.supports.push(joint);
+    check.environment = problem
+        .environment
+        .iter()
+        .filter(|c| !matches!(c.model, ContactModel::Fixed(_)))
+        .map(|c| EnvironmentContact {
+            mode: expected_mode(c, &w),
+            ..EnvironmentContact::sticking(c.name.clone(), c.position(), w.rotation * c.normal(), friction_of(&c.model))
+        })
+        .collect();
+    check.expected = expected_kind(expect);
+    let com_world = (w * nalgebra::Point3::from(model.object.center_of_mass_m)).coords;
+    let drive = blocked_drive(model, &check.task, &com_world);
+    Ok(Some((check, drive)))
+}
+
+/// How hard a `blocked` pose's check drives the object along the task: its
+/// weight `m |g|` (N) for a force, times the distance from the task's axis to
+/// the centre of mass (N·m, at least 1 cm) for a moment; 1 N (N·m) without
+/// gravity.
+fn blocked_drive(model: &SceneModel, task: &grasp_sim::TaskScrew, com_world: &Vector3<f64>) -> f64 {
+    let weight_n = model.object.mass_kg * model.gravity_mps2.norm();
+    if weight_n <= 0.0 || model.object.weight_neglected {
+        return 1.0;
+    }
+    if task.pitch_m.is_some() {
+        return weight_n;
+    }
+    let d = com_world - task.point_m;
+    let lever_m = (d - task.direction * task.direction.dot(&d)).norm().max(0.01);
+    weight_n * lever_m
 }
 
 fn sim_settings(model: &SceneModel, v: &ValidationSettings) -> SimSettings {
@@ -380,34 +483,54 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
     for k in v.poses_to_check(result.poses.len()) {
         let (Some(pr), Some(mp)) = (result.poses.get(k), motion.get(k)) else { continue };
         let (expect, why) = v.expectation_at(&case.id, k);
-        let (Some(eta), Expectation::Pass | Expectation::ModelDisagrees | Expectation::Fail) =
-            (pr.solution.eta(), expect)
-        else {
+        let simulable = matches!(expect, Expectation::Pass | Expectation::ModelDisagrees | Expectation::Fail);
+        let blocked = matches!(pr.solution.status(), MetricStatus::Blocked { .. });
+        let check = match (pr.solution.eta(), simulable) {
+            (Some(eta), true) => Some((pose_check(&scene, mp, &pr.problem, &pr.solution, eta, expect)?, None)),
+            (None, true) if blocked => {
+                blocked_check(&scene, model, case, mp, &pr.problem, expect)?.map(|(c, drive)| (c, Some(drive)))
+            }
+            _ => None,
+        };
+        let Some((check, drive)) = check else {
             counts.skipped += 1;
             let reason = if expect == Expectation::Skip {
                 format!("expected skip: {}", why.unwrap_or("the scenario skips this pose"))
+            } else if blocked {
+                "blocked, but the task's motion is neither a rotation nor a translation: no joint to hold the object to it".into()
             } else {
                 format!("the metric's status is {}: nothing to apply", pr.solution.status().as_str())
             };
             skipped.push(SkippedPose { index: k, s: pr.s, status: pr.solution.status().kind(), reason });
             continue;
         };
-        let check = pose_check(&scene, mp, &pr.problem, &pr.solution, eta, expect)?;
         counts.validated += 1;
         let mut trajectory = Vec::new();
-        let outcome = match validate_pose(&check, &settings) {
-            Ok(mut report) => {
-                trajectory = std::mem::take(&mut report.trajectory);
-                worst_wall_us = worst_wall_us.max(report.wall_us);
-                PoseCheckOutcome::Simulated(Box::new(report))
+        let not_simulated = |err: grasp_sim::SimError| PoseCheckOutcome::NotSimulated {
+            verdict: Verdict::new(
+                VerdictKind::Fail,
+                format!("the simulation could not run: {err}"),
+                expected_kind(expect),
+            ),
+        };
+        let outcome = if let Some(drive) = drive {
+            match validate_blocked(&check, &settings, drive) {
+                Ok(mut report) => {
+                    trajectory = std::mem::take(&mut report.trajectory);
+                    worst_wall_us = worst_wall_us.max(report.wall_us);
+                    PoseCheckOutcome::Blocked(Box::new(report))
+                }
+                Err(err) => not_simulated(err),
             }
-            Err(err) => PoseCheckOutcome::NotSimulated {
-                verdict: Verdict::new(
-                    VerdictKind::Fail,
-                    format!("the simulation could not run: {err}"),
-                    expected_kind(expect),
-                ),
-            },
+        } else {
+            match validate_pose(&check, &settings) {
+                Ok(mut report) => {
+                    trajectory = std::mem::take(&mut report.trajectory);
+                    worst_wall_us = worst_wall_us.max(report.wall_us);
+                    PoseCheckOutcome::Simulated(Box::new(report))
+                }
+                Err(err) => not_simulated(err),
+            }
         };
         let verdict = outcome.verdict();
         match verdict.kind {
