@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use anyhow::Context;
-use grasp_metric::Pitch;
+use grasp_metric::{Pitch, StatusKind};
 use grasp_scene::{CaseResult, Scenario};
 use plotters::prelude::*;
 
@@ -48,6 +48,11 @@ where
         }
         if !x0.is_finite() {
             (x0, x1, y0, y1) = (0.0, 1.0, -1.0, 1.0);
+        }
+        // the motion's whole range, where eta exists or not (a blocked end pose shows)
+        for p in curves.iter().flat_map(|r| r.poses.iter()) {
+            x0 = x0.min(x_of(p.s));
+            x1 = x1.max(x_of(p.s));
         }
         y0 = y0.min(0.0);
         let pad = ((y1 - y0) * 0.08).max(1e-3);
@@ -123,6 +128,21 @@ where
                     .draw_series(marks.into_iter().map(|p| EmptyElement::at(p) + marker(ci, (0, 0), color)))
                     .map_err(|e| anyhow::anyhow!("{e:?}"))?;
             }
+        }
+        // blocked poses (contact modes from the motion): no eta, a cross on the zero line
+        let blocked: Vec<(f64, f64)> = curves
+            .iter()
+            .flat_map(|r| r.poses.iter())
+            .filter(|p| p.solution.status().kind() == StatusKind::Blocked)
+            .map(|p| (x_of(p.s), 0.0))
+            .collect();
+        if !blocked.is_empty() {
+            let red = RGBColor(200, 30, 30);
+            chart
+                .draw_series(blocked.into_iter().map(|p| Cross::new(p, 6, red.stroke_width(2))))
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?
+                .label("blocked (no eta)")
+                .legend(move |(x, y)| Cross::new((x + 9, y), 5, red.stroke_width(2)));
         }
         chart
             .configure_series_labels()
