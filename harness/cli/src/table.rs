@@ -2,7 +2,7 @@
 //! zero crossings, simulation verdict.
 
 use grasp_metric::ModeKind;
-use grasp_pipeline::ScenarioEvaluation;
+use grasp_pipeline::{ScenarioEvaluation, SimulationDetails, SimulationReport};
 use grasp_scene::{zero_crossings, Crossing, PoseResult};
 
 /// The "eta = 0 at" column: every crossing, `down 15.3 deg, up 40.1 deg`, or `-`.
@@ -38,6 +38,18 @@ fn modes_text(poses: &[PoseResult], unit: &dyn Fn(f64) -> String) -> Option<Stri
     Some(format!("contact modes: {}", parts.join("; ")))
 }
 
+/// The `sim` column: the case's status and, where poses were simulated, how
+/// many passed, disagreed with the model and failed (`passed 91/0/0`).
+fn sim_text(report: &SimulationReport) -> String {
+    match &report.details {
+        SimulationDetails::Checked(d) if d.counts.validated > 0 => {
+            let c = d.counts;
+            format!("{} {}/{}/{}", report.status, c.pass, c.model_disagrees, c.fail)
+        }
+        _ => report.status.to_string(),
+    }
+}
+
 /// One row per case; `where` is the pose index and motion coordinate of the
 /// minimum, or of the pose that makes the motion not optimal; `eta = 0 at`
 /// lists every zero crossing, down and up; `sim` is the case's simulation
@@ -46,7 +58,10 @@ fn modes_text(poses: &[PoseResult], unit: &dyn Fn(f64) -> String) -> Option<Stri
 pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
     let unit = |s: f64| if s_in_degrees { format!("{:.1} deg", s.to_degrees()) } else { format!("{s:.4} m") };
     println!("{}", evaluation.scenario.name);
-    println!("  {:<28} {:>12} {:>20} {:<14} {:<12} sim", "case", "global eta", "where", "status", "eta = 0 at");
+    println!(
+        "  {:<28} {:>12} {:>20} {:<14} {:<12} sim (pass/model_disagrees/fail)",
+        "case", "global eta", "where", "status", "eta = 0 at"
+    );
     for (r, sim) in evaluation.results.iter().zip(&evaluation.simulations) {
         let at = |k: usize| r.poses.get(k).map_or("-".to_string(), |p| format!("pose {k} ({})", unit(p.s)));
         let (eta, place) = match (r.global.eta, r.global.argmin, r.global.first_not_optimal) {
@@ -57,7 +72,12 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
         let cross = crossings_text(&r.poses, &unit);
         println!(
             "  {:<28} {:>12} {:>20} {:<14} {:<12} {}",
-            r.id, eta, place, r.global.status, cross, sim.report.status
+            r.id,
+            eta,
+            place,
+            r.global.status,
+            cross,
+            sim_text(&sim.report)
         );
         if let Some(modes) = modes_text(&r.poses, &unit) {
             println!("    {modes}");
