@@ -258,8 +258,8 @@ fn the_modes_companions_pass_every_pose_and_name_their_modes() {
         assert_eq!(blocked, if name == "cuboid_pivot_modes" { 6 } else { 0 }, "{name}");
     }
     let csv = std::fs::read_to_string(out.join("cuboid_pivot_modes").join("eta.csv")).unwrap();
-    assert!(csv.starts_with("case,task,params,index,s,eta,status,solve_us,modes\n"), "{csv}");
+    assert!(csv.starts_with("case,task,params,index,s,eta,status,solve_us,modes,t_s,s_dot,s_ddot\n"), "{csv}");
     let row = csv.lines().find(|l| l.starts_with("x_E=0/lower,lower,x_E=0,0,")).unwrap();
-    assert!(row.contains(",blocked,") && row.ends_with("e3=blocked;e4=blocked"), "{row}");
+    assert!(row.contains(",blocked,") && row.ends_with("e3=blocked;e4=blocked,,,"), "{row}");
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -107,6 +107,7 @@ mod tests {
                 },
                 contact_motion: Vec::new(),
                 chains: Vec::new(),
+                timing: None,
             })
             .collect()
     }

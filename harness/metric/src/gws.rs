@@ -126,7 +126,8 @@ fn shifted(problem: &GraspProblem, target: &Vector6<f64>) -> Result<GraspProblem
         });
     }
     let mut p = problem.clone();
-    p.external = crate::Wrench::from_vector(&(problem.external.to_vector() - target));
+    p.external = crate::Wrench::from_vector(&(problem.net_external().to_vector() - target));
+    p.inertial = crate::Wrench::zero();
     Ok(p)
 }
 

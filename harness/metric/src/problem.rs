@@ -65,6 +65,10 @@ pub struct GraspProblem {
     pub environment: Vec<Contact>,
     /// The external wrench `f_ext` in `{b}` (moment about the origin of `{b}`).
     pub external: Wrench,
+    /// The inertial wrench `[f_in; tau_in]` in `{b}` (moment about the origin
+    /// of `{b}`) that a timed motion needs (SPEC section 12): the contacts
+    /// balance `f_ext - [f_in; tau_in]`; zero for a quasi-static pose.
+    pub inertial: Wrench,
     /// Joint-torque limits, at most one per finger.
     pub manipulators: Vec<Manipulator>,
 }
@@ -73,7 +77,21 @@ impl GraspProblem {
     /// A problem with only a task (add contacts to it).
     #[must_use]
     pub fn new(task: Screw) -> Self {
-        Self { task, fingers: Vec::new(), environment: Vec::new(), external: Wrench::zero(), manipulators: Vec::new() }
+        Self {
+            task,
+            fingers: Vec::new(),
+            environment: Vec::new(),
+            external: Wrench::zero(),
+            inertial: Wrench::zero(),
+            manipulators: Vec::new(),
+        }
+    }
+
+    /// What the contacts balance besides the task: `f_ext - [f_in; tau_in]`
+    /// in `{b}` (SPEC sections 3 and 12).
+    #[must_use]
+    pub fn net_external(&self) -> Wrench {
+        Wrench::from_vector(&(self.external.to_vector() - self.inertial.to_vector()))
     }
 
     /// All contacts, fingers first, with the file section each belongs to.
@@ -101,12 +119,14 @@ impl GraspProblem {
                 return bad("task.pitch".into(), "must be a finite number or \"inf\"".into());
             }
         }
-        let ext = self.external.to_vector();
-        if !ext.iter().all(|v| v.is_finite()) {
-            return bad("external".into(), "must be finite".into());
-        }
-        if ext.iter().any(|v| v.abs() > MAX_WRENCH) {
-            return bad("external".into(), format!("every component must be within ±{MAX_WRENCH:e} (N, N·m)"));
+        for (field, w) in [("external", &self.external), ("inertial", &self.inertial)] {
+            let v = w.to_vector();
+            if !v.iter().all(|v| v.is_finite()) {
+                return bad(field.into(), "must be finite".into());
+            }
+            if v.iter().any(|v| v.abs() > MAX_WRENCH) {
+                return bad(field.into(), format!("every component must be within ±{MAX_WRENCH:e} (N, N·m)"));
+            }
         }
         for (n, (section, i, c)) in self.contacts().enumerate() {
             let at = |f: &str| format!("{section}[{i}].{f}");

@@ -68,6 +68,10 @@ struct FileProblem {
     environment: Vec<FileContact>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     external: Option<FileExternal>,
+    /// The inertial wrench of a timed pose (SPEC section 12) in `{b}`: the
+    /// contacts balance `external - inertial`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    inertial: Option<FileInertial>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     manipulator: Vec<FileManipulator>,
 }
@@ -195,6 +199,18 @@ impl<T: Copy> FileComponents<T> {
     fn from_array(a: [Option<T>; 6]) -> Self {
         Self { fx: a[0], fy: a[1], fz: a[2], mx: a[3], my: a[4], mz: a[5] }
     }
+}
+
+/// `[f_in; tau_in]` in `{b}`, moment about the origin of `{b}`.
+#[derive(Debug, Deserialize, Serialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct FileInertial {
+    /// `f_in`, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    force: Option<Exact<f64, 3>>,
+    /// `tau_in`, N·m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    moment: Option<Exact<f64, 3>>,
 }
 
 #[derive(Debug, Deserialize, Serialize, JsonSchema)]
@@ -354,6 +370,13 @@ impl FileProblem {
                     "the moment of `force` about {b}'s origin overflows: use smaller numbers",
                 );
             }
+        }
+        if let Some(inertial) = self.inertial {
+            let zero = Exact([0.0; 3]);
+            problem.inertial = Wrench {
+                force_n: finite3("inertial.force", inertial.force.unwrap_or(zero))?,
+                moment_nm: finite3("inertial.moment", inertial.moment.unwrap_or(zero))?,
+            };
         }
         for (j, m) in self.manipulator.into_iter().enumerate() {
             let at = |f: &str| format!("manipulator[{j}].{f}");
@@ -680,6 +703,10 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
             force: Some(v3(problem.external.force_n)),
             point: Some(Exact([0.0; 3])),
             moment: Some(v3(problem.external.moment_nm)),
+        }),
+        inertial: (problem.inertial.to_vector().norm() > 0.0).then(|| FileInertial {
+            force: Some(v3(problem.inertial.force_n)),
+            moment: Some(v3(problem.inertial.moment_nm)),
         }),
         manipulator: problem
             .manipulators

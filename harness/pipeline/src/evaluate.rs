@@ -130,7 +130,7 @@ impl ScenarioEvaluation<'_> {
     /// empty with the paper's sticking model).
     #[must_use]
     pub fn eta_csv(&self) -> String {
-        let mut out = String::from("case,task,params,index,s,eta,status,solve_us,modes\n");
+        let mut out = String::from("case,task,params,index,s,eta,status,solve_us,modes,t_s,s_dot,s_ddot\n");
         for r in &self.results {
             let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
             let params = params.join(";");
@@ -145,7 +145,7 @@ impl ScenarioEvaluation<'_> {
                     .collect();
                 let _ = writeln!(
                     out,
-                    "{},{},{},{},{},{},{},{:.1},{}",
+                    "{},{},{},{},{},{},{},{:.1},{},{}",
                     r.id,
                     r.task,
                     params,
@@ -154,7 +154,8 @@ impl ScenarioEvaluation<'_> {
                     eta,
                     p.solution.status().as_str(),
                     p.solution.solve_us,
-                    modes.join(";")
+                    modes.join(";"),
+                    p.timing.map_or_else(|| ",,".to_string(), |t| format!("{},{},{}", t.t_s, t.s_dot, t.s_ddot))
                 );
             }
         }

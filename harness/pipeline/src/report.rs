@@ -115,12 +115,33 @@ pub struct PoseReport {
     /// The mode of every environment contact that is not a joint (`sticking`
     /// throughout with the paper's model), whatever the status.
     pub modes: Vec<ModeReport>,
+    /// A timed motion (SPEC section 12): `t`, `s'`, `s''`, the body twist
+    /// and its derivative, and the inertial wrench the contacts supply.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timing: Option<TimingReport>,
     /// For `unreachable`: the finger whose manipulator cannot reach its contact, and how far.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unreachable: Option<UnreachableReport>,
     /// Every finger's manipulator at the pose: its joint coordinates and, at
     /// the optimum, its joint torques and the limits they reach.
     pub manipulators: Vec<ManipulatorReport>,
+}
+
+/// A timed pose's state (SPEC section 12), everything in `{b}`.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct TimingReport {
+    /// Time from the start of the motion, s.
+    pub t_s: f64,
+    /// `s'` along the pose's segment, rad/s or m/s.
+    pub s_dot: f64,
+    /// `s''` along the pose's segment, rad/s² or m/s².
+    pub s_ddot: f64,
+    /// The body twist `[v; omega]` (`v` of the origin of `{b}`), m/s and rad/s.
+    pub twist_body: [f64; 6],
+    /// Its body-frame derivative, m/s² and rad/s².
+    pub accel_body: [f64; 6],
+    /// The inertial wrench `[f_in; tau_in]` (moment about the origin of `{b}`), N and N·m.
+    pub inertial_body: [f64; 6],
 }
 
 /// Where a pose is `unreachable`.
@@ -245,6 +266,14 @@ impl PoseReport {
             environment: s.environment.clone(),
             joint_torques: s.joint_torques.clone(),
             modes: s.modes.clone(),
+            timing: p.timing.map(|t| TimingReport {
+                t_s: t.t_s,
+                s_dot: t.s_dot,
+                s_ddot: t.s_ddot,
+                twist_body: t.twist_body.to_vector().into(),
+                accel_body: t.accel_body.to_vector().into(),
+                inertial_body: p.problem.inertial.to_vector().into(),
+            }),
             unreachable,
             manipulators: p.chains.iter().map(|c| ManipulatorReport::new(p, c)).collect(),
         }

@@ -211,7 +211,59 @@ pub(crate) fn build_model(
         let wrench_pitch = m.wrench_pitch.as_ref().map(|p| r.pitch(p, &format!("{at}.wrench_pitch"))).transpose()?;
         let twist = Screw::new(axis.into_inner(), point, pitch.map_or(Pitch::Infinite, Pitch::Finite))
             .expect("a unit axis is a screw direction");
+        let timing = match (&m.duration_s, m.profile.as_deref(), &m.accel_fraction) {
+            (None, None, None) => None,
+            (None, _, _) => {
+                let field = if m.profile.is_some() { "profile" } else { "accel_fraction" };
+                return field_err(format!("{at}.{field}"), "needs `duration_s` (a timed segment, SPEC section 12)");
+            }
+            (Some(d), profile, fraction) => {
+                let duration_s = r.positive(d, &format!("{at}.duration_s"))?;
+                if duration_s > crate::limits::MAX_DURATION_S {
+                    return field_err(
+                        format!("{at}.duration_s"),
+                        format!("must be at most {} s, got {duration_s}", crate::limits::MAX_DURATION_S),
+                    );
+                }
+                let profile = match (profile.unwrap_or("trapezoid"), fraction) {
+                    ("trapezoid", f) => {
+                        let accel_fraction = match f {
+                            None => crate::timing::ACCEL_FRACTION,
+                            Some(f) => {
+                                let v = r.num(f, &format!("{at}.accel_fraction"))?;
+                                if !(v > 0.0 && v <= 0.5) {
+                                    return field_err(
+                                        format!("{at}.accel_fraction"),
+                                        format!("must be in (0, 0.5], got {v}"),
+                                    );
+                                }
+                                v
+                            }
+                        };
+                        crate::timing::Profile::Trapezoid { accel_fraction }
+                    }
+                    ("minimum_jerk", None) => crate::timing::Profile::MinimumJerk,
+                    ("minimum_jerk", Some(_)) => {
+                        return field_err(format!("{at}.accel_fraction"), "only a trapezoid has an accel_fraction")
+                    }
+                    (other, _) => {
+                        return field_err(
+                            format!("{at}.profile"),
+                            format!("unknown profile {other:?}; valid: \"trapezoid\", \"minimum_jerk\""),
+                        )
+                    }
+                };
+                Some(crate::timing::Timing { duration_s, profile })
+            }
+        };
+        if i > 0 && timing.is_some() != segments.iter().all(|g: &Segment| g.timing.is_some()) {
+            return field_err(
+                format!("{at}.duration_s"),
+                "either every [[motion]] segment is timed (duration_s) or none is",
+            );
+        }
         segments.push(Segment {
+            timing,
             twist,
             magnitude,
             steps: m.steps,
@@ -414,6 +466,9 @@ fn build_finger(
             owner_from_shape: nalgebra::Isometry3::identity(),
             centroid_m: Vector3::zeros(),
             kind: "sphere",
+            // a solid ball: 2/5 r^2 per kg
+            inertia_centroid_per_kg_m2: nalgebra::Matrix3::identity()
+                * (0.4 * DEFAULT_FINGERTIP_RADIUS_M * DEFAULT_FINGERTIP_RADIUS_M),
         },
     };
     let mut finger = finger_contact(&f.name, object, tip, point, approach, tangent, model, tol)

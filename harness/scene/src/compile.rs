@@ -269,5 +269,10 @@ fn compile_sticking(
         let weight_b = body_from_world.rotation * (model.gravity_mps2 * model.object.mass_kg);
         problem.external = Wrench::from_force_at_point(weight_b, model.object.center_of_mass_m, Vector3::zeros());
     }
+    if let Some(t) = &pose.timing {
+        // the contacts also supply the wrench that moves the object so (a
+        // weight-neglected object keeps its inertia)
+        problem.inertial = crate::timing::inertial_wrench(&model.object.inertia(), &t.twist_body, &t.accel_body);
+    }
     Ok((problem, chains))
 }

@@ -31,6 +31,9 @@ pub struct PoseResult {
     pub contact_motion: Vec<ContactMotion>,
     /// Every finger's manipulator at the pose: its joint coordinates.
     pub chains: Vec<ChainState>,
+    /// A timed motion's `t`, `s'`, `s''` and twists at the pose (the
+    /// inertial wrench is `problem.inertial`); `None` when quasi-static.
+    pub timing: Option<crate::timing::PoseTiming>,
 }
 
 /// The global outcome of a case (`global` in `results.json`).
@@ -89,6 +92,7 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
                 solution,
                 contact_motion: compiled.contact_motion,
                 chains: compiled.chains,
+                timing: pose.timing,
             });
             continue;
         }
@@ -107,7 +111,15 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
             }
             other => SceneError::Metric(other),
         })?;
-        poses.push(PoseResult { index: pose.index, s: pose.s, problem, solution, contact_motion, chains });
+        poses.push(PoseResult {
+            index: pose.index,
+            s: pose.s,
+            problem,
+            solution,
+            contact_motion,
+            chains,
+            timing: pose.timing,
+        });
     }
     let global = global_result(&poses);
     Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })

@@ -318,6 +318,14 @@ pub(crate) struct SegmentFile {
     pub steps: usize,
     /// Wrench pitch of the default task screw for a general screw motion, m.
     pub wrench_pitch: Option<Num>,
+    /// A timed segment (SPEC section 12): seconds from rest to rest. Either
+    /// every segment is timed or none (quasi-static).
+    pub duration_s: Option<Num>,
+    /// `"trapezoid"` (default with `duration_s`) or `"minimum_jerk"`.
+    pub profile: Option<String>,
+    /// Trapezoid only: the fraction of the duration spent accelerating (and
+    /// decelerating), in (0, 0.5]; default 0.25.
+    pub accel_fraction: Option<Num>,
 }
 
 /// A named task wrench screw.

@@ -75,6 +75,7 @@ mod resolve;
 mod scenario;
 mod settings;
 mod shape;
+pub mod timing;
 mod urdf;
 
 pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};

@@ -7,6 +7,9 @@
 /// characters: letters, digits, `_`, `-` and `.`, and not `.` or `..`.
 pub const MAX_NAME_CHARS: usize = 100;
 
+/// At most this many seconds for one timed `[[motion]]` segment.
+pub const MAX_DURATION_S: f64 = 1e6;
+
 /// At most this many `steps` in one `[[motion]]` segment.
 pub const MAX_STEPS_PER_SEGMENT: usize = 100_000;
 

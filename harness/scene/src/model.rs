@@ -24,6 +24,20 @@ pub struct ObjectModel {
     pub world_from_body_start: Isometry3<f64>,
 }
 
+impl ObjectModel {
+    /// Mass, centre of mass and the shape's rotational inertia about it
+    /// (uniform density over the shape, moved with `center_of_mass`): the
+    /// metric's inertial wrench and the simulation's body both use it.
+    #[must_use]
+    pub fn inertia(&self) -> crate::timing::Inertia {
+        crate::timing::Inertia {
+            mass_kg: self.mass_kg,
+            com_m: self.center_of_mass_m,
+            inertia_com_kgm2: self.shape.inertia_centroid_per_kg_m2 * self.mass_kg,
+        }
+    }
+}
+
 /// A finger: its contact in `{b}` (fixed in `{b}`: fingers move rigidly with
 /// the object) and the fingertip that locates it.
 #[derive(Clone, Debug)]
@@ -147,6 +161,9 @@ pub struct Segment {
     pub magnitude: f64,
     /// Number of steps (poses after the segment's start).
     pub steps: usize,
+    /// A timed segment's duration and profile (SPEC section 12); `None`:
+    /// quasi-static.
+    pub timing: Option<crate::timing::Timing>,
     /// Wrench pitch of the default task screw of a general screw motion.
     pub wrench_pitch: Option<Pitch>,
 }

@@ -3,9 +3,11 @@
 //! The pose list starts at the motion's start; each segment adds `steps` poses
 //! (its start is the previous segment's last pose, not repeated).
 
+use grasp_metric::Twist;
 use nalgebra::Isometry3;
 
 use crate::model::Segment;
+use crate::timing::{unit_twist_world, Boundary, PoseTiming};
 
 /// One pose of the motion.
 #[derive(Clone, Copy, Debug)]
@@ -18,22 +20,57 @@ pub struct MotionPose {
     pub segment: usize,
     /// The object's pose.
     pub world_from_body: Isometry3<f64>,
+    /// With a timed motion (SPEC section 12): `t`, `s'`, `s''`, the body
+    /// twist and its derivative; `None` for a quasi-static motion.
+    pub timing: Option<PoseTiming>,
 }
 
-/// Every pose of the motion.
+/// Every pose of the motion, with its timing when the motion is timed.
 #[must_use]
 pub fn poses(segments: &[Segment], world_from_body_start: &Isometry3<f64>) -> Vec<MotionPose> {
-    let mut out = vec![MotionPose { index: 0, s: 0.0, segment: 0, world_from_body: *world_from_body_start }];
+    let mut out =
+        vec![MotionPose { index: 0, s: 0.0, segment: 0, world_from_body: *world_from_body_start, timing: None }];
     let mut start = *world_from_body_start;
     let mut s0 = 0.0;
     for (k, seg) in segments.iter().enumerate() {
         for step in 1..=seg.steps {
             let ds = seg.magnitude * step as f64 / seg.steps as f64;
             let world_from_body = seg.twist.displacement(ds) * start;
-            out.push(MotionPose { index: out.len(), s: s0 + ds.abs(), segment: k, world_from_body });
+            out.push(MotionPose { index: out.len(), s: s0 + ds.abs(), segment: k, world_from_body, timing: None });
         }
         start = seg.twist.displacement(seg.magnitude) * start;
         s0 += seg.magnitude.abs();
     }
+    if segments.iter().all(|g| g.timing.is_some()) {
+        let last = out.len() - 1;
+        let mut t0 = 0.0;
+        let mut k_pose = 0;
+        for seg in segments {
+            let Some(timing) = seg.timing else { break };
+            let total = seg.magnitude.abs();
+            // a segment's start pose is the previous one's end: the phase
+            // that begins there is this segment's, so it overwrites that pose
+            for j in 0..=seg.steps {
+                let pose = &mut out[k_pose + j];
+                let boundary = if k_pose + j == last { Boundary::End } else { Boundary::Begins };
+                let p = timing.at(total * j as f64 / seg.steps as f64, total, boundary);
+                let xi_b =
+                    unit_twist_world(&seg.twist, seg.magnitude.signum()).transformed(&pose.world_from_body.inverse());
+                pose.timing = Some(PoseTiming {
+                    t_s: t0 + p.t_s,
+                    s_dot: p.s_dot,
+                    s_ddot: p.s_ddot,
+                    twist_body: scaled(&xi_b, p.s_dot),
+                    accel_body: scaled(&xi_b, p.s_ddot),
+                });
+            }
+            k_pose += seg.steps;
+            t0 += timing.duration_s;
+        }
+    }
     out
+}
+
+fn scaled(t: &Twist, k: f64) -> Twist {
+    Twist::new(t.linear * k, t.angular * k)
 }

@@ -27,6 +27,10 @@ pub struct PlacedShape {
     pub centroid_m: Vector3<f64>,
     /// What the file asked for, for the simulation and the logs (e.g. `box`).
     pub kind: &'static str,
+    /// The rotational inertia about the centroid per kg of mass (uniform
+    /// density), axes of the owner's frame, m²: parry's mass properties of the
+    /// shape itself (a compound's parts, not its hull).
+    pub inertia_centroid_per_kg_m2: nalgebra::Matrix3<f64>,
 }
 
 impl std::fmt::Debug for PlacedShape {
@@ -216,8 +220,15 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
             SharedShape::compound(list)
         }
     };
-    let local_com = from_parry_vec(shape.mass_properties(1.0).local_com);
+    let unit = shape.mass_properties(1.0);
+    let local_com = from_parry_vec(unit.local_com);
+    let m = unit.reconstruct_inertia_matrix();
+    let col = |v: parry3d_f64::math::Vector| from_parry_vec(v);
+    let inertia_local = nalgebra::Matrix3::from_columns(&[col(m.x_axis), col(m.y_axis), col(m.z_axis)]);
+    let r = placement.rotation.to_rotation_matrix().into_inner();
+    let per_kg = if unit.mass() > 0.0 { 1.0 / unit.mass() } else { 0.0 };
     Ok(PlacedShape {
+        inertia_centroid_per_kg_m2: r * inertia_local * r.transpose() * per_kg,
         centroid_m: transform_point(&placement, &local_com),
         shape,
         owner_from_shape: placement,

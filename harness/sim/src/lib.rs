@@ -90,7 +90,7 @@ pub use support::{CombineRule, EnvironmentContact, ExpectedMode, Support};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
 pub use validate::{
-    validate_blocked, validate_pose, BlockedReport, ContactReport, DynamicReport, PoseCheck, PoseReport,
+    validate_blocked, validate_pose, BlockedReport, ContactReport, DynamicReport, PoseCheck, PoseReport, TimedStart,
 };
 pub use verdict::{Verdict, VerdictKind};
 

@@ -170,13 +170,16 @@ pub struct PoseMeasurement {
     pub horizon_s: f64,
     /// Acceleration window, s.
     pub accel_window_s: f64,
-    /// Displacement along the task at the end of the horizon.
+    /// Displacement along the task at the end of the horizon (for a timed
+    /// pose, beyond the profile's `s' T + s'' T² / 2`).
     pub task_displacement: f64,
     /// Displacement twist over the horizon: rotation vector (world), rad.
     pub rotation_rad: Vector3<f64>,
     /// Displacement twist over the horizon: translation of the centre of mass (world), m.
     pub com_translation_m: Vector3<f64>,
-    /// Measured acceleration along the task (rate at the window / window).
+    /// Measured acceleration along the task (rate at the window / window);
+    /// for a timed pose, the change of rate over the window less the
+    /// profile's acceleration (the bracket's part).
     pub accel_measured: f64,
     /// `I_eff` of the constrained (or the model's) motion, kg·m² or kg; `None` without a task motion.
     pub effective_inertia: Option<f64>,
@@ -208,6 +211,18 @@ pub struct PoseMeasurement {
     pub unmodelled_blocking_world_m: Vec<[f64; 3]>,
     /// The sampled state, every [`SimSettings::trajectory_every_steps`] (the start and the last step always).
     pub trajectory: Vec<SimStep>,
+}
+
+/// The dampers' resistance to a timed pose's rate `rate0` (N·m or N; 0 from
+/// rest or without a joint): the metric does not see it, so it is added back.
+fn joint_damping(supports: &[Support], rate0: f64) -> f64 {
+    supports
+        .iter()
+        .map(|s| match s {
+            Support::Hinge { damping_nms_per_rad: c, .. } | Support::Slide { damping_ns_per_m: c, .. } => c * rate0,
+            _ => 0.0,
+        })
+        .sum()
 }
 
 /// The motion the task means and what constrains it.
@@ -272,6 +287,38 @@ fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
 }
 
 /// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
+/// [`applied_power`] at the pose `pose` the run reached from `pose0`: the
+/// body-fixed loads and the weight where they are then, the springs at the
+/// joint coordinate moved by the rotation (hinge) or translation (slide).
+fn applied_power_at(
+    check: &PoseCheck,
+    loads: &[FingerLoad],
+    gravity_force: &Vector3<f64>,
+    com: &Vector3<f64>,
+    pose0: &Isometry3<f64>,
+    pose: &Isometry3<f64>,
+    motion: &SpatialTwist,
+) -> f64 {
+    let (f, m_origin) = crate::load::resultant(loads, pose, &Vector3::zeros());
+    let mut power = f.dot(&motion.linear) + m_origin.dot(&motion.angular) + gravity_force.dot(&motion.velocity_at(com));
+    let phi = (pose.rotation * pose0.rotation.inverse()).scaled_axis();
+    let shift = pose.translation.vector - pose0.translation.vector;
+    for support in &check.supports {
+        match support {
+            Support::Hinge { axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad, .. } => {
+                let a = axis.normalize();
+                power += -stiffness_nm_per_rad * (angle_rad + a.dot(&phi) - rest_angle_rad) * a.dot(&motion.angular);
+            }
+            Support::Slide { axis, position_m, rest_position_m, stiffness_n_per_m, .. } => {
+                let a = axis.normalize();
+                power += -stiffness_n_per_m * (position_m + a.dot(&shift) - rest_position_m) * a.dot(&motion.linear);
+            }
+            _ => {}
+        }
+    }
+    power
+}
+
 fn applied_power(
     check: &PoseCheck,
     loads: &[FingerLoad],
@@ -337,6 +384,15 @@ fn assign(contacts: &[SimContact], points_world: &[Vector3<f64>]) -> Vec<Option<
 /// the check's loads (the bracket check of SPEC section 10).
 pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Result<PoseMeasurement, SimError> {
     let (n_steps, n_window) = settings.validate()?;
+    // a timed pose: its loads hold only near the pose, so the run lasts until
+    // the profile reaches the next pose (at least 5 steps, at most the horizon)
+    let (n_steps, n_window) = match check.timed.and_then(|t| t.horizon_s) {
+        Some(h) => {
+            let n = ((h / settings.dt_s).round() as usize).clamp(5, n_steps);
+            (n, n_window.min(n))
+        }
+        None => (n_steps, n_window),
+    };
     let params = WorldParams {
         dt_s: settings.dt_s,
         gravity_world: settings.gravity_world,
@@ -358,6 +414,9 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         world.apply(&loads);
         world.step()?;
         world.stop();
+    }
+    if let Some(t) = &check.timed {
+        world.set_twist(&t.twist_world);
     }
     let pose0 = world.pose();
     let n_env = check.environment.len();
@@ -386,13 +445,25 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
     let (mut s, mut s_rate_window) = (0.0_f64, 0.0);
     let mut finger_impulse = Vector3::zeros();
     let finger_force0 = crate::load::resultant(&loads, &pose0, &com0).0;
+    // a timed pose starts moving: its task rate and centre-of-mass velocity at the start
+    let twist0 = world.twist();
+    let (rate0, v_com0) = (check.task.power(&twist0), twist0.velocity_at(&com0));
+    let prescribed = check.timed.map_or(0.0, |t| t.prescribed_accel);
     let mut v_com_window = Vector3::zeros();
     let every = settings.trajectory_every_steps;
     let mut trajectory = Vec::with_capacity(n_steps.checked_div(every).map_or(0, |n| n + 2));
     if sampled(0, n_steps, every) {
         trajectory.push(sample(&world, 0.0, &loads, &check.environment, &pose0, &[]));
     }
+    let gravity_force = if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
+    let mut q_window = 0.0;
     for k in 1..=n_steps {
+        if k <= n_window && check.timed.is_some() {
+            if let Some(m) = motion {
+                let pose = world.pose();
+                q_window += applied_power_at(check, &loads, &gravity_force, &world.com_world(&pose), &pose0, &pose, &m);
+            }
+        }
         let f = world.apply(&loads);
         if k <= n_window {
             finger_impulse += f * settings.dt_s;
@@ -473,8 +544,22 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
             ContactForce { name, modelled, points: *n, force_world_n: force, normal_n, tangential_n }
         })
         .collect();
-    let gravity_force = if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
-    let sim_env_force = world.mass.mass_kg * v_com_window / t_window - finger_impulse / t_window - gravity_force;
+    let sim_env_force =
+        world.mass.mass_kg * (v_com_window - v_com0) / t_window - finger_impulse / t_window - gravity_force;
+    let horizon_s = n_steps as f64 * settings.dt_s;
+    // a timed pose moves during the window: the applied loads' generalized
+    // force there (the weight's moment, the springs) is not the start's,
+    // where the metric balanced it; the difference, and the dampers'
+    // resistance, are added back so that the bracket compares like with like
+    let drift = match (check.timed, motion, i_eff.filter(|i| *i > 0.0)) {
+        (Some(_), Some(m), Some(i)) => {
+            let q0 = applied_power_at(check, &loads, &gravity_force, &com0, &pose0, &pose0, &m);
+            (q0 - q_window / n_window as f64 + joint_damping(&check.supports, rate0)) / i
+        }
+        _ => 0.0,
+    };
+    // relative to the profile of a timed pose (zero from rest)
+    let s = s - rate0 * horizon_s - 0.5 * prescribed * horizon_s * horizon_s;
     let constrained = constraint.constrains_the_motion();
     let reaction = match (constraint, motion) {
         (Constraint::StickingAxis, Some(m)) => {
@@ -508,7 +593,7 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         task_displacement: s,
         rotation_rad: rotation_vector(&(pose_t.rotation * pose0.rotation.inverse())),
         com_translation_m: world.com_world(&pose_t) - com0,
-        accel_measured: s_rate_window / t_window,
+        accel_measured: (s_rate_window - rate0) / t_window - prescribed + drift,
         effective_inertia: i_eff,
         applied_generalized_force: motion
             .filter(|_| constrained)

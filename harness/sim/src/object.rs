@@ -113,6 +113,10 @@ pub struct SimObject {
     /// support's by the support's rule; default 0 with the supports' `Max`
     /// rule gives the support's coefficient).
     pub friction: f64,
+    /// The rotational inertia about the centre of mass (axes of `{b}`),
+    /// kg·m², when the caller has it (the scene's mass model); `None`: the
+    /// shape's own, uniform density.
+    pub inertia_com_body: Option<Matrix3<f64>>,
 }
 
 impl SimObject {
@@ -128,7 +132,15 @@ impl SimObject {
             world_from_body,
             weight_neglected: false,
             friction: 0.0,
+            inertia_com_body: None,
         }
+    }
+
+    /// With this rotational inertia about the centre of mass (axes of `{b}`, kg·m²).
+    #[must_use]
+    pub fn with_inertia_com_body(mut self, inertia: Matrix3<f64>) -> Self {
+        self.inertia_com_body = Some(inertia);
+        self
     }
 
     /// With the shape placed in `{b}`.
@@ -180,7 +192,7 @@ impl SimObject {
         Ok(MassModel {
             mass_kg: self.mass_kg,
             com_body: self.com_body.unwrap_or(centroid_body.coords),
-            inertia_com_body: r * inertia_shape * r.transpose(),
+            inertia_com_body: self.inertia_com_body.unwrap_or_else(|| r * inertia_shape * r.transpose()),
         })
     }
 

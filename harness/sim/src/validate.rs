@@ -48,6 +48,23 @@ pub struct PoseCheck {
     pub model_environment_force_world_n: Option<Vector3<f64>>,
     /// The verdict the scenario expects (`None`: pass).
     pub expected: Option<VerdictKind>,
+    /// A timed pose (SPEC section 12): the object's twist at the start (world,
+    /// `linear` the velocity of the point at the world origin) and the
+    /// acceleration the motion's profile prescribes along the task
+    /// coordinate; the bracket is measured relative to the profile.
+    pub timed: Option<TimedStart>,
+}
+
+/// How a timed pose's check starts and what the profile prescribes.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TimedStart {
+    /// The object's twist at the pose, world (`[v; omega]`, `v` of the world origin).
+    pub twist_world: SpatialTwist,
+    /// The profile's acceleration along the task coordinate (rad/s² or m/s²).
+    pub prescribed_accel: f64,
+    /// How long the run lasts (the time the profile takes to the next pose,
+    /// so the loads of this pose still apply); `None`: the settings' horizon.
+    pub horizon_s: Option<f64>,
 }
 
 impl PoseCheck {
@@ -64,6 +81,7 @@ impl PoseCheck {
             motion: None,
             model_environment_force_world_n: None,
             expected: None,
+            timed: None,
         }
     }
 

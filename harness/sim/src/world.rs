@@ -279,6 +279,16 @@ impl SimWorld {
         rb.set_angvel(rapier3d_f64::math::Vector::ZERO, true);
     }
 
+    /// Sets the object's velocity to the world twist `twist` (`linear`: the
+    /// velocity of the point at the world origin).
+    pub fn set_twist(&mut self, twist: &SpatialTwist) {
+        let c = self.com_world(&self.pose());
+        let v_com = twist.velocity_at(&c);
+        let rb = &mut self.world.bodies[self.body];
+        rb.set_linvel(rapier3d_f64::math::Vector::new(v_com.x, v_com.y, v_com.z), true);
+        rb.set_angvel(rapier3d_f64::math::Vector::new(twist.angular.x, twist.angular.y, twist.angular.z), true);
+    }
+
     /// The object's pose.
     pub fn pose(&self) -> Isometry3<f64> {
         pose_from_glam(self.world.bodies[self.body].position())

@@ -128,7 +128,7 @@ pub(super) fn assemble(
     let projection = span.as_ref().map_or_else(|| DMatrix::identity(6, 6), |s| s.projection.clone());
     layout.n_eq = projection.nrows();
 
-    let mut rhs_body = -problem.external.to_vector();
+    let mut rhs_body = -problem.net_external().to_vector();
     for (ci, s) in layout.slots.iter().enumerate() {
         for (k, slot) in s.iter().enumerate() {
             if *slot == Slot::Held {

@@ -32,7 +32,7 @@ pub(super) fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterat
         }
     }
     if !l.free.is_empty() {
-        let mut residual = problem.task.unit_wrench().to_vector() * eta - problem.external.to_vector();
+        let mut residual = problem.task.unit_wrench().to_vector() * eta - problem.net_external().to_vector();
         for (ci, w) in wrenches.iter().enumerate() {
             residual -= asm.adjoints[ci] * Vector6::from_column_slice(w);
         }

@@ -155,6 +155,8 @@ impl<'a> SimScene<'a> {
             .with_body_from_shape(self.object_shape.owner_from_shape)
             .with_com_body(o.center_of_mass_m)
             .with_weight_neglected(o.weight_neglected)
+            // the one mass model: the metric's inertial wrench uses the same
+            .with_inertia_com_body(o.inertia().inertia_com_kgm2)
     }
 
     /// The supports with the object at a pose (joints at their coordinate there).

@@ -291,6 +291,19 @@ fn pose_check(
         );
     }
     check.expected = expected_kind(expect);
+    if let Some(t) = &pose.timing {
+        // the pose's twist and the profile's acceleration along the task, world
+        let twist = t.twist_body.transformed(&w);
+        let accel = t.accel_body.transformed(&w);
+        let to_sim = |t: &grasp_metric::Twist| grasp_sim::SpatialTwist { linear: t.linear, angular: t.angular };
+        // the run lasts until the profile reaches the next pose (one step of the motion)
+        let step = scene.model.segments[pose.segment].magnitude.abs() / scene.model.segments[pose.segment].steps as f64;
+        check.timed = Some(grasp_sim::TimedStart {
+            twist_world: to_sim(&twist),
+            prescribed_accel: check.task.power(&to_sim(&accel)),
+            horizon_s: (t.s_dot > 0.0).then(|| step / t.s_dot),
+        });
+    }
     Ok(check)
 }
 

@@ -130,6 +130,11 @@ pub(crate) fn check(
     let (Some(first), Some(start)) = (result.poses.first(), motion.first()) else {
         return Ok(not_run("no poses"));
     };
+    if start.timing.is_some() {
+        return Ok(not_run(
+            "a timed motion: its rollout along the profile is not implemented yet (each pose's check starts from the pose's twist)",
+        ));
+    }
     let task = task_world(&first.problem.task, &start.world_from_body)?;
     if let Some(reason) = rollout_obstacle(model, &task, result) {
         return Ok(not_run(&reason));
@@ -157,7 +162,7 @@ pub(crate) fn check(
     let mut compile_error = None;
     let report = rollout(&spec, &rs, |pose, _coordinate| {
         let s = spec.s_start + spec.task.displacement(&pose0, pose);
-        let mp = MotionPose { index: 0, s, segment: 0, world_from_body: *pose };
+        let mp = MotionPose { index: 0, s, segment: 0, world_from_body: *pose, timing: None };
         let problem = match compile_pose(&rollout_model, task_model, &mp) {
             Ok(p) => p,
             Err(e) => {
