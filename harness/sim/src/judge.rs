@@ -94,6 +94,29 @@ pub struct Disagreement {
     pub friction: Option<f64>,
 }
 
+/// A friction ratio `|f_t| / f_n` in words: a number, or, where the normal
+/// force is not positive (the ratio is infinite), that no friction can give it.
+fn ratio_text(ratio: f64) -> String {
+    if ratio.is_finite() {
+        format!("|f_t|/f_n = {ratio:.3}")
+    } else {
+        "a normal force <= 0 (no friction ratio)".to_string()
+    }
+}
+
+/// What following the motion asks of the sticking contacts, against their `mu`.
+fn required_friction_text(dr: &DynamicReaction) -> String {
+    if dr.friction_ratio.is_finite() {
+        format!("needs |f_t|/f_n = {:.3} at the sticking contacts > mu = {:.3}", dr.friction_ratio, dr.friction)
+    } else {
+        format!(
+            "would need the sticking contacts to pull on the object (normal force {:.3} N <= 0): no friction \
+             coefficient (mu = {:.3}) can hold them",
+            dr.normal_n, dr.friction
+        )
+    }
+}
+
 /// The verdict of one pose and the model's figures it was decided on.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PoseJudgement {
@@ -231,12 +254,10 @@ pub fn judge_pose(
             (
                 VerdictKind::ModelDisagrees,
                 format!(
-                    "eta = {eta:.4} > 0 but {}: following the motion at eta/I needs |f_t|/f_n = {:.3} at the sticking contacts \
-                     (the metric's quasi-static forces: {}) > mu = {:.3}",
+                    "eta = {eta:.4} > 0 but {}: following the motion at eta/I {} (the metric's quasi-static forces: {})",
                     problems.join("; "),
-                    dr.friction_ratio,
-                    dr.model_friction_ratio.map_or("n/a".to_string(), |r| format!("{r:.3}")),
-                    dr.friction
+                    required_friction_text(dr),
+                    dr.model_friction_ratio.map_or("n/a".to_string(), ratio_text),
                 ),
             )
         } else {
@@ -279,6 +300,9 @@ pub struct BracketRun {
     pub accel_expected: Option<f64>,
     /// `|measured - expected| / (|eta| / I_eff)`: the error as a fraction of `eta`.
     pub accel_error: Option<f64>,
+    /// A free body: its spatial acceleration against `(eta - r) M^-1 w`, the
+    /// error as a fraction of `|eta M^-1 w|` (kinetic-energy norm).
+    pub spatial_accel_error: Option<f64>,
     /// Largest slip of a contact the metric holds (sticking), m.
     pub max_slip_m: f64,
     /// Largest separation of a contact the metric holds, m.
@@ -391,6 +415,15 @@ fn bracket_run(
     let resolution = scale.map_or(0.0, |s| displacement_of(tol.bracket_accel * s, m.horizon_s));
     // with contacts, rapier's soft contacts settle by up to `motion` under the loads
     let floor = if m.contact_forces.is_empty() { resolution } else { resolution.max(tol.motion) };
+    // a free body: the metric's balance says the net applied wrench is (eta - r) w
+    let spatial_accel_error = m.free.as_ref().map(|fa| fa.error(eta - m.resistance, eta));
+    if let Some(err) = spatial_accel_error.filter(|e| *e > tol.bracket_accel) {
+        findings.push(format!(
+            "spatial acceleration off (eta - r) M^-1 w by {:.2}% of |eta M^-1 w| (> {:.1}%)",
+            err * 100.0,
+            tol.bracket_accel * 100.0
+        ));
+    }
     if forward {
         if let (Some(e), Some(err)) = (accel_expected, accel_error) {
             // constrained: the acceleration at the start decides (a spring or a limit may stop it later)
@@ -432,6 +465,7 @@ fn bracket_run(
         accel_measured: m.accel_measured,
         accel_expected,
         accel_error,
+        spatial_accel_error,
         max_slip_m: m.max_slip_m,
         max_separation_m: m.max_separation_m,
         holds: findings.is_empty(),
@@ -486,11 +520,17 @@ pub fn judge_bracket(
     let b = bracket_run(backward, eta, contacts, tolerances, false);
     let unit = forward.task_unit;
     let (kind, reason) = if f.holds && b.holds {
-        let accel = match (f.accel_expected, f.accel_error) {
-            (Some(e), Some(err)) => format!(
+        let accel = match (f.accel_expected, f.accel_error, f.spatial_accel_error) {
+            (Some(e), Some(err), _) => format!(
                 " at {:.4} {unit}/s² (delta eta/I = {e:.4}, error {:.2}% of eta/I)",
                 f.accel_measured,
                 err * 100.0
+            ),
+            (_, _, Some(err)) => format!(
+                " (a free body: spatial acceleration (eta - r) M^-1 w within {:.2}% of |eta M^-1 w|, resisted by more \
+                 within {:.2}%)",
+                err * 100.0,
+                b.spatial_accel_error.unwrap_or(0.0) * 100.0
             ),
             _ => String::new(),
         };
@@ -608,6 +648,7 @@ mod tests {
             sim_environment_force_along_task_n: 0.0,
             model_environment_force_along_task_n: None,
             reaction: None,
+            free: None,
             resistance: 0.0,
             contact_forces: Vec::new(),
             unmodelled_blocking_world_m: Vec::new(),
@@ -869,6 +910,25 @@ mod tests {
         assert!(j.disagreement.is_none());
     }
 
+    /// Issue 17: where the contacts would have to pull (a normal force <= 0),
+    /// the reason read "needs |f_t|/f_n = inf", like a false inequality.
+    #[test]
+    fn a_friction_ratio_that_cannot_be_met_is_worded_as_such_not_as_inf() {
+        // the weight points up: following the motion needs the edge to pull the object down
+        let mut m = PoseMeasurement { accel_measured: 30.0, ..pivot(2e-3) };
+        if let Some(r) = m.reaction.as_mut() {
+            r.weight_world_n = Vector3::new(0.0, 0.0, 80.0);
+            r.model_friction_ratio = Some(f64::INFINITY);
+        }
+        let j = judge_pose(&m, 20.0, None, &TOL);
+        assert_eq!(j.verdict.kind, VerdictKind::ModelDisagrees, "{}", j.verdict.reason);
+        let reason = &j.verdict.reason;
+        assert!(!reason.contains("inf"), "{reason}");
+        assert!(reason.contains("would need the sticking contacts to pull on the object"), "{reason}");
+        assert!(reason.contains("no friction coefficient (mu = 0.200) can hold them"), "{reason}");
+        assert!(reason.contains("quasi-static forces: a normal force <= 0"), "{reason}");
+    }
+
     #[test]
     fn a_failure_explained_by_friction_is_a_model_disagreement() {
         // the edge slid 2 mm and the object turned faster than eta / I: the inertial force left the cone
@@ -876,7 +936,13 @@ mod tests {
         let j = judge_pose(&m, 20.0, Some(VerdictKind::ModelDisagrees), &TOL);
         assert_eq!(j.verdict.kind, VerdictKind::ModelDisagrees, "{}", j.verdict.reason);
         assert!(j.verdict.as_expected);
-        assert!(j.verdict.reason.contains("needs |f_t|/f_n = 0.250 at the sticking contacts (the metric's quasi-static forces: 0.200) > mu = 0.200"), "{}", j.verdict.reason);
+        assert!(
+            j.verdict.reason.contains(
+                "needs |f_t|/f_n = 0.250 at the sticking contacts > mu = 0.200 (the metric's quasi-static forces: |f_t|/f_n = 0.200)"
+            ),
+            "{}",
+            j.verdict.reason
+        );
         assert!(
             j.verdict.reason.contains("slipped") && j.verdict.reason.contains("acceleration"),
             "{}",

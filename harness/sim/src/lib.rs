@@ -77,8 +77,8 @@ pub use judge::{
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
-    measure_pose, measure_resisted, Constraint, ContactForce, PoseMeasurement, ReactionBasis, StickingReport,
-    CONTACT_MATCH_M,
+    measure_pose, measure_resisted, Constraint, ContactForce, FreeAcceleration, PoseMeasurement, ReactionBasis,
+    StickingReport, CONTACT_MATCH_M,
 };
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{
@@ -89,7 +89,7 @@ pub use settings::{SimSettings, Tolerances};
 pub use support::{CombineRule, EnvironmentContact, ExpectedMode, Support};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
-pub use validate::{validate_pose, ContactReport, DynamicReport, PoseCheck, PoseReport};
+pub use validate::{validate_pose, ContactReport, DynamicReport, HorizonShortened, PoseCheck, PoseReport};
 pub use verdict::{Verdict, VerdictKind};
 
 /// The types most users need.

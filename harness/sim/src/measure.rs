@@ -17,7 +17,7 @@
 //! module measures `s`, `s''`, `I_eff` and the applied power; the judge
 //! divides `eta` by `I_eff`.
 
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -94,6 +94,52 @@ pub struct ContactForce {
     pub normal_n: f64,
     /// Its tangential magnitude, N.
     pub tangential_n: f64,
+}
+
+/// A free body's spatial acceleration from rest (world, at the centre of
+/// mass) and `M^-1` of the unit task wrench: with nothing touching the
+/// object, the metric's balance says the applied wrench (fingers, weight,
+/// loads) is `eta w`, so a run resisted by `r w` must accelerate at
+/// `(eta - r) M^-1 w` ([`crate::judge_bracket`] compares them in the
+/// kinetic-energy norm `sqrt(m |a|^2 + alpha^T I alpha)`).
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct FreeAcceleration {
+    /// Measured acceleration of the centre of mass (velocity at the window / window), m/s².
+    #[schemars(with = "[f64; 3]")]
+    pub linear_mps2: Vector3<f64>,
+    /// Measured angular acceleration (world), rad/s².
+    #[schemars(with = "[f64; 3]")]
+    pub angular_radps2: Vector3<f64>,
+    /// `M^-1 w`, linear part: the centre of mass's acceleration per unit of task wrench, m/s² per N (or N·m).
+    #[schemars(with = "[f64; 3]")]
+    pub unit_linear_mps2: Vector3<f64>,
+    /// `M^-1 w`, angular part, rad/s² per N (or N·m).
+    #[schemars(with = "[f64; 3]")]
+    pub unit_angular_radps2: Vector3<f64>,
+    /// The object's mass, kg.
+    pub mass_kg: f64,
+    /// Its inertia about the centre of mass (world, at the start), kg·m².
+    #[schemars(with = "[[f64; 3]; 3]")]
+    pub inertia_com_world: Matrix3<f64>,
+}
+
+impl FreeAcceleration {
+    /// `sqrt(m |a|^2 + alpha^T I alpha)` of a spatial acceleration.
+    #[must_use]
+    pub fn kinetic_norm(&self, linear: &Vector3<f64>, angular: &Vector3<f64>) -> f64 {
+        (self.mass_kg * linear.norm_squared() + angular.dot(&(self.inertia_com_world * angular))).max(0.0).sqrt()
+    }
+
+    /// `|a_measured - k M^-1 w| / |eta M^-1 w|` in the kinetic norm: the error
+    /// of the run against a net task wrench `k w`, a fraction of `eta`'s.
+    #[must_use]
+    pub fn error(&self, k: f64, eta: f64) -> f64 {
+        let scale = self.kinetic_norm(&(self.unit_linear_mps2 * eta), &(self.unit_angular_radps2 * eta));
+        self.kinetic_norm(
+            &(self.linear_mps2 - self.unit_linear_mps2 * k),
+            &(self.angular_radps2 - self.unit_angular_radps2 * k),
+        ) / scale.max(1e-300)
+    }
 }
 
 /// A rapier contact point farther apart than this is speculative, not touching, m.
@@ -199,6 +245,8 @@ pub struct PoseMeasurement {
     pub model_environment_force_along_task_n: Option<f64>,
     /// For [`Constraint::StickingAxis`]: the reaction the sticking contacts must supply, per acceleration.
     pub reaction: Option<ReactionBasis>,
+    /// A free body (no supports, no environment contacts): its spatial acceleration and `M^-1 w`.
+    pub free: Option<FreeAcceleration>,
     /// The coefficient `r` of the resisting wrench `-r w` applied along the task (0: none), N·m or N.
     pub resistance: f64,
     /// The simulated force per environment contact of the problem, then the unmodelled rest.
@@ -266,9 +314,11 @@ fn edge_of(points: &[Vector3<f64>]) -> Option<(Vector3<f64>, Vector3<f64>)> {
     points.iter().all(|p| (p - first).cross(&dir).norm() < 1e-9).then_some((first, dir))
 }
 
-/// The rotation vector of a unit quaternion, rad.
-fn rotation_vector(q: &UnitQuaternion<f64>) -> Vector3<f64> {
-    q.scaled_axis()
+/// The rotation over one step from `before` to `after` (world), rad: summed
+/// step by step, the rotation over a horizon accumulates instead of wrapping
+/// at pi (a light lid turns several times in 50 ms).
+fn step_rotation(before: &Isometry3<f64>, after: &Isometry3<f64>) -> Vector3<f64> {
+    (after.rotation * before.rotation.inverse()).scaled_axis()
 }
 
 /// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
@@ -387,6 +437,9 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
     let mut finger_impulse = Vector3::zeros();
     let finger_force0 = crate::load::resultant(&loads, &pose0, &com0).0;
     let mut v_com_window = Vector3::zeros();
+    let mut omega_window = Vector3::zeros();
+    let mut rotation_rad = Vector3::zeros();
+    let mut pose_before = pose0;
     let every = settings.trajectory_every_steps;
     let mut trajectory = Vec::with_capacity(n_steps.checked_div(every).map_or(0, |n| n + 2));
     if sampled(0, n_steps, every) {
@@ -433,10 +486,14 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         }
         let tw = world.twist();
         let rate = check.task.power(&tw);
-        s = check.task.displacement(&pose0, &pose);
+        // accumulated step by step: a rotation past pi does not wrap
+        s += check.task.displacement(&pose_before, &pose);
+        rotation_rad += step_rotation(&pose_before, &pose);
+        pose_before = pose;
         if k == n_window {
             s_rate_window = rate;
             v_com_window = tw.velocity_at(&world.com_world(&pose));
+            omega_window = tw.angular;
         }
         for ((c, p0), rep) in check.environment.iter().zip(&start_points).zip(sticking.iter_mut()) {
             let d = (pose * Point3::from(c.body_point_m)).coords - p0;
@@ -499,6 +556,21 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         }
         _ => None,
     };
+    let free =
+        (constraint == Constraint::Free && check.supports.is_empty() && check.environment.is_empty()).then(|| {
+            let r = pose0.rotation.to_rotation_matrix();
+            let inertia_com_world = r.matrix() * world.mass.inertia_com_body * r.matrix().transpose();
+            let (f_u, m_u) = check.task.unit_wrench();
+            let tau_com = m_u - com0.cross(&f_u);
+            FreeAcceleration {
+                linear_mps2: v_com_window / t_window,
+                angular_radps2: omega_window / t_window,
+                unit_linear_mps2: f_u / world.mass.mass_kg,
+                unit_angular_radps2: inertia_com_world.try_inverse().map_or_else(Vector3::zeros, |inv| inv * tau_com),
+                mass_kg: world.mass.mass_kg,
+                inertia_com_world,
+            }
+        });
     Ok(PoseMeasurement {
         constraint,
         task_unit: check.task.coordinate_unit(),
@@ -506,7 +578,7 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         horizon_s: n_steps as f64 * settings.dt_s,
         accel_window_s: t_window,
         task_displacement: s,
-        rotation_rad: rotation_vector(&(pose_t.rotation * pose0.rotation.inverse())),
+        rotation_rad,
         com_translation_m: world.com_world(&pose_t) - com0,
         accel_measured: s_rate_window / t_window,
         effective_inertia: i_eff,
@@ -524,6 +596,7 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
             .model_environment_force_world_n
             .map(|f| f.dot(&check.task.direction)),
         reaction,
+        free,
         resistance: r,
         contact_forces,
         unmodelled_blocking_world_m: unmodelled_blocking,

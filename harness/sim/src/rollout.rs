@@ -268,6 +268,7 @@ where
     let sample_steps = ((settings.sample_every_s / dt).round() as usize).max(1);
 
     let mut s = spec.s_start;
+    let mut pose_before = pose0;
     let mut loads: Vec<FingerLoad> = Vec::new();
     let (mut solves, mut slow_for, mut steps) = (0usize, 0usize, 0usize);
     let mut ended_by = RolloutEnd::MaxDuration;
@@ -298,7 +299,10 @@ where
             trajectory.push(sample(&world, steps as f64 * dt, &loads, &[], &pose0, &[]));
         }
         let rate = spec.task.power(&world.twist());
-        s = spec.s_start + spec.task.displacement(&pose0, &world.pose());
+        // accumulated step by step: a rotation past pi does not wrap
+        let pose_now = world.pose();
+        s += spec.task.displacement(&pose_before, &pose_now);
+        pose_before = pose_now;
         if steps % sample_steps == 0 {
             samples.push(RolloutSample { t_s: steps as f64 * dt, s, s_rate: rate });
         }

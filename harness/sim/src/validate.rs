@@ -48,6 +48,11 @@ pub struct PoseCheck {
     pub model_environment_force_world_n: Option<Vector3<f64>>,
     /// The verdict the scenario expects (`None`: pass).
     pub expected: Option<VerdictKind>,
+    /// The motion's step along the task (rad or m, the task coordinate's
+    /// unit), when known: a bracket run that would move further than this
+    /// over the horizon leaves the pose the metric solved, so the check
+    /// shortens its horizon until it does not ([`HorizonShortened`]).
+    pub motion_step: Option<f64>,
 }
 
 impl PoseCheck {
@@ -64,6 +69,7 @@ impl PoseCheck {
             motion: None,
             model_environment_force_world_n: None,
             expected: None,
+            motion_step: None,
         }
     }
 
@@ -157,6 +163,41 @@ pub struct ContactReport {
     pub sim_points: usize,
 }
 
+/// The check shortened its horizon: over the configured one a bracket run
+/// moved further along the task than the motion's step (a light object, a
+/// large `eta / I_eff`), so it would have left the pose the metric solved.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct HorizonShortened {
+    /// The configured horizon, s.
+    pub configured_horizon_s: f64,
+    /// The horizon the check used, s (the displacement grows as its square).
+    pub horizon_s: f64,
+    /// The motion's step along the task (rad or m).
+    pub motion_step: f64,
+    /// The larger displacement of the two bracket runs over the configured horizon (rad or m).
+    pub configured_displacement: f64,
+    /// Why, in words.
+    pub reason: String,
+}
+
+/// The larger displacement of the two bracket runs along the task.
+fn bracket_displacement(forward: &PoseMeasurement, backward: &PoseMeasurement) -> f64 {
+    forward.task_displacement.abs().max(backward.task_displacement.abs())
+}
+
+/// A shorter horizon at which the bracket runs stay within the motion's
+/// step, when the current one lets them move further (`None`: keep it). The
+/// displacement from rest grows about as `T^2`; 10% below that, a whole
+/// number of steps, at least the acceleration window.
+fn shorter_horizon(settings: &SimSettings, step: f64, moved: f64) -> Option<f64> {
+    if moved <= step {
+        return None;
+    }
+    let t = 0.9 * settings.horizon_s * (step / moved).sqrt();
+    let t = ((t / settings.dt_s).floor() * settings.dt_s).max(settings.accel_window_s).max(settings.dt_s);
+    (t < settings.horizon_s).then_some(t)
+}
+
 /// The report of one pose.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct PoseReport {
@@ -172,6 +213,9 @@ pub struct PoseReport {
     pub dt_s: f64,
     /// Horizon, s.
     pub horizon_s: f64,
+    /// When the check shortened the configured horizon, and why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub horizon_shortened: Option<HorizonShortened>,
     /// Acceleration window, s.
     pub accel_window_s: f64,
     /// The tolerances applied (the bracket's `delta` among them).
@@ -233,11 +277,45 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         });
     }
     let eta = check.eta;
-    let mut rest = measure_pose(check, settings)?;
+    let mut horizon_shortened = None;
+    let mut runs = None;
+    let mut used = *settings;
+    if eta > 0.0 {
+        let mut forward = measure_resisted(check, &used, (1.0 - delta) * eta)?;
+        let mut backward = measure_resisted(check, &used, (1.0 + delta) * eta)?;
+        let configured_displacement = bracket_displacement(&forward, &backward);
+        if let Some(step) = check.motion_step.filter(|s| s.is_finite() && *s > 0.0) {
+            // at most a few shortenings: a spring or a limit makes the displacement grow more slowly than T^2
+            for _ in 0..4 {
+                let Some(t) = shorter_horizon(&used, step, bracket_displacement(&forward, &backward)) else { break };
+                used = used.with_horizon_s(t);
+                used.accel_window_s = used.accel_window_s.min(t);
+                forward = measure_resisted(check, &used, (1.0 - delta) * eta)?;
+                backward = measure_resisted(check, &used, (1.0 + delta) * eta)?;
+            }
+            if used.horizon_s < settings.horizon_s {
+                let unit = forward.task_unit;
+                horizon_shortened = Some(HorizonShortened {
+                    configured_horizon_s: settings.horizon_s,
+                    horizon_s: used.horizon_s,
+                    motion_step: step,
+                    configured_displacement,
+                    reason: format!(
+                        "over the configured {} s a bracket run moved {configured_displacement:.3e} {unit}, more than \
+                         the motion's step {step:.3e} {unit}: the check used {:.3} s (moved {:.3e} {unit}), so that \
+                         the object stays near the pose the metric solved",
+                        settings.horizon_s,
+                        used.horizon_s,
+                        bracket_displacement(&forward, &backward)
+                    ),
+                });
+            }
+        }
+        runs = Some((forward, backward));
+    }
+    let mut rest = measure_pose(check, &used)?;
     let judgement = judge_pose(&rest, eta, None, &tolerances);
-    let (verdict, bracket, mut decisive) = if eta > 0.0 {
-        let forward = measure_resisted(check, settings, (1.0 - delta) * eta)?;
-        let backward = measure_resisted(check, settings, (1.0 + delta) * eta)?;
+    let (verdict, bracket, mut decisive) = if let Some((forward, backward)) = runs {
         let (verdict, bracket) =
             judge_bracket(&forward, &backward, eta, &check.environment, check.expected, &tolerances);
         (verdict, Some(bracket), forward)
@@ -270,6 +348,7 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
         task_unit: decisive.task_unit,
         dt_s: decisive.dt_s,
         horizon_s: decisive.horizon_s,
+        horizon_shortened,
         accel_window_s: decisive.accel_window_s,
         tolerances,
         effective_inertia: decisive.effective_inertia,
