@@ -174,7 +174,7 @@ fn slide_reports_model_disagrees_with_figures() {
     let r = results("cuboid_slide");
     for c in r["cases"].as_array().unwrap() {
         let sim = &c["simulation"];
-        assert_eq!(sim["status"], "model_disagrees", "{}", c["id"]);
+        assert_eq!(sim["status"], "as_documented", "{}", c["id"]);
         assert_eq!(sim["details"]["expectation"], "model_disagrees");
         let poses = sim["details"]["poses"].as_array().unwrap();
         assert!(!poses.is_empty());

@@ -10,7 +10,7 @@ use grasp_scene::{evaluate_case, Case, CaseResult, Scenario};
 use rayon::prelude::*;
 
 use crate::error::PipelineError;
-use crate::report::{CaseReport, RecordingReport, ScenarioReport};
+use crate::report::{CaseReport, RecordingReport, ScenarioReport, TaskScrewReport};
 use crate::simulate::{simulate_case, CaseSimulation, SimulationReport};
 
 /// The name of the results file in a scenario's output folder.
@@ -112,7 +112,16 @@ impl ScenarioEvaluation<'_> {
                 .results
                 .iter()
                 .zip(&self.simulations)
-                .map(|(r, s)| CaseReport::new(r, s.report.clone()))
+                .map(|(r, s)| {
+                    let screw = self
+                        .scenario
+                        .cases
+                        .iter()
+                        .find(|c| c.id == r.id)
+                        .and_then(|c| TaskScrewReport::of_case(self.scenario, c))
+                        .expect("every result is one of the scenario's cases, with a task and a pose");
+                    CaseReport::new(r, screw, s.report.clone())
+                })
                 .collect(),
         }
     }

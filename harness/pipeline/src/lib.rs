@@ -47,8 +47,9 @@ pub use evaluate::{
     case_dir_name, evaluate_scenario, evaluate_scenario_with, EvaluateOptions, ScenarioEvaluation, RESULTS_FILE_NAME,
 };
 pub use report::{
-    results_schema, BindingLimit, CaseReport, ManipulatorReport, PoseReport, RecordingReport, RecordingStatus,
-    ScenarioReport, UnreachableReport, BINDING_TOLERANCE,
+    results_schema, BindingLimit, CaseReport, InfiniteName, ManipulatorReport, PitchReport, PoseReport,
+    RecordingReport, RecordingStatus, ScenarioReport, TaskFrameName, TaskScrewReport, TaskSource, UnreachableReport,
+    BINDING_TOLERANCE,
 };
 pub use simulate::{
     simulate_case, CaseSimStatus, CaseSimulation, CheckCounts, CheckDetails, CheckSettings, NotRunDetails,

@@ -72,12 +72,114 @@ pub struct CaseReport {
     pub params: BTreeMap<String, f64>,
     /// The task's name.
     pub task: String,
+    /// The task screw as the metric resolved it at the start of the motion,
+    /// and its motion twist.
+    pub task_screw: TaskScrewReport,
     /// Every pose of the motion, in order.
     pub poses: Vec<PoseReport>,
     /// The global metric over the motion (SPEC section 4).
     pub global: GlobalResult,
     /// The simulation check of the case.
     pub simulation: SimulationReport,
+}
+
+/// A task's screw `S = (l, q, h)` and its motion twist, resolved at the start
+/// of the motion (pose 0) in the task's frame: a task with no direction of
+/// its own takes the motion segment's axis, in the world.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct TaskScrewReport {
+    /// `world` or `body` (`{b}`): the frame of every vector here.
+    pub frame: TaskFrameName,
+    /// `given` (the task's direction) or `motion` (from the first motion segment).
+    pub source: TaskSource,
+    /// The unit direction `l`.
+    pub direction: [f64; 3],
+    /// A point `q` on the axis, m.
+    pub point_m: [f64; 3],
+    /// The wrench pitch `h`, m: a number, or `"inf"` for a pure moment.
+    pub pitch: PitchReport,
+    /// `eta`'s unit: `N·m` for a pure moment, `N` otherwise (along a screw of
+    /// finite pitch `h` the moment is `h` times the force).
+    pub eta_unit: &'static str,
+    /// The task's motion twist `[vx, vy, vz, wx, wy, wz]` per unit of task
+    /// motion in `frame` (`v` the velocity of the frame's origin): the
+    /// scenario's `twist`, else SPEC section 9's default (a translation
+    /// along `l` for `h = 0`, a rotation about the axis for `h = inf`); null
+    /// for another pitch without a `twist`.
+    pub twist: Option<[f64; 6]>,
+}
+
+/// The frame of a [`TaskScrewReport`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TaskFrameName {
+    /// World coordinates.
+    World,
+    /// The object's body frame `{b}`.
+    Body,
+}
+
+/// Where a task's direction came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TaskSource {
+    /// The task's own `direction`.
+    Given,
+    /// The motion segment it defaults from.
+    Motion,
+}
+
+/// A wrench pitch: a number (m) or `"inf"`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
+#[serde(untagged)]
+pub enum PitchReport {
+    /// A finite pitch, m.
+    Finite(f64),
+    /// `"inf"`: a pure moment.
+    Infinite(InfiniteName),
+}
+
+/// The string `"inf"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
+pub enum InfiniteName {
+    /// `"inf"`.
+    #[serde(rename = "inf")]
+    Inf,
+}
+
+impl TaskScrewReport {
+    /// The task of `case` resolved at the start of its motion.
+    #[must_use]
+    pub fn of_case(scenario: &grasp_scene::Scenario, case: &grasp_scene::Case) -> Option<Self> {
+        let model = scenario.model(case);
+        let task = model.tasks.get(case.task)?;
+        let pose0 = scenario.poses(case.variant).into_iter().next()?;
+        let in_body = grasp_scene::task_in_body(model, task, &pose0);
+        let (frame, screw) = match (task.direction.is_some(), task.frame) {
+            (true, grasp_scene::TaskFrame::Body) => (TaskFrameName::Body, in_body),
+            _ => (TaskFrameName::World, in_body.transformed(&pose0.world_from_body)),
+        };
+        let twist = match task.twist {
+            Some(t) => Some(t),
+            None => screw.task_motion_twist(),
+        };
+        let v3 = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        Some(Self {
+            frame,
+            source: if task.direction.is_some() { TaskSource::Given } else { TaskSource::Motion },
+            direction: v3(&screw.direction.into_inner()),
+            point_m: v3(&screw.point_m),
+            pitch: match screw.pitch {
+                grasp_metric::Pitch::Finite(h) => PitchReport::Finite(h),
+                grasp_metric::Pitch::Infinite => PitchReport::Infinite(InfiniteName::Inf),
+            },
+            eta_unit: if screw.pitch == grasp_metric::Pitch::Infinite { "N·m" } else { "N" },
+            twist: twist.map(|t| {
+                let v = t.to_vector();
+                [v[0], v[1], v[2], v[3], v[4], v[5]]
+            }),
+        })
+    }
 }
 
 /// One pose: the local `eta` and the optimal wrenches.
@@ -254,11 +356,12 @@ impl PoseReport {
 impl CaseReport {
     /// The report of a case's metric results and its simulation check.
     #[must_use]
-    pub fn new(r: &CaseResult, simulation: SimulationReport) -> Self {
+    pub fn new(r: &CaseResult, task_screw: TaskScrewReport, simulation: SimulationReport) -> Self {
         Self {
             id: r.id.clone(),
             params: r.params.clone(),
             task: r.task.clone(),
+            task_screw,
             poses: r.poses.iter().map(PoseReport::new).collect(),
             global: r.global.clone(),
             simulation,

@@ -17,7 +17,8 @@ use crate::file::{
 use crate::limits::{MAX_COORDINATE_M, MAX_LENGTH_M, MAX_POSES, MAX_STEPS_PER_SEGMENT};
 use crate::manipulator::build_manipulator;
 use crate::model::{
-    ContactModes, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
+    ContactModes, JointKind, LoadModel, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame,
+    TaskModel,
 };
 use crate::resolve::Resolver;
 use crate::shape::build_shape;
@@ -372,6 +373,18 @@ pub(crate) fn build_model(
         tasks.push(TaskModel { name: t.name.clone(), direction, point_m: point, pitch, frame, twist });
     }
 
+    let mut loads = Vec::new();
+    for (i, l) in file.load.iter().enumerate() {
+        let at = format!("load[{i}]");
+        if !names.insert(l.name.clone()) {
+            return field_err(
+                format!("{at}.name"),
+                format!("duplicate name {:?}; finger, support and load names must be unique", l.name),
+            );
+        }
+        loads.push(build_load(&r, l, &at)?);
+    }
+
     Ok(SceneModel {
         params: swept.clone(),
         object,
@@ -379,6 +392,7 @@ pub(crate) fn build_model(
         supports,
         segments,
         tasks,
+        loads,
         gravity_mps2: gravity,
         contact_tolerance_m: tol,
         contact_modes,
@@ -428,6 +442,43 @@ fn build_finger(
     Ok(finger)
 }
 
+/// A wrench component within ±[`grasp_metric::MAX_WRENCH`].
+fn wrench_part(
+    r: &Resolver,
+    v: &Option<crate::file::Vec3>,
+    path: &str,
+    unit: &str,
+) -> Result<Vector3<f64>, FieldError> {
+    let x = r.vec3_or(v, path, Vector3::zeros())?;
+    for k in 0..3 {
+        if x[k].abs() > grasp_metric::MAX_WRENCH {
+            return field_err(
+                format!("{path}[{k}]"),
+                format!("must be within ±{:e} {unit}, got {}", grasp_metric::MAX_WRENCH, crate::resolve::show(x[k])),
+            );
+        }
+    }
+    Ok(x)
+}
+
+fn build_load(r: &Resolver, l: &crate::file::LoadFile, at: &str) -> Result<LoadModel, FieldError> {
+    let frame = match l.frame.as_deref().unwrap_or("world") {
+        "world" => TaskFrame::World,
+        "body" => TaskFrame::Body,
+        other => return field_err(format!("{at}.frame"), format!("must be \"world\" or \"body\", got {other:?}")),
+    };
+    if l.force.is_none() && l.moment.is_none() {
+        return field_err(at, "needs `force` (N) or `moment` (N·m), in `frame`");
+    }
+    if l.force.is_none() && l.point.is_some() {
+        return field_err(format!("{at}.point"), "locates a force's line of action: give `force`, or remove `point`");
+    }
+    let force_n = wrench_part(r, &l.force, &format!("{at}.force"), "N")?;
+    let moment_nm = wrench_part(r, &l.moment, &format!("{at}.moment"), "N·m")?;
+    let point_m = l.point.as_ref().map(|p| r.point(p, &format!("{at}.point"))).transpose()?;
+    Ok(LoadModel { name: l.name.clone(), force_n, point_m, moment_nm, frame })
+}
+
 fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel, FieldError> {
     let is_contact = matches!(s.kind, SupportKind::Ground | SupportKind::Static);
     let present: [(&str, bool); 16] = [
@@ -460,8 +511,9 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     extra.push(("limits", s.limits.is_some()));
     extra.push(("friction", s.friction.is_some()));
     extra.push(("sigma", s.sigma.is_some()));
+    extra.push(("moment", s.moment.is_some()));
     let allowed_extra: &[&str] = match s.kind {
-        SupportKind::Hinge => &["limits"],
+        SupportKind::Hinge => &["limits", "friction", "moment"],
         SupportKind::Slide => &["limits", "friction"],
         SupportKind::Ground | SupportKind::Static => &["sigma"],
         SupportKind::Weld => &[],
@@ -517,8 +569,18 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
         s.stiffness.as_ref().map(|v| r.non_negative(v, &format!("{at}.stiffness"))).transpose()?.unwrap_or(0.0);
     let rest = r.opt(&s.rest, &format!("{at}.rest"))?.unwrap_or(0.0);
     let damping = s.damping.as_ref().map(|v| r.non_negative(v, &format!("{at}.damping"))).transpose()?.unwrap_or(0.0);
-    let friction_n =
+    let friction =
         s.friction.as_ref().map(|v| r.non_negative(v, &format!("{at}.friction"))).transpose()?.unwrap_or(0.0);
+    let (friction_n, friction_nm) = if kind == JointKind::Hinge { (0.0, friction) } else { (friction, 0.0) };
+    let moment_nm = r.opt(&s.moment, &format!("{at}.moment"))?.unwrap_or(0.0);
+    for (v, f) in [(friction, "friction"), (moment_nm, "moment")] {
+        if v.abs() > grasp_metric::MAX_WRENCH {
+            return field_err(
+                format!("{at}.{f}"),
+                format!("must be within ±{:e}, got {}", grasp_metric::MAX_WRENCH, crate::resolve::show(v)),
+            );
+        }
+    }
     let limits = match &s.limits {
         Some(Exact([lo, hi])) => {
             let (lo, hi) = (r.num(lo, &format!("{at}.limits[0]"))?, r.num(hi, &format!("{at}.limits[1]"))?);
@@ -542,5 +604,7 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
         damping,
         limits,
         friction_n,
+        friction_nm,
+        moment_nm,
     })
 }

@@ -235,7 +235,18 @@ fn compile_sticking(
                     .collect();
                 problem.environment.extend(support_contacts(name, &kept, &body_from_world, contact).map_err(err)?);
             }
-            SupportModel::Joint { name, kind, point_m, axis, stiffness, rest, friction_n, .. } => {
+            SupportModel::Joint {
+                name,
+                kind,
+                point_m,
+                axis,
+                stiffness,
+                rest,
+                friction_n,
+                friction_nm,
+                moment_nm,
+                ..
+            } => {
                 let point_now = (moved * Point3::from(*point_m)).coords;
                 let position = transform_point(&body_from_world, &point_now);
                 let axis_b = body_from_world.rotation * axis.into_inner();
@@ -246,7 +257,16 @@ fn compile_sticking(
                 let q = kind.motion().map_or(0.0, |m| joint_coordinate(m, point_m, axis, &moved));
                 match kind {
                     JointKind::Hinge => {
-                        comps[5] = Component::Value(-stiffness * (q - rest));
+                        // the spring, the constant moment, and Coulomb friction against the rotation
+                        let held = -stiffness * (q - rest) + moment_nm;
+                        let along = seg.rotation_about(axis);
+                        comps[5] = if *friction_nm == 0.0 {
+                            Component::Value(held)
+                        } else if along.abs() > 1e-9 {
+                            Component::Value(held - friction_nm * along.signum())
+                        } else {
+                            Component::Boxed { min: held - friction_nm, max: held + friction_nm }
+                        };
                     }
                     JointKind::Slide => {
                         let spring = -stiffness * (q - rest);
@@ -268,6 +288,10 @@ fn compile_sticking(
     if !model.object.weight_neglected {
         let weight_b = body_from_world.rotation * (model.gravity_mps2 * model.object.mass_kg);
         problem.external = Wrench::from_force_at_point(weight_b, model.object.center_of_mass_m, Vector3::zeros());
+    }
+    for load in &model.loads {
+        let w = load.in_body(&pose.world_from_body);
+        problem.external = Wrench::new(problem.external.force_n + w.force_n, problem.external.moment_nm + w.moment_nm);
     }
     Ok((problem, chains))
 }

@@ -54,6 +54,10 @@ pub(crate) struct ScenarioFile {
     pub motion: Vec<SegmentFile>,
     #[serde(default)]
     pub task: Vec<TaskFile>,
+    /// External wrenches on the object besides its weight (a push, a pull, a
+    /// torque): in the metric's balance and applied in the simulation alike.
+    #[serde(default)]
+    pub load: Vec<LoadFile>,
     /// Which contact model the environment contacts follow: the paper's
     /// sticking cones (the default) or modes from the task motion.
     pub contact_modes: Option<ContactModesFile>,
@@ -298,8 +302,29 @@ pub(crate) struct SupportFile {
     pub rest: Option<Num>,
     pub damping: Option<Num>,
     pub limits: Option<Exact<Num, 2>>,
-    /// Slide: Coulomb friction force opposing the motion along the axis, N.
+    /// Coulomb friction opposing the motion: a slide's force along the axis
+    /// (N), a hinge's moment about it (N·m).
     pub friction: Option<Num>,
+    /// Hinge: a constant moment about the axis that the hinge applies to the
+    /// object (right-handed about `axis`), N·m; added to the spring's.
+    pub moment: Option<Num>,
+}
+
+/// `[[load]]`: an external wrench on the object, `[force; point x force + moment]`.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct LoadFile {
+    /// Names the load in reports and in the simulation's notes.
+    pub name: String,
+    /// N, in `frame` (default zero).
+    pub force: Option<Vec3>,
+    /// A point on the force's line of action, m, in `frame` (default the
+    /// origin of `{b}` at each pose).
+    pub point: Option<Vec3>,
+    /// A free moment, N·m, in `frame` (default zero).
+    pub moment: Option<Vec3>,
+    /// `"world"` (default: fixed in the world as the object moves) or `"body"` (fixed in `{b}`).
+    pub frame: Option<String>,
 }
 
 /// One constant screw motion of the object, world frame.

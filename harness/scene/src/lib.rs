@@ -96,8 +96,8 @@ pub use manipulator::{
 pub use meaning::semantic_warnings;
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
-    ContactModes, FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame,
-    TaskModel,
+    ContactModes, FingerModel, JointKind, LoadModel, ObjectModel, SceneModel, Segment, SupportContact, SupportModel,
+    TaskFrame, TaskModel,
 };
 pub use motion::{poses, MotionPose};
 pub use scenario::{format_value, Case, Parameter, Scenario};

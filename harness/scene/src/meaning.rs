@@ -31,34 +31,37 @@ fn v(x: &Vector3<f64>) -> String {
     format!("[{:.4}, {:.4}, {:.4}]", x.x, x.y, x.z)
 }
 
-/// Why a joint cannot follow a motion segment, or `None` when it can.
+/// Why a joint cannot follow a motion segment, with the joint's field to
+/// change (`axis` or `point`), or `None` when it can.
 fn joint_against_segment(
     kind: JointKind,
     point_m: &Vector3<f64>,
     axis: &Vector3<f64>,
     seg: &Segment,
     tol_m: f64,
-) -> Option<String> {
+) -> Option<(&'static str, String)> {
     let d = seg.twist.direction.into_inner();
     match (kind, seg.twist.pitch) {
         (JointKind::Hinge, Pitch::Finite(0.0)) => {
             if !parallel(axis, &d) {
-                Some(format!("turns about {} but the motion turns about {}", v(axis), v(&d)))
+                Some(("axis", format!("turns about {} but the motion turns about {}", v(axis), v(&d))))
             } else {
                 let off = distance_from_line(point_m, &seg.twist.point_m, &d);
                 (off > tol_m.max(1e-9)).then(|| {
-                    format!(
-                        "passes {off:.4} m from the line the motion turns about (through {}): they must be the same line",
-                        v(&seg.twist.point_m)
+                    (
+                        "point",
+                        format!(
+                            "passes {off:.4} m from the line the motion turns about (through {}): they must be the same line",
+                            v(&seg.twist.point_m)
+                        ),
                     )
                 })
             }
         }
-        (JointKind::Hinge, _) => Some("only turns, but the motion does not (it translates or screws)".into()),
-        (JointKind::Slide, Pitch::Infinite) => {
-            (!parallel(axis, &d)).then(|| format!("slides along {} but the motion translates along {}", v(axis), v(&d)))
-        }
-        (JointKind::Slide, _) => Some("only translates, but the motion turns".into()),
+        (JointKind::Hinge, _) => Some(("axis", "only turns, but the motion does not (it translates or screws)".into())),
+        (JointKind::Slide, Pitch::Infinite) => (!parallel(axis, &d))
+            .then(|| ("axis", format!("slides along {} but the motion translates along {}", v(axis), v(&d)))),
+        (JointKind::Slide, _) => Some(("axis", "only translates, but the motion turns".into())),
         (JointKind::Weld, _) => None,
     }
 }
@@ -103,9 +106,9 @@ fn model_warnings(scenario: &Scenario, model: &SceneModel, out: &mut Vec<Located
             }
             SupportModel::Joint { name, kind, point_m, axis, .. } => {
                 for (j, seg) in model.segments.iter().enumerate() {
-                    if let Some(why) = joint_against_segment(*kind, point_m, axis, seg, tol) {
+                    if let Some((what, why)) = joint_against_segment(*kind, point_m, axis, seg, tol) {
                         out.push(scenario.error_at(
-                            format!("{field}.axis"),
+                            format!("{field}.{what}"),
                             format!(
                                 "{} {name:?} (axis {} through {}) {why} in motion[{j}]; make the joint's axis and point \
                                  those of the motion, or change the motion",

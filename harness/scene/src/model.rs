@@ -123,6 +123,10 @@ pub enum SupportModel {
         limits: Option<[f64; 2]>,
         /// Slide: Coulomb friction force, N.
         friction_n: f64,
+        /// Hinge: Coulomb friction moment about the axis, N·m.
+        friction_nm: f64,
+        /// Hinge: a constant moment about the axis on the object, N·m.
+        moment_nm: f64,
     },
 }
 
@@ -161,6 +165,59 @@ impl Segment {
         match self.twist.pitch {
             Pitch::Infinite => self.twist.direction.dot(axis) * self.magnitude.signum(),
             Pitch::Finite(_) => 0.0,
+        }
+    }
+}
+
+impl Segment {
+    /// How much of the segment's motion is a rotation about the unit `axis`,
+    /// signed (`+1` right-handed about it, `-1` against, `0` for a translation
+    /// or a rotation about another direction): the direction a hinge's Coulomb
+    /// friction opposes, for the metric and the simulation alike.
+    #[must_use]
+    pub fn rotation_about(&self, axis: &nalgebra::Unit<nalgebra::Vector3<f64>>) -> f64 {
+        match self.twist.pitch {
+            Pitch::Finite(_) => self.twist.direction.dot(axis) * self.magnitude.signum(),
+            Pitch::Infinite => 0.0,
+        }
+    }
+}
+
+/// An external wrench on the object (`[[load]]`), besides its weight.
+#[derive(Clone, Debug)]
+pub struct LoadModel {
+    /// Name.
+    pub name: String,
+    /// Force, N, in `frame`.
+    pub force_n: Vector3<f64>,
+    /// A point on its line of action, m, in `frame`; `None`: the origin of `{b}` at the pose.
+    pub point_m: Option<Vector3<f64>>,
+    /// A free moment, N·m, in `frame`.
+    pub moment_nm: Vector3<f64>,
+    /// World (fixed in the world as the object moves) or body (fixed in `{b}`).
+    pub frame: TaskFrame,
+}
+
+impl LoadModel {
+    /// The load in `{b}` with the object at `world_from_body`.
+    #[must_use]
+    pub fn in_body(&self, world_from_body: &Isometry3<f64>) -> grasp_metric::Wrench {
+        match self.frame {
+            TaskFrame::Body => grasp_metric::Wrench::from_force_at_point(
+                self.force_n,
+                self.point_m.unwrap_or_else(Vector3::zeros),
+                self.moment_nm,
+            ),
+            TaskFrame::World => {
+                let body_from_world = world_from_body.inverse();
+                let point_b =
+                    self.point_m.map_or_else(Vector3::zeros, |p| (body_from_world * nalgebra::Point3::from(p)).coords);
+                grasp_metric::Wrench::from_force_at_point(
+                    body_from_world.rotation * self.force_n,
+                    point_b,
+                    body_from_world.rotation * self.moment_nm,
+                )
+            }
         }
     }
 }
@@ -220,6 +277,8 @@ pub struct SceneModel {
     pub segments: Vec<Segment>,
     /// The tasks.
     pub tasks: Vec<TaskModel>,
+    /// External wrenches on the object besides its weight.
+    pub loads: Vec<LoadModel>,
     /// World gravity, m/s^2.
     pub gravity_mps2: Vector3<f64>,
     /// Contact distance tolerance, m.

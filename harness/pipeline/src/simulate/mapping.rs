@@ -4,8 +4,11 @@
 //!
 //! Rapier joints have no friction: a slide's Coulomb friction, which the
 //! metric holds at `-friction` along the motion, is applied as a constant
-//! load opposing the motion's direction along the slide axis (said in the
-//! notes). Shapes grasp-sim has no primitive for (compounds, triangle
+//! load opposing the motion's direction along the slide axis, and a hinge's
+//! friction moment and constant moment as a constant moment about its axis
+//! (said in the notes). The scenario's `[[load]]`s are applied as the metric
+//! holds them at the pose, fixed in the body over the short horizon (said in
+//! the notes for world-frame loads). Shapes grasp-sim has no primitive for (compounds, triangle
 //! meshes, capsules off their axis) are simulated as their convex hull (also
 //! said in the notes).
 
@@ -97,8 +100,8 @@ fn map_shape(placed: &PlacedShape) -> Result<MappedShape, PipelineError> {
         shape: SimShape::ConvexHull { points_m: points },
         owner_from_shape: placed.owner_from_shape,
         note: Some(format!(
-            "the {} {what} is simulated as its convex hull (collisions and the uniform-density inertia of the hull)",
-            placed.kind
+            "the {} is simulated as its convex hull (collisions and the uniform-density inertia of the hull)",
+            if placed.kind == what { what.to_string() } else { format!("{} {what}", placed.kind) }
         )),
     })
 }
@@ -142,8 +145,27 @@ impl<'a> SimScene<'a> {
                     ));
                     None
                 }
+                SupportModel::Joint { name, kind: JointKind::Hinge, friction_nm, moment_nm, .. }
+                    if *friction_nm != 0.0 || *moment_nm != 0.0 =>
+                {
+                    notes.push(format!(
+                        "support {name}: rapier joints have no friction; the hinge's {friction_nm} N·m Coulomb friction \
+                         (opposing the motion) and its {moment_nm} N·m constant moment are applied as a constant moment \
+                         about the hinge axis"
+                    ));
+                    None
+                }
                 _ => None,
             });
+        }
+        for l in &model.loads {
+            if l.frame == grasp_scene::TaskFrame::World {
+                notes.push(format!(
+                    "load {}: fixed in the world in the metric; the simulation applies it as the metric holds it at \
+                     the pose, fixed in the body over the check's short horizon",
+                    l.name
+                ));
+            }
         }
         Ok(Self { model, object_shape, static_shapes, notes })
     }
@@ -209,7 +231,9 @@ impl<'a> SimScene<'a> {
     }
 
     /// The optimal finger wrenches, plus each slide's friction as a load
-    /// opposing the motion (as the metric holds it).
+    /// opposing the motion, each hinge's friction and constant moment as a
+    /// moment about its axis, and the scenario's `[[load]]`s (as the metric
+    /// holds them at the pose).
     pub fn loads(
         &self,
         problem: &GraspProblem,
@@ -238,6 +262,27 @@ impl<'a> SimScene<'a> {
                     ));
                 }
             }
+            if let SupportModel::Joint { name, kind: JointKind::Hinge, axis, friction_nm, moment_nm, .. } = s {
+                let along = seg.rotation_about(axis);
+                let friction = if along.abs() > 1e-9 { -friction_nm * along.signum() } else { 0.0 };
+                let moment = moment_nm + friction;
+                if moment != 0.0 {
+                    let m_body = world_from_body.rotation.inverse() * (axis.into_inner() * moment);
+                    loads.push(FingerLoad::new(
+                        format!("{name} moment"),
+                        Isometry3::identity(),
+                        [0.0, 0.0, 0.0, m_body.x, m_body.y, m_body.z],
+                    ));
+                }
+            }
+        }
+        for l in &self.model.loads {
+            let w = l.in_body(world_from_body);
+            loads.push(FingerLoad::new(
+                l.name.clone(),
+                Isometry3::identity(),
+                [w.force_n.x, w.force_n.y, w.force_n.z, w.moment_nm.x, w.moment_nm.y, w.moment_nm.z],
+            ));
         }
         loads
     }

@@ -41,28 +41,33 @@ pub enum CaseSimStatus {
     Passed,
     /// A check that was expected to pass did not: the run fails (exit 1).
     Failed,
-    /// Every non-pass is one the scenario documents (`model_disagrees` or `fail` expected).
-    ModelDisagrees,
+    /// Every non-pass is one the scenario documents (`expect`, `expect_cases`
+    /// or `[[validation.known]]`: a `model_disagrees` or `fail` it expects).
+    AsDocumented,
     /// Nothing was simulated (turned off, skipped, or no optimal pose).
     NotRun,
 }
 
 impl CaseSimStatus {
-    /// `passed`, `failed`, `model_disagrees`, `not_run`.
+    /// `passed`, `failed`, `as_documented`, `not_run`.
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
             CaseSimStatus::Passed => "passed",
             CaseSimStatus::Failed => "failed",
-            CaseSimStatus::ModelDisagrees => "model_disagrees",
+            CaseSimStatus::AsDocumented => "as_documented",
             CaseSimStatus::NotRun => "not_run",
         }
     }
 
-    /// The status with this name.
+    /// The status with this name (`model_disagrees`, its name before
+    /// `as_documented`, is read as `as_documented`: old goldens stay readable).
     #[must_use]
     pub fn from_name(name: &str) -> Option<Self> {
-        [Self::Passed, Self::Failed, Self::ModelDisagrees, Self::NotRun].into_iter().find(|s| s.as_str() == name)
+        if name == "model_disagrees" {
+            return Some(Self::AsDocumented);
+        }
+        [Self::Passed, Self::Failed, Self::AsDocumented, Self::NotRun].into_iter().find(|s| s.as_str() == name)
     }
 }
 
@@ -280,7 +285,20 @@ fn pose_check(
         );
     }
     check.expected = expected_kind(expect);
+    check.motion_step = motion_step(scene.model, pose.segment, &problem.task);
     Ok(check)
+}
+
+/// The motion's step along the task coordinate (rad for a pure moment on a
+/// rotation, m for a force on a translation), where the two agree.
+fn motion_step(model: &SceneModel, segment: usize, task: &grasp_metric::Screw) -> Option<f64> {
+    let seg = model.segments.get(segment)?;
+    let step = (seg.magnitude / seg.steps.max(1) as f64).abs();
+    match (task.pitch, seg.twist.pitch) {
+        (grasp_metric::Pitch::Infinite, grasp_metric::Pitch::Finite(_))
+        | (grasp_metric::Pitch::Finite(_), grasp_metric::Pitch::Infinite) => Some(step),
+        _ => None,
+    }
 }
 
 fn sim_settings(model: &SceneModel, v: &ValidationSettings) -> SimSettings {
@@ -438,7 +456,7 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
     } else if counts.validated == 0 && rollout.entry.report.is_none() {
         CaseSimStatus::NotRun
     } else if documented {
-        CaseSimStatus::ModelDisagrees
+        CaseSimStatus::AsDocumented
     } else {
         CaseSimStatus::Passed
     };
