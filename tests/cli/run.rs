@@ -217,6 +217,21 @@ fn validate_reports_a_floating_object_an_off_axis_hinge_and_a_reversed_approach(
             "touches the object nowhere",
         ),
         ("off-axis", DOOR, "point = [0.0, 0.0, 0.0]", "point = [0.0, 0.05, 0.0]", "passes 0.0500 m from the line"),
+        // issue 17's own: the book 5 mm above its table, the lid's thread 5 cm off its axis
+        (
+            "floating-book",
+            "scenarios/book_push.toml",
+            "position = [0.0, 0.0, \"H/2\"]",
+            "position = [0.0, 0.0, \"H/2 + 0.005\"]",
+            "support[0]: ground \"table\" touches the object nowhere at pose 0",
+        ),
+        (
+            "off-axis-lid",
+            "scenarios/jar_lid.toml",
+            "point = [0.0, 0.0, 0.0]",
+            "point = [0.05, 0.0, 0.0]",
+            "support[0].point: hinge \"thread\"",
+        ),
         (
             "other-axis",
             DOOR,
@@ -239,4 +254,36 @@ fn validate_reports_a_floating_object_an_off_axis_hinge_and_a_reversed_approach(
         err.contains("points out of the object") && err.contains("reverse it") && !err.contains("penetrates"),
         "{err}"
     );
+}
+
+/// `harness new NAME --like door_handle` writes a commented starting file
+/// that validates, named after NAME, with the schema on its first line; it
+/// never overwrites, and an unknown template lists the choices.
+#[test]
+fn new_writes_a_commented_starting_file_that_validates() {
+    let dir = tmp("new");
+    let o = bin().args(["new", "my_handle", "--like", "door_handle", "--dir"]).arg(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let path = dir.join("my_handle.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("#:schema "), "{text}");
+    assert!(text.contains("name = \"my_handle\"") && text.contains("# Door handle (SPEC section 5"), "{text}");
+    let o = bin().arg("validate").arg(&path).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    // outside a checkout the schema is written next to the file (the temp dir is not in the repository)
+    let schema = text.lines().next().unwrap().trim_start_matches("#:schema ").to_string();
+    assert!(dir.join(&schema).is_file(), "{schema}");
+    // another template into the same folder: the schema written there is reused
+    let o = bin().args(["new", "again", "--like", "jar_lid", "--dir"]).arg(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(0));
+    let o = bin().args(["new", "my_handle", "--dir"]).arg(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("already exists"), "{err}");
+    let o = bin().args(["new", "x", "--like", "door_handel", "--dir"]).arg(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("door_handel") && err.contains("door_handle, cuboid_pivot"), "{err}");
+    let o = bin().args(["new", "../x", "--dir"]).arg(&dir).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }

@@ -228,3 +228,80 @@ fn a_scenario_expecting_a_pass_that_the_simulation_fails_exits_1() {
     let (code, _) = run(&["--no-sim", file.to_str().unwrap()], &dir.join("out2"));
     assert_eq!(code, 0);
 }
+
+/// Issue 17: a case whose only non-pass was documented read `model_disagrees`
+/// although it had no such verdict (a documented `fail`, say); and
+/// `results.json` named the task but not its resolved screw.
+#[test]
+fn a_case_whose_only_non_pass_is_documented_reads_as_documented() {
+    let out = tmp("as-documented");
+    let (code, text) = run(&["scenarios/book_tip.toml"], &out);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("as_documented") && !text.contains(" model_disagrees"), "{text}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(out.join("book_tip/results.json")).unwrap()).unwrap();
+    for c in r["cases"].as_array().unwrap() {
+        assert_eq!(c["simulation"]["status"], "as_documented", "{}", c["id"]);
+        let poses = c["simulation"]["details"]["poses"].as_array().unwrap();
+        let not_passed: Vec<&Value> = poses.iter().filter(|p| p["verdict"]["kind"] != "pass").collect();
+        assert_eq!(not_passed.len(), 1, "{}", c["id"]);
+        assert_eq!(not_passed[0]["index"], 90);
+        assert!(not_passed[0]["why"].as_str().unwrap().contains("end face"));
+    }
+    // the summary lists the rising crossing, not "0.0 deg" alone
+    assert!(text.contains("up 75.3 deg") && text.contains("up 79.9 deg"), "{text}");
+}
+
+#[test]
+fn results_json_names_the_resolved_task_screw_and_its_twist() {
+    let door = results("door_handle");
+    let t = &door["cases"][0]["task_screw"];
+    assert_eq!(t["frame"], "world");
+    assert_eq!(t["source"], "motion");
+    assert_eq!(t["direction"], serde_json::json!([0.0, 0.0, -1.0]));
+    assert_eq!(t["pitch"], "inf");
+    assert_eq!(t["eta_unit"], "N·m");
+    assert_eq!(t["twist"], serde_json::json!([0.0, 0.0, 0.0, 0.0, 0.0, -1.0]));
+    let slide = results("cuboid_slide");
+    let plus_x = slide["cases"].as_array().unwrap().iter().find(|c| c["task"] == "+X").unwrap();
+    let t = &plus_x["task_screw"];
+    assert_eq!(
+        (&t["source"], &t["pitch"], &t["eta_unit"]),
+        (&Value::from("given"), &Value::from(0.0), &Value::from("N"))
+    );
+    assert_eq!(t["direction"], serde_json::json!([1.0, 0.0, 0.0]));
+    assert_eq!(t["twist"], serde_json::json!([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+}
+
+/// The scenarios of issue 17 pass their simulation checks; the jar lid's
+/// horizon is shortened (and says so), the mug is checked as a free body.
+#[test]
+fn the_authoring_scenarios_pass_their_simulation_checks() {
+    let out = tmp("authoring");
+    let (code, text) = run(&["scenarios/jar_lid.toml", "scenarios/mug_lift.toml", "scenarios/book_push.toml"], &out);
+    assert_eq!(code, 0, "{text}");
+    for name in ["jar_lid", "mug_lift", "book_push"] {
+        let r: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(name).join("results.json")).unwrap()).unwrap();
+        for c in r["cases"].as_array().unwrap() {
+            assert_eq!(c["simulation"]["status"], "passed", "{name} {}", c["id"]);
+            let mut shortened = 0;
+            for p in c["simulation"]["details"]["poses"].as_array().unwrap() {
+                if name == "jar_lid" {
+                    let step = 3f64.to_radians();
+                    assert!(f(&p["bracket"]["forward"]["displacement"]).abs() <= step, "{p}");
+                    let h = &p["horizon_shortened"];
+                    if !h.is_null() {
+                        shortened += 1;
+                        assert!(f(&h["horizon_s"]) < 0.05 && f(&h["configured_displacement"]) > step, "{p}");
+                        assert!((f(&h["motion_step"]) - step).abs() < 1e-12);
+                    }
+                }
+                if name == "mug_lift" {
+                    assert_eq!(p["constraint"], "free");
+                    assert!(f(&p["bracket"]["forward"]["spatial_accel_error"]) < 1e-6, "{p}");
+                }
+            }
+            assert!(name != "jar_lid" || shortened > 10, "{name} {}: {shortened} poses shortened", c["id"]);
+        }
+    }
+}

@@ -3,6 +3,7 @@
 
 mod check_cmd;
 mod gws_cmd;
+mod new_cmd;
 mod plot;
 mod replay_cmd;
 mod run_cmd;
@@ -87,6 +88,17 @@ enum Command {
         #[arg(long)]
         dump_problems: bool,
     },
+    /// Write a commented starting scenario, copied from a shipped one.
+    New {
+        /// The new scenario's name (its file NAME.toml and its output folder).
+        name: String,
+        /// The shipped scenario to start from.
+        #[arg(long, default_value = "door_handle")]
+        like: String,
+        /// Where to write NAME.toml (default: scenarios/ when it exists, else the current directory).
+        #[arg(long)]
+        dir: Option<PathBuf>,
+    },
     /// Check scenario files without solving.
     Validate {
         /// Scenario files or directories.
@@ -166,6 +178,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             run_cmd::run(&run_cmd::RunOptions { inputs, out, no_sim, no_log, no_plots, dump_problems })
         }
         Command::Validate { inputs, strict } => run_cmd::validate(&inputs, strict),
+        Command::New { name, like, dir } => new_cmd::run(&name, &like, dir.as_deref()),
         Command::Check { inputs, bless, strict, junit, summary } => {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary })
         }
