@@ -305,3 +305,39 @@ fn the_authoring_scenarios_pass_their_simulation_checks() {
         }
     }
 }
+
+/// Issue 17: scenario loads (a hinge's constant moment and friction, a
+/// `[[load]]` fixed in the world) must reach the simulation as the metric
+/// holds them: were any left out, the bracket's forward run would accelerate
+/// at (eta + 0.1 N·m)/I, and the backward run would not stop.
+#[test]
+fn scenario_loads_reach_the_simulation_as_the_metric_holds_them() {
+    let dir = tmp("loads");
+    let text = std::fs::read_to_string(root().join("scenarios/door_handle.toml")).unwrap();
+    let text = text
+        .replace("x_c = [0.0, 0.05, 0.10, 0.15, 0.20]", "x_c = [0.10, 0.20]")
+        .replace("rest = 0.0\n", "rest = 0.0\nmoment = 0.05\nfriction = 0.05\n")
+        .replace(
+            "[validation]\n",
+            "[[load]]\nname = \"pull\"\nforce = [0.0, 1.0, 0.0]\npoint = [0.1, 0.0, 0.0]\n\n[validation]\nstride = 5\n",
+        );
+    assert!(text.contains("moment = 0.05") && text.contains("[[load]]"));
+    let file = dir.join("door_loads.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let (code, log) = run(&[file.to_str().unwrap()], &out);
+    assert_eq!(code, 0, "{log}");
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("door_handle/results.json")).unwrap()).unwrap();
+    let plain = results("door_handle");
+    for c in r["cases"].as_array().unwrap() {
+        assert_eq!(c["simulation"]["status"], "passed", "{}: {}", c["id"], c["simulation"]);
+        let base = plain["cases"].as_array().unwrap().iter().find(|p| p["id"] == c["id"]).unwrap();
+        // each load resists the turn by 0.05 or 0.1 N·m: 0.2 N·m in all
+        for (p, b) in c["poses"].as_array().unwrap().iter().zip(base["poses"].as_array().unwrap()) {
+            assert!((f(&p["eta"]) - (f(&b["eta"]) - 0.2)).abs() < 1e-7, "{} pose {}", c["id"], p["index"]);
+        }
+        let notes = c["simulation"]["details"]["notes"].to_string();
+        assert!(notes.contains("constant moment about the hinge axis") && notes.contains("load pull"), "{notes}");
+    }
+}
