@@ -287,3 +287,27 @@ fn new_writes_a_commented_starting_file_that_validates() {
     let o = bin().args(["new", "../x", "--dir"]).arg(&dir).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Issue 17: a book floating 5 mm above its table ran `infeasible` at every
+/// pose with exit 0 and no hint that the table found no contact.
+#[test]
+fn run_warns_about_a_floating_book_before_its_infeasible_results() {
+    let dir = tmp("floating-run");
+    let text = std::fs::read_to_string(root().join("scenarios/book_push.toml")).unwrap();
+    let file = dir.join("floating.toml");
+    std::fs::write(&file, text.replacen("position = [0.0, 0.0, \"H/2\"]", "position = [0.0, 0.0, \"H/2 + 0.005\"]", 1))
+        .unwrap();
+    let o = bin()
+        .args(["run", "--no-sim", "--no-log", "--no-plots", "--out"])
+        .arg(dir.join("out"))
+        .arg(&file)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(
+        err.contains("warning: ") && err.contains("ground \"table\" touches the object nowhere at pose 0"),
+        "{err}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("infeasible"));
+}

@@ -96,7 +96,11 @@ pub fn validate(inputs: &[PathBuf], strict: bool) -> anyhow::Result<u8> {
             eprintln!("{}: {w}", if strict { "error" } else { "warning" });
         }
         warned += warnings.len();
-        let verdict = if warnings.is_empty() { "ok".to_string() } else { format!("{} warnings", warnings.len()) };
+        let verdict = match warnings.len() {
+            0 => "ok".to_string(),
+            1 => "1 warning".to_string(),
+            n => format!("{n} warnings"),
+        };
         println!("{}: {verdict} ({} cases, {} poses each)", s.path.display(), s.cases.len(), s.poses(0).len());
     }
     Ok(if strict && warned > 0 { exit::BAD_INPUT } else { exit::OK })
@@ -110,6 +114,13 @@ pub(crate) fn degrees(s: &Scenario) -> bool {
 /// `harness run`.
 pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
     let scenarios = load_all(&opts.inputs)?;
+    // what `validate` warns about (a support that touches nothing, a joint off the motion's axis)
+    // explains results that would otherwise look odd (`infeasible` everywhere, `unbounded`)
+    for s in &scenarios {
+        for w in grasp_scene::semantic_warnings(s) {
+            eprintln!("warning: {w}");
+        }
+    }
     let total: usize = scenarios.iter().map(|s| s.cases.len()).sum();
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(total as u64);
