@@ -174,7 +174,7 @@ fn slide_reports_model_disagrees_with_figures() {
     let r = results("cuboid_slide");
     for c in r["cases"].as_array().unwrap() {
         let sim = &c["simulation"];
-        assert_eq!(sim["status"], "model_disagrees", "{}", c["id"]);
+        assert_eq!(sim["status"], "as_documented", "{}", c["id"]);
         assert_eq!(sim["details"]["expectation"], "model_disagrees");
         let poses = sim["details"]["poses"].as_array().unwrap();
         assert!(!poses.is_empty());
@@ -262,4 +262,117 @@ fn the_modes_companions_pass_every_pose_and_name_their_modes() {
     let row = csv.lines().find(|l| l.starts_with("x_E=0/lower,lower,x_E=0,0,")).unwrap();
     assert!(row.contains(",blocked,") && row.ends_with("e3=blocked;e4=blocked,,,"), "{row}");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Issue 17: a case whose only non-pass was documented read `model_disagrees`
+/// although it had no such verdict (a documented `fail`, say); and
+/// `results.json` named the task but not its resolved screw.
+#[test]
+fn a_case_whose_only_non_pass_is_documented_reads_as_documented() {
+    let out = tmp("as-documented");
+    let (code, text) = run(&["scenarios/book_tip.toml"], &out);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("as_documented") && !text.contains(" model_disagrees"), "{text}");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(out.join("book_tip/results.json")).unwrap()).unwrap();
+    for c in r["cases"].as_array().unwrap() {
+        assert_eq!(c["simulation"]["status"], "as_documented", "{}", c["id"]);
+        let poses = c["simulation"]["details"]["poses"].as_array().unwrap();
+        let not_passed: Vec<&Value> = poses.iter().filter(|p| p["verdict"]["kind"] != "pass").collect();
+        assert_eq!(not_passed.len(), 1, "{}", c["id"]);
+        assert_eq!(not_passed[0]["index"], 90);
+        assert!(not_passed[0]["why"].as_str().unwrap().contains("end face"));
+    }
+    // the summary lists the rising crossing, not "0.0 deg" alone
+    assert!(text.contains("up 75.3 deg") && text.contains("up 79.9 deg"), "{text}");
+}
+
+#[test]
+fn results_json_names_the_resolved_task_screw_and_its_twist() {
+    let door = results("door_handle");
+    let t = &door["cases"][0]["task_screw"];
+    assert_eq!(t["frame"], "world");
+    assert_eq!(t["source"], "motion");
+    assert_eq!(t["direction"], serde_json::json!([0.0, 0.0, -1.0]));
+    assert_eq!(t["pitch"], "inf");
+    assert_eq!(t["eta_unit"], "N·m");
+    assert_eq!(t["twist"], serde_json::json!([0.0, 0.0, 0.0, 0.0, 0.0, -1.0]));
+    let slide = results("cuboid_slide");
+    let plus_x = slide["cases"].as_array().unwrap().iter().find(|c| c["task"] == "+X").unwrap();
+    let t = &plus_x["task_screw"];
+    assert_eq!(
+        (&t["source"], &t["pitch"], &t["eta_unit"]),
+        (&Value::from("given"), &Value::from(0.0), &Value::from("N"))
+    );
+    assert_eq!(t["direction"], serde_json::json!([1.0, 0.0, 0.0]));
+    assert_eq!(t["twist"], serde_json::json!([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+}
+
+/// The scenarios of issue 17 pass their simulation checks; the jar lid's
+/// horizon is shortened (and says so), the mug is checked as a free body.
+#[test]
+fn the_authoring_scenarios_pass_their_simulation_checks() {
+    let out = tmp("authoring");
+    let (code, text) = run(&["scenarios/jar_lid.toml", "scenarios/mug_lift.toml", "scenarios/book_push.toml"], &out);
+    assert_eq!(code, 0, "{text}");
+    for name in ["jar_lid", "mug_lift", "book_push"] {
+        let r: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(name).join("results.json")).unwrap()).unwrap();
+        for c in r["cases"].as_array().unwrap() {
+            assert_eq!(c["simulation"]["status"], "passed", "{name} {}", c["id"]);
+            let mut shortened = 0;
+            for p in c["simulation"]["details"]["poses"].as_array().unwrap() {
+                if name == "jar_lid" {
+                    let step = 3f64.to_radians();
+                    assert!(f(&p["bracket"]["forward"]["displacement"]).abs() <= step, "{p}");
+                    let h = &p["horizon_shortened"];
+                    if !h.is_null() {
+                        shortened += 1;
+                        assert!(f(&h["horizon_s"]) < 0.05 && f(&h["configured_displacement"]) > step, "{p}");
+                        assert!((f(&h["motion_step"]) - step).abs() < 1e-12);
+                    }
+                }
+                if name == "mug_lift" {
+                    assert_eq!(p["constraint"], "free");
+                    assert!(f(&p["bracket"]["forward"]["spatial_accel_error"]) < 1e-6, "{p}");
+                }
+            }
+            assert!(name != "jar_lid" || shortened > 10, "{name} {}: {shortened} poses shortened", c["id"]);
+        }
+    }
+}
+
+/// Issue 17: scenario loads (a hinge's constant moment and friction, a
+/// `[[load]]` fixed in the world) must reach the simulation as the metric
+/// holds them: were any left out, the bracket's forward run would accelerate
+/// at (eta + 0.1 N·m)/I, and the backward run would not stop.
+#[test]
+fn scenario_loads_reach_the_simulation_as_the_metric_holds_them() {
+    let dir = tmp("loads");
+    let text = std::fs::read_to_string(root().join("scenarios/door_handle.toml")).unwrap();
+    let text = text
+        .replace("x_c = [0.0, 0.05, 0.10, 0.15, 0.20]", "x_c = [0.10, 0.20]")
+        .replace("rest = 0.0\n", "rest = 0.0\nmoment = 0.05\nfriction = 0.05\n")
+        .replace(
+            "[validation]\n",
+            "[[load]]\nname = \"pull\"\nforce = [0.0, 1.0, 0.0]\npoint = [0.1, 0.0, 0.0]\n\n[validation]\nstride = 5\n",
+        );
+    assert!(text.contains("moment = 0.05") && text.contains("[[load]]"));
+    let file = dir.join("door_loads.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let (code, log) = run(&[file.to_str().unwrap()], &out);
+    assert_eq!(code, 0, "{log}");
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("door_handle/results.json")).unwrap()).unwrap();
+    let plain = results("door_handle");
+    for c in r["cases"].as_array().unwrap() {
+        assert_eq!(c["simulation"]["status"], "passed", "{}: {}", c["id"], c["simulation"]);
+        let base = plain["cases"].as_array().unwrap().iter().find(|p| p["id"] == c["id"]).unwrap();
+        // each load resists the turn by 0.05 or 0.1 N·m: 0.2 N·m in all
+        for (p, b) in c["poses"].as_array().unwrap().iter().zip(base["poses"].as_array().unwrap()) {
+            assert!((f(&p["eta"]) - (f(&b["eta"]) - 0.2)).abs() < 1e-7, "{} pose {}", c["id"], p["index"]);
+        }
+        let notes = c["simulation"]["details"]["notes"].to_string();
+        assert!(notes.contains("constant moment about the hinge axis") && notes.contains("load pull"), "{notes}");
+    }
 }

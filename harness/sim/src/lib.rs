@@ -77,8 +77,8 @@ pub use judge::{
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
-    measure_pose, measure_resisted, Constraint, ContactForce, PoseMeasurement, ReactionBasis, StickingReport,
-    CONTACT_MATCH_M,
+    measure_pose, measure_resisted, Constraint, ContactForce, FreeAcceleration, PoseMeasurement, ReactionBasis,
+    StickingReport, CONTACT_MATCH_M,
 };
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{
@@ -90,7 +90,8 @@ pub use support::{CombineRule, EnvironmentContact, ExpectedMode, Support};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
 pub use validate::{
-    validate_blocked, validate_pose, BlockedReport, ContactReport, DynamicReport, PoseCheck, PoseReport, TimedStart,
+    validate_blocked, validate_pose, BlockedReport, ContactReport, DynamicReport, HorizonShortened, PoseCheck,
+    PoseReport, TimedStart,
 };
 pub use verdict::{Verdict, VerdictKind};
 
