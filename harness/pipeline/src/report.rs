@@ -132,8 +132,9 @@ pub struct UnreachableReport {
     pub residual_m: f64,
 }
 
-/// A joint torque within `BINDING_TOLERANCE * max(1, |limit|)` of a limit binds it.
-pub const BINDING_TOLERANCE: f64 = 1e-6;
+/// A joint torque within `BINDING_TOLERANCE * max(1, |limit|)` of a limit binds it
+/// (the rule is `grasp_scene::binding_limit`, shared with the recordings).
+pub use grasp_scene::BINDING_TOLERANCE;
 
 /// Which torque limit of a joint binds at the optimum.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
@@ -184,20 +185,19 @@ impl ManipulatorReport {
             .iter()
             .find(|t| t.finger == chain.finger)
             .map_or_else(Vec::new, |t| t.torque_nm.clone());
-        let reaches = |tau: f64, limit: Option<f64>| {
-            limit.is_some_and(|l| (tau - l).abs() <= BINDING_TOLERANCE * l.abs().max(1.0))
-        };
         let binding = torque_nm
             .iter()
             .enumerate()
             .map(|(j, &tau)| {
-                if reaches(tau, torque_min_nm.get(j).copied().flatten()) {
-                    Some(BindingLimit::Min)
-                } else if reaches(tau, torque_max_nm.get(j).copied().flatten()) {
-                    Some(BindingLimit::Max)
-                } else {
-                    None
-                }
+                grasp_scene::binding_limit(
+                    tau,
+                    torque_min_nm.get(j).copied().flatten(),
+                    torque_max_nm.get(j).copied().flatten(),
+                )
+                .map(|side| match side {
+                    grasp_scene::TorqueLimitSide::Min => BindingLimit::Min,
+                    grasp_scene::TorqueLimitSide::Max => BindingLimit::Max,
+                })
             })
             .collect();
         Self {

@@ -91,9 +91,10 @@ pub use expr::Num;
 pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
 pub use file::scenario_schema;
 pub use manipulator::{
-    ChainPose, Follow, ManipulatorModel, IK_DAMPING, IK_MAX_ITERATIONS, IK_MAX_RETRIES, IK_TOLERANCE_M,
+    binding_limit, ChainPose, Follow, ManipulatorModel, TorqueLimitSide, BINDING_TOLERANCE, IK_DAMPING,
+    IK_MAX_ITERATIONS, IK_MAX_RETRIES, IK_TOLERANCE_M,
 };
-pub use meaning::semantic_warnings;
+pub use meaning::{reach_warnings, semantic_warnings};
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
     ContactModes, FingerModel, JointKind, ObjectModel, SceneModel, Segment, SupportContact, SupportModel, TaskFrame,

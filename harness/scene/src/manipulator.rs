@@ -42,6 +42,46 @@ pub const IK_MAX_RETRIES: usize = 12;
 /// `follow = "ik"`: one step changes no joint coordinate by more than this (rad, or m for a prismatic joint).
 const IK_MAX_STEP_RAD: f64 = 0.2;
 
+/// A joint torque within `BINDING_TOLERANCE * max(1, |limit|)` of a limit binds it.
+pub const BINDING_TOLERANCE: f64 = 1e-6;
+
+/// Which torque limit of a joint binds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TorqueLimitSide {
+    /// The lower limit (`torque_min`).
+    Min,
+    /// The upper limit (`torque_max`).
+    Max,
+}
+
+impl TorqueLimitSide {
+    /// `min` or `max`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TorqueLimitSide::Min => "min",
+            TorqueLimitSide::Max => "max",
+        }
+    }
+}
+
+/// The limit a joint torque `torque_nm` reaches (within [`BINDING_TOLERANCE`]
+/// `* max(1, |limit|)`), the lower one first; infinite or absent limits never bind.
+/// The one rule for `results.json`'s `binding` and the recordings.
+#[must_use]
+pub fn binding_limit(torque_nm: f64, min_nm: Option<f64>, max_nm: Option<f64>) -> Option<TorqueLimitSide> {
+    let reaches = |limit: Option<f64>| {
+        limit.is_some_and(|l| l.is_finite() && (torque_nm - l).abs() <= BINDING_TOLERANCE * l.abs().max(1.0))
+    };
+    if reaches(min_nm) {
+        Some(TorqueLimitSide::Min)
+    } else if reaches(max_nm) {
+        Some(TorqueLimitSide::Max)
+    } else {
+        None
+    }
+}
+
 /// How the manipulator follows the motion.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Follow {
