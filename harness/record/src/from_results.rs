@@ -2,7 +2,7 @@
 //! (parry shapes become [`Geometry`] here, at the crate boundary).
 
 use grasp_metric::{Component, Contact, ContactModel, GraspProblem, MetricStatus, Pitch, Screw, Solution};
-use grasp_scene::{from_parry_pose, CaseResult, PlacedShape, Scenario, SceneModel, SupportModel};
+use grasp_scene::{from_parry_pose, CaseResult, PlacedShape, PoseResult, Scenario, SceneModel, SupportModel};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use parry3d_f64::shape::SharedShape;
 
@@ -227,9 +227,61 @@ pub fn solution_record(s: &Solution) -> SolutionRecord {
             .iter()
             .map(|j| JointTorqueRecord { finger: j.finger.clone(), torque_nm: j.torque_nm.clone() })
             .collect(),
+        modes: s
+            .modes
+            .iter()
+            .map(|m| ModeRecord { name: m.name.clone(), mode: m.mode.as_str().to_string(), slip: m.slip })
+            .collect(),
         iterations: s.iterations,
         solve_us: s.solve_us,
     }
+}
+
+/// The chains of one pose, in the world: each finger's manipulator at the joint coordinates the
+/// metric used ([`grasp_scene::ManipulatorModel::joint_axes`] and `fingertip` there), with the
+/// torque limit each joint reaches at the optimum ([`grasp_scene::binding_limit`]).
+#[must_use]
+pub fn chain_records(model: &SceneModel, pose: &PoseResult) -> Vec<ChainRecord> {
+    pose.chains
+        .iter()
+        .filter_map(|c| {
+            let chain = model.fingers.get(c.finger_index)?.manipulator.as_ref()?;
+            let angles = nalgebra::DVector::from_column_slice(&c.angles_rad);
+            if angles.len() != chain.joints() {
+                return None;
+            }
+            let axes = chain.joint_axes(&angles);
+            let limits = pose.problem.manipulators.iter().find(|m| m.finger == c.finger_index);
+            let torques = pose.solution.joint_torques.iter().find(|t| t.finger == c.finger);
+            let binding = match (torques, limits) {
+                (Some(t), Some(m)) => t
+                    .torque_nm
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &tau)| {
+                        grasp_scene::binding_limit(
+                            tau,
+                            m.torque_min_nm.get(j).copied(),
+                            m.torque_max_nm.get(j).copied(),
+                        )
+                        .map(|side| side.as_str().to_string())
+                    })
+                    .collect(),
+                _ => Vec::new(),
+            };
+            Some(ChainRecord {
+                finger: c.finger.clone(),
+                joints: c.joint_names.clone(),
+                angles_rad: c.angles_rad.clone(),
+                joint_points_world_m: axes.iter().map(|(_, _, p)| vec3(p)).collect(),
+                joint_axes_world: axes.iter().map(|(_, d, _)| vec3(d)).collect(),
+                prismatic: axes.iter().map(|(m, _, _)| *m == grasp_metric::JointMotion::Prismatic).collect(),
+                fingertip_world_m: vec3(&chain.fingertip(&angles).translation.vector),
+                unreachable_residual_m: c.unreachable_residual_m,
+                binding,
+            })
+        })
+        .collect()
 }
 
 impl RunRecord {
@@ -258,6 +310,7 @@ impl RunRecord {
                                 .map_or(TransformRecord::IDENTITY, |m| TransformRecord::from(&m.world_from_body)),
                             problem: problem_record(&p.problem),
                             solution: solution_record(&p.solution),
+                            chains: scenario.variants.get(variant).map_or_else(Vec::new, |m| chain_records(m, p)),
                         }
                     })
                     .collect();

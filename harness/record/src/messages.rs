@@ -8,7 +8,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
-    GlobalRecord, ProblemRecord, ScenarioRecord, SimStepRecord, SolutionRecord, TransformRecord, VerdictRecord,
+    ChainRecord, GlobalRecord, ProblemRecord, ScenarioRecord, SimStepRecord, SolutionRecord, TransformRecord,
+    VerdictRecord,
 };
 
 /// Topic of the resolved scenario (once, at time 0).
@@ -27,6 +28,8 @@ pub const TOPIC_SCENE_SHAPES: &str = "/scene/shapes";
 pub const TOPIC_SCENE_FORCES: &str = "/scene/forces";
 /// Topic of the task screw (`foxglove.SceneUpdate`).
 pub const TOPIC_SCENE_TASK: &str = "/scene/task";
+/// Topic of the fingers' serial chains (`foxglove.SceneUpdate`, frame `world`).
+pub const TOPIC_SCENE_ARMS: &str = "/scene/arms";
 /// Topic of the simulated object's shape (`foxglove.SceneUpdate`, frame `sim/object`).
 pub const TOPIC_SCENE_SIM: &str = "/scene/sim";
 /// Topic of a case's simulation summary.
@@ -40,7 +43,7 @@ pub const TOPIC_SIM_VERDICT: &str = "/sim/verdict";
 pub const TOPIC_VERDICTS: &str = "/verdicts";
 
 /// Every topic with its schema name, in channel-id order.
-pub const TOPICS: [(&str, &str); 13] = [
+pub const TOPICS: [(&str, &str); 14] = [
     (TOPIC_SCENARIO, "grasp.Scenario"),
     (TOPIC_CASE, "grasp.Case"),
     (TOPIC_POSE_PROBLEM, "grasp.PoseProblem"),
@@ -54,6 +57,7 @@ pub const TOPICS: [(&str, &str); 13] = [
     (TOPIC_SIM_STATE, "grasp.SimState"),
     (TOPIC_SIM_VERDICT, "grasp.SimVerdict"),
     (TOPIC_VERDICTS, "foxglove.Log"),
+    (TOPIC_SCENE_ARMS, "foxglove.SceneUpdate"),
 ];
 
 /// The log's clock: one second per pose; cases follow one another.
@@ -110,6 +114,9 @@ pub struct PoseProblemMsg {
     pub world_from_body: TransformRecord,
     /// The problem, in `{b}`.
     pub problem: ProblemRecord,
+    /// Every finger's serial chain at the pose, world (left out without manipulators).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub chains: Vec<ChainRecord>,
 }
 
 /// `/pose/solution`.

@@ -281,6 +281,34 @@ pub struct ManipulatorRecord {
     pub torque_max_nm: Vec<f64>,
 }
 
+/// A finger's serial chain at one pose, in the world: what the recorders draw
+/// (links from joint to joint and on to the fingertip, the joints as points),
+/// from the joint coordinates the metric used (`grasp_scene::ManipulatorModel::joint_axes`
+/// and `fingertip` at those angles).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ChainRecord {
+    /// The finger it holds.
+    pub finger: String,
+    /// The joints' names, base to tip.
+    pub joints: Vec<String>,
+    /// The joint coordinates at the pose, rad (m for a prismatic joint).
+    pub angles_rad: Vec<f64>,
+    /// Per joint: a point on its axis (the joint's origin for a URDF chain), world, m.
+    pub joint_points_world_m: Vec<[f64; 3]>,
+    /// Per joint: its unit axis, world.
+    pub joint_axes_world: Vec<[f64; 3]>,
+    /// Per joint: prismatic (else revolute).
+    pub prismatic: Vec<bool>,
+    /// The fingertip (the grasp's contact point carried by the last link), world, m: at the
+    /// contact, or where the chain got to when the pose is out of its reach.
+    pub fingertip_world_m: [f64; 3],
+    /// `follow = "ik"` out of reach: how far the fingertip stays from its contact, m.
+    pub unreachable_residual_m: Option<f64>,
+    /// Per joint, the torque limit the optimum reaches: `min`, `max` or null (as
+    /// `results.json`'s `manipulators[].binding`); empty unless optimal.
+    pub binding: Vec<Option<String>>,
+}
+
 /// The problem of one pose, everything in `{b}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ProblemRecord {
@@ -316,6 +344,18 @@ pub struct JointTorqueRecord {
     pub torque_nm: Vec<f64>,
 }
 
+/// An environment contact's mode at a pose (SPEC section 9).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ModeRecord {
+    /// The contact's name.
+    pub name: String,
+    /// `sticking`, `sliding`, `separating` or `blocked`.
+    pub mode: String,
+    /// `sliding`: `[s_t, s_o, w_n]` in the contact frame (only its direction matters).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slip: Option<[f64; 3]>,
+}
+
 /// The solve of one pose.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SolutionRecord {
@@ -333,6 +373,10 @@ pub struct SolutionRecord {
     pub environment: Vec<WrenchRecord>,
     /// Joint torques per manipulator.
     pub joint_torques: Vec<JointTorqueRecord>,
+    /// The mode of every environment contact that is not a joint (`sticking`,
+    /// `sliding`, `separating`, `blocked`), whatever the status.
+    #[serde(default)]
+    pub modes: Vec<ModeRecord>,
     /// Solver iterations.
     pub iterations: u32,
     /// Wall-clock solve time, µs. Not in the `/pose/solution` messages (it
@@ -357,6 +401,8 @@ pub struct PoseRecord {
     pub problem: ProblemRecord,
     /// The solve.
     pub solution: SolutionRecord,
+    /// Every finger's serial chain at the pose (none without manipulators).
+    pub chains: Vec<ChainRecord>,
 }
 
 /// The global outcome of a case.

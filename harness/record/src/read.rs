@@ -530,6 +530,7 @@ fn read_named(buf: &[u8], name: &str) -> Result<ReadOutcome, RecordError> {
                 world_from_body: problem.world_from_body,
                 problem: problem.problem,
                 solution,
+                chains: problem.chains,
             });
         }
         let have: Vec<usize> = poses.iter().map(|p| p.index).collect();

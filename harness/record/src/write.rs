@@ -97,6 +97,7 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
                 segment: pose.segment,
                 world_from_body: pose.world_from_body,
                 problem: pose.problem.clone(),
+                chains: pose.chains.clone(),
             };
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_POSE_PROBLEM), data: json(&problem)? });
             let solution = PoseSolutionMsg {
@@ -116,6 +117,10 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_FORCES), data: json(&forces)? });
             let task = scene::task_update(ft, life, pose, &case.task, &scale);
             msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_TASK), data: json(&task)? });
+            if !pose.chains.is_empty() {
+                let arms = scene::arms_update(ft, life, pose, &scale);
+                msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_ARMS), data: json(&arms)? });
+            }
             if let Some(line) = drawing::pose_line(&case.id, pose) {
                 let log = log_line(ft, line, drawing::LogLevel::Warn, &case.id, &record.scenario.file);
                 msgs.push(Pending { log_time: t, topic: topic(TOPIC_VERDICTS), data: json(&log)? });

@@ -329,8 +329,7 @@ fn check_record(
                     name: c.name.clone(),
                     point_world_m: c.point_world_m,
                     normal_world: c.normal_world,
-                    // not resolved per contact by the simulation
-                    force_world_n: [0.0; 3],
+                    force_world_n: c.force_world_n,
                 })
                 .collect(),
         })
