@@ -227,8 +227,13 @@ pub struct ForceArrow {
     pub force_n: f64,
     /// The magnitude of the moment at the contact (`m_t, m_o, m_n`), N·m.
     pub moment_nm: f64,
-    /// `c1 20.0 N` (a support's also `, 0.120 N·m` where it carries a moment: a joint's spring).
+    /// `c1 20.0 N` (a support's also `, 0.120 N·m` where it carries a moment: a joint's spring;
+    /// an environment contact that does not stick also its mode: `e1 2.42 N, sliding`).
     pub label: String,
+    /// Where the label goes, m ([`place_labels`]: beyond the tail, clear of the other labels).
+    pub label_at_m: [f64; 3],
+    /// An environment contact's mode (`sticking`, `sliding`, ...), when the solve reports one.
+    pub mode: Option<String>,
 }
 
 /// The moment below which a label leaves it out, N·m (it would print as 0.000).
@@ -237,6 +242,17 @@ pub const MOMENT_LABEL_MIN_NM: f64 = 5e-4;
 /// The optimal forces of a pose, fingers first, then the supports.
 #[must_use]
 pub fn force_arrows(pose: &PoseRecord, scale: &CaseScale) -> Vec<ForceArrow> {
+    force_arrows_seen_from(pose, scale, None)
+}
+
+/// [`force_arrows`], with the labels kept apart as seen along `toward_eye` (world, from the
+/// scene towards the camera; `None`: apart in space): the direction is turned into `{b}`.
+#[must_use]
+pub fn force_arrows_seen_from(pose: &PoseRecord, scale: &CaseScale, toward_eye: Option<[f64; 3]>) -> Vec<ForceArrow> {
+    let toward_eye_body = toward_eye.map(|d| {
+        let body_from_world = TransformRecord::from(&pose.world_from_body.to_isometry().inverse());
+        body_from_world.transform_vector(d)
+    });
     let mut out = Vec::new();
     for (finger, contacts, wrenches) in [
         (true, &pose.problem.fingers, &pose.solution.fingers),
@@ -253,19 +269,217 @@ pub fn force_arrows(pose: &PoseRecord, scale: &CaseScale) -> Vec<ForceArrow> {
             if !finger && moment_nm >= MOMENT_LABEL_MIN_NM {
                 label.push_str(&format!(", {} N·m", fmt3(moment_nm)));
             }
+            let mode = if finger { None } else { mode_of(pose, &w.name).map(str::to_string) };
+            match mode.as_deref() {
+                // it carries nothing: the mode says it
+                Some("separating") => label = format!("{} separating", w.name),
+                Some(m) if m != "sticking" => label.push_str(&format!(", {m}")),
+                _ => {}
+            }
+            let tail_m = sub(contact_m, vector_m);
             out.push(ForceArrow {
                 name: w.name.clone(),
                 finger,
                 contact_m,
-                tail_m: sub(contact_m, vector_m),
+                tail_m,
                 vector_m,
                 force_n,
                 moment_nm,
                 label,
+                label_at_m: tail_m,
+                mode,
             });
         }
     }
+    let centre = scale.object.center();
+    let placed = place_labels_seen_from(
+        &out.iter().map(|a| (a.tail_m, a.vector_m, sub(a.contact_m, centre))).collect::<Vec<_>>(),
+        scale.size_m,
+        toward_eye_body,
+    );
+    for (a, at) in out.iter_mut().zip(placed) {
+        a.label_at_m = at;
+    }
     out
+}
+
+/// The mode the solve reports for an environment contact.
+fn mode_of<'a>(pose: &'a PoseRecord, name: &str) -> Option<&'a str> {
+    pose.solution.modes.iter().find(|m| m.name == name).map(|m| m.mode.as_str())
+}
+
+/// Labels closer than this many object sizes are moved apart ([`place_labels`]).
+pub const LABEL_GAP_FRACTION: f64 = 0.16;
+
+/// Where the labels of arrows go (tail, vector and a fallback direction each, in one frame, m):
+/// a little beyond each tail, away from the arrow's head (a zero arrow: along its fallback
+/// direction, the contact seen from the object's centre), and moved on further that way, or
+/// sideways, until it is [`LABEL_GAP_FRACTION`] of the object's size `size_m` from every label
+/// placed before it. Arrows drawn from opposite sides of a thin object end at nearby contacts,
+/// so labels at their heads (or midpoints) collide; their tails are far apart.
+#[must_use]
+pub fn place_labels(arrows: &[([f64; 3], [f64; 3], [f64; 3])], size_m: f64) -> Vec<[f64; 3]> {
+    place_labels_seen_from(arrows, size_m, None)
+}
+
+/// [`place_labels`], with the distances between labels measured as seen along `toward_eye`
+/// (the component along it dropped: labels one behind the other collide on the screen), and
+/// the sideways moves across the line of sight.
+#[must_use]
+pub fn place_labels_seen_from(
+    arrows: &[([f64; 3], [f64; 3], [f64; 3])],
+    size_m: f64,
+    toward_eye: Option<[f64; 3]>,
+) -> Vec<[f64; 3]> {
+    let gap = LABEL_GAP_FRACTION * size_m;
+    let eye = toward_eye.and_then(unit);
+    let seen = |v: [f64; 3]| match eye {
+        Some(e) => sub(v, scale(e, dot(v, e))),
+        None => v,
+    };
+    let mut placed: Vec<[f64; 3]> = Vec::new();
+    for &(tail, vector, fallback) in arrows {
+        let back = unit(scale(vector, -1.0)).or_else(|| unit(fallback)).unwrap_or([0.0, 0.0, 1.0]);
+        let side = match eye {
+            Some(e) => unit(cross(e, back)).unwrap_or_else(|| perpendicular(back, [0.0, 0.0, 1.0])),
+            None => perpendicular(back, [0.0, 0.0, 1.0]),
+        };
+        let start = add(tail, scale(back, 0.05 * size_m));
+        let clear = |p: [f64; 3]| placed.iter().all(|q| norm(seen(sub(p, *q))) >= gap);
+        let mut candidates = (0..12).map(|k| {
+            let k = k as f64;
+            // on along the arrow, then alternately to either side of it
+            let along = scale(back, 0.5 * gap * (k / 3.0).floor());
+            let across = match (k as usize) % 3 {
+                0 => [0.0; 3],
+                1 => scale(side, gap),
+                _ => scale(side, -gap),
+            };
+            add(start, add(along, across))
+        });
+        let at = candidates.find(|p| clear(*p)).unwrap_or(start);
+        placed.push(at);
+    }
+    placed
+}
+
+/// The colour of an environment contact's mode, RGBA: sticking the supports' blue, sliding
+/// orange, separating grey, blocked dark red.
+#[must_use]
+pub fn mode_rgba(mode: Option<&str>) -> [u8; 4] {
+    match mode {
+        Some("sliding") => [240, 140, 20, 255],
+        Some("separating") => [150, 150, 150, 255],
+        Some("blocked") => [150, 20, 60, 255],
+        _ => [25, 102, 230, 255],
+    }
+}
+
+/// An environment contact that does not stick, marked at its contact.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeMark {
+    /// The contact's name.
+    pub name: String,
+    /// Its mode: `sliding`, `separating` or `blocked`.
+    pub mode: String,
+    /// The contact point in `{b}`, m.
+    pub contact_m: [f64; 3],
+    /// `e2 separating`: only where no force arrow names the contact (a separating contact
+    /// carries nothing; a blocked pose has no forces), else empty.
+    pub label: String,
+}
+
+/// The environment contacts of a pose whose mode is not `sticking`.
+#[must_use]
+pub fn mode_marks(pose: &PoseRecord) -> Vec<ModeMark> {
+    pose.solution
+        .modes
+        .iter()
+        .filter(|m| m.mode != "sticking")
+        .filter_map(|m| {
+            let c = pose.problem.environment.iter().find(|c| c.name == m.name)?;
+            let has_arrow = pose.solution.environment.iter().any(|w| w.name == m.name);
+            Some(ModeMark {
+                name: m.name.clone(),
+                mode: m.mode.clone(),
+                contact_m: c.body_from_contact.translation_m,
+                label: if has_arrow { String::new() } else { format!("{} {}", m.name, m.mode) },
+            })
+        })
+        .collect()
+}
+
+/// One joint of a drawn chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointMark {
+    /// Its point, world, m.
+    pub at_m: [f64; 3],
+    /// `shoulder -6.00 N·m (min)`: the name, at the optimum its torque (N for a prismatic
+    /// joint) and the limit it reaches.
+    pub label: String,
+    /// The torque limit it reaches (`min` or `max`).
+    pub binding: Option<String>,
+}
+
+/// A finger's chain at a pose, world: links as a polyline from the first joint through every
+/// joint to the fingertip, the joints as points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainDrawing {
+    /// The finger.
+    pub finger: String,
+    /// The polyline: every joint's point, then the fingertip, m.
+    pub links_m: Vec<[f64; 3]>,
+    /// The joints.
+    pub joints: Vec<JointMark>,
+    /// The fingertip, m.
+    pub fingertip_m: [f64; 3],
+    /// `c1` (and `out of reach by 7.50 mm` when the pose is unreachable).
+    pub fingertip_label: String,
+    /// The pose is out of the chain's reach.
+    pub unreachable: bool,
+}
+
+/// The chains of a pose as drawn ([`crate::ChainRecord`]).
+#[must_use]
+pub fn chain_drawings(pose: &PoseRecord) -> Vec<ChainDrawing> {
+    pose.chains
+        .iter()
+        .map(|c| {
+            let torques = pose.solution.joint_torques.iter().find(|t| t.finger == c.finger);
+            let joints = c
+                .joint_points_world_m
+                .iter()
+                .enumerate()
+                .map(|(j, at)| {
+                    let name = c.joints.get(j).cloned().unwrap_or_else(|| format!("joint {j}"));
+                    let unit = if c.prismatic.get(j).copied().unwrap_or(false) { "N" } else { "N·m" };
+                    let binding = c.binding.get(j).cloned().flatten();
+                    let label = match torques.and_then(|t| t.torque_nm.get(j)) {
+                        Some(tau) => match &binding {
+                            Some(b) => format!("{name} {} {unit} ({b})", fmt3(*tau)),
+                            None => format!("{name} {} {unit}", fmt3(*tau)),
+                        },
+                        None => name,
+                    };
+                    JointMark { at_m: *at, label, binding }
+                })
+                .collect();
+            let mut links_m = c.joint_points_world_m.clone();
+            links_m.push(c.fingertip_world_m);
+            let fingertip_label = match c.unreachable_residual_m {
+                Some(r) => format!("{} out of reach by {} mm", c.finger, fmt3(1e3 * r)),
+                None => c.finger.clone(),
+            };
+            ChainDrawing {
+                finger: c.finger.clone(),
+                links_m,
+                joints,
+                fingertip_m: c.fingertip_world_m,
+                fingertip_label,
+                unreachable: c.unreachable_residual_m.is_some(),
+            }
+        })
+        .collect()
 }
 
 /// An arrow: its tail and its vector, m.

@@ -9,7 +9,8 @@
 //! `support/<name>` (child of `world`); `sim/object` (the simulated object,
 //! child of `world`). Force arrows: scaled per case so that the longest is
 //! half the object's size ([`CaseScale`]), outside the object, ending at their
-//! contacts, labelled in N.
+//! contacts, labelled in N (the labels beyond the tails, clear of each other). Chains:
+//! `arm/<finger>` entities in `world` on `/scene/arms`.
 
 use nalgebra::{UnitQuaternion, Vector3 as NVector3};
 
@@ -22,7 +23,6 @@ const OBJECT: Color = Color { r: 0.55, g: 0.6, b: 0.7, a: 0.45 };
 const FINGER: Color = Color { r: 0.9, g: 0.6, b: 0.2, a: 1.0 };
 const SUPPORT: Color = Color { r: 0.4, g: 0.4, b: 0.4, a: 0.5 };
 const FINGER_FORCE: Color = Color { r: 0.9, g: 0.1, b: 0.1, a: 1.0 };
-const ENV_FORCE: Color = Color { r: 0.1, g: 0.4, b: 0.9, a: 1.0 };
 const TASK: Color = Color { r: 0.1, g: 0.7, b: 0.2, a: 1.0 };
 /// The contact frames' axes t, o, n (x, y, z of the frame): muted red, green, blue.
 const FRAME_AXES: [Color; 3] = [
@@ -228,10 +228,24 @@ pub fn forces_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseSca
     let mut e = SceneEntity::new(t, "object", "forces".into(), life);
     let d = scale.size_m;
     for a in drawing::force_arrows(pose, scale) {
-        let color = if a.finger { FINGER_FORCE } else { ENV_FORCE };
+        let color = if a.finger { FINGER_FORCE } else { rgba(drawing::mode_rgba(a.mode.as_deref())) };
         e.arrows.extend(arrow(a.tail_m, a.vector_m, 0.015 * d, color));
-        e.texts.push(text(a.tail_m, a.label.clone(), color));
+        e.texts.push(text(a.label_at_m, a.label.clone(), color));
         e.metadata.push(KeyValuePair { key: a.name.clone(), value: a.label });
+    }
+    // environment contacts that do not stick: a marker at the contact, coloured by the mode
+    for m in drawing::mode_marks(pose) {
+        let color = rgba(drawing::mode_rgba(Some(&m.mode)));
+        let size = 0.5 * FINGER_MARKER_FRACTION * d;
+        e.spheres.push(SpherePrimitive {
+            pose: pose_of(&TransformRecord { translation_m: m.contact_m, rotation_xyzw: [0.0, 0.0, 0.0, 1.0] }),
+            size: [size, size, size].into(),
+            color,
+        });
+        if !m.label.is_empty() {
+            e.texts.push(text(m.contact_m, m.label.clone(), color));
+        }
+        e.metadata.push(KeyValuePair { key: format!("{}.mode", m.name), value: m.mode });
     }
     let axis = scale.frame_axis_m();
     for c in pose.problem.fingers.iter().chain(&pose.problem.environment) {
@@ -267,6 +281,48 @@ pub fn task_update(t: Time, life: Duration, pose: &PoseRecord, task: &str, scale
     e.arrows.extend(arrow(drawing.point_m, drawing.arrow_m, 0.015 * d, TASK));
     e.texts.push(text(drawing.label_at_m, format!("pose {}: {}", pose.index, drawing.label), TASK));
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
+}
+
+fn rgba([r, g, b, a]: [u8; 4]) -> Color {
+    Color { r: f64::from(r) / 255.0, g: f64::from(g) / 255.0, b: f64::from(b) / 255.0, a: f64::from(a) / 255.0 }
+}
+
+const ARM: Color = Color { r: 0.47, g: 0.51, b: 0.59, a: 1.0 };
+const ARM_JOINT: Color = Color { r: 0.24, g: 0.25, b: 0.31, a: 1.0 };
+const BINDING: Color = Color { r: 0.9, g: 0.1, b: 0.1, a: 1.0 };
+
+/// The chains of one pose, in `world` ([`drawing::chain_drawings`]), one entity `arm/<finger>`
+/// per chain: the links as a line strip from the first joint through every joint to the
+/// fingertip, the joints as spheres (red where the torque reaches a limit) labelled with their
+/// torque and the limit, the fingertip labelled where the pose is out of reach.
+#[must_use]
+pub fn arms_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseScale) -> SceneUpdate {
+    let d = scale.size_m;
+    let entities = drawing::chain_drawings(pose)
+        .into_iter()
+        .map(|c| {
+            let mut e = SceneEntity::new(t, "world", format!("arm/{}", c.finger), life);
+            let link = if c.unreachable { BINDING } else { ARM };
+            e.lines.push(line(&c.links_m, 4.0, link));
+            let at = |p: [f64; 3]| pose_of(&TransformRecord { translation_m: p, rotation_xyzw: [0.0, 0.0, 0.0, 1.0] });
+            let size = 0.8 * FINGER_MARKER_FRACTION * d;
+            for j in &c.joints {
+                let color = if j.binding.is_some() { BINDING } else { ARM_JOINT };
+                e.spheres.push(SpherePrimitive { pose: at(j.at_m), size: [size, size, size].into(), color });
+                e.texts.push(text(j.at_m, j.label.clone(), color));
+            }
+            e.spheres.push(SpherePrimitive {
+                pose: at(c.fingertip_m),
+                size: [size, size, size].into(),
+                color: if c.unreachable { BINDING } else { FINGER },
+            });
+            if c.unreachable {
+                e.texts.push(text(c.fingertip_m, c.fingertip_label.clone(), BINDING));
+            }
+            e
+        })
+        .collect();
+    SceneUpdate { deletions: Vec::new(), entities }
 }
 
 /// The simulated object's shape, in `sim/object`.

@@ -3,6 +3,8 @@
 //! the task screw is drawn where it acts; a pose's simulated object lives for
 //! that pose only.
 
+use std::collections::BTreeMap;
+
 mod common;
 
 use common::*;
@@ -212,9 +214,19 @@ fn the_shipped_foxglove_layout_reads_topics_and_fields_the_log_has() {
     assert!(panels.keys().all(|k| tree.contains(k.as_str())));
     let three_d = &panels["3D!grasp-scene"];
     assert_eq!(three_d["followTf"], "world");
+    // the arms are drawn where a finger is on a chain: the arm scenario's log has them
+    let (arm_scenario, arm_results) = solve("door_handle_arm.toml");
+    let arm_bytes = to_mcap_bytes(&RunRecord::from_results(&arm_scenario, &arm_results)).unwrap();
+    let arm_topics: BTreeMap<String, String> = mcap::MessageStream::new(&arm_bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .map(|m| (m.channel.topic.clone(), m.channel.schema.as_ref().unwrap().name.clone()))
+        .collect();
     for topic in three_d["topics"].as_object().unwrap().keys() {
-        assert_eq!(schema_of(topic).as_deref(), Some("foxglove.SceneUpdate"), "{topic}");
+        let schema = schema_of(topic).or_else(|| arm_topics.get(topic).cloned());
+        assert_eq!(schema.as_deref(), Some("foxglove.SceneUpdate"), "{topic}");
     }
+    assert!(three_d["topics"].get("/scene/arms").is_some(), "the 3D panel shows the arms");
     assert_eq!(
         schema_of(panels["RosOut!grasp-verdicts"]["topicToRender"].as_str().unwrap()).as_deref(),
         Some("foxglove.Log")
@@ -247,4 +259,76 @@ fn the_shipped_foxglove_layout_reads_topics_and_fields_the_log_has() {
         series += 1;
     }
     assert!(series >= record.cases.len(), "a series per case");
+}
+
+#[test]
+fn the_arms_are_drawn_in_the_world_at_every_pose_from_the_chains_of_the_record() {
+    let (scenario, results) = solve("door_handle_arm.toml");
+    let record = RunRecord::from_results(&scenario, &results);
+    let arms = updates(&to_mcap_bytes(&record).unwrap(), "/scene/arms");
+    let poses: Vec<&PoseRecord> = record.cases.iter().flat_map(|c| &c.poses).collect();
+    assert_eq!(arms.len(), poses.len(), "one update per pose");
+    for ((_, u), pose) in arms.iter().zip(&poses) {
+        assert_eq!(u.entities.len(), 1, "one chain: c1's");
+        let e = &u.entities[0];
+        assert_eq!((e.frame_id.as_str(), e.id.as_str()), ("world", "arm/c1"));
+        let chain = &pose.chains[0];
+        let want: Vec<[f64; 3]> = chain.joint_points_world_m.iter().copied().chain([chain.fingertip_world_m]).collect();
+        let got: Vec<[f64; 3]> = e.lines[0].points.iter().map(|p| [p.x, p.y, p.z]).collect();
+        assert_eq!(got, want, "pose {}: the links from the base through the joints to the tip", pose.index);
+        // a sphere per joint and the fingertip; a label per joint (and the fingertip out of reach)
+        assert_eq!(e.spheres.len(), 4);
+        let texts: Vec<&str> = e.texts.iter().map(|t| t.text.as_str()).collect();
+        assert_eq!(texts.len(), 3 + usize::from(chain.unreachable_residual_m.is_some()), "{texts:?}");
+        for (i, b) in chain.binding.iter().enumerate() {
+            if let Some(b) = b {
+                assert!(texts[i].ends_with(&format!("({b})")), "pose {}: {texts:?}", pose.index);
+            }
+        }
+    }
+}
+
+#[test]
+fn force_labels_are_apart_and_environment_contacts_show_their_modes() {
+    // the pivot, every ground point kept and modes from the motion: lifting at 0 deg the far
+    // edge of the bottom face separates
+    let text = std::fs::read_to_string(scenario_path("cuboid_pivot.toml"))
+        .unwrap()
+        .replace("keep = \"motion_axis\"", "keep = \"all\"")
+        .replace("frame = \"body\"", "frame = \"body\"\npoint = [\"-L/2\", 0.0, \"-H/2\"]")
+        + "\n[contact_modes]\nmodel = \"from_motion\"\n";
+    let scenario = grasp_scene::Scenario::parse(&text, &scenario_path("cuboid_pivot.toml")).unwrap();
+    let results = grasp_scene::evaluate_cases(&scenario, &grasp_metric::MetricSettings::default()).unwrap();
+    let record = RunRecord::from_results(&scenario, &results);
+    let case = record.cases.iter().find(|c| c.id == "x_E=0/lift").unwrap();
+    let scale = drawing::CaseScale::of(&record.scenario.variants[case.variant], &case.poses);
+    let pose = &case.poses[0];
+    let separating: Vec<&str> =
+        pose.solution.modes.iter().filter(|m| m.mode == "separating").map(|m| m.name.as_str()).collect();
+    assert!(!separating.is_empty(), "{:?}", pose.solution.modes);
+    let arrows = drawing::force_arrows(pose, &scale);
+    for a in arrows.iter().filter(|a| !a.finger) {
+        let mode = pose.solution.modes.iter().find(|m| m.name == a.name).map(|m| m.mode.as_str());
+        assert_eq!(a.mode.as_deref(), mode, "{}", a.name);
+        if mode == Some("separating") {
+            assert_eq!(a.label, format!("{} separating", a.name));
+        }
+    }
+    let marks = drawing::mode_marks(pose);
+    assert_eq!(marks.iter().map(|m| m.name.as_str()).collect::<Vec<_>>(), separating);
+    // every two labels at least LABEL_GAP_FRACTION of the object's size apart
+    for (i, a) in arrows.iter().enumerate() {
+        for b in &arrows[i + 1..] {
+            let d = (0..3).map(|k| (a.label_at_m[k] - b.label_at_m[k]).powi(2)).sum::<f64>().sqrt();
+            assert!(d >= drawing::LABEL_GAP_FRACTION * scale.size_m - 1e-9, "{} and {}: {d} m", a.name, b.name);
+        }
+    }
+    // the Foxglove scene colours a separating contact's marker grey and names its mode
+    let forces = updates(&to_mcap_bytes(&record).unwrap(), "/scene/forces");
+    let k = record.cases.iter().position(|c| c.id == case.id).unwrap();
+    let first = record.cases[..k].iter().map(|c| c.poses.len()).sum::<usize>();
+    let e = &forces[first].1.entities[0];
+    for name in &separating {
+        assert!(e.metadata.iter().any(|kv| kv.key == format!("{name}.mode") && kv.value == "separating"));
+    }
 }

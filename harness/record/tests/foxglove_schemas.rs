@@ -329,3 +329,25 @@ fn the_embedded_foxglove_schemas_declare_every_official_field() {
     seen.sort();
     assert_eq!(seen, ["foxglove.FrameTransform", "foxglove.Log", "foxglove.SceneUpdate"]);
 }
+
+#[test]
+fn the_arms_scene_of_a_run_with_manipulators_is_valid_against_the_official_schema() {
+    let (scenario, results) = solve("door_handle_arm.toml");
+    let record = RunRecord::from_results(&scenario, &results);
+    let bytes = to_mcap_bytes(&record).unwrap();
+    let schema = official("foxglove.SceneUpdate");
+    let mut arms = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic != "/scene/arms" {
+            continue;
+        }
+        assert_eq!(m.channel.schema.as_ref().unwrap().name, "foxglove.SceneUpdate");
+        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        let mut errors = Vec::new();
+        validate(&schema, &v, &m.channel.topic, &mut errors);
+        assert!(errors.is_empty(), "/scene/arms at {} ns: {errors:#?}", m.log_time);
+        arms += 1;
+    }
+    assert_eq!(arms, record.cases.iter().map(|c| c.poses.len()).sum::<usize>(), "one update per pose");
+}
