@@ -77,6 +77,14 @@ pub const FINGER_MARKER_UI: f32 = 5.0;
 pub const FORCE_ARROW_UI: f32 = 2.5;
 /// Radius of the contact-frame axes, ui points.
 pub const FRAME_AXIS_UI: f32 = 1.0;
+/// Radius of the dot under a label, ui points.
+pub const LABEL_DOT_UI: f32 = 1.0;
+/// Radius of the marker of an environment contact that does not stick, ui points.
+pub const MODE_MARK_UI: f32 = 5.0;
+/// Radius of a chain's links, ui points.
+pub const ARM_LINK_UI: f32 = 4.0;
+/// Radius of a chain's joints, ui points.
+pub const ARM_JOINT_UI: f32 = 6.0;
 
 /// What can go wrong.
 #[derive(Debug, thiserror::Error)]
@@ -127,8 +135,13 @@ const SUPPORT: [u8; 4] = [170, 170, 170, 255];
 const SUPPORT_AXIS: [u8; 4] = [150, 150, 150, 255];
 const SIM: [u8; 4] = [204, 77, 204, 150];
 const FINGER_FORCE: [u8; 4] = [230, 25, 25, 255];
-const ENV_FORCE: [u8; 4] = [25, 102, 230, 255];
 const TASK: [u8; 4] = [25, 178, 51, 255];
+const ARM: [u8; 4] = [150, 165, 195, 255];
+const ARM_JOINT: [u8; 4] = [215, 220, 230, 255];
+const BINDING: [u8; 4] = [230, 25, 25, 255];
+const UNREACHABLE: [u8; 4] = [230, 60, 60, 255];
+/// The simulation's environment contact forces (the model's support reactions are blue).
+const SIM_ENV_FORCE: [u8; 4] = [0, 190, 180, 255];
 /// The contact frames' t, o, n axes: muted red, green, blue (the forces are saturated).
 const FRAME_AXES: [[u8; 4]; 3] = [[220, 120, 120, 255], [120, 200, 120, 255], [120, 140, 230, 255]];
 
@@ -270,8 +283,8 @@ pub fn vertex_normals(positions: &[[f32; 3]], triangles: &[[u32; 3]]) -> Vec<[f3
 pub struct CaseView {
     /// The drawing scale ([`CaseScale::of`]).
     pub scale: CaseScale,
-    /// The object's sweep in the world: its bounds at every pose, widened by the longest force
-    /// arrow.
+    /// The object's sweep in the world: its bounds at every pose (and the arms holding its
+    /// fingers), widened by the longest force arrow.
     pub sweep: Bounds,
     /// The camera's position, world, m.
     pub eye: [f64; 3],
@@ -288,6 +301,12 @@ fn motion_axis(case: &grasp_record::CaseRecord) -> Option<[f64; 3]> {
 }
 
 impl CaseView {
+    /// From the camera's target towards its eye, world (the line of sight, reversed).
+    #[must_use]
+    pub fn toward_eye(&self) -> [f64; 3] {
+        [0, 1, 2].map(|i| self.eye[i] - self.target[i])
+    }
+
     /// The view of a case: the camera looks at the centre of the object's sweep along the
     /// motion's rotation axis (from above where the axis is vertical, else from the side where
     /// `-y` is), tilted so that the third dimension shows, from far enough that the sweep fits.
@@ -296,6 +315,11 @@ impl CaseView {
         let scale = CaseScale::of(scene, &case.poses);
         let start = scale.object.transformed(&scene.object.world_from_body_start);
         let sweep = case.poses.iter().fold(start, |b, p| b.union(&scale.object.transformed(&p.world_from_body)));
+        // and the arms holding the fingers, at every pose
+        let arms = case.poses.iter().flat_map(|p| {
+            p.chains.iter().flat_map(|c| c.joint_points_world_m.iter().copied().chain([c.fingertip_world_m]))
+        });
+        let sweep = Bounds::of_points(arms).map_or(sweep, |a| sweep.union(&a));
         let m = 0.25 * scale.size_m;
         let sweep = Bounds { min: sweep.min.map(|x| x - m), max: sweep.max.map(|x| x + m) };
         let target = sweep.center();
@@ -483,6 +507,9 @@ fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, r
         .with_radii([rerun::components::Radius::new_ui_points(FORCE_ARROW_UI)])
 }
 
+/// A simulated force below this has no label, N (every check starts at rest with none).
+pub const SIM_LABEL_MIN_N: f64 = 1e-6;
+
 /// Gap on `sim_time` between two checks, s.
 pub const SIM_GAP_S: f64 = 0.01;
 
@@ -578,9 +605,11 @@ fn log_check(
     scene: &grasp_record::SceneRecord,
     check: &grasp_record::SimCheckRecord,
     axis: &MotionAxis,
-    scale: &CaseScale,
+    view: &CaseView,
     t0: f64,
 ) -> Result<f64, RerunError> {
+    let scale = &view.scale;
+    let toward_eye = view.toward_eye();
     let at = check.pose.and_then(|k| case.poses.iter().find(|q| q.index == k));
     let root = format!("world/{}", case_part(&case.id));
     let name = drawing::check_name(check);
@@ -605,19 +634,44 @@ fn log_check(
             let v = scaled(f);
             (f3([0, 1, 2].map(|i| point[i] - v[i])), f3(v))
         };
+        let magnitude = |f: [f64; 3]| (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
         let a = &step.applied;
-        let (o, v): (Vec<_>, Vec<_>) = a.iter().map(|x| ending(x.point_world_m, x.force_world_n)).unzip();
-        let labels = a
-            .iter()
-            .map(|x| {
-                let f = x.force_world_n;
-                format!("{} {} N", x.name, drawing::fmt3((f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()))
-            })
-            .collect();
-        rec.log(format!("{p}/applied"), &arrows(o, v, labels, FINGER_FORCE))?;
         let e = &step.environment_contacts;
-        let (o, v): (Vec<_>, Vec<_>) = e.iter().map(|x| ending(x.point_world_m, x.force_world_n)).unzip();
-        rec.log(format!("{p}/environment"), &arrows(o, v, Vec::new(), ENV_FORCE))?;
+        // (name, point, force, applied by the harness)
+        type SimArrow<'a> = (&'a str, [f64; 3], [f64; 3], bool);
+        let drawn: Vec<SimArrow<'_>> = a
+            .iter()
+            .map(|x| (x.name.as_str(), x.point_world_m, x.force_world_n, true))
+            .chain(e.iter().map(|x| (x.name.as_str(), x.point_world_m, x.force_world_n, false)))
+            .collect();
+        // the labels of both groups kept clear of each other, beyond the arrows' tails
+        let centre = step.world_from_body.transform_point(scale.object.center());
+        let placed = drawing::place_labels_seen_from(
+            &drawn
+                .iter()
+                .map(|(_, point, f, _)| {
+                    let (tail, v) = ending(*point, *f);
+                    (tail.map(f64::from), v.map(f64::from), [0, 1, 2].map(|i| point[i] - centre[i]))
+                })
+                .collect::<Vec<_>>(),
+            scale.size_m,
+            Some(toward_eye),
+        );
+        for (group, applied, color) in [("applied", true, FINGER_FORCE), ("environment", false, SIM_ENV_FORCE)] {
+            let mine: Vec<(&SimArrow<'_>, &[f64; 3])> =
+                drawn.iter().zip(&placed).filter(|(d, _)| d.3 == applied).collect();
+            let (o, v): (Vec<_>, Vec<_>) = mine.iter().map(|(d, _)| ending(d.1, d.2)).unzip();
+            rec.log(format!("{p}/{group}"), &arrows(o, v, Vec::new(), color))?;
+            // a zero force (the start of a check) has no label
+            let shown: Vec<_> = mine.iter().filter(|(d, _)| magnitude(d.2) > SIM_LABEL_MIN_N).collect();
+            rec.log(
+                format!("{p}/{group}/labels"),
+                &labels(
+                    shown.iter().map(|(d, at)| (**at, format!("{} {} N", d.0, drawing::fmt3(magnitude(d.2))))),
+                    vec![col(color)],
+                ),
+            )?;
+        }
     }
     if let Some(v) = &check.verdict {
         if drawing::verdict_listed(check, v) {
@@ -735,6 +789,7 @@ fn log_pose(
     task: &str,
     pose: &grasp_record::PoseRecord,
     scale: &CaseScale,
+    toward_eye: Option<[f64; 3]>,
 ) -> Result<(), RerunError> {
     rec.log(format!("{root}/object"), &transform(&pose.world_from_body))?;
     let axis = scale.frame_axis_m() as f32;
@@ -748,19 +803,34 @@ fn log_pose(
                 .with_radii([rerun::components::Radius::new_ui_points(FRAME_AXIS_UI)]),
         )?;
     }
-    let all = drawing::force_arrows(pose, scale);
-    for (group, finger, color) in [("fingers", true, FINGER_FORCE), ("environment", false, ENV_FORCE)] {
+    let all = drawing::force_arrows_seen_from(pose, scale, toward_eye);
+    for (group, finger) in [("fingers", true), ("environment", false)] {
         let mine: Vec<&drawing::ForceArrow> = all.iter().filter(|a| a.finger == finger).collect();
+        // finger forces red; support reactions coloured by their contact's mode (sticking blue)
+        let colors: Vec<rerun::Color> = mine
+            .iter()
+            .map(|a| col(if a.finger { FINGER_FORCE } else { drawing::mode_rgba(a.mode.as_deref()) }))
+            .collect();
+        let p = format!("{root}/object/forces/{group}");
         rec.log(
-            format!("{root}/object/forces/{group}"),
-            &arrows(
-                mine.iter().map(|a| f3(a.tail_m)).collect(),
-                mine.iter().map(|a| f3(a.vector_m)).collect(),
-                mine.iter().map(|a| a.label.clone()).collect(),
-                color,
-            ),
+            p.clone(),
+            &rerun::Arrows3D::from_vectors(mine.iter().map(|a| f3(a.vector_m)))
+                .with_origins(mine.iter().map(|a| f3(a.tail_m)))
+                .with_colors(colors.clone())
+                .with_radii([rerun::components::Radius::new_ui_points(FORCE_ARROW_UI)]),
         )?;
+        // the labels beyond the arrows' tails, clear of each other (drawing::place_labels)
+        rec.log(format!("{p}/labels"), &labels(mine.iter().map(|a| (a.label_at_m, a.label.clone())), colors))?;
     }
+    let marks = drawing::mode_marks(pose);
+    rec.log(
+        format!("{root}/object/modes"),
+        &rerun::Points3D::new(marks.iter().map(|m| f3(m.contact_m)))
+            .with_colors(marks.iter().map(|m| col(drawing::mode_rgba(Some(&m.mode)))))
+            .with_radii([rerun::components::Radius::new_ui_points(MODE_MARK_UI)])
+            .with_labels(marks.iter().map(|m| m.label.clone()))
+            .with_show_labels(true),
+    )?;
     let t = drawing::task_drawing(pose, task, scale);
     let ts = format!("{root}/object/task_screw");
     let strips: Vec<Vec<[f32; 3]>> = t.line_m.iter().map(|l| vec![f3(l[0]), f3(l[1])]).collect();
@@ -789,6 +859,49 @@ fn log_pose(
     )?;
     let direction_labels = if moment { Vec::new() } else { vec![t.label.clone()] };
     rec.log(format!("{ts}/direction"), &arrows(vec![f3(t.point_m)], vec![f3(t.arrow_m)], direction_labels, TASK))?;
+    Ok(())
+}
+
+/// Points carrying text labels (the dot under each label is small): shown whatever their count.
+fn labels(items: impl Iterator<Item = ([f64; 3], String)>, colors: Vec<rerun::Color>) -> rerun::Points3D {
+    let (at, text): (Vec<[f32; 3]>, Vec<String>) = items.map(|(p, t)| (f3(p), t)).unzip();
+    rerun::Points3D::new(at)
+        .with_labels(text)
+        .with_colors(colors)
+        .with_radii([rerun::components::Radius::new_ui_points(LABEL_DOT_UI)])
+        .with_show_labels(true)
+}
+
+/// Logs the chains of a pose in the world (`<root>/arms/<finger>/links`, `/joints`,
+/// `/fingertip`): links as one line strip from the first joint through every joint to the
+/// fingertip, the joints as points labelled with their torque and the limit it reaches (those
+/// joints red), the fingertip labelled where the pose is out of reach (and drawn red there).
+fn log_chains(rec: &RecordingStream, root: &str, pose: &grasp_record::PoseRecord) -> Result<(), RerunError> {
+    for c in drawing::chain_drawings(pose) {
+        let p = format!("{root}/arms/{}", c.finger);
+        rec.log(
+            format!("{p}/links"),
+            &rerun::LineStrips3D::new([c.links_m.iter().map(|x| f3(*x)).collect::<Vec<_>>()])
+                .with_colors([col(if c.unreachable { UNREACHABLE } else { ARM })])
+                .with_radii([rerun::components::Radius::new_ui_points(ARM_LINK_UI)]),
+        )?;
+        rec.log(
+            format!("{p}/joints"),
+            &rerun::Points3D::new(c.joints.iter().map(|j| f3(j.at_m)))
+                .with_colors(c.joints.iter().map(|j| col(if j.binding.is_some() { BINDING } else { ARM_JOINT })))
+                .with_radii([rerun::components::Radius::new_ui_points(ARM_JOINT_UI)])
+                .with_labels(c.joints.iter().map(|j| j.label.clone()))
+                .with_show_labels(true),
+        )?;
+        rec.log(
+            format!("{p}/fingertip"),
+            &rerun::Points3D::new([f3(c.fingertip_m)])
+                .with_colors([col(if c.unreachable { UNREACHABLE } else { FINGER })])
+                .with_radii([rerun::components::Radius::new_ui_points(ARM_JOINT_UI)])
+                .with_labels([if c.unreachable { c.fingertip_label.clone() } else { String::new() }])
+                .with_show_labels(c.unreachable),
+        )?;
+    }
     Ok(())
 }
 
@@ -828,7 +941,10 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         let cp = case_part(&case.id);
         let root = format!("world/{cp}");
         let Some(scene) = record.scenario.variants.get(case.variant) else { continue };
-        let scale = CaseScale::of(scene, &case.poses);
+        let view = CaseView::of(scene, case);
+        let scale = view.scale;
+        // the labels are kept apart as the blueprint's camera sees them
+        let toward_eye = view.toward_eye();
         rec.reset_time();
         log_case_statics(rec, &root, scene, &scale)?;
         let task = scene.tasks.iter().position(|t| *t == case.task).unwrap_or(0);
@@ -841,7 +957,8 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         )?;
         for pose in &case.poses {
             set_pose_time(rec, &axis, pose);
-            log_pose(rec, &root, &case.task, pose, &scale)?;
+            log_pose(rec, &root, &case.task, pose, &scale, Some(toward_eye))?;
+            log_chains(rec, &root, pose)?;
             if let Some(eta) = pose.solution.eta {
                 rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?;
             }
@@ -851,7 +968,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         }
         if let Some(sim) = &case.simulation {
             for check in &sim.checks {
-                sim_t0 = log_check(rec, case, scene, check, &axis, &scale, sim_t0)?;
+                sim_t0 = log_check(rec, case, scene, check, &axis, &view, sim_t0)?;
             }
         }
     }

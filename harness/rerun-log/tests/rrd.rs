@@ -575,7 +575,16 @@ fn force_arrows_are_scaled_to_the_object_drawn_outside_it_ending_at_their_contac
             per_pose::<rerun::components::Vector3D>(&all, &e, rerun::Arrows3D::descriptor_vectors().component);
         let origins =
             per_pose::<rerun::components::Position3D>(&all, &e, rerun::Arrows3D::descriptor_origins().component);
-        let labels = per_pose::<rerun::components::Text>(&all, &e, rerun::Arrows3D::descriptor_labels().component);
+        let labels = per_pose::<rerun::components::Text>(
+            &all,
+            &format!("{e}/labels"),
+            rerun::Points3D::descriptor_labels().component,
+        );
+        let label_at = per_pose::<rerun::components::Position3D>(
+            &all,
+            &format!("{e}/labels"),
+            rerun::Points3D::descriptor_positions().component,
+        );
         assert_eq!(vectors.len(), case.poses.len(), "{e}: every pose");
         let mut longest = 0.0f64;
         for pose in &case.poses {
@@ -599,7 +608,24 @@ fn force_arrows_are_scaled_to_the_object_drawn_outside_it_ending_at_their_contac
                     );
                 }
                 assert_eq!(t[i].as_str(), format!("{} {} N", w.name, grasp_record::drawing::fmt3(f)), "{e} pose {k}");
+                // the label beyond the arrow's tail: outside the handle, farther from the contact
+                let at = p3(&label_at[&k][i]);
+                if f > 0.5 {
+                    assert!(
+                        at[1].abs() > h / 2.0 + 1e-3,
+                        "{e} pose {k}: {}'s label at {at:?} is on the object",
+                        w.name
+                    );
+                    let dist = |p: [f64; 3]| {
+                        (0..3).map(|j| (p[j] - contact.body_from_contact.translation_m[j]).powi(2)).sum::<f64>().sqrt()
+                    };
+                    assert!(dist(at) > dist(oi), "{e} pose {k}: {}'s label beyond its tail", w.name);
+                }
             }
+            // the two labels apart (they used to sit together where the arrows meet at x_c = 0)
+            let (a, b) = (p3(&label_at[&k][0]), p3(&label_at[&k][1]));
+            let gap = (0..3).map(|j| (a[j] - b[j]).powi(2)).sum::<f64>().sqrt();
+            assert!(gap >= grasp_record::drawing::LABEL_GAP_FRACTION * l - 1e-6, "{e} pose {k}: labels {gap} m apart");
         }
         assert!((longest - 0.5 * l).abs() < 1e-6, "{e}: the longest arrow is half the handle ({longest} m)");
     }
@@ -740,4 +766,112 @@ fn contact_frames_are_a_fifth_of_the_object_and_fingers_have_a_marker_in_screen_
         .next()
         .unwrap()[0];
     assert!(radius.0 .0 < 0.0, "negative: ui points, the same size at any zoom");
+}
+
+/// The door handle turned by the shipped URDF arm (`scenarios/door_handle_arm.toml`).
+fn arm_record() -> RunRecord {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle_arm.toml");
+    let scenario = Scenario::load(&path).unwrap();
+    let results = evaluate_cases(&scenario, &MetricSettings::default()).unwrap();
+    RunRecord::from_results(&scenario, &results)
+}
+
+fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+}
+
+#[test]
+fn the_arm_is_drawn_at_every_pose_following_the_handle_from_the_joint_angles_of_the_results() {
+    let r = arm_record();
+    let path = tmp("arm.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    // the URDF's links: shoulder to elbow, elbow to wrist, wrist to the tip link
+    let links_m = [0.35, 0.30, 0.10];
+    let mut unreachable_seen = 0;
+    for case in &r.cases {
+        let root = format!("/world/{}/arms/c1", grasp_rerun::case_part(&case.id));
+        let strips = per_pose::<rerun::components::LineStrip3D>(
+            &all,
+            &format!("{root}/links"),
+            rerun::LineStrips3D::descriptor_strips().component,
+        );
+        let joints = per_pose::<rerun::components::Position3D>(
+            &all,
+            &format!("{root}/joints"),
+            rerun::Points3D::descriptor_positions().component,
+        );
+        let joint_labels = per_pose::<rerun::components::Text>(
+            &all,
+            &format!("{root}/joints"),
+            rerun::Points3D::descriptor_labels().component,
+        );
+        let tip_labels = per_pose::<rerun::components::Text>(
+            &all,
+            &format!("{root}/fingertip"),
+            rerun::Points3D::descriptor_labels().component,
+        );
+        assert_eq!(strips.len(), case.poses.len(), "{root}: every pose");
+        let base = strips[&0][0].0[0].0.map(f64::from);
+        let mut tips = Vec::new();
+        for pose in &case.poses {
+            let k = pose.index as i64;
+            let chain = &pose.chains[0];
+            let points: Vec<[f64; 3]> = strips[&k][0].0.iter().map(|p| p.0.map(f64::from)).collect();
+            assert_eq!(points.len(), 4, "{root} pose {k}: three joints and the fingertip");
+            // the base stays where it is; the links keep their lengths
+            assert!(dist(points[0], base) < 1e-6, "{root} pose {k}: the base moved");
+            for (i, l) in links_m.iter().enumerate() {
+                assert!((dist(points[i], points[i + 1]) - l).abs() < 1e-5, "{root} pose {k}: link {i}");
+            }
+            // the polyline is the record's chain: the joints' points, then the fingertip
+            for (p, q) in points.iter().zip(chain.joint_points_world_m.iter().chain([&chain.fingertip_world_m])) {
+                assert!(dist(*p, *q) < 1e-6, "{root} pose {k}");
+            }
+            let j: Vec<[f64; 3]> = joints[&k].iter().map(p3).collect();
+            assert_eq!(j.len(), 3);
+            for (a, b) in j.iter().zip(&points) {
+                assert!(dist(*a, *b) < 1e-6);
+            }
+            // the fingertip is at the contact, which turns with the handle, unless out of reach
+            let contact = pose.problem.fingers[0].body_from_contact.translation_m;
+            let contact_world = pose.world_from_body.transform_point(contact);
+            let tip_label = tip_labels[&k][0].as_str().to_string();
+            match chain.unreachable_residual_m {
+                None => {
+                    assert!(dist(points[3], contact_world) < 1e-5, "{root} pose {k}: the tip at the contact");
+                    assert!(tip_label.is_empty(), "{root} pose {k}: {tip_label}");
+                }
+                Some(residual) => {
+                    unreachable_seen += 1;
+                    assert!((dist(points[3], contact_world) - residual).abs() < 1e-5, "{root} pose {k}");
+                    assert!(tip_label.starts_with("c1 out of reach by "), "{tip_label}");
+                }
+            }
+            tips.push(points[3]);
+            // the joints' labels: name, torque, and the limit it reaches as results.json says
+            let labels: Vec<&str> = joint_labels[&k].iter().map(|t| t.as_str()).collect();
+            for (i, name) in ["shoulder", "elbow", "wrist"].iter().enumerate() {
+                assert!(labels[i].starts_with(name), "{root} pose {k}: {labels:?}");
+                match chain.binding.get(i).cloned().flatten() {
+                    Some(b) => assert!(labels[i].ends_with(&format!("N·m ({b})")), "{root} pose {k}: {labels:?}"),
+                    None => assert!(!labels[i].contains('('), "{root} pose {k}: {labels:?}"),
+                }
+            }
+        }
+        // the arm follows: its tip sweeps the handle's arc
+        assert!(dist(tips[0], tips[tips.len() - 1]) > 0.05, "{root}: the tip moved with the handle");
+    }
+    assert_eq!(unreachable_seen, 11, "x_c = 0.20's last 11 poses are out of reach");
+    // some joint binds somewhere, as the scenario documents
+    assert!(r.cases.iter().flat_map(|c| &c.poses).any(|p| p.chains[0].binding.iter().any(Option::is_some)));
+}
+
+#[test]
+fn a_scenario_without_arms_draws_none() {
+    let r = record();
+    let path = tmp("no-arms.rrd");
+    write_rrd_checked(&path, &r);
+    let (paths, _) = decode(&path);
+    assert!(!paths.iter().any(|p| p.contains("/arms/")), "{paths:?}");
 }
