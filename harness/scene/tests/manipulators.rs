@@ -1001,3 +1001,97 @@ fn urdf_errors_are_located_at_the_field_and_name_the_urdfs_line() {
     assert!(e.contains("is read only with a `urdf` chain"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+// ---------------------------------------------------------------------------
+// The shipped two-finger hand (`assets/urdf/planar_hand_2f.urdf`, `scenarios/pinch_hand.toml`)
+
+/// The hand's finger links (proximal, distal), m, and where each finger hangs from the palm.
+const HAND_LINKS: [f64; 2] = [0.07, 0.05];
+const HAND_BASE_X: f64 = 0.04;
+/// The link masses and their centres from each link's joint, kg and m.
+const HAND_MASSES: [(f64, f64); 2] = [(0.05, 0.035), (0.03, 0.025)];
+
+/// A finger's tip from its base at angles `q` (links along `-y` at 0, about `+z`).
+fn hand_tip(q: [f64; 2]) -> Vector3<f64> {
+    let u = |a: f64| Vector3::new(a.sin(), -a.cos(), 0.0);
+    HAND_LINKS[0] * u(q[0]) + HAND_LINKS[1] * u(q[0] + q[1])
+}
+
+/// The analytic inverse kinematics of a finger for its tip at `d` from its base, on the
+/// branch of the distal joint's sign `branch`.
+fn hand_ik(d: Vector3<f64>, branch: f64) -> [f64; 2] {
+    let [l1, l2] = HAND_LINKS;
+    let c2 = (d.norm_squared() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+    let q2 = branch.signum() * c2.clamp(-1.0, 1.0).acos();
+    // angles measured from -y: the standard two-link solution turned by 90 degrees
+    let theta1 = d.y.atan2(d.x) - (l2 * q2.sin()).atan2(l1 + l2 * q2.cos());
+    [theta1 + std::f64::consts::FRAC_PI_2, q2]
+}
+
+#[test]
+fn the_shipped_hand_pinches_and_lifts_with_the_analytic_ik_mirrored_torques_and_its_efforts_binding() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pinch_hand.toml");
+    let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let results = grasp_scene::evaluate_cases(&s, &grasp_metric::MetricSettings::default()).unwrap();
+    let (q1, q2) = (0.35, -0.7);
+    // the left tip sits at -W/2 (its base at x = -0.04 plus the tip's offset), D below the palm
+    let half_width = HAND_BASE_X - hand_tip([q1, q2]).x;
+    let depth = -hand_tip([q1, q2]).y;
+    for (case, r) in s.cases.iter().zip(&results) {
+        let m = s.model(case);
+        assert_eq!(m.fingers.len(), 2);
+        for f in &m.fingers {
+            let chain = f.manipulator.as_ref().unwrap();
+            assert_eq!(chain.joints(), 2, "{}: the palm to its tip", f.contact.name);
+        }
+        let left = m.fingers[0].manipulator.as_ref().unwrap();
+        let right = m.fingers[1].manipulator.as_ref().unwrap();
+        assert_eq!(left.joint_names, ["left_proximal", "left_distal"]);
+        assert_eq!(right.joint_names, ["right_proximal", "right_distal"]);
+        assert_eq!(left.at_grasp.torque_max_nm.as_slice(), [0.6, 0.4], "the URDF's efforts");
+        assert_eq!(r.poses.len(), 31);
+        for p in &r.poses {
+            // the box rises by s: the left contact at (-W/2, -D + s) from the palm at the origin
+            let contact = Vector3::new(-half_width, -depth + p.s, 0.0);
+            let want = hand_ik(contact - Vector3::new(-HAND_BASE_X, 0.0, 0.0), q2);
+            let (l, rt) = (&p.chains[0], &p.chains[1]);
+            assert!(l.unreachable_residual_m.is_none() && rt.unreachable_residual_m.is_none(), "pose {}", p.index);
+            for i in 0..2 {
+                assert!(
+                    (l.angles_rad[i] - want[i]).abs() < 1e-8,
+                    "pose {}: left q[{i}] {:?} want {want:?}",
+                    p.index,
+                    l.angles_rad
+                );
+                // the right finger mirrors the left one
+                assert!(
+                    (rt.angles_rad[i] + want[i]).abs() < 1e-8,
+                    "pose {}: right q[{i}] {:?}",
+                    p.index,
+                    rt.angles_rad
+                );
+            }
+            // g closed form: each link's weight (-y) times its centre's x offset from the joint
+            let g = &p.problem.manipulators[0].gravity_torque_nm;
+            let u_x = |a: f64| a.sin();
+            let (a1, a12) = (want[0], want[0] + want[1]);
+            let (m1, c1) = HAND_MASSES[0];
+            let (m2, c2) = HAND_MASSES[1];
+            let g1 = 9.81 * (m1 * c1 * u_x(a1) + m2 * (HAND_LINKS[0] * u_x(a1) + c2 * u_x(a12)));
+            let g2 = 9.81 * m2 * c2 * u_x(a12);
+            assert!((g[0] - g1).abs() < 1e-9 && (g[1] - g2).abs() < 1e-9, "pose {}: g {g} want [{g1}, {g2}]", p.index);
+            // mirrored torques at the optimum; the proximal joints' efforts bind
+            let eta = p.solution.eta().unwrap_or_else(|| panic!("pose {} optimal", p.index));
+            assert!(eta > 0.0);
+            let (tl, tr) = (&p.solution.joint_torques[0].torque_nm, &p.solution.joint_torques[1].torque_nm);
+            for i in 0..2 {
+                assert!((tl[i] + tr[i]).abs() < 1e-6, "pose {}: torques {tl:?} {tr:?} mirror", p.index);
+            }
+            assert!((tl[0] - 0.6).abs() < 1e-6, "pose {}: the left proximal joint at its effort: {tl:?}", p.index);
+        }
+        // without the joints' limits the lift would be friction against weight, 2 mu fn_max - m g
+        let mu = m.params["mu"];
+        let free = 2.0 * mu * 10.0 - 0.1 * 9.81;
+        assert!(r.global.eta.unwrap() < free - 1.0, "{}: the efforts bind ({:?} < {free})", case.id, r.global.eta);
+    }
+}
