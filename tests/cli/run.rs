@@ -149,7 +149,12 @@ fn validate_accepts_every_shipped_scenario() {
     // --strict: not even a warning about what a shipped scenario means
     let o = bin().args(["validate", "--strict", "scenarios"]).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    // only the documented reach of the arm (door_handle_arm at x_c = 0.2: a result, not an error)
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(lines[0].starts_with("warning: ") && lines[0].contains("door_handle_arm.toml"), "{stderr}");
+    assert!(lines[0].contains("finger[0].manipulator") && lines[0].contains("11 of 61 poses"), "{stderr}");
     assert!(Path::new(&root().join("scenarios/drawer.toml")).is_file());
 }
 

@@ -87,7 +87,8 @@ pub(crate) fn load_all(inputs: &[PathBuf]) -> anyhow::Result<Vec<Scenario>> {
 
 /// `harness validate`: loads and checks every file, solves nothing. What a
 /// scenario means is checked too (`grasp_scene::semantic_warnings`): warnings
-/// on stderr, errors (exit 2) with `--strict`.
+/// on stderr, errors (exit 2) with `--strict`. Poses a `follow = "ik"` chain
+/// cannot reach (`grasp_scene::reach_warnings`) are warnings either way.
 pub fn validate(inputs: &[PathBuf], strict: bool) -> anyhow::Result<u8> {
     let mut warned = 0;
     for s in load_all(inputs)? {
@@ -96,6 +97,10 @@ pub fn validate(inputs: &[PathBuf], strict: bool) -> anyhow::Result<u8> {
             eprintln!("{}: {w}", if strict { "error" } else { "warning" });
         }
         warned += warnings.len();
+        // poses out of a chain's reach are results (status `unreachable`), never errors
+        for w in grasp_scene::reach_warnings(&s) {
+            eprintln!("warning: {w}");
+        }
         let verdict = if warnings.is_empty() { "ok".to_string() } else { format!("{} warnings", warnings.len()) };
         println!("{}: {verdict} ({} cases, {} poses each)", s.path.display(), s.cases.len(), s.poses(0).len());
     }

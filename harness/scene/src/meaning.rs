@@ -136,3 +136,52 @@ pub fn semantic_warnings(scenario: &Scenario) -> Vec<LocatedError> {
     }
     out
 }
+
+/// Where a `follow = "ik"` chain cannot reach its contact: per finger and parameter variant,
+/// one warning located at the finger's `manipulator`, with the poses, their motion coordinate
+/// and the largest residual. Unlike [`semantic_warnings`] these are results, not mistakes in
+/// the file (those poses' status is `unreachable`), so `harness validate --strict` reports them
+/// without failing.
+#[must_use]
+pub fn reach_warnings(scenario: &Scenario) -> Vec<LocatedError> {
+    let mut out = Vec::new();
+    for (vi, model) in scenario.variants.iter().enumerate() {
+        let poses = scenario.poses(vi);
+        for (i, f) in model.fingers.iter().enumerate() {
+            let Some(chain) = f.manipulator.as_ref().filter(|c| c.follow == crate::Follow::Ik) else { continue };
+            let out_of_reach: Vec<(usize, f64, f64)> = poses
+                .iter()
+                .filter_map(|p| {
+                    let r = chain.at_pose(p, &f.contact.body_from_contact).unreachable_residual_m?;
+                    Some((p.index, p.s, r))
+                })
+                .collect();
+            let (Some(first), Some(last)) = (out_of_reach.first(), out_of_reach.last()) else { continue };
+            let worst = out_of_reach.iter().map(|x| x.2).fold(0.0, f64::max);
+            let variant = if model.params.is_empty() {
+                String::new()
+            } else {
+                let p: Vec<String> = model.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
+                format!(" ({})", p.join(", "))
+            };
+            let which = if out_of_reach.len() == 1 {
+                format!("pose {} (s = {:.4})", first.0, first.1)
+            } else {
+                format!("poses {} to {} (s = {:.4} to {:.4})", first.0, last.0, first.1, last.1)
+            };
+            out.push(scenario.error_at(
+                format!("finger[{i}].manipulator"),
+                format!(
+                    "finger {:?}{variant}: {} of {} poses are out of the chain's reach, {which}; the fingertip \
+                     stays up to {:.3} mm from its contact; their status is `unreachable` (move the base, or \
+                     shorten the motion)",
+                    f.contact.name,
+                    out_of_reach.len(),
+                    poses.len(),
+                    1e3 * worst
+                ),
+            ));
+        }
+    }
+    out
+}
