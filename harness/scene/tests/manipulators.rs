@@ -1095,3 +1095,56 @@ fn the_shipped_hand_pinches_and_lifts_with_the_analytic_ik_mirrored_torques_and_
         assert!(r.global.eta.unwrap() < free - 1.0, "{}: the efforts bind ({:?} < {free})", case.id, r.global.eta);
     }
 }
+
+/// The analytic inverse kinematics of the shipped three-link planar arm for its tip at `d`
+/// from its base with the last link at absolute angle `phi` (the one redundant coordinate):
+/// the wrist is at `d - a3 (cos phi, sin phi)`, and the shoulder and elbow are the two-link
+/// solution for it on the elbow branch `branch`.
+fn arm_ik_given_phi(d: Vector3<f64>, phi: f64, branch: f64) -> [f64; 3] {
+    let [a1, a2, a3] = ARM_LENGTHS;
+    let w = d - a3 * Vector3::new(phi.cos(), phi.sin(), 0.0);
+    let c2 = (w.norm_squared() - a1 * a1 - a2 * a2) / (2.0 * a1 * a2);
+    let q2 = branch.signum() * c2.clamp(-1.0, 1.0).acos();
+    let q1 = w.y.atan2(w.x) - (a2 * q2.sin()).atan2(a1 + a2 * q2.cos());
+    [q1, q2, phi - q1 - q2]
+}
+
+#[test]
+fn ik_of_the_three_link_arm_along_the_handles_circle_matches_the_analytic_ik() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle_arm.toml");
+    let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let results = grasp_scene::evaluate_cases(&s, &grasp_metric::MetricSettings::default()).unwrap();
+    let (q1, q2) = (-0.3, -0.9);
+    let q3 = -std::f64::consts::FRAC_PI_2 - q1 - q2;
+    let h = 0.04;
+    let mut checked = 0;
+    for (case, r) in s.cases.iter().zip(&results) {
+        let x_c = s.model(case).params["x_c"];
+        let base = Vector3::new(x_c, h / 2.0, 0.0) - arm_tip_local([q1, q2, q3]);
+        for p in &r.poses {
+            let chain = &p.chains[0];
+            if chain.unreachable_residual_m.is_some() {
+                continue;
+            }
+            // the contact on its circle about the hinge: turned by s about -z
+            let (c, sn) = (p.s.cos(), (-p.s).sin());
+            let contact = Vector3::new(c * x_c - sn * h / 2.0, sn * x_c + c * h / 2.0, 0.0);
+            let q = &chain.angles_rad;
+            let tip = base + arm_tip_local([q[0], q[1], q[2]]);
+            assert!(
+                (tip - contact).norm() < 1e-9,
+                "{} pose {}: tip {tip} on the circle at {contact}",
+                case.id,
+                p.index
+            );
+            let want = arm_ik_given_phi(contact - base, q[0] + q[1] + q[2], q2);
+            for i in 0..3 {
+                let d = angle_diff(q[i], want[i]);
+                assert!(d.abs() < 1e-8, "{} pose {}: q[{i}] = {} want {} ({d:e})", case.id, p.index, q[i], want[i]);
+            }
+            assert!(q[1] < 0.0, "the elbow stays on its branch");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 61 + 50, "every reachable pose");
+}
