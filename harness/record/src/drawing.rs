@@ -245,14 +245,12 @@ pub fn force_arrows(pose: &PoseRecord, scale: &CaseScale) -> Vec<ForceArrow> {
     force_arrows_seen_from(pose, scale, None)
 }
 
-/// [`force_arrows`], with the labels kept apart as seen along `toward_eye` (world, from the
-/// scene towards the camera; `None`: apart in space): the direction is turned into `{b}`.
+/// [`force_arrows`], with the labels kept apart as `view` (world) sees them (`None`: apart in
+/// space): the view is turned into `{b}`.
 #[must_use]
-pub fn force_arrows_seen_from(pose: &PoseRecord, scale: &CaseScale, toward_eye: Option<[f64; 3]>) -> Vec<ForceArrow> {
-    let toward_eye_body = toward_eye.map(|d| {
-        let body_from_world = TransformRecord::from(&pose.world_from_body.to_isometry().inverse());
-        body_from_world.transform_vector(d)
-    });
+pub fn force_arrows_seen_from(pose: &PoseRecord, scale: &CaseScale, view: Option<&LabelView>) -> Vec<ForceArrow> {
+    let body_from_world = TransformRecord::from(&pose.world_from_body.to_isometry().inverse());
+    let view_body = view.map(|v| v.turned(&body_from_world));
     let mut out = Vec::new();
     for (finger, contacts, wrenches) in [
         (true, &pose.problem.fingers, &pose.solution.fingers),
@@ -292,11 +290,24 @@ pub fn force_arrows_seen_from(pose: &PoseRecord, scale: &CaseScale, toward_eye: 
         }
     }
     let centre = scale.object.center();
-    let placed = place_labels_seen_from(
-        &out.iter().map(|a| (a.tail_m, a.vector_m, sub(a.contact_m, centre))).collect::<Vec<_>>(),
-        scale.size_m,
-        toward_eye_body,
-    );
+    // clear of the task's label too (at its curl's head or its arrow), and of the labelled
+    // joints of the arms holding the fingers (a finger's force runs along its last link)
+    let occupied: Vec<([f64; 3], usize)> =
+        std::iter::once((task_drawing(pose, "", scale).label_at_m, TASK_LABEL_CHARS))
+            .chain(chain_drawings(pose, scale).into_iter().flat_map(|c| {
+                c.joints.into_iter().map(|j| (body_from_world.transform_point(j.label_at_m), j.label.chars().count()))
+            }))
+            .collect();
+    let items: Vec<LabelItem> = out
+        .iter()
+        .map(|a| LabelItem {
+            tail_m: a.tail_m,
+            vector_m: a.vector_m,
+            fallback: sub(a.contact_m, centre),
+            chars: a.label.chars().count(),
+        })
+        .collect();
+    let placed = place_labels(&items, scale.size_m, view_body.as_ref(), &occupied);
     for (a, at) in out.iter_mut().zip(placed) {
         a.label_at_m = at;
     }
@@ -308,59 +319,125 @@ fn mode_of<'a>(pose: &'a PoseRecord, name: &str) -> Option<&'a str> {
     pose.solution.modes.iter().find(|m| m.name == name).map(|m| m.mode.as_str())
 }
 
-/// Labels closer than this many object sizes are moved apart ([`place_labels`]).
+/// Without a view, labels closer than this many object sizes are moved apart ([`place_labels`]).
 pub const LABEL_GAP_FRACTION: f64 = 0.16;
+/// Characters a task's label is taken to have when other labels keep clear of it.
+pub const TASK_LABEL_CHARS: usize = 24;
 
-/// Where the labels of arrows go (tail, vector and a fallback direction each, in one frame, m):
-/// a little beyond each tail, away from the arrow's head (a zero arrow: along its fallback
-/// direction, the contact seen from the object's centre), and moved on further that way, or
-/// sideways, until it is [`LABEL_GAP_FRACTION`] of the object's size `size_m` from every label
-/// placed before it. Arrows drawn from opposite sides of a thin object end at nearby contacts,
-/// so labels at their heads (or midpoints) collide; their tails are far apart.
-#[must_use]
-pub fn place_labels(arrows: &[([f64; 3], [f64; 3], [f64; 3])], size_m: f64) -> Vec<[f64; 3]> {
-    place_labels_seen_from(arrows, size_m, None)
+/// How a camera sees labels, in the labels' frame: the line of sight and the screen's up, and
+/// the size of a label's character and line at the distance of what it looks at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LabelView {
+    /// From the scene towards the eye, unit.
+    pub toward_eye: [f64; 3],
+    /// The screen's up, unit, perpendicular to `toward_eye`.
+    pub up: [f64; 3],
+    /// The width of one character of a label, m.
+    pub char_m: f64,
+    /// The height of a label's line (its box included), m.
+    pub line_m: f64,
 }
 
-/// [`place_labels`], with the distances between labels measured as seen along `toward_eye`
-/// (the component along it dropped: labels one behind the other collide on the screen), and
-/// the sideways moves across the line of sight.
+impl LabelView {
+    /// A view looking along `-toward_eye` with `up_hint` up (made perpendicular); `None` when the
+    /// two are parallel or zero.
+    #[must_use]
+    pub fn new(toward_eye: [f64; 3], up_hint: [f64; 3], char_m: f64, line_m: f64) -> Option<LabelView> {
+        let t = unit(toward_eye)?;
+        let up = unit(sub(up_hint, scale(t, dot(up_hint, t))))?;
+        Some(LabelView { toward_eye: t, up, char_m, line_m })
+    }
+
+    /// The same view in another frame: `b_from_a` maps the view's frame `a` to `b`.
+    #[must_use]
+    pub fn turned(&self, b_from_a: &TransformRecord) -> LabelView {
+        LabelView {
+            toward_eye: b_from_a.transform_vector(self.toward_eye),
+            up: b_from_a.transform_vector(self.up),
+            ..*self
+        }
+    }
+
+    /// A point's screen coordinates (right, up), m.
+    fn screen(&self, p: [f64; 3]) -> (f64, f64) {
+        let right = cross(self.up, self.toward_eye);
+        (dot(p, right), dot(p, self.up))
+    }
+}
+
+/// One label to place: its arrow (tail and vector, m), a direction to move along when the
+/// arrow has no length, and its length in characters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LabelItem {
+    /// The arrow's tail, m.
+    pub tail_m: [f64; 3],
+    /// The arrow, m.
+    pub vector_m: [f64; 3],
+    /// Where to move a zero arrow's label (the contact seen from the object's centre).
+    pub fallback: [f64; 3],
+    /// The label's length in characters.
+    pub chars: usize,
+}
+
+/// Where the labels of arrows go, in the arrows' frame: a little beyond each tail, away from
+/// the arrow's head, then moved until clear of every label placed before it and of the labels
+/// already at `occupied` (point, characters). Seen through `view`, two labels are clear when
+/// their boxes (characters times `char_m` wide, `line_m` high, centred on the point) do not
+/// overlap on the screen, and a label moves up or down the screen a line at a time, then on
+/// along its arrow; without a view, when [`LABEL_GAP_FRACTION`] of the object's size `size_m`
+/// apart, moving along the arrow and to either side. Arrows drawn from opposite sides of a thin
+/// object end at nearby contacts, so labels at their heads (or midpoints) collide; their tails
+/// are apart.
 #[must_use]
-pub fn place_labels_seen_from(
-    arrows: &[([f64; 3], [f64; 3], [f64; 3])],
+pub fn place_labels(
+    items: &[LabelItem],
     size_m: f64,
-    toward_eye: Option<[f64; 3]>,
+    view: Option<&LabelView>,
+    occupied: &[([f64; 3], usize)],
 ) -> Vec<[f64; 3]> {
     let gap = LABEL_GAP_FRACTION * size_m;
-    let eye = toward_eye.and_then(unit);
-    let seen = |v: [f64; 3]| match eye {
-        Some(e) => sub(v, scale(e, dot(v, e))),
-        None => v,
-    };
-    let mut placed: Vec<[f64; 3]> = Vec::new();
-    for &(tail, vector, fallback) in arrows {
-        let back = unit(scale(vector, -1.0)).or_else(|| unit(fallback)).unwrap_or([0.0, 0.0, 1.0]);
-        let side = match eye {
-            Some(e) => unit(cross(e, back)).unwrap_or_else(|| perpendicular(back, [0.0, 0.0, 1.0])),
-            None => perpendicular(back, [0.0, 0.0, 1.0]),
+    let mut placed: Vec<([f64; 3], usize)> = occupied.to_vec();
+    for item in items {
+        let back = unit(scale(item.vector_m, -1.0)).or_else(|| unit(item.fallback)).unwrap_or([0.0, 0.0, 1.0]);
+        let start = add(item.tail_m, scale(back, 0.05 * size_m));
+        let clear = |p: [f64; 3]| match view {
+            Some(v) => placed.iter().all(|(q, n)| {
+                let ((x0, y0), (x1, y1)) = (v.screen(p), v.screen(*q));
+                let half_width = 0.5 * v.char_m * (item.chars + n + 2) as f64;
+                (x0 - x1).abs() >= half_width || (y0 - y1).abs() >= 1.1 * v.line_m
+            }),
+            None => placed.iter().all(|(q, _)| norm(sub(p, *q)) >= gap),
         };
-        let start = add(tail, scale(back, 0.05 * size_m));
-        let clear = |p: [f64; 3]| placed.iter().all(|q| norm(seen(sub(p, *q))) >= gap);
-        let mut candidates = (0..12).map(|k| {
-            let k = k as f64;
-            // on along the arrow, then alternately to either side of it
-            let along = scale(back, 0.5 * gap * (k / 3.0).floor());
-            let across = match (k as usize) % 3 {
-                0 => [0.0; 3],
-                1 => scale(side, gap),
-                _ => scale(side, -gap),
-            };
-            add(start, add(along, across))
-        });
-        let at = candidates.find(|p| clear(*p)).unwrap_or(start);
-        placed.push(at);
+        let candidates: Vec<[f64; 3]> = match view {
+            Some(v) => (0..24usize)
+                .map(|k| {
+                    // up and down the screen a line at a time, then further along the arrow
+                    let m = k % 8;
+                    let lines = m.div_ceil(2) as f64;
+                    let sign = if m % 2 == 1 { 1.0 } else { -1.0 };
+                    let along = scale(back, 0.5 * gap * (k / 8) as f64);
+                    add(start, add(along, scale(v.up, sign * 1.1 * v.line_m * lines)))
+                })
+                .collect(),
+            None => {
+                let side = perpendicular(back, [0.0, 0.0, 1.0]);
+                (0..12)
+                    .map(|k| {
+                        let along = scale(back, 0.5 * gap * (k / 3) as f64);
+                        let across = match k % 3 {
+                            0 => [0.0; 3],
+                            1 => scale(side, gap),
+                            _ => scale(side, -gap),
+                        };
+                        add(start, add(along, across))
+                    })
+                    .collect()
+            }
+        };
+        let at = candidates.into_iter().find(|p| clear(*p)).unwrap_or(start);
+        placed.push((at, item.chars));
     }
-    placed
+    placed.split_off(occupied.len()).into_iter().map(|(p, _)| p).collect()
 }
 
 /// The colour of an environment contact's mode, RGBA: sticking the supports' blue, sliding
@@ -414,6 +491,10 @@ pub fn mode_marks(pose: &PoseRecord) -> Vec<ModeMark> {
 pub struct JointMark {
     /// Its point, world, m.
     pub at_m: [f64; 3],
+    /// Where its label goes, world, m: [`JOINT_LABEL_FRACTION`] of the object's size (or of the
+    /// joints' extent, if larger) from the joint, away from the middle of the pose's joints (two
+    /// fingers' joints part sideways).
+    pub label_at_m: [f64; 3],
     /// `shoulder -6.00 N·m (min)`: the name, at the optimum its torque (N for a prismatic
     /// joint) and the limit it reaches.
     pub label: String,
@@ -439,9 +520,23 @@ pub struct ChainDrawing {
     pub unreachable: bool,
 }
 
+/// A joint's label sits this many object sizes from the joint.
+pub const JOINT_LABEL_FRACTION: f64 = 0.2;
+
 /// The chains of a pose as drawn ([`crate::ChainRecord`]).
 #[must_use]
-pub fn chain_drawings(pose: &PoseRecord) -> Vec<ChainDrawing> {
+pub fn chain_drawings(pose: &PoseRecord, scale: &CaseScale) -> Vec<ChainDrawing> {
+    // away from the middle of every joint of the pose (two fingers' joints part sideways)
+    let joints: Vec<[f64; 3]> = pose.chains.iter().flat_map(|c| c.joint_points_world_m.iter().copied()).collect();
+    let centre = if joints.is_empty() {
+        pose.world_from_body.transform_point(scale.object.center())
+    } else {
+        self::scale(joints.iter().fold([0.0; 3], |a, p| add(a, *p)), 1.0 / joints.len() as f64)
+    };
+    // the offset grows with the arms: a hand's joints around a small object part visibly
+    let reach = Bounds::of_points(joints.iter().copied()).map_or(0.0, |b| b.size());
+    let offset = JOINT_LABEL_FRACTION * scale.size_m.max(reach);
+    let away = |p: [f64; 3]| add(p, self::scale(unit(sub(p, centre)).unwrap_or([0.0, 0.0, 1.0]), offset));
     pose.chains
         .iter()
         .map(|c| {
@@ -461,7 +556,7 @@ pub fn chain_drawings(pose: &PoseRecord) -> Vec<ChainDrawing> {
                         },
                         None => name,
                     };
-                    JointMark { at_m: *at, label, binding }
+                    JointMark { at_m: *at, label_at_m: away(*at), label, binding }
                 })
                 .collect();
             let mut links_m = c.joint_points_world_m.clone();
@@ -657,7 +752,16 @@ pub fn verdict_line(case: &str, check: &str, v: &VerdictRecord) -> (String, LogL
 /// The line of a pose whose solve is not optimal (WARN), `None` for an optimal one.
 #[must_use]
 pub fn pose_line(case: &str, pose: &PoseRecord) -> Option<String> {
-    pose.solution.eta.is_none().then(|| format!("{case} pose {}: {}", pose.index, pose.solution.status))
+    pose.solution.eta.is_none().then(|| {
+        let mut line = format!("{case} pose {}: {}", pose.index, pose.solution.status);
+        // an unreachable pose: which finger, and how far its chain stays from the contact
+        for c in &pose.chains {
+            if let Some(r) = c.unreachable_residual_m {
+                line.push_str(&format!(" ({} out of reach by {} mm)", c.finger, fmt3(1e3 * r)));
+            }
+        }
+        line
+    })
 }
 
 #[cfg(test)]

@@ -298,7 +298,7 @@ const BINDING: Color = Color { r: 0.9, g: 0.1, b: 0.1, a: 1.0 };
 #[must_use]
 pub fn arms_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseScale) -> SceneUpdate {
     let d = scale.size_m;
-    let entities = drawing::chain_drawings(pose)
+    let entities = drawing::chain_drawings(pose, scale)
         .into_iter()
         .map(|c| {
             let mut e = SceneEntity::new(t, "world", format!("arm/{}", c.finger), life);
@@ -309,7 +309,7 @@ pub fn arms_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseScale
             for j in &c.joints {
                 let color = if j.binding.is_some() { BINDING } else { ARM_JOINT };
                 e.spheres.push(SpherePrimitive { pose: at(j.at_m), size: [size, size, size].into(), color });
-                e.texts.push(text(j.at_m, j.label.clone(), color));
+                e.texts.push(text(j.label_at_m, j.label.clone(), color));
             }
             e.spheres.push(SpherePrimitive {
                 pose: at(c.fingertip_m),

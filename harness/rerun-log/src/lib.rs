@@ -300,6 +300,16 @@ fn motion_axis(case: &grasp_record::CaseRecord) -> Option<[f64; 3]> {
     (angle > 1e-6).then(|| [axis.x, axis.y, axis.z])
 }
 
+/// The common joint axis of the arms holding the fingers, world, when every joint of every
+/// chain turns about parallel axes (planar chains: seen face-on along it).
+fn planar_chains_axis(case: &grasp_record::CaseRecord) -> Option<[f64; 3]> {
+    let pose = case.poses.first()?;
+    let mut axes = pose.chains.iter().flat_map(|c| c.joint_axes_world.iter().copied());
+    let first = axes.next()?;
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    axes.all(|a| dot(a, first).abs() > 1.0 - 1e-9).then_some(first)
+}
+
 impl CaseView {
     /// From the camera's target towards its eye, world (the line of sight, reversed).
     #[must_use]
@@ -307,9 +317,22 @@ impl CaseView {
         [0, 1, 2].map(|i| self.eye[i] - self.target[i])
     }
 
+    /// How the blueprint's camera sees labels, world: up is `+z`, a character
+    /// [`LABEL_CHAR_PX`] and a line [`LABEL_LINE_PX`] wide and high in a model view
+    /// [`MODEL_VIEW_PX`] high, at the target's distance.
+    #[must_use]
+    pub fn label_view(&self) -> Option<drawing::LabelView> {
+        let t = self.toward_eye();
+        let dist = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        let m_per_px = 2.0 * dist * (0.5 * VIEW_FOV_DEG).to_radians().tan() / MODEL_VIEW_PX;
+        drawing::LabelView::new(t, [0.0, 0.0, 1.0], LABEL_CHAR_PX * m_per_px, LABEL_LINE_PX * m_per_px)
+    }
+
     /// The view of a case: the camera looks at the centre of the object's sweep along the
-    /// motion's rotation axis (from above where the axis is vertical, else from the side where
-    /// `-y` is), tilted so that the third dimension shows, from far enough that the sweep fits.
+    /// motion's rotation axis (for a motion that does not turn: along the joint axis of planar
+    /// arms holding the fingers; from above where the axis is vertical, else from the side
+    /// where `-y` is), tilted so that the third dimension shows, from far enough that the sweep
+    /// fits.
     #[must_use]
     pub fn of(scene: &grasp_record::SceneRecord, case: &grasp_record::CaseRecord) -> CaseView {
         let scale = CaseScale::of(scene, &case.poses);
@@ -323,7 +346,7 @@ impl CaseView {
         let m = 0.25 * scale.size_m;
         let sweep = Bounds { min: sweep.min.map(|x| x - m), max: sweep.max.map(|x| x + m) };
         let target = sweep.center();
-        let dir = match motion_axis(case) {
+        let dir = match motion_axis(case).or_else(|| planar_chains_axis(case)) {
             Some(a) if a[2].abs() >= 0.7 => {
                 let a = if a[2] < 0.0 { a.map(|x| -x) } else { a };
                 [a[0] + 0.25, a[1] - 0.5, a[2]]
@@ -347,6 +370,17 @@ impl CaseView {
         CaseView { scale, sweep, eye, target }
     }
 }
+
+/// The viewer's vertical field of view, degrees (Rerun's default).
+pub const VIEW_FOV_DEG: f64 = 55.0;
+/// The height of a case's model view at the viewer's usual window sizes, px (labels are placed
+/// for it; a larger window only separates them more).
+pub const MODEL_VIEW_PX: f64 = 400.0;
+/// The width of a label's character in the viewer, px.
+pub const LABEL_CHAR_PX: f64 = 8.5;
+/// The height of a label's box in the viewer, px, with room for perspective (labels farther
+/// than the camera's target come out closer together than this).
+pub const LABEL_LINE_PX: f64 = 30.0;
 
 /// The default layout (see the crate's notes): per case a tab (the model over the simulation
 /// check), the `eta` curves over the verdict log and the scenario's text, the time panel.
@@ -609,7 +643,7 @@ fn log_check(
     t0: f64,
 ) -> Result<f64, RerunError> {
     let scale = &view.scale;
-    let toward_eye = view.toward_eye();
+    let label_view = view.label_view();
     let at = check.pose.and_then(|k| case.poses.iter().find(|q| q.index == k));
     let root = format!("world/{}", case_part(&case.id));
     let name = drawing::check_name(check);
@@ -646,16 +680,22 @@ fn log_check(
             .collect();
         // the labels of both groups kept clear of each other, beyond the arrows' tails
         let centre = step.world_from_body.transform_point(scale.object.center());
-        let placed = drawing::place_labels_seen_from(
+        let placed = drawing::place_labels(
             &drawn
                 .iter()
-                .map(|(_, point, f, _)| {
+                .map(|(name, point, f, _)| {
                     let (tail, v) = ending(*point, *f);
-                    (tail.map(f64::from), v.map(f64::from), [0, 1, 2].map(|i| point[i] - centre[i]))
+                    drawing::LabelItem {
+                        tail_m: tail.map(f64::from),
+                        vector_m: v.map(f64::from),
+                        fallback: [0, 1, 2].map(|i| point[i] - centre[i]),
+                        chars: name.len() + 8,
+                    }
                 })
                 .collect::<Vec<_>>(),
             scale.size_m,
-            Some(toward_eye),
+            label_view.as_ref(),
+            &[],
         );
         for (group, applied, color) in [("applied", true, FINGER_FORCE), ("environment", false, SIM_ENV_FORCE)] {
             let mine: Vec<(&SimArrow<'_>, &[f64; 3])> =
@@ -789,7 +829,7 @@ fn log_pose(
     task: &str,
     pose: &grasp_record::PoseRecord,
     scale: &CaseScale,
-    toward_eye: Option<[f64; 3]>,
+    label_view: Option<&drawing::LabelView>,
 ) -> Result<(), RerunError> {
     rec.log(format!("{root}/object"), &transform(&pose.world_from_body))?;
     let axis = scale.frame_axis_m() as f32;
@@ -803,7 +843,7 @@ fn log_pose(
                 .with_radii([rerun::components::Radius::new_ui_points(FRAME_AXIS_UI)]),
         )?;
     }
-    let all = drawing::force_arrows_seen_from(pose, scale, toward_eye);
+    let all = drawing::force_arrows_seen_from(pose, scale, label_view);
     for (group, finger) in [("fingers", true), ("environment", false)] {
         let mine: Vec<&drawing::ForceArrow> = all.iter().filter(|a| a.finger == finger).collect();
         // finger forces red; support reactions coloured by their contact's mode (sticking blue)
@@ -876,8 +916,13 @@ fn labels(items: impl Iterator<Item = ([f64; 3], String)>, colors: Vec<rerun::Co
 /// `/fingertip`): links as one line strip from the first joint through every joint to the
 /// fingertip, the joints as points labelled with their torque and the limit it reaches (those
 /// joints red), the fingertip labelled where the pose is out of reach (and drawn red there).
-fn log_chains(rec: &RecordingStream, root: &str, pose: &grasp_record::PoseRecord) -> Result<(), RerunError> {
-    for c in drawing::chain_drawings(pose) {
+fn log_chains(
+    rec: &RecordingStream,
+    root: &str,
+    pose: &grasp_record::PoseRecord,
+    scale: &CaseScale,
+) -> Result<(), RerunError> {
+    for c in drawing::chain_drawings(pose, scale) {
         let p = format!("{root}/arms/{}", c.finger);
         rec.log(
             format!("{p}/links"),
@@ -885,13 +930,18 @@ fn log_chains(rec: &RecordingStream, root: &str, pose: &grasp_record::PoseRecord
                 .with_colors([col(if c.unreachable { UNREACHABLE } else { ARM })])
                 .with_radii([rerun::components::Radius::new_ui_points(ARM_LINK_UI)]),
         )?;
+        let colors: Vec<rerun::Color> =
+            c.joints.iter().map(|j| col(if j.binding.is_some() { BINDING } else { ARM_JOINT })).collect();
         rec.log(
             format!("{p}/joints"),
             &rerun::Points3D::new(c.joints.iter().map(|j| f3(j.at_m)))
-                .with_colors(c.joints.iter().map(|j| col(if j.binding.is_some() { BINDING } else { ARM_JOINT })))
-                .with_radii([rerun::components::Radius::new_ui_points(ARM_JOINT_UI)])
-                .with_labels(c.joints.iter().map(|j| j.label.clone()))
-                .with_show_labels(true),
+                .with_colors(colors.clone())
+                .with_radii([rerun::components::Radius::new_ui_points(ARM_JOINT_UI)]),
+        )?;
+        // the labels a little away from the joints, away from the object
+        rec.log(
+            format!("{p}/joints/labels"),
+            &labels(c.joints.iter().map(|j| (j.label_at_m, j.label.clone())), colors),
         )?;
         rec.log(
             format!("{p}/fingertip"),
@@ -944,7 +994,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         let view = CaseView::of(scene, case);
         let scale = view.scale;
         // the labels are kept apart as the blueprint's camera sees them
-        let toward_eye = view.toward_eye();
+        let label_view = view.label_view();
         rec.reset_time();
         log_case_statics(rec, &root, scene, &scale)?;
         let task = scene.tasks.iter().position(|t| *t == case.task).unwrap_or(0);
@@ -957,8 +1007,8 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         )?;
         for pose in &case.poses {
             set_pose_time(rec, &axis, pose);
-            log_pose(rec, &root, &case.task, pose, &scale, Some(toward_eye))?;
-            log_chains(rec, &root, pose)?;
+            log_pose(rec, &root, &case.task, pose, &scale, label_view.as_ref())?;
+            log_chains(rec, &root, pose, &scale)?;
             if let Some(eta) = pose.solution.eta {
                 rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?;
             }

@@ -803,7 +803,7 @@ fn the_arm_is_drawn_at_every_pose_following_the_handle_from_the_joint_angles_of_
         );
         let joint_labels = per_pose::<rerun::components::Text>(
             &all,
-            &format!("{root}/joints"),
+            &format!("{root}/joints/labels"),
             rerun::Points3D::descriptor_labels().component,
         );
         let tip_labels = per_pose::<rerun::components::Text>(
