@@ -227,8 +227,13 @@ pub struct ForceArrow {
     pub force_n: f64,
     /// The magnitude of the moment at the contact (`m_t, m_o, m_n`), N·m.
     pub moment_nm: f64,
-    /// `c1 20.0 N` (a support's also `, 0.120 N·m` where it carries a moment: a joint's spring).
+    /// `c1 20.0 N` (a support's also `, 0.120 N·m` where it carries a moment: a joint's spring;
+    /// an environment contact that does not stick also its mode: `e1 2.42 N, sliding`).
     pub label: String,
+    /// Where the label goes, m ([`place_labels`]: beyond the tail, clear of the other labels).
+    pub label_at_m: [f64; 3],
+    /// An environment contact's mode (`sticking`, `sliding`, ...), when the solve reports one.
+    pub mode: Option<String>,
 }
 
 /// The moment below which a label leaves it out, N·m (it would print as 0.000).
@@ -237,6 +242,15 @@ pub const MOMENT_LABEL_MIN_NM: f64 = 5e-4;
 /// The optimal forces of a pose, fingers first, then the supports.
 #[must_use]
 pub fn force_arrows(pose: &PoseRecord, scale: &CaseScale) -> Vec<ForceArrow> {
+    force_arrows_seen_from(pose, scale, None)
+}
+
+/// [`force_arrows`], with the labels kept apart as `view` (world) sees them (`None`: apart in
+/// space): the view is turned into `{b}`.
+#[must_use]
+pub fn force_arrows_seen_from(pose: &PoseRecord, scale: &CaseScale, view: Option<&LabelView>) -> Vec<ForceArrow> {
+    let body_from_world = TransformRecord::from(&pose.world_from_body.to_isometry().inverse());
+    let view_body = view.map(|v| v.turned(&body_from_world));
     let mut out = Vec::new();
     for (finger, contacts, wrenches) in [
         (true, &pose.problem.fingers, &pose.solution.fingers),
@@ -253,19 +267,314 @@ pub fn force_arrows(pose: &PoseRecord, scale: &CaseScale) -> Vec<ForceArrow> {
             if !finger && moment_nm >= MOMENT_LABEL_MIN_NM {
                 label.push_str(&format!(", {} N·m", fmt3(moment_nm)));
             }
+            let mode = if finger { None } else { mode_of(pose, &w.name).map(str::to_string) };
+            match mode.as_deref() {
+                // it carries nothing: the mode says it
+                Some("separating") => label = format!("{} separating", w.name),
+                Some(m) if m != "sticking" => label.push_str(&format!(", {m}")),
+                _ => {}
+            }
+            let tail_m = sub(contact_m, vector_m);
             out.push(ForceArrow {
                 name: w.name.clone(),
                 finger,
                 contact_m,
-                tail_m: sub(contact_m, vector_m),
+                tail_m,
                 vector_m,
                 force_n,
                 moment_nm,
                 label,
+                label_at_m: tail_m,
+                mode,
             });
         }
     }
+    let centre = scale.object.center();
+    // clear of the task's label too (at its curl's head or its arrow), and of the labelled
+    // joints of the arms holding the fingers (a finger's force runs along its last link)
+    let occupied: Vec<([f64; 3], usize)> =
+        std::iter::once((task_drawing(pose, "", scale).label_at_m, TASK_LABEL_CHARS))
+            .chain(chain_drawings(pose, scale).into_iter().flat_map(|c| {
+                c.joints.into_iter().map(|j| (body_from_world.transform_point(j.label_at_m), j.label.chars().count()))
+            }))
+            .collect();
+    let items: Vec<LabelItem> = out
+        .iter()
+        .map(|a| LabelItem {
+            tail_m: a.tail_m,
+            vector_m: a.vector_m,
+            fallback: sub(a.contact_m, centre),
+            chars: a.label.chars().count(),
+        })
+        .collect();
+    let placed = place_labels(&items, scale.size_m, view_body.as_ref(), &occupied);
+    for (a, at) in out.iter_mut().zip(placed) {
+        a.label_at_m = at;
+    }
     out
+}
+
+/// The mode the solve reports for an environment contact.
+fn mode_of<'a>(pose: &'a PoseRecord, name: &str) -> Option<&'a str> {
+    pose.solution.modes.iter().find(|m| m.name == name).map(|m| m.mode.as_str())
+}
+
+/// Without a view, labels closer than this many object sizes are moved apart ([`place_labels`]).
+pub const LABEL_GAP_FRACTION: f64 = 0.16;
+/// Characters a task's label is taken to have when other labels keep clear of it.
+pub const TASK_LABEL_CHARS: usize = 24;
+
+/// How a camera sees labels, in the labels' frame: the line of sight and the screen's up, and
+/// the size of a label's character and line at the distance of what it looks at.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LabelView {
+    /// From the scene towards the eye, unit.
+    pub toward_eye: [f64; 3],
+    /// The screen's up, unit, perpendicular to `toward_eye`.
+    pub up: [f64; 3],
+    /// The width of one character of a label, m.
+    pub char_m: f64,
+    /// The height of a label's line (its box included), m.
+    pub line_m: f64,
+}
+
+impl LabelView {
+    /// A view looking along `-toward_eye` with `up_hint` up (made perpendicular); `None` when the
+    /// two are parallel or zero.
+    #[must_use]
+    pub fn new(toward_eye: [f64; 3], up_hint: [f64; 3], char_m: f64, line_m: f64) -> Option<LabelView> {
+        let t = unit(toward_eye)?;
+        let up = unit(sub(up_hint, scale(t, dot(up_hint, t))))?;
+        Some(LabelView { toward_eye: t, up, char_m, line_m })
+    }
+
+    /// The same view in another frame: `b_from_a` maps the view's frame `a` to `b`.
+    #[must_use]
+    pub fn turned(&self, b_from_a: &TransformRecord) -> LabelView {
+        LabelView {
+            toward_eye: b_from_a.transform_vector(self.toward_eye),
+            up: b_from_a.transform_vector(self.up),
+            ..*self
+        }
+    }
+
+    /// A point's screen coordinates (right, up), m.
+    fn screen(&self, p: [f64; 3]) -> (f64, f64) {
+        let right = cross(self.up, self.toward_eye);
+        (dot(p, right), dot(p, self.up))
+    }
+}
+
+/// One label to place: its arrow (tail and vector, m), a direction to move along when the
+/// arrow has no length, and its length in characters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LabelItem {
+    /// The arrow's tail, m.
+    pub tail_m: [f64; 3],
+    /// The arrow, m.
+    pub vector_m: [f64; 3],
+    /// Where to move a zero arrow's label (the contact seen from the object's centre).
+    pub fallback: [f64; 3],
+    /// The label's length in characters.
+    pub chars: usize,
+}
+
+/// Where the labels of arrows go, in the arrows' frame: a little beyond each tail, away from
+/// the arrow's head, then moved until clear of every label placed before it and of the labels
+/// already at `occupied` (point, characters). Seen through `view`, two labels are clear when
+/// their boxes (characters times `char_m` wide, `line_m` high, centred on the point) do not
+/// overlap on the screen, and a label moves up or down the screen a line at a time, then on
+/// along its arrow; without a view, when [`LABEL_GAP_FRACTION`] of the object's size `size_m`
+/// apart, moving along the arrow and to either side. Arrows drawn from opposite sides of a thin
+/// object end at nearby contacts, so labels at their heads (or midpoints) collide; their tails
+/// are apart.
+#[must_use]
+pub fn place_labels(
+    items: &[LabelItem],
+    size_m: f64,
+    view: Option<&LabelView>,
+    occupied: &[([f64; 3], usize)],
+) -> Vec<[f64; 3]> {
+    let gap = LABEL_GAP_FRACTION * size_m;
+    let mut placed: Vec<([f64; 3], usize)> = occupied.to_vec();
+    for item in items {
+        let back = unit(scale(item.vector_m, -1.0)).or_else(|| unit(item.fallback)).unwrap_or([0.0, 0.0, 1.0]);
+        let start = add(item.tail_m, scale(back, 0.05 * size_m));
+        let clear = |p: [f64; 3]| match view {
+            Some(v) => placed.iter().all(|(q, n)| {
+                let ((x0, y0), (x1, y1)) = (v.screen(p), v.screen(*q));
+                let half_width = 0.5 * v.char_m * (item.chars + n + 2) as f64;
+                (x0 - x1).abs() >= half_width || (y0 - y1).abs() >= 1.1 * v.line_m
+            }),
+            None => placed.iter().all(|(q, _)| norm(sub(p, *q)) >= gap),
+        };
+        let candidates: Vec<[f64; 3]> = match view {
+            Some(v) => (0..24usize)
+                .map(|k| {
+                    // up and down the screen a line at a time, then further along the arrow
+                    let m = k % 8;
+                    let lines = m.div_ceil(2) as f64;
+                    let sign = if m % 2 == 1 { 1.0 } else { -1.0 };
+                    let along = scale(back, 0.5 * gap * (k / 8) as f64);
+                    add(start, add(along, scale(v.up, sign * 1.1 * v.line_m * lines)))
+                })
+                .collect(),
+            None => {
+                let side = perpendicular(back, [0.0, 0.0, 1.0]);
+                (0..12)
+                    .map(|k| {
+                        let along = scale(back, 0.5 * gap * (k / 3) as f64);
+                        let across = match k % 3 {
+                            0 => [0.0; 3],
+                            1 => scale(side, gap),
+                            _ => scale(side, -gap),
+                        };
+                        add(start, add(along, across))
+                    })
+                    .collect()
+            }
+        };
+        let at = candidates.into_iter().find(|p| clear(*p)).unwrap_or(start);
+        placed.push((at, item.chars));
+    }
+    placed.split_off(occupied.len()).into_iter().map(|(p, _)| p).collect()
+}
+
+/// The colour of an environment contact's mode, RGBA: sticking the supports' blue, sliding
+/// orange, separating grey, blocked dark red.
+#[must_use]
+pub fn mode_rgba(mode: Option<&str>) -> [u8; 4] {
+    match mode {
+        Some("sliding") => [240, 140, 20, 255],
+        Some("separating") => [150, 150, 150, 255],
+        Some("blocked") => [150, 20, 60, 255],
+        _ => [25, 102, 230, 255],
+    }
+}
+
+/// An environment contact that does not stick, marked at its contact.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeMark {
+    /// The contact's name.
+    pub name: String,
+    /// Its mode: `sliding`, `separating` or `blocked`.
+    pub mode: String,
+    /// The contact point in `{b}`, m.
+    pub contact_m: [f64; 3],
+    /// `e2 separating`: only where no force arrow names the contact (a separating contact
+    /// carries nothing; a blocked pose has no forces), else empty.
+    pub label: String,
+}
+
+/// The environment contacts of a pose whose mode is not `sticking`.
+#[must_use]
+pub fn mode_marks(pose: &PoseRecord) -> Vec<ModeMark> {
+    pose.solution
+        .modes
+        .iter()
+        .filter(|m| m.mode != "sticking")
+        .filter_map(|m| {
+            let c = pose.problem.environment.iter().find(|c| c.name == m.name)?;
+            let has_arrow = pose.solution.environment.iter().any(|w| w.name == m.name);
+            Some(ModeMark {
+                name: m.name.clone(),
+                mode: m.mode.clone(),
+                contact_m: c.body_from_contact.translation_m,
+                label: if has_arrow { String::new() } else { format!("{} {}", m.name, m.mode) },
+            })
+        })
+        .collect()
+}
+
+/// One joint of a drawn chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointMark {
+    /// Its point, world, m.
+    pub at_m: [f64; 3],
+    /// Where its label goes, world, m: [`JOINT_LABEL_FRACTION`] of the object's size (or of the
+    /// joints' extent, if larger) from the joint, away from the middle of the pose's joints (two
+    /// fingers' joints part sideways).
+    pub label_at_m: [f64; 3],
+    /// `shoulder -6.00 N·m (min)`: the name, at the optimum its torque (N for a prismatic
+    /// joint) and the limit it reaches.
+    pub label: String,
+    /// The torque limit it reaches (`min` or `max`).
+    pub binding: Option<String>,
+}
+
+/// A finger's chain at a pose, world: links as a polyline from the first joint through every
+/// joint to the fingertip, the joints as points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChainDrawing {
+    /// The finger.
+    pub finger: String,
+    /// The polyline: every joint's point, then the fingertip, m.
+    pub links_m: Vec<[f64; 3]>,
+    /// The joints.
+    pub joints: Vec<JointMark>,
+    /// The fingertip, m.
+    pub fingertip_m: [f64; 3],
+    /// `c1` (and `out of reach by 7.50 mm` when the pose is unreachable).
+    pub fingertip_label: String,
+    /// The pose is out of the chain's reach.
+    pub unreachable: bool,
+}
+
+/// A joint's label sits this many object sizes from the joint.
+pub const JOINT_LABEL_FRACTION: f64 = 0.2;
+
+/// The chains of a pose as drawn ([`crate::ChainRecord`]).
+#[must_use]
+pub fn chain_drawings(pose: &PoseRecord, scale: &CaseScale) -> Vec<ChainDrawing> {
+    // away from the middle of every joint of the pose (two fingers' joints part sideways)
+    let joints: Vec<[f64; 3]> = pose.chains.iter().flat_map(|c| c.joint_points_world_m.iter().copied()).collect();
+    let centre = if joints.is_empty() {
+        pose.world_from_body.transform_point(scale.object.center())
+    } else {
+        self::scale(joints.iter().fold([0.0; 3], |a, p| add(a, *p)), 1.0 / joints.len() as f64)
+    };
+    // the offset grows with the arms: a hand's joints around a small object part visibly
+    let reach = Bounds::of_points(joints.iter().copied()).map_or(0.0, |b| b.size());
+    let offset = JOINT_LABEL_FRACTION * scale.size_m.max(reach);
+    let away = |p: [f64; 3]| add(p, self::scale(unit(sub(p, centre)).unwrap_or([0.0, 0.0, 1.0]), offset));
+    pose.chains
+        .iter()
+        .map(|c| {
+            let torques = pose.solution.joint_torques.iter().find(|t| t.finger == c.finger);
+            let joints = c
+                .joint_points_world_m
+                .iter()
+                .enumerate()
+                .map(|(j, at)| {
+                    let name = c.joints.get(j).cloned().unwrap_or_else(|| format!("joint {j}"));
+                    let unit = if c.prismatic.get(j).copied().unwrap_or(false) { "N" } else { "N·m" };
+                    let binding = c.binding.get(j).cloned().flatten();
+                    let label = match torques.and_then(|t| t.torque_nm.get(j)) {
+                        Some(tau) => match &binding {
+                            Some(b) => format!("{name} {} {unit} ({b})", fmt3(*tau)),
+                            None => format!("{name} {} {unit}", fmt3(*tau)),
+                        },
+                        None => name,
+                    };
+                    JointMark { at_m: *at, label_at_m: away(*at), label, binding }
+                })
+                .collect();
+            let mut links_m = c.joint_points_world_m.clone();
+            links_m.push(c.fingertip_world_m);
+            let fingertip_label = match c.unreachable_residual_m {
+                Some(r) => format!("{} out of reach by {} mm", c.finger, fmt3(1e3 * r)),
+                None => c.finger.clone(),
+            };
+            ChainDrawing {
+                finger: c.finger.clone(),
+                links_m,
+                joints,
+                fingertip_m: c.fingertip_world_m,
+                fingertip_label,
+                unreachable: c.unreachable_residual_m.is_some(),
+            }
+        })
+        .collect()
 }
 
 /// An arrow: its tail and its vector, m.
@@ -443,7 +752,16 @@ pub fn verdict_line(case: &str, check: &str, v: &VerdictRecord) -> (String, LogL
 /// The line of a pose whose solve is not optimal (WARN), `None` for an optimal one.
 #[must_use]
 pub fn pose_line(case: &str, pose: &PoseRecord) -> Option<String> {
-    pose.solution.eta.is_none().then(|| format!("{case} pose {}: {}", pose.index, pose.solution.status))
+    pose.solution.eta.is_none().then(|| {
+        let mut line = format!("{case} pose {}: {}", pose.index, pose.solution.status);
+        // an unreachable pose: which finger, and how far its chain stays from the contact
+        for c in &pose.chains {
+            if let Some(r) = c.unreachable_residual_m {
+                line.push_str(&format!(" ({} out of reach by {} mm)", c.finger, fmt3(1e3 * r)));
+            }
+        }
+        line
+    })
 }
 
 #[cfg(test)]

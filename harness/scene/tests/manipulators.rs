@@ -1001,3 +1001,150 @@ fn urdf_errors_are_located_at_the_field_and_name_the_urdfs_line() {
     assert!(e.contains("is read only with a `urdf` chain"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+// ---------------------------------------------------------------------------
+// The shipped two-finger hand (`assets/urdf/planar_hand_2f.urdf`, `scenarios/pinch_hand.toml`)
+
+/// The hand's finger links (proximal, distal), m, and where each finger hangs from the palm.
+const HAND_LINKS: [f64; 2] = [0.07, 0.05];
+const HAND_BASE_X: f64 = 0.04;
+/// The link masses and their centres from each link's joint, kg and m.
+const HAND_MASSES: [(f64, f64); 2] = [(0.05, 0.035), (0.03, 0.025)];
+
+/// A finger's tip from its base at angles `q` (links along `-y` at 0, about `+z`).
+fn hand_tip(q: [f64; 2]) -> Vector3<f64> {
+    let u = |a: f64| Vector3::new(a.sin(), -a.cos(), 0.0);
+    HAND_LINKS[0] * u(q[0]) + HAND_LINKS[1] * u(q[0] + q[1])
+}
+
+/// The analytic inverse kinematics of a finger for its tip at `d` from its base, on the
+/// branch of the distal joint's sign `branch`.
+fn hand_ik(d: Vector3<f64>, branch: f64) -> [f64; 2] {
+    let [l1, l2] = HAND_LINKS;
+    let c2 = (d.norm_squared() - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+    let q2 = branch.signum() * c2.clamp(-1.0, 1.0).acos();
+    // angles measured from -y: the standard two-link solution turned by 90 degrees
+    let theta1 = d.y.atan2(d.x) - (l2 * q2.sin()).atan2(l1 + l2 * q2.cos());
+    [theta1 + std::f64::consts::FRAC_PI_2, q2]
+}
+
+#[test]
+fn the_shipped_hand_pinches_and_lifts_with_the_analytic_ik_mirrored_torques_and_its_efforts_binding() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pinch_hand.toml");
+    let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let results = grasp_scene::evaluate_cases(&s, &grasp_metric::MetricSettings::default()).unwrap();
+    let (q1, q2) = (0.35, -0.7);
+    // the left tip sits at -W/2 (its base at x = -0.04 plus the tip's offset), D below the palm
+    let half_width = HAND_BASE_X - hand_tip([q1, q2]).x;
+    let depth = -hand_tip([q1, q2]).y;
+    for (case, r) in s.cases.iter().zip(&results) {
+        let m = s.model(case);
+        assert_eq!(m.fingers.len(), 2);
+        for f in &m.fingers {
+            let chain = f.manipulator.as_ref().unwrap();
+            assert_eq!(chain.joints(), 2, "{}: the palm to its tip", f.contact.name);
+        }
+        let left = m.fingers[0].manipulator.as_ref().unwrap();
+        let right = m.fingers[1].manipulator.as_ref().unwrap();
+        assert_eq!(left.joint_names, ["left_proximal", "left_distal"]);
+        assert_eq!(right.joint_names, ["right_proximal", "right_distal"]);
+        assert_eq!(left.at_grasp.torque_max_nm.as_slice(), [0.6, 0.4], "the URDF's efforts");
+        assert_eq!(r.poses.len(), 31);
+        for p in &r.poses {
+            // the box rises by s: the left contact at (-W/2, -D + s) from the palm at the origin
+            let contact = Vector3::new(-half_width, -depth + p.s, 0.0);
+            let want = hand_ik(contact - Vector3::new(-HAND_BASE_X, 0.0, 0.0), q2);
+            let (l, rt) = (&p.chains[0], &p.chains[1]);
+            assert!(l.unreachable_residual_m.is_none() && rt.unreachable_residual_m.is_none(), "pose {}", p.index);
+            for i in 0..2 {
+                assert!(
+                    (l.angles_rad[i] - want[i]).abs() < 1e-8,
+                    "pose {}: left q[{i}] {:?} want {want:?}",
+                    p.index,
+                    l.angles_rad
+                );
+                // the right finger mirrors the left one
+                assert!(
+                    (rt.angles_rad[i] + want[i]).abs() < 1e-8,
+                    "pose {}: right q[{i}] {:?}",
+                    p.index,
+                    rt.angles_rad
+                );
+            }
+            // g closed form: each link's weight (-y) times its centre's x offset from the joint
+            let g = &p.problem.manipulators[0].gravity_torque_nm;
+            let u_x = |a: f64| a.sin();
+            let (a1, a12) = (want[0], want[0] + want[1]);
+            let (m1, c1) = HAND_MASSES[0];
+            let (m2, c2) = HAND_MASSES[1];
+            let g1 = 9.81 * (m1 * c1 * u_x(a1) + m2 * (HAND_LINKS[0] * u_x(a1) + c2 * u_x(a12)));
+            let g2 = 9.81 * m2 * c2 * u_x(a12);
+            assert!((g[0] - g1).abs() < 1e-9 && (g[1] - g2).abs() < 1e-9, "pose {}: g {g} want [{g1}, {g2}]", p.index);
+            // mirrored torques at the optimum; the proximal joints' efforts bind
+            let eta = p.solution.eta().unwrap_or_else(|| panic!("pose {} optimal", p.index));
+            assert!(eta > 0.0);
+            let (tl, tr) = (&p.solution.joint_torques[0].torque_nm, &p.solution.joint_torques[1].torque_nm);
+            for i in 0..2 {
+                assert!((tl[i] + tr[i]).abs() < 1e-6, "pose {}: torques {tl:?} {tr:?} mirror", p.index);
+            }
+            assert!((tl[0] - 0.6).abs() < 1e-6, "pose {}: the left proximal joint at its effort: {tl:?}", p.index);
+        }
+        // without the joints' limits the lift would be friction against weight, 2 mu fn_max - m g
+        let mu = m.params["mu"];
+        let free = 2.0 * mu * 10.0 - 0.1 * 9.81;
+        assert!(r.global.eta.unwrap() < free - 1.0, "{}: the efforts bind ({:?} < {free})", case.id, r.global.eta);
+    }
+}
+
+/// The analytic inverse kinematics of the shipped three-link planar arm for its tip at `d`
+/// from its base with the last link at absolute angle `phi` (the one redundant coordinate):
+/// the wrist is at `d - a3 (cos phi, sin phi)`, and the shoulder and elbow are the two-link
+/// solution for it on the elbow branch `branch`.
+fn arm_ik_given_phi(d: Vector3<f64>, phi: f64, branch: f64) -> [f64; 3] {
+    let [a1, a2, a3] = ARM_LENGTHS;
+    let w = d - a3 * Vector3::new(phi.cos(), phi.sin(), 0.0);
+    let c2 = (w.norm_squared() - a1 * a1 - a2 * a2) / (2.0 * a1 * a2);
+    let q2 = branch.signum() * c2.clamp(-1.0, 1.0).acos();
+    let q1 = w.y.atan2(w.x) - (a2 * q2.sin()).atan2(a1 + a2 * q2.cos());
+    [q1, q2, phi - q1 - q2]
+}
+
+#[test]
+fn ik_of_the_three_link_arm_along_the_handles_circle_matches_the_analytic_ik() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle_arm.toml");
+    let s = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let results = grasp_scene::evaluate_cases(&s, &grasp_metric::MetricSettings::default()).unwrap();
+    let (q1, q2) = (-0.3, -0.9);
+    let q3 = -std::f64::consts::FRAC_PI_2 - q1 - q2;
+    let h = 0.04;
+    let mut checked = 0;
+    for (case, r) in s.cases.iter().zip(&results) {
+        let x_c = s.model(case).params["x_c"];
+        let base = Vector3::new(x_c, h / 2.0, 0.0) - arm_tip_local([q1, q2, q3]);
+        for p in &r.poses {
+            let chain = &p.chains[0];
+            if chain.unreachable_residual_m.is_some() {
+                continue;
+            }
+            // the contact on its circle about the hinge: turned by s about -z
+            let (c, sn) = (p.s.cos(), (-p.s).sin());
+            let contact = Vector3::new(c * x_c - sn * h / 2.0, sn * x_c + c * h / 2.0, 0.0);
+            let q = &chain.angles_rad;
+            let tip = base + arm_tip_local([q[0], q[1], q[2]]);
+            assert!(
+                (tip - contact).norm() < 1e-9,
+                "{} pose {}: tip {tip} on the circle at {contact}",
+                case.id,
+                p.index
+            );
+            let want = arm_ik_given_phi(contact - base, q[0] + q[1] + q[2], q2);
+            for i in 0..3 {
+                let d = angle_diff(q[i], want[i]);
+                assert!(d.abs() < 1e-8, "{} pose {}: q[{i}] = {} want {} ({d:e})", case.id, p.index, q[i], want[i]);
+            }
+            assert!(q[1] < 0.0, "the elbow stays on its branch");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 61 + 50, "every reachable pose");
+}
