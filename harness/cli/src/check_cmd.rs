@@ -8,11 +8,14 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use grasp_pipeline::check::{bless_scenario, check_scenario, junit, markdown, CaseOutcome, ScenarioCheck};
+use grasp_pipeline::check::{
+    bless_scenario, check_scenario, check_scenario_cases, junit, markdown, CaseOutcome, ScenarioCheck,
+};
 use grasp_pipeline::golden::Difference;
-use grasp_pipeline::{evaluate_scenario, EvaluateOptions, RecordingReport};
+use grasp_pipeline::{evaluate_scenario_cases_with, EvaluateOptions, RecordingReport};
 
-use crate::{exit, run_cmd};
+use crate::sweep::{self, Shard};
+use crate::{exit, run_cmd, BadInput};
 
 /// Options of `harness check`.
 pub struct CheckOptions {
@@ -26,16 +29,25 @@ pub struct CheckOptions {
     pub junit: Option<PathBuf>,
     /// Write a Markdown summary here.
     pub summary: Option<PathBuf>,
+    /// Check only this shard's slice of the cases.
+    pub shard: Option<Shard>,
 }
 
 /// `harness check`.
 pub fn run(opts: &CheckOptions) -> anyhow::Result<u8> {
+    if opts.bless && opts.shard.is_some() {
+        return Err(BadInput(anyhow::anyhow!(
+            "--bless with --shard would write goldens of a part of the cases: bless without --shard"
+        ))
+        .into());
+    }
     let scenarios = run_cmd::load_all(&opts.inputs)?;
+    let slices = sweep::scenario_slices(&scenarios, opts.shard);
     let mut reports = Vec::new();
     let mut sim_failed = false;
-    for scenario in &scenarios {
+    for (scenario, cases) in scenarios.iter().zip(slices) {
         let start = Instant::now();
-        let evaluation = evaluate_scenario(scenario, &EvaluateOptions::default())?;
+        let evaluation = evaluate_scenario_cases_with(scenario, cases.clone(), &EvaluateOptions::default(), |_| {})?;
         sim_failed |= evaluation.fails_run();
         let report = evaluation.report(RecordingReport::disabled());
         let seconds = start.elapsed().as_secs_f64();
@@ -51,6 +63,13 @@ pub fn run(opts: &CheckOptions) -> anyhow::Result<u8> {
                 }
             }
             b.check
+        } else if let Some(shard) = opts.shard {
+            // this shard's cases of the golden; shard 0 also reports the golden's cases the scenario lost
+            let keep = |id: &str| match scenario.cases.iter().position(|c| c.id == id) {
+                Some(c) => cases.contains(&c),
+                None => shard.index == 0,
+            };
+            check_scenario_cases(&scenario.path, &report, seconds, keep)?
         } else {
             check_scenario(&scenario.path, &report, seconds)?
         };

@@ -3,10 +3,12 @@
 
 mod check_cmd;
 mod gws_cmd;
+mod merge_cmd;
 mod plot;
 mod replay_cmd;
 mod run_cmd;
 mod solve_cmd;
+mod sweep;
 mod table;
 
 use std::path::PathBuf;
@@ -86,6 +88,18 @@ enum Command {
         /// Write each pose's problem file under OUT/<scenario>/problems/.
         #[arg(long)]
         dump_problems: bool,
+        /// Run shard I of N (0-based): a contiguous slice of the cases of all the
+        /// scenarios given; `harness merge` combines the shards' --out folders.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<sweep::Shard>,
+        /// For big sweeps: every pose in poses.csv.gz only (results.json keeps each
+        /// case's global result and verdict, without its poses; no eta.csv).
+        #[arg(long)]
+        compact: bool,
+        /// Write every timing field (solve_us, wall_ms, ...) as 0, so that two runs
+        /// (or a merge and a run) compare byte for byte.
+        #[arg(long)]
+        zero_timings: bool,
     },
     /// Check scenario files without solving.
     Validate {
@@ -113,6 +127,19 @@ enum Command {
         /// Write a Markdown summary to this file.
         #[arg(long)]
         summary: Option<PathBuf>,
+        /// Check shard I of N (0-based) of the cases (a CI matrix), as `run --shard`.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<sweep::Shard>,
+    },
+    /// Combine the output folders of `run --shard I/N` (every shard once) into
+    /// what one run would have written.
+    Merge {
+        /// The shards' output folders (the --out of each `run --shard`).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// Rebuild the Rerun recording of a run from its MCAP log (exit 4: damaged log).
     Replay {
@@ -162,13 +189,24 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     }
     match cli.command {
         Command::Solve { file, json } => solve_cmd::run(&file, json),
-        Command::Run { inputs, out, no_sim, no_log, no_plots, dump_problems } => {
-            run_cmd::run(&run_cmd::RunOptions { inputs, out, no_sim, no_log, no_plots, dump_problems })
+        Command::Run { inputs, out, no_sim, no_log, no_plots, dump_problems, shard, compact, zero_timings } => {
+            run_cmd::run(&run_cmd::RunOptions {
+                inputs,
+                out,
+                no_sim,
+                no_log,
+                no_plots,
+                dump_problems,
+                shard,
+                compact,
+                zero_timings,
+            })
         }
         Command::Validate { inputs, strict } => run_cmd::validate(&inputs, strict),
-        Command::Check { inputs, bless, strict, junit, summary } => {
-            check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary })
+        Command::Check { inputs, bless, strict, junit, summary, shard } => {
+            check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary, shard })
         }
+        Command::Merge { shards, out } => merge_cmd::run(&shards, &out),
         Command::Replay { log, rrd, spawn } => replay_cmd::run(&log, rrd.as_deref(), spawn),
         Command::Gws { scenario, case, pose, axes, directions, slice, out, no_log } => {
             gws_cmd::run(&gws_cmd::GwsOptions { scenario, case, pose, axes, directions, slice, out, no_log })

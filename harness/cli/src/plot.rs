@@ -23,22 +23,132 @@ pub(crate) fn register_font() {
 const PANEL_W: u32 = 520;
 const PANEL_H: u32 = 400;
 
+/// At most this many curves per task panel: a sweep of thousands of cases
+/// draws this many, evenly spaced over the task's cases in the scenario's
+/// order (the caption says how many of how many).
+pub const MAX_CURVES_PER_TASK: usize = 12;
+
+/// What a plot shows besides its curves: the title, the task panels (name,
+/// unit of `eta`, how many cases the task has) and the motion coordinate's unit.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PlotSpec {
+    /// The scenario's name.
+    pub title: String,
+    /// One panel per task.
+    pub tasks: Vec<PanelSpec>,
+    /// The motion coordinate is an angle (drawn in degrees).
+    pub degrees: bool,
+}
+
+/// One task's panel.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PanelSpec {
+    /// The task's name.
+    pub task: String,
+    /// The unit of `eta` (N, N·m, ...).
+    pub unit: String,
+    /// The task's cases in the scenario (the curves drawn are at most [`MAX_CURVES_PER_TASK`] of them).
+    pub cases: usize,
+}
+
+/// One curve: `eta` (`None`: not optimal, a gap) against the motion coordinate `s` (rad or m).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// The case's index in the scenario.
+    pub case: usize,
+    /// The task's name.
+    pub task: String,
+    /// The legend's text (the swept parameters' values).
+    pub label: String,
+    /// `(s, eta)` per pose, in order.
+    pub points: Vec<(f64, Option<f64>)>,
+}
+
+impl Curve {
+    /// The curve of a case (`case` its index in the scenario).
+    pub fn of(case: usize, r: &CaseResult) -> Self {
+        Self {
+            case,
+            task: r.task.clone(),
+            label: curve_label(&r.task, &r.params),
+            points: r.poses.iter().map(|p| (p.s, p.solution.eta())).collect(),
+        }
+    }
+}
+
+/// The legend's text of a case: its swept parameters, or the task's name.
+pub fn curve_label(task: &str, params: &std::collections::BTreeMap<String, f64>) -> String {
+    if params.is_empty() {
+        task.to_string()
+    } else {
+        params.iter().map(|(k, v)| format!("{k} = {}", grasp_scene::format_value(*v))).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// The cases a plot of the scenario draws (indices into `scenario.cases`, in
+/// order): every case of a task that has at most [`MAX_CURVES_PER_TASK`],
+/// else that many evenly spaced from its first to its last.
+pub fn plotted_cases(scenario: &Scenario) -> Vec<usize> {
+    let mut chosen = Vec::new();
+    for t in 0..scenario.variants[0].tasks.len() {
+        let of_task: Vec<usize> = (0..scenario.cases.len()).filter(|&c| scenario.cases[c].task == t).collect();
+        let n = of_task.len();
+        if n <= MAX_CURVES_PER_TASK {
+            chosen.extend(of_task);
+        } else {
+            let k = MAX_CURVES_PER_TASK;
+            chosen.extend((0..k).map(|j| of_task[j * (n - 1) / (k - 1)]));
+        }
+    }
+    chosen.sort_unstable();
+    chosen.dedup();
+    chosen
+}
+
+/// The plot's title, panels and units for a scenario; the unit of each task
+/// from its screws at every pose of the plotted cases.
+pub fn plot_spec(scenario: &Scenario, degrees: bool) -> PlotSpec {
+    let plotted = plotted_cases(scenario);
+    let model0 = &scenario.variants[0];
+    let tasks = (0..model0.tasks.len())
+        .map(|t| {
+            let mut pitches = Vec::new();
+            for &c in plotted.iter().filter(|&&c| scenario.cases[c].task == t) {
+                let model = &scenario.variants[scenario.cases[c].variant];
+                let task = &model.tasks[t];
+                pitches.extend(
+                    scenario
+                        .poses(scenario.cases[c].variant)
+                        .iter()
+                        .map(|p| grasp_scene::task_in_body(model, task, p).pitch),
+                );
+            }
+            PanelSpec {
+                task: model0.tasks[t].name.clone(),
+                unit: eta_unit(pitches),
+                cases: scenario.cases.iter().filter(|c| c.task == t).count(),
+            }
+        })
+        .collect();
+    PlotSpec { title: scenario.name.clone(), tasks, degrees }
+}
+
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
-    scenario: &Scenario,
-    results: &[CaseResult],
-    degrees: bool,
+    spec: &PlotSpec,
+    curves: &[Curve],
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
-    let tasks: Vec<String> = scenario.variants[0].tasks.iter().map(|t| t.name.clone()).collect();
-    let panels = root.split_evenly((1, tasks.len().max(1)));
+    let panels = root.split_evenly((1, spec.tasks.len().max(1)));
+    let degrees = spec.degrees;
     let x_of = |s: f64| if degrees { s.to_degrees() } else { s };
-    for (task, panel) in tasks.iter().zip(panels.iter()) {
-        let curves: Vec<&CaseResult> = results.iter().filter(|r| &r.task == task).collect();
-        let pts = curves.iter().flat_map(|r| r.poses.iter().filter_map(|p| p.solution.eta().map(|e| (x_of(p.s), e))));
+    for (panel_spec, panel) in spec.tasks.iter().zip(panels.iter()) {
+        let task = &panel_spec.task;
+        let curves: Vec<&Curve> = curves.iter().filter(|r| &r.task == task).collect();
+        let pts = curves.iter().flat_map(|r| r.points.iter().filter_map(|&(s, e)| e.map(|e| (x_of(s), e))));
         let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for (x, y) in pts {
             x0 = x0.min(x);
@@ -51,10 +161,15 @@ where
         }
         y0 = y0.min(0.0);
         let pad = ((y1 - y0) * 0.08).max(1e-3);
-        let unit = eta_unit(curves.iter().flat_map(|r| r.poses.iter().map(|p| p.problem.task.pitch)));
+        let unit = &panel_spec.unit;
+        let caption = if curves.len() < panel_spec.cases {
+            format!("{} — task {task} ({} of {} cases)", spec.title, curves.len(), panel_spec.cases)
+        } else {
+            format!("{} — task {task}", spec.title)
+        };
         let (x_span, y_span) = (x1.max(x0 + 1e-9) - x0, y1 - y0 + 2.0 * pad);
         let mut chart = ChartBuilder::on(panel)
-            .caption(format!("{} — task {task}", scenario.name), ("sans-serif", 18))
+            .caption(caption, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(56)
@@ -74,21 +189,13 @@ where
             .map_err(|e| anyhow::anyhow!("{e:?}"))?;
         for (ci, r) in curves.iter().enumerate() {
             let color = Palette99::pick(ci).to_rgba();
-            let label = if r.params.is_empty() {
-                task.clone()
-            } else {
-                r.params
-                    .iter()
-                    .map(|(k, v)| format!("{k} = {}", grasp_scene::format_value(*v)))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
+            let label = r.label.clone();
             // infeasible poses break the curve
             let mut run: Vec<(f64, f64)> = Vec::new();
             let mut runs = Vec::new();
-            for p in &r.poses {
-                match p.solution.eta() {
-                    Some(e) => run.push((x_of(p.s), e)),
+            for &(s, e) in &r.points {
+                match e {
+                    Some(e) => run.push((x_of(s), e)),
                     None if !run.is_empty() => runs.push(std::mem::take(&mut run)),
                     None => {}
                 }
@@ -192,15 +299,14 @@ fn tick_label(v: f64, span: f64) -> String {
 }
 
 /// Writes `eta.svg` and `eta.png` into `dir`.
-pub fn write_plots(dir: &Path, scenario: &Scenario, results: &[CaseResult], degrees: bool) -> anyhow::Result<()> {
+pub fn write_plots(dir: &Path, spec: &PlotSpec, curves: &[Curve]) -> anyhow::Result<()> {
     register_font();
-    let n = scenario.variants[0].tasks.len().max(1) as u32;
+    let n = spec.tasks.len().max(1) as u32;
     let size = (PANEL_W * n, PANEL_H);
     let svg = dir.join("eta.svg");
-    draw(SVGBackend::new(&svg, size).into_drawing_area(), scenario, results, degrees).context("drawing eta.svg")?;
+    draw(SVGBackend::new(&svg, size).into_drawing_area(), spec, curves).context("drawing eta.svg")?;
     let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
-    draw(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area(), scenario, results, degrees)
-        .context("drawing eta.png")?;
+    draw(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area(), spec, curves).context("drawing eta.png")?;
     write_png(&dir.join("eta.png"), size, &buf)
 }
 
@@ -302,8 +408,9 @@ name = "turn"
         let etas = |r: &CaseResult| r.poses.iter().map(|p| p.solution.eta().unwrap()).collect::<Vec<_>>();
         assert_eq!(etas(&results[0]), etas(&results[1]), "the two curves coincide");
         let mut svg = String::new();
-        draw(SVGBackend::with_string(&mut svg, (PANEL_W, PANEL_H)).into_drawing_area(), &scenario, &results, true)
-            .unwrap();
+        let curves: Vec<Curve> = results.iter().enumerate().map(|(c, r)| Curve::of(c, r)).collect();
+        let spec = plot_spec(&scenario, true);
+        draw(SVGBackend::with_string(&mut svg, (PANEL_W, PANEL_H)).into_drawing_area(), &spec, &curves).unwrap();
         // the first curve's circles and the second's triangles, at staggered poses: both drawn, neither hidden
         let circles = svg.matches("<circle").count();
         let triangles = svg.matches("<polygon").count();

@@ -7,17 +7,20 @@
 //! Everything is written into `OUT/.<name>.partial` and renamed when
 //! complete, so a failed run never leaves a results file that looks complete.
 
-use std::io::IsTerminal;
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use grasp_metric::problem_to_toml;
 use grasp_pipeline::{
-    case_dir_name, evaluate_scenario_with, EvaluateOptions, RecordingReport, RecordingStatus, ScenarioEvaluation,
+    case_dir_name, evaluate_in_order, CaseReport, EvaluateOptions, RecordingReport, RecordingStatus, ResultsJsonWriter,
+    ScenarioEvaluation, RESULTS_FILE_NAME,
 };
-use grasp_scene::Scenario;
-use rayon::prelude::*;
+use grasp_scene::{CaseResult, Scenario};
 
+use crate::sweep::{self, Shard};
 use crate::{exit, plot, table, BadInput};
 
 /// Options of `harness run`.
@@ -34,6 +37,12 @@ pub struct RunOptions {
     pub no_plots: bool,
     /// Write each pose's problem file.
     pub dump_problems: bool,
+    /// Run only this shard's slice of the cases (`--shard I/N`).
+    pub shard: Option<Shard>,
+    /// Every pose in `poses.csv.gz` only: `results.json` without its poses, no `eta.csv`.
+    pub compact: bool,
+    /// Timing fields written as 0 (runs compare byte for byte).
+    pub zero_timings: bool,
 }
 
 /// The scenario files named by the inputs (directories: their `*.toml`, sorted).
@@ -107,10 +116,25 @@ pub(crate) fn degrees(s: &Scenario) -> bool {
     s.variants[0].segments.iter().all(|g| g.twist.pitch != grasp_metric::Pitch::Infinite)
 }
 
-/// `harness run`.
+/// `harness run`: every case of every scenario (or of a shard's slice)
+/// streamed through the metric and out to the files: memory stays bounded
+/// whatever the number of cases (see [`grasp_pipeline::evaluate_in_order`]).
 pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
     let scenarios = load_all(&opts.inputs)?;
-    let total: usize = scenarios.iter().map(|s| s.cases.len()).sum();
+    let slices = sweep::scenario_slices(&scenarios, opts.shard);
+    let total: usize = slices.iter().map(ExactSizeIterator::len).sum();
+    let poses: usize = scenarios
+        .iter()
+        .zip(&slices)
+        .map(|(s, r)| r.clone().map(|c| grasp_pipeline::pose_count(s, s.cases[c].variant)).sum::<usize>())
+        .sum();
+    if !opts.compact && poses > 200_000 {
+        eprintln!(
+            "note: {poses} poses: results.json will hold every pose's wrenches (about 1.3 kB a pose); \
+             --compact writes them to {} instead (about 20 bytes a pose)",
+            sweep::POSES_FILE_NAME
+        );
+    }
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(total as u64);
         if let Ok(style) = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} cases {msg}") {
@@ -119,30 +143,76 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
         b
     });
     let options = EvaluateOptions { simulate: !opts.no_sim, ..EvaluateOptions::default() };
-    // every scenario's cases in parallel (rayon's pool); outputs in order
-    let evaluations: Vec<ScenarioEvaluation<'_>> = scenarios
-        .par_iter()
-        .map(|scenario| {
-            evaluate_scenario_with(scenario, &options, |case| {
+    let plans: Vec<Plan> =
+        scenarios.iter().zip(&slices).enumerate().map(|(i, (s, r))| Plan::new(i, s, r.clone(), opts)).collect();
+    let out_existed = opts.out.exists();
+    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    let mut outs = Vec::new();
+    let streamed = (|| {
+        for plan in &plans {
+            outs.push(ScenarioOut::create(&opts.out, plan)?);
+        }
+        let items: Vec<(&Scenario, usize)> =
+            scenarios.iter().zip(&slices).flat_map(|(s, r)| r.clone().map(move |c| (s, c))).collect();
+        let scenario_index = |s: &Scenario| scenarios.iter().position(|o| std::ptr::eq(o, s)).unwrap_or(0);
+        evaluate_in_order(
+            &items,
+            &options,
+            |scenario, case, result, simulation| {
+                let out = plans[scenario_index(scenario)].case_out(case, result, simulation, opts);
                 if let Some(b) = &bar {
-                    b.set_message(format!("{}: {}", scenario.name, case.id));
+                    b.set_message(format!("{}: {}", scenario.name, scenario.cases[case].id));
                     b.inc(1);
                 }
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    // each scenario's folder on its own (plots and recordings in parallel)
-    evaluations.par_iter().map(|e| write_outputs(&opts.out, e, opts)).collect::<anyhow::Result<Vec<()>>>()?;
+                out
+            },
+            |case: CaseOut| outs[case.scenario].add(case),
+        )?;
+        let mut finished = Vec::new();
+        for out in outs.drain(..) {
+            finished.push(out.finish(&opts.out)?);
+        }
+        anyhow::Ok(finished)
+    })();
+    let finished = match streamed {
+        Ok(f) => f,
+        Err(e) => {
+            for out in &outs {
+                let _ = std::fs::remove_dir_all(&out.partial);
+            }
+            for plan in &plans {
+                let _ = std::fs::remove_dir_all(opts.out.join(format!(".{}.partial", plan.scenario.name)));
+            }
+            if !out_existed {
+                let _ = std::fs::remove_dir(&opts.out);
+            }
+            return Err(e);
+        }
+    };
     let mut code = exit::OK;
-    for evaluation in &evaluations {
-        let scenario = evaluation.scenario;
-        for w in evaluation.unbounded_warnings() {
+    for f in &finished {
+        for w in f.unbounded.iter().take(20) {
             eprintln!("warning: {w}");
         }
-        if evaluation.fails_run() {
+        if f.unbounded.len() > 20 {
+            eprintln!(
+                "warning: ... and {} more cases with an unbounded pose (see results.json)",
+                f.unbounded.len() - 20
+            );
+        }
+        if f.fails_run {
             code = exit::CHECK_FAILED;
         }
-        let print = || table::print_summary(evaluation, degrees(scenario));
+        let print = || {
+            if let Some(shard) = opts.shard {
+                println!("shard {shard}: cases {}..{} of {}", f.cases.start, f.cases.end, f.scenario.cases.len());
+            }
+            table::print_summary(&f.table, degrees(f.scenario));
+            let shown = f.table.results.len();
+            if shown < f.cases.len() {
+                println!("  ... and {} more cases (every case is in results.json)", f.cases.len() - shown);
+            }
+        };
         match &bar {
             Some(b) => b.suspend(print),
             None => print(),
@@ -168,49 +238,293 @@ fn recording(scenario: &Scenario, no_log: bool) -> RecordingReport {
     }
 }
 
-/// The scenario's output folder, written as `OUT/.<name>.partial` and renamed
-/// into place only once `results.json` is written. Only `OUT/<name>` is ever
-/// replaced: the scenario's name is a plain file name (grasp-scene checks it).
-fn write_outputs(out: &Path, evaluation: &ScenarioEvaluation<'_>, opts: &RunOptions) -> anyhow::Result<()> {
-    let scenario = evaluation.scenario;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let partial = out.join(format!(".{}.partial", scenario.name));
-    if partial.exists() {
-        std::fs::remove_dir_all(&partial).with_context(|| format!("removing {}", partial.display()))?;
+/// What a run writes for one scenario, decided before it starts: the cases
+/// (all, or the shard's slice), the recorded cases (the first ones, capped),
+/// the cases the summary table prints, the plotted cases.
+struct Plan<'a> {
+    /// The scenario's position among the run's scenarios.
+    index: usize,
+    scenario: &'a Scenario,
+    cases: Range<usize>,
+    recording: RecordingReport,
+    /// The recorded cases in this run's slice (all of a small run, the first of a sweep).
+    record: Range<usize>,
+    table: Range<usize>,
+    plotted: Vec<usize>,
+    options: sweep::OutputOptions,
+    shard: Option<Shard>,
+}
+
+impl<'a> Plan<'a> {
+    fn new(index: usize, scenario: &'a Scenario, cases: Range<usize>, opts: &RunOptions) -> Self {
+        let mut recording = recording(scenario, opts.no_log);
+        let recorded = recording.status != RecordingStatus::Disabled;
+        let n = scenario.cases.len();
+        let record_all =
+            if recorded { sweep::head(scenario, 0..n, sweep::RECORD_MAX_CASES, sweep::RECORD_MAX_POSES) } else { 0..0 };
+        if recorded && record_all.len() < n {
+            let why = format!(
+                "the recordings hold the first {} of the {n} cases (capped for a sweep; every case is in results.json)",
+                record_all.len()
+            );
+            recording.reason = Some(match recording.reason {
+                Some(r) => format!("{r}; {why}"),
+                None => why,
+            });
+        }
+        let record = record_all.start.max(cases.start)..record_all.end.min(cases.end).max(cases.start);
+        let table = sweep::head(scenario, cases.clone(), sweep::TABLE_MAX_CASES, sweep::TABLE_MAX_POSES);
+        let options = sweep::OutputOptions {
+            compact: opts.compact,
+            zero_timings: opts.zero_timings,
+            simulate: !opts.no_sim && scenario.validation.simulate,
+            plots: scenario.output.plots && !opts.no_plots,
+            mcap: recorded && scenario.output.mcap,
+            rrd: recorded && scenario.output.rerun && cfg!(feature = "rerun"),
+            dump_problems: opts.dump_problems || scenario.output.dump_problems,
+        };
+        let plotted = if options.plots || opts.shard.is_some() { plot::plotted_cases(scenario) } else { Vec::new() };
+        Self { index, scenario, cases, recording, record, table, plotted, options, shard: opts.shard }
     }
-    std::fs::create_dir_all(&partial).with_context(|| format!("creating {}", partial.display()))?;
-    std::fs::write(partial.join("eta.csv"), evaluation.eta_csv())?;
-    if scenario.output.plots && !opts.no_plots {
-        plot::write_plots(&partial, scenario, &evaluation.results, degrees(scenario))?;
-    }
-    if opts.dump_problems || scenario.output.dump_problems {
-        for r in &evaluation.results {
-            let dir = partial.join("problems").join(case_dir_name(&r.id));
-            std::fs::create_dir_all(&dir)?;
-            for p in &r.poses {
-                let head = format!("# {} case {} pose {} (s = {})\n", scenario.name, r.id, p.index, p.s);
-                std::fs::write(dir.join(format!("pose_{:03}.toml", p.index)), head + &problem_to_toml(&p.problem))?;
+
+    /// A case's outputs, formatted on the thread that evaluated it.
+    fn case_out(
+        &self,
+        case: usize,
+        mut result: CaseResult,
+        simulation: grasp_pipeline::CaseSimulation,
+        opts: &RunOptions,
+    ) -> anyhow::Result<CaseOut> {
+        let scenario = self.scenario;
+        if opts.zero_timings {
+            for p in &mut result.poses {
+                p.solution.solve_us = 0.0;
             }
         }
-    }
-    let recording = recording(scenario, opts.no_log);
-    if recording.status != RecordingStatus::Disabled {
-        let record = evaluation.run_record();
-        if scenario.output.mcap {
-            grasp_record::write_run(&partial, &record)?;
+        if self.options.dump_problems {
+            let dir = self.partial_dir(&opts.out).join("problems").join(case_dir_name(&result.id));
+            std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+            for p in &result.poses {
+                let head = format!("# {} case {} pose {} (s = {})\n", scenario.name, result.id, p.index, p.s);
+                let path = dir.join(format!("pose_{:03}.toml", p.index));
+                std::fs::write(&path, head + &problem_to_toml(&p.problem))
+                    .with_context(|| format!("writing {}", path.display()))?;
+            }
         }
-        #[cfg(feature = "rerun")]
-        if scenario.output.rerun {
-            grasp_rerun::write_rrd(&partial.join(grasp_rerun::RRD_FILE_NAME), &record)?;
-        }
+        let mut compact = String::with_capacity(result.poses.len() * 48);
+        sweep::compact_rows(case, &result, &mut compact);
+        let report = if self.options.compact {
+            CaseReport {
+                id: result.id.clone(),
+                params: result.params.clone(),
+                task: result.task.clone(),
+                poses: Vec::new(),
+                global: result.global.clone(),
+                simulation: simulation.report.clone(),
+            }
+        } else {
+            CaseReport::new(&result, simulation.report.clone())
+        };
+        let json = if opts.zero_timings {
+            let mut v = serde_json::to_value(&report)?;
+            grasp_pipeline::zero_timings(&mut v);
+            grasp_pipeline::case_value_json(&v)?
+        } else {
+            grasp_pipeline::case_json(&report)?
+        };
+        let curve = self.plotted.binary_search(&case).is_ok().then(|| plot::Curve::of(case, &result));
+        // one case as an evaluation: its eta.csv rows, warnings and verdict by the library's rules
+        let one = ScenarioEvaluation { scenario, results: vec![result], simulations: vec![simulation] };
+        let eta_csv = (!self.options.compact).then(|| {
+            let text = one.eta_csv();
+            text.split_once('\n').map_or(String::new(), |(_, rows)| rows.to_string())
+        });
+        let unbounded = one.unbounded_warnings().into_iter().next();
+        let fails_run = one.fails_run();
+        let ScenarioEvaluation { mut results, mut simulations, .. } = one;
+        let kept =
+            (results.pop().unwrap_or_else(|| unreachable!()), simulations.pop().unwrap_or_else(|| unreachable!()));
+        let record = self.record.contains(&case).then(|| kept.clone());
+        let table = self.table.contains(&case).then_some(kept);
+        Ok(CaseOut { scenario: self.index, json, compact, eta_csv, fails_run, unbounded, curve, record, table })
     }
-    // results.json last: its presence means the directory is complete
-    evaluation.write_results_json(&partial, recording)?;
-    let final_dir = out.join(&scenario.name);
+
+    fn partial_dir(&self, out: &Path) -> PathBuf {
+        out.join(format!(".{}.partial", self.scenario.name))
+    }
+}
+
+/// One case's outputs, in the order of the run.
+struct CaseOut {
+    scenario: usize,
+    /// Its entry of `results.json`'s `cases`.
+    json: String,
+    /// Its rows of `poses.csv.gz`.
+    compact: String,
+    /// Its rows of `eta.csv` (none with `--compact`).
+    eta_csv: Option<String>,
+    fails_run: bool,
+    unbounded: Option<String>,
+    curve: Option<plot::Curve>,
+    /// The whole case, for the recordings.
+    record: Option<(CaseResult, grasp_pipeline::CaseSimulation)>,
+    /// The whole case, for the summary table.
+    table: Option<(CaseResult, grasp_pipeline::CaseSimulation)>,
+}
+
+type Gz = flate2::write::GzEncoder<BufWriter<File>>;
+
+/// A scenario's output folder while the run streams into it.
+struct ScenarioOut<'a> {
+    plan: &'a Plan<'a>,
+    partial: PathBuf,
+    results: ResultsJsonWriter<BufWriter<File>>,
+    poses: Gz,
+    eta_csv: Option<BufWriter<File>>,
+    curves: Vec<plot::Curve>,
+    record: Vec<(CaseResult, grasp_pipeline::CaseSimulation)>,
+    table: Vec<(CaseResult, grasp_pipeline::CaseSimulation)>,
+    fails_run: bool,
+    unbounded: Vec<String>,
+}
+
+/// A scenario's outputs once written.
+struct Finished<'a> {
+    scenario: &'a Scenario,
+    cases: Range<usize>,
+    table: ScenarioEvaluation<'a>,
+    fails_run: bool,
+    unbounded: Vec<String>,
+}
+
+fn create(path: &Path) -> anyhow::Result<BufWriter<File>> {
+    Ok(BufWriter::new(File::create(path).with_context(|| format!("creating {}", path.display()))?))
+}
+
+impl<'a> ScenarioOut<'a> {
+    /// `OUT/.<name>.partial`, emptied, with its files open.
+    fn create(out: &Path, plan: &'a Plan<'a>) -> anyhow::Result<Self> {
+        let partial = plan.partial_dir(out);
+        if partial.exists() {
+            std::fs::remove_dir_all(&partial).with_context(|| format!("removing {}", partial.display()))?;
+        }
+        std::fs::create_dir_all(&partial).with_context(|| format!("creating {}", partial.display()))?;
+        let poses_file = plan.options.compact.then(|| sweep::POSES_FILE_NAME.to_string());
+        let header = grasp_pipeline::report_header(plan.scenario, plan.recording.clone(), poses_file);
+        let results = ResultsJsonWriter::new(create(&partial.join(RESULTS_FILE_NAME))?, &header)?;
+        let poses = sweep::poses_writer(&partial.join(sweep::POSES_FILE_NAME))?;
+        let eta_csv = if plan.options.compact {
+            None
+        } else {
+            let mut w = create(&partial.join("eta.csv"))?;
+            w.write_all(ETA_CSV_HEADER.as_bytes())?;
+            Some(w)
+        };
+        Ok(Self {
+            plan,
+            partial,
+            results,
+            poses,
+            eta_csv,
+            curves: Vec::new(),
+            record: Vec::new(),
+            table: Vec::new(),
+            fails_run: false,
+            unbounded: Vec::new(),
+        })
+    }
+
+    fn add(&mut self, case: CaseOut) -> anyhow::Result<()> {
+        self.results.case_json(&case.json)?;
+        self.poses.write_all(case.compact.as_bytes())?;
+        if let (Some(w), Some(rows)) = (&mut self.eta_csv, &case.eta_csv) {
+            w.write_all(rows.as_bytes())?;
+        }
+        self.curves.extend(case.curve);
+        self.record.extend(case.record);
+        self.table.extend(case.table);
+        self.fails_run |= case.fails_run;
+        self.unbounded.extend(case.unbounded);
+        Ok(())
+    }
+
+    /// Closes the files, draws the plots, writes the recordings (and a
+    /// shard's manifest), then renames the folder into place.
+    fn finish(self, out: &Path) -> anyhow::Result<Finished<'a>> {
+        let plan = self.plan;
+        let scenario = plan.scenario;
+        let partial = self.partial;
+        self.poses.finish()?.flush()?;
+        if let Some(mut w) = self.eta_csv {
+            w.flush()?;
+        }
+        self.results.finish()?.flush()?;
+        // a shard leaves the plots and run.rrd to `harness merge`, which draws them from every shard
+        if plan.options.plots && plan.shard.is_none() {
+            plot::write_plots(&partial, &plot::plot_spec(scenario, degrees(scenario)), &self.curves)?;
+        }
+        if !self.record.is_empty() {
+            let (results, simulations) = self.record.into_iter().unzip();
+            let recorded = ScenarioEvaluation { scenario, results, simulations };
+            let record = recorded.run_record();
+            if plan.options.mcap || plan.shard.is_some() {
+                grasp_record::write_run(&partial, &record)?;
+            }
+            #[cfg(feature = "rerun")]
+            if plan.options.rrd && plan.shard.is_none() {
+                grasp_rerun::write_rrd(&partial.join(grasp_rerun::RRD_FILE_NAME), &record)?;
+            }
+        }
+        if let Some(shard) = plan.shard {
+            let curves = plan
+                .plotted
+                .iter()
+                .map(|&c| {
+                    let case = &scenario.cases[c];
+                    let model = scenario.model(case);
+                    let task = model.tasks[case.task].name.clone();
+                    let label = plot::curve_label(&task, &model.params);
+                    sweep::CurveInfo { case: c, task, label }
+                })
+                .collect();
+            sweep::ShardManifest {
+                format: 1,
+                shard,
+                scenario: scenario.name.clone(),
+                file: scenario.path.display().to_string(),
+                sha256: sweep::sha256_file(&scenario.path)?,
+                cases_total: scenario.cases.len(),
+                cases: plan.cases.clone(),
+                recorded: plan.record.clone(),
+                options: plan.options.clone(),
+                plot: plot::plot_spec(scenario, degrees(scenario)),
+                curves,
+            }
+            .write(&partial)?;
+        }
+        let final_dir = out.join(&scenario.name);
+        replace_dir(&partial, &final_dir)?;
+        let (results, simulations) = self.table.into_iter().unzip();
+        Ok(Finished {
+            scenario,
+            cases: plan.cases.clone(),
+            table: ScenarioEvaluation { scenario, results, simulations },
+            fails_run: self.fails_run,
+            unbounded: self.unbounded,
+        })
+    }
+}
+
+/// The header line of `eta.csv` (what [`ScenarioEvaluation::eta_csv`] writes first).
+pub(crate) const ETA_CSV_HEADER: &str = "case,task,params,index,s,eta,status,solve_us\n";
+
+/// Renames a completed `partial` folder to `final_dir`, replacing what was
+/// there: only `OUT/<name>` is ever replaced (the name is a plain file name,
+/// grasp-scene checks it).
+pub(crate) fn replace_dir(partial: &Path, final_dir: &Path) -> anyhow::Result<()> {
     if final_dir.exists() {
-        std::fs::remove_dir_all(&final_dir).with_context(|| format!("replacing {}", final_dir.display()))?;
+        std::fs::remove_dir_all(final_dir).with_context(|| format!("replacing {}", final_dir.display()))?;
     }
-    std::fs::rename(&partial, &final_dir)
-        .with_context(|| format!("renaming {} to {}", partial.display(), final_dir.display()))?;
-    Ok(())
+    std::fs::rename(partial, final_dir)
+        .with_context(|| format!("renaming {} to {}", partial.display(), final_dir.display()))
 }

@@ -55,8 +55,23 @@ pub fn check_scenario(
     report: &ScenarioReport,
     seconds: f64,
 ) -> Result<ScenarioCheck, PipelineError> {
+    check_scenario_cases(scenario_file, report, seconds, |_| true)
+}
+
+/// [`check_scenario`] against the golden's cases whose id `keep` accepts
+/// only (`harness check --shard I/N`: the shard's cases, and on shard 0 the
+/// golden's cases that the scenario no longer has).
+pub fn check_scenario_cases(
+    scenario_file: &Path,
+    report: &ScenarioReport,
+    seconds: f64,
+    keep: impl Fn(&str) -> bool,
+) -> Result<ScenarioCheck, PipelineError> {
     let path = golden_path(scenario_file, &report.scenario);
-    let old = Golden::load(&path)?;
+    let mut old = Golden::load(&path)?;
+    if let Some(g) = &mut old {
+        g.cases.retain(|c| keep(&c.id));
+    }
     let tolerance = old.as_ref().map_or_else(Tolerance::default, |g| g.tolerance);
     let new = Golden::from_report(report, tolerance);
     let cases = match &old {

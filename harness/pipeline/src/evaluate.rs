@@ -5,13 +5,14 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use grasp_metric::{MetricSettings, MetricSolver, MetricStatus};
-use grasp_scene::{evaluate_case, Case, CaseResult, Scenario};
+use grasp_metric::{MetricSettings, MetricStatus};
+use grasp_scene::{Case, CaseResult, Scenario};
 use rayon::prelude::*;
 
 use crate::error::PipelineError;
 use crate::report::{CaseReport, RecordingReport, ScenarioReport};
-use crate::simulate::{simulate_case, CaseSimulation, SimulationReport};
+use crate::simulate::CaseSimulation;
+use crate::stream::evaluate_one;
 
 /// The name of the results file in a scenario's output folder.
 pub const RESULTS_FILE_NAME: &str = "results.json";
@@ -69,25 +70,22 @@ pub fn evaluate_scenario_with<'a>(
     options: &EvaluateOptions,
     on_case: impl Fn(&Case) + Sync,
 ) -> Result<ScenarioEvaluation<'a>, PipelineError> {
-    let evaluated: Vec<(CaseResult, CaseSimulation)> = scenario
-        .cases
-        .par_iter()
+    evaluate_scenario_cases_with(scenario, 0..scenario.cases.len(), options, on_case)
+}
+
+/// [`evaluate_scenario_with`] for the cases `cases` of the scenario only (a
+/// shard's slice, `harness check --shard`).
+pub fn evaluate_scenario_cases_with<'a>(
+    scenario: &'a Scenario,
+    cases: std::ops::Range<usize>,
+    options: &EvaluateOptions,
+    on_case: impl Fn(&Case) + Sync,
+) -> Result<ScenarioEvaluation<'a>, PipelineError> {
+    let evaluated: Vec<(CaseResult, CaseSimulation)> = cases
+        .into_par_iter()
         .map(|case| {
-            on_case(case);
-            let mut solver = MetricSolver::new(options.metric.clone())?;
-            let result = evaluate_case(scenario, case, &mut solver)?;
-            let simulation = if options.simulate && scenario.validation.simulate {
-                simulate_case(scenario, case, &result)?
-            } else {
-                CaseSimulation {
-                    report: SimulationReport::not_run(
-                        "simulation disabled (--no-sim or validation.simulate = false)",
-                        None,
-                    ),
-                    checks: Vec::new(),
-                }
-            };
-            Ok((result, simulation))
+            on_case(&scenario.cases[case]);
+            evaluate_one(scenario, case, options)
         })
         .collect::<Result<_, PipelineError>>()?;
     let (results, simulations) = evaluated.into_iter().unzip();
@@ -108,6 +106,7 @@ impl ScenarioEvaluation<'_> {
             scenario: self.scenario.name.clone(),
             file: self.scenario.path.display().to_string(),
             recording,
+            poses_file: None,
             cases: self
                 .results
                 .iter()

@@ -41,10 +41,12 @@ pub mod golden;
 pub mod gws;
 mod report;
 mod simulate;
+mod stream;
 
 pub use error::{is_bad_input, PipelineError};
 pub use evaluate::{
-    case_dir_name, evaluate_scenario, evaluate_scenario_with, EvaluateOptions, ScenarioEvaluation, RESULTS_FILE_NAME,
+    case_dir_name, evaluate_scenario, evaluate_scenario_cases_with, evaluate_scenario_with, EvaluateOptions,
+    ScenarioEvaluation, RESULTS_FILE_NAME,
 };
 pub use report::{
     results_schema, BindingLimit, CaseReport, ManipulatorReport, PoseReport, RecordingReport, RecordingStatus,
@@ -53,6 +55,10 @@ pub use report::{
 pub use simulate::{
     simulate_case, CaseSimStatus, CaseSimulation, CheckCounts, CheckDetails, CheckSettings, NotRunDetails,
     PoseCheckEntry, PoseCheckOutcome, RolloutEntry, RolloutStatus, SimulationDetails, SimulationReport, SkippedPose,
+};
+pub use stream::{
+    case_json, case_value_json, evaluate_in_order, pose_count, report_header, shard_range, zero_timings,
+    ResultsJsonWriter, CHUNK_CASES, CHUNK_POSES,
 };
 
 /// The README's examples, compiled and run as doctests.

@@ -23,6 +23,10 @@ pub struct ScenarioReport {
     pub file: String,
     /// Whether the run wrote its recordings.
     pub recording: RecordingReport,
+    /// `harness run --compact`: the file in the same folder that holds every
+    /// pose (`poses.csv.gz`); each case's `poses` is then empty. Absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub poses_file: Option<String>,
     /// One entry per case: one value of every swept parameter and one task.
     pub cases: Vec<CaseReport>,
 }
@@ -32,7 +36,8 @@ pub struct ScenarioReport {
 pub struct RecordingReport {
     /// `written`, `disabled` or `mcap_only`.
     pub status: RecordingStatus,
-    /// Why, when not `written`.
+    /// Why, when not `written`; when `written` for a big sweep, which cases
+    /// the recordings hold (they are capped).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
 }
