@@ -11,3 +11,4 @@ mod replay;
 mod run;
 mod sim;
 mod solve;
+mod sweep;

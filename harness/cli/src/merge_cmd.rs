@@ -77,7 +77,7 @@ pub fn run(shard_dirs: &[PathBuf], out: &Path) -> anyhow::Result<u8> {
                 }
                 continue;
             }
-            let manifest = ShardManifest::read(&sub).map_err(|e| BadInput(e))?;
+            let manifest = ShardManifest::read(&sub).map_err(BadInput)?;
             if manifest.scenario != name {
                 return Err(bad(format!(
                     "{}: its {} names scenario {:?}; a shard folder keeps the scenario's name",

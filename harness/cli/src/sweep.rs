@@ -25,9 +25,10 @@ pub const POSES_FILE_NAME: &str = "poses.csv.gz";
 /// `results.json`.
 pub const POSES_HEADER: &str = "case,pose,s,eta,status,solver";
 
-/// The gzip level of `poses.csv.gz` (fixed: a merge recompresses the shards'
-/// rows and must write the bytes one run writes).
-pub const POSES_GZIP_LEVEL: u32 = 6;
+/// The gzip level of `poses.csv.gz`: the fastest (about 15 bytes a pose on the door
+/// handle sweep against 12 at level 6, at a third of the time); fixed, since a merge
+/// recompresses the shards' rows and must write the bytes one run writes.
+pub const POSES_GZIP_LEVEL: u32 = 1;
 
 /// The manifest of a shard's scenario folder.
 pub const SHARD_FILE_NAME: &str = "shard.json";

@@ -38,7 +38,7 @@ pub fn pose_count(scenario: &Scenario, variant: usize) -> usize {
 /// assert_eq!(shard_range(10, 0, 3), 0..3);
 /// assert_eq!(shard_range(10, 1, 3), 3..6);
 /// assert_eq!(shard_range(10, 2, 3), 6..10);
-/// assert_eq!(shard_range(2, 2, 3), 2..2);
+/// assert_eq!(shard_range(2, 0, 3), 0..0); // more shards than cases: some are empty
 /// ```
 #[must_use]
 pub fn shard_range(total: usize, index: usize, count: usize) -> Range<usize> {
