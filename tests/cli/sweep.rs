@@ -120,7 +120,7 @@ fn three_shards_merged_are_one_run_byte_for_byte() {
 fn compact_shards_merged_are_one_compact_run() {
     let dir = scratch("compact");
     let one = dir.join("one");
-    let flags = ["--compact", "--no-sim", "--no-log"];
+    let flags = ["--compact", "--wrenches", "--no-sim", "--no-log"];
     let mut args = vec!["run", "--zero-timings", "--out", s(&one)];
     args.extend(flags);
     args.extend(SCENARIOS);
@@ -130,6 +130,16 @@ fn compact_shards_merged_are_one_compact_run() {
     assert_eq!(results["poses_file"], "poses.csv.gz");
     assert!(results["cases"][0]["poses"].as_array().unwrap().is_empty());
     assert!(!one.join("door_handle/eta.csv").exists(), "--compact writes no eta.csv");
+    let mut rows = String::new();
+    let gz = std::fs::File::open(one.join("door_handle/poses.csv.gz")).unwrap();
+    std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(gz), &mut rows).unwrap();
+    let header = rows.lines().next().unwrap();
+    assert!(header.starts_with("case,pose,s,eta,status,solver,c1_fx_n,c1_fy_n"), "{header}");
+    assert_eq!(rows.lines().count(), 1 + 5 * 61, "a row per pose");
+    let first: Vec<&str> = rows.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first.len(), 6 + 2 * 6, "{first:?}");
+    assert_eq!(&first[..2], ["0", "0"]);
+    assert_eq!(first[4], "optimal");
     let parts = shards(&dir, 3, &flags, &SCENARIOS);
     let merged = dir.join("merged");
     let (code, text) = merge(&parts, &merged);

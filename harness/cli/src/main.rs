@@ -100,6 +100,9 @@ enum Command {
         /// (or a merge and a run) compare byte for byte.
         #[arg(long)]
         zero_timings: bool,
+        /// Add each finger's wrench at the optimum ({b}: fx_n ... tz_nm) to poses.csv.gz.
+        #[arg(long)]
+        wrenches: bool,
     },
     /// Check scenario files without solving.
     Validate {
@@ -189,19 +192,29 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
     }
     match cli.command {
         Command::Solve { file, json } => solve_cmd::run(&file, json),
-        Command::Run { inputs, out, no_sim, no_log, no_plots, dump_problems, shard, compact, zero_timings } => {
-            run_cmd::run(&run_cmd::RunOptions {
-                inputs,
-                out,
-                no_sim,
-                no_log,
-                no_plots,
-                dump_problems,
-                shard,
-                compact,
-                zero_timings,
-            })
-        }
+        Command::Run {
+            inputs,
+            out,
+            no_sim,
+            no_log,
+            no_plots,
+            dump_problems,
+            shard,
+            compact,
+            zero_timings,
+            wrenches,
+        } => run_cmd::run(&run_cmd::RunOptions {
+            inputs,
+            out,
+            no_sim,
+            no_log,
+            no_plots,
+            dump_problems,
+            shard,
+            compact,
+            zero_timings,
+            wrenches,
+        }),
         Command::Validate { inputs, strict } => run_cmd::validate(&inputs, strict),
         Command::Check { inputs, bless, strict, junit, summary, shard } => {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary, shard })

@@ -336,15 +336,26 @@ fn merge_poses(
     plotted: &BTreeSet<usize>,
     points: &mut BTreeMap<usize, Vec<(f64, Option<f64>)>>,
 ) -> anyhow::Result<()> {
-    let mut gz = sweep::poses_writer(out)?;
+    let mut gz: Option<(sweep::PosesWriter, String)> = None;
     for p in parts {
         let path = p.dir.join(sweep::POSES_FILE_NAME);
         let file = File::open(&path).with_context(|| format!("reading {}", path.display()))?;
         let mut lines = BufReader::new(flate2::read::MultiGzDecoder::new(file)).lines();
         let header = lines.next().transpose().with_context(|| format!("{}: not gzip'ed text", path.display()))?;
-        if header.as_deref() != Some(sweep::POSES_HEADER) {
-            return Err(bad(format!("{}: its header is not {:?}", path.display(), sweep::POSES_HEADER)));
-        }
+        let header = header.unwrap_or_default();
+        let gz = match &mut gz {
+            None if header.starts_with(sweep::POSES_HEADER) => {
+                &mut gz.insert((sweep::poses_writer(out, &header)?, header)).0
+            }
+            None => return Err(bad(format!("{}: its header is not {:?}", path.display(), sweep::POSES_HEADER))),
+            Some((w, first)) if *first == header => w,
+            Some((_, first)) => {
+                return Err(bad(format!(
+                    "{}: its header {header:?} is not the other shards' {first:?}",
+                    path.display()
+                )))
+            }
+        };
         let cases = &p.manifest.cases;
         for (k, line) in lines.enumerate() {
             let line = line.with_context(|| format!("{}: damaged", path.display()))?;
@@ -371,7 +382,9 @@ fn merge_poses(
             gz.write_all(b"\n")?;
         }
     }
-    gz.finish()?.flush()?;
+    if let Some((gz, _)) = gz {
+        gz.finish()?.flush()?;
+    }
     Ok(())
 }
 

@@ -43,6 +43,8 @@ pub struct RunOptions {
     pub compact: bool,
     /// Timing fields written as 0 (runs compare byte for byte).
     pub zero_timings: bool,
+    /// The fingers' wrenches in `poses.csv.gz`.
+    pub wrenches: bool,
 }
 
 /// The scenario files named by the inputs (directories: their `*.toml`, sorted).
@@ -253,6 +255,8 @@ struct Plan<'a> {
     plotted: Vec<usize>,
     options: sweep::OutputOptions,
     shard: Option<Shard>,
+    /// The fingers whose wrenches `poses.csv.gz` carries (`--wrenches`).
+    wrench_fingers: Vec<String>,
 }
 
 impl<'a> Plan<'a> {
@@ -277,6 +281,7 @@ impl<'a> Plan<'a> {
         let options = sweep::OutputOptions {
             compact: opts.compact,
             zero_timings: opts.zero_timings,
+            wrenches: opts.wrenches,
             simulate: !opts.no_sim && scenario.validation.simulate,
             plots: scenario.output.plots && !opts.no_plots,
             mcap: recorded && scenario.output.mcap,
@@ -284,7 +289,12 @@ impl<'a> Plan<'a> {
             dump_problems: opts.dump_problems || scenario.output.dump_problems,
         };
         let plotted = if options.plots || opts.shard.is_some() { plot::plotted_cases(scenario) } else { Vec::new() };
-        Self { index, scenario, cases, recording, record, table, plotted, options, shard: opts.shard }
+        let wrench_fingers = if opts.wrenches {
+            scenario.variants[0].fingers.iter().map(|f| f.contact.name.clone()).collect()
+        } else {
+            Vec::new()
+        };
+        Self { wrench_fingers, index, scenario, cases, recording, record, table, plotted, options, shard: opts.shard }
     }
 
     /// A case's outputs, formatted on the thread that evaluated it.
@@ -312,7 +322,7 @@ impl<'a> Plan<'a> {
             }
         }
         let mut compact = String::with_capacity(result.poses.len() * 48);
-        sweep::compact_rows(case, &result, &mut compact);
+        sweep::compact_rows(case, &result, &self.wrench_fingers, &mut compact);
         let report = if self.options.compact {
             CaseReport {
                 id: result.id.clone(),
@@ -372,14 +382,12 @@ struct CaseOut {
     table: Option<(CaseResult, grasp_pipeline::CaseSimulation)>,
 }
 
-type Gz = flate2::write::GzEncoder<BufWriter<File>>;
-
 /// A scenario's output folder while the run streams into it.
 struct ScenarioOut<'a> {
     plan: &'a Plan<'a>,
     partial: PathBuf,
     results: ResultsJsonWriter<BufWriter<File>>,
-    poses: Gz,
+    poses: sweep::PosesWriter,
     eta_csv: Option<BufWriter<File>>,
     curves: Vec<plot::Curve>,
     record: Vec<(CaseResult, grasp_pipeline::CaseSimulation)>,
@@ -412,7 +420,8 @@ impl<'a> ScenarioOut<'a> {
         let poses_file = plan.options.compact.then(|| sweep::POSES_FILE_NAME.to_string());
         let header = grasp_pipeline::report_header(plan.scenario, plan.recording.clone(), poses_file);
         let results = ResultsJsonWriter::new(create(&partial.join(RESULTS_FILE_NAME))?, &header)?;
-        let poses = sweep::poses_writer(&partial.join(sweep::POSES_FILE_NAME))?;
+        let poses =
+            sweep::poses_writer(&partial.join(sweep::POSES_FILE_NAME), &sweep::poses_header(&plan.wrench_fingers))?;
         let eta_csv = if plan.options.compact {
             None
         } else {

@@ -22,8 +22,25 @@ pub const POSES_FILE_NAME: &str = "poses.csv.gz";
 /// Its header line: `case` is the case's index in `results.json`'s `cases`
 /// (the scenario's order), `pose` the pose index, `s` the motion coordinate
 /// (rad or m), `eta` empty unless optimal, `status` and `solver` as in
-/// `results.json`.
+/// `results.json`. With `--wrenches`, six more columns per finger follow:
+/// its wrench at the optimum in `{b}`, `<finger>_fx_n` ... `<finger>_tz_nm`
+/// (empty unless optimal); see [`poses_header`].
 pub const POSES_HEADER: &str = "case,pose,s,eta,status,solver";
+
+/// The wrench columns of one finger in `poses.csv.gz` (`--wrenches`), the
+/// components of `wrench_body`: force in N, moment in N·m, in `{b}`.
+pub const WRENCH_COLUMNS: [&str; 6] = ["fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"];
+
+/// The header of `poses.csv.gz` with the wrench columns of `fingers` (none: [`POSES_HEADER`]).
+pub fn poses_header(fingers: &[String]) -> String {
+    let mut h = POSES_HEADER.to_string();
+    for f in fingers {
+        for c in WRENCH_COLUMNS {
+            h.push_str(&format!(",{f}_{c}"));
+        }
+    }
+    h
+}
 
 /// The gzip level of `poses.csv.gz`: the fastest (about 15 bytes a pose on the door
 /// handle sweep against 12 at level 6, at a third of the time); fixed, since a merge
@@ -114,8 +131,9 @@ pub fn sha256_file(path: &Path) -> anyhow::Result<String> {
     Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
 }
 
-/// Appends a case's rows of `poses.csv.gz` (uncompressed) to `out`.
-pub fn compact_rows(case: usize, r: &CaseResult, out: &mut String) {
+/// Appends a case's rows of `poses.csv.gz` (uncompressed) to `out`, with
+/// the wrench columns of `fingers` (`--wrenches`; empty: none).
+pub fn compact_rows(case: usize, r: &CaseResult, fingers: &[String], out: &mut String) {
     use std::fmt::Write as _;
     let mut buf = ryu::Buffer::new();
     for p in &r.poses {
@@ -129,15 +147,27 @@ pub fn compact_rows(case: usize, r: &CaseResult, out: &mut String) {
         out.push_str(p.solution.status().as_str());
         out.push(',');
         out.push_str(p.solution.solver.name());
+        for f in fingers {
+            let w = p.solution.fingers.iter().find(|w| &w.name == f);
+            for k in 0..6 {
+                out.push(',');
+                if let Some(w) = w {
+                    out.push_str(buf.format(w.wrench_body[k]));
+                }
+            }
+        }
         out.push('\n');
     }
 }
 
+/// `poses.csv.gz` being written.
+pub type PosesWriter = GzEncoder<std::io::BufWriter<std::fs::File>>;
+
 /// A new `poses.csv.gz` (its header written).
-pub fn poses_writer(path: &Path) -> anyhow::Result<GzEncoder<std::io::BufWriter<std::fs::File>>> {
+pub fn poses_writer(path: &Path, header: &str) -> anyhow::Result<PosesWriter> {
     let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let mut gz = GzEncoder::new(std::io::BufWriter::new(file), flate2::Compression::new(POSES_GZIP_LEVEL));
-    writeln!(gz, "{POSES_HEADER}").with_context(|| format!("writing {}", path.display()))?;
+    writeln!(gz, "{header}").with_context(|| format!("writing {}", path.display()))?;
     Ok(gz)
 }
 
@@ -149,6 +179,8 @@ pub struct OutputOptions {
     pub compact: bool,
     /// `--zero-timings`.
     pub zero_timings: bool,
+    /// `--wrenches`: the fingers' wrenches in `poses.csv.gz`.
+    pub wrenches: bool,
     /// The simulation check ran (`--no-sim` not given).
     pub simulate: bool,
     /// `eta.svg` / `eta.png` are drawn (the scenario's `output.plots`, no `--no-plots`).
