@@ -132,8 +132,8 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
         .sum();
     if !opts.compact && poses > 200_000 {
         eprintln!(
-            "note: {poses} poses: results.json will hold every pose's wrenches (about 1.3 kB a pose); \
-             --compact writes them to {} instead (about 20 bytes a pose)",
+            "note: {poses} poses: results.json will hold every pose's wrenches (about 2 kB a pose); \
+             --compact writes the poses to {} only (about 20 bytes a pose)",
             sweep::POSES_FILE_NAME
         );
     }
@@ -344,16 +344,14 @@ impl<'a> Plan<'a> {
         };
         let curve = self.plotted.binary_search(&case).is_ok().then(|| plot::Curve::of(case, &result));
         // one case as an evaluation: its eta.csv rows, warnings and verdict by the library's rules
-        let one = ScenarioEvaluation { scenario, results: vec![result], simulations: vec![simulation] };
+        let mut one = ScenarioEvaluation { scenario, results: vec![result], simulations: vec![simulation] };
         let eta_csv = (!self.options.compact).then(|| {
             let text = one.eta_csv();
             text.split_once('\n').map_or(String::new(), |(_, rows)| rows.to_string())
         });
         let unbounded = one.unbounded_warnings().into_iter().next();
         let fails_run = one.fails_run();
-        let ScenarioEvaluation { mut results, mut simulations, .. } = one;
-        let kept =
-            (results.pop().unwrap_or_else(|| unreachable!()), simulations.pop().unwrap_or_else(|| unreachable!()));
+        let kept = (one.results.swap_remove(0), one.simulations.swap_remove(0));
         let record = self.record.contains(&case).then(|| kept.clone());
         let table = self.table.contains(&case).then_some(kept);
         Ok(CaseOut { scenario: self.index, json, compact, eta_csv, fails_run, unbounded, curve, record, table })
@@ -536,4 +534,17 @@ pub(crate) fn replace_dir(partial: &Path, final_dir: &Path) -> anyhow::Result<()
     }
     std::fs::rename(partial, final_dir)
         .with_context(|| format!("renaming {} to {}", partial.display(), final_dir.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_eta_csv_header_is_the_pipelines() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/drawer.toml");
+        let scenario = Scenario::load(&path).unwrap();
+        let none = ScenarioEvaluation { scenario: &scenario, results: Vec::new(), simulations: Vec::new() };
+        assert_eq!(none.eta_csv(), ETA_CSV_HEADER);
+    }
 }
