@@ -1,11 +1,16 @@
-//! `harness run [SCENARIO | DIR]... [--out DIR] [--no-sim] [--no-log] [--no-plots] [--dump-problems]`
-//! and `harness validate SCENARIO...`.
+//! `harness run [SCENARIO | DIR]... [--out DIR] [--no-sim] [--no-log] [--no-plots] [--dump-problems]
+//! [--shard I/N] [--compact] [--wrenches] [--zero-timings]` and `harness validate SCENARIO...`.
 //!
 //! Outputs of a scenario go to `OUT/<name>/`: `results.json` (the typed
-//! report of grasp-pipeline), `eta.csv`, `eta.svg`, `eta.png`, the
-//! recordings and, with `--dump-problems`, `problems/<case>/pose_NNN.toml`.
-//! Everything is written into `OUT/.<name>.partial` and renamed when
-//! complete, so a failed run never leaves a results file that looks complete.
+//! report of grasp-pipeline), `poses.csv.gz`, `eta.csv`, `eta.svg`,
+//! `eta.png`, the recordings and, with `--dump-problems`,
+//! `problems/<case>/pose_NNN.toml`; a shard adds `shard.json` and leaves the
+//! plots and `run.rrd` to `harness merge`. The cases are streamed: each
+//! chunk's outputs are written as it completes and dropped, and only what
+//! the plots, the recordings and the summary table draw is kept (the caps
+//! in [`crate::sweep`]). Everything is written into `OUT/.<name>.partial`
+//! and renamed when complete, so a failed run never leaves a results file
+//! that looks complete.
 
 use std::fs::File;
 use std::io::{BufWriter, IsTerminal, Write};
