@@ -16,7 +16,9 @@
 # load average, since other processes on the machine slow the wall times.
 # The targets (>= 50,000 solves/s per core, >= 1.8x from 1 to 2 cores,
 # < 300 MB peak for a million poses, < 40 bytes a pose) are printed beside
-# the figures, with a verdict; they are checked here, never in the tests.
+# the figures; they are checked here, never in the tests. "cores busy" (CPU
+# time over wall time) shows how much of the machine the run got: a 2-core
+# run that is busy on fewer than 2 cores shared them with other processes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 nx="${1:-25}" nk="${2:-20}" nm="${3:-20}" steps="${4:-99}"
@@ -110,11 +112,11 @@ awk -v poses="$poses" -v cases="$cases" -v w1="${wall[1]}" -v w2="${wall[2]}" -v
   -v lb="$load_before" -v la="$load_after" 'BEGIN {
   printf "sweep: %d cases x %d poses = %d poses (door handle: x_c x k_t x mu), --compact --no-sim --no-log --no-plots\n", cases, poses / cases, poses
   printf "load average before %s, after %s (2 cores; other processes slow the wall times)\n\n", lb, la
-  printf "| cores | wall s | CPU s | solves/s per core (wall) | solves per CPU s | peak RSS MB |\n"
-  printf "| ---: | ---: | ---: | ---: | ---: | ---: |\n"
-  printf "| 1 | %.2f | %.2f | %.0f | %.0f | %.1f |\n", w1, c1, poses / w1, poses / c1, m1 / 1024
-  printf "| 2 | %.2f | %.2f | %.0f | %.0f | %.1f |\n", w2, c2, poses / (2 * w2), poses / c2, m2 / 1024
-  printf "\nspeed-up 1 -> 2 cores (wall): %.2fx (target >= 1.8x)\n", w1 / w2
+  printf "| cores | wall s | CPU s | cores busy (CPU s / wall s) | solves/s per core (wall) | solves per CPU s | peak RSS MB |\n"
+  printf "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n"
+  printf "| 1 | %.2f | %.2f | %.2f | %.0f | %.0f | %.1f |\n", w1, c1, c1 / w1, poses / w1, poses / c1, m1 / 1024
+  printf "| 2 | %.2f | %.2f | %.2f | %.0f | %.0f | %.1f |\n", w2, c2, c2 / w2, poses / (2 * w2), poses / c2, m2 / 1024
+  printf "\nspeed-up 1 -> 2 cores (wall): %.2fx (target >= 1.8x; below 2 cores busy, other processes held the rest)\n", w1 / w2
   printf "solves/s per core (wall, 1 core): %.0f; per CPU second: %.0f (target >= 50000)\n", poses / w1, poses / c1
   peak = (m1 > m2 ? m1 : m2) / 1024
   printf "peak memory: %.1f MB for %d poses (target < 300 MB for 1,000,000)\n", peak, poses
