@@ -268,3 +268,25 @@ fn a_sweeps_plot_and_recording_are_capped_and_say_so() {
     assert!(printed.contains("... and 10 more cases"), "{printed}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A sweep split over many scenario files held every scenario's three output
+/// files open at once (here 40 scenarios under a limit of 32 open files):
+/// one scenario's folder is open at a time.
+#[test]
+fn many_scenario_files_run_under_a_small_open_file_limit() {
+    let dir = scratch("many");
+    let drawer = std::fs::read_to_string(root().join("scenarios/drawer.toml")).unwrap();
+    for i in 0..40 {
+        let text = drawer.replace("name = \"drawer\"", &format!("name = \"drawer_{i:02}\""));
+        std::fs::write(dir.join(format!("d{i:02}.toml")), text).unwrap();
+    }
+    let out = dir.join("out");
+    let script =
+        format!("ulimit -n 32 && exec \"$0\" run --no-sim --no-log --no-plots --out '{}' '{}'", s(&out), s(&dir));
+    let o = Command::new("sh").args(["-c", &script, env!("CARGO_BIN_EXE_harness")]).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 40);
+    assert!(out.join("drawer_39/results.json").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}

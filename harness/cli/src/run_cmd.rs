@@ -154,14 +154,27 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
         scenarios.iter().zip(&slices).enumerate().map(|(i, (s, r))| Plan::new(i, s, r.clone(), opts)).collect();
     let out_existed = opts.out.exists();
     std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
-    let mut outs = Vec::new();
-    let streamed = (|| {
-        for plan in &plans {
-            outs.push(ScenarioOut::create(&opts.out, plan)?);
+    let fresh = plans.iter().try_for_each(|plan| {
+        let partial = plan.partial_dir(&opts.out);
+        if partial.exists() {
+            std::fs::remove_dir_all(&partial).with_context(|| format!("removing {}", partial.display()))?;
         }
-        let items: Vec<(&Scenario, usize)> =
-            scenarios.iter().zip(&slices).flat_map(|(s, r)| r.clone().map(move |c| (s, c))).collect();
-        let scenario_index = |s: &Scenario| scenarios.iter().position(|o| std::ptr::eq(o, s)).unwrap_or(0);
+        std::fs::create_dir_all(&partial).with_context(|| format!("creating {}", partial.display()))
+    });
+    let items: Vec<(&Scenario, usize)> =
+        scenarios.iter().zip(&slices).flat_map(|(s, r)| r.clone().map(move |c| (s, c))).collect();
+    let scenario_index = |s: &Scenario| scenarios.iter().position(|o| std::ptr::eq(o, s)).unwrap_or(0);
+    let mut sink = Sink {
+        plans: &plans,
+        out: &opts.out,
+        shard: opts.shard,
+        bar: bar.as_ref(),
+        current: None,
+        next: 0,
+        done: Vec::new(),
+        code: exit::OK,
+    };
+    let streamed = fresh.and_then(|()| {
         evaluate_in_order(
             &items,
             &options,
@@ -173,31 +186,77 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
                 }
                 out
             },
-            |case: CaseOut| outs[case.scenario].add(case),
-        )?;
-        let mut finished = Vec::new();
-        for out in outs.drain(..) {
-            finished.push(out.finish(&opts.out)?);
+            |case: CaseOut| sink.add(case),
+        )
+    });
+    let streamed = streamed.and_then(|()| sink.advance_to(plans.len()));
+    // every scenario's folder into place only once all are complete
+    let renamed = streamed.and_then(|()| {
+        for (partial, final_dir) in &sink.done {
+            replace_dir(partial, final_dir)?;
         }
-        anyhow::Ok(finished)
-    })();
-    let finished = match streamed {
-        Ok(f) => f,
-        Err(e) => {
-            for out in &outs {
-                let _ = std::fs::remove_dir_all(&out.partial);
-            }
-            for plan in &plans {
-                let _ = std::fs::remove_dir_all(opts.out.join(format!(".{}.partial", plan.scenario.name)));
-            }
-            if !out_existed {
-                let _ = std::fs::remove_dir(&opts.out);
-            }
-            return Err(e);
+        anyhow::Ok(())
+    });
+    if let Err(e) = renamed {
+        for plan in &plans {
+            let _ = std::fs::remove_dir_all(plan.partial_dir(&opts.out));
         }
-    };
-    let mut code = exit::OK;
-    for f in &finished {
+        if !out_existed {
+            let _ = std::fs::remove_dir(&opts.out);
+        }
+        return Err(e);
+    }
+    let code = sink.code;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    Ok(code)
+}
+
+/// Where the cases go as they come, in order: one scenario's folder open at
+/// a time (so that a run over many scenario files holds few files open),
+/// each finished and its table printed once its last case is written.
+struct Sink<'a> {
+    plans: &'a [Plan<'a>],
+    out: &'a Path,
+    shard: Option<Shard>,
+    bar: Option<&'a indicatif::ProgressBar>,
+    current: Option<ScenarioOut<'a>>,
+    /// The next scenario to open.
+    next: usize,
+    /// Finished folders: (partial, final).
+    done: Vec<(PathBuf, PathBuf)>,
+    code: u8,
+}
+
+impl<'a> Sink<'a> {
+    fn add(&mut self, case: CaseOut) -> anyhow::Result<()> {
+        self.advance_to(case.scenario)?;
+        if self.current.is_none() {
+            self.current = Some(ScenarioOut::create(self.out, &self.plans[case.scenario])?);
+            self.next = case.scenario + 1;
+        }
+        self.current.as_mut().map_or(Ok(()), |c| c.add(case))
+    }
+
+    /// Finishes the open scenario and every scenario before `k` (those
+    /// without a case in this run too).
+    fn advance_to(&mut self, k: usize) -> anyhow::Result<()> {
+        if self.current.as_ref().is_some_and(|c| c.plan.index < k) {
+            if let Some(c) = self.current.take() {
+                self.finish(c)?;
+            }
+        }
+        while self.next < k {
+            let empty = ScenarioOut::create(self.out, &self.plans[self.next])?;
+            self.next += 1;
+            self.finish(empty)?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, out: ScenarioOut<'a>) -> anyhow::Result<()> {
+        let f = out.finish(self.out)?;
         for w in f.unbounded.iter().take(20) {
             eprintln!("warning: {w}");
         }
@@ -208,10 +267,10 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
             );
         }
         if f.fails_run {
-            code = exit::CHECK_FAILED;
+            self.code = exit::CHECK_FAILED;
         }
         let print = || {
-            if let Some(shard) = opts.shard {
+            if let Some(shard) = self.shard {
                 println!("shard {shard}: cases {}..{} of {}", f.cases.start, f.cases.end, f.scenario.cases.len());
             }
             table::print_summary(&f.table, degrees(f.scenario));
@@ -220,15 +279,13 @@ pub fn run(opts: &RunOptions) -> anyhow::Result<u8> {
                 println!("  ... and {} more cases (every case is in results.json)", f.cases.len() - shown);
             }
         };
-        match &bar {
+        match self.bar {
             Some(b) => b.suspend(print),
             None => print(),
         }
+        self.done.push((f.partial, f.final_dir));
+        Ok(())
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    Ok(code)
 }
 
 /// What the run records for a scenario.
@@ -399,9 +456,11 @@ struct ScenarioOut<'a> {
     unbounded: Vec<String>,
 }
 
-/// A scenario's outputs once written.
+/// A scenario's outputs once written (still in their partial folder).
 struct Finished<'a> {
     scenario: &'a Scenario,
+    partial: PathBuf,
+    final_dir: PathBuf,
     cases: Range<usize>,
     table: ScenarioEvaluation<'a>,
     fails_run: bool,
@@ -413,13 +472,10 @@ fn create(path: &Path) -> anyhow::Result<BufWriter<File>> {
 }
 
 impl<'a> ScenarioOut<'a> {
-    /// `OUT/.<name>.partial`, emptied, with its files open.
+    /// `OUT/.<name>.partial` (made empty by [`run`] before the cases start:
+    /// `--dump-problems` writes into it from the workers) with its files open.
     fn create(out: &Path, plan: &'a Plan<'a>) -> anyhow::Result<Self> {
         let partial = plan.partial_dir(out);
-        if partial.exists() {
-            std::fs::remove_dir_all(&partial).with_context(|| format!("removing {}", partial.display()))?;
-        }
-        std::fs::create_dir_all(&partial).with_context(|| format!("creating {}", partial.display()))?;
         let poses_file = plan.options.compact.then(|| sweep::POSES_FILE_NAME.to_string());
         let header = grasp_pipeline::report_header(plan.scenario, plan.recording.clone(), poses_file);
         let results = ResultsJsonWriter::new(create(&partial.join(RESULTS_FILE_NAME))?, &header)?;
@@ -461,7 +517,7 @@ impl<'a> ScenarioOut<'a> {
     }
 
     /// Closes the files, draws the plots, writes the recordings (and a
-    /// shard's manifest), then renames the folder into place.
+    /// shard's manifest); the caller renames the folder into place.
     fn finish(self, out: &Path) -> anyhow::Result<Finished<'a>> {
         let plan = self.plan;
         let scenario = plan.scenario;
@@ -514,11 +570,11 @@ impl<'a> ScenarioOut<'a> {
             }
             .write(&partial)?;
         }
-        let final_dir = out.join(&scenario.name);
-        replace_dir(&partial, &final_dir)?;
         let (results, simulations) = self.table.into_iter().unzip();
         Ok(Finished {
             scenario,
+            partial,
+            final_dir: out.join(&scenario.name),
             cases: plan.cases.clone(),
             table: ScenarioEvaluation { scenario, results, simulations },
             fails_run: self.fails_run,
