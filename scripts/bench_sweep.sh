@@ -14,6 +14,8 @@
 # (maximum resident set, /usr/bin/time), the output's size (poses.csv.gz in
 # bytes a pose, results.json), the speed-up from one core to two, and the
 # load average, since other processes on the machine slow the wall times.
+# REPEAT=3 runs each configuration three times (interleaved) and keeps the
+# fastest: on a shared machine, the run least disturbed by other processes.
 # The targets (>= 50,000 solves/s per core, >= 1.8x from 1 to 2 cores,
 # < 300 MB peak for a million poses, < 40 bytes a pose) are printed beside
 # the figures; they are checked here, never in the tests. "cores busy" (CPU
@@ -89,18 +91,22 @@ cases=$((nx * nk * nm))
 poses=$((cases * (steps + 1)))
 
 declare -A wall cpu rss
-run() { # CORES CPU_LIST
+run() { # CORES CPU_LIST: keeps the fastest of the repeats, and the largest peak memory
   local out="$work/out$1"
   /usr/bin/time -f "%e %U %S %M" -o "$work/time$1" taskset -c "$2" \
     "$bin" --jobs "$1" run --compact --no-sim --no-log --no-plots --out "$out" "$scenario" >/dev/null
   read -r w u s m <"$work/time$1"
-  wall[$1]=$w
-  cpu[$1]=$(awk -v u="$u" -v s="$s" 'BEGIN { printf "%.2f", u + s }')
-  rss[$1]=$m
+  if [[ -z "${wall[$1]:-}" ]] || awk -v a="$w" -v b="${wall[$1]}" 'BEGIN { exit !(a < b) }'; then
+    wall[$1]=$w
+    cpu[$1]=$(awk -v u="$u" -v s="$s" 'BEGIN { printf "%.2f", u + s }')
+  fi
+  if [[ -z "${rss[$1]:-}" ]] || ((m > rss[$1])); then rss[$1]=$m; fi
 }
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
-run 1 0
-run 2 0,1
+for _ in $(seq "${REPEAT:-1}"); do
+  run 1 0
+  run 2 0,1
+done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 out="$work/out2/door_sweep"
 gz=$(stat -c %s "$out/poses.csv.gz")
@@ -109,8 +115,8 @@ cmp -s "$out/poses.csv.gz" "$work/out1/door_sweep/poses.csv.gz" && same=yes || s
 
 awk -v poses="$poses" -v cases="$cases" -v w1="${wall[1]}" -v w2="${wall[2]}" -v c1="${cpu[1]}" -v c2="${cpu[2]}" \
   -v m1="${rss[1]}" -v m2="${rss[2]}" -v gz="$gz" -v json="$json" -v same="$same" \
-  -v lb="$load_before" -v la="$load_after" 'BEGIN {
-  printf "sweep: %d cases x %d poses = %d poses (door handle: x_c x k_t x mu), --compact --no-sim --no-log --no-plots\n", cases, poses / cases, poses
+  -v lb="$load_before" -v la="$load_after" -v repeat="${REPEAT:-1}" 'BEGIN {
+  printf "sweep: %d cases x %d poses = %d poses (door handle: x_c x k_t x mu), --compact --no-sim --no-log --no-plots; fastest of %d\n", cases, poses / cases, poses, repeat
   printf "load average before %s, after %s (2 cores; other processes slow the wall times)\n\n", lb, la
   printf "| cores | wall s | CPU s | cores busy (CPU s / wall s) | solves/s per core (wall) | solves per CPU s | peak RSS MB |\n"
   printf "| ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n"
