@@ -294,7 +294,7 @@ pub fn force_arrows_seen_from(pose: &PoseRecord, scale: &CaseScale, view: Option
     // joints of the arms holding the fingers (a finger's force runs along its last link)
     let occupied: Vec<([f64; 3], usize)> =
         std::iter::once((task_drawing(pose, "", scale).label_at_m, TASK_LABEL_CHARS))
-            .chain(chain_drawings(pose, scale).into_iter().flat_map(|c| {
+            .chain(chain_drawings_seen_from(pose, scale, view).into_iter().flat_map(|c| {
                 c.joints.into_iter().map(|j| (body_from_world.transform_point(j.label_at_m), j.label.chars().count()))
             }))
             .collect();
@@ -336,6 +336,9 @@ pub struct LabelView {
     pub char_m: f64,
     /// The height of a label's line (its box included), m.
     pub line_m: f64,
+    /// The camera's eye and the distance at which `char_m` and `line_m` hold (its target's),
+    /// for a perspective projection; `None`: orthographic.
+    pub eye: Option<([f64; 3], f64)>,
 }
 
 impl LabelView {
@@ -345,7 +348,13 @@ impl LabelView {
     pub fn new(toward_eye: [f64; 3], up_hint: [f64; 3], char_m: f64, line_m: f64) -> Option<LabelView> {
         let t = unit(toward_eye)?;
         let up = unit(sub(up_hint, scale(t, dot(up_hint, t))))?;
-        Some(LabelView { toward_eye: t, up, char_m, line_m })
+        Some(LabelView { toward_eye: t, up, char_m, line_m, eye: None })
+    }
+
+    /// The same view seen in perspective from `eye_m`, sizes holding at `distance_m`.
+    #[must_use]
+    pub fn with_eye(self, eye_m: [f64; 3], distance_m: f64) -> LabelView {
+        LabelView { eye: Some((eye_m, distance_m)), ..self }
     }
 
     /// The same view in another frame: `b_from_a` maps the view's frame `a` to `b`.
@@ -354,6 +363,7 @@ impl LabelView {
         LabelView {
             toward_eye: b_from_a.transform_vector(self.toward_eye),
             up: b_from_a.transform_vector(self.up),
+            eye: self.eye.map(|(e, d)| (b_from_a.transform_point(e), d)),
             ..*self
         }
     }
@@ -361,7 +371,16 @@ impl LabelView {
     /// A point's screen coordinates (right, up), m.
     fn screen(&self, p: [f64; 3]) -> (f64, f64) {
         let right = cross(self.up, self.toward_eye);
-        (dot(p, right), dot(p, self.up))
+        match self.eye {
+            // projected onto the plane at the target's distance: nearer labels spread, farther gather
+            Some((eye, distance)) => {
+                let v = sub(p, eye);
+                let depth = (-dot(v, self.toward_eye)).max(1e-3 * distance);
+                let k = distance / depth;
+                (k * dot(v, right), k * dot(v, self.up))
+            }
+            None => (dot(p, right), dot(p, self.up)),
+        }
     }
 }
 
@@ -526,6 +545,35 @@ pub const JOINT_LABEL_FRACTION: f64 = 0.2;
 /// The chains of a pose as drawn ([`crate::ChainRecord`]).
 #[must_use]
 pub fn chain_drawings(pose: &PoseRecord, scale: &CaseScale) -> Vec<ChainDrawing> {
+    chain_drawings_seen_from(pose, scale, None)
+}
+
+/// [`chain_drawings`], with the joints' labels then moved apart as `view` (world) sees them,
+/// and clear of the task's label ([`place_labels`]).
+#[must_use]
+pub fn chain_drawings_seen_from(pose: &PoseRecord, scale: &CaseScale, view: Option<&LabelView>) -> Vec<ChainDrawing> {
+    let mut out = chain_drawings_at(pose, scale);
+    let Some(view) = view else { return out };
+    let task = pose.world_from_body.transform_point(task_drawing(pose, "", scale).label_at_m);
+    let items: Vec<LabelItem> = out
+        .iter()
+        .flat_map(|c| &c.joints)
+        .map(|j| LabelItem {
+            tail_m: j.label_at_m,
+            // moved on away from its joint
+            vector_m: sub(j.at_m, j.label_at_m),
+            fallback: [0.0, 0.0, 1.0],
+            chars: j.label.chars().count(),
+        })
+        .collect();
+    let placed = place_labels(&items, scale.size_m, Some(view), &[(task, TASK_LABEL_CHARS)]);
+    for (j, at) in out.iter_mut().flat_map(|c| c.joints.iter_mut()).zip(placed) {
+        j.label_at_m = at;
+    }
+    out
+}
+
+fn chain_drawings_at(pose: &PoseRecord, scale: &CaseScale) -> Vec<ChainDrawing> {
     // away from the middle of every joint of the pose (two fingers' joints part sideways)
     let joints: Vec<[f64; 3]> = pose.chains.iter().flat_map(|c| c.joint_points_world_m.iter().copied()).collect();
     let centre = if joints.is_empty() {

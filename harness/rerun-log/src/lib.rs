@@ -23,15 +23,20 @@
 //! | `world/<case>/object/shape/<i>` | the object's shapes (`Boxes3D`, `Ellipsoids3D`, `Cylinders3D`, `Capsules3D`, `Mesh3D`) in `{b}`, translucent | static |
 //! | `world/<case>/object/fingers/<finger>` | `Transform3D` body_from_fingertip, `/shape/<i>` and `/marker` (a `Points3D` of fixed screen size, so a fingertip of millimetres is seen) | static |
 //! | `world/<case>/object/contacts/<contact>` | `Transform3D` body_from_contact; `/axes`: `Arrows3D` t, o, n (muted red, green, blue), a fifth of the object's size | `pose` |
-//! | `world/<case>/object/forces/fingers` | `Arrows3D`: the optimal finger forces in `{b}`, outside the object, each ending at its contact, labelled `c1 20.0 N` | `pose` |
-//! | `world/<case>/object/forces/environment` | `Arrows3D`: the support reactions, the same way (blue) | `pose` |
-//! | `world/<case>/object/task_screw/direction` | `Arrows3D`: `l` at `q` (the label names the task and `eta` with its unit) | `pose` |
+//! | `world/<case>/object/forces/fingers` | `Arrows3D`: the optimal finger forces in `{b}`, outside the object, each ending at its contact (labelled in `/labels`) | `pose` |
+//! | `world/<case>/object/forces/environment` | `Arrows3D`: the support reactions, the same way, coloured by their contact's mode (sticking blue, sliding orange, separating grey, blocked dark red) | `pose` |
+//! | `world/<case>/object/forces/fingers/labels`, `…/environment/labels` | `Points3D`: the forces' labels (`c1 20.0 N`; a support's moment; a mode that is not sticking), beyond the tails, apart as the blueprint's camera sees them ([`CaseView::label_view`]) | `pose` |
+//! | `world/<case>/object/modes` | `Points3D`: the environment contacts that do not stick, coloured by mode | `pose` |
+//! | `world/<case>/arms/<finger>/links`, `/joints`, `/joints/labels`, `/fingertip` | a finger's chain in the world (with manipulators): `LineStrips3D` from the first joint through each joint to the fingertip, `Points3D` joints (red where a torque limit binds) and their labels (`elbow -4.00 N·m (min)`), the fingertip (red and labelled where out of reach) | `pose` |
+//! | `world/<case>/object/task_screw/direction` | `Arrows3D`: `l` at `q` | `pose` |
+//! | `world/<case>/object/task_screw/label` | `Points3D`: the label naming the task and `eta` with its unit, at the curl's head (a moment) or the arrow's tip | `pose` |
 //! | `world/<case>/object/task_screw/curl` | `LineStrips3D` and `/curl/head` `Arrows3D`: a pure moment's (or a screw's) turning sense about its axis through `q` | `pose` |
 //! | `world/<case>/object/task_screw/line` | `LineStrips3D`: the line of action through `q` of a force or a screw of finite pitch (empty for a pure moment) | `pose` |
 //! | `world/<case>/supports/<support>` | `Transform3D` world_from_support, and `/shape` (a ground: a square around the object) or `/axis` (a joint: its axis, labelled) | static |
 //! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape`; a pose check only at pose `k` (a recursive `Clear` of `sim/pose_<k>` at pose `k + 1`), each check cleared on `sim_time` when it ends | `sim_time` (and `pose` for pose checks) |
-//! | `world/<case>/sim/<check>/applied` | `Arrows3D`: the forces the harness applies, world, ending at their points, labelled in N | `sim_time` |
-//! | `world/<case>/sim/<check>/environment` | `Arrows3D`: environment contact forces, world | `sim_time` |
+//! | `world/<case>/sim/<check>/applied` | `Arrows3D`: the forces the harness applies, world, ending at their points | `sim_time` |
+//! | `world/<case>/sim/<check>/environment` | `Arrows3D`: the environment's contact forces as the simulation resolves them (teal), world, ending at their points | `sim_time` |
+//! | `world/<case>/sim/labels/applied`, `…/environment` | `Points3D`: the current check's force labels in N, at its last step, emptied when it ends (one entity for every check of the case) | `sim_time` (and `pose`) |
 //! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id, coloured by [`case_color`]: a tab10 hue per variant, a lighter shade for a second task) | `pose`, motion coordinate |
 //! | `eta/zero` | `Scalars` 0 at the first and the last pose: the `eta = 0` line | `pose`, motion coordinate |
 //! | `verdicts` | `TextLog`: the non-passing simulation verdicts (WARN where the scenario expects them, ERROR where not), the rollouts' verdicts (a pass INFO) and the non-optimal poses (WARN) | `pose` |
@@ -326,6 +331,7 @@ impl CaseView {
         let dist = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
         let m_per_px = 2.0 * dist * (0.5 * VIEW_FOV_DEG).to_radians().tan() / MODEL_VIEW_PX;
         drawing::LabelView::new(t, [0.0, 0.0, 1.0], LABEL_CHAR_PX * m_per_px, LABEL_LINE_PX * m_per_px)
+            .map(|v| v.with_eye(self.eye, dist))
     }
 
     /// The view of a case: the camera looks at the centre of the object's sweep along the
@@ -377,10 +383,9 @@ pub const VIEW_FOV_DEG: f64 = 55.0;
 /// for it; a larger window only separates them more).
 pub const MODEL_VIEW_PX: f64 = 400.0;
 /// The width of a label's character in the viewer, px.
-pub const LABEL_CHAR_PX: f64 = 8.5;
-/// The height of a label's box in the viewer, px, with room for perspective (labels farther
-/// than the camera's target come out closer together than this).
-pub const LABEL_LINE_PX: f64 = 30.0;
+pub const LABEL_CHAR_PX: f64 = 9.0;
+/// The height of a label's box in the viewer, px (with a margin).
+pub const LABEL_LINE_PX: f64 = 26.0;
 
 /// The default layout (see the crate's notes): per case a tab (the model over the simulation
 /// check), the `eta` curves over the verdict log and the scenario's text, the time panel.
@@ -658,7 +663,8 @@ fn log_check(
     set_time(0.0);
     log_shapes(rec, false, &format!("{p}/object/shape"), &scene.object.shapes, SIM, 0.0)?;
     let mut end = 0.0_f64;
-    for step in &check.steps {
+    let last = check.steps.len().saturating_sub(1);
+    for (i, step) in check.steps.iter().enumerate() {
         set_time(step.t_s);
         end = end.max(step.t_s);
         rec.log(format!("{p}/object"), &transform(&step.world_from_body))?;
@@ -702,10 +708,16 @@ fn log_check(
                 drawn.iter().zip(&placed).filter(|(d, _)| d.3 == applied).collect();
             let (o, v): (Vec<_>, Vec<_>) = mine.iter().map(|(d, _)| ending(d.1, d.2)).unzip();
             rec.log(format!("{p}/{group}"), &arrows(o, v, Vec::new(), color))?;
-            // a zero force (the start of a check) has no label
+            // labelled at the check's last step only (what the pose timeline shows; labels at
+            // every step doubled the recording), and a zero force has none
+            if i != last {
+                continue;
+            }
             let shown: Vec<_> = mine.iter().filter(|(d, _)| magnitude(d.2) > SIM_LABEL_MIN_N).collect();
+            // one labels entity per case for every check (an entity per check doubled the
+            // recording's size), emptied when the check ends
             rec.log(
-                format!("{p}/{group}/labels"),
+                format!("{root}/sim/labels/{group}"),
                 &labels(
                     shown.iter().map(|(d, at)| (**at, format!("{} {} N", d.0, drawing::fmt3(magnitude(d.2))))),
                     vec![col(color)],
@@ -732,6 +744,9 @@ fn log_check(
     }
     rec.set_duration_secs("sim_time", t0 + end + SIM_GAP_S / 2.0);
     rec.log(p, &rerun::Clear::recursive())?;
+    for group in ["applied", "environment"] {
+        rec.log(format!("{root}/sim/labels/{group}"), &labels(std::iter::empty(), Vec::new()))?;
+    }
     rec.reset_time();
     Ok(t0 + end + SIM_GAP_S)
 }
@@ -888,17 +903,16 @@ fn log_pose(
             .with_colors([col(TASK)])
             .with_radii([rerun::components::Radius::new_ui_points(FORCE_ARROW_UI)]),
     )?;
-    // the label goes where the drawing puts it: a moment's at its curl's head, a force's at its arrow
-    let moment = t.line_m.is_none();
     let (head_o, head_v): (Vec<[f32; 3]>, Vec<[f32; 3]>) = t.curl_head_m.iter().map(|(o, v)| (f3(*o), f3(*v))).unzip();
-    let head_labels = if moment { vec![t.label.clone()] } else { Vec::new() };
     rec.log(
         format!("{ts}/curl/head"),
-        &arrows(head_o, head_v, head_labels, TASK)
+        &arrows(head_o, head_v, Vec::new(), TASK)
             .with_radii([rerun::components::Radius::new_ui_points(2.0 * FORCE_ARROW_UI)]),
     )?;
-    let direction_labels = if moment { Vec::new() } else { vec![t.label.clone()] };
-    rec.log(format!("{ts}/direction"), &arrows(vec![f3(t.point_m)], vec![f3(t.arrow_m)], direction_labels, TASK))?;
+    rec.log(format!("{ts}/direction"), &arrows(vec![f3(t.point_m)], vec![f3(t.arrow_m)], Vec::new(), TASK))?;
+    // the label where the drawing puts it (a moment's at its curl's head, a force's at its
+    // arrow's tip), where the other labels keep clear of it
+    rec.log(format!("{ts}/label"), &labels(std::iter::once((t.label_at_m, t.label.clone())), vec![col(TASK)]))?;
     Ok(())
 }
 
@@ -921,8 +935,9 @@ fn log_chains(
     root: &str,
     pose: &grasp_record::PoseRecord,
     scale: &CaseScale,
+    label_view: Option<&drawing::LabelView>,
 ) -> Result<(), RerunError> {
-    for c in drawing::chain_drawings(pose, scale) {
+    for c in drawing::chain_drawings_seen_from(pose, scale, label_view) {
         let p = format!("{root}/arms/{}", c.finger);
         rec.log(
             format!("{p}/links"),
@@ -1008,7 +1023,7 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         for pose in &case.poses {
             set_pose_time(rec, &axis, pose);
             log_pose(rec, &root, &case.task, pose, &scale, label_view.as_ref())?;
-            log_chains(rec, &root, pose, &scale)?;
+            log_chains(rec, &root, pose, &scale, label_view.as_ref())?;
             if let Some(eta) = pose.solution.eta {
                 rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?;
             }

@@ -654,8 +654,8 @@ fn a_pure_moment_is_a_curl_about_its_axis_through_q_and_no_line() {
     );
     let labels = per_pose::<rerun::components::Text>(
         &all,
-        &format!("{root}/curl/head"),
-        rerun::Arrows3D::descriptor_labels().component,
+        &format!("{root}/label"),
+        rerun::Points3D::descriptor_labels().component,
     );
     for pose in &r.cases[0].poses {
         let k = pose.index as i64;
@@ -713,8 +713,8 @@ fn a_force_task_is_its_line_of_action_through_q_with_an_arrow_along_l() {
     );
     let labels = per_pose::<rerun::components::Text>(
         &all,
-        &format!("{root}/direction"),
-        rerun::Arrows3D::descriptor_labels().component,
+        &format!("{root}/label"),
+        rerun::Points3D::descriptor_labels().component,
     );
     for pose in &r.cases[0].poses {
         let k = pose.index as i64;
