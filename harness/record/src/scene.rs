@@ -325,6 +325,32 @@ pub fn arms_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseScale
     SceneUpdate { deletions: Vec::new(), entities }
 }
 
+/// The forces of a simulation check at its last step, in `world` (entity `sim/forces`): the
+/// forces the harness applies (red) and the environment's contact forces as the simulation
+/// resolves them (teal), each ending at its point, scaled as the model's arrows, labelled in N
+/// (a zero force has no label).
+#[must_use]
+pub fn sim_forces_update(t: Time, life: Duration, step: &crate::SimStepRecord, scale: &CaseScale) -> SceneUpdate {
+    let d = scale.size_m;
+    let mut e = SceneEntity::new(t, "world", "sim/forces".into(), life);
+    let drawn = step.applied.iter().map(|a| (a.name.as_str(), a.point_world_m, a.force_world_n, FINGER_FORCE)).chain(
+        step.environment_contacts.iter().map(|c| (c.name.as_str(), c.point_world_m, c.force_world_n, SIM_ENV_FORCE)),
+    );
+    for (name, point, force, color) in drawn {
+        let v = force.map(|f| f * scale.force_m_per_n);
+        let tail = [0, 1, 2].map(|i| point[i] - v[i]);
+        e.arrows.extend(arrow(tail, v, 0.015 * d, color));
+        let magnitude = (force[0] * force[0] + force[1] * force[1] + force[2] * force[2]).sqrt();
+        if magnitude > 1e-6 {
+            e.texts.push(text(tail, format!("{name} {} N", drawing::fmt3(magnitude)), color));
+        }
+    }
+    SceneUpdate { deletions: Vec::new(), entities: vec![e] }
+}
+
+/// The simulation's environment forces (the model's support reactions are blue).
+const SIM_ENV_FORCE: Color = Color { r: 0.0, g: 0.75, b: 0.7, a: 1.0 };
+
 /// The simulated object's shape, in `sim/object`.
 #[must_use]
 pub fn sim_update(t: Time, life: Duration, scene: &SceneRecord) -> SceneUpdate {

@@ -146,6 +146,10 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
                     let sim_life = Duration { sec: duration_s.ceil().max(1.0) as i32, nsec: 0 };
                     let up = scene::sim_update(Time::from_ns(base), sim_life, scene_rec);
                     msgs.push(Pending { log_time: base, topic: topic(TOPIC_SCENE_SIM), data: json(&up)? });
+                    if let Some(last) = check.steps.last() {
+                        let forces = scene::sim_forces_update(Time::from_ns(base), sim_life, last, &scale);
+                        msgs.push(Pending { log_time: base, topic: topic(TOPIC_SCENE_SIM), data: json(&forces)? });
+                    }
                 }
                 for (i, step) in check.steps.iter().enumerate() {
                     let t = base + ns(step.t_s);

@@ -332,3 +332,29 @@ fn force_labels_are_apart_and_environment_contacts_show_their_modes() {
         assert!(e.metadata.iter().any(|kv| kv.key == format!("{name}.mode") && kv.value == "separating"));
     }
 }
+
+#[test]
+fn a_pose_checks_forces_are_drawn_in_the_world_for_that_pose_only_the_environments_in_teal() {
+    let (scenario, results) = solve("door_handle.toml");
+    let record = with_simulation(RunRecord::from_results(&scenario, &results), 50);
+    let sims = updates(&to_mcap_bytes(&record).unwrap(), "/scene/sim");
+    let (t, u) = sims.iter().find(|(_, u)| u.entities[0].id == "sim/forces").expect("the check's forces");
+    assert_eq!(*t, 3 * NS_PER_POSE, "at the checked pose");
+    let e = &u.entities[0];
+    assert_eq!(e.frame_id, "world");
+    let life = e.lifetime;
+    assert!(t + u64::from(life.sec as u32) * NS_PER_POSE + u64::from(life.nsec) <= 4 * NS_PER_POSE);
+    // the fixture's last step: c1 pushes 20 N, the ground holds 9.81 N
+    let texts: Vec<&str> = e.texts.iter().map(|x| x.text.as_str()).collect();
+    assert_eq!(texts, ["c1 20.0 N", "ground1 9.81 N"]);
+    assert_eq!(e.arrows.len(), 2);
+    let (red, teal) = (e.arrows[0].color, e.arrows[1].color);
+    assert!(red.r > 0.8 && red.g < 0.2, "{red:?}");
+    assert!(teal.g > 0.6 && teal.b > 0.6 && teal.r < 0.2, "{teal:?}: not the model's blue");
+    // each ends at its point
+    let last = record.cases[0].simulation.as_ref().unwrap().checks[0].steps.last().unwrap().clone();
+    for (a, point) in e.arrows.iter().zip([last.applied[0].point_world_m, last.environment_contacts[0].point_world_m]) {
+        let (_, tip) = ends(a);
+        assert!((0..3).all(|i| (tip[i] - point[i]).abs() < 1e-9), "{tip:?} vs {point:?}");
+    }
+}

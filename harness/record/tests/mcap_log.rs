@@ -86,7 +86,8 @@ fn message_counts_per_topic() {
         ("/scene/shapes", poses),
         ("/scene/forces", poses),
         ("/scene/task", poses),
-        ("/scene/sim", 2),
+        // per check: the simulated object, and its forces at the last step
+        ("/scene/sim", 4),
         ("/sim/case", 1),
         ("/sim/state", sim_steps),
         ("/sim/verdict", 2),
