@@ -360,7 +360,8 @@ fn contact_findings(m: &PoseMeasurement, contacts: &[EnvironmentContact], tol: &
             ExpectedMode::Sliding { slip_world } => {
                 let slip = motion.slip_world_m;
                 let dir = slip_world.try_normalize(1e-12).unwrap_or_else(Vector3::zeros);
-                if slip.norm() > 0.0 && slip.dot(&dir) < 0.9 * slip.norm() {
+                // a contact that only spins has no slip direction to check
+                if dir.norm() > 0.0 && slip.norm() > 0.0 && slip.dot(&dir) < 0.9 * slip.norm() {
                     out.push(format!(
                         "{} slid along ({:.2}, {:.2}, {:.2}), not the predicted ({:.2}, {:.2}, {:.2})",
                         c.name,
