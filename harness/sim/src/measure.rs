@@ -336,7 +336,6 @@ fn step_rotation(before: &Isometry3<f64>, after: &Isometry3<f64>) -> Vector3<f64
     (after.rotation * before.rotation.inverse()).scaled_axis()
 }
 
-/// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
 /// [`applied_power`] at the pose `pose` the run reached from `pose0`: the
 /// body-fixed loads and the weight where they are then, the springs at the
 /// joint coordinate moved by the rotation (hinge) or translation (slide).
@@ -351,7 +350,7 @@ fn applied_power_at(
 ) -> f64 {
     let (f, m_origin) = crate::load::resultant(loads, pose, &Vector3::zeros());
     let mut power = f.dot(&motion.linear) + m_origin.dot(&motion.angular) + gravity_force.dot(&motion.velocity_at(com));
-    let phi = (pose.rotation * pose0.rotation.inverse()).scaled_axis();
+    let phi = step_rotation(pose0, pose);
     let shift = pose.translation.vector - pose0.translation.vector;
     for support in &check.supports {
         match support {
@@ -369,6 +368,7 @@ fn applied_power_at(
     power
 }
 
+/// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
 fn applied_power(
     check: &PoseCheck,
     loads: &[FingerLoad],
@@ -377,21 +377,7 @@ fn applied_power(
     motion: &SpatialTwist,
 ) -> f64 {
     let pose0 = &check.object.world_from_body;
-    let (f, m_origin) = crate::load::resultant(loads, pose0, &Vector3::zeros());
-    let mut power =
-        f.dot(&motion.linear) + m_origin.dot(&motion.angular) + gravity_force.dot(&motion.velocity_at(com0));
-    for support in &check.supports {
-        match support {
-            Support::Hinge { axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad, .. } => {
-                power += -stiffness_nm_per_rad * (angle_rad - rest_angle_rad) * axis.normalize().dot(&motion.angular);
-            }
-            Support::Slide { axis, position_m, rest_position_m, stiffness_n_per_m, .. } => {
-                power += -stiffness_n_per_m * (position_m - rest_position_m) * axis.normalize().dot(&motion.linear);
-            }
-            _ => {}
-        }
-    }
-    power
+    applied_power_at(check, loads, gravity_force, com0, pose0, pose0, motion)
 }
 
 /// Runs one pose's simulation: the check's loads applied from rest over the

@@ -275,17 +275,7 @@ fn pose_check(
         eta,
     );
     check.supports = scene.supports(&w);
-    check.environment = problem
-        .environment
-        .iter()
-        .zip(&solution.environment)
-        .filter(|(c, _)| !matches!(c.model, ContactModel::Fixed(_)))
-        .map(|(c, e)| EnvironmentContact {
-            model_force_world_n: Some(w.rotation * Vector3::new(e.wrench_body[0], e.wrench_body[1], e.wrench_body[2])),
-            mode: expected_mode(c, &w),
-            ..EnvironmentContact::sticking(c.name.clone(), c.position(), w.rotation * c.normal(), friction_of(&c.model))
-        })
-        .collect();
+    check.environment = environment_contacts(problem, Some(solution), &w);
     if !problem.environment.is_empty() {
         check.model_environment_force_world_n = Some(
             solution
@@ -323,6 +313,29 @@ fn motion_step(model: &SceneModel, segment: usize, task: &grasp_metric::Screw) -
         | (grasp_metric::Pitch::Finite(_), grasp_metric::Pitch::Infinite) => Some(step),
         _ => None,
     }
+}
+
+/// The problem's environment contacts that are not joints, as the
+/// simulation tracks them: in the world at the pose, in their modes, with
+/// the metric's force when there is a solution (a `blocked` pose has none).
+fn environment_contacts(
+    problem: &GraspProblem,
+    solution: Option<&Solution>,
+    w: &Isometry3<f64>,
+) -> Vec<EnvironmentContact> {
+    problem
+        .environment
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !matches!(c.model, ContactModel::Fixed(_)))
+        .map(|(i, c)| EnvironmentContact {
+            model_force_world_n: solution
+                .and_then(|s| s.environment.get(i))
+                .map(|e| w.rotation * Vector3::new(e.wrench_body[0], e.wrench_body[1], e.wrench_body[2])),
+            mode: expected_mode(c, w),
+            ..EnvironmentContact::sticking(c.name.clone(), c.position(), w.rotation * c.normal(), friction_of(&c.model))
+        })
+        .collect()
 }
 
 /// The mode the metric gave an environment contact, as the simulation checks
@@ -385,15 +398,7 @@ fn blocked_check(
     let mut check = PoseCheck::new(scene.object(w), Vec::new(), task_world(&problem.task, &w)?, 0.0);
     check.supports = scene.supports(&w);
     check.supports.push(joint);
-    check.environment = problem
-        .environment
-        .iter()
-        .filter(|c| !matches!(c.model, ContactModel::Fixed(_)))
-        .map(|c| EnvironmentContact {
-            mode: expected_mode(c, &w),
-            ..EnvironmentContact::sticking(c.name.clone(), c.position(), w.rotation * c.normal(), friction_of(&c.model))
-        })
-        .collect();
+    check.environment = environment_contacts(problem, None, &w);
     check.expected = expected_kind(expect);
     let com_world = (w * nalgebra::Point3::from(model.object.center_of_mass_m)).coords;
     let drive = blocked_drive(model, &check.task, &com_world);
