@@ -223,7 +223,11 @@ pub(crate) fn build_model(
                 if duration_s > crate::limits::MAX_DURATION_S {
                     return field_err(
                         format!("{at}.duration_s"),
-                        format!("must be at most {} s, got {duration_s}", crate::limits::MAX_DURATION_S),
+                        format!(
+                            "must be at most {:e} s, got {}",
+                            crate::limits::MAX_DURATION_S,
+                            crate::resolve::show(duration_s)
+                        ),
                     );
                 }
                 let profile = match (profile.unwrap_or("trapezoid"), fraction) {
