@@ -60,6 +60,34 @@ pub enum Component {
         /// Upper bound.
         max: f64,
     },
+    /// `f_z` (component 2) only: free (or bounded by the contact's
+    /// `fn_min`/`fn_max`), and the support's `m_z` moves with it by
+    /// `-pitch f_z` on top of what component 5 says: the reaction of a helical
+    /// (screw) joint about the frame's z axis, which does no work along the
+    /// joint's twist `[pitch z; z]` (`pitch` is the advance along +z per
+    /// radian turned about +z, m/rad; a right-handed thread has `pitch > 0`).
+    Helical {
+        /// The joint's advance per radian, m/rad.
+        pitch_m_per_rad: f64,
+    },
+}
+
+impl Component {
+    /// The coupling of a `fixed` support's components: the matrix `C` that
+    /// takes its generalized components (the solver's, one per slot) to its
+    /// wrench in the support frame. The identity, but for a helical `f_z`,
+    /// whose column is `e_fz - pitch e_mz`.
+    #[must_use]
+    pub fn coupling(components: &[Component; 6]) -> Option<nalgebra::Matrix6<f64>> {
+        match components[2] {
+            Component::Helical { pitch_m_per_rad } => {
+                let mut c = nalgebra::Matrix6::identity();
+                c[(5, 2)] = -pitch_m_per_rad;
+                Some(c)
+            }
+            _ => None,
+        }
+    }
 }
 
 /// The wrench model of a contact or support.

@@ -60,7 +60,7 @@ pub use modes::{
     contact_velocity, mode_of, modes_from_twist, sliding_direction, ContactMode, ContactMotion, ModeKind, ModeReport,
     MODE_TOLERANCE,
 };
-pub use problem::{GraspProblem, Manipulator, ELLIPSE_RANGE, MAX_FRICTION, MAX_WRENCH};
+pub use problem::{GraspProblem, Manipulator, ELLIPSE_RANGE, MAX_FRICTION, MAX_PITCH, MAX_WRENCH};
 pub use problem_file::{parse_problem, problem_schema, problem_to_toml, read_problem, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use settings::MetricSettings;

@@ -14,6 +14,10 @@ use crate::screw::{Pitch, Screw, Wrench};
 /// came back as a wrong optimum): refused as bad input instead.
 pub const MAX_WRENCH: f64 = 1e9;
 
+/// The largest magnitude of a helical support's pitch, m/rad (a lead of
+/// 6 m per turn: anything coarser is a slide, not a thread).
+pub const MAX_PITCH: f64 = 1.0;
+
 /// The largest friction coefficient `mu` (the same reason as [`MAX_WRENCH`]).
 pub const MAX_FRICTION: f64 = 1e3;
 
@@ -210,6 +214,19 @@ impl GraspProblem {
                         let field = || format!("{section}[{i}].{}", COMPONENT_NAMES[k]);
                         match *comp {
                             Component::Free => {}
+                            Component::Helical { .. } if k != 2 => {
+                                return bad(
+                                    field(),
+                                    "only fz (component 2) can be helical: it carries m_z with it by -pitch fz".into(),
+                                )
+                            }
+                            Component::Helical { pitch_m_per_rad: p } if !(p.is_finite() && p.abs() <= MAX_PITCH) => {
+                                return bad(
+                                    field(),
+                                    format!("a helical pitch must be finite and within ±{MAX_PITCH:e} m/rad, got {p}"),
+                                )
+                            }
+                            Component::Helical { .. } => {}
                             Component::Value(v) if !v.is_finite() => {
                                 return bad(field(), format!("a fixed value must be finite, got {v}"))
                             }

@@ -157,6 +157,11 @@ struct FileContact {
     fixed: Option<FileComponents<f64>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     bounds: Option<FileComponents<Exact<f64, 2>>>,
+    /// fixed only: a helical (screw) joint about the frame's z axis, m/rad:
+    /// fz is free (or bounded by fn_min/fn_max) and m_z moves with it by
+    /// `-helical_pitch fz` (the thread's reaction does no work along its twist).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    helical_pitch: Option<f64>,
     /// sfce only: the torsion cap `|m_n| <= sigma f_n`, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     sigma: Option<f64>,
@@ -461,6 +466,7 @@ impl FileContact {
         let model = match self.model {
             FileModel::Sfce | FileModel::Pcwf => {
                 not_read("fixed", self.fixed.is_some())?;
+                not_read("helical_pitch", self.helical_pitch.is_some())?;
                 not_read("bounds", self.bounds.is_some())?;
                 let Some(mu) = self.mu else {
                     return field_err(field("mu"), "is required for a frictional model (a number > 0)");
@@ -510,6 +516,7 @@ impl FileContact {
                 not_read("mu", self.mu.is_some())?;
                 not_read("e", self.e.is_some())?;
                 not_read("fixed", self.fixed.is_some())?;
+                not_read("helical_pitch", self.helical_pitch.is_some())?;
                 not_read("bounds", self.bounds.is_some())?;
                 ContactModel::Frictionless
             }
@@ -540,6 +547,16 @@ impl FileContact {
                         }
                         (None, None) => Component::Free,
                     };
+                }
+                if let Some(p) = self.helical_pitch {
+                    let path = format!("{at}.helical_pitch");
+                    if !matches!(comps[2], Component::Free) {
+                        return field_err(
+                            path,
+                            "a helical joint's fz is its thread's reaction: remove fixed.fz and bounds.fz (fn_min and fn_max bound it)",
+                        );
+                    }
+                    comps[2] = Component::Helical { pitch_m_per_rad: finite(&path, p)? };
                 }
                 ContactModel::Fixed(comps)
             }
@@ -630,7 +647,7 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
     let v3 = |v: Vector3<f64>| Exact([v.x, v.y, v.z]);
     let contact = |c: &Contact| {
         let r = c.body_from_contact.rotation;
-        let (mut mu, mut e, mut fixed, mut bounds, mut sigma) = (None, None, None, None, None);
+        let (mut mu, mut e, mut fixed, mut bounds, mut sigma, mut helical_pitch) = (None, None, None, None, None, None);
         let model = match &c.model {
             ContactModel::Sfce(f) => {
                 mu = Some(f.mu);
@@ -652,6 +669,7 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
                         Component::Free => {}
                         Component::Value(v) => values[k] = Some(v),
                         Component::Boxed { min, max } => boxes[k] = Some(Exact([min, max])),
+                        Component::Helical { pitch_m_per_rad } => helical_pitch = Some(pitch_m_per_rad),
                     }
                 }
                 fixed = values.iter().any(Option::is_some).then(|| FileComponents::from_array(values));
@@ -671,6 +689,7 @@ pub fn problem_to_toml(problem: &GraspProblem) -> String {
             fn_min: c.fn_min_n,
             fixed,
             bounds,
+            helical_pitch,
             sigma,
             mode: match c.mode {
                 ContactMode::Sticking => None,

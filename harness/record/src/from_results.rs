@@ -97,6 +97,7 @@ fn support(s: &SupportModel) -> SupportRecord {
             kind: match kind {
                 grasp_scene::JointKind::Hinge => "hinge",
                 grasp_scene::JointKind::Slide => "slide",
+                grasp_scene::JointKind::Screw => "screw",
                 grasp_scene::JointKind::Weld => "weld",
             }
             .into(),
@@ -161,6 +162,7 @@ fn contact(c: &Contact) -> ContactRecord {
                         Component::Free => ComponentRecord::Free,
                         Component::Value(value) => ComponentRecord::Value { value },
                         Component::Boxed { min, max } => ComponentRecord::Boxed { min, max },
+                        Component::Helical { pitch_m_per_rad } => ComponentRecord::Helical { pitch_m_per_rad },
                     })
                     .collect(),
             ),

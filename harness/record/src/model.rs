@@ -243,6 +243,11 @@ pub enum ComponentRecord {
         /// Upper bound.
         max: f64,
     },
+    /// A helical joint's `f_z`: free, carrying `m_z` with it by `-pitch f_z`.
+    Helical {
+        /// The joint's advance per radian, m/rad.
+        pitch_m_per_rad: f64,
+    },
 }
 
 /// A contact or support of a problem, its frame in `{b}`.

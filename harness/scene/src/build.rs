@@ -564,6 +564,7 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
             &["shape", "position", "rotation", "model", "mu", "e", "tangent", "fn_max", "fn_min", "keep"]
         }
         SupportKind::Hinge | SupportKind::Slide => &["point", "axis", "stiffness", "rest", "damping"],
+        SupportKind::Screw => &["point", "axis", "fn_min", "fn_max"],
         SupportKind::Weld => &["point"],
     };
     let mut extra: Vec<(&str, bool)> = present.to_vec();
@@ -571,8 +572,10 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     extra.push(("friction", s.friction.is_some()));
     extra.push(("sigma", s.sigma.is_some()));
     extra.push(("moment", s.moment.is_some()));
+    extra.push(("lead", s.lead.is_some()));
     let allowed_extra: &[&str] = match s.kind {
         SupportKind::Hinge => &["limits", "friction", "moment"],
+        SupportKind::Screw => &["lead", "friction", "moment"],
         SupportKind::Slide => &["limits", "friction"],
         SupportKind::Ground | SupportKind::Static => &["sigma"],
         SupportKind::Weld => &[],
@@ -617,12 +620,15 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     let kind = match s.kind {
         SupportKind::Hinge => JointKind::Hinge,
         SupportKind::Slide => JointKind::Slide,
+        SupportKind::Screw => JointKind::Screw,
         _ => JointKind::Weld,
     };
     let axis = match (&s.axis, kind) {
         (Some(a), _) => r.direction(a, &format!("{at}.axis"))?,
         (None, JointKind::Weld) => Vector3::z_axis(),
-        (None, _) => return field_err(format!("{at}.axis"), "is required for a hinge or a slide (world frame)"),
+        (None, _) => {
+            return field_err(format!("{at}.axis"), "is required for a hinge, a slide or a screw (world frame)")
+        }
     };
     let stiffness =
         s.stiffness.as_ref().map(|v| r.non_negative(v, &format!("{at}.stiffness"))).transpose()?.unwrap_or(0.0);
@@ -630,7 +636,33 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
     let damping = s.damping.as_ref().map(|v| r.non_negative(v, &format!("{at}.damping"))).transpose()?.unwrap_or(0.0);
     let friction =
         s.friction.as_ref().map(|v| r.non_negative(v, &format!("{at}.friction"))).transpose()?.unwrap_or(0.0);
-    let (friction_n, friction_nm) = if kind == JointKind::Hinge { (0.0, friction) } else { (friction, 0.0) };
+    let (friction_n, friction_nm) =
+        if matches!(kind, JointKind::Hinge | JointKind::Screw) { (0.0, friction) } else { (friction, 0.0) };
+    let pitch_m_per_rad = match (&s.lead, kind) {
+        (Some(lead), _) => {
+            let lead = r.num(lead, &format!("{at}.lead"))?;
+            let max = grasp_metric::MAX_PITCH * std::f64::consts::TAU;
+            if lead == 0.0 || lead.abs() > max {
+                return field_err(
+                    format!("{at}.lead"),
+                    format!(
+                        "must be a non-zero advance per turn within ±{max:.3} m (right-handed > 0), got {}; a joint that only turns is a hinge",
+                        crate::resolve::show(lead)
+                    ),
+                );
+            }
+            lead / std::f64::consts::TAU
+        }
+        (None, JointKind::Screw) => {
+            return field_err(
+                format!("{at}.lead"),
+                "is required for a screw: the advance along axis per turn about it, m (right-handed > 0)",
+            )
+        }
+        (None, _) => 0.0,
+    };
+    let (fn_min_n, fn_max_n) =
+        if kind == JointKind::Screw { bounds(r, &s.fn_min, &s.fn_max, at)? } else { (None, None) };
     let moment_nm = r.opt(&s.moment, &format!("{at}.moment"))?.unwrap_or(0.0);
     for (v, f) in [(friction, "friction"), (moment_nm, "moment")] {
         if v.abs() > grasp_metric::MAX_WRENCH {
@@ -665,5 +697,8 @@ fn build_support(r: &Resolver, s: &SupportFile, at: &str) -> Result<SupportModel
         friction_n,
         friction_nm,
         moment_nm,
+        pitch_m_per_rad,
+        fn_min_n,
+        fn_max_n,
     })
 }

@@ -245,6 +245,9 @@ fn compile_sticking(
                 friction_n,
                 friction_nm,
                 moment_nm,
+                pitch_m_per_rad,
+                fn_min_n,
+                fn_max_n,
                 ..
             } => {
                 let point_now = (moved * Point3::from(*point_m)).coords;
@@ -256,7 +259,7 @@ fn compile_sticking(
                 let mut comps = [Component::Free; 6];
                 let q = kind.motion().map_or(0.0, |m| joint_coordinate(m, point_m, axis, &moved));
                 match kind {
-                    JointKind::Hinge => {
+                    JointKind::Hinge | JointKind::Screw => {
                         // the spring, the constant moment, and Coulomb friction against the rotation
                         let held = -stiffness * (q - rest) + moment_nm;
                         let along = seg.rotation_about(axis);
@@ -281,7 +284,14 @@ fn compile_sticking(
                     }
                     JointKind::Weld => {}
                 }
-                problem.environment.push(Contact::new(name.clone(), frame, ContactModel::Fixed(comps)));
+                if *kind == JointKind::Screw {
+                    // the thread: f_z (along the axis) carries m_z with it
+                    comps[2] = Component::Helical { pitch_m_per_rad: *pitch_m_per_rad };
+                }
+                let mut joint = Contact::new(name.clone(), frame, ContactModel::Fixed(comps));
+                joint.fn_min_n = *fn_min_n;
+                joint.fn_max_n = *fn_max_n;
+                problem.environment.push(joint);
             }
         }
     }

@@ -266,6 +266,7 @@ pub(crate) enum SupportKind {
     Static,
     Hinge,
     Slide,
+    Screw,
     Weld,
 }
 
@@ -282,6 +283,10 @@ pub(crate) struct SupportFile {
     pub normal: Option<Vec3>,
     /// Joints: the axis, world.
     pub axis: Option<Vec3>,
+    /// Screw: the thread's lead, m per turn: the advance along `axis` per
+    /// turn about it (right-handed thread > 0, left-handed < 0; the same for
+    /// either direction of `axis`).
+    pub lead: Option<Num>,
     /// Static: the shape, placed by `position`/`rotation` in the world.
     pub shape: Option<ShapeFile>,
     pub position: Option<Vec3>,
@@ -303,9 +308,9 @@ pub(crate) struct SupportFile {
     pub damping: Option<Num>,
     pub limits: Option<Exact<Num, 2>>,
     /// Coulomb friction opposing the motion: a slide's force along the axis
-    /// (N), a hinge's moment about it (N·m).
+    /// (N), a hinge's or a screw's moment about it (N·m).
     pub friction: Option<Num>,
-    /// Hinge: a constant moment about the axis that the hinge applies to the
+    /// Hinge and screw: a constant moment about the axis that the joint applies to the
     /// object (right-handed about `axis`), N·m; added to the spring's.
     pub moment: Option<Num>,
 }

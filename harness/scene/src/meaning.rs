@@ -37,26 +37,43 @@ fn joint_against_segment(
     kind: JointKind,
     point_m: &Vector3<f64>,
     axis: &Vector3<f64>,
+    pitch_m_per_rad: f64,
     seg: &Segment,
     tol_m: f64,
 ) -> Option<(&'static str, String)> {
     let d = seg.twist.direction.into_inner();
+    let same_line = || {
+        if !parallel(axis, &d) {
+            Some(("axis", format!("turns about {} but the motion turns about {}", v(axis), v(&d))))
+        } else {
+            let off = distance_from_line(point_m, &seg.twist.point_m, &d);
+            (off > tol_m.max(1e-9)).then(|| {
+                (
+                    "point",
+                    format!(
+                        "passes {off:.4} m from the line the motion turns about (through {}): they must be the same line",
+                        v(&seg.twist.point_m)
+                    ),
+                )
+            })
+        }
+    };
     match (kind, seg.twist.pitch) {
-        (JointKind::Hinge, Pitch::Finite(0.0)) => {
-            if !parallel(axis, &d) {
-                Some(("axis", format!("turns about {} but the motion turns about {}", v(axis), v(&d))))
-            } else {
-                let off = distance_from_line(point_m, &seg.twist.point_m, &d);
-                (off > tol_m.max(1e-9)).then(|| {
-                    (
-                        "point",
-                        format!(
-                            "passes {off:.4} m from the line the motion turns about (through {}): they must be the same line",
-                            v(&seg.twist.point_m)
-                        ),
-                    )
-                })
-            }
+        (JointKind::Hinge, Pitch::Finite(0.0)) => same_line(),
+        // the thread's handedness is the same for either direction of the axis
+        (JointKind::Screw, Pitch::Finite(p)) if (p - pitch_m_per_rad).abs() <= 1e-9_f64.max(1e-6 * p.abs()) => {
+            same_line()
+        }
+        (JointKind::Screw, Pitch::Finite(p)) => Some((
+            "lead",
+            format!(
+                "advances {:.6} m per turn but the motion advances {:.6} m per turn (motion pitch {p:.6e} m/rad)",
+                pitch_m_per_rad * std::f64::consts::TAU,
+                p * std::f64::consts::TAU
+            ),
+        )),
+        (JointKind::Screw, Pitch::Infinite) => {
+            Some(("axis", "turns as it advances, but the motion only translates".into()))
         }
         (JointKind::Hinge, _) => Some(("axis", "only turns, but the motion does not (it translates or screws)".into())),
         (JointKind::Slide, Pitch::Infinite) => (!parallel(axis, &d))
@@ -104,15 +121,19 @@ fn model_warnings(scenario: &Scenario, model: &SceneModel, out: &mut Vec<Located
                     ));
                 }
             }
-            SupportModel::Joint { name, kind, point_m, axis, .. } => {
+            SupportModel::Joint { name, kind, point_m, axis, pitch_m_per_rad, .. } => {
                 for (j, seg) in model.segments.iter().enumerate() {
-                    if let Some((what, why)) = joint_against_segment(*kind, point_m, axis, seg, tol) {
+                    if let Some((what, why)) = joint_against_segment(*kind, point_m, axis, *pitch_m_per_rad, seg, tol) {
                         out.push(scenario.error_at(
                             format!("{field}.{what}"),
                             format!(
                                 "{} {name:?} (axis {} through {}) {why} in motion[{j}]; make the joint's axis and point \
                                  those of the motion, or change the motion",
-                                if *kind == JointKind::Hinge { "hinge" } else { "slide" },
+                                match kind {
+                                    JointKind::Hinge => "hinge",
+                                    JointKind::Screw => "screw",
+                                    _ => "slide",
+                                },
                                 v(axis),
                                 v(point_m)
                             ),

@@ -78,6 +78,11 @@ pub enum JointKind {
     /// Prismatic along `axis`: the spring force is `-k (q - q_rest)`, plus
     /// Coulomb friction opposing the motion.
     Slide,
+    /// Helical about `axis`: turning by `q` advances by `pitch q` along it
+    /// (`SupportModel::Joint::pitch_m_per_rad`); the thread's reaction does
+    /// no work along that screw motion, plus Coulomb friction and a constant
+    /// moment about the axis.
+    Screw,
     /// Rigid: every component free.
     Weld,
 }
@@ -87,7 +92,7 @@ impl JointKind {
     #[must_use]
     pub fn motion(self) -> Option<grasp_metric::JointMotion> {
         match self {
-            JointKind::Hinge => Some(grasp_metric::JointMotion::Revolute),
+            JointKind::Hinge | JointKind::Screw => Some(grasp_metric::JointMotion::Revolute),
             JointKind::Slide => Some(grasp_metric::JointMotion::Prismatic),
             JointKind::Weld => None,
         }
@@ -137,10 +142,17 @@ pub enum SupportModel {
         limits: Option<[f64; 2]>,
         /// Slide: Coulomb friction force, N.
         friction_n: f64,
-        /// Hinge: Coulomb friction moment about the axis, N·m.
+        /// Hinge and screw: Coulomb friction moment about the axis, N·m.
         friction_nm: f64,
-        /// Hinge: a constant moment about the axis on the object, N·m.
+        /// Hinge and screw: a constant moment about the axis on the object, N·m.
         moment_nm: f64,
+        /// Screw: the advance along `axis` per radian turned about it, m/rad
+        /// (`lead / 2 pi`); 0 for the other joints.
+        pitch_m_per_rad: f64,
+        /// Screw: bounds on the thread's force on the object along `axis`, N.
+        fn_min_n: Option<f64>,
+        /// See `fn_min_n`.
+        fn_max_n: Option<f64>,
     },
 }
 

@@ -39,6 +39,8 @@ pub enum Constraint {
     Hinge,
     /// A slide leaves one translation.
     Slide,
+    /// A screw joint leaves one screw motion (a turn with its advance).
+    Screw,
     /// A weld leaves nothing.
     Weld,
     /// The sticking contacts lie on the axis of the task motion (a pivot edge).
@@ -58,7 +60,14 @@ impl Constraint {
     /// acceleration along it is predicted (`hinge`, `slide`, `sticking_axis`).
     #[must_use]
     pub fn constrains_the_motion(self) -> bool {
-        matches!(self, Constraint::Hinge | Constraint::Slide | Constraint::StickingAxis | Constraint::SlidingAsModelled)
+        matches!(
+            self,
+            Constraint::Hinge
+                | Constraint::Slide
+                | Constraint::Screw
+                | Constraint::StickingAxis
+                | Constraint::SlidingAsModelled
+        )
     }
 }
 
@@ -285,6 +294,7 @@ pub(crate) fn constraint_of(
         let kind = match joint {
             Support::Hinge { .. } => Constraint::Hinge,
             Support::Slide { .. } => Constraint::Slide,
+            Support::Screw { .. } => Constraint::Screw,
             _ => Constraint::Weld,
         };
         return (kind, twist.and_then(|t| normalise_to_unit_power(task, t)));

@@ -132,6 +132,23 @@ pub enum Support {
         /// kept so that the report can say so.
         friction_note: Option<String>,
     },
+    /// A helical (screw) joint to the world: turning by `q` about `axis`
+    /// advances the object by `pitch q` along it. Rapier has no helical
+    /// joint: this is rapier's cylindrical joint (free to turn about and
+    /// slide along the axis) whose two rates are projected onto the helical
+    /// twist in the body's mass metric after every step (the impulse of an
+    /// ideal thread, which does no work along the screw motion), the advance
+    /// then set from the turn.
+    Screw {
+        /// A point on the axis, m (world).
+        anchor_m: Vector3<f64>,
+        /// Axis (world).
+        axis: Vector3<f64>,
+        /// The advance along `axis` per radian turned about it, m/rad.
+        pitch_m_per_rad: f64,
+        /// The joint coordinate (the turn) at this pose, rad.
+        angle_rad: f64,
+    },
     /// The object welded to the world at its current pose.
     Weld,
 }
@@ -171,6 +188,7 @@ impl Support {
             Support::StaticShape { .. } => "static_shape",
             Support::Hinge { .. } => "hinge",
             Support::Slide { .. } => "slide",
+            Support::Screw { .. } => "screw",
             Support::Weld => "weld",
         }
     }
@@ -184,6 +202,9 @@ impl Support {
             }
             Support::Slide { axis, position_m, .. } => {
                 Some((Some(SpatialTwist::translation_along(*axis)), *position_m))
+            }
+            Support::Screw { anchor_m, axis, pitch_m_per_rad, angle_rad } => {
+                Some((Some(SpatialTwist::screw_about(*axis, *anchor_m, *pitch_m_per_rad)), *angle_rad))
             }
             Support::Weld => Some((None, 0.0)),
             _ => None,

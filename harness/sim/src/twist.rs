@@ -28,6 +28,15 @@ impl SpatialTwist {
         Self { linear: point_m.cross(&a), angular: a }
     }
 
+    /// A unit screw motion about the line through `point_m` along `axis`
+    /// (normalised): a unit rotation about it with an advance of
+    /// `pitch_m_per_rad` along it.
+    #[must_use]
+    pub fn screw_about(axis: Vector3<f64>, point_m: Vector3<f64>, pitch_m_per_rad: f64) -> Self {
+        let a = axis.normalize();
+        Self { linear: point_m.cross(&a) + a * pitch_m_per_rad, angular: a }
+    }
+
     /// A unit translation along `axis` (normalised).
     #[must_use]
     pub fn translation_along(axis: Vector3<f64>) -> Self {

@@ -77,6 +77,34 @@ pub(crate) struct SimWorld {
     pub mass: MassModel,
     pub gravity_on: bool,
     time_s: f64,
+    /// A screw joint's coupling, enforced after every step.
+    helix: Option<Helix>,
+}
+
+/// The coupling of a screw joint that rapier's cylindrical joint leaves
+/// free: the object's pose is `screw(q) * world_from_body0`, its twist a
+/// multiple of the unit screw twist.
+#[derive(Clone, Copy, Debug)]
+struct Helix {
+    anchor_m: Vector3<f64>,
+    axis: Unit<Vector3<f64>>,
+    pitch_m_per_rad: f64,
+    /// The pose the turn is counted from.
+    world_from_body0: Isometry3<f64>,
+    /// The turn so far (the steps' rotations about the axis, summed).
+    turn_rad: f64,
+}
+
+impl Helix {
+    /// The pose after turning by `q` from the start.
+    fn pose_at(&self, q: f64) -> Isometry3<f64> {
+        let a = self.axis.into_inner();
+        let turn =
+            Isometry3::rotation_wrt_point(UnitQuaternion::from_axis_angle(&self.axis, q), Point3::from(self.anchor_m));
+        Isometry3::from_parts(Translation3::from(a * (self.pitch_m_per_rad * q)), UnitQuaternion::identity())
+            * turn
+            * self.world_from_body0
+    }
 }
 
 /// The rotation taking `+x` to `axis` (the joint frames' principal axis is x).
@@ -160,6 +188,7 @@ impl SimWorld {
         let (body, object_collider) = world.insert(body, collider);
 
         let mut anchor = None;
+        let mut helix = None;
         for (i, support) in supports.iter().enumerate() {
             let mut anchor_body = || *anchor.get_or_insert_with(|| world.insert_body(RigidBodyBuilder::fixed()));
             let friction_ok = |mu: f64| {
@@ -260,6 +289,38 @@ impl SimWorld {
                     let parent = anchor_body();
                     world.insert_impulse_joint(parent, body, joint.build());
                 }
+                Support::Screw { anchor_m, axis, pitch_m_per_rad, .. } => {
+                    if helix.is_some() {
+                        return Err(SimError::Invalid {
+                            field: format!("supports[{i}]"),
+                            message: "one screw joint per object: a second one would lock it".into(),
+                        });
+                    }
+                    let a = unit_axis(axis, format!("supports[{i}].axis"))?;
+                    if !(pitch_m_per_rad.is_finite()) {
+                        return Err(SimError::Invalid {
+                            field: format!("supports[{i}].pitch_m_per_rad"),
+                            message: format!("must be finite, got {pitch_m_per_rad}"),
+                        });
+                    }
+                    // rapier's cylindrical joint: x (the axis) free in translation and rotation
+                    let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
+                    let body_from_frame2 = world_from_body.inverse() * world_from_frame1;
+                    let mask =
+                        JointAxesMask::LIN_Y | JointAxesMask::LIN_Z | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+                    let joint = GenericJointBuilder::new(mask)
+                        .local_frame1(pose_to_glam(&world_from_frame1))
+                        .local_frame2(pose_to_glam(&body_from_frame2));
+                    let parent = anchor_body();
+                    world.insert_impulse_joint(parent, body, joint.build());
+                    helix = Some(Helix {
+                        anchor_m: *anchor_m,
+                        axis: Unit::new_normalize(a),
+                        pitch_m_per_rad: *pitch_m_per_rad,
+                        world_from_body0: world_from_body,
+                        turn_rad: 0.0,
+                    });
+                }
                 Support::Weld => {
                     let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
                         .local_frame1(pose_to_glam(&world_from_body))
@@ -269,7 +330,9 @@ impl SimWorld {
                 }
             }
         }
-        Ok(Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0 })
+        let mut out = Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0, helix };
+        out.enforce_helix(0.0);
+        Ok(out)
     }
 
     /// Sets the object's velocity to zero.
@@ -282,6 +345,11 @@ impl SimWorld {
     /// Sets the object's velocity to the world twist `twist` (`linear`: the
     /// velocity of the point at the world origin).
     pub fn set_twist(&mut self, twist: &SpatialTwist) {
+        self.set_twist_unconstrained(twist);
+        self.enforce_helix(0.0);
+    }
+
+    fn set_twist_unconstrained(&mut self, twist: &SpatialTwist) {
         let c = self.com_world(&self.pose());
         let v_com = twist.velocity_at(&c);
         let rb = &mut self.world.bodies[self.body];
@@ -375,8 +443,39 @@ impl SimWorld {
         out
     }
 
+    /// A screw joint's coupling over a step of `dt_s` (0: now): the twist
+    /// projected onto the unit screw twist in the mass metric, `u <- xi
+    /// (xi^T M u) / (xi^T M xi)` (the velocity change is an impulse
+    /// reciprocal to `xi`, what an ideal thread applies), then the pose put
+    /// on the helix at the turn advanced by that rate over the step (rapier's
+    /// semi-implicit Euler, on the constrained coordinate).
+    fn enforce_helix(&mut self, dt_s: f64) {
+        let Some(mut helix) = self.helix else { return };
+        let a = helix.axis.into_inner();
+        let xi = SpatialTwist::screw_about(a, helix.anchor_m, helix.pitch_m_per_rad);
+        let u = self.twist();
+        let start = helix.pose_at(helix.turn_rad);
+        let c = self.com_world(&start);
+        let r = start.rotation.to_rotation_matrix();
+        let inertia = r * self.mass.inertia_com_body * r.transpose();
+        let metric = |x: &SpatialTwist, y: &SpatialTwist| {
+            self.mass.mass_kg * x.velocity_at(&c).dot(&y.velocity_at(&c)) + x.angular.dot(&(inertia * y.angular))
+        };
+        let rate = metric(&xi, &u) / metric(&xi, &xi);
+        helix.turn_rad += rate * dt_s;
+        let pose = helix.pose_at(helix.turn_rad);
+        let c = self.com_world(&pose);
+        self.helix = Some(helix);
+        let rb = &mut self.world.bodies[self.body];
+        rb.set_position(pose_to_glam(&pose), true);
+        let v = xi.velocity_at(&c) * rate;
+        rb.set_linvel(vec_to_glam(&v), true);
+        rb.set_angvel(vec_to_glam(&(a * rate)), true);
+    }
+
     pub fn step(&mut self) -> Result<(), SimError> {
         self.world.step();
+        self.enforce_helix(self.world.integration_parameters.dt);
         self.time_s += self.world.integration_parameters.dt;
         let pose = self.pose();
         let finite = pose.translation.vector.iter().chain(pose.rotation.coords.iter()).all(|v| v.is_finite());
@@ -459,5 +558,51 @@ mod tests {
         let v1 = world.twist().velocity_at(&world.com_world(&world.pose()));
         let accel = (v1 - v0) / 0.05;
         assert!((accel.x - (6.0 - 0.5 * 9.81)).abs() < 5e-3, "{accel}");
+    }
+
+    /// A ball on a screw joint (axis z through its centre, pitch p):
+    /// twisted by tau it turns at `tau / (I_zz + m p^2)` and advances `p q`;
+    /// under its weight alone (a frictionless thread back-drives) it turns
+    /// at `-m g p / (I_zz + m p^2)`, the weight's power along the screw.
+    #[test]
+    fn a_screw_joint_turns_and_advances_as_one_coordinate() {
+        let (radius, mass) = (0.02, 0.5);
+        let i_zz = 0.4 * mass * radius * radius;
+        for (pitch, tau, g) in [(0.002, 0.01, 0.0), (-0.004, 0.01, 0.0), (0.003, 0.0, -9.81)] {
+            let object = SimObject::new(SimShape::Sphere { radius_m: radius }, mass, Isometry3::identity());
+            let params = WorldParams {
+                dt_s: 1e-3,
+                gravity_world: Vector3::new(0.0, 0.0, g),
+                solver_iterations: 4,
+                linear_damping_per_s: 0.0,
+                angular_damping_per_s: 0.0,
+            };
+            let screw = Support::Screw {
+                anchor_m: Vector3::zeros(),
+                axis: Vector3::z(),
+                pitch_m_per_rad: pitch,
+                angle_rad: 0.0,
+            };
+            let mut world = SimWorld::build(&object, &[screw], &params).unwrap();
+            let load = FingerLoad::new("twist", Isometry3::identity(), [0.0, 0.0, 0.0, 0.0, 0.0, tau]);
+            let steps = 100;
+            for _ in 0..steps {
+                world.apply(std::slice::from_ref(&load));
+                world.step().unwrap();
+            }
+            let (n, dt) = (steps as f64, 1e-3);
+            let alpha = (tau + mass * g * pitch) / (i_zz + mass * pitch * pitch);
+            let pose = world.pose();
+            let turn = pose.rotation.scaled_axis().z;
+            // semi-implicit Euler: the rate after k steps is alpha k dt, the turn the sum of the rates times dt
+            let expected = alpha * dt * dt * n * (n + 1.0) / 2.0;
+            assert!((turn - expected).abs() < 1e-6 * expected.abs(), "pitch {pitch}: turn {turn} vs {expected}");
+            let t = n * dt;
+            assert!((pose.translation.vector.z - pitch * turn).abs() < 1e-12, "advance {:?}", pose.translation.vector);
+            assert!(pose.translation.vector.xy().norm() < 1e-9 && pose.rotation.scaled_axis().xy().norm() < 1e-9);
+            let tw = world.twist();
+            assert!((tw.angular.z - alpha * t).abs() < 1e-6 * (1.0 + (alpha * t).abs()), "{tw:?}");
+            assert!((tw.linear.z - pitch * tw.angular.z).abs() < 1e-12, "{tw:?}");
+        }
     }
 }

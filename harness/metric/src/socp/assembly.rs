@@ -87,7 +87,17 @@ pub(super) fn assemble(
 ) -> Result<Assembled, Unbounded> {
     let mut layout = Layout::new(problem, task.basis.len());
     let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
-    let adjoints: Vec<Matrix6<f64>> = contacts.iter().map(|c| wrench_adjoint(&c.body_from_contact)).collect();
+    // A helical support's f_z column carries its m_z (Component::coupling).
+    let adjoints: Vec<Matrix6<f64>> = contacts
+        .iter()
+        .map(|c| {
+            let ad = wrench_adjoint(&c.body_from_contact);
+            match &c.model {
+                ContactModel::Fixed(comps) => Component::coupling(comps).map_or(ad, |k| ad * k),
+                _ => ad,
+            }
+        })
+        .collect();
     let sliding: Vec<[f64; 6]> = contacts
         .iter()
         .map(|c| match c.mode {

@@ -145,8 +145,10 @@ impl Layout {
                                 var(k, &mut s);
                                 n_nonneg += usize::from(min.is_finite()) + usize::from(max.is_finite());
                             }
-                            Component::Free if pinned || (k == 2 && fn_bounds > 0) => var(k, &mut s),
-                            Component::Free => {
+                            Component::Free | Component::Helical { .. } if pinned || (k == 2 && fn_bounds > 0) => {
+                                var(k, &mut s)
+                            }
+                            Component::Free | Component::Helical { .. } => {
                                 s[k] = Slot::Free(free.len());
                                 free.push((ci, k));
                             }

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use crate::contact::Contact;
+use crate::contact::{Component, Contact, ContactModel};
 use crate::problem::GraspProblem;
 use crate::solution::{ContactWrench, JointTorques, NoOptimum, Solution};
 use nalgebra::Vector6;
@@ -46,8 +46,14 @@ pub(super) fn recover(problem: &GraspProblem, asm: &Assembled, x: &[f64], iterat
         .iter()
         .enumerate()
         .map(|(ci, w)| {
-            let body = asm.adjoints[ci] * Vector6::from_column_slice(w);
-            ContactWrench { name: names[ci].to_string(), wrench_contact: *w, wrench_body: body.into() }
+            let generalized = Vector6::from_column_slice(w);
+            let body = asm.adjoints[ci] * generalized;
+            // the support frame's wrench: a helical f_z moves m_z with it
+            let wrench_contact = match &contacts[ci].model {
+                ContactModel::Fixed(comps) => Component::coupling(comps).map_or(*w, |k| (k * generalized).into()),
+                _ => *w,
+            };
+            ContactWrench { name: names[ci].to_string(), wrench_contact, wrench_body: body.into() }
         })
         .collect();
     let environment = all.split_off(problem.fingers.len());

@@ -155,6 +155,24 @@ impl<'a> SimScene<'a> {
                     ));
                     None
                 }
+                SupportModel::Joint { name, kind: JointKind::Screw, pitch_m_per_rad, friction_nm, moment_nm, .. } => {
+                    notes.push(format!(
+                        "support {name}: rapier has no helical joint; the screw ({:.6} m per turn) is a cylindrical \
+                         joint (rapier's, free to turn about and slide along its axis) whose two rates are projected \
+                         onto the helical twist in the body's mass metric after every step (an ideal, workless thread \
+                         impulse), with the advance set from the turn{}",
+                        pitch_m_per_rad * std::f64::consts::TAU,
+                        if *friction_nm != 0.0 || *moment_nm != 0.0 {
+                            format!(
+                                "; its {friction_nm} N·m Coulomb friction (opposing the motion) and {moment_nm} N·m \
+                                 constant moment are applied as a constant moment about the axis"
+                            )
+                        } else {
+                            String::new()
+                        }
+                    ));
+                    None
+                }
                 _ => None,
             });
         }
@@ -199,7 +217,21 @@ impl<'a> SimScene<'a> {
                     });
                 }
                 (SupportModel::Static { .. }, None) => unreachable!("static shapes are mapped in SimScene::new"),
-                (SupportModel::Joint { kind, point_m, axis, stiffness, rest, damping, limits, friction_n, .. }, _) => {
+                (
+                    SupportModel::Joint {
+                        kind,
+                        point_m,
+                        axis,
+                        stiffness,
+                        rest,
+                        damping,
+                        limits,
+                        friction_n,
+                        pitch_m_per_rad,
+                        ..
+                    },
+                    _,
+                ) => {
                     let q = kind.motion().map_or(0.0, |m| joint_coordinate(m, point_m, axis, &displaced_from_start));
                     let a = axis.into_inner();
                     out.push(match kind {
@@ -223,6 +255,12 @@ impl<'a> SimScene<'a> {
                             friction_note: (*friction_n != 0.0).then(|| {
                                 format!("{friction_n} N Coulomb friction applied as a load opposing the motion")
                             }),
+                        },
+                        JointKind::Screw => Support::Screw {
+                            anchor_m: *point_m,
+                            axis: a,
+                            pitch_m_per_rad: *pitch_m_per_rad,
+                            angle_rad: q,
                         },
                         JointKind::Weld => Support::Weld,
                     });
@@ -264,7 +302,15 @@ impl<'a> SimScene<'a> {
                     ));
                 }
             }
-            if let SupportModel::Joint { name, kind: JointKind::Hinge, axis, friction_nm, moment_nm, .. } = s {
+            if let SupportModel::Joint {
+                name,
+                kind: JointKind::Hinge | JointKind::Screw,
+                axis,
+                friction_nm,
+                moment_nm,
+                ..
+            } = s
+            {
                 let along = seg.rotation_about(axis);
                 let friction = if along.abs() > 1e-9 { -friction_nm * along.signum() } else { 0.0 };
                 let moment = moment_nm + friction;
