@@ -38,6 +38,27 @@ pub struct PlotSpec {
     pub tasks: Vec<PanelSpec>,
     /// The motion coordinate is an angle (drawn in degrees).
     pub degrees: bool,
+    /// A timed motion (SPEC section 12): `(s, t_s)` at every pose, the time
+    /// along the profile, when every case has the same; the plot adds a row
+    /// of panels with `eta` against the time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_of_s: Option<Vec<(f64, f64)>>,
+}
+
+/// The time (s) at motion coordinate `s` on a timed motion's `(s, t)` table,
+/// linearly interpolated (exact at the poses), clamped to its ends.
+fn time_at(table: &[(f64, f64)], s: f64) -> f64 {
+    let Some(first) = table.first() else { return 0.0 };
+    if s <= first.0 {
+        return first.1;
+    }
+    for w in table.windows(2) {
+        let ((s0, t0), (s1, t1)) = (w[0], w[1]);
+        if s <= s1 {
+            return if s1 > s0 { t0 + (t1 - t0) * (s - s0) / (s1 - s0) } else { t1 };
+        }
+    }
+    table.last().map_or(0.0, |l| l.1)
 }
 
 /// One task's panel.
@@ -138,7 +159,22 @@ pub fn plot_spec(scenario: &Scenario, degrees: bool) -> PlotSpec {
             }
         })
         .collect();
-    PlotSpec { title: scenario.name.clone(), tasks, degrees }
+    PlotSpec { title: scenario.name.clone(), tasks, degrees, time_of_s: time_table(scenario) }
+}
+
+/// The `(s, t)` table of a timed scenario whose variants all share it.
+fn time_table(scenario: &Scenario) -> Option<Vec<(f64, f64)>> {
+    let mut table: Option<Vec<(f64, f64)>> = None;
+    for v in 0..scenario.variants.len() {
+        let t: Option<Vec<(f64, f64)>> = scenario.poses(v).iter().map(|p| p.timing.map(|t| (p.s, t.t_s))).collect();
+        let t = t?;
+        match &table {
+            Some(prev) if *prev != t => return None,
+            Some(_) => {}
+            None => table = Some(t),
+        }
+    }
+    table
 }
 
 fn draw<DB: DrawingBackend>(
@@ -150,9 +186,30 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
-    let panels = root.split_evenly((1, spec.tasks.len().max(1)));
+    let rows = if spec.time_of_s.is_some() { 2 } else { 1 };
+    let panels = root.split_evenly((rows, spec.tasks.len().max(1)));
     let degrees = spec.degrees;
-    let x_of = |s: f64| if degrees { s.to_degrees() } else { s };
+    let x_s = |s: f64| if degrees { s.to_degrees() } else { s };
+    let (top, bottom) = panels.split_at(spec.tasks.len().max(1));
+    draw_row(top, spec, curves, &x_s, if degrees { "motion coordinate (deg)" } else { "motion coordinate (m)" })?;
+    if let Some(table) = &spec.time_of_s {
+        draw_row(bottom, spec, curves, &|s| time_at(table, s), "time along the profile (s)")?;
+    }
+    root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    Ok(())
+}
+
+/// One row of task panels, `eta` against `x_of(s)`.
+fn draw_row<DB: DrawingBackend>(
+    panels: &[DrawingArea<DB, plotters::coord::Shift>],
+    spec: &PlotSpec,
+    curves: &[Curve],
+    x_of: &dyn Fn(f64) -> f64,
+    x_desc: &str,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
     for (panel_spec, panel) in spec.tasks.iter().zip(panels.iter()) {
         let task = &panel_spec.task;
         let curves: Vec<&Curve> = curves.iter().filter(|r| &r.task == task).collect();
@@ -190,7 +247,7 @@ where
             .map_err(|e| anyhow::anyhow!("{e:?}"))?;
         chart
             .configure_mesh()
-            .x_desc(if degrees { "motion coordinate (deg)" } else { "motion coordinate (m)" })
+            .x_desc(x_desc)
             .y_desc(format!("eta, {unit}"))
             .x_label_formatter(&|v| tick_label(*v, x_span))
             .y_label_formatter(&|v| tick_label(*v, y_span))
@@ -262,7 +319,6 @@ where
             .draw()
             .map_err(|e| anyhow::anyhow!("{e:?}"))?;
     }
-    root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
     Ok(())
 }
 
@@ -325,7 +381,8 @@ fn tick_label(v: f64, span: f64) -> String {
 pub fn write_plots(dir: &Path, spec: &PlotSpec, curves: &[Curve]) -> anyhow::Result<()> {
     register_font();
     let n = spec.tasks.len().max(1) as u32;
-    let size = (PANEL_W * n, PANEL_H);
+    let rows = if spec.time_of_s.is_some() { 2 } else { 1 };
+    let size = (PANEL_W * n, PANEL_H * rows);
     let svg = dir.join("eta.svg");
     draw(SVGBackend::new(&svg, size).into_drawing_area(), spec, curves).context("drawing eta.svg")?;
     let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
@@ -442,6 +499,28 @@ name = "turn"
         // a moment task, and no tick reads -0
         assert!(svg.contains("eta, N·m"), "the y label names the unit");
         assert!(!svg.contains(">-0<") && !svg.contains(">-0.0"), "a tick reads -0");
+    }
+
+    #[test]
+    fn a_timed_motion_adds_a_row_against_the_profile_s_time() {
+        register_font();
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/door_handle_timed.toml");
+        let scenario = Scenario::load(&path).unwrap();
+        let spec = plot_spec(&scenario, true);
+        let table = spec.time_of_s.clone().expect("a timed motion has its time table");
+        // 61 poses, 0.25 s rest to rest; a quarter of the time accelerating over 10 of the 60 degrees
+        assert_eq!(table.len(), 61);
+        assert!((table[60].1 - 0.25).abs() < 1e-12 && table[0].1 == 0.0);
+        assert!((time_at(&table, table[10].0) - 0.0625).abs() < 1e-12);
+        assert!((time_at(&table, 0.5 * (table[20].0 + table[21].0)) - 0.5 * (table[20].1 + table[21].1)).abs() < 1e-12);
+        let results = grasp_scene::evaluate_cases(&scenario, &grasp_metric::MetricSettings::default()).unwrap();
+        let curves: Vec<Curve> = results.iter().enumerate().map(|(c, r)| Curve::of(c, r)).collect();
+        let mut svg = String::new();
+        draw(SVGBackend::with_string(&mut svg, (PANEL_W, 2 * PANEL_H)).into_drawing_area(), &spec, &curves).unwrap();
+        assert!(svg.contains("time along the profile (s)") && svg.contains("motion coordinate (deg)"));
+        // a quasi-static motion has no time row
+        let quasi = Scenario::load(&path.with_file_name("door_handle.toml")).unwrap();
+        assert!(plot_spec(&quasi, true).time_of_s.is_none());
     }
 
     #[test]

@@ -82,7 +82,21 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
         if let Some(modes) = modes_text(&r.poses, &unit) {
             println!("    {modes}");
         }
+        if let Some(timing) = timing_text(&r.global) {
+            println!("    {timing}");
+        }
     }
+}
+
+/// For a timed case (SPEC section 12): whether the timing or the geometry
+/// decides `eta*`, against the quasi-static `eta*` of the same poses.
+fn timing_text(global: &grasp_scene::GlobalResult) -> Option<String> {
+    let (timed, quasi) = (global.eta?, global.quasi_static_eta?);
+    Some(if global.timing_decides() {
+        format!("timing decides eta*: {timed:.4} timed vs {quasi:.4} quasi-static")
+    } else {
+        format!("geometry decides eta*: {timed:.4} timed, {quasi:.4} quasi-static")
+    })
 }
 
 #[cfg(test)]

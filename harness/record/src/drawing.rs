@@ -190,6 +190,31 @@ impl CaseScale {
     }
 }
 
+/// A timed pose's inertial force (SPEC section 12): `f_in`, the net force
+/// the object needs to follow the profile, drawn from its centre of mass in
+/// `{b}` at the case's force scale, labelled with `|f_in|` and `|tau_in|`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InertialArrow {
+    /// The arrow's tail: the centre of mass in `{b}`, m.
+    pub origin_m: [f64; 3],
+    /// The arrow, m.
+    pub vector_m: [f64; 3],
+    /// `inertial 1.23 N, 0.456 N·m`.
+    pub label: String,
+}
+
+/// The inertial arrow of a timed pose (`None` when quasi-static).
+#[must_use]
+pub fn inertial_arrow(pose: &PoseRecord, com_m: [f64; 3], scale: &CaseScale) -> Option<InertialArrow> {
+    let w = pose.problem.timing.as_ref()?.inertial_wrench;
+    let f = [w[0], w[1], w[2]];
+    Some(InertialArrow {
+        origin_m: com_m,
+        vector_m: self::scale(f, scale.force_m_per_n),
+        label: format!("inertial {} N, {} N·m", fmt3(norm(f)), fmt3(norm([w[3], w[4], w[5]]))),
+    })
+}
+
 /// A number with three significant digits (no exponent for the harness's ranges).
 #[must_use]
 pub fn fmt3(x: f64) -> String {

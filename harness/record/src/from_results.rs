@@ -198,6 +198,19 @@ pub fn problem_record(p: &GraspProblem) -> ProblemRecord {
                 torque_max_nm: m.torque_max_nm.iter().copied().collect(),
             })
             .collect(),
+        timing: None,
+    }
+}
+
+/// The record of a timed pose's timing (SPEC section 12), with the problem's inertial wrench.
+#[must_use]
+pub fn timing_record(timing: &grasp_scene::timing::PoseTiming, problem: &GraspProblem) -> TimingRecord {
+    let w = problem.inertial.to_vector();
+    TimingRecord {
+        t_s: timing.t_s,
+        s_dot: timing.s_dot,
+        s_ddot: timing.s_ddot,
+        inertial_wrench: [w[0], w[1], w[2], w[3], w[4], w[5]],
     }
 }
 
@@ -308,7 +321,10 @@ impl RunRecord {
                             segment: m.map_or(0, |m| m.segment),
                             world_from_body: m
                                 .map_or(TransformRecord::IDENTITY, |m| TransformRecord::from(&m.world_from_body)),
-                            problem: problem_record(&p.problem),
+                            problem: ProblemRecord {
+                                timing: p.timing.as_ref().map(|t| timing_record(t, &p.problem)),
+                                ..problem_record(&p.problem)
+                            },
                             solution: solution_record(&p.solution),
                             chains: scenario.variants.get(variant).map_or_else(Vec::new, |m| chain_records(m, p)),
                         }

@@ -65,7 +65,7 @@ pub mod scene;
 mod write;
 
 pub use error::RecordError;
-pub use from_results::{chain_records, problem_record, scene_record, screw_record, solution_record};
+pub use from_results::{chain_records, problem_record, scene_record, screw_record, solution_record, timing_record};
 pub use gws::{
     clip_ranges, gws_scene, write_gws_mcap, GwsSurface, GwsTask, CLIP_PAD, CLIP_PERCENTILES, GWS_MCAP_FILE_NAME,
 };

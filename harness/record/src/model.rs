@@ -322,6 +322,23 @@ pub struct ProblemRecord {
     pub external_wrench: [f64; 6],
     /// Joint-torque limits.
     pub manipulators: Vec<ManipulatorRecord>,
+    /// A timed motion's pose (SPEC section 12): `t`, `s'`, `s''` and the
+    /// inertial wrench the contacts also supply; absent when quasi-static.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<TimingRecord>,
+}
+
+/// The timing of a pose of a timed motion (SPEC section 12).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct TimingRecord {
+    /// Time from the start of the motion, s.
+    pub t_s: f64,
+    /// `s'` along the segment, rad/s or m/s.
+    pub s_dot: f64,
+    /// `s''` along the segment, rad/s² or m/s².
+    pub s_ddot: f64,
+    /// The inertial wrench `[f_in; tau_in]` in `{b}` (moment about the origin of `{b}`), N and N·m.
+    pub inertial_wrench: [f64; 6],
 }
 
 /// The optimal wrench of one contact.

@@ -39,6 +39,8 @@
 //! | `world/<case>/sim/labels/applied`, `…/environment` | `Points3D`: the current check's force labels in N, at its last step, emptied when it ends (one entity for every check of the case) | `sim_time` (and `pose`) |
 //! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id, coloured by [`case_color`]: a tab10 hue per variant, a lighter shade for a second task) | `pose`, motion coordinate |
 //! | `eta/zero` | `Scalars` 0 at the first and the last pose: the `eta = 0` line | `pose`, motion coordinate |
+//! | `timing/<case>/{t_s, s_dot, s_ddot, inertial_force_n, inertial_moment_nm}` | `Scalars`: a timed pose's time, `s'`, `s''` and the inertial wrench's magnitudes (SPEC section 12) | `pose`, motion coordinate, `profile_time` |
+//! | `world/<case>/object/forces/inertial` | `Arrows3D`: a timed pose's inertial force `f_in` from the centre of mass, in `{b}`, labelled with `|f_in|` and `|tau_in|` (purple) | `pose`, `profile_time` |
 //! | `verdicts` | `TextLog`: the non-passing simulation verdicts (WARN where the scenario expects them, ERROR where not), the rollouts' verdicts (a pass INFO) and the non-optimal poses (WARN) | `pose` |
 //!
 //! Timelines: `pose` (sequence: the pose index), the motion coordinate `s`
@@ -836,6 +838,50 @@ fn log_case_statics(
     Ok(())
 }
 
+/// The timeline of a timed motion's poses: the time along the profile (SPEC section 12).
+const PROFILE_TIMELINE: &str = "profile_time";
+
+/// Colour of the inertial force arrow.
+const INERTIAL: [u8; 4] = [148, 103, 189, 255];
+
+/// A timed pose's `t`, `s'`, `s''` and inertial wrench as time series
+/// (`timing/<case>/...`), and the inertial force as an arrow from the centre
+/// of mass (`world/<case>/object/forces/inertial`); nothing for a
+/// quasi-static pose.
+fn log_timing(
+    rec: &RecordingStream,
+    root: &str,
+    cp: &str,
+    pose: &grasp_record::PoseRecord,
+    com_m: [f64; 3],
+    scale: &CaseScale,
+) -> Result<(), RerunError> {
+    let Some(t) = &pose.problem.timing else { return Ok(()) };
+    let w = t.inertial_wrench;
+    let norm = |a: &[f64]| a.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for (name, v) in [
+        ("t_s", t.t_s),
+        ("s_dot", t.s_dot),
+        ("s_ddot", t.s_ddot),
+        ("inertial_force_n", norm(&w[..3])),
+        ("inertial_moment_nm", norm(&w[3..])),
+    ] {
+        rec.log(format!("timing/{cp}/{name}"), &rerun::Scalars::new([v]))?;
+    }
+    if let Some(a) = drawing::inertial_arrow(pose, com_m, scale) {
+        rec.log(
+            format!("{root}/object/forces/inertial"),
+            &rerun::Arrows3D::from_vectors([f3(a.vector_m)])
+                .with_origins([f3(a.origin_m)])
+                .with_colors([col(INERTIAL)])
+                .with_radii([rerun::components::Radius::new_ui_points(FORCE_ARROW_UI)])
+                .with_labels([a.label])
+                .with_show_labels(true),
+        )?;
+    }
+    Ok(())
+}
+
 /// Logs one pose of a case in `{b}`: the object's pose, the contact frames, the force arrows and
 /// the task screw.
 fn log_pose(
@@ -1022,11 +1068,15 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
         )?;
         for pose in &case.poses {
             set_pose_time(rec, &axis, pose);
+            if let Some(t) = &pose.problem.timing {
+                rec.set_duration_secs(PROFILE_TIMELINE, t.t_s);
+            }
             log_pose(rec, &root, &case.task, pose, &scale, label_view.as_ref())?;
             log_chains(rec, &root, pose, &scale, label_view.as_ref())?;
             if let Some(eta) = pose.solution.eta {
                 rec.log(format!("eta/{cp}"), &rerun::Scalars::new([eta]))?;
             }
+            log_timing(rec, &root, &cp, pose, scene.object.center_of_mass_m, &scale)?;
             if let Some(line) = drawing::pose_line(&case.id, pose) {
                 rec.log("verdicts", &rerun::TextLog::new(line).with_level(text_log_level(drawing::LogLevel::Warn)))?;
             }

@@ -52,6 +52,27 @@ pub struct GlobalResult {
     pub first_not_optimal_s: Option<f64>,
     /// Where `eta` first crosses zero from above, linearly interpolated, in the motion coordinate.
     pub zero_crossing_s: Option<f64>,
+    /// A timed motion (SPEC section 12): `eta*` of the same problems with the
+    /// inertial wrench zeroed (the quasi-static motion through the same
+    /// poses); absent when the motion is quasi-static or a quasi-static pose
+    /// is not optimal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quasi_static_eta: Option<f64>,
+    /// The pose of that minimum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quasi_static_argmin: Option<usize>,
+}
+
+impl GlobalResult {
+    /// Whether the timing, not the geometry, decides `eta*`: the timed
+    /// `eta*` is below the quasi-static one by more than `1e-6 (1 + |eta*|)`.
+    #[must_use]
+    pub fn timing_decides(&self) -> bool {
+        match (self.eta, self.quasi_static_eta) {
+            (Some(timed), Some(quasi)) => timed < quasi - 1e-6 * (1.0 + quasi.abs()),
+            _ => false,
+        }
+    }
 }
 
 /// Every pose of a case and its global result.
@@ -121,8 +142,35 @@ pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver
             timing: pose.timing,
         });
     }
-    let global = global_result(&poses);
+    let mut global = global_result(&poses);
+    if poses.iter().any(|p| p.timing.is_some()) {
+        (global.quasi_static_eta, global.quasi_static_argmin) = quasi_static_minimum(&poses, solver)?;
+    }
     Ok(CaseResult { id: case.id.clone(), params: model.params.clone(), task: task.name.clone(), poses, global })
+}
+
+/// The quasi-static `eta*` of a timed case and its pose: every problem
+/// solved again with its inertial wrench zeroed; `(None, None)` unless every
+/// such solve is optimal (poses that were not solved stay unsolved).
+fn quasi_static_minimum(
+    poses: &[PoseResult],
+    solver: &mut MetricSolver,
+) -> Result<(Option<f64>, Option<usize>), SceneError> {
+    let mut best: Option<(f64, usize)> = None;
+    for p in poses {
+        if matches!(p.solution.status(), MetricStatus::Unreachable { .. }) {
+            return Ok((None, None));
+        }
+        let mut problem = p.problem.clone();
+        problem.inertial = grasp_metric::Wrench::zero();
+        let Some(eta) = solver.solve(&problem)?.eta() else {
+            return Ok((None, None));
+        };
+        if best.is_none_or(|(b, _)| eta < b) {
+            best = Some((eta, p.index));
+        }
+    }
+    Ok((best.map(|b| b.0), best.map(|b| b.1)))
 }
 
 /// The name of the contact a problem field such as `environment[0].mz` names.
@@ -201,6 +249,8 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
             first_not_optimal: Some(p.index),
             first_not_optimal_s: Some(p.s),
             zero_crossing_s,
+            quasi_static_eta: None,
+            quasi_static_argmin: None,
         };
     }
     let best = poses
@@ -214,5 +264,7 @@ pub fn global_result(poses: &[PoseResult]) -> GlobalResult {
         first_not_optimal: None,
         first_not_optimal_s: None,
         zero_crossing_s,
+        quasi_static_eta: None,
+        quasi_static_argmin: None,
     }
 }

@@ -124,6 +124,41 @@ impl Timing {
     }
 }
 
+impl Timing {
+    /// The profile at time `t_s` (clamped to `[0, duration_s]`) along a
+    /// segment of length `total > 0`: the distance covered (rad or m), with
+    /// `t`, `s'` and `s''` there (the inverse of [`Timing::at`]; at the end,
+    /// the deceleration).
+    #[must_use]
+    pub fn at_time(&self, t_s: f64, total: f64) -> (f64, ProfilePoint) {
+        let duration = self.duration_s;
+        let t = t_s.clamp(0.0, duration);
+        match self.profile {
+            Profile::Trapezoid { accel_fraction } => {
+                let t_a = accel_fraction * duration;
+                let v_max = total / (duration - t_a);
+                let a = v_max / t_a;
+                let d_a = 0.5 * a * t_a * t_a;
+                if t < t_a {
+                    (0.5 * a * t * t, ProfilePoint { t_s: t, s_dot: a * t, s_ddot: a })
+                } else if t < duration - t_a {
+                    (d_a + v_max * (t - t_a), ProfilePoint { t_s: t, s_dot: v_max, s_ddot: 0.0 })
+                } else {
+                    let left = duration - t;
+                    (total - 0.5 * a * left * left, ProfilePoint { t_s: t, s_dot: a * left, s_ddot: -a })
+                }
+            }
+            Profile::MinimumJerk => {
+                let u = t / duration;
+                let d = total * u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+                let s_dot = total * 30.0 * u * u * (1.0 - u) * (1.0 - u) / duration;
+                let s_ddot = total * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration);
+                (d, ProfilePoint { t_s: t, s_dot, s_ddot })
+            }
+        }
+    }
+}
+
 /// The state of a timed pose (SPEC section 12): its time along the whole
 /// motion, its speed and acceleration along its segment, the body twist and
 /// its body-frame derivative.
@@ -216,6 +251,26 @@ mod tests {
         assert_eq!((end.t_s, end.s_dot, end.s_ddot), (1.0, 0.0, -a));
         let mid = t.at(0.5, 1.0, Boundary::Begins);
         assert!((mid.t_s - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_profile_in_time_is_the_inverse_of_the_profile_in_distance() {
+        for timing in [
+            trapezoid(0.25),
+            Timing { duration_s: 0.7, profile: Profile::Trapezoid { accel_fraction: 0.4 } },
+            Timing { duration_s: 1.3, profile: Profile::MinimumJerk },
+        ] {
+            for k in 0..20 {
+                // off the phase boundaries, where the two sides name different phases
+                let t = timing.duration_s * (f64::from(k) + 0.37) / 20.0;
+                let (d, p) = timing.at_time(t, 2.0);
+                let back = timing.at(d, 2.0, Boundary::Begins);
+                assert!((back.t_s - t).abs() < 1e-7, "{timing:?} t = {t}: {back:?}");
+                assert!((back.s_dot - p.s_dot).abs() < 1e-6 && (back.s_ddot - p.s_ddot).abs() < 1e-6, "{timing:?} {t}");
+            }
+            let (end, p) = timing.at_time(timing.duration_s, 2.0);
+            assert!((end - 2.0).abs() < 1e-12 && p.s_dot.abs() < 1e-12, "{timing:?}");
+        }
     }
 
     #[test]

@@ -28,7 +28,8 @@
 //! Files: `validate.rs` (a pose's inputs and report), `measure.rs` (a pose's
 //! simulation and figures), `judge.rs` (every verdict rule), `verdict.rs`
 //! (the verdict type), `rollout.rs` (a rollout's inputs, loop and report),
-//! `world.rs` (the rapier world), `object.rs`, `support.rs`, `load.rs`,
+//! `timed_rollout.rs` (a timed motion's rollout along its profile, SPEC
+//! section 12), `world.rs` (the rapier world), `object.rs`, `support.rs`, `load.rs`,
 //! `twist.rs` (the inputs' types), `trajectory.rs` (sampled states),
 //! `settings.rs`, `error.rs`, `convert.rs` (nalgebra to glam and back). Only
 //! `world.rs`, `object.rs`, `support.rs` and `convert.rs` see rapier's types.
@@ -64,6 +65,7 @@ mod object;
 mod rollout;
 mod settings;
 mod support;
+mod timed_rollout;
 mod trajectory;
 mod twist;
 mod validate;
@@ -87,6 +89,10 @@ pub use rollout::{
 };
 pub use settings::{SimSettings, Tolerances};
 pub use support::{CombineRule, EnvironmentContact, ExpectedMode, Support};
+pub use timed_rollout::{
+    judge_timed_rollout, measure_timed_rollout, timed_rollout, FallsBehind, TimedRolloutMeasurement,
+    TimedRolloutReport, TimedRolloutSample, TimedRolloutSettings, TimedRolloutSpec, TimedStep,
+};
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
 pub use validate::{

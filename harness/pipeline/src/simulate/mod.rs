@@ -21,6 +21,7 @@
 
 mod mapping;
 mod rollout;
+mod timed_rollout;
 
 use std::time::Instant;
 
@@ -275,6 +276,14 @@ fn pose_check(
         eta,
     );
     check.supports = scene.supports(&w);
+    if pose.timing.is_some() {
+        // a timed pose starts moving: rapier's implicit motor spring would
+        // also damp it by k dt per unit of rate, which the metric does not
+        // have; the spring is the load the metric holds at the pose instead
+        let (supports, springs) = timed_rollout::without_springs(std::mem::take(&mut check.supports));
+        check.supports = supports;
+        check.loads.extend(springs.iter().map(|s| s.load(&w, &w)));
+    }
     check.environment = environment_contacts(problem, Some(solution), &w);
     if !problem.environment.is_empty() {
         check.model_environment_force_world_n = Some(
@@ -437,6 +446,21 @@ fn sim_settings(model: &SceneModel, v: &ValidationSettings) -> SimSettings {
     s
 }
 
+/// A timed pose's check runs with the step divided by this (1 kHz becomes
+/// 4 kHz): at 1 kHz with 4 substeps, the hinge of the timed door handle
+/// turning at 5.6 rad/s leaves a residual of about 0.015 rad/s² against the
+/// profile, 2% of `eta / I` where `eta` is 0.003 N·m (`harness run` on the
+/// door handle with `simulate = true`: 304 of 305 poses; 305 of 305 at 4 kHz,
+/// or with 16 substeps at 1 kHz).
+const TIMED_STEP_DIVISOR: f64 = 4.0;
+
+/// The settings of a timed pose's check: [`TIMED_STEP_DIVISOR`] times shorter steps.
+fn timed_settings(settings: &SimSettings) -> SimSettings {
+    let mut s = *settings;
+    s.dt_s /= TIMED_STEP_DIVISOR;
+    s
+}
+
 /// A check's record for the recorders: its sampled states, its verdict and
 /// its figures without wall-clock times.
 fn check_record(
@@ -558,7 +582,11 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
                 Err(err) => not_simulated(err),
             }
         } else {
-            match validate_pose(&check, &settings) {
+            // a timed pose starts at speed: rapier's joint and contact
+            // solver converges to the prescribed motion within the bracket's
+            // resolution only with a quarter of the step (TIMED_STEP_DIVISOR)
+            let pose_settings = if mp.timing.is_some() { timed_settings(&settings) } else { settings };
+            match validate_pose(&check, &pose_settings) {
                 Ok(mut report) => {
                     trajectory = std::mem::take(&mut report.trajectory);
                     worst_wall_us = worst_wall_us.max(report.wall_us);

@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::check_record;
 use super::mapping::{task_world, SimScene};
+use super::timed_rollout::{self, TimedRolloutDetails};
 use crate::error::PipelineError;
 
 /// The contact tolerance of the problems re-solved at the simulated poses of
@@ -43,17 +44,20 @@ pub struct RolloutEntry {
     /// The rollout's figures, when it ran.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report: Option<Box<RolloutDetails>>,
+    /// A timed case's rollout along its profile (SPEC section 12), when it ran.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timed: Option<Box<TimedRolloutDetails>>,
 }
 
 impl RolloutEntry {
     fn not_run(reason: impl Into<String>) -> Self {
-        Self { status: RolloutStatus::NotRun, reason: Some(reason.into()), report: None }
+        Self { status: RolloutStatus::NotRun, reason: Some(reason.into()), report: None, timed: None }
     }
 
     /// The rollout's verdict, when it ran.
     #[must_use]
     pub fn verdict(&self) -> Option<&Verdict> {
-        self.report.as_ref().map(|r| &r.report.verdict)
+        self.report.as_ref().map(|r| &r.report.verdict).or_else(|| self.timed.as_ref().map(|t| &t.report.verdict))
     }
 }
 
@@ -101,7 +105,8 @@ fn rollout_obstacle(model: &SceneModel, task: &TaskScrew, result: &CaseResult) -
     if result.poses.first().is_none_or(|p| !p.solution.is_optimal()) {
         return Some("the first pose is not optimal".into());
     }
-    if result.global.zero_crossing_s.is_none() {
+    // a timed rollout tracks its profile whether or not eta crosses zero
+    if result.global.zero_crossing_s.is_none() && seg.timing.is_none() {
         return Some("eta does not cross zero along the motion: there is no predicted stop to compare with (the per-pose checks cover the motion)".into());
     }
     None
@@ -130,14 +135,46 @@ pub(crate) fn check(
     let (Some(first), Some(start)) = (result.poses.first(), motion.first()) else {
         return Ok(not_run("no poses"));
     };
-    if start.timing.is_some() {
-        return Ok(not_run(
-            "a timed motion: its rollout along the profile is not implemented yet (each pose's check starts from the pose's twist)",
-        ));
-    }
     let task = task_world(&first.problem.task, &start.world_from_body)?;
     if let Some(reason) = rollout_obstacle(model, &task, result) {
         return Ok(not_run(&reason));
+    }
+    // rapier's contacts rest slightly inside the ground: find the environment
+    // contacts of the simulated pose within a simulation-sized tolerance
+    let mut rollout_model = model.clone();
+    rollout_model.contact_tolerance_m = model.contact_tolerance_m.max(ROLLOUT_CONTACT_TOLERANCE_M);
+    if start.timing.is_some() {
+        let details = match timed_rollout::run(scene, &rollout_model, case, result, start, task, expected)? {
+            None => return Ok(not_run("a timed motion of more than one segment: a timed rollout follows one profile")),
+            Some(Err(e)) => {
+                return Ok(RolloutCheck {
+                    entry: RolloutEntry {
+                        status: RolloutStatus::Fail,
+                        reason: Some(format!("the timed rollout could not run: {e}")),
+                        report: None,
+                        timed: None,
+                    },
+                    record: None,
+                    fails_run: true,
+                    documented: false,
+                })
+            }
+            Some(Ok(d)) => d,
+        };
+        let kind = details.report.verdict.kind;
+        let as_expected = details.report.verdict.as_expected;
+        let status = match kind {
+            VerdictKind::Pass => RolloutStatus::Pass,
+            VerdictKind::Fail => RolloutStatus::Fail,
+            VerdictKind::ModelDisagrees => RolloutStatus::ModelDisagrees,
+        };
+        let record = check_record(None, &details.report.trajectory, &details.report.verdict, &details);
+        return Ok(RolloutCheck {
+            entry: RolloutEntry { status, reason: None, report: None, timed: Some(Box::new(details)) },
+            record: Some(record),
+            fails_run: !as_expected,
+            documented: as_expected && kind != VerdictKind::Pass,
+        });
     }
     let task_model = &model.tasks[case.task];
     let spec = RolloutSpec {
@@ -155,10 +192,6 @@ pub(crate) fn check(
     };
     let mut solver = MetricSolver::new(MetricSettings::default())?;
     let pose0 = start.world_from_body;
-    // rapier's contacts rest slightly inside the ground: find the environment
-    // contacts of the simulated pose within a simulation-sized tolerance
-    let mut rollout_model = model.clone();
-    rollout_model.contact_tolerance_m = model.contact_tolerance_m.max(ROLLOUT_CONTACT_TOLERANCE_M);
     let mut compile_error = None;
     let report = rollout(&spec, &rs, |pose, _coordinate| {
         let s = spec.s_start + spec.task.displacement(&pose0, pose);
@@ -188,7 +221,7 @@ pub(crate) fn check(
                 RolloutDetails { report: r, contact_tolerance_m: rollout_model.contact_tolerance_m, compile_error };
             let record = check_record(None, &trajectory, &details.report.verdict, &details);
             RolloutCheck {
-                entry: RolloutEntry { status, reason: None, report: Some(Box::new(details)) },
+                entry: RolloutEntry { status, reason: None, report: Some(Box::new(details)), timed: None },
                 record: Some(record),
                 fails_run: !as_expected,
                 documented: as_expected && kind != VerdictKind::Pass,
@@ -199,6 +232,7 @@ pub(crate) fn check(
                 status: RolloutStatus::Fail,
                 reason: Some(format!("the rollout could not run: {e}")),
                 report: None,
+                timed: None,
             },
             record: None,
             fails_run: true,
