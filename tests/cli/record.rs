@@ -161,3 +161,37 @@ fn a_simulated_run_records_the_sim_state_and_replays() {
 
     assert_replays(&dir.join("run.mcap"), &out.join("replayed.rrd"));
 }
+
+/// A timed motion's recording carries each pose's `t`, `s'`, `s''` and
+/// inertial wrench (`/pose/problem`, read back), equal to `results.json`.
+#[test]
+fn a_timed_run_records_each_pose_s_timing_and_inertial_wrench() {
+    let out = tmp("timed");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["run", "--no-sim", "--no-plots", "--out", out.to_str().unwrap(), "scenarios/door_handle_timed.toml"])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = out.join("door_handle_timed");
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap();
+    let read = grasp_record::read_run(&dir.join("run.mcap")).unwrap();
+    let mut accelerating = 0;
+    for (case, rc) in results["cases"].as_array().unwrap().iter().zip(&read.record.cases) {
+        for (p, rp) in case["poses"].as_array().unwrap().iter().zip(&rc.poses) {
+            let t = rp.problem.timing.as_ref().expect("a timed pose records its timing");
+            let want = &p["timing"];
+            assert_eq!(want["t_s"].as_f64(), Some(t.t_s));
+            assert_eq!(want["s_dot"].as_f64(), Some(t.s_dot));
+            assert_eq!(want["s_ddot"].as_f64(), Some(t.s_ddot));
+            let inertial: Vec<f64> =
+                want["inertial_body"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+            assert_eq!(inertial, t.inertial_wrench.to_vec(), "{} pose {}", rc.id, rp.index);
+            accelerating += usize::from(t.s_ddot > 0.0 && t.inertial_wrench[5].abs() > 0.0);
+        }
+    }
+    // 10 accelerating poses per case, five cases
+    assert_eq!(accelerating, 50);
+}

@@ -376,3 +376,49 @@ fn scenario_loads_reach_the_simulation_as_the_metric_holds_them() {
         assert!(notes.contains("constant moment about the hinge axis") && notes.contains("load pull"), "{notes}");
     }
 }
+
+/// The timed door handle (SPEC section 12), simulated: every pose passes from
+/// its twist; the rollout along the profile tracks it where `eta > 0` and
+/// falls behind at once where the motion starts at `eta < 0` (x_c = 0), as
+/// `-eta / I_hinge` integrated predicts; the quasi-static `eta*` beside the
+/// timed one is the quasi-static door handle's.
+#[test]
+fn the_timed_door_handle_passes_from_each_pose_s_twist_and_its_rollout_falls_behind_where_eta_is_negative() {
+    let out = tmp("timed-door");
+    let (code, text) = run(&["--no-plots", "scenarios/door_handle_timed.toml"], &out);
+    assert_eq!(code, 0, "{text}");
+    assert!(text.contains("geometry decides eta*: 0.5669 timed, 0.4517 quasi-static"), "{text}");
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("door_handle_timed/results.json")).unwrap()).unwrap();
+    let quasi = results("door_handle");
+    for (c, q) in r["cases"].as_array().unwrap().iter().zip(quasi["cases"].as_array().unwrap()) {
+        let id = c["id"].as_str().unwrap();
+        let d = &c["simulation"]["details"];
+        assert_eq!(d["counts"]["pass"], 61, "{id}: {}", d["counts"]);
+        assert!((f(&c["global"]["quasi_static_eta"]) - f(&q["global"]["eta"])).abs() < 1e-9, "{id}");
+        let roll = &d["rollout"];
+        assert_eq!(roll["status"], "pass", "{id}: {roll}");
+        let t = &roll["timed"];
+        assert!(f(&t["max_model_error"]) <= f(&t["tolerance"]), "{id}");
+        assert!((f(&t["duration_s"]) - 0.25).abs() < 1e-12);
+        if id == "x_c=0/turn" {
+            // eta = -0.20 N·m at the start: behind the profile from the first step
+            assert_eq!(f(&t["eta_zero_crossing_s"]), 0.0, "{t}");
+            let (sim, model) = (f(&t["falls_behind"]["t_s"]), f(&t["model_falls_behind"]["t_s"]));
+            assert!(sim < 0.03 && (sim - model).abs() < 2e-3, "{id}: falls behind at {sim} s, the model at {model} s");
+            assert!(t["verdict"]["reason"].as_str().unwrap().contains("eta <= 0 from t = 0.0000 s"), "{t}");
+        } else {
+            assert!(t["falls_behind"].is_null() && t["model_falls_behind"].is_null(), "{id}: {t}");
+        }
+    }
+}
+
+/// Lifting the pivot in 0.5 s: the timing, not the geometry, decides `eta*`.
+#[test]
+fn the_summary_says_when_the_timing_decides_eta_star() {
+    let out = tmp("timed-pivot");
+    let (code, text) = run(&["--no-sim", "--no-plots", "scenarios/cuboid_pivot_timed.toml"], &out);
+    assert_eq!(code, 0, "{text}");
+    let line = text.lines().skip_while(|l| !l.contains("x_E=0.12/lift")).nth(1).unwrap_or_default();
+    assert!(line.contains("timing decides eta*: -0.4519 timed vs 0.6301 quasi-static"), "{text}");
+}
