@@ -5,6 +5,8 @@ mod check_cmd;
 mod gws_cmd;
 mod merge_cmd;
 mod new_cmd;
+mod plan_cmd;
+mod plan_map;
 mod plot;
 mod replay_cmd;
 mod run_cmd;
@@ -156,6 +158,30 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Where to grasp: rank finger placements by eta* over the whole motion (SPEC section 11).
+    Plan {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// Candidates file (JSON list of {"id", "fingers": {"c1": {"at", "approach"}}});
+        /// default: sample from the scenario's [plan] table.
+        #[arg(long, value_name = "FILE")]
+        candidates: Option<PathBuf>,
+        /// The variant to plan of a scenario with swept parameters, as in case ids (e.g. "x_c=0.2").
+        #[arg(long, value_name = "PARAMS")]
+        variant: Option<String>,
+        /// How many of the best per task to keep and print.
+        #[arg(long, default_value_t = 10, value_name = "K")]
+        top: usize,
+        /// Print every candidate as JSON, in file order, instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Output directory (OUT/<scenario>/plan/).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Skip the simulation check of the best placements.
+        #[arg(long)]
+        no_sim: bool,
+    },
     /// Rebuild the Rerun recording of a run from its MCAP log (exit 4: damaged log).
     Replay {
         /// The run's log (OUT/<scenario>/run.mcap).
@@ -232,6 +258,9 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Check { inputs, bless, strict, junit, summary, shard } => {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary, shard })
         }
+        Command::Plan { scenario, candidates, variant, top, json, out, no_sim } => {
+            plan_cmd::run(&plan_cmd::PlanOptions { scenario, candidates, variant, top, json, out, no_sim })
+        }
         Command::Merge { shards, out } => merge_cmd::run(&shards, &out),
         Command::Replay { log, rrd, spawn } => replay_cmd::run(&log, rrd.as_deref(), spawn),
         Command::Gws { scenario, case, pose, axes, directions, slice, out, no_log } => {
@@ -243,7 +272,9 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
 /// The one classification of every command's errors: bad input (exit 2) or internal (exit 3).
 fn exit_code(e: &anyhow::Error) -> u8 {
     let err: &(dyn std::error::Error + 'static) = e.as_ref();
-    if e.downcast_ref::<BadInput>().is_some() || grasp_pipeline::is_bad_input(err) {
+    let plan_bad =
+        e.chain().any(|c| c.downcast_ref::<grasp_plan::PlanError>().is_some_and(grasp_plan::PlanError::is_bad_input));
+    if e.downcast_ref::<BadInput>().is_some() || plan_bad || grasp_pipeline::is_bad_input(err) {
         exit::BAD_INPUT
     } else {
         exit::INTERNAL

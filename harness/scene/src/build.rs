@@ -441,6 +441,8 @@ pub(crate) fn build_model(
         loads.push(build_load(&r, l, &at)?);
     }
 
+    let plan = file.plan.as_ref().map(|p| build_plan(&r, p, file, &fingers)).transpose()?;
+
     Ok(SceneModel {
         params: swept.clone(),
         object,
@@ -452,7 +454,162 @@ pub(crate) fn build_model(
         gravity_mps2: gravity,
         contact_tolerance_m: tol,
         contact_modes,
+        plan,
     })
+}
+
+/// `[plan]`, checked against the fingers and the object's shape.
+fn build_plan(
+    r: &Resolver,
+    p: &crate::file::PlanFile,
+    file: &ScenarioFile,
+    fingers: &[crate::model::FingerModel],
+) -> Result<crate::model::PlanModel, FieldError> {
+    use crate::model::{BoxFace, PlanFingerModel, PlanModel, SampleAmount};
+    let names: Vec<&str> = fingers.iter().map(|f| f.contact.name.as_str()).collect();
+    let index_of = |name: &str, at: &str| -> Result<usize, FieldError> {
+        let i = names.iter().position(|n| *n == name).ok_or_else(|| FieldError {
+            field: at.into(),
+            message: format!("no finger {name:?}; fingers are {names:?}"),
+        })?;
+        if fingers[i].manipulator.is_some() {
+            return field_err(
+                at,
+                format!("finger {name:?} is held by a manipulator, whose chain is solved for its own contact: plan cannot move it"),
+            );
+        }
+        Ok(i)
+    };
+    let pair = match &p.pair {
+        Some(Exact([a, b])) => {
+            let (ia, ib) = (index_of(a, "plan.pair[0]")?, index_of(b, "plan.pair[1]")?);
+            if ia == ib {
+                return field_err("plan.pair", "a pair is two different fingers");
+            }
+            if !p.finger.contains_key(a) {
+                return field_err(
+                    "plan.pair[0]",
+                    format!("the pair's first finger needs its region: add [plan.finger.{a}]"),
+                );
+            }
+            if p.finger.contains_key(b) {
+                return field_err(
+                    format!("plan.finger.{b}"),
+                    format!("{b:?} is the pair's second finger, placed opposite {a:?}: remove its region"),
+                );
+            }
+            Some([ia, ib])
+        }
+        None => None,
+    };
+    let aperture_m = match &p.aperture_m {
+        Some(Exact([lo, hi])) => {
+            if pair.is_none() {
+                return field_err("plan.aperture_m", "is read with `pair` only");
+            }
+            let lo = r.non_negative(lo, "plan.aperture_m[0]")?;
+            let hi = r.positive(hi, "plan.aperture_m[1]")?;
+            if lo > hi {
+                return field_err("plan.aperture_m", format!("must be [min, max] with min <= max, got [{lo}, {hi}]"));
+            }
+            Some([lo, hi])
+        }
+        None => None,
+    };
+    let object_shape = &file.object.shape;
+    let mut planned = Vec::new();
+    // file order of the fingers' tables is not kept by the map: use the fingers' order
+    let mut entries: Vec<(&String, &crate::file::PlanFingerFile)> = p.finger.iter().collect();
+    entries.sort_by_key(|(n, _)| names.iter().position(|m| m == n));
+    for (name, f) in entries {
+        let at = format!("plan.finger.{name}");
+        let finger = index_of(name, &at)?;
+        let part_shape = match f.part {
+            Some(k) => {
+                let parts = match (&object_shape.kind, &object_shape.parts) {
+                    (crate::file::ShapeKind::Compound, Some(parts)) => parts,
+                    _ => return field_err(format!("{at}.part"), "the object is not a compound: remove `part`"),
+                };
+                if k >= parts.len() {
+                    return field_err(
+                        format!("{at}.part"),
+                        format!("the compound has {} parts (0 to {}), got {k}", parts.len(), parts.len() - 1),
+                    );
+                }
+                &parts[k]
+            }
+            None => object_shape,
+        };
+        let face = match f.face.as_deref() {
+            Some(text) => {
+                if part_shape.kind != crate::file::ShapeKind::Box {
+                    let what = if f.part.is_some() { "the part" } else { "the object" };
+                    return field_err(
+                        format!("{at}.face"),
+                        format!("{what} is not a box: a face needs a box (or give `part`)"),
+                    );
+                }
+                let face = match text {
+                    "+x" => BoxFace { axis: 0, sign: 1.0 },
+                    "-x" => BoxFace { axis: 0, sign: -1.0 },
+                    "+y" => BoxFace { axis: 1, sign: 1.0 },
+                    "-y" => BoxFace { axis: 1, sign: -1.0 },
+                    "+z" => BoxFace { axis: 2, sign: 1.0 },
+                    "-z" => BoxFace { axis: 2, sign: -1.0 },
+                    other => {
+                        return field_err(
+                            format!("{at}.face"),
+                            format!("must be \"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\", got {other:?}"),
+                        )
+                    }
+                };
+                Some(face)
+            }
+            None => None,
+        };
+        let within_m = match &f.within {
+            Some(b) => {
+                let lo = r.point(&b.min, &format!("{at}.within.min"))?;
+                let hi = r.point(&b.max, &format!("{at}.within.max"))?;
+                if let Some(k) = (0..3).find(|&k| lo[k] > hi[k]) {
+                    return field_err(
+                        format!("{at}.within"),
+                        format!("min[{k}] = {} is above max[{k}] = {}", lo[k], hi[k]),
+                    );
+                }
+                Some([lo, hi])
+            }
+            None => None,
+        };
+        let amount = match (f.count, &f.spacing_m) {
+            (Some(_), Some(_)) => return field_err(format!("{at}.spacing_m"), "give `count` or `spacing_m`, not both"),
+            (None, None) => return field_err(at, "needs `count` (placements) or `spacing_m` (m)"),
+            (Some(n), None) => {
+                if n == 0 || n > crate::limits::MAX_PLAN_SAMPLES {
+                    return field_err(
+                        format!("{at}.count"),
+                        format!("must be 1 to {}, got {n}", crate::limits::MAX_PLAN_SAMPLES),
+                    );
+                }
+                SampleAmount::Count(n)
+            }
+            (None, Some(s)) => {
+                let s = r.positive(s, &format!("{at}.spacing_m"))?;
+                if s < crate::limits::MIN_LENGTH_M {
+                    return field_err(
+                        format!("{at}.spacing_m"),
+                        format!("must be at least {} m, got {s}", crate::limits::MIN_LENGTH_M),
+                    );
+                }
+                SampleAmount::Spacing(s)
+            }
+        };
+        planned.push(PlanFingerModel { finger, field: at, part: f.part, face, within_m, amount });
+    }
+    if planned.is_empty() {
+        return field_err("plan.finger", "names no finger: add [plan.finger.NAME] with a region and a count");
+    }
+    Ok(PlanModel { seed: p.seed.unwrap_or(0), pair, aperture_m, fingers: planned })
 }
 
 fn build_finger(
@@ -490,7 +647,7 @@ fn build_finger(
         },
     };
     let mut finger = finger_contact(&f.name, object, tip, point, approach, tangent, model, tol)
-        .map_err(|m| FieldError { field: format!("{at}.at"), message: m })?;
+        .map_err(|e| FieldError { field: format!("{at}.at"), message: e.message().to_string() })?;
     finger.contact.fn_min_n = fn_min;
     finger.contact.fn_max_n = fn_max;
     if let Some(m) = &f.manipulator {

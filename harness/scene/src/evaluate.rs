@@ -72,11 +72,23 @@ pub struct CaseResult {
 /// Solves every pose of a case with one solver (its clarabel structure is
 /// reused between poses of equal structure).
 pub fn evaluate_case(scenario: &Scenario, case: &Case, solver: &mut MetricSolver) -> Result<CaseResult, SceneError> {
-    let model = scenario.model(case);
+    evaluate_case_in(scenario, scenario.model(case), case, &scenario.poses(case.variant), solver)
+}
+
+/// [`evaluate_case`] with the case's scene replaced by `model` (the same
+/// scene with its fingers placed elsewhere: `harness plan`) and its poses
+/// given (computed once per variant). Errors are located in `scenario`.
+pub fn evaluate_case_in(
+    scenario: &Scenario,
+    model: &crate::model::SceneModel,
+    case: &Case,
+    motion: &[crate::motion::MotionPose],
+    solver: &mut MetricSolver,
+) -> Result<CaseResult, SceneError> {
     let task = &model.tasks[case.task];
     let mut poses = Vec::new();
-    for pose in scenario.poses(case.variant) {
-        let compiled = compile_pose_with_chains(model, task, &pose)
+    for pose in motion {
+        let compiled = compile_pose_with_chains(model, task, pose)
             .map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
         if let Some(c) = compiled.unreachable() {
             let why = NoOptimum::Unreachable {

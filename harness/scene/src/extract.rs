@@ -44,6 +44,84 @@ fn outward_normal(shape: &PlacedShape, p: &Vector3<f64>) -> Option<Vector3<f64>>
     (g.norm() > 0.5).then(|| g.normalize())
 }
 
+/// Why a finger cannot be placed where asked.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PlacementError {
+    /// The fingertip is farther from the surface, or deeper in it, than the
+    /// scenario's contact tolerance.
+    OffSurface {
+        /// What and by how much.
+        message: String,
+    },
+    /// The tangent hint is parallel to the contact normal.
+    BadTangent(String),
+    /// Anything else: no normal at an edge without `approach`, an `approach`
+    /// out of the object, a `tangent` along the normal, a fingertip parry
+    /// cannot pair with the object, a finger held by a manipulator.
+    Other(String),
+}
+
+impl PlacementError {
+    /// The message.
+    #[must_use]
+    pub fn message(&self) -> &str {
+        match self {
+            PlacementError::OffSurface { message }
+            | PlacementError::BadTangent(message)
+            | PlacementError::Other(message) => message,
+        }
+    }
+}
+
+/// `finger` moved to touch the object at `at` (in `{b}`, at the start of the
+/// motion), pushing along `approach` (into the object; `None`: minus the
+/// surface's outward normal at `at`, as a scenario finger without `approach`):
+/// the same model, bounds, fingertip and tangent hint, the contact frame found
+/// anew through parry exactly as the scenario reader does. A finger held by a
+/// manipulator is not moved (its chain was solved for its own contact).
+pub fn place_finger(
+    finger: &FingerModel,
+    object: &ObjectModel,
+    at: Vector3<f64>,
+    approach: Option<Unit<Vector3<f64>>>,
+    tolerance_m: f64,
+) -> Result<FingerModel, PlacementError> {
+    if finger.manipulator.is_some() {
+        return Err(PlacementError::Other(format!(
+            "finger {:?} is held by a manipulator: its chain is solved for the scenario's contact, so plan does not move it",
+            finger.contact.name
+        )));
+    }
+    let place = |hint| {
+        finger_contact(
+            &finger.contact.name,
+            object,
+            finger.fingertip.clone(),
+            at,
+            approach,
+            hint,
+            finger.contact.model,
+            tolerance_m,
+        )
+    };
+    // a tangent hint along the new normal (the hint +x on a +x face) is dropped:
+    // the frame then takes the default rule, and `tangent_hint` says so
+    let mut placed = match place(finger.tangent_hint) {
+        Err(PlacementError::BadTangent(_)) => place(None)?,
+        other => other?,
+    };
+    placed.contact.fn_min_n = finger.contact.fn_min_n;
+    placed.contact.fn_max_n = finger.contact.fn_max_n;
+    Ok(placed)
+}
+
+/// The direction a finger without `approach` pushes at `at`: minus the
+/// surface's outward normal there (`None` on an edge or a corner).
+#[must_use]
+pub fn default_approach(object: &ObjectModel, at: &Vector3<f64>) -> Option<Unit<Vector3<f64>>> {
+    outward_normal(&object.shape, at).map(|n| Unit::new_normalize(-n))
+}
+
 /// Locates a finger on the object: the contact frame in `{b}` from parry.
 /// Errors (a message for the finger's `at` field) when the fingertip is
 /// farther from the surface, or deeper in it, than `tolerance_m`.
@@ -57,15 +135,21 @@ pub(crate) fn finger_contact(
     tangent: Option<Vector3<f64>>,
     model: ContactModel,
     tolerance_m: f64,
-) -> Result<FingerModel, String> {
+) -> Result<FingerModel, PlacementError> {
+    let other = PlacementError::Other;
+    let off = |message: String| PlacementError::OffSurface { message };
     let push = match approach {
         Some(a) => a.into_inner(),
         None => -outward_normal(&object.shape, &at).ok_or_else(|| {
-            format!("finger {name:?}: cannot tell the surface normal at {at:?} (an edge or a corner?): give `approach`")
+            other(format!(
+                "finger {name:?}: cannot tell the surface normal at {at:?} (an edge or a corner?): give `approach`"
+            ))
         })?,
     };
-    let support_map =
-        fingertip.shape.as_support_map().ok_or_else(|| format!("finger {name:?}: the fingertip must be convex"))?;
+    let support_map = fingertip
+        .shape
+        .as_support_map()
+        .ok_or_else(|| other(format!("finger {name:?}: the fingertip must be convex")))?;
     let local_dir = fingertip.owner_from_shape.rotation.inverse() * push;
     let tip_local = from_parry_vec(support_map.local_support_point(to_parry_vec(&local_dir)));
     let tip_in_tip_frame = transform_point(&fingertip.owner_from_shape, &tip_local);
@@ -80,41 +164,41 @@ pub(crate) fn finger_contact(
         1.0,
     )
     .map_err(|_| {
-        format!("finger {name:?}: parry cannot compute contacts between this fingertip and the object's shape")
+        other(format!("finger {name:?}: parry cannot compute contacts between this fingertip and the object's shape"))
     })?;
     let Some(c) = found else {
-        return Err(format!("finger {name:?} at {at:?} is more than 1 m from the object's surface"));
+        return Err(off(format!("finger {name:?} at {at:?} is more than 1 m from the object's surface")));
     };
     if c.dist > tolerance_m {
-        return Err(format!(
+        return Err(off(format!(
             "finger {name:?} is off the surface: its fingertip is {:.6} m from the object (tolerance {tolerance_m} m); put `at` on the surface",
             c.dist
-        ));
+        )));
     }
     if c.dist < -tolerance_m {
         // a reversed `approach` puts the fingertip inside although `at` is on the surface
         if let (Some(a), Some(out)) = (approach, outward_normal(&object.shape, &at)) {
             if a.dot(&out) > 0.0 {
-                return Err(format!(
+                return Err(other(format!(
                     "finger {name:?}: `approach` {:?} points out of the object at `at` (the surface's outward normal there is \
                      {:?}); `approach` is the direction the finger moves INTO the object: reverse it",
                     a.into_inner(),
                     out
-                ));
+                )));
             }
         }
-        return Err(format!(
+        return Err(off(format!(
             "finger {name:?} penetrates the object by {:.6} m (tolerance {tolerance_m} m); put `at` on the surface",
             -c.dist
-        ));
+        )));
     }
     let point = from_parry_vec(c.point1);
     let normal_in = -from_parry_vec(c.normal1);
     let frame = contact_frame(point, normal_in, tangent).map_err(|e| match e {
-        FrameError::BadNormal => format!("finger {name:?}: degenerate contact normal"),
-        FrameError::BadTangent => {
-            format!("finger {name:?}: `tangent` is parallel to the contact normal {normal_in:?}")
-        }
+        FrameError::BadNormal => other(format!("finger {name:?}: degenerate contact normal")),
+        FrameError::BadTangent => PlacementError::BadTangent(format!(
+            "finger {name:?}: `tangent` is parallel to the contact normal {normal_in:?}"
+        )),
     })?;
     Ok(FingerModel {
         contact: Contact::new(name, frame, model),
@@ -122,6 +206,7 @@ pub(crate) fn finger_contact(
         body_from_fingertip,
         gap_m: c.dist,
         manipulator: None,
+        tangent_hint: tangent,
     })
 }
 

@@ -63,6 +63,53 @@ pub(crate) struct ScenarioFile {
     pub contact_modes: Option<ContactModesFile>,
     pub validation: Option<ValidationFile>,
     pub output: Option<OutputFile>,
+    /// Where `harness plan` samples finger placements (SPEC section 11);
+    /// `harness run` does not read it.
+    pub plan: Option<PlanFile>,
+}
+
+/// `[plan]`: how `harness plan` samples candidate placements. Fingers not
+/// named in `finger` (nor as a pair's second) keep the scenario's placement.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PlanFile {
+    /// Seed of the sampler (default 0): the same seed gives the same candidates.
+    pub seed: Option<u64>,
+    /// A two-finger pinch: the second finger goes where the line along the
+    /// first's inward normal leaves the object.
+    pub pair: Option<Exact<String, 2>>,
+    /// With `pair`: keep pairs whose fingertips are this far apart, `[min, max]`, m.
+    pub aperture_m: Option<Exact<Num, 2>>,
+    /// Per finger (by name): the surface region its placements are sampled from.
+    #[serde(default)]
+    pub finger: BTreeMap<String, PlanFingerFile>,
+}
+
+/// `[plan.finger.NAME]`: a region of the object's surface and how many
+/// placements to sample on it. The region is the intersection of what is
+/// given (`part`, `face`, `within`); nothing given is the whole surface.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PlanFingerFile {
+    /// A part of a compound object, by index (0-based, file order).
+    pub part: Option<usize>,
+    /// A face of a box (the object, or the part): `"+x"`, `"-x"`, `"+y"`, `"-y"`, `"+z"`, `"-z"`.
+    pub face: Option<String>,
+    /// A box-shaped region in `{b}`: keep surface points with `min <= p <= max`, m.
+    pub within: Option<PlanBoxFile>,
+    /// How many placements to sample (uniform over the region's area).
+    pub count: Option<usize>,
+    /// A spacing instead of a count, m: a grid on a box face, elsewhere
+    /// `area / spacing^2` samples.
+    pub spacing_m: Option<Num>,
+}
+
+/// An axis-aligned box in `{b}`, m.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PlanBoxFile {
+    pub min: Vec3,
+    pub max: Vec3,
 }
 
 /// `[contact_modes]`: the paper's sticking cones, or every environment

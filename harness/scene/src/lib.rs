@@ -85,11 +85,14 @@ pub use compile::{
 pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;
 pub use evaluate::{
-    evaluate_case, evaluate_cases, global_result, zero_crossings, CaseResult, Crossing, GlobalResult, PoseResult,
-    ZeroCrossing,
+    evaluate_case, evaluate_case_in, evaluate_cases, global_result, zero_crossings, CaseResult, Crossing, GlobalResult,
+    PoseResult, ZeroCrossing,
 };
 pub use expr::Num;
-pub use extract::{contact_points, contact_points_ground, support_contacts, ManifoldPoint};
+pub use extract::{
+    contact_points, contact_points_ground, default_approach, place_finger, support_contacts, ManifoldPoint,
+    PlacementError,
+};
 pub use file::scenario_schema;
 pub use manipulator::{
     binding_limit, ChainPose, Follow, ManipulatorModel, TorqueLimitSide, BINDING_TOLERANCE, IK_DAMPING,
@@ -98,8 +101,8 @@ pub use manipulator::{
 pub use meaning::{reach_warnings, semantic_warnings};
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
-    ContactModes, FingerModel, JointKind, LoadModel, ObjectModel, SceneModel, Segment, SupportContact, SupportModel,
-    TaskFrame, TaskModel,
+    BoxFace, ContactModes, FingerModel, JointKind, LoadModel, ObjectModel, PlanFingerModel, PlanModel, SampleAmount,
+    SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
 };
 pub use motion::{poses, MotionPose};
 pub use scenario::{format_value, Case, Parameter, Scenario};

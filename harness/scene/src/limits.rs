@@ -45,3 +45,9 @@ pub const MAX_LENGTH_M: f64 = 1e3;
 /// mesh vertices after `scale`, and the object's position along the motion)
 /// is at most this in magnitude, m.
 pub const MAX_COORDINATE_M: f64 = 1e3;
+
+/// At most this many placements sampled for one finger of `[plan]`.
+pub const MAX_PLAN_SAMPLES: usize = 1_000_000;
+
+/// At most this many candidates in one plan (sampled, or in a candidates file).
+pub const MAX_PLAN_CANDIDATES: usize = 1_000_000;

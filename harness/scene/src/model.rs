@@ -53,6 +53,9 @@ pub struct FingerModel {
     /// The manipulator holding this finger: its joint-torque limits, `J` and
     /// `g` at the grasp, and how it follows the motion.
     pub manipulator: Option<ManipulatorModel>,
+    /// The file's `tangent` hint in `{b}` (kept so that a finger moved
+    /// elsewhere by `harness plan` gets its frame by the same rule).
+    pub tangent_hint: Option<Vector3<f64>>,
 }
 
 /// Contact parameters of a ground or static support.
@@ -302,4 +305,64 @@ pub struct SceneModel {
     pub contact_tolerance_m: f64,
     /// The environment contacts' model: sticking cones or modes from the motion.
     pub contact_modes: ContactModes,
+    /// The `[plan]` table (`harness plan`'s sampling), checked; `None` when absent.
+    pub plan: Option<PlanModel>,
+}
+
+/// A face of a box: the outward normal is `sign` times axis `axis` of the box's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoxFace {
+    /// 0, 1, 2 for x, y, z.
+    pub axis: usize,
+    /// +1 or -1.
+    pub sign: f64,
+}
+
+impl BoxFace {
+    /// `"+x"` ... `"-z"`.
+    #[must_use]
+    pub fn name(&self) -> String {
+        format!("{}{}", if self.sign > 0.0 { '+' } else { '-' }, ['x', 'y', 'z'][self.axis])
+    }
+}
+
+/// How many placements to sample on a region.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SampleAmount {
+    /// This many, uniform over the region's area.
+    Count(usize),
+    /// A grid of this spacing on a box face; elsewhere `area / spacing^2` samples, m.
+    Spacing(f64),
+}
+
+/// `[plan.finger.NAME]`, checked.
+#[derive(Clone, Debug)]
+pub struct PlanFingerModel {
+    /// Index into [`SceneModel::fingers`].
+    pub finger: usize,
+    /// The field that wrote it (`plan.finger.c1`), for located errors.
+    pub field: String,
+    /// A part of a compound object, by index.
+    pub part: Option<usize>,
+    /// A face of the box (the object or the part).
+    pub face: Option<BoxFace>,
+    /// A box-shaped region in `{b}`: `[min, max]`, m.
+    pub within_m: Option<[Vector3<f64>; 2]>,
+    /// How many.
+    pub amount: SampleAmount,
+}
+
+/// The `[plan]` table, checked: every finger named exists and is not held by
+/// a manipulator, the pair is two different fingers, regions are on shapes
+/// that have them.
+#[derive(Clone, Debug)]
+pub struct PlanModel {
+    /// The sampler's seed.
+    pub seed: u64,
+    /// A two-finger pinch: indices into [`SceneModel::fingers`] (the second is placed antipodally).
+    pub pair: Option<[usize; 2]>,
+    /// With `pair`: the fingertips' distance range, m.
+    pub aperture_m: Option<[f64; 2]>,
+    /// The sampled fingers, in file order.
+    pub fingers: Vec<PlanFingerModel>,
 }

@@ -1,0 +1,160 @@
+//! `map.png` of `harness plan`: per task, the sampled surface points (the
+//! first moved finger's contact) seen along the axis of `{b}` the points
+//! spread least on, coloured by `eta*` (a colour bar with the task's unit),
+//! candidates without an `eta*` (infeasible, off the surface) in grey, the
+//! best placement ringed.
+
+use std::path::Path;
+
+use anyhow::Context;
+use grasp_plan::Ranking;
+use grasp_scene::Scenario;
+use nalgebra::Vector3;
+use plotters::prelude::*;
+
+const PANEL_W: u32 = 640;
+const PANEL_H: u32 = 440;
+
+/// Viridis at `u` in [0, 1] (eight stops, linear between them).
+#[must_use]
+pub fn viridis(u: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 8] = [
+        (68, 1, 84),
+        (70, 50, 127),
+        (54, 92, 141),
+        (39, 127, 142),
+        (31, 161, 135),
+        (74, 194, 109),
+        (159, 218, 58),
+        (253, 231, 37),
+    ];
+    let u = if u.is_finite() { u.clamp(0.0, 1.0) } else { 0.0 };
+    let x = u * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let lerp = |a: u8, b: u8| (f64::from(a) + (f64::from(b) - f64::from(a)) * f).round() as u8;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    RGBColor(lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+}
+
+/// Writes `map.png`.
+pub fn write_map_png(
+    path: &Path,
+    scenario: &Scenario,
+    variant: usize,
+    tasks: &[String],
+    points: &[(Vector3<f64>, Vec<Option<f64>>)],
+    ranking: &Ranking,
+) -> anyhow::Result<()> {
+    crate::plot::register_font();
+    let units: Vec<String> = {
+        let spec = crate::plot::plot_spec(scenario, false);
+        tasks
+            .iter()
+            .map(|t| spec.tasks.iter().find(|p| &p.task == t).map_or("N or N·m".into(), |p| p.unit.clone()))
+            .collect()
+    };
+    let _ = variant;
+    // the two axes of {b} the points spread most along
+    let spread = |k: usize| {
+        let (lo, hi) =
+            points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (p, _)| (lo.min(p[k]), hi.max(p[k])));
+        if lo.is_finite() {
+            hi - lo
+        } else {
+            0.0
+        }
+    };
+    let mut axes = [0usize, 1, 2];
+    axes.sort_by(|a, b| spread(*b).partial_cmp(&spread(*a)).unwrap_or(std::cmp::Ordering::Equal));
+    let (ax, ay) = (axes[0], axes[1]);
+    let names = ["x", "y", "z"];
+    let n = tasks.len().max(1) as u32;
+    let size = (PANEL_W * n, PANEL_H);
+    let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        let panels = root.split_evenly((1, n as usize));
+        for (t, panel) in panels.into_iter().enumerate().take(tasks.len()) {
+            let etas: Vec<f64> = points.iter().filter_map(|(_, e)| e[t]).collect();
+            let (e0, e1) = etas.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), e| (a.min(*e), b.max(*e)));
+            let (e0, e1) = if e0.is_finite() { (e0, if e1 > e0 { e1 } else { e0 + 1e-9 }) } else { (0.0, 1.0) };
+            let (plot_area, bar_area) = panel.split_horizontally(PANEL_W - 110);
+            let range = |k: usize| {
+                let (lo, hi) = points
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (p, _)| (lo.min(p[k]), hi.max(p[k])));
+                if lo.is_finite() {
+                    let pad = ((hi - lo) * 0.05).max(1e-3);
+                    (lo - pad)..(hi + pad)
+                } else {
+                    -1.0..1.0
+                }
+            };
+            let mut chart = ChartBuilder::on(&plot_area)
+                .caption(format!("{} — where to grasp for {}", scenario.name, tasks[t]), ("sans-serif", 17))
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(range(ax), range(ay))
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            chart
+                .configure_mesh()
+                .x_desc(format!("{} in {{b}}, m", names[ax]))
+                .y_desc(format!("{} in {{b}}, m", names[ay]))
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            chart
+                .draw_series(points.iter().map(|(p, e)| {
+                    let colour = match e[t] {
+                        Some(v) => viridis((v - e0) / (e1 - e0)).filled(),
+                        None => RGBColor(190, 190, 190).filled(),
+                    };
+                    Circle::new((p[ax], p[ay]), 3, colour)
+                }))
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            if let Some(best) = ranking.best[t].first() {
+                if let Some(f) = best.fingers.iter().find(|f| f.moved) {
+                    let at = (f.contact_m[ax], f.contact_m[ay]);
+                    chart
+                        .draw_series([Circle::new(at, 8, BLACK.stroke_width(2))])
+                        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                    chart
+                        .draw_series([Text::new(
+                            format!("best: {} eta* = {:.4}", best.id, best.eta),
+                            at,
+                            ("sans-serif", 13).into_font(),
+                        )])
+                        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                }
+            }
+            // the colour bar, with the unit
+            let mut bar = ChartBuilder::on(&bar_area)
+                .margin_top(40)
+                .margin_bottom(50)
+                .margin_right(10)
+                .y_label_area_size(55)
+                .caption(format!("eta*, {}", units[t]), ("sans-serif", 13))
+                .build_cartesian_2d(0.0..1.0, e0..e1)
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            bar.configure_mesh()
+                .disable_x_mesh()
+                .disable_x_axis()
+                .disable_y_mesh()
+                .label_style(("sans-serif", 11))
+                .draw()
+                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            let steps = 100;
+            bar.draw_series((0..steps).map(|i| {
+                let a = e0 + (e1 - e0) * i as f64 / steps as f64;
+                let b = e0 + (e1 - e0) * (i + 1) as f64 / steps as f64;
+                Rectangle::new([(0.0, a), (1.0, b)], viridis((i as f64 + 0.5) / steps as f64).filled())
+            }))
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        }
+        root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    }
+    crate::plot::write_png(path, size, &buf).context("writing map.png")
+}
