@@ -5,6 +5,7 @@ mod check;
 mod common;
 mod gws;
 mod mutation;
+mod plan;
 mod record;
 mod reliability;
 mod replay;

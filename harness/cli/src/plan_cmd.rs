@@ -341,7 +341,9 @@ fn print_table(tasks: &[String], ranking: &Ranking, reports: &[serde_json::Value
             println!("  {:>4}  {:<12} {:>12.6}  {:>8}  {}", k + 1, r.id, r.eta, argmin, fingers.join("  "));
         }
         if let Some(file) = reports[t].get("best_scenario").and_then(|v| v.as_str()) {
-            let sim = reports[t].get("simulation").map_or("not run (--no-sim)".to_string(), |v| v.to_string());
+            let sim = reports[t]
+                .get("simulation")
+                .map_or("not run (--no-sim)".to_string(), |v| v.as_str().unwrap_or("unknown").to_string());
             println!("  best placement: {file}, simulation check: {sim}");
         }
     }

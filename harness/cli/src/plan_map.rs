@@ -93,7 +93,16 @@ pub fn write_map_png(
                 }
             };
             let mut chart = ChartBuilder::on(&plot_area)
-                .caption(format!("{} — where to grasp for {}", scenario.name, tasks[t]), ("sans-serif", 17))
+                .caption(
+                    match ranking.best[t].first() {
+                        Some(b) => format!(
+                            "{} — {}: best {} (ringed), eta* = {:.4} {}",
+                            scenario.name, tasks[t], b.id, b.eta, units[t]
+                        ),
+                        None => format!("{} — {}: no candidate has an eta*", scenario.name, tasks[t]),
+                    },
+                    ("sans-serif", 15),
+                )
                 .margin(10)
                 .x_label_area_size(40)
                 .y_label_area_size(60)
@@ -120,13 +129,6 @@ pub fn write_map_png(
                     let at = (f.contact_m[ax], f.contact_m[ay]);
                     chart
                         .draw_series([Circle::new(at, 8, BLACK.stroke_width(2))])
-                        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
-                    chart
-                        .draw_series([Text::new(
-                            format!("best: {} eta* = {:.4}", best.id, best.eta),
-                            at,
-                            ("sans-serif", 13).into_font(),
-                        )])
                         .map_err(|e| anyhow::anyhow!("{e:?}"))?;
                 }
             }
