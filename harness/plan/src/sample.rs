@@ -115,8 +115,11 @@ fn inside_other(pieces: &[Piece<'_>], own: usize, p: &Vector3<f64>) -> bool {
     })
 }
 
+/// Vertices and triangles (indices into the vertices) of a mesh.
+type Mesh = (Vec<Vector3<f64>>, Vec<[u32; 3]>);
+
 /// The triangles of a convex piece in its own frame.
-fn triangles(shape: &dyn Shape) -> Option<(Vec<Vector3<f64>>, Vec<[u32; 3]>)> {
+fn triangles(shape: &dyn Shape) -> Option<Mesh> {
     let (v, i) = if let Some(b) = shape.as_cuboid() {
         b.to_trimesh()
     } else if let Some(b) = shape.as_ball() {
