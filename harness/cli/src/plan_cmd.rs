@@ -255,6 +255,7 @@ fn write_plan(
         let mut report = json!({
             "task": task,
             "counts": ranking.counts[t],
+            "eta_positive": ranking.positive[t],
             "best": ranking.best[t].iter().enumerate().map(|(rank, r)| json!({
                 "rank": rank + 1,
                 "id": r.id,
@@ -328,7 +329,7 @@ fn print_table(tasks: &[String], ranking: &Ranking, reports: &[serde_json::Value
     for (t, task) in tasks.iter().enumerate() {
         let counts: Vec<String> =
             ranking.counts[t].iter().filter(|(_, n)| **n > 0).map(|(k, n)| format!("{n} {k}")).collect();
-        println!("task {task}: {}", counts.join(", "));
+        println!("task {task}: {}; {} keep eta* > 0 over the whole motion", counts.join(", "), ranking.positive[t]);
         println!("  {:>4}  {:<12} {:>12}  {:>8}  fingers (contact in {{b}}, m)", "rank", "id", "eta*", "argmin");
         for (k, r) in ranking.best[t].iter().enumerate() {
             let fingers: Vec<String> = r

@@ -31,6 +31,8 @@ pub struct Ranking {
     pub best: Vec<Vec<Ranked>>,
     /// Per task: how many candidates had each status.
     pub counts: Vec<BTreeMap<&'static str, usize>>,
+    /// Per task: how many candidates keep `eta* > 0` over the whole motion.
+    pub positive: Vec<usize>,
     /// Candidates seen.
     pub candidates: usize,
 }
@@ -40,7 +42,7 @@ impl Ranking {
     #[must_use]
     pub fn new(k: usize, tasks: usize) -> Self {
         let zero: BTreeMap<&'static str, usize> = CandidateStatus::ALL.iter().map(|s| (s.name(), 0)).collect();
-        Ranking { k, best: vec![Vec::new(); tasks], counts: vec![zero; tasks], candidates: 0 }
+        Ranking { k, best: vec![Vec::new(); tasks], counts: vec![zero; tasks], positive: vec![0; tasks], candidates: 0 }
     }
 
     /// Counts a candidate and keeps it where it is among the best.
@@ -49,6 +51,9 @@ impl Ranking {
         for (t, task) in o.tasks.iter().enumerate() {
             *self.counts[t].entry(task.status.name()).or_default() += 1;
             let Some(eta) = task.eta else { continue };
+            if eta > 0.0 {
+                self.positive[t] += 1;
+            }
             let best = &mut self.best[t];
             // descending eta; an equal eta goes after the earlier candidates
             let at = best.partition_point(|r| r.eta >= eta);

@@ -149,6 +149,9 @@ fn door_handle_pinches_follow_the_closed_form_and_the_best_is_at_the_tip() {
         assert_eq!(o.tasks[0].argmin, Some(60), "the spring is strongest at 60 degrees");
         by_x.push((c1.contact_m.x, eta));
     }
+    let positive = by_x.iter().filter(|(x, _)| closed(*x) > 0.0).count();
+    assert_eq!(ranking.positive[0], positive, "candidates with eta* > 0 over the turn");
+    assert!(positive > 0 && positive < by_x.len());
     let best = &ranking.best[0][0];
     assert!(
         (best.fingers[0].contact_m.x - l).abs() < 1e-12,
