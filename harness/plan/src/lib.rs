@@ -18,7 +18,10 @@
 //! let scenario = Scenario::load("../../scenarios/door_handle.toml".as_ref())?;
 //! let variant = 4; // x_c = 0.2
 //! let planner = Planner::new(&scenario, variant, MetricSettings::default());
-//! let file = r#"[{"id": "tip", "fingers": {"c1": {"at": [0.2, 0.02, 0.0]}, "c2": {"at": [0.2, -0.02, 0.0]}}}]"#;
+//! // the tip x = L is the edge of the top face: its normal is ill-defined, so `approach` is given
+//! let file = r#"[{"id": "tip", "fingers": {
+//!     "c1": {"at": [0.2, 0.02, 0.0], "approach": [0, -1, 0]},
+//!     "c2": {"at": [0.2, -0.02, 0.0], "approach": [0, 1, 0]}}}]"#;
 //! let candidates = parse_candidates(file, "candidates.json".as_ref(), planner.model())?;
 //! let mut solver = planner.solver()?;
 //! let outcome = planner.evaluate(0, &candidates[0], &mut solver)?;
