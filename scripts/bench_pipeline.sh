@@ -9,7 +9,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 runs="${1:-21}"
 target="${CARGO_TARGET_DIR:-target}"
-cargo build --release --quiet -p harness >&2
+# `cargo test` builds the binary with the features the tests use: `cargo build`
+# would resolve them without the dev-dependencies and rebuild the Rerun stack
+cargo test --release --quiet -p harness --no-run >&2
 bin="$target/release/harness"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT

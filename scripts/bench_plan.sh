@@ -14,7 +14,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 n="${1:-10000}"
 target="${CARGO_TARGET_DIR:-target}"
-cargo build --release --quiet -p harness >&2
+# `cargo test` builds the binary with the features the tests use: `cargo build`
+# would resolve them without the dev-dependencies and rebuild the Rerun stack
+cargo test --release --quiet -p harness --no-run >&2
 bin="$target/release/harness"
 command -v /usr/bin/time >/dev/null || { echo "needs /usr/bin/time (apt-get install time)" >&2; exit 2; }
 work="$(mktemp -d)"

@@ -25,7 +25,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 nx="${1:-25}" nk="${2:-20}" nm="${3:-20}" steps="${4:-99}"
 target="${CARGO_TARGET_DIR:-target}"
-cargo build --release --quiet -p harness >&2
+# `cargo test` builds the binary with the features the tests use: `cargo build`
+# would resolve them without the dev-dependencies and rebuild the Rerun stack
+cargo test --release --quiet -p harness --no-run >&2
 bin="$target/release/harness"
 for tool in /usr/bin/time taskset; do
   command -v "$tool" >/dev/null || { echo "needs $tool (apt-get install time util-linux)" >&2; exit 2; }
