@@ -181,6 +181,9 @@ enum Command {
         /// Skip the simulation check of the best placements.
         #[arg(long)]
         no_sim: bool,
+        /// Skip the map's recordings (map.rrd, map.mcap).
+        #[arg(long)]
+        no_log: bool,
     },
     /// Rebuild the Rerun recording of a run from its MCAP log (exit 4: damaged log).
     Replay {
@@ -258,8 +261,8 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Check { inputs, bless, strict, junit, summary, shard } => {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary, shard })
         }
-        Command::Plan { scenario, candidates, variant, top, json, out, no_sim } => {
-            plan_cmd::run(&plan_cmd::PlanOptions { scenario, candidates, variant, top, json, out, no_sim })
+        Command::Plan { scenario, candidates, variant, top, json, out, no_sim, no_log } => {
+            plan_cmd::run(&plan_cmd::PlanOptions { scenario, candidates, variant, top, json, out, no_sim, no_log })
         }
         Command::Merge { shards, out } => merge_cmd::run(&shards, &out),
         Command::Replay { log, rrd, spawn } => replay_cmd::run(&log, rrd.as_deref(), spawn),

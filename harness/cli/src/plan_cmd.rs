@@ -1,4 +1,4 @@
-//! `harness plan SCENARIO [--candidates FILE] [--variant PARAMS] [--top K] [--json] [--out DIR] [--no-sim]`
+//! `harness plan SCENARIO [--candidates FILE] [--variant PARAMS] [--top K] [--json] [--out DIR] [--no-sim] [--no-log]`
 //! (SPEC section 11): candidate placements from a file or from the
 //! scenario's `[plan]` table, each evaluated over the whole motion for every
 //! task by `grasp-plan`, ranked by `eta*`.
@@ -7,7 +7,9 @@
 //! candidate: where each finger touches, per task `eta*`, status and argmin),
 //! `ranking.json` (the best `K` per task, the status counts, the simulation
 //! verdict of each best), `best_<task>.toml` (the best placement as a
-//! scenario file `harness run` reads as it is) and `map.png`. They are
+//! scenario file `harness run` reads as it is), `map.png` and the map as a
+//! Rerun recording (`map.rrd`) and an MCAP log (`map.mcap`; both skipped with
+//! `--no-log` or the scenario's `[output]` switches). They are
 //! written into `OUT/<scenario>/.plan.partial` and renamed when complete.
 //! The table is streamed: only the best `K` per task are kept.
 
@@ -41,6 +43,8 @@ pub struct PlanOptions {
     pub out: PathBuf,
     /// Skip the simulation check of the best placements.
     pub no_sim: bool,
+    /// Skip the recordings (`map.rrd`, `map.mcap`).
+    pub no_log: bool,
 }
 
 /// The variants of a scenario by label (`x_c=0.1,y=2`, as in case ids).
@@ -201,6 +205,8 @@ fn write_plan(
         write!(out, "[")?;
     }
     let mut map_points: Vec<(nalgebra::Vector3<f64>, Vec<Option<f64>>)> = Vec::new();
+    let logging = !opts.no_log && scenario.output.record && (scenario.output.mcap || log_rerun(scenario));
+    let mut map_candidates: Vec<grasp_record::PlanMapCandidate> = Vec::new();
     let started = Instant::now();
     let mut first = true;
     let mut io_error: Option<anyhow::Error> = None;
@@ -210,6 +216,9 @@ fn write_plan(
             if let Some(f) = o.fingers.iter().find(|f| f.moved) {
                 map_points.push((f.contact_m, o.tasks.iter().map(|t| t.eta).collect()));
             }
+        }
+        if logging && map_candidates.len() < MAP_POINTS {
+            map_candidates.push(map_candidate(&o, &candidates[o.index]));
         }
         let r = writeln!(csv, "{}", csv_row(&o, finger_names.len())).and_then(|()| {
             if opts.json {
@@ -307,10 +316,86 @@ fn write_plan(
     std::fs::write(&path, serde_json::to_string_pretty(&ranking_json)? + "\n")
         .with_context(|| format!("writing {}", path.display()))?;
     crate::plan_map::write_map_png(&partial.join("map.png"), scenario, variant, tasks, &map_points, &ranking)?;
+    if logging {
+        let map = plan_map(scenario, variant, tasks, map_candidates, &ranking);
+        if scenario.output.mcap {
+            grasp_record::write_plan_mcap(partial, &map)?;
+        }
+        #[cfg(feature = "rerun")]
+        if scenario.output.rerun {
+            grasp_rerun::write_plan_rrd(partial, &map)?;
+        }
+    }
     if !opts.json {
         print_table(tasks, &ranking, &task_reports);
     }
     Ok(code)
+}
+
+/// Whether this build writes Rerun recordings the scenario asks for.
+fn log_rerun(scenario: &Scenario) -> bool {
+    cfg!(feature = "rerun") && scenario.output.rerun
+}
+
+fn v3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+/// A candidate on the recorded map: the fingertips it moved (where the contact was found, or
+/// where it asked for them when its placement failed) and its `eta*` per task.
+fn map_candidate(o: &CandidateOutcome, c: &grasp_plan::Candidate) -> grasp_record::PlanMapCandidate {
+    let found: Vec<[f64; 3]> = o.fingers.iter().filter(|f| f.moved).map(|f| v3(&f.contact_m)).collect();
+    let points_m = if o.fingers.is_empty() { c.fingers.iter().map(|f| v3(&f.at_m)).collect() } else { found };
+    grasp_record::PlanMapCandidate { id: o.id.clone(), points_m, etas: o.tasks.iter().map(|t| t.eta).collect() }
+}
+
+/// The map `map.mcap` and `map.rrd` draw.
+fn plan_map(
+    scenario: &Scenario,
+    variant: usize,
+    tasks: &[String],
+    candidates: Vec<grasp_record::PlanMapCandidate>,
+    ranking: &Ranking,
+) -> grasp_record::PlanMap {
+    let units = crate::plan_map::task_units(scenario, tasks);
+    let tasks = tasks
+        .iter()
+        .enumerate()
+        .map(|(t, name)| {
+            let range = candidates.iter().filter_map(|c| c.etas.get(t).copied().flatten()).fold(None, |r, e| {
+                Some(match r {
+                    None => (e, e),
+                    Some((lo, hi)) => (f64::min(lo, e), f64::max(hi, e)),
+                })
+            });
+            grasp_record::PlanMapTask {
+                name: name.clone(),
+                unit: units[t].clone(),
+                eta_range: range,
+                best: ranking.best[t]
+                    .iter()
+                    .enumerate()
+                    .map(|(k, r)| {
+                        let moved: Vec<_> = r.fingers.iter().filter(|f| f.moved).collect();
+                        grasp_record::PlanMapBest {
+                            rank: k + 1,
+                            id: r.id.clone(),
+                            eta: r.eta,
+                            contacts_m: moved.iter().map(|f| v3(&f.contact_m)).collect(),
+                            approaches: moved.iter().map(|f| v3(&f.approach)).collect(),
+                        }
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    grasp_record::PlanMap {
+        scenario: scenario.name.clone(),
+        variant: variant_label(scenario, variant),
+        shapes: grasp_record::scene_record(&scenario.variants[variant]).object.shapes,
+        tasks,
+        candidates,
+    }
 }
 
 /// The surface points the map draws, at most.

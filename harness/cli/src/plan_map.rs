@@ -15,26 +15,21 @@ use plotters::prelude::*;
 const PANEL_W: u32 = 640;
 const PANEL_H: u32 = 440;
 
-/// Viridis at `u` in [0, 1] (eight stops, linear between them).
+/// Viridis at `u` in [0, 1]: [`grasp_record::viridis`], the recordings' colour map too.
 #[must_use]
 pub fn viridis(u: f64) -> RGBColor {
-    const STOPS: [(u8, u8, u8); 8] = [
-        (68, 1, 84),
-        (70, 50, 127),
-        (54, 92, 141),
-        (39, 127, 142),
-        (31, 161, 135),
-        (74, 194, 109),
-        (159, 218, 58),
-        (253, 231, 37),
-    ];
-    let u = if u.is_finite() { u.clamp(0.0, 1.0) } else { 0.0 };
-    let x = u * (STOPS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(STOPS.len() - 2);
-    let f = x - i as f64;
-    let lerp = |a: u8, b: u8| (f64::from(a) + (f64::from(b) - f64::from(a)) * f).round() as u8;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    RGBColor(lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
+    let [r, g, b] = grasp_record::viridis(u);
+    RGBColor(r, g, b)
+}
+
+/// The unit of each task's `eta*` (`N`, `N·m`), as the plots name it.
+#[must_use]
+pub fn task_units(scenario: &Scenario, tasks: &[String]) -> Vec<String> {
+    let spec = crate::plot::plot_spec(scenario, false);
+    tasks
+        .iter()
+        .map(|t| spec.tasks.iter().find(|p| &p.task == t).map_or("N or N·m".into(), |p| p.unit.clone()))
+        .collect()
 }
 
 /// Writes `map.png`.
@@ -47,13 +42,7 @@ pub fn write_map_png(
     ranking: &Ranking,
 ) -> anyhow::Result<()> {
     crate::plot::register_font();
-    let units: Vec<String> = {
-        let spec = crate::plot::plot_spec(scenario, false);
-        tasks
-            .iter()
-            .map(|t| spec.tasks.iter().find(|p| &p.task == t).map_or("N or N·m".into(), |p| p.unit.clone()))
-            .collect()
-    };
+    let units = task_units(scenario, tasks);
     let _ = variant;
     // the two axes of {b} the points spread most along
     let spread = |k: usize| {

@@ -60,6 +60,7 @@ mod from_results;
 mod gws;
 pub mod messages;
 mod model;
+mod plan;
 mod read;
 pub mod scene;
 mod write;
@@ -71,6 +72,10 @@ pub use gws::{
 };
 pub use messages::{NS_PER_POSE, TOPICS};
 pub use model::*;
+pub use plan::{
+    best_label, plan_scene, viridis, write_plan_mcap, PlanMap, PlanMapBest, PlanMapCandidate, PlanMapTask,
+    LABELS_APART, NO_ETA_RGB, PLAN_MCAP_FILE_NAME, PLAN_RANKING_TOPIC, PLAN_SCENE_TOPIC,
+};
 pub use read::{read_mcap, read_run, Damage, ReadOutcome, MAX_CHUNK_COMPRESSION_RATIO, MAX_CHUNK_UNCOMPRESSED_BYTES};
 pub use write::{
     case_starts_ns, to_mcap_bytes, wall_clock_metadata, write_mcap, write_run, CHUNK_SIZE_BYTES, MCAP_FILE_NAME,

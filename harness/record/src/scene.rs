@@ -86,7 +86,7 @@ pub fn add_shape(e: &mut SceneEntity, s: &ShapeRecord, color: Color, plane_m: f6
     }
 }
 
-fn arrow(tail: [f64; 3], vector: [f64; 3], diameter: f64, color: Color) -> Option<ArrowPrimitive> {
+pub(crate) fn arrow(tail: [f64; 3], vector: [f64; 3], diameter: f64, color: Color) -> Option<ArrowPrimitive> {
     let v = NVector3::from(vector);
     let len = v.norm();
     if len < 1e-9 {

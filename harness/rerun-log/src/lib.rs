@@ -59,8 +59,10 @@
 
 mod blueprint;
 mod gws;
+mod plan;
 
 pub use gws::{write_gws_rrd, GWS_RRD_FILE_NAME};
+pub use plan::{write_plan_rrd, PLAN_RRD_FILE_NAME};
 
 use std::path::{Path, PathBuf};
 
