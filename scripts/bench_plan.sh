@@ -2,7 +2,8 @@
 # The plan benchmark (issue 18): N candidate pinches (default 10,000) sampled
 # uniformly on the door handle's top face (c2 opposite each on the bottom
 # face), each evaluated over the 61-pose turn (610,000 solves), with the
-# simulation check of the best placement off (`harness plan --no-sim`), on
+# simulation check of the best placement and the recordings off (`harness plan
+# --no-sim --no-log`), on
 # every core (`--jobs` = nproc). Prints the candidates, poses, solves, wall
 # time, solves per second and the peak memory (maximum resident set,
 # /usr/bin/time -v), beside the targets (under 10 s and under 300 MB on the
@@ -21,7 +22,7 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 sed -e "s/^spacing_m = 0.005$/count = $n/" scenarios/door_handle.toml >"$work/door_handle.toml"
 grep -q "^count = $n$" "$work/door_handle.toml" || { echo "the door handle's [plan] table changed: update this script" >&2; exit 3; }
-/usr/bin/time -v "$bin" plan "$work/door_handle.toml" --variant x_c=0.2 --no-sim --top 5 --out "$work/out" \
+/usr/bin/time -v "$bin" plan "$work/door_handle.toml" --variant x_c=0.2 --no-sim --no-log --top 5 --out "$work/out" \
   >"$work/stdout" 2>"$work/stderr"
 summary="$(grep '^plan door_handle:' "$work/stderr")"
 wall="$(grep 'Elapsed (wall clock)' "$work/stderr" | awk '{print $NF}')"

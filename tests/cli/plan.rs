@@ -2,7 +2,9 @@
 //! JSON in file order, the best placement's scenario file run by `harness
 //! run` as it is and giving the same `eta*`, the outputs written whole (no
 //! partial folder), bad candidate files and a missing `--variant` (exit 2),
-//! and a sampled plan with the simulation check of its best placement.
+//! a sampled plan with the simulation check of its best placement, and the
+//! map recorded (`map.rrd`, `map.mcap`: every candidate, colours monotone in
+//! `eta*`) unless `--no-log`.
 
 use super::common::root;
 use std::path::PathBuf;
@@ -140,5 +142,101 @@ fn a_sampled_plan_checks_its_best_placement_in_the_simulation() {
     assert!(best["fingers"][0]["contact"][0].as_f64().unwrap().abs() < 1e-9, "{best}");
     assert!((best["eta"].as_f64().unwrap() - (2.0 * 0.8 * 10.0 - 0.4 * 9.81)).abs() < 1e-6, "{best}");
     assert_eq!(ranking["tasks"][0]["simulation"], "passed");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Relative luminance (Rec. 709) of a Foxglove colour: viridis's rises from its first stop to its last.
+fn luminance(c: &serde_json::Value) -> f64 {
+    let f = |k: &str| c[k].as_f64().unwrap();
+    0.2126 * f("r") + 0.7152 * f("g") + 0.0722 * f("b")
+}
+
+#[test]
+fn the_plan_map_is_recorded_with_every_candidate_coloured_by_eta_and_no_log_skips_it() {
+    let dir = tmp("map");
+    let out = dir.join("out");
+    let o = bin()
+        .args(["plan", "scenarios/door_handle.toml", "--variant", "x_c=0.2", "--no-sim", "--top", "3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan_dir = out.join("door_handle").join("plan");
+    assert!(plan_dir.join("map.rrd").is_file());
+    assert!(std::fs::metadata(plan_dir.join("map.rrd")).unwrap().len() > 1000);
+    let bytes = std::fs::read(plan_dir.join("map.mcap")).unwrap();
+    let msgs: Vec<_> = mcap::MessageStream::new(&bytes).unwrap().map(|m| m.unwrap()).collect();
+    let topics: Vec<&str> = msgs.iter().map(|m| m.channel.topic.as_str()).collect();
+    assert_eq!(topics, ["/plan/map", "/plan/ranking"]);
+    assert_eq!(msgs[0].channel.schema.as_ref().unwrap().name, "foxglove.SceneUpdate");
+    assert_eq!(msgs[1].channel.schema.as_ref().unwrap().name, "grasp.PlanMap");
+    let scene: serde_json::Value = serde_json::from_slice(&msgs[0].data).unwrap();
+    let map: serde_json::Value = serde_json::from_slice(&msgs[1].data).unwrap();
+    assert_eq!(map["scenario"], "door_handle");
+    assert_eq!(map["variant"], "x_c=0.2");
+    // as many candidates as the table has rows, each with both fingertips (a pinch)
+    let rows = {
+        use std::io::Read;
+        let mut s = String::new();
+        flate2::read::GzDecoder::new(std::fs::File::open(plan_dir.join("candidates.csv.gz")).unwrap())
+            .read_to_string(&mut s)
+            .unwrap();
+        s.lines().count() - 1
+    };
+    let candidates = map["candidates"].as_array().unwrap();
+    assert_eq!(candidates.len(), rows);
+    assert!(rows > 100, "{rows}");
+    assert!(candidates.iter().all(|c| c["points_m"].as_array().unwrap().len() == 2));
+    let entities = scene["entities"].as_array().unwrap();
+    let ids: Vec<&str> = entities.iter().map(|e| e["id"].as_str().unwrap()).collect();
+    assert_eq!(ids, ["plan/object", "plan/turn"]);
+    assert_eq!(entities[0]["cubes"].as_array().unwrap().len(), 1, "the handle's box");
+    let spheres = entities[1]["spheres"].as_array().unwrap();
+    // the candidates' fingertips first, in file order, then the best (3 x 2) and the colour scale
+    assert!(spheres.len() >= 2 * rows + 6, "{} spheres for {rows} candidates", spheres.len());
+    let best = &map["tasks"][0]["best"];
+    assert_eq!(best.as_array().unwrap().len(), 3);
+    assert_eq!(map["tasks"][0]["unit"], "N·m");
+    let texts: Vec<&str> =
+        entities[1]["texts"].as_array().unwrap().iter().map(|t| t["text"].as_str().unwrap()).collect();
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.starts_with(&format!("#1 {}: eta* = ", best[0]["id"].as_str().unwrap())) && t.ends_with("N·m")),
+        "{texts:?}"
+    );
+    let (lo, hi) =
+        (map["tasks"][0]["eta_range"][0].as_f64().unwrap(), map["tasks"][0]["eta_range"][1].as_f64().unwrap());
+    assert!(hi > lo + 1.0, "{lo} {hi}");
+    // each fingertip where the candidate's points say, its colour rising with eta*
+    let mut by_eta: Vec<(f64, f64)> = Vec::new();
+    for (i, c) in candidates.iter().enumerate() {
+        let eta = c["etas"][0].as_f64().expect("every pinch on the handle is feasible");
+        for k in 0..2 {
+            let s = &spheres[2 * i + k];
+            let p = &c["points_m"][k];
+            for (a, axis) in ["x", "y", "z"].iter().enumerate() {
+                assert!((s["pose"]["position"][axis].as_f64().unwrap() - p[a].as_f64().unwrap()).abs() < 1e-12);
+            }
+            by_eta.push((eta, luminance(&s["color"])));
+        }
+    }
+    by_eta.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for w in by_eta.windows(2) {
+        assert!(w[1].1 >= w[0].1 - 1e-9, "colour not monotone in eta*: {:?} then {:?}", w[0], w[1]);
+    }
+    let (first, last) = (by_eta[0], by_eta[by_eta.len() - 1]);
+    assert!(first.0 == lo && last.0 == hi);
+    assert!(first.1 < 0.15 && last.1 > 0.8, "the scale's ends: dark purple, yellow: {first:?} {last:?}");
+
+    // --no-log: the same plan without the recordings
+    let o = bin()
+        .args(["plan", "scenarios/door_handle.toml", "--variant", "x_c=0.2", "--no-sim", "--no-log", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(plan_dir.join("map.png").is_file());
+    assert!(!plan_dir.join("map.rrd").exists() && !plan_dir.join("map.mcap").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

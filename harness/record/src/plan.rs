@@ -127,19 +127,14 @@ impl PlanMap {
     #[must_use]
     pub fn size_m(&self) -> f64 {
         let mut b = shapes_bounds(&self.shapes);
-        for c in &self.candidates {
-            for p in &c.points_m {
-                b = Some(match b {
-                    Some(mut b) => {
-                        for k in 0..3 {
-                            b.min[k] = b.min[k].min(p[k]);
-                            b.max[k] = b.max[k].max(p[k]);
-                        }
-                        b
-                    }
-                    None => crate::drawing::Bounds { min: *p, max: *p },
-                });
-            }
+        for p in self.candidates.iter().flat_map(|c| c.points_m.iter()) {
+            b = Some(match b {
+                Some(b) => crate::drawing::Bounds {
+                    min: std::array::from_fn(|k| b.min[k].min(p[k])),
+                    max: std::array::from_fn(|k| b.max[k].max(p[k])),
+                },
+                None => crate::drawing::Bounds { min: *p, max: *p },
+            });
         }
         b.map_or(1.0, |b| (0..3).map(|k| b.max[k] - b.min[k]).fold(0.0, f64::max)).max(1e-3)
     }
