@@ -8,7 +8,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use mcap::records::MessageHeader;
-use mcap::{Compression, WriteOptions};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -16,6 +15,7 @@ use crate::foxglove::{
     Color, Duration, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive,
     Time, TriangleListPrimitive, Vector3,
 };
+use crate::json_mcap::{schema, write_json_mcap};
 use crate::RecordError;
 
 /// File name of the wrench-space log in a `harness gws` output directory.
@@ -144,40 +144,20 @@ pub fn gws_scene(s: &GwsSurface) -> SceneUpdate {
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
 }
 
-fn schema<T: JsonSchema>(title: &str) -> Vec<u8> {
-    let mut v = serde_json::to_value(schemars::schema_for!(T)).expect("schemas serialise");
-    if let Some(o) = v.as_object_mut() {
-        o.insert("title".into(), serde_json::Value::String(title.into()));
-    }
-    serde_json::to_vec(&v).expect("schemas serialise")
-}
-
 /// Writes `dir/gws.mcap` (first under a temporary name). Returns its path.
 pub fn write_gws_mcap(dir: &Path, s: &GwsSurface) -> Result<PathBuf, RecordError> {
-    let path = dir.join(GWS_MCAP_FILE_NAME);
-    let partial = dir.join(format!(".{GWS_MCAP_FILE_NAME}.partial"));
-    let io = |p: &Path| {
-        let p = p.display().to_string();
-        move |source| RecordError::Io { path: p, source }
-    };
-    let file = std::fs::File::create(&partial).map_err(io(&partial))?;
-    let mut w = WriteOptions::new()
-        .compression(Some(Compression::Zstd))
-        .profile("grasp-harness")
-        .create(std::io::BufWriter::new(file))?;
-    let scene_schema =
-        w.add_schema("foxglove.SceneUpdate", "jsonschema", &schema::<SceneUpdate>("foxglove.SceneUpdate"))?;
-    let boundary_schema =
-        w.add_schema("grasp.GwsBoundary", "jsonschema", &schema::<GwsSurface>("grasp.GwsBoundary"))?;
-    let scene_channel = w.add_channel(scene_schema, "/gws/surface", "json", &BTreeMap::new())?;
-    let boundary_channel = w.add_channel(boundary_schema, "/gws/boundary", "json", &BTreeMap::new())?;
-    let header = |channel_id, sequence| MessageHeader { channel_id, sequence, log_time: 0, publish_time: 0 };
-    w.write_to_known_channel(&header(scene_channel, 0), &serde_json::to_vec(&gws_scene(s))?)?;
-    w.write_to_known_channel(&header(boundary_channel, 1), &serde_json::to_vec(s)?)?;
-    w.finish()?;
-    drop(w);
-    std::fs::rename(&partial, &path).map_err(io(&path))?;
-    Ok(path)
+    write_json_mcap(dir, GWS_MCAP_FILE_NAME, |w| {
+        let scene_schema =
+            w.add_schema("foxglove.SceneUpdate", "jsonschema", &schema::<SceneUpdate>("foxglove.SceneUpdate"))?;
+        let boundary_schema =
+            w.add_schema("grasp.GwsBoundary", "jsonschema", &schema::<GwsSurface>("grasp.GwsBoundary"))?;
+        let scene_channel = w.add_channel(scene_schema, "/gws/surface", "json", &BTreeMap::new())?;
+        let boundary_channel = w.add_channel(boundary_schema, "/gws/boundary", "json", &BTreeMap::new())?;
+        let header = |channel_id, sequence| MessageHeader { channel_id, sequence, log_time: 0, publish_time: 0 };
+        w.write_to_known_channel(&header(scene_channel, 0), &serde_json::to_vec(&gws_scene(s))?)?;
+        w.write_to_known_channel(&header(boundary_channel, 1), &serde_json::to_vec(s)?)?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -58,6 +58,7 @@ mod error;
 pub mod foxglove;
 mod from_results;
 mod gws;
+mod json_mcap;
 pub mod messages;
 mod model;
 mod plan;

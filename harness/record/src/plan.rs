@@ -14,7 +14,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use mcap::records::MessageHeader;
-use mcap::{Compression, WriteOptions};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +21,7 @@ use crate::drawing::{fmt3, shapes_bounds};
 use crate::foxglove::{
     Color, Duration, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive, Time, Vector3,
 };
+use crate::json_mcap::{schema, write_json_mcap};
 use crate::{RecordError, ShapeRecord};
 
 /// File name of the placement map's log in `OUT/<scenario>/plan/`.
@@ -308,41 +308,21 @@ pub fn plan_scene(m: &PlanMap) -> SceneUpdate {
     SceneUpdate { deletions: Vec::new(), entities }
 }
 
-fn schema<T: JsonSchema>(title: &str) -> Vec<u8> {
-    let mut v = serde_json::to_value(schemars::schema_for!(T)).expect("schemas serialise");
-    if let Some(o) = v.as_object_mut() {
-        o.insert("title".into(), serde_json::Value::String(title.into()));
-    }
-    serde_json::to_vec(&v).expect("schemas serialise")
-}
-
 /// Writes `dir/map.mcap` (first under a temporary name). Returns its path.
 pub fn write_plan_mcap(dir: &Path, m: &PlanMap) -> Result<PathBuf, RecordError> {
-    let path = dir.join(PLAN_MCAP_FILE_NAME);
-    let partial = dir.join(format!(".{PLAN_MCAP_FILE_NAME}.partial"));
-    let io = |p: &Path| {
-        let p = p.display().to_string();
-        move |source| RecordError::Io { path: p, source }
-    };
-    let file = std::fs::File::create(&partial).map_err(io(&partial))?;
-    let mut w = WriteOptions::new()
-        .compression(Some(Compression::Zstd))
-        .profile("grasp-harness")
-        .create(std::io::BufWriter::new(file))?;
-    let scene_schema =
-        w.add_schema("foxglove.SceneUpdate", "jsonschema", &schema::<SceneUpdate>("foxglove.SceneUpdate"))?;
-    let map_schema = w.add_schema("grasp.PlanMap", "jsonschema", &schema::<PlanMap>("grasp.PlanMap"))?;
-    let scene_channel = w.add_channel(scene_schema, PLAN_SCENE_TOPIC, "json", &BTreeMap::new())?;
-    let map_channel = w.add_channel(map_schema, PLAN_RANKING_TOPIC, "json", &BTreeMap::new())?;
-    let header = |channel_id, sequence| MessageHeader { channel_id, sequence, log_time: 0, publish_time: 0 };
-    w.write_to_known_channel(&header(scene_channel, 0), &serde_json::to_vec(&plan_scene(m))?)?;
-    w.write_to_known_channel(&header(map_channel, 1), &serde_json::to_vec(m)?)?;
-    let mut meta = BTreeMap::new();
-    meta.insert("scenario".to_string(), m.scenario.clone());
-    meta.insert("variant".to_string(), m.variant.clone());
-    w.write_metadata(&mcap::records::Metadata { name: "plan".into(), metadata: meta })?;
-    w.finish()?;
-    drop(w);
-    std::fs::rename(&partial, &path).map_err(io(&path))?;
-    Ok(path)
+    write_json_mcap(dir, PLAN_MCAP_FILE_NAME, |w| {
+        let scene_schema =
+            w.add_schema("foxglove.SceneUpdate", "jsonschema", &schema::<SceneUpdate>("foxglove.SceneUpdate"))?;
+        let map_schema = w.add_schema("grasp.PlanMap", "jsonschema", &schema::<PlanMap>("grasp.PlanMap"))?;
+        let scene_channel = w.add_channel(scene_schema, PLAN_SCENE_TOPIC, "json", &BTreeMap::new())?;
+        let map_channel = w.add_channel(map_schema, PLAN_RANKING_TOPIC, "json", &BTreeMap::new())?;
+        let header = |channel_id, sequence| MessageHeader { channel_id, sequence, log_time: 0, publish_time: 0 };
+        w.write_to_known_channel(&header(scene_channel, 0), &serde_json::to_vec(&plan_scene(m))?)?;
+        w.write_to_known_channel(&header(map_channel, 1), &serde_json::to_vec(m)?)?;
+        let mut meta = BTreeMap::new();
+        meta.insert("scenario".to_string(), m.scenario.clone());
+        meta.insert("variant".to_string(), m.variant.clone());
+        w.write_metadata(&mcap::records::Metadata { name: "plan".into(), metadata: meta })?;
+        Ok(())
+    })
 }
