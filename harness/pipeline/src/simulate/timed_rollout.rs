@@ -64,70 +64,30 @@ impl Spring {
 }
 
 /// The supports with their springs removed, and the springs.
-pub(super) fn without_springs(supports: Vec<Support>) -> (Vec<Support>, Vec<Spring>) {
+pub(super) fn without_springs(mut supports: Vec<Support>) -> (Vec<Support>, Vec<Spring>) {
     let mut springs = Vec::new();
-    let supports = supports
-        .into_iter()
-        .map(|s| match s {
-            Support::Hinge {
-                anchor_m,
-                axis,
-                angle_rad,
-                rest_angle_rad,
-                stiffness_nm_per_rad,
-                damping_nms_per_rad,
-                limits_rad,
-            } if stiffness_nm_per_rad != 0.0 => {
-                springs.push(Spring {
-                    motion: JointMotion::Revolute,
-                    anchor_m,
-                    axis: Unit::new_normalize(axis),
-                    start: angle_rad,
-                    rest: rest_angle_rad,
-                    stiffness: stiffness_nm_per_rad,
-                });
-                Support::Hinge {
-                    anchor_m,
-                    axis,
-                    angle_rad,
-                    rest_angle_rad,
-                    stiffness_nm_per_rad: 0.0,
-                    damping_nms_per_rad,
-                    limits_rad,
-                }
+    for s in &mut supports {
+        let (motion, anchor_m, axis, start, rest, stiffness) = match s {
+            Support::Hinge { anchor_m, axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad, .. } => {
+                (JointMotion::Revolute, anchor_m, axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad)
             }
-            Support::Slide {
-                anchor_m,
-                axis,
-                position_m,
-                rest_position_m,
-                stiffness_n_per_m,
-                damping_ns_per_m,
-                limits_m,
-                friction_note,
-            } if stiffness_n_per_m != 0.0 => {
-                springs.push(Spring {
-                    motion: JointMotion::Prismatic,
-                    anchor_m,
-                    axis: Unit::new_normalize(axis),
-                    start: position_m,
-                    rest: rest_position_m,
-                    stiffness: stiffness_n_per_m,
-                });
-                Support::Slide {
-                    anchor_m,
-                    axis,
-                    position_m,
-                    rest_position_m,
-                    stiffness_n_per_m: 0.0,
-                    damping_ns_per_m,
-                    limits_m,
-                    friction_note,
-                }
+            Support::Slide { anchor_m, axis, position_m, rest_position_m, stiffness_n_per_m, .. } => {
+                (JointMotion::Prismatic, anchor_m, axis, position_m, rest_position_m, stiffness_n_per_m)
             }
-            other => other,
-        })
-        .collect();
+            _ => continue,
+        };
+        if *stiffness != 0.0 {
+            springs.push(Spring {
+                motion,
+                anchor_m: *anchor_m,
+                axis: Unit::new_normalize(*axis),
+                start: *start,
+                rest: *rest,
+                stiffness: *stiffness,
+            });
+            *stiffness = 0.0;
+        }
+    }
     (supports, springs)
 }
 
