@@ -76,10 +76,7 @@ impl Timing {
         let d = d.clamp(0.0, total);
         match self.profile {
             Profile::Trapezoid { accel_fraction } => {
-                let t_a = accel_fraction * duration;
-                let v_max = total / (duration - t_a);
-                let a = v_max / t_a;
-                let d_a = 0.5 * a * t_a * t_a;
+                let (t_a, v_max, a, d_a) = trapezoid_phases(accel_fraction, duration, total);
                 // a relative tolerance for the boundaries of equally spaced poses
                 let eps = 1e-12 * total;
                 if boundary == Boundary::End || d >= total - eps {
@@ -98,7 +95,7 @@ impl Timing {
             Profile::MinimumJerk => {
                 // s/S = 10u^3 - 15u^4 + 6u^5 is increasing on [0, 1]: bisect, then polish
                 let target = d / total;
-                let f = |u: f64| u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+                let f = minimum_jerk_fraction;
                 let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
                 for _ in 0..200 {
                     if target <= 0.0 || target >= 1.0 {
@@ -116,9 +113,7 @@ impl Timing {
                     }
                 }
                 let u = 0.5 * (lo + hi);
-                let s_dot = total * 30.0 * u * u * (1.0 - u) * (1.0 - u) / duration;
-                let s_ddot = total * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration);
-                ProfilePoint { t_s: u * duration, s_dot, s_ddot }
+                minimum_jerk_point(u, u * duration, duration, total)
             }
         }
     }
@@ -135,10 +130,7 @@ impl Timing {
         let t = t_s.clamp(0.0, duration);
         match self.profile {
             Profile::Trapezoid { accel_fraction } => {
-                let t_a = accel_fraction * duration;
-                let v_max = total / (duration - t_a);
-                let a = v_max / t_a;
-                let d_a = 0.5 * a * t_a * t_a;
+                let (t_a, v_max, a, d_a) = trapezoid_phases(accel_fraction, duration, total);
                 if t < t_a {
                     (0.5 * a * t * t, ProfilePoint { t_s: t, s_dot: a * t, s_ddot: a })
                 } else if t < duration - t_a {
@@ -150,10 +142,7 @@ impl Timing {
             }
             Profile::MinimumJerk => {
                 let u = t / duration;
-                let d = total * u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
-                let s_dot = total * 30.0 * u * u * (1.0 - u) * (1.0 - u) / duration;
-                let s_ddot = total * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration);
-                (d, ProfilePoint { t_s: t, s_dot, s_ddot })
+                (total * minimum_jerk_fraction(u), minimum_jerk_point(u, t, duration, total))
             }
         }
     }
@@ -174,6 +163,29 @@ pub struct PoseTiming {
     pub twist_body: Twist,
     /// Its body-frame derivative `s'' xi_b`.
     pub accel_body: Twist,
+}
+
+/// A trapezoid's phases over a segment of length `total` in `duration`:
+/// the time spent accelerating `t_a`, the cruise rate `v_max`, the
+/// acceleration `a` and the distance `d_a` covered while accelerating.
+fn trapezoid_phases(accel_fraction: f64, duration: f64, total: f64) -> (f64, f64, f64, f64) {
+    let t_a = accel_fraction * duration;
+    let v_max = total / (duration - t_a);
+    let a = v_max / t_a;
+    (t_a, v_max, a, 0.5 * a * t_a * t_a)
+}
+
+/// The minimum-jerk profile's share of the distance at the normalised time
+/// `u = t / duration`: `10u^3 - 15u^4 + 6u^5`.
+fn minimum_jerk_fraction(u: f64) -> f64 {
+    u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+}
+
+/// The minimum-jerk profile at the normalised time `u` (the time `t_s`): `t`, `s'`, `s''`.
+fn minimum_jerk_point(u: f64, t_s: f64, duration: f64, total: f64) -> ProfilePoint {
+    let s_dot = total * 30.0 * u * u * (1.0 - u) * (1.0 - u) / duration;
+    let s_ddot = total * 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / (duration * duration);
+    ProfilePoint { t_s, s_dot, s_ddot }
 }
 
 /// The unit twist of a constant screw motion in the world (`v` the velocity
