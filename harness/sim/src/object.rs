@@ -223,12 +223,18 @@ impl MassModel {
     /// the moment of inertia about that axis (parallel-axis theorem included).
     #[must_use]
     pub fn effective_inertia(&self, world_from_body: &Isometry3<f64>, twist_world: &SpatialTwist) -> f64 {
+        self.kinetic_product(world_from_body, twist_world, twist_world)
+    }
+
+    /// The kinetic-energy inner product of two world-frame twists at the pose
+    /// `world_from_body`: `a^T M b = m v_com(a) . v_com(b) + omega_a^T I omega_b`.
+    #[must_use]
+    pub fn kinetic_product(&self, world_from_body: &Isometry3<f64>, a: &SpatialTwist, b: &SpatialTwist) -> f64 {
         let com_world = (world_from_body * Point3::from(self.com_body)).coords;
         let r = world_from_body.rotation.to_rotation_matrix().into_inner();
         let inertia_world = r * self.inertia_com_body * r.transpose();
-        let v_com = twist_world.velocity_at(&com_world);
-        let w = twist_world.angular;
-        self.mass_kg * v_com.norm_squared() + w.dot(&(inertia_world * w))
+        self.mass_kg * a.velocity_at(&com_world).dot(&b.velocity_at(&com_world))
+            + a.angular.dot(&(inertia_world * b.angular))
     }
 }
 

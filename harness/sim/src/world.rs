@@ -455,22 +455,12 @@ impl SimWorld {
         let xi = SpatialTwist::screw_about(a, helix.anchor_m, helix.pitch_m_per_rad);
         let u = self.twist();
         let start = helix.pose_at(helix.turn_rad);
-        let c = self.com_world(&start);
-        let r = start.rotation.to_rotation_matrix();
-        let inertia = r * self.mass.inertia_com_body * r.transpose();
-        let metric = |x: &SpatialTwist, y: &SpatialTwist| {
-            self.mass.mass_kg * x.velocity_at(&c).dot(&y.velocity_at(&c)) + x.angular.dot(&(inertia * y.angular))
-        };
-        let rate = metric(&xi, &u) / metric(&xi, &xi);
+        let rate = self.mass.kinetic_product(&start, &xi, &u) / self.mass.effective_inertia(&start, &xi);
         helix.turn_rad += rate * dt_s;
         let pose = helix.pose_at(helix.turn_rad);
-        let c = self.com_world(&pose);
         self.helix = Some(helix);
-        let rb = &mut self.world.bodies[self.body];
-        rb.set_position(pose_to_glam(&pose), true);
-        let v = xi.velocity_at(&c) * rate;
-        rb.set_linvel(vec_to_glam(&v), true);
-        rb.set_angvel(vec_to_glam(&(a * rate)), true);
+        self.world.bodies[self.body].set_position(pose_to_glam(&pose), true);
+        self.set_twist_unconstrained(&xi.scaled(rate));
     }
 
     pub fn step(&mut self) -> Result<(), SimError> {
