@@ -79,8 +79,8 @@ pub use judge::{
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
-    measure_pose, measure_resisted, Constraint, ContactForce, FreeAcceleration, PoseMeasurement, ReactionBasis,
-    StickingReport, CONTACT_MATCH_M,
+    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, ContactForce, FreeAcceleration,
+    PoseMeasurement, ReactionBasis, Resolve, ResolvedLoads, StickingReport, CONTACT_MATCH_M,
 };
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{
@@ -96,8 +96,8 @@ pub use timed_rollout::{
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
 pub use validate::{
-    validate_blocked, validate_pose, BlockedReport, ContactReport, DynamicReport, HorizonShortened, PoseCheck,
-    PoseReport, TimedStart,
+    validate_blocked, validate_pose, validate_pose_resolved, BlockedReport, ContactReport, DynamicReport,
+    HorizonShortened, PoseCheck, PoseReport, TimedStart,
 };
 pub use verdict::{Verdict, VerdictKind};
 

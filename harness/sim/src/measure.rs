@@ -426,9 +426,60 @@ fn assign(contacts: &[SimContact], points_world: &[Vector3<f64>]) -> Vec<Option<
         .collect()
 }
 
+/// The lead-in of a timed check with re-solved loads, s: rapier's start-up
+/// at speed, not measured (see [`measure_run`]); at most half the window.
+const LEAD_IN_S: f64 = 1e-3;
+/// The friction over the lead-in, times the scene's.
+const LEAD_IN_FRICTION_FACTOR: f64 = 10.0;
+
+/// A timed pose's loads re-solved at one step of its check: what the
+/// caller's solve at the simulated pose and the profile's time gives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResolvedLoads {
+    /// The optimal finger wrenches there, and the joint springs (no resistance).
+    pub loads: Vec<FingerLoad>,
+    /// The local `eta` there.
+    pub eta: f64,
+    /// The profile's acceleration along the task coordinate there (rad/s² or m/s²).
+    pub prescribed_accel: f64,
+}
+
+/// The caller's solve of a timed pose's check: at the simulated pose
+/// `world_from_body` and the time `t_s` after the pose (on the profile), the
+/// loads, or `None` where it finds none (the last loads stay).
+pub type Resolve<'a> = dyn FnMut(&Isometry3<f64>, f64) -> Option<ResolvedLoads> + 'a;
+
 /// [`measure_pose`] with the resisting wrench `-r w` along the task added to
 /// the check's loads (the bracket check of SPEC section 10).
 pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Result<PoseMeasurement, SimError> {
+    measure_run(check, settings, r, None)
+}
+
+/// [`measure_resisted`] for a timed pose whose loads follow the motion: from
+/// the second step on, `resolve` gives the optimal loads and the local `eta`
+/// at the simulated pose and the profile's time, and the resistance is the
+/// same fraction `r / eta` of that `eta`. The loads of one pose hold only at
+/// that pose: held fixed in the body while it turns on, they leave a contact
+/// the metric put on its friction cone's boundary outside it after a
+/// fraction of the motion's step (the pivot's edge at 4.19 rad/s slipped, 0.6
+/// rad/s² short of the profile). The acceleration is then measured against
+/// the profile's and `eta`'s values along the window (see
+/// [`PoseMeasurement::accel_measured`]).
+pub fn measure_resisted_resolved(
+    check: &PoseCheck,
+    settings: &SimSettings,
+    r: f64,
+    resolve: &mut Resolve<'_>,
+) -> Result<PoseMeasurement, SimError> {
+    measure_run(check, settings, r, Some(resolve))
+}
+
+fn measure_run(
+    check: &PoseCheck,
+    settings: &SimSettings,
+    r: f64,
+    mut resolve: Option<&mut Resolve<'_>>,
+) -> Result<PoseMeasurement, SimError> {
     let (n_steps, n_window) = settings.validate()?;
     // a timed pose: its loads hold only near the pose, so the run lasts until
     // the profile reaches the next pose (at least 5 steps, at most the horizon)
@@ -444,6 +495,7 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         gravity_world: settings.gravity_world,
         solver_iterations: settings.solver_iterations,
         linear_damping_per_s: 0.0,
+        prediction_m: settings.prediction_m,
         angular_damping_per_s: 0.0,
     };
     let mut world = SimWorld::build(&check.object, &check.supports, &params)?;
@@ -506,8 +558,47 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
     }
     let gravity_force = if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
     let mut q_window = 0.0;
+    let start_loads = loads.clone();
+    // re-solved loads: the fraction of the local eta that resists, and the
+    // sums over the window of the local eta and the profile's acceleration
+    let fraction = if check.eta != 0.0 { r / check.eta } else { 0.0 };
+    // With re-solved loads the check starts with a lead-in (LEAD_IN_S) whose
+    // end the acceleration is measured from: it is rapier's start-up. Its
+    // first steps solve the contacts with the lever arms of a body that has
+    // not turned yet, so the centripetal unloading of a pivot's edge comes a
+    // step late: the edge is asked for the friction of the body at rest (a
+    // ratio of 0.72 at the pivot's edge at 20 deg and 4.19 rad/s, where the
+    // turning body needs 0.249 < mu = 0.25) and the soft contacts ring for
+    // about 0.5 ms. At the scene's friction that start-up sets off a slip the
+    // motion itself would not (the edge then slid on at its cone's boundary,
+    // 0.12 rad/s² off against delta eta / I = 0.007 rad/s²), so the lead-in
+    // runs with the friction raised (LEAD_IN_FRICTION_FACTOR); a run from
+    // rest has no start-up.
+    let lead_in =
+        if resolve.is_some() { ((LEAD_IN_S / settings.dt_s).round() as usize).max(1).min(n_window / 2) } else { 0 };
+    if lead_in > 0 {
+        world.scale_friction(LEAD_IN_FRICTION_FACTOR);
+    }
+    let mut rate_lead_in = rate0;
+    let (mut eta_window, mut prescribed_window, mut prescribed_horizon) = (0.0, 0.0, 0.0);
+    let (mut eta_k, mut prescribed_k) = (check.eta, prescribed);
     for k in 1..=n_steps {
-        if k <= n_window && check.timed.is_some() {
+        if let Some(resolve) = resolve.as_deref_mut().filter(|_| k > 1) {
+            let pose = world.pose();
+            if let Some(step) = resolve(&pose, (k - 1) as f64 * settings.dt_s) {
+                loads = step.loads;
+                if r != 0.0 {
+                    loads.push(resistance_load(&check.task, &pose, fraction * step.eta));
+                }
+                (eta_k, prescribed_k) = (step.eta, step.prescribed_accel);
+            }
+        }
+        if k > lead_in && k <= n_window {
+            eta_window += eta_k;
+            prescribed_window += prescribed_k;
+        }
+        prescribed_horizon += prescribed_k;
+        if k <= n_window && check.timed.is_some() && resolve.is_none() {
             if let Some(m) = motion {
                 let pose = world.pose();
                 q_window += applied_power_at(check, &loads, &gravity_force, &world.com_world(&pose), &pose0, &pose, &m);
@@ -557,6 +648,10 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         s += check.task.displacement(&pose_before, &pose);
         rotation_rad += step_rotation(&pose_before, &pose);
         pose_before = pose;
+        if k == lead_in {
+            rate_lead_in = rate;
+            world.scale_friction(1.0);
+        }
         if k == n_window {
             s_rate_window = rate;
             v_com_window = tw.velocity_at(&world.com_world(&pose));
@@ -604,15 +699,27 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
     // force there (the weight's moment, the springs) is not the start's,
     // where the metric balanced it; the difference, and the dampers'
     // resistance, are added back so that the bracket compares like with like
-    let drift = match (check.timed, motion, i_eff.filter(|i| *i > 0.0)) {
-        (Some(_), Some(m), Some(i)) => {
-            let q0 = applied_power_at(check, &loads, &gravity_force, &com0, &pose0, &pose0, &m);
-            (q0 - q_window / n_window as f64 + joint_damping(&check.supports, rate0)) / i
+    // With re-solved loads, the surplus `eta_k - r_k` of each step is
+    // `(1 - r / eta) eta_k`: the window's mean is taken back to the pose's
+    // `eta`, and the profile's acceleration is the window's mean.
+    let (drift, prescribed, prescribed_horizon) = match (check.timed, motion, i_eff.filter(|i| *i > 0.0)) {
+        (Some(_), Some(_), Some(i)) if resolve.is_some() => {
+            let measured_steps = (n_window - lead_in) as f64;
+            let eta_mean = eta_window / measured_steps;
+            (
+                (-(1.0 - fraction) * (eta_mean - check.eta) + joint_damping(&check.supports, rate0)) / i,
+                prescribed_window / measured_steps,
+                prescribed_horizon / n_steps as f64,
+            )
         }
-        _ => 0.0,
+        (Some(_), Some(m), Some(i)) => {
+            let q0 = applied_power_at(check, &start_loads, &gravity_force, &com0, &pose0, &pose0, &m);
+            ((q0 - q_window / n_window as f64 + joint_damping(&check.supports, rate0)) / i, prescribed, prescribed)
+        }
+        _ => (0.0, prescribed, prescribed),
     };
     // relative to the profile of a timed pose (zero from rest)
-    let s = s - rate0 * horizon_s - 0.5 * prescribed * horizon_s * horizon_s;
+    let s = s - rate0 * horizon_s - 0.5 * prescribed_horizon * horizon_s * horizon_s;
     let constrained = constraint.constrains_the_motion();
     let reaction = match (constraint, motion) {
         (Constraint::StickingAxis, Some(m)) => {
@@ -661,11 +768,12 @@ pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Re
         task_displacement: s,
         rotation_rad,
         com_translation_m: world.com_world(&pose_t) - com0,
-        accel_measured: (s_rate_window - rate0) / t_window - prescribed + drift,
+        accel_measured: (s_rate_window - rate_lead_in) / (t_window - lead_in as f64 * settings.dt_s) - prescribed
+            + drift,
         effective_inertia: i_eff,
         applied_generalized_force: motion
             .filter(|_| constrained)
-            .map(|m| applied_power(check, &loads, &gravity_force, &com0, &m)),
+            .map(|m| applied_power(check, &start_loads, &gravity_force, &com0, &m)),
         max_slip_m: holding_reports(&sticking, &check.environment).map(|r| r.max_slip_m).fold(0.0, f64::max),
         max_separation_m: holding_reports(&sticking, &check.environment)
             .map(|r| r.max_separation_m)

@@ -258,6 +258,7 @@ where
         gravity_world: settings.gravity_world,
         solver_iterations: settings.solver_iterations.max(1),
         linear_damping_per_s: settings.linear_damping_per_s,
+        prediction_m: crate::world::PREDICTION_M,
         angular_damping_per_s: settings.angular_damping_per_s,
     };
     let mut world = SimWorld::build(&spec.object, &spec.supports, &params)?;

@@ -78,6 +78,8 @@ pub struct SimSettings {
     /// object's velocity zeroed after each, so that rapier's soft contacts
     /// carry the loads when the check starts from rest. Default 20.
     pub settle_steps: usize,
+    /// Rapier's contact prediction distance, m. Default 2e-3 (see `world.rs`).
+    pub prediction_m: f64,
     /// The tolerances.
     pub tolerances: Tolerances,
 }
@@ -92,6 +94,7 @@ impl Default for SimSettings {
             solver_iterations: 4,
             trajectory_every_steps: 5,
             settle_steps: 20,
+            prediction_m: crate::world::PREDICTION_M,
             tolerances: Tolerances::default(),
         }
     }
@@ -133,6 +136,9 @@ impl SimSettings {
             && self.accel_window_s <= self.horizon_s)
         {
             return bad("accel_window_s", format!("must lie in [dt_s, horizon_s], got {}", self.accel_window_s));
+        }
+        if !(self.prediction_m.is_finite() && self.prediction_m > 0.0) {
+            return bad("prediction_m", format!("must be finite and > 0, got {}", self.prediction_m));
         }
         if self.solver_iterations == 0 {
             return bad("solver_iterations", "must be at least 1".into());

@@ -11,7 +11,8 @@
 //! The reference the simulation is compared with (`s_model`) integrates
 //! `s''_profile + min(eta, 0) / I_eff` with rapier's own scheme (symplectic
 //! Euler on the step's loads), so the integrator's O(dt) bias is the same on
-//! both sides; the profile itself (`s_profile`) is reported next to them.
+//! both sides, and does not fall back past the start (the motion starts from
+//! a pose at rest); the profile itself (`s_profile`) is reported next to them.
 //! Measured in [`measure_timed_rollout`], judged in [`judge_timed_rollout`]
 //! (a pure function of the samples).
 
@@ -185,6 +186,7 @@ where
         gravity_world: settings.gravity_world,
         solver_iterations: settings.solver_iterations.max(1),
         linear_damping_per_s: 0.0,
+        prediction_m: crate::world::PREDICTION_M,
         angular_damping_per_s: 0.0,
     };
     let mut world = SimWorld::build(&spec.object, &spec.supports, &params)?;
@@ -236,6 +238,12 @@ where
         let shortfall = if i_eff > 0.0 { step.eta.min(0.0) / i_eff } else { 0.0 };
         v_model += (step.s_ddot_profile + shortfall) * dt;
         s_model += v_model * dt;
+        // the motion starts from a pose at rest: the reference does not fall
+        // back past it (where the grasp cannot start the motion, the object
+        // stays on what held it before: the pivot's ground, a joint's limit)
+        if s_model < spec.s_start {
+            (s_model, v_model) = (spec.s_start, v_model.max(0.0));
+        }
         world.apply(&step.loads);
         if every > 0 && steps.is_multiple_of(every) {
             trajectory.push(sample(&world, t, &step.loads, &[], &pose0, &[]));
@@ -302,7 +310,11 @@ pub struct TimedRolloutReport {
 /// The verdict of a timed rollout: a pass when the simulated coordinate
 /// stays within the tolerance of the reference over the whole profile (it
 /// tracks the profile while `eta > 0` and falls behind as `eta < 0` says),
-/// a fail otherwise or when the solve found no loads.
+/// a fail otherwise. A solve that finds no loads ends the run: a fail,
+/// unless both the object and the reference had fallen behind the profile
+/// by then (the profile's timing at a pose it lags is not the object's
+/// motion, and no grasp need hold it there: on the pivot lifted in 0.5 s
+/// the lagging edge would have to pull); the part before is judged.
 #[must_use]
 pub fn judge_timed_rollout(m: &TimedRolloutMeasurement, expected: Option<VerdictKind>) -> Verdict {
     let unit = m.unit;
@@ -314,13 +326,25 @@ pub fn judge_timed_rollout(m: &TimedRolloutMeasurement, expected: Option<Verdict
     let where_eta = m.first_eta_not_positive.map_or("eta > 0 throughout".to_string(), |(t, s)| {
         format!("eta <= 0 from t = {t:.4} s (profile s = {s:.5} {unit})")
     });
-    let (kind, reason) = if let Some(s) = m.no_solution_at_s {
-        (VerdictKind::Fail, format!("the solve found no admissible loads at s = {s:.5} {unit}"))
+    let behind_both = m.falls_behind.is_some() && m.model_falls_behind.is_some();
+    let end = match m.no_solution_at_s {
+        Some(s) if behind_both => format!(
+            "; it ends at s = {s:.5} {unit}, behind the profile, where the solve at the profile's timing finds no admissible loads"
+        ),
+        _ => String::new(),
+    };
+    let (kind, reason) = if let Some(s) = m.no_solution_at_s.filter(|_| !behind_both) {
+        (
+            VerdictKind::Fail,
+            format!(
+                "the solve found no admissible loads at s = {s:.5} {unit}, before the object fell behind the profile"
+            ),
+        )
     } else if m.max_model_error <= m.tolerance {
         (
             VerdictKind::Pass,
             format!(
-                "follows the profile short of min(eta, 0) / I_eff within {:.2e} {unit} (largest {:.2e} at t = {:.4} s); {where_eta}; the object {}, the model {}",
+                "follows the profile short of min(eta, 0) / I_eff within {:.2e} {unit} (largest {:.2e} at t = {:.4} s); {where_eta}; the object {}, the model {}{end}",
                 m.tolerance,
                 m.max_model_error,
                 m.max_model_error_t_s,
@@ -405,8 +429,21 @@ mod tests {
         assert_eq!(pass.kind, VerdictKind::Pass, "{}", pass.reason);
         assert!(pass.reason.contains("falls behind at t = 0.2000 s"), "{}", pass.reason);
         assert_eq!(judge_timed_rollout(&measurement(0.011), None).kind, VerdictKind::Fail);
-        let mut none = measurement(0.0);
-        none.no_solution_at_s = Some(0.5);
-        assert_eq!(judge_timed_rollout(&none, None).kind, VerdictKind::Fail);
+        // no loads before the object fell behind: a fail; after it and the reference did, the run's end
+        let mut early = measurement(0.0);
+        early.no_solution_at_s = Some(0.5);
+        early.falls_behind = None;
+        assert_eq!(judge_timed_rollout(&early, None).kind, VerdictKind::Fail);
+        let mut reference_on_track = measurement(0.0);
+        reference_on_track.no_solution_at_s = Some(0.5);
+        reference_on_track.model_falls_behind = None;
+        assert_eq!(judge_timed_rollout(&reference_on_track, None).kind, VerdictKind::Fail);
+        let mut late = measurement(0.009);
+        late.no_solution_at_s = Some(0.5);
+        let v = judge_timed_rollout(&late, None);
+        assert_eq!(v.kind, VerdictKind::Pass, "{}", v.reason);
+        assert!(v.reason.contains("it ends at s = 0.50000 rad, behind the profile"), "{}", v.reason);
+        late.max_model_error = 0.011;
+        assert_eq!(judge_timed_rollout(&late, None).kind, VerdictKind::Fail);
     }
 }

@@ -16,7 +16,9 @@ use serde::Serialize;
 use crate::error::SimError;
 use crate::judge::{judge_at_rest, judge_bracket, judge_pose, Bracket, Disagreement, DynamicReaction};
 use crate::load::FingerLoad;
-use crate::measure::{measure_pose, measure_resisted, Constraint, PoseMeasurement, StickingReport};
+use crate::measure::{
+    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, PoseMeasurement, Resolve, StickingReport,
+};
 use crate::object::SimObject;
 use crate::settings::{SimSettings, Tolerances};
 use crate::support::{EnvironmentContact, Support};
@@ -281,6 +283,26 @@ fn contact_reports(m: &PoseMeasurement, contacts: &[EnvironmentContact]) -> Vec<
 /// ([`judge_at_rest`]). Errors only on bad input or a diverging simulation; a
 /// failed check is a verdict.
 pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseReport, SimError> {
+    validate_pose_with(check, settings, None)
+}
+
+/// [`validate_pose`] of a timed pose whose bracket runs re-solve their loads
+/// as the object moves on ([`crate::measure_resisted_resolved`]): `resolve`
+/// gives the optimal loads and the local `eta` at the simulated pose and the
+/// profile's time after the pose.
+pub fn validate_pose_resolved(
+    check: &PoseCheck,
+    settings: &SimSettings,
+    resolve: &mut Resolve<'_>,
+) -> Result<PoseReport, SimError> {
+    validate_pose_with(check, settings, Some(resolve))
+}
+
+fn validate_pose_with(
+    check: &PoseCheck,
+    settings: &SimSettings,
+    mut resolve: Option<&mut Resolve<'_>>,
+) -> Result<PoseReport, SimError> {
     let started = Instant::now();
     settings.validate()?;
     if !check.eta.is_finite() {
@@ -298,9 +320,13 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
     let mut horizon_shortened = None;
     let mut runs = None;
     let mut used = *settings;
+    let mut resisted = |used: &SimSettings, r: f64| match resolve.as_deref_mut() {
+        Some(resolve) => measure_resisted_resolved(check, used, r, resolve),
+        None => measure_resisted(check, used, r),
+    };
     if eta > 0.0 {
-        let mut forward = measure_resisted(check, &used, (1.0 - delta) * eta)?;
-        let mut backward = measure_resisted(check, &used, (1.0 + delta) * eta)?;
+        let mut forward = resisted(&used, (1.0 - delta) * eta)?;
+        let mut backward = resisted(&used, (1.0 + delta) * eta)?;
         let configured_displacement = bracket_displacement(&forward, &backward);
         if let Some(step) = check.motion_step.filter(|s| s.is_finite() && *s > 0.0) {
             // at most a few shortenings: a spring or a limit makes the displacement grow more slowly than T^2
@@ -308,8 +334,8 @@ pub fn validate_pose(check: &PoseCheck, settings: &SimSettings) -> Result<PoseRe
                 let Some(t) = shorter_horizon(&used, step, bracket_displacement(&forward, &backward)) else { break };
                 used = used.with_horizon_s(t);
                 used.accel_window_s = used.accel_window_s.min(t);
-                forward = measure_resisted(check, &used, (1.0 - delta) * eta)?;
-                backward = measure_resisted(check, &used, (1.0 + delta) * eta)?;
+                forward = resisted(&used, (1.0 - delta) * eta)?;
+                backward = resisted(&used, (1.0 + delta) * eta)?;
             }
             if used.horizon_s < settings.horizon_s {
                 let unit = forward.task_unit;

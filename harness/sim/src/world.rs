@@ -39,6 +39,8 @@ pub(crate) struct WorldParams {
     pub solver_iterations: usize,
     pub linear_damping_per_s: f64,
     pub angular_damping_per_s: f64,
+    /// Rapier's contact prediction distance, m ([`PREDICTION_M`] unless the check's settings say otherwise).
+    pub prediction_m: f64,
 }
 
 /// Natural frequency of the contacts with static supports, Hz. Rapier's
@@ -53,7 +55,7 @@ const STATIC_CONTACT_HZ: f64 = 200.0;
 /// pivoted cuboid near 80 degrees (1-2 cm above the ground) moved the edge's
 /// friction off the edge and its moment took 1-2.6% of `eta` off the pivot's
 /// acceleration.
-const PREDICTION_M: f64 = 0.002;
+pub(crate) const PREDICTION_M: f64 = 0.002;
 /// Damping ratio of the contacts with static supports.
 const STATIC_CONTACT_DAMPING_RATIO: f64 = 1.0;
 
@@ -79,6 +81,8 @@ pub(crate) struct SimWorld {
     time_s: f64,
     /// A screw joint's coupling, enforced after every step.
     helix: Option<Helix>,
+    /// Every collider's friction coefficient as built ([`SimWorld::scale_friction`]).
+    friction: Vec<(ColliderHandle, f64)>,
 }
 
 /// The coupling of a screw joint that rapier's cylindrical joint leaves
@@ -161,7 +165,7 @@ impl SimWorld {
         ip.dt = params.dt_s;
         ip.num_solver_iterations = params.solver_iterations;
         ip.friction_model = FrictionModel::Simplified;
-        ip.normalized_prediction_distance = PREDICTION_M;
+        ip.normalized_prediction_distance = params.prediction_m;
         ip.static_contact_softness =
             rapier3d_f64::dynamics::SpringCoefficients::new(STATIC_CONTACT_HZ, STATIC_CONTACT_DAMPING_RATIO);
         ip.contact_recycling = false;
@@ -330,7 +334,8 @@ impl SimWorld {
                 }
             }
         }
-        let mut out = Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0, helix };
+        let friction = world.colliders.iter().map(|(h, c)| (h, c.friction())).collect();
+        let mut out = Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0, helix, friction };
         out.enforce_helix(0.0);
         Ok(out)
     }
@@ -347,6 +352,16 @@ impl SimWorld {
     pub fn set_twist(&mut self, twist: &SpatialTwist) {
         self.set_twist_unconstrained(twist);
         self.enforce_helix(0.0);
+    }
+
+    /// Every collider's friction coefficient, as built, times `factor` (1:
+    /// as built); the pair's coefficient follows by its combine rule.
+    pub fn scale_friction(&mut self, factor: f64) {
+        for (h, mu) in &self.friction {
+            if let Some(c) = self.world.colliders.get_mut(*h) {
+                c.set_friction(mu * factor);
+            }
+        }
     }
 
     fn set_twist_unconstrained(&mut self, twist: &SpatialTwist) {
@@ -497,6 +512,7 @@ mod tests {
             gravity_world: Vector3::new(0.0, 0.0, -9.81),
             solver_iterations: 4,
             linear_damping_per_s: 0.0,
+            prediction_m: PREDICTION_M,
             angular_damping_per_s: 0.0,
         };
         let ground = Support::ground(Vector3::zeros(), Vector3::z(), 0.5);
@@ -565,6 +581,7 @@ mod tests {
                 gravity_world: Vector3::new(0.0, 0.0, g),
                 solver_iterations: 4,
                 linear_damping_per_s: 0.0,
+                prediction_m: PREDICTION_M,
                 angular_damping_per_s: 0.0,
             };
             let screw = Support::Screw {

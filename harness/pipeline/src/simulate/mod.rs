@@ -26,10 +26,10 @@ mod timed_rollout;
 use std::time::Instant;
 
 use grasp_metric::{Contact, ContactMode, ContactModel, GraspProblem, MetricStatus, Solution, StatusKind};
-use grasp_scene::{Case, CaseResult, Expectation, MotionPose, Scenario, SceneModel, ValidationSettings};
+use grasp_scene::{Case, CaseResult, Expectation, MotionPose, Scenario, SceneModel, TaskModel, ValidationSettings};
 use grasp_sim::{
-    validate_blocked, validate_pose, EnvironmentContact, ExpectedMode, PoseCheck, SimSettings, SimStep, Tolerances,
-    Verdict, VerdictKind,
+    validate_blocked, validate_pose, validate_pose_resolved, EnvironmentContact, ExpectedMode, PoseCheck, PoseReport,
+    SimSettings, SimStep, Tolerances, Verdict, VerdictKind,
 };
 use nalgebra::{Isometry3, Vector3};
 use schemars::JsonSchema;
@@ -39,6 +39,7 @@ use crate::error::PipelineError;
 pub use rollout::{RolloutEntry, RolloutStatus};
 
 use mapping::{friction_of, task_world, SimScene};
+use timed_rollout::PoseResolver;
 
 /// The simulation status of a case.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
@@ -306,7 +307,7 @@ fn pose_check(
         check.timed = Some(grasp_sim::TimedStart {
             twist_world: to_sim(&twist),
             prescribed_accel: check.task.power(&to_sim(&accel)),
-            horizon_s: (t.s_dot > 0.0).then(|| step / t.s_dot),
+            horizon_s: Some(if t.s_dot > 0.0 { step / t.s_dot } else { f64::INFINITY }.min(TIMED_HORIZON_S)),
         });
     }
     Ok(check)
@@ -447,18 +448,71 @@ fn sim_settings(model: &SceneModel, v: &ValidationSettings) -> SimSettings {
 }
 
 /// A timed pose's check runs with the step divided by this (1 kHz becomes
-/// 4 kHz): at 1 kHz with 4 substeps, the hinge of the timed door handle
-/// turning at 5.6 rad/s leaves a residual of about 0.015 rad/s² against the
-/// profile, 2% of `eta / I` where `eta` is 0.003 N·m (`harness run` on the
-/// door handle with `simulate = true`: 304 of 305 poses; 305 of 305 at 4 kHz,
-/// or with 16 substeps at 1 kHz).
-const TIMED_STEP_DIVISOR: f64 = 4.0;
+/// 16 kHz), one rapier substep per step ([`timed_settings`]). Rapier finds
+/// the contact points and their lever arms once per step and its substeps
+/// reuse them: at 4 kHz with 4 substeps the pivot's edge, held sticking
+/// (friction tripled) at 4.19 rad/s, turned 0.11 rad/s² faster than the
+/// profile plus `delta eta / I` (0.007 rad/s² at 20 deg); at 16 kHz with one
+/// substep, the same substep length, 0.0004 rad/s² off. At 1 kHz with 4
+/// substeps the timed door handle's hinge at 5.6 rad/s was 2% of `eta / I`
+/// off where `eta` is 0.003 N·m.
+const TIMED_STEP_DIVISOR: f64 = 16.0;
 
-/// The settings of a timed pose's check: [`TIMED_STEP_DIVISOR`] times shorter steps.
+/// The contact tolerance of the problems a timed pose's check re-solves at
+/// the simulated poses, m: above the depth of rapier's soft contacts (1 to
+/// 10 um on the pivot), which the scene's default (1e-6 m) does not reach
+/// (the re-solve then found no edge and the check kept the pose's loads), and
+/// well below the nearest contact a pose's problem leaves out (the pivot's
+/// end face at 89 deg, 1.7 mm off the ground).
+const RESOLVE_CONTACT_TOLERANCE_M: f64 = 1e-4;
+
+/// The longest run of a timed pose's check, s: until the profile reaches the
+/// next pose, at most this (200 steps; the acceleration is measured over the
+/// first 5 ms). The slow poses of a minimum-jerk profile's ends would
+/// otherwise run the configured 50 ms, 800 steps of 62.5 us.
+const TIMED_HORIZON_S: f64 = 0.0125;
+
+/// Rapier's contact prediction distance of a timed pose's check, m (2 mm
+/// otherwise). Rapier's simplified friction applies a manifold's friction at
+/// the middle of its points, speculative ones included: with 2 mm, the far
+/// edge of the pivot's end face at 89 deg (1.7 mm off the ground) moved the
+/// edge's friction 5 cm off the edge, and the last lowering pose turned 3% of
+/// `eta / I` off. A step of 62.5 us moves no point of the shipped scenes by
+/// more than 0.1 mm.
+const TIMED_PREDICTION_M: f64 = 1e-3;
+
+/// The settings of a timed pose's check: [`TIMED_STEP_DIVISOR`] times shorter
+/// steps, each one rapier substep, so that the contacts' points and lever arms
+/// are found again at every substep.
 fn timed_settings(settings: &SimSettings) -> SimSettings {
     let mut s = *settings;
     s.dt_s /= TIMED_STEP_DIVISOR;
+    s.solver_iterations = 1;
+    s.prediction_m = TIMED_PREDICTION_M;
+    // the recorded states every 1.25 ms (4 samples over the pivot's 4.25 ms at cruise)
+    s.trajectory_every_steps *= TIMED_STEP_DIVISOR as usize / 4;
     s
+}
+
+/// Runs the bracket check of a pose with `eta` (SPEC section 10). A timed
+/// pose starts at its twist and its loads are re-solved as it moves on
+/// ([`PoseResolver`] on `resolve_model`), at the timed settings.
+fn check_pose(
+    scene: &SimScene<'_>,
+    resolve_model: &SceneModel,
+    task: &TaskModel,
+    pose: &MotionPose,
+    check: &PoseCheck,
+    settings: &SimSettings,
+) -> Result<Result<PoseReport, grasp_sim::SimError>, PipelineError> {
+    if pose.timing.is_none() {
+        return Ok(validate_pose(check, settings));
+    }
+    let timed = timed_settings(settings);
+    Ok(match PoseResolver::new(scene, resolve_model, task, pose, &check.task)? {
+        Some(mut r) => validate_pose_resolved(check, &timed, &mut |p, t| r.resolve(p, t)),
+        None => validate_pose(check, &timed),
+    })
 }
 
 /// A check's record for the recorders: its sampled states, its verdict and
@@ -531,6 +585,9 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
         });
     }
     let scene = SimScene::new(model)?;
+    // a timed pose's check re-solves at the simulated poses
+    let mut resolve_model = model.clone();
+    resolve_model.contact_tolerance_m = model.contact_tolerance_m.max(RESOLVE_CONTACT_TOLERANCE_M);
     let settings = sim_settings(model, v);
     let motion = scenario.poses(case.variant);
     let mut counts = CheckCounts::default();
@@ -582,11 +639,7 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
                 Err(err) => not_simulated(err),
             }
         } else {
-            // a timed pose starts at speed: rapier's joint and contact
-            // solver converges to the prescribed motion within the bracket's
-            // resolution only with a quarter of the step (TIMED_STEP_DIVISOR)
-            let pose_settings = if mp.timing.is_some() { timed_settings(&settings) } else { settings };
-            match validate_pose(&check, &pose_settings) {
+            match check_pose(&scene, &resolve_model, &model.tasks[case.task], mp, &check, &settings)? {
                 Ok(mut report) => {
                     trajectory = std::mem::take(&mut report.trajectory);
                     worst_wall_us = worst_wall_us.max(report.wall_us);
@@ -648,4 +701,63 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
         report: SimulationReport { status, details: SimulationDetails::Checked(Box::new(details)) },
         checks,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use grasp_metric::{MetricSettings, MetricSolver};
+    use grasp_sim::VerdictKind;
+
+    use super::*;
+
+    /// The timed pivot (0.5 s trapezoid) at x_E = 0: its lifts at cruise
+    /// speed (4.19 rad/s) put the edge on its friction cone's boundary, where
+    /// the bracket's margin is 0.06% of the edge's friction. Poses 20 and 30
+    /// (eta 0.0117 and 0.104 N·m) pass with the loads re-solved as the cuboid
+    /// turns; they fail with `eta` overstated or understated by 5% (the
+    /// re-solve's `eta` scaled alike), and with the pose's loads held in the
+    /// body, which leaves the edge outside its cone part way to the next pose.
+    #[test]
+    fn a_timed_pivot_pose_passes_with_its_loads_re_solved_and_not_with_eta_off_or_its_loads_held() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/cuboid_pivot_timed.toml");
+        let scenario = Scenario::load(&path).unwrap();
+        let case = scenario.cases.iter().find(|c| c.id == "x_E=0/lift").unwrap();
+        let result =
+            grasp_scene::evaluate_case(&scenario, case, &mut MetricSolver::new(MetricSettings::default()).unwrap())
+                .unwrap();
+        let model = scenario.model(case);
+        let scene = SimScene::new(model).unwrap();
+        let mut resolve_model = model.clone();
+        resolve_model.contact_tolerance_m = RESOLVE_CONTACT_TOLERANCE_M;
+        let settings = sim_settings(model, &scenario.validation);
+        let motion = scenario.poses(case.variant);
+        let task = &model.tasks[case.task];
+        for k in [20, 30] {
+            let (pr, mp) = (&result.poses[k], &motion[k]);
+            let eta = pr.solution.eta().unwrap();
+            let check = pose_check(&scene, mp, &pr.problem, &pr.solution, eta, Expectation::Pass).unwrap();
+            let report = check_pose(&scene, &resolve_model, task, mp, &check, &settings).unwrap().unwrap();
+            assert_eq!(report.verdict.kind, VerdictKind::Pass, "pose {k}: {}", report.verdict.reason);
+            assert_eq!(report.constraint, grasp_sim::Constraint::StickingAxis);
+            let forward = &report.bracket.as_ref().unwrap().forward;
+            assert!(forward.accel_error.is_some_and(|e| e < 0.01), "pose {k}: {forward:?}");
+            for scale in [1.05, 0.95] {
+                let mut off = check.clone();
+                off.eta = eta * scale;
+                let mut r = PoseResolver::new(&scene, &resolve_model, task, mp, &check.task).unwrap().unwrap();
+                let report = validate_pose_resolved(&off, &timed_settings(&settings), &mut |p, t| {
+                    r.resolve(p, t).map(|l| grasp_sim::ResolvedLoads { eta: l.eta * scale, ..l })
+                })
+                .unwrap();
+                assert_eq!(
+                    report.verdict.kind,
+                    VerdictKind::Fail,
+                    "pose {k}, eta x {scale}: {}",
+                    report.verdict.reason
+                );
+            }
+            let held = validate_pose(&check, &timed_settings(&settings)).unwrap();
+            assert_eq!(held.verdict.kind, VerdictKind::Fail, "pose {k}, loads held: {}", held.verdict.reason);
+        }
+    }
 }

@@ -9,12 +9,14 @@
 //! rapier's implicit motor spring, whose `k dt` damping the metric does not
 //! have (it slows a moving hinge by `k dt s'`).
 
+use std::collections::HashMap;
+
 use grasp_metric::{JointMotion, MetricSettings, MetricSolver};
-use grasp_scene::timing::{unit_twist_world, Boundary, PoseTiming};
-use grasp_scene::{compile_pose, Case, CaseResult, MotionPose, SceneModel};
+use grasp_scene::timing::{unit_twist_world, Boundary, PoseTiming, Timing};
+use grasp_scene::{compile_pose, Case, CaseResult, MotionPose, SceneModel, TaskModel};
 use grasp_sim::{
-    timed_rollout, FingerLoad, SpatialTwist, Support, TaskScrew, TimedRolloutReport, TimedRolloutSettings,
-    TimedRolloutSpec, TimedStep, VerdictKind,
+    timed_rollout, FingerLoad, ResolvedLoads, SpatialTwist, Support, TaskScrew, TimedRolloutReport,
+    TimedRolloutSettings, TimedRolloutSpec, TimedStep, VerdictKind,
 };
 use nalgebra::{Isometry3, Unit, Vector3};
 use schemars::JsonSchema;
@@ -95,6 +97,112 @@ pub(super) fn without_springs(mut supports: Vec<Support>) -> (Vec<Support>, Vec<
 fn resistance(task: &TaskScrew, pose: &Isometry3<f64>, r: f64) -> FingerLoad {
     let (f, m) = task.unit_wrench();
     FingerLoad::new("resistance", pose.inverse(), [-r * f.x, -r * f.y, -r * f.z, -r * m.x, -r * m.y, -r * m.z])
+}
+
+/// The re-solve of a timed pose's check ([`grasp_sim::validate_pose_resolved`]):
+/// at the simulated pose and a time after the pose, the problem compiled
+/// with the profile's timing then (its inertial wrench) and solved, as the
+/// timed rollout does at every step.
+pub(super) struct PoseResolver<'a> {
+    scene: &'a SimScene<'a>,
+    /// The scene with the check's contact tolerance (the simulated pose is not the motion's).
+    model: &'a SceneModel,
+    task: &'a TaskModel,
+    pose: &'a MotionPose,
+    timing: Timing,
+    /// The segment's length (rad or m) and the pose's time from the segment's start, s.
+    total: f64,
+    t_pose_s: f64,
+    unit_world: grasp_metric::Twist,
+    /// The task coordinate's rate per unit of the segment's (`w · xi`).
+    task_rate: f64,
+    springs: Vec<Spring>,
+    solver: MetricSolver,
+    /// The solves so far, by their time's bits: the pose and the loads.
+    solved: HashMap<u64, (Isometry3<f64>, Option<ResolvedLoads>)>,
+}
+
+/// A solve at the same time is reused for a pose turned less than this from
+/// its own, rad: the pivot's edge, on its friction cone's boundary, leaves it
+/// by about 3.5 times the turn in friction ratio, and the bracket's margin
+/// there is 6e-4; the bracket's two runs part by about 1e-6 rad.
+const REUSE_TURN_RAD: f64 = 1e-5;
+/// ... and moved less than this, m (the pivot's centre of mass, 0.16 m from
+/// the edge, moves 1.6 um as it turns 1e-5 rad).
+const REUSE_MOVE_M: f64 = 5e-6;
+
+impl<'a> PoseResolver<'a> {
+    /// The resolver of a timed pose (`None` for an untimed one).
+    pub(super) fn new(
+        scene: &'a SimScene<'a>,
+        model: &'a SceneModel,
+        task: &'a TaskModel,
+        pose: &'a MotionPose,
+        task_screw: &TaskScrew,
+    ) -> Result<Option<Self>, PipelineError> {
+        let (Some(seg), Some(pose_timing)) = (scene.model.segments.get(pose.segment), pose.timing.as_ref()) else {
+            return Ok(None);
+        };
+        let Some(timing) = seg.timing else { return Ok(None) };
+        let before: f64 =
+            scene.model.segments[..pose.segment].iter().filter_map(|s| s.timing.map(|t| t.duration_s)).sum();
+        let unit_world = unit_twist_world(&seg.twist, seg.magnitude.signum());
+        let (_, springs) = without_springs(scene.supports(&pose.world_from_body));
+        Ok(Some(Self {
+            scene,
+            model,
+            task,
+            pose,
+            timing,
+            total: seg.magnitude.abs(),
+            t_pose_s: pose_timing.t_s - before,
+            unit_world,
+            task_rate: task_screw.power(&SpatialTwist { linear: unit_world.linear, angular: unit_world.angular }),
+            springs,
+            solver: MetricSolver::new(MetricSettings::default())?,
+            solved: HashMap::new(),
+        }))
+    }
+
+    /// The loads at `world_from_body`, `t_s` after the pose on the profile.
+    /// The bracket's two runs (and a shortened horizon's reruns) ask at the
+    /// same times for poses that differ by micro-radians: a solve at the same
+    /// time for a pose within [`REUSE_TURN_RAD`] and [`REUSE_MOVE_M`] is
+    /// reused (half the solves).
+    pub(super) fn resolve(&mut self, world_from_body: &Isometry3<f64>, t_s: f64) -> Option<ResolvedLoads> {
+        if let Some((pose, loads)) = self.solved.get(&t_s.to_bits()) {
+            let moved = pose.inverse() * world_from_body;
+            if moved.rotation.angle() < REUSE_TURN_RAD && moved.translation.vector.norm() < REUSE_MOVE_M {
+                return loads.clone();
+            }
+        }
+        let loads = self.solve(world_from_body, t_s);
+        self.solved.insert(t_s.to_bits(), (*world_from_body, loads.clone()));
+        loads
+    }
+
+    fn solve(&mut self, world_from_body: &Isometry3<f64>, t_s: f64) -> Option<ResolvedLoads> {
+        let (_, p) = self.timing.at_time(self.t_pose_s + t_s, self.total);
+        let xi_b = self.unit_world.transformed(&world_from_body.inverse());
+        let scaled = |k: f64| grasp_metric::Twist::new(xi_b.linear * k, xi_b.angular * k);
+        let mp = MotionPose {
+            world_from_body: *world_from_body,
+            timing: Some(PoseTiming {
+                t_s: p.t_s,
+                s_dot: p.s_dot,
+                s_ddot: p.s_ddot,
+                twist_body: scaled(p.s_dot),
+                accel_body: scaled(p.s_ddot),
+            }),
+            ..*self.pose
+        };
+        let problem = compile_pose(self.model, self.task, &mp).ok()?;
+        let solution = self.solver.solve(&problem).ok()?;
+        let eta = solution.eta()?;
+        let mut loads = self.scene.loads(&problem, &solution, self.pose.segment, world_from_body);
+        loads.extend(self.springs.iter().map(|s| s.load(&self.pose.world_from_body, world_from_body)));
+        Some(ResolvedLoads { loads, eta, prescribed_accel: self.task_rate * p.s_ddot })
+    }
 }
 
 /// The timed rollout of a case whose single segment is timed (`None` for
