@@ -413,6 +413,51 @@ fn the_timed_door_handle_passes_from_each_pose_s_twist_and_its_rollout_falls_beh
     }
 }
 
+/// The timed pivots (SPEC section 12), simulated: every pose of the 0.5 s
+/// trapezoid passes the bracket from its twist, and all but the minimum-jerk
+/// profile's pose 0 of two lowerings (documented: it is the quasi-static
+/// pivot's pose 0, whose bottom face lies on the ground); the rollouts track
+/// the profile while `eta > 0` and fall behind where `eta < 0` says, within
+/// 1% of the profile's duration of the reference.
+#[test]
+fn the_timed_pivots_pass_from_each_pose_s_twist_and_their_rollouts_fall_behind_where_eta_is_negative() {
+    for (name, duration_s, passes) in [("cuboid_pivot_timed", 0.5, 546), ("cuboid_pivot_timed_smooth", 1.0, 544)] {
+        let out = tmp(name);
+        let (code, text) = run(&["--no-plots", &format!("scenarios/{name}.toml")], &out);
+        assert_eq!(code, 0, "{text}");
+        let r: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(format!("{name}/results.json"))).unwrap()).unwrap();
+        let mut pass = 0;
+        for c in r["cases"].as_array().unwrap() {
+            let id = c["id"].as_str().unwrap();
+            let d = &c["simulation"]["details"];
+            assert_eq!(d["counts"]["fail"], 0, "{name} {id}: {}", d["counts"]);
+            assert_eq!(d["counts"]["not_as_expected"], 0, "{name} {id}: {}", d["counts"]);
+            pass += d["counts"]["pass"].as_u64().unwrap();
+            let roll = &d["rollout"];
+            if id.ends_with("/lower") {
+                assert_eq!(roll["status"], "not_run", "{name} {id}: {roll}");
+                continue;
+            }
+            assert_eq!(roll["status"], "pass", "{name} {id}: {roll}");
+            let t = &roll["timed"];
+            assert!((f(&t["duration_s"]) - duration_s).abs() < 1e-12);
+            assert!(f(&t["max_model_error"]) <= f(&t["tolerance"]), "{name} {id}");
+            if name.ends_with("smooth") && id == "x_E=0.12/lift" {
+                // eta > 0 all the way: it tracks the whole profile
+                assert!(t["falls_behind"].is_null() && t["model_falls_behind"].is_null(), "{name} {id}: {t}");
+                continue;
+            }
+            let (sim, model) = (f(&t["falls_behind"]["t_s"]), f(&t["model_falls_behind"]["t_s"]));
+            assert!(
+                (sim - model).abs() < 0.01 * duration_s,
+                "{name} {id}: falls behind at {sim} s, the model at {model} s"
+            );
+        }
+        assert_eq!(pass, passes, "{name}");
+    }
+}
+
 /// Lifting the pivot in 0.5 s: the timing, not the geometry, decides `eta*`.
 #[test]
 fn the_summary_says_when_the_timing_decides_eta_star() {
