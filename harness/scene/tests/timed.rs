@@ -37,6 +37,85 @@ fn the_timed_door_handle_shifts_eta_by_the_inertial_moment_i_hinge_s_ddot() {
     assert!((I_HINGE * a - 0.361).abs() < 1e-3);
 }
 
+/// A profile's `s''` at a distance along the segment.
+type SDdotAt = Box<dyn Fn(f64) -> f64>;
+
+/// The door handle on profiles and durations the shipped scenario does not
+/// use: at every pose `eta` is the quasi-static one less `I_hinge s''`, with
+/// `s''` computed here from SPEC section 12's formulas (the minimum-jerk
+/// time found by bisection), to 1e-5.
+#[test]
+fn the_door_handle_shifts_eta_by_i_hinge_s_ddot_on_other_profiles_and_durations() {
+    let (_, quasi) = run_all("door_handle.toml");
+    let text = std::fs::read_to_string(scenario_path("door_handle_timed.toml")).unwrap();
+    let total = 60_f64.to_radians();
+    // s'' at the distance d along the segment: trapezoid (accel fraction f, duration T), minimum jerk (T)
+    let trapezoid = |f: f64, big_t: f64| {
+        move |d: f64| {
+            let (t_a, v) = (f * big_t, total / ((1.0 - f) * big_t));
+            let (a, d_a) = (v / t_a, 0.5 * v * t_a);
+            let tol = 1e-9 * total;
+            if d < d_a - tol {
+                a
+            } else if d < total - d_a - tol {
+                0.0
+            } else {
+                -a
+            }
+        }
+    };
+    let minimum_jerk = |big_t: f64| {
+        move |d: f64| {
+            let s = |u: f64| total * (10.0 * u.powi(3) - 15.0 * u.powi(4) + 6.0 * u.powi(5));
+            let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if s(mid) < d {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            // the end is flat (s' = 0 there): no bisection finds it to better than 1e-5
+            let u = if d >= total { 1.0 } else { 0.5 * (lo + hi) };
+            total / (big_t * big_t) * (60.0 * u - 180.0 * u * u + 120.0 * u.powi(3))
+        }
+    };
+    let cases: [(&str, SDdotAt); 3] = [
+        ("duration_s = 0.4\nprofile = \"trapezoid\"\naccel_fraction = 0.4", Box::new(trapezoid(0.4, 0.4))),
+        ("duration_s = 0.17\nprofile = \"trapezoid\"\naccel_fraction = 0.1", Box::new(trapezoid(0.1, 0.17))),
+        ("duration_s = 0.6\nprofile = \"minimum_jerk\"", Box::new(minimum_jerk(0.6))),
+    ];
+    for (timing, s_ddot_at) in cases {
+        let edited = text.replacen(
+            "duration_s = 0.25           # rest to rest in a quarter second (SPEC section 12)\nprofile = \"trapezoid\"",
+            timing,
+            1,
+        );
+        assert_ne!(edited, text, "the shipped timing lines moved");
+        let scenario =
+            Scenario::parse(&edited, &scenario_path("door_handle_timed.toml")).unwrap_or_else(|e| panic!("{e}"));
+        let timed = evaluate_cases(&scenario, &MetricSettings::default()).unwrap();
+        for (q, t) in quasi.iter().zip(&timed) {
+            for (k, p) in t.poses.iter().enumerate() {
+                let s_ddot = s_ddot_at(p.s);
+                assert!(
+                    (p.timing.unwrap().s_ddot - s_ddot).abs() < 1e-6 * s_ddot.abs().max(1.0),
+                    "{timing} pose {k}: {} vs {s_ddot}",
+                    p.timing.unwrap().s_ddot
+                );
+                let expected = eta(q, k) - I_HINGE * s_ddot;
+                assert!(
+                    (eta(t, k) - expected).abs() < 1e-5,
+                    "{timing}: {} pose {k}: {} vs {expected}",
+                    t.id,
+                    eta(t, k)
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn a_free_box_pushed_along_a_line_needs_m_a_more() {
     // one finger pushing a 2 kg box (weight neglected) along +x, 0.5 m in 1 s on a trapezoid
