@@ -12,7 +12,7 @@
 use std::collections::HashMap;
 
 use grasp_metric::{JointMotion, MetricSettings, MetricSolver};
-use grasp_scene::timing::{unit_twist_world, Boundary, PoseTiming, Timing};
+use grasp_scene::timing::{unit_twist_world, Boundary, PoseTiming, ProfilePoint, Timing};
 use grasp_scene::{compile_pose, Case, CaseResult, MotionPose, SceneModel, TaskModel};
 use grasp_sim::{
     timed_rollout, FingerLoad, ResolvedLoads, SpatialTwist, Support, TaskScrew, TimedRolloutReport,
@@ -183,25 +183,37 @@ impl<'a> PoseResolver<'a> {
 
     fn solve(&mut self, world_from_body: &Isometry3<f64>, t_s: f64) -> Option<ResolvedLoads> {
         let (_, p) = self.timing.at_time(self.t_pose_s + t_s, self.total);
-        let xi_b = self.unit_world.transformed(&world_from_body.inverse());
-        let scaled = |k: f64| grasp_metric::Twist::new(xi_b.linear * k, xi_b.angular * k);
-        let mp = MotionPose {
-            world_from_body: *world_from_body,
-            timing: Some(PoseTiming {
-                t_s: p.t_s,
-                s_dot: p.s_dot,
-                s_ddot: p.s_ddot,
-                twist_body: scaled(p.s_dot),
-                accel_body: scaled(p.s_ddot),
-            }),
-            ..*self.pose
-        };
+        let mp = at_profile(*self.pose, world_from_body, &self.unit_world, &p);
         let problem = compile_pose(self.model, self.task, &mp).ok()?;
         let solution = self.solver.solve(&problem).ok()?;
         let eta = solution.eta()?;
         let mut loads = self.scene.loads(&problem, &solution, self.pose.segment, world_from_body);
         loads.extend(self.springs.iter().map(|s| s.load(&self.pose.world_from_body, world_from_body)));
         Some(ResolvedLoads { loads, eta, prescribed_accel: self.task_rate * p.s_ddot })
+    }
+}
+
+/// `base` at `world_from_body` with the profile's point `p` there: the body
+/// twist `s' xi_b` and its derivative `s'' xi_b`, `xi_b` the segment's unit
+/// twist (`unit_world`) seen from the body.
+fn at_profile(
+    base: MotionPose,
+    world_from_body: &Isometry3<f64>,
+    unit_world: &grasp_metric::Twist,
+    p: &ProfilePoint,
+) -> MotionPose {
+    let xi_b = unit_world.transformed(&world_from_body.inverse());
+    let scaled = |k: f64| grasp_metric::Twist::new(xi_b.linear * k, xi_b.angular * k);
+    MotionPose {
+        world_from_body: *world_from_body,
+        timing: Some(PoseTiming {
+            t_s: p.t_s,
+            s_dot: p.s_dot,
+            s_ddot: p.s_ddot,
+            twist_body: scaled(p.s_dot),
+            accel_body: scaled(p.s_ddot),
+        }),
+        ..base
     }
 }
 
@@ -239,21 +251,8 @@ pub(crate) fn run(
     let mut compile_error = None;
     let report = timed_rollout(&spec, &settings, crossing, |pose, t_s| {
         let (d, p) = timing.at_time(t_s, total);
-        let xi_b = unit_world.transformed(&pose.inverse());
-        let scaled = |k: f64| grasp_metric::Twist::new(xi_b.linear * k, xi_b.angular * k);
-        let mp = MotionPose {
-            index: 0,
-            s: start.s + spec.task.displacement(&pose0, pose),
-            segment: 0,
-            world_from_body: *pose,
-            timing: Some(PoseTiming {
-                t_s: p.t_s,
-                s_dot: p.s_dot,
-                s_ddot: p.s_ddot,
-                twist_body: scaled(p.s_dot),
-                accel_body: scaled(p.s_ddot),
-            }),
-        };
+        let base = MotionPose { index: 0, s: start.s + spec.task.displacement(&pose0, pose), segment: 0, ..*start };
+        let mp = at_profile(base, pose, &unit_world, &p);
         let problem = match compile_pose(rollout_model, task_model, &mp) {
             Ok(p) => p,
             Err(e) => {
