@@ -4,7 +4,7 @@
 //! partial folder), bad candidate files and a missing `--variant` (exit 2),
 //! a sampled plan with the simulation check of its best placement, and the
 //! map recorded (`map.rrd`, `map.mcap`: every candidate, colours monotone in
-//! `eta*`) unless `--no-log`.
+//! `eta*`) unless `--no-log`, and `--refine`.
 
 use super::common::root;
 use std::path::PathBuf;
@@ -21,6 +21,23 @@ fn tmp(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
+}
+
+/// `harness run` of the door handle plan's `best_turn.toml` (into `dir/run`): its `eta*`.
+fn run_best_turn(dir: &std::path::Path, plan_dir: &std::path::Path) -> f64 {
+    let run_out = dir.join("run");
+    let r = bin()
+        .args(["run", "--no-sim", "--no-log", "--no-plots", "--out"])
+        .arg(&run_out)
+        .arg(plan_dir.join("best_turn.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    let results: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run_out.join("door_handle_best_turn").join("results.json")).unwrap(),
+    )
+    .unwrap();
+    results["cases"][0]["global"]["eta"].as_f64().unwrap()
 }
 
 const CANDIDATES: &str = r#"[
@@ -66,19 +83,7 @@ fn plan_json_is_in_file_order_and_the_best_runs_as_it_is_with_the_same_eta() {
         serde_json::from_str(&std::fs::read_to_string(plan_dir.join("ranking.json")).unwrap()).unwrap();
     assert_eq!(ranking["tasks"][0]["best"][0]["id"], "tip");
     assert_eq!(ranking["tasks"][0]["counts"]["off_surface"], 1);
-    let run_out = dir.join("run");
-    let r = bin()
-        .args(["run", "--no-sim", "--no-log", "--no-plots", "--out"])
-        .arg(&run_out)
-        .arg(plan_dir.join("best_turn.toml"))
-        .output()
-        .unwrap();
-    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
-    let results: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(run_out.join("door_handle_best_turn").join("results.json")).unwrap(),
-    )
-    .unwrap();
-    let run_eta = results["cases"][0]["global"]["eta"].as_f64().unwrap();
+    let run_eta = run_best_turn(&dir, &plan_dir);
     let plan_eta = turn(1)["eta"].as_f64().unwrap();
     assert!((run_eta - plan_eta).abs() <= 1e-9, "run {run_eta} plan {plan_eta}");
     // the closed form at the tip: 20 N (L + mu H / 2) - k_t pi / 3
@@ -93,6 +98,47 @@ fn plan_json_is_in_file_order_and_the_best_runs_as_it_is_with_the_same_eta() {
     };
     assert_eq!(rows.lines().count(), 5, "a header and every candidate: {rows}");
     assert!(rows.lines().nth(3).unwrap().contains("off_surface"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--refine`: the pinch at x = 0.10 m is refined to the tip; `ranking.json`
+/// states the gain over the sample, `best_turn.toml` is the refined
+/// placement, and `harness run` of it gives the refined `eta*`, SPEC section
+/// 5's largest.
+#[test]
+fn refine_writes_the_gain_and_the_refined_best_runs_with_its_eta() {
+    let dir = tmp("refine");
+    let file = dir.join("c.json");
+    std::fs::write(
+        &file,
+        r#"[{"id": "mid", "fingers": {"c1": {"at": [0.1, 0.02, 0.0]}, "c2": {"at": [0.1, -0.02, 0.0]}}}]"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = bin()
+        .args(["plan", "scenarios/door_handle.toml", "--variant", "x_c=0.2", "--refine", "--no-log", "--candidates"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}{}", text, String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("refined mid") && text.contains("(+2.000000)"), "{text}");
+    let plan_dir = out.join("door_handle").join("plan");
+    let ranking: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plan_dir.join("ranking.json")).unwrap()).unwrap();
+    let refined = &ranking["tasks"][0]["refined"][0];
+    let closed_max = 20.0 * (0.2 + 0.004) - 0.6 * std::f64::consts::FRAC_PI_3;
+    let eta = refined["eta"].as_f64().unwrap();
+    assert!((eta - closed_max).abs() < 1e-6, "{refined}");
+    assert!((refined["gain"].as_f64().unwrap() - 2.0).abs() < 1e-6, "{refined}");
+    assert_eq!(refined["from"], "mid");
+    assert_eq!(ranking["tasks"][0]["simulation"], "passed", "{ranking}");
+    let best = std::fs::read_to_string(plan_dir.join("best_turn.toml")).unwrap();
+    assert!(best.contains("candidate \"mid refined\""), "{best}");
+    let run_eta = run_best_turn(&dir, &plan_dir);
+    assert!((run_eta - eta).abs() <= 1e-9, "run {run_eta} refined {eta}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

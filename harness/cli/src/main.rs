@@ -184,6 +184,10 @@ enum Command {
         /// Skip the map's recordings (map.rrd, map.mcap).
         #[arg(long)]
         no_log: bool,
+        /// Refine the best K of each task by a local search over the fingers' surface
+        /// coordinates; the best placement written is then the refined one.
+        #[arg(long)]
+        refine: bool,
     },
     /// Rebuild the Rerun recording of a run from its MCAP log (exit 4: damaged log).
     Replay {
@@ -261,8 +265,18 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Check { inputs, bless, strict, junit, summary, shard } => {
             check_cmd::run(&check_cmd::CheckOptions { inputs, bless, strict, junit, summary, shard })
         }
-        Command::Plan { scenario, candidates, variant, top, json, out, no_sim, no_log } => {
-            plan_cmd::run(&plan_cmd::PlanOptions { scenario, candidates, variant, top, json, out, no_sim, no_log })
+        Command::Plan { scenario, candidates, variant, top, json, out, no_sim, no_log, refine } => {
+            plan_cmd::run(&plan_cmd::PlanOptions {
+                scenario,
+                candidates,
+                variant,
+                top,
+                json,
+                out,
+                no_sim,
+                no_log,
+                refine,
+            })
         }
         Command::Merge { shards, out } => merge_cmd::run(&shards, &out),
         Command::Replay { log, rrd, spawn } => replay_cmd::run(&log, rrd.as_deref(), spawn),

@@ -1,4 +1,4 @@
-//! `harness plan SCENARIO [--candidates FILE] [--variant PARAMS] [--top K] [--json] [--out DIR] [--no-sim] [--no-log]`
+//! `harness plan SCENARIO [--candidates FILE] [--variant PARAMS] [--top K] [--json] [--out DIR] [--no-sim] [--no-log] [--refine]`
 //! (SPEC section 11): candidate placements from a file or from the
 //! scenario's `[plan]` table, each evaluated over the whole motion for every
 //! task by `grasp-plan`, ranked by `eta*`.
@@ -11,7 +11,10 @@
 //! Rerun recording (`map.rrd`) and an MCAP log (`map.mcap`; both skipped with
 //! `--no-log` or the scenario's `[output]` switches). They are
 //! written into `OUT/<scenario>/.plan.partial` and renamed when complete.
-//! The table is streamed: only the best `K` per task are kept.
+//! The table is streamed: only the best `K` per task are kept. With
+//! `--refine` those are refined by a local search (`grasp_plan::refine`):
+//! `ranking.json` gives each one's gain over its sample, and the best
+//! placement written is the best refined one.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -45,6 +48,8 @@ pub struct PlanOptions {
     pub no_sim: bool,
     /// Skip the recordings (`map.rrd`, `map.mcap`).
     pub no_log: bool,
+    /// Refine the best `top` of each task ([`grasp_plan::RefineSettings`]).
+    pub refine: bool,
 }
 
 /// The variants of a scenario by label (`x_c=0.1,y=2`, as in case ids).
@@ -256,11 +261,32 @@ fn write_plan(
         solves as f64 / wall_s.max(1e-9)
     );
 
+    let refine_settings = grasp_plan::RefineSettings::default();
+    let refined = if opts.refine {
+        let started = Instant::now();
+        let refined = planner.refine_all(&ranking.best, &refine_settings)?;
+        let evaluations: usize = refined.iter().flatten().map(|r| r.evaluations).sum();
+        eprintln!(
+            "refine {}: {} placements, {evaluations} whole-motion evaluations in {:.2} s",
+            scenario.name,
+            refined.iter().map(Vec::len).sum::<usize>(),
+            started.elapsed().as_secs_f64()
+        );
+        Some(refined)
+    } else {
+        None
+    };
+
     // the best placement of each task as a scenario file, and its simulation check
     let mut task_reports = Vec::new();
     let mut code = exit::OK;
     for (t, task) in tasks.iter().enumerate() {
-        let best = ranking.best[t].first();
+        // the best refined placement where it beats the best sample
+        let best_refined = refined.as_ref().and_then(|r| r[t].first()).filter(|r| r.gain() > 0.0);
+        let best = ranking.best[t].first().map(|b| match best_refined {
+            Some(r) => (format!("{} refined", b.id), r.eta, &r.fingers),
+            None => (b.id.clone(), b.eta, &b.fingers),
+        });
         let mut report = json!({
             "task": task,
             "counts": ranking.counts[t],
@@ -272,26 +298,37 @@ fn write_plan(
                 "eta": r.eta,
                 "argmin": r.argmin,
                 "argmin_s": r.argmin_s,
-                "fingers": r.fingers.iter().map(|f| json!({
-                    "name": f.name,
-                    "moved": f.moved,
-                    "at": [f.at_m.x, f.at_m.y, f.at_m.z],
-                    "approach": [f.approach.x, f.approach.y, f.approach.z],
-                    "contact": [f.contact_m.x, f.contact_m.y, f.contact_m.z],
-                    "normal": [f.normal.x, f.normal.y, f.normal.z],
-                })).collect::<Vec<_>>(),
+                "fingers": fingers_json(&r.fingers),
             })).collect::<Vec<_>>(),
         });
-        if let Some(b) = best {
+        if let Some(r) = refined.as_ref() {
+            report["refine"] = json!(refine_settings);
+            report["refined"] = json!(r[t]
+                .iter()
+                .enumerate()
+                .map(|(rank, r)| json!({
+                    "rank": rank + 1,
+                    "from": r.from.id,
+                    "eta_sample": r.from.eta,
+                    "eta": r.eta,
+                    "gain": r.gain(),
+                    "argmin": r.argmin,
+                    "argmin_s": r.argmin_s,
+                    "evaluations": r.evaluations,
+                    "moves": r.moves,
+                    "final_step_m": r.final_step_m,
+                    "fingers": fingers_json(&r.fingers),
+                }))
+                .collect::<Vec<_>>());
+        }
+        if let Some((id, eta, fingers)) = best {
             let name = format!("{}_best_{}", scenario.name, file_safe(task));
             let file_name = format!("best_{}.toml", file_safe(task));
             let header = format!(
-                "Written by `harness plan {}`: the best placement for task {task:?} (candidate {:?}, eta* = {}).\nRun it as it is: harness run {file_name}",
+                "Written by `harness plan {}`: the best placement for task {task:?} (candidate {id:?}, eta* = {eta}).\nRun it as it is: harness run {file_name}",
                 scenario.path.display(),
-                b.id,
-                b.eta
             );
-            let text = placement_scenario(scenario, variant, &b.fingers, &name, &header)?;
+            let text = placement_scenario(scenario, variant, fingers, &name, &header)?;
             let path = partial.join(&file_name);
             std::fs::write(&path, &text).with_context(|| format!("writing {}", path.display()))?;
             report["best_scenario"] = json!(file_name);
@@ -330,6 +367,23 @@ fn write_plan(
         print_table(tasks, &ranking, &task_reports);
     }
     Ok(code)
+}
+
+/// Where each finger is, for `ranking.json`.
+fn fingers_json(fingers: &[grasp_plan::PlacedFinger]) -> Vec<serde_json::Value> {
+    fingers
+        .iter()
+        .map(|f| {
+            json!({
+                "name": f.name,
+                "moved": f.moved,
+                "at": v3(&f.at_m),
+                "approach": v3(&f.approach),
+                "contact": v3(&f.contact_m),
+                "normal": v3(&f.normal),
+            })
+        })
+        .collect()
 }
 
 /// Whether this build writes Rerun recordings the scenario asks for.
@@ -425,6 +479,20 @@ fn print_table(tasks: &[String], ranking: &Ranking, reports: &[serde_json::Value
                 .collect();
             let argmin = r.argmin.map(|a| a.to_string()).unwrap_or_default();
             println!("  {:>4}  {:<12} {:>12.6}  {:>8}  {}", k + 1, r.id, r.eta, argmin, fingers.join("  "));
+        }
+        if let Some(refined) = reports[t].get("refined").and_then(|v| v.as_array()) {
+            for r in refined.iter().take(3) {
+                let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+                println!(
+                    "  refined {:<12} eta* {:.6} -> {:.6} ({:+.6}) in {} evaluations, {} moves",
+                    r["from"].as_str().unwrap_or(""),
+                    f("eta_sample"),
+                    f("eta"),
+                    f("gain"),
+                    r["evaluations"],
+                    r["moves"]
+                );
+            }
         }
         if let Some(file) = reports[t].get("best_scenario").and_then(|v| v.as_str()) {
             let sim = reports[t]

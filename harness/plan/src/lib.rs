@@ -8,7 +8,9 @@
 //! candidate's fingers placed through parry as the scenario reader places
 //! them, then the run's own loop over the poses, in parallel, one chunk at a
 //! time) -> [`Ranking`] (the best `K` per task and a counter per status) ->
-//! [`placement_scenario`] (the best placement as a scenario file).
+//! optionally [`Planner::refine_all`] (a compass search from each of them,
+//! `refine.rs`) -> [`placement_scenario`] (the best placement as a scenario
+//! file).
 //!
 //! ```
 //! use grasp_plan::{parse_candidates, Planner};
@@ -36,6 +38,7 @@ mod candidate;
 mod error;
 mod evaluate;
 mod rank;
+mod refine;
 mod sample;
 mod write;
 
@@ -43,5 +46,6 @@ pub use candidate::{parse_candidates, read_candidates, Candidate, FingerPlacemen
 pub use error::PlanError;
 pub use evaluate::{CandidateOutcome, CandidateStatus, PlacedFinger, Planner, TaskOutcome, CHUNK_CANDIDATES};
 pub use rank::{Ranked, Ranking};
+pub use refine::{RefineSettings, Refined};
 pub use sample::{exit_point, region_points, sample_candidates, Sampled, SplitMix64, SurfacePoint};
 pub use write::{file_safe, placement_scenario};

@@ -1,8 +1,8 @@
 //! `harness plan`'s library: a candidate's `eta*` is `harness run`'s `eta*`
 //! of the same placement (written as a scenario file and run), the door
 //! handle's closed form (SPEC section 5) over sampled pinches, the box
-//! pick-up's closed form, off-surface candidates, located errors, and the
-//! sampler's determinism.
+//! pick-up's closed form, off-surface candidates, located errors, the
+//! sampler's determinism, and `--refine` reaching the door handle's tip.
 
 use std::path::{Path, PathBuf};
 
@@ -325,5 +325,67 @@ name = "turn"
         let e = Scenario::parse(&format!("{base}{plan}"), Path::new("s.toml")).unwrap_err();
         let shown = e.to_string();
         assert!(shown.contains(field) && shown.contains(says), "{plan}: {shown}");
+    }
+}
+
+/// `--refine`: from three pinches short of the tip (x = 0.05, 0.10, 0.15 m),
+/// the compass search moves the finger that matters (c1) to the tip x = L
+/// and every one reaches SPEC section 5's largest `eta*`,
+/// `20 N (L + mu H / 2) - k_t 60 deg` = 3.451681 N·m (+1, +2, +3 N·m over
+/// the samples); the refined placement is what `harness run` gives for it;
+/// the search is the same on one thread and on several.
+#[test]
+fn refining_the_door_handle_s_pinches_reaches_the_tip_and_its_closed_form() {
+    let (mu, h, l, k_t) = (0.2, 0.04, 0.20, 0.6);
+    let closed_max = 20.0 * (l + mu * h / 2.0) - k_t * 60f64.to_radians();
+    let s = scenario("door_handle.toml");
+    let v = variant_of(&s, "x_c=0.2");
+    let planner = Planner::new(&s, v, MetricSettings::default());
+    let file = r#"[
+      {"id": "x05", "fingers": {"c1": {"at": [0.05, 0.02, 0.0]}, "c2": {"at": [0.05, -0.02, 0.0]}}},
+      {"id": "x10", "fingers": {"c1": {"at": [0.10, 0.02, 0.0]}, "c2": {"at": [0.10, -0.02, 0.0]}}},
+      {"id": "x15", "fingers": {"c1": {"at": [0.15, 0.02, 0.005]}, "c2": {"at": [0.15, -0.02, -0.005]}}}]"#;
+    let cands = parse_candidates(file, Path::new("c.json"), planner.model()).unwrap();
+    let outcomes = evaluate_all(&planner, &cands);
+    let mut ranking = grasp_plan::Ranking::new(3, 1);
+    for o in &outcomes {
+        ranking.add(o);
+    }
+    let settings = grasp_plan::RefineSettings::default();
+    let refined = planner.refine_all(&ranking.best, &settings).unwrap();
+    let one_thread = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| planner.refine_all(&ranking.best, &settings).unwrap());
+    assert_eq!(refined[0].len(), 3);
+    for (r, single) in refined[0].iter().zip(&one_thread[0]) {
+        assert_eq!((r.eta, r.evaluations, r.moves), (single.eta, single.evaluations, single.moves), "{}", r.from.id);
+        assert!((r.eta - closed_max).abs() < 1e-6, "{}: {} vs {closed_max}", r.from.id, r.eta);
+        assert!((r.fingers[0].contact_m.x - l).abs() < 1e-12, "{}: c1 at {:?}", r.from.id, r.fingers[0].contact_m);
+        let x0: f64 = r.from.fingers[0].contact_m.x;
+        assert!((r.gain() - 20.0 * (l - x0)).abs() < 1e-6, "{}: gain {}", r.from.id, r.gain());
+        assert!(r.evaluations <= settings.max_evaluations && r.final_step_m < settings.min_step_m);
+        // the refined placement, written as a scenario and run
+        let again = planner
+            .evaluate(
+                0,
+                &grasp_plan::Candidate {
+                    id: "again".into(),
+                    fingers: r
+                        .fingers
+                        .iter()
+                        .filter(|f| f.moved)
+                        .map(|f| grasp_plan::FingerPlacement {
+                            finger: f.finger,
+                            at_m: f.at_m,
+                            approach: Some(f.approach),
+                        })
+                        .collect(),
+                },
+                &mut planner.solver().unwrap(),
+            )
+            .unwrap();
+        assert_plan_equals_run(&s, v, &[again], "refined");
     }
 }

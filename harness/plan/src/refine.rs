@@ -1,0 +1,188 @@
+//! Local refinement of a ranked placement (`harness plan --refine`, SPEC
+//! section 11): a compass (pattern) search over the surface coordinates of
+//! each finger the candidate moved. From the placement, each finger in turn
+//! is tried a step `h` along the two tangent directions of its contact, both
+//! ways, the point projected back onto the object's surface with parry (the
+//! closest point of its boundary). The finger keeps its direction while the
+//! point stays on the contact's tangent plane (a flat face, up to its edges,
+//! where the surface's normal is ill-defined), and pushes along the surface's
+//! inward normal where it does not (a curved surface, another face). The first trial that raises the task's `eta*` is kept and
+//! the poll starts again from it; when none does, `h` halves, down to
+//! [`RefineSettings::min_step_m`] or [`RefineSettings::max_evaluations`].
+//! Every trial is a whole-motion evaluation ([`Planner::evaluate`]), so the
+//! result is what `harness run` gives for that placement.
+
+use grasp_metric::MetricSolver;
+use grasp_scene::{from_parry_vec, to_parry_vec, ObjectModel};
+use nalgebra::{Point3, Unit, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::candidate::{Candidate, FingerPlacement};
+use crate::error::PlanError;
+use crate::evaluate::{PlacedFinger, Planner};
+use crate::rank::Ranked;
+
+/// The search's steps and budget. Every field's doc states its default.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RefineSettings {
+    /// The first step along the surface, m. Default 0.01.
+    pub initial_step_m: f64,
+    /// The search stops when the step falls below this, m. Default 5e-4.
+    pub min_step_m: f64,
+    /// At most this many whole-motion evaluations per placement. Default 300.
+    pub max_evaluations: usize,
+}
+
+impl Default for RefineSettings {
+    fn default() -> Self {
+        Self { initial_step_m: 0.01, min_step_m: 5e-4, max_evaluations: 300 }
+    }
+}
+
+/// A placement refined for one task.
+#[derive(Clone, Debug)]
+pub struct Refined {
+    /// The task (scenario order).
+    pub task: usize,
+    /// The ranked candidate it started from.
+    pub from: Ranked,
+    /// `eta*` of the refined placement.
+    pub eta: f64,
+    /// Its pose of the minimum.
+    pub argmin: Option<usize>,
+    /// Its motion coordinate.
+    pub argmin_s: Option<f64>,
+    /// Where every finger is.
+    pub fingers: Vec<PlacedFinger>,
+    /// Whole-motion evaluations spent (the start's included).
+    pub evaluations: usize,
+    /// Accepted moves.
+    pub moves: usize,
+    /// The step the search ended at, m.
+    pub final_step_m: f64,
+}
+
+impl Refined {
+    /// `eta*` gained over the sampled placement.
+    #[must_use]
+    pub fn gain(&self) -> f64 {
+        self.eta - self.from.eta
+    }
+}
+
+/// The closest point of the object's surface to `p` (`{b}`).
+fn project_onto_surface(object: &ObjectModel, p: &Vector3<f64>) -> Vector3<f64> {
+    let local = (object.shape.owner_from_shape.inverse() * Point3::from(*p)).coords;
+    let projected = object.shape.shape.project_local_point(to_parry_vec(&local), false);
+    (object.shape.owner_from_shape * Point3::from(from_parry_vec(projected.point))).coords
+}
+
+/// Two unit tangents of a contact whose finger pushes along `approach`.
+fn tangents(approach: &Unit<Vector3<f64>>) -> [Vector3<f64>; 2] {
+    let a = approach.into_inner();
+    let seed = if a.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let t1 = (seed - a * a.dot(&seed)).normalize();
+    [t1, a.cross(&t1)]
+}
+
+impl Planner<'_> {
+    /// Refines `start`, a ranked candidate of `task`, by the compass search
+    /// of the module doc, with `solver`.
+    pub fn refine(
+        &self,
+        start: &Ranked,
+        task: usize,
+        settings: &RefineSettings,
+        solver: &mut MetricSolver,
+    ) -> Result<Refined, PlanError> {
+        let object = &self.model().object;
+        let mut current: Vec<FingerPlacement> = start
+            .fingers
+            .iter()
+            .filter(|f| f.moved)
+            .map(|f| FingerPlacement { finger: f.finger, at_m: f.at_m, approach: Some(f.approach) })
+            .collect();
+        let mut refined = Refined {
+            task,
+            from: start.clone(),
+            eta: start.eta,
+            argmin: start.argmin,
+            argmin_s: start.argmin_s,
+            fingers: start.fingers.clone(),
+            evaluations: 0,
+            moves: 0,
+            final_step_m: settings.initial_step_m,
+        };
+        let mut h = settings.initial_step_m;
+        'search: while h >= settings.min_step_m {
+            for i in 0..current.len() {
+                let approach = current[i].approach.unwrap_or_else(|| Unit::new_normalize(Vector3::z()));
+                for t in tangents(&approach) {
+                    for sign in [1.0, -1.0] {
+                        if refined.evaluations >= settings.max_evaluations {
+                            break 'search;
+                        }
+                        let at_m = project_onto_surface(object, &(current[i].at_m + t * (sign * h)));
+                        if (at_m - current[i].at_m).norm() < 1e-3 * h {
+                            continue; // the surface ends there: the projection comes back
+                        }
+                        // still on the contact's tangent plane (a flat face, up to its
+                        // edge): the same direction; else the surface's normal there
+                        let on_plane = (at_m - current[i].at_m).dot(&approach).abs() <= 1e-9;
+                        let approach = if on_plane {
+                            approach
+                        } else {
+                            grasp_scene::default_approach(object, &at_m).unwrap_or(approach)
+                        };
+                        let mut trial = current.clone();
+                        trial[i] = FingerPlacement { finger: current[i].finger, at_m, approach: Some(approach) };
+                        let candidate = Candidate { id: format!("{}~refined", start.id), fingers: trial.clone() };
+                        let outcome = self.evaluate(start.index, &candidate, solver)?;
+                        refined.evaluations += 1;
+                        let Some(t_out) = outcome.tasks.get(task) else { continue };
+                        let Some(eta) = t_out.eta else { continue };
+                        if eta > refined.eta + 1e-12 * refined.eta.abs().max(1.0) {
+                            current = trial;
+                            refined.eta = eta;
+                            refined.argmin = t_out.argmin;
+                            refined.argmin_s = t_out.argmin_s;
+                            refined.fingers = outcome.fingers;
+                            refined.moves += 1;
+                            continue 'search;
+                        }
+                    }
+                }
+            }
+            h *= 0.5;
+        }
+        refined.final_step_m = h;
+        Ok(refined)
+    }
+
+    /// [`Planner::refine`] of every ranked candidate of every task
+    /// (`best[task]`, best first), in parallel (a solver per worker); the
+    /// results per task, best first. The same whatever the number of threads.
+    pub fn refine_all(&self, best: &[Vec<Ranked>], settings: &RefineSettings) -> Result<Vec<Vec<Refined>>, PlanError> {
+        drop(self.solver()?);
+        let jobs: Vec<(usize, &Ranked)> =
+            best.iter().enumerate().flat_map(|(t, list)| list.iter().map(move |r| (t, r))).collect();
+        let done: Vec<Result<Refined, PlanError>> = jobs
+            .par_iter()
+            .map_init(
+                || self.solver().expect("the settings were accepted above"),
+                |solver, (t, r)| self.refine(r, *t, settings, solver),
+            )
+            .collect();
+        let mut out = vec![Vec::new(); best.len()];
+        for r in done {
+            let r = r?;
+            out[r.task].push(r);
+        }
+        for list in &mut out {
+            // best first; ties keep the ranking's order
+            list.sort_by(|a, b| b.eta.total_cmp(&a.eta));
+        }
+        Ok(out)
+    }
+}
