@@ -543,6 +543,19 @@ mod tests {
     }
 
     #[test]
+    fn scaled_friction_holds_a_push_the_scene_s_friction_does_not_and_scale_1_restores_it() {
+        // 6 N > mu m g = 4.9 N slides the box; with the friction doubled (9.8 N) it holds
+        let (mut world, loads) = resting_box(6.0);
+        world.scale_friction(2.0);
+        let total: Vector3<f64> = settle(&mut world, &loads).iter().map(|c| c.force_world_n).sum();
+        assert!((total - Vector3::new(-6.0, 0.0, 9.81)).norm() < 5e-3, "{total}");
+        assert!(world.twist().linear.norm() < 1e-6, "{:?}", world.twist());
+        world.scale_friction(1.0);
+        let total: Vector3<f64> = settle(&mut world, &loads).iter().map(|c| c.force_world_n).sum();
+        assert!((total - Vector3::new(-0.5 * 9.81, 0.0, 9.81)).norm() < 5e-3, "{total}");
+    }
+
+    #[test]
     fn friction_opposes_a_push_that_the_box_resists() {
         // 2 N < mu m g = 4.9 N: the box sticks and the ground's friction is -2 N along x
         let (mut world, loads) = resting_box(2.0);
