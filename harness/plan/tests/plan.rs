@@ -241,14 +241,9 @@ fn a_bad_candidates_file_names_the_candidate_and_the_field() {
     assert!(e.to_string().contains(":2:"), "located at line 2: {e}");
 }
 
-#[test]
-fn sampling_is_reproducible_from_its_seed() {
-    let s = scenario("box_pickup.toml");
-    let a = sample_candidates(&s, 0).unwrap().unwrap();
-    let b = sample_candidates(&s, 0).unwrap().unwrap();
-    assert_eq!(a.candidates, b.candidates);
-    // a count on the whole surface of a sphere: points on it, normals through its centre
-    let text = r#"
+/// A 5 cm ball turned 10 degrees by finger c1 (the sampler's and the
+/// `[plan]` reader's tests add to it).
+const BALL: &str = r#"
 [object]
 mass = 1.0
 shape = { type = "sphere", radius = 0.05 }
@@ -263,12 +258,19 @@ angle_deg = 10.0
 steps = 1
 [[task]]
 name = "turn"
-[plan]
-seed = SEED
-[plan.finger.c1]
-count = 200
 "#;
-    let load = |seed: u64| Scenario::parse(&text.replace("SEED", &seed.to_string()), Path::new("ball.toml")).unwrap();
+
+#[test]
+fn sampling_is_reproducible_from_its_seed() {
+    let s = scenario("box_pickup.toml");
+    let a = sample_candidates(&s, 0).unwrap().unwrap();
+    let b = sample_candidates(&s, 0).unwrap().unwrap();
+    assert_eq!(a.candidates, b.candidates);
+    // a count on the whole surface of a sphere: points on it, normals through its centre
+    let load = |seed: u64| {
+        let text = format!("{BALL}[plan]\nseed = {seed}\n[plan.finger.c1]\ncount = 200\n");
+        Scenario::parse(&text, Path::new("ball.toml")).unwrap()
+    };
     let (s1, s2) = (load(3), load(4));
     let c1 = sample_candidates(&s1, 0).unwrap().unwrap().candidates;
     let c2 = sample_candidates(&s2, 0).unwrap().unwrap().candidates;
@@ -287,27 +289,7 @@ count = 200
 
 #[test]
 fn a_bad_plan_table_is_a_located_error() {
-    let base = r#"
-[object]
-mass = 1.0
-shape = { type = "sphere", radius = 0.05 }
-[[finger]]
-name = "c1"
-at = [0.05, 0.0, 0.0]
-model = "pcwf"
-mu = 0.5
-[[finger]]
-name = "c2"
-at = [-0.05, 0.0, 0.0]
-model = "pcwf"
-mu = 0.5
-[[motion]]
-axis = [0.0, 0.0, 1.0]
-angle_deg = 10.0
-steps = 1
-[[task]]
-name = "turn"
-"#;
+    let base = format!("{BALL}[[finger]]\nname = \"c2\"\nat = [-0.05, 0.0, 0.0]\nmodel = \"pcwf\"\nmu = 0.5\n");
     let cases = [
         ("[plan.finger.c3]\ncount = 3\n", "plan.finger.c3", "no finger"),
         ("[plan.finger.c1]\nface = \"+y\"\ncount = 3\n", "plan.finger.c1.face", "not a box"),
