@@ -281,12 +281,7 @@ fn write_plan(
     let mut task_reports = Vec::new();
     let mut code = exit::OK;
     for (t, task) in tasks.iter().enumerate() {
-        // the best refined placement where it beats the best sample
-        let best_refined = refined.as_ref().and_then(|r| r[t].first()).filter(|r| r.gain() > 0.0);
-        let best = ranking.best[t].first().map(|b| match best_refined {
-            Some(r) => (format!("{} refined", b.id), r.eta, &r.fingers),
-            None => (b.id.clone(), b.eta, &b.fingers),
-        });
+        let best = grasp_plan::best_placement(&ranking.best[t], refined.as_ref().map(|r| r[t].as_slice()));
         let mut report = json!({
             "task": task,
             "counts": ranking.counts[t],
@@ -321,7 +316,7 @@ fn write_plan(
                 }))
                 .collect::<Vec<_>>());
         }
-        if let Some((id, eta, fingers)) = best {
+        if let Some(grasp_plan::BestPlacement { id, eta, fingers }) = best {
             let name = format!("{}_best_{}", scenario.name, file_safe(task));
             let file_name = format!("best_{}.toml", file_safe(task));
             let header = format!(

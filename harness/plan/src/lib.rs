@@ -46,6 +46,6 @@ pub use candidate::{parse_candidates, read_candidates, Candidate, FingerPlacemen
 pub use error::PlanError;
 pub use evaluate::{CandidateOutcome, CandidateStatus, PlacedFinger, Planner, TaskOutcome, CHUNK_CANDIDATES};
 pub use rank::{Ranked, Ranking};
-pub use refine::{RefineSettings, Refined};
+pub use refine::{best_placement, BestPlacement, RefineSettings, Refined};
 pub use sample::{exit_point, region_points, sample_candidates, Sampled, SplitMix64, SurfacePoint};
 pub use write::{file_safe, placement_scenario};

@@ -71,6 +71,29 @@ impl Refined {
     }
 }
 
+/// The placement a plan writes for a task (`best_<task>.toml`).
+#[derive(Clone, Debug)]
+pub struct BestPlacement<'a> {
+    /// The candidate's id (`<id> refined` for a refined one).
+    pub id: String,
+    /// Its `eta*`.
+    pub eta: f64,
+    /// Where every finger is.
+    pub fingers: &'a [PlacedFinger],
+}
+
+/// The best placement of a task: its best refined one (`refined`, best
+/// first) where that beats its best sample (`best`, best first), else the
+/// best sample; `None` without a sample.
+#[must_use]
+pub fn best_placement<'a>(best: &'a [Ranked], refined: Option<&'a [Refined]>) -> Option<BestPlacement<'a>> {
+    let sample = best.first()?;
+    Some(match refined.and_then(<[Refined]>::first).filter(|r| r.eta > sample.eta) {
+        Some(r) => BestPlacement { id: format!("{} refined", r.from.id), eta: r.eta, fingers: &r.fingers },
+        None => BestPlacement { id: sample.id.clone(), eta: sample.eta, fingers: &sample.fingers },
+    })
+}
+
 /// The closest point of the object's surface to `p` (`{b}`).
 fn project_onto_surface(object: &ObjectModel, p: &Vector3<f64>) -> Vector3<f64> {
     let local = (object.shape.owner_from_shape.inverse() * Point3::from(*p)).coords;
@@ -117,7 +140,8 @@ impl Planner<'_> {
         let mut h = settings.initial_step_m;
         'search: while h >= settings.min_step_m {
             for i in 0..current.len() {
-                let approach = current[i].approach.unwrap_or_else(|| Unit::new_normalize(Vector3::z()));
+                // every moved finger starts with the direction it was placed with
+                let Some(approach) = current[i].approach else { continue };
                 for t in tangents(&approach) {
                     for sign in [1.0, -1.0] {
                         if refined.evaluations >= settings.max_evaluations {
