@@ -7,7 +7,7 @@
 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-use crate::modes::ContactMode;
+use crate::contact_mode::ContactMode;
 
 /// Wrench component names in contact-frame order, as used in files.
 pub const COMPONENT_NAMES: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];

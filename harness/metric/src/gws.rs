@@ -19,8 +19,8 @@
 
 use nalgebra::Vector6;
 
+use crate::contact_mode::ContactMode;
 use crate::error::MetricError;
-use crate::modes::ContactMode;
 use crate::problem::GraspProblem;
 use crate::socp::{blocked_contacts, MetricSolver, Outcome, TaskSpec};
 

@@ -36,6 +36,7 @@
 #![warn(missing_docs)]
 
 mod contact;
+mod contact_mode;
 mod error;
 mod gws;
 mod ipm;
@@ -48,24 +49,26 @@ mod screw;
 mod settings;
 mod socp;
 mod solution;
+mod validate;
 
 pub use contact::{
     contact_frame, default_tangent_hint, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES,
 };
+pub use contact_mode::{ContactMode, ModeKind};
 pub use error::MetricError;
 pub use gws::{even_directions, Probe, WRENCH_AXES};
 pub use kinematics::{joint_coordinate, JointMotion};
 pub use located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};
 pub use modes::{
-    contact_velocity, mode_of, modes_from_twist, sliding_direction, ContactMode, ContactMotion, ModeKind, ModeReport,
-    MODE_TOLERANCE,
+    contact_velocity, mode_of, modes_from_twist, sliding_direction, ContactMotion, ModeReport, MODE_TOLERANCE,
 };
-pub use problem::{GraspProblem, Manipulator, ELLIPSE_RANGE, MAX_FRICTION, MAX_PITCH, MAX_WRENCH};
+pub use problem::{GraspProblem, Manipulator};
 pub use problem_file::{parse_problem, problem_schema, problem_to_toml, read_problem, ProblemFormat};
 pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use settings::MetricSettings;
 pub use socp::{solve, MetricSolver};
 pub use solution::{ContactWrench, JointTorques, MetricStatus, NoOptimum, Solution, SolverUsed, StatusKind};
+pub use validate::{ELLIPSE_RANGE, MAX_FRICTION, MAX_PITCH, MAX_WRENCH};
 
 /// The types most users need.
 pub mod prelude {

@@ -18,20 +18,7 @@ use super::dense::{backward, cholesky, forward, lu_factor, lu_solve};
 use super::is_positive;
 use super::problem::ConeProblem;
 use super::scaling::Scaling;
-use super::structure::Structure;
-
-/// Fixed sizes, so that the inner loops have constant bounds (unrolled, no
-/// bounds checks): a block of `H` has at most `B` columns (4 when no contact
-/// has more than four variables, as in the paper's problems, else `MAX_B`: a
-/// contact has at most six components), the projected equilibrium at most `P`
-/// rows, a cone at most `D` rows. Smaller blocks are padded: zeros off the
-/// diagonal, ones on it, zero right-hand sides, so the padding never reaches
-/// the answer.
-pub(super) const MAX_B: usize = 6;
-pub(super) const P: usize = 6;
-pub(super) const D: usize = 4;
-/// The largest reduced system (`p + n_task` rows) the dense method takes.
-pub(super) const Q: usize = 8;
+use super::structure::{Structure, D, P, Q};
 
 /// `(L, S^-1 a, a, a^T S^-1 a)`: see `Kkt::schur`.
 type SchurFactor = ([[f64; P]; P], [f64; P], [f64; P], f64);

@@ -46,9 +46,9 @@ mod workspace;
 pub(crate) use problem::ConeProblem;
 
 use cones::{jordan, jordan_div, max_step, shift_into_cone, soc_norm};
-use kkt::{Kkt, MAX_B};
+use kkt::Kkt;
 use scaling::Scaling;
-use structure::Structure;
+use structure::{Structure, MAX_B};
 use workspace::Workspace;
 
 /// An optimal primal point with its certificate checked.

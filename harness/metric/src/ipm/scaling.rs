@@ -2,8 +2,7 @@
 //! computing it and applying `W`, `W^-1` and their squares cone by cone.
 
 use super::cones::soc_norm;
-use super::kkt::D;
-use super::structure::{Cone, Structure};
+use super::structure::{Cone, Structure, D};
 
 /// The Nesterov-Todd scaling of every cone. For an LP row `W = w`; for a
 /// second-order cone `W = eta [[wb_0, wb_1^T], [wb_1, I + wb_1 wb_1^T / (1 + wb_0)]]`

@@ -4,6 +4,19 @@
 
 use super::problem::ConeProblem;
 
+/// Fixed sizes, so that the inner loops have constant bounds (unrolled, no
+/// bounds checks): a block of `H` has at most `B` columns (4 when no contact
+/// has more than four variables, as in the paper's problems, else `MAX_B`: a
+/// contact has at most six components), the projected equilibrium at most `P`
+/// rows, a cone at most `D` rows. Smaller blocks are padded: zeros off the
+/// diagonal, ones on it, zero right-hand sides, so the padding never reaches
+/// the answer.
+pub(super) const MAX_B: usize = 6;
+pub(super) const P: usize = 6;
+pub(super) const D: usize = 4;
+/// The largest reduced system (`p + n_task` rows) the dense method takes.
+pub(super) const Q: usize = 8;
+
 /// One cone of `K`: its first row and dimension; each LP row is a cone of
 /// dimension 1 with `soc == false`.
 #[derive(Clone, Copy)]

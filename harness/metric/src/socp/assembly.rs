@@ -8,8 +8,9 @@
 use std::cell::OnceCell;
 
 use crate::contact::{Component, Contact, ContactModel};
+use crate::contact_mode::ContactMode;
 use crate::ipm;
-use crate::modes::{sliding_direction, ContactMode};
+use crate::modes::sliding_direction;
 use crate::problem::GraspProblem;
 use crate::screw::wrench_adjoint;
 use crate::settings::MetricSettings;

@@ -11,7 +11,7 @@
 //! contact never reaches the layout (the solve stops before).
 
 use crate::contact::{Component, Contact, ContactModel};
-use crate::modes::ContactMode;
+use crate::contact_mode::ContactMode;
 use crate::problem::GraspProblem;
 use clarabel::solver::{NonnegativeConeT, SecondOrderConeT, SupportedConeT, ZeroConeT};
 

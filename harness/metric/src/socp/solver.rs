@@ -6,9 +6,10 @@
 
 use std::time::Instant;
 
+use crate::contact_mode::ContactMode;
 use crate::error::MetricError;
 use crate::ipm::{self, DenseOutcome};
-use crate::modes::{ContactMode, ModeReport};
+use crate::modes::ModeReport;
 use crate::problem::GraspProblem;
 use crate::settings::MetricSettings;
 use crate::solution::{NoOptimum, Solution, SolverUsed};

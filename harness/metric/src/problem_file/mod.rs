@@ -20,9 +20,10 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::contact::{contact_frame, Component, Contact, ContactModel, FrameError, Friction, COMPONENT_NAMES};
+use crate::contact_mode::ContactMode;
 use crate::error::MetricError;
 use crate::located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};
-use crate::modes::{modes_from_twist, ContactMode, MODE_TOLERANCE};
+use crate::modes::{modes_from_twist, MODE_TOLERANCE};
 use crate::problem::{GraspProblem, Manipulator};
 use crate::screw::{Pitch, Screw, Twist, Wrench};
 
