@@ -139,8 +139,7 @@ fn declined(iterations: u32, why: DeclineReason) -> DenseOutcome {
 
 /// The iteration loop with blocks of `H` padded to `B x B`.
 fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_iter: u32) -> DenseOutcome {
-    let (n, n_eq, m) = (p.n, p.p(), p.m());
-    let mut scaling = Scaling::identity(st, m);
+    let mut scaling = Scaling::identity(st, p.m());
     let Some(mut kkt) = Kkt::<B>::new(p, st) else {
         return declined(0, DeclineReason::TooLarge);
     };
@@ -149,163 +148,168 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
     }
     // Every work vector in one allocation, by name.
     let mut pool = Vec::new();
-    let Workspace {
-        x,
-        y,
-        s,
-        z,
-        tx,
-        ty,
-        tz,
-        zeros_n,
-        zeros_p,
-        zeros_m,
-        neg_c,
-        r_x,
-        r_y,
-        r_z,
-        neg_rx,
-        neg_ry,
-        lambda,
-        dx,
-        dy,
-        dz,
-        ds,
-        ds_a,
-        dz_a,
-        l_rs,
-        bz,
-        t1,
-        t2,
-    } = Workspace::new(&mut pool, n, n_eq, m);
-    // Start: the least-squares points of CVXOPT's conelp, with W = I.
-    kkt.solve_refined(p, st, &scaling, (zeros_n, &p.b, &p.h), (x, ty, tz), false);
-    for (si, zi) in s.iter_mut().zip(tz.iter()) {
-        *si = -zi;
-    }
-    shift_into_cone(st, s);
-    for (nc, c) in neg_c.iter_mut().zip(&p.c) {
-        *nc = -c;
-    }
-    kkt.solve_refined(p, st, &scaling, (neg_c, zeros_p, zeros_m), (tx, y, z), false);
-    shift_into_cone(st, z);
-
+    let mut w = Workspace::new(&mut pool, p.n, p.p(), p.m());
+    cold_start(p, st, &mut kkt, &scaling, &mut w);
     let norm_bh = amax(&p.b).max(amax(&p.h));
     let norm_c = amax(&p.c);
-    let degree = st.cones.len() as f64;
     for it in 0..max_iter {
-        // Residuals: r_x = c + A^T y + G^T z, r_y = A x - b, r_z = G x + s - h.
-        r_x.copy_from_slice(&p.c);
-        p.at_mul_add(y, r_x);
-        p.gt_mul_add(z, r_x);
-        p.a_mul(x, r_y);
-        for (r, b) in r_y.iter_mut().zip(&p.b) {
-            *r -= b;
-        }
-        p.g_mul(x, r_z);
-        for ((r, si), hi) in r_z.iter_mut().zip(s.iter()).zip(&p.h) {
-            *r += si - hi;
-        }
-        let pcost = dot(&p.c, x);
-        let dcost = -dot(&p.b, y) - dot(&p.h, z);
-        let gap = dot(s, z);
-        let primal_ok = amax(r_y).max(amax(r_z)) <= tol * (1.0 + norm_bh + amax(x) + amax(s));
-        let dual_ok = amax(r_x) <= tol * (1.0 + norm_c + amax(y) + amax(z));
-        let cost_scale = pcost.abs().min(dcost.abs()).max(1.0);
-        let gap_ok = (pcost - dcost).abs() <= tol * cost_scale && gap <= tol * cost_scale;
-        if primal_ok && dual_ok && gap_ok {
+        let (gap, cost_scale, converged) = residuals(p, &mut w, tol, norm_bh, norm_c);
+        if converged {
             // The certificate: s and z strictly inside their cones, everything finite.
-            let inside = st.cones.iter().all(|c| {
-                let r = c.start..c.start + c.dim;
-                if c.soc {
-                    soc_norm(&s[r.clone()]).is_some() && soc_norm(&z[r]).is_some()
-                } else {
-                    s[c.start] > 0.0 && z[c.start] > 0.0
-                }
-            });
-            if !(inside && x.iter().all(|v| v.is_finite())) {
+            if !(strictly_inside(st, w.s, w.z) && w.x.iter().all(|v| v.is_finite())) {
                 return declined(it, DeclineReason::NotCertified);
             }
-            return DenseOutcome::Certified(Certified { x: x.to_vec(), iterations: it });
+            return DenseOutcome::Certified(Certified { x: w.x.to_vec(), iterations: it });
         }
-        if !gap.is_finite() || amax(x) > 1e12 || amax(z) > 1e12 {
+        if !gap.is_finite() || amax(w.x) > 1e12 || amax(w.z) > 1e12 {
             return declined(it, DeclineReason::Diverged);
         }
-        if !scaling.update(st, s, z) {
+        if !scaling.update(st, w.s, w.z) {
             return declined(it, DeclineReason::LeftCone);
         }
         if !kkt.factor(p, st, &scaling) {
             return declined(it, DeclineReason::SingularSystem);
         }
-        scaling.apply(st, z, lambda, false);
-        let mu = gap / degree;
         // Refine the combined direction once the iterates near the boundary.
         let refine = gap <= REFINE_BELOW * cost_scale;
-        for (d, r) in neg_rx.iter_mut().zip(r_x.iter()) {
-            *d = -r;
-        }
-        for (d, r) in neg_ry.iter_mut().zip(r_y.iter()) {
-            *d = -r;
-        }
-
-        // Affine direction: r_s = -lambda o lambda, so lambda \ r_s = -lambda,
-        // and bz = -r_z - W (lambda \ r_s) = -r_z + s.
-        for ((b, r), si) in bz.iter_mut().zip(r_z.iter()).zip(s.iter()) {
-            *b = -r + si;
-        }
-        kkt.solve_refined(p, st, &scaling, (neg_rx, neg_ry, bz), (dx, dy, dz_a), false);
-        // ds = W (lambda \ r_s - W dz) = -s - W^2 dz.
-        scaling.apply2(st, dz_a, t1, t2, false);
-        for ((d, si), w2) in ds_a.iter_mut().zip(s.iter()).zip(t2.iter()) {
-            *d = -si - w2;
-        }
-        let alpha_aff = max_step(st, s, ds_a).min(max_step(st, z, dz_a)).min(1.0);
-        let sigma = (1.0 - alpha_aff).powi(3);
-
-        // Combined: r_s = -lambda o lambda - (W^-1 ds_a) o (W dz_a) + sigma mu e.
-        scaling.apply(st, ds_a, t1, true);
-        scaling.apply(st, dz_a, t2, false);
-        jordan(st, t1, t2, l_rs);
-        jordan(st, lambda, lambda, t1);
-        for (r, ll) in l_rs.iter_mut().zip(t1.iter()) {
-            *r = -ll - *r;
-        }
-        for c in &st.cones {
-            l_rs[c.start] += sigma * mu;
-        }
-        if !jordan_div(st, lambda, l_rs) {
-            return declined(it, DeclineReason::LeftCone);
-        }
-        scaling.apply(st, l_rs, t1, false);
-        for ((b, r), w) in bz.iter_mut().zip(r_z.iter()).zip(t1.iter()) {
-            *b = -r - w;
-        }
-        kkt.solve_refined(p, st, &scaling, (neg_rx, neg_ry, bz), (dx, dy, dz), refine);
-        // ds = W (lambda \ r_s - W dz).
-        scaling.apply(st, dz, t1, false);
-        for (t, l) in t1.iter_mut().zip(l_rs.iter()) {
-            *t = l - *t;
-        }
-        scaling.apply(st, t1, ds, false);
-        let alpha = (0.99 * max_step(st, s, ds).min(max_step(st, z, dz))).min(1.0);
-        if !is_positive(alpha - 1e-10) {
-            return declined(it, DeclineReason::Stalled);
-        }
-        for (v, d) in x.iter_mut().zip(dx.iter()) {
-            *v += alpha * d;
-        }
-        for (v, d) in y.iter_mut().zip(dy.iter()) {
-            *v += alpha * d;
-        }
-        for (v, d) in s.iter_mut().zip(ds.iter()) {
-            *v += alpha * d;
-        }
-        for (v, d) in z.iter_mut().zip(dz.iter()) {
-            *v += alpha * d;
+        if let Err(why) = step(p, st, &mut kkt, &scaling, &mut w, gap, refine) {
+            return declined(it, why);
         }
     }
     // As the loop counts: the last iteration's index.
     declined(max_iter.saturating_sub(1), DeclineReason::NotConverged)
+}
+
+/// CVXOPT's starting point with `W = I`: the least-squares points of the
+/// primal and the dual, shifted into the cone.
+fn cold_start<const B: usize>(p: &ConeProblem, st: &Structure, kkt: &mut Kkt<B>, scaling: &Scaling, w: &mut Workspace) {
+    kkt.solve_refined(p, st, scaling, (w.zeros_n, &p.b, &p.h), (w.x, w.ty, w.tz), false);
+    for (si, zi) in w.s.iter_mut().zip(w.tz.iter()) {
+        *si = -zi;
+    }
+    shift_into_cone(st, w.s);
+    for (nc, c) in w.neg_c.iter_mut().zip(&p.c) {
+        *nc = -c;
+    }
+    kkt.solve_refined(p, st, scaling, (w.neg_c, w.zeros_p, w.zeros_m), (w.tx, w.y, w.z), false);
+    shift_into_cone(st, w.z);
+}
+
+/// The residuals `r_x = c + A^T y + G^T z`, `r_y = A x - b`,
+/// `r_z = G x + s - h` into `w`; `(s^T z, the cost scale, whether the
+/// primal and dual residuals and the gap are within the tolerance)`.
+fn residuals(p: &ConeProblem, w: &mut Workspace, tol: f64, norm_bh: f64, norm_c: f64) -> (f64, f64, bool) {
+    w.r_x.copy_from_slice(&p.c);
+    p.at_mul_add(w.y, w.r_x);
+    p.gt_mul_add(w.z, w.r_x);
+    p.a_mul(w.x, w.r_y);
+    for (r, b) in w.r_y.iter_mut().zip(&p.b) {
+        *r -= b;
+    }
+    p.g_mul(w.x, w.r_z);
+    for ((r, si), hi) in w.r_z.iter_mut().zip(w.s.iter()).zip(&p.h) {
+        *r += si - hi;
+    }
+    let pcost = dot(&p.c, w.x);
+    let dcost = -dot(&p.b, w.y) - dot(&p.h, w.z);
+    let gap = dot(w.s, w.z);
+    let primal_ok = amax(w.r_y).max(amax(w.r_z)) <= tol * (1.0 + norm_bh + amax(w.x) + amax(w.s));
+    let dual_ok = amax(w.r_x) <= tol * (1.0 + norm_c + amax(w.y) + amax(w.z));
+    let cost_scale = pcost.abs().min(dcost.abs()).max(1.0);
+    let gap_ok = (pcost - dcost).abs() <= tol * cost_scale && gap <= tol * cost_scale;
+    (gap, cost_scale, primal_ok && dual_ok && gap_ok)
+}
+
+/// `s` and `z` strictly inside every cone.
+fn strictly_inside(st: &Structure, s: &[f64], z: &[f64]) -> bool {
+    st.cones.iter().all(|c| {
+        let r = c.start..c.start + c.dim;
+        if c.soc {
+            soc_norm(&s[r.clone()]).is_some() && soc_norm(&z[r]).is_some()
+        } else {
+            s[c.start] > 0.0 && z[c.start] > 0.0
+        }
+    })
+}
+
+/// One predictor-corrector step from the iterate in `w` at the scaling
+/// `W` (and `kkt` factorised with it): the affine direction, the centering
+/// `sigma = (1 - alpha_aff)^3`, the combined direction (refined when
+/// `refine`), then the step of 0.99 of the largest that stays in the cone.
+fn step<const B: usize>(
+    p: &ConeProblem,
+    st: &Structure,
+    kkt: &mut Kkt<B>,
+    scaling: &Scaling,
+    w: &mut Workspace,
+    gap: f64,
+    refine: bool,
+) -> Result<(), DeclineReason> {
+    scaling.apply(st, w.z, w.lambda, false);
+    let mu = gap / st.cones.len() as f64;
+    for (d, r) in w.neg_rx.iter_mut().zip(w.r_x.iter()) {
+        *d = -r;
+    }
+    for (d, r) in w.neg_ry.iter_mut().zip(w.r_y.iter()) {
+        *d = -r;
+    }
+
+    // Affine direction: r_s = -lambda o lambda, so lambda \ r_s = -lambda,
+    // and bz = -r_z - W (lambda \ r_s) = -r_z + s.
+    for ((b, r), si) in w.bz.iter_mut().zip(w.r_z.iter()).zip(w.s.iter()) {
+        *b = -r + si;
+    }
+    kkt.solve_refined(p, st, scaling, (w.neg_rx, w.neg_ry, w.bz), (w.dx, w.dy, w.dz_a), false);
+    // ds = W (lambda \ r_s - W dz) = -s - W^2 dz.
+    scaling.apply2(st, w.dz_a, w.t1, w.t2, false);
+    for ((d, si), w2) in w.ds_a.iter_mut().zip(w.s.iter()).zip(w.t2.iter()) {
+        *d = -si - w2;
+    }
+    let alpha_aff = max_step(st, w.s, w.ds_a).min(max_step(st, w.z, w.dz_a)).min(1.0);
+    let sigma = (1.0 - alpha_aff).powi(3);
+
+    // Combined: r_s = -lambda o lambda - (W^-1 ds_a) o (W dz_a) + sigma mu e.
+    scaling.apply(st, w.ds_a, w.t1, true);
+    scaling.apply(st, w.dz_a, w.t2, false);
+    jordan(st, w.t1, w.t2, w.l_rs);
+    jordan(st, w.lambda, w.lambda, w.t1);
+    for (r, ll) in w.l_rs.iter_mut().zip(w.t1.iter()) {
+        *r = -ll - *r;
+    }
+    for c in &st.cones {
+        w.l_rs[c.start] += sigma * mu;
+    }
+    if !jordan_div(st, w.lambda, w.l_rs) {
+        return Err(DeclineReason::LeftCone);
+    }
+    scaling.apply(st, w.l_rs, w.t1, false);
+    for ((b, r), t) in w.bz.iter_mut().zip(w.r_z.iter()).zip(w.t1.iter()) {
+        *b = -r - t;
+    }
+    kkt.solve_refined(p, st, scaling, (w.neg_rx, w.neg_ry, w.bz), (w.dx, w.dy, w.dz), refine);
+    // ds = W (lambda \ r_s - W dz).
+    scaling.apply(st, w.dz, w.t1, false);
+    for (t, l) in w.t1.iter_mut().zip(w.l_rs.iter()) {
+        *t = l - *t;
+    }
+    scaling.apply(st, w.t1, w.ds, false);
+    let alpha = (0.99 * max_step(st, w.s, w.ds).min(max_step(st, w.z, w.dz))).min(1.0);
+    if !is_positive(alpha - 1e-10) {
+        return Err(DeclineReason::Stalled);
+    }
+    for (v, d) in w.x.iter_mut().zip(w.dx.iter()) {
+        *v += alpha * d;
+    }
+    for (v, d) in w.y.iter_mut().zip(w.dy.iter()) {
+        *v += alpha * d;
+    }
+    for (v, d) in w.s.iter_mut().zip(w.ds.iter()) {
+        *v += alpha * d;
+    }
+    for (v, d) in w.z.iter_mut().zip(w.dz.iter()) {
+        *v += alpha * d;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

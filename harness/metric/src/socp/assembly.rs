@@ -17,7 +17,7 @@ use crate::settings::MetricSettings;
 use clarabel::algebra::CscMatrix;
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
-use super::layout::{held_value, Layout, Slot};
+use super::layout::{held_value, ContactRows, Layout, Slot};
 use super::span::{free_matrix, FreeSpan};
 use super::TaskSpec;
 
@@ -75,6 +75,24 @@ impl Triplets {
     }
 }
 
+/// `A` and `b` row by row: the next row's index, its entries and right-hand side.
+struct Rows {
+    t: Triplets,
+    b: Vec<f64>,
+    row: usize,
+}
+
+impl Rows {
+    /// One row `entries . x + s = rhs` (non-negative or cone), the next.
+    fn push(&mut self, entries: &[(usize, f64)], rhs: f64) {
+        for &(col, a) in entries {
+            self.t.push(self.row, col, a);
+        }
+        self.b[self.row] = rhs;
+        self.row += 1;
+    }
+}
+
 /// Assembles `task` on `problem` (the formulation in the documentation of
 /// [`super`]). The free span is taken from `span_cache` when its columns are
 /// unchanged (the caller stores the instance's span back). `Err` when the
@@ -88,17 +106,7 @@ pub(super) fn assemble(
 ) -> Result<Assembled, Unbounded> {
     let mut layout = Layout::new(problem, task.basis.len());
     let contacts: Vec<&Contact> = problem.fingers.iter().chain(problem.environment.iter()).collect();
-    // A helical support's f_z column carries its m_z (Component::coupling).
-    let adjoints: Vec<Matrix6<f64>> = contacts
-        .iter()
-        .map(|c| {
-            let ad = wrench_adjoint(&c.body_from_contact);
-            match &c.model {
-                ContactModel::Fixed(comps) => Component::coupling(comps).map_or(ad, |k| ad * k),
-                _ => ad,
-            }
-        })
-        .collect();
+    let adjoints = contact_adjoints(&contacts);
     let sliding: Vec<[f64; 6]> = contacts
         .iter()
         .map(|c| match c.mode {
@@ -108,34 +116,7 @@ pub(super) fn assemble(
             _ => [0.0; 6],
         })
         .collect();
-    // The direction the pre-check tests against the free span: the metric's
-    // unit wrench, or the objective's combination of the basis.
-    let unit: Vector6<f64> = task.basis.iter().zip(&task.objective).map(|(b, d)| b * *d).sum();
-
-    // Projection onto the complement of the free components' span.
-    let span = if layout.free.is_empty() {
-        None
-    } else {
-        let f = free_matrix(&layout, &adjoints);
-        let span = match span_cache.take() {
-            Some(cached) if cached.f == f => cached,
-            _ => FreeSpan::new(f, settings.rank_tolerance),
-        };
-        // The task along the free span: unbounded, name the supports.
-        let pu = &span.projection * DVector::from_column_slice(unit.as_slice());
-        if unit.norm() > 0.0 && pu.norm() <= 1e-9 * unit.norm() {
-            let coeffs = span.coefficients(&unit);
-            let mut names: Vec<String> = Vec::new();
-            for (j, &(ci, _)) in layout.free.iter().enumerate() {
-                if coeffs[j].abs() > 1e-9 && !names.contains(&contacts[ci].name) {
-                    names.push(contacts[ci].name.clone());
-                }
-            }
-            *span_cache = Some(span);
-            return Err(Unbounded { supports: names });
-        }
-        Some(span)
-    };
+    let span = free_span(&layout, &adjoints, &contacts, task, settings, span_cache)?;
     let projection = span.as_ref().map_or_else(|| DMatrix::identity(6, 6), |s| s.projection.clone());
     layout.n_eq = projection.nrows();
 
@@ -150,23 +131,113 @@ pub(super) fn assemble(
 
     let n_rows = layout.n_rows();
     let capacity = layout.n_eq * layout.n_vars + 2 * n_rows;
-    let mut t = Triplets {
+    let t = Triplets {
         rows: Vec::with_capacity(capacity),
         cols: Vec::with_capacity(capacity),
         vals: Vec::with_capacity(capacity),
     };
-    let mut b = vec![0.0; n_rows];
+    let mut rows = Rows { t, b: vec![0.0; n_rows], row: 0 };
+    equilibrium_rows(&mut rows, &layout, task, (&projection, span.as_ref()), &adjoints, &sliding);
+    let prhs = &projection * DVector::from_column_slice(rhs_body.as_slice());
+    rows.b[..layout.n_eq].copy_from_slice(prhs.as_slice());
+    rows.row = layout.n_eq;
+    for (ci, c) in contacts.iter().enumerate() {
+        contact_rows(&mut rows, c, &layout.slots[ci], layout.rows[ci]);
+    }
+    joint_torque_rows(&mut rows, problem, &layout);
+    debug_assert_eq!(rows.row, layout.n_eq + layout.n_nonneg);
+    for (ci, c) in contacts.iter().enumerate() {
+        cone_rows(&mut rows, c, &layout.slots[ci]);
+    }
+    debug_assert_eq!(rows.row, n_rows);
+    Ok(Assembled {
+        layout,
+        adjoints,
+        sliding,
+        rhs_body,
+        objective: task.objective.clone(),
+        span,
+        triplets: rows.t,
+        n_rows,
+        csc: OnceCell::new(),
+        b: rows.b,
+    })
+}
+
+/// Every contact's adjoint `Ad(body_from_contact)`; a helical support's `f_z`
+/// column carries its `m_z` (`Component::coupling`).
+fn contact_adjoints(contacts: &[&Contact]) -> Vec<Matrix6<f64>> {
+    contacts
+        .iter()
+        .map(|c| {
+            let ad = wrench_adjoint(&c.body_from_contact);
+            match &c.model {
+                ContactModel::Fixed(comps) => Component::coupling(comps).map_or(ad, |k| ad * k),
+                _ => ad,
+            }
+        })
+        .collect()
+}
+
+/// The span of the eliminated free components (from `span_cache` when its
+/// columns are unchanged), `None` without any; `Err` naming the supports
+/// when the task lies along it (the span then stays in the cache).
+fn free_span(
+    layout: &Layout,
+    adjoints: &[Matrix6<f64>],
+    contacts: &[&Contact],
+    task: &TaskSpec,
+    settings: &MetricSettings,
+    span_cache: &mut Option<FreeSpan>,
+) -> Result<Option<FreeSpan>, Unbounded> {
+    if layout.free.is_empty() {
+        return Ok(None);
+    }
+    // The direction tested against the free span: the metric's unit wrench,
+    // or the objective's combination of the basis.
+    let unit: Vector6<f64> = task.basis.iter().zip(&task.objective).map(|(b, d)| b * *d).sum();
+    let f = free_matrix(layout, adjoints);
+    let span = match span_cache.take() {
+        Some(cached) if cached.f == f => cached,
+        _ => FreeSpan::new(f, settings.rank_tolerance),
+    };
+    let pu = &span.projection * DVector::from_column_slice(unit.as_slice());
+    if unit.norm() > 0.0 && pu.norm() <= 1e-9 * unit.norm() {
+        let coeffs = span.coefficients(&unit);
+        let mut names: Vec<String> = Vec::new();
+        for (j, &(ci, _)) in layout.free.iter().enumerate() {
+            if coeffs[j].abs() > 1e-9 && !names.contains(&contacts[ci].name) {
+                names.push(contacts[ci].name.clone());
+            }
+        }
+        *span_cache = Some(span);
+        return Err(Unbounded { supports: names });
+    }
+    Ok(Some(span))
+}
+
+/// The projected equilibrium's entries: `P (G x - sum_j basis_j c_j)`, one
+/// product `P G_i` per contact (`G_i` itself without a free span), a
+/// sliding contact's one column `P G_i d`.
+fn equilibrium_rows(
+    rows: &mut Rows,
+    layout: &Layout,
+    task: &TaskSpec,
+    (projection, span): (&DMatrix<f64>, Option<&FreeSpan>),
+    adjoints: &[Matrix6<f64>],
+    sliding: &[[f64; 6]],
+) {
     let n_eq = layout.n_eq;
-    // Equilibrium rows: P (G x - sum_j basis_j c_j) = P rhs.
+    let t = &mut rows.t;
     for (j, basis) in task.basis.iter().enumerate() {
-        let pb = &projection * DVector::from_column_slice(basis.as_slice());
+        let pb = projection * DVector::from_column_slice(basis.as_slice());
         for r in 0..n_eq {
             t.push(r, j, -pb[r]);
         }
     }
     for (ci, s) in layout.slots.iter().enumerate() {
         // One product per contact: P G_i (n_eq x 6); without free components P = I.
-        let pg: DMatrix<f64> = match &span {
+        let pg: DMatrix<f64> = match span {
             Some(sp) => &sp.projection * DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
             None => DMatrix::from_column_slice(6, 6, adjoints[ci].as_slice()),
         };
@@ -192,53 +263,46 @@ pub(super) fn assemble(
             }
         }
     }
-    let prhs = &projection * DVector::from_column_slice(rhs_body.as_slice());
-    b[..n_eq].copy_from_slice(prhs.as_slice());
+}
 
-    // Non-negative rows: s = b - A x >= 0.
-    let mut row = n_eq;
-    let mut nonneg = |t: &mut Triplets, b: &mut [f64], entries: &[(usize, f64)], rhs: f64| {
-        for &(col, a) in entries {
-            t.push(row, col, a);
-        }
-        b[row] = rhs;
-        row += 1;
-    };
-    for (ci, c) in contacts.iter().enumerate() {
-        let s = &layout.slots[ci];
-        let fn_col = s[2].column();
-        if matches!(s[2], Slot::Along(_)) || (c.model == ContactModel::Frictionless && fn_col.is_some()) {
-            nonneg(&mut t, &mut b, &[(fn_col.expect("f_n is a variable"), -1.0)], 0.0);
-        }
-        if let ContactModel::Fixed(components) = &c.model {
-            for (k, comp) in components.iter().enumerate() {
-                if let (Component::Boxed { min, max }, Slot::Var(col)) = (comp, s[k]) {
-                    if max.is_finite() {
-                        nonneg(&mut t, &mut b, &[(col, 1.0)], *max);
-                    }
-                    if min.is_finite() {
-                        nonneg(&mut t, &mut b, &[(col, -1.0)], -*min);
-                    }
+/// One contact's non-negative rows `s = b - A x >= 0`: `f_n >= 0` of a
+/// frictionless or sliding contact, a support's boxes, the normal-force
+/// bounds, the torsion cap.
+fn contact_rows(rows: &mut Rows, c: &Contact, s: &[Slot; 6], owned: ContactRows) {
+    let fn_col = s[2].column();
+    if matches!(s[2], Slot::Along(_)) || (c.model == ContactModel::Frictionless && fn_col.is_some()) {
+        rows.push(&[(fn_col.expect("f_n is a variable"), -1.0)], 0.0);
+    }
+    if let ContactModel::Fixed(components) = &c.model {
+        for (k, comp) in components.iter().enumerate() {
+            if let (Component::Boxed { min, max }, Slot::Var(col)) = (comp, s[k]) {
+                if max.is_finite() {
+                    rows.push(&[(col, 1.0)], *max);
+                }
+                if min.is_finite() {
+                    rows.push(&[(col, -1.0)], -*min);
                 }
             }
         }
-        let rows = layout.rows[ci];
-        if let (true, Some(max)) = (rows.fn_max, c.fn_max_n) {
-            nonneg(&mut t, &mut b, &[(fn_col.expect("bounded f_n is a variable"), 1.0)], max);
-        }
-        if let (true, Some(min)) = (rows.fn_min, c.fn_min_n) {
-            nonneg(&mut t, &mut b, &[(fn_col.expect("bounded f_n is a variable"), -1.0)], -min);
-        }
-        if let (true, ContactModel::Sfce(fr), Some(m_col)) = (rows.torsion_cap, &c.model, s[5].column()) {
-            // |m_n| <= sigma f_n: sigma f_n - m_n >= 0 and sigma f_n + m_n >= 0
-            let sigma = fr.sigma_m.expect("a torsion-cap row has a cap");
-            let f_col = fn_col.expect("a sticking sfce f_n is a variable");
-            for sign in [1.0, -1.0] {
-                nonneg(&mut t, &mut b, &[(f_col, -sigma), (m_col, sign)], 0.0);
-            }
+    }
+    if let (true, Some(max)) = (owned.fn_max, c.fn_max_n) {
+        rows.push(&[(fn_col.expect("bounded f_n is a variable"), 1.0)], max);
+    }
+    if let (true, Some(min)) = (owned.fn_min, c.fn_min_n) {
+        rows.push(&[(fn_col.expect("bounded f_n is a variable"), -1.0)], -min);
+    }
+    if let (true, ContactModel::Sfce(fr), Some(m_col)) = (owned.torsion_cap, &c.model, s[5].column()) {
+        // |m_n| <= sigma f_n: sigma f_n - m_n >= 0 and sigma f_n + m_n >= 0
+        let sigma = fr.sigma_m.expect("a torsion-cap row has a cap");
+        let f_col = fn_col.expect("a sticking sfce f_n is a variable");
+        for sign in [1.0, -1.0] {
+            rows.push(&[(f_col, -sigma), (m_col, sign)], 0.0);
         }
     }
-    // Joint torques: tau_min <= J^T f + g <= tau_max.
+}
+
+/// Joint torques: `tau_min <= J^T f + g <= tau_max`, a row per finite bound.
+fn joint_torque_rows(rows: &mut Rows, problem: &GraspProblem, layout: &Layout) {
     for m in &problem.manipulators {
         let s = &layout.slots[m.finger];
         for q in 0..m.joints() {
@@ -254,53 +318,38 @@ pub(super) fn assemble(
                 }
                 for (k, slot) in s.iter().enumerate() {
                     if let Slot::Var(col) = slot {
-                        t.push(row, *col, sign * m.jacobian[(k, q)]);
+                        rows.t.push(rows.row, *col, sign * m.jacobian[(k, q)]);
                     }
                 }
-                b[row] = sign * (bound - held);
-                row += 1;
+                rows.b[rows.row] = sign * (bound - held);
+                rows.row += 1;
             }
         }
     }
-    debug_assert_eq!(row, n_eq + layout.n_nonneg);
-    // Second-order cones: (mu f_n, f_t / e_t, f_o / e_o [, m_n / e_n]).
-    for (ci, c) in contacts.iter().enumerate() {
-        let s = &layout.slots[ci];
-        let (fr, comps): (_, &[usize]) = match &c.model {
-            _ if !matches!(s[2], Slot::Var(_)) => continue, // sliding or separating: no cone
-            ContactModel::Sfce(fr) => (fr, &[0, 1, 5]),
-            ContactModel::Pcwf(fr) => (fr, &[0, 1]),
-            _ => continue,
+}
+
+/// A sticking frictional contact's second-order cone
+/// `(mu f_n, f_t / e_t, f_o / e_o [, m_n / e_n])`; nothing for any other.
+fn cone_rows(rows: &mut Rows, c: &Contact, s: &[Slot; 6]) {
+    let (fr, comps): (_, &[usize]) = match &c.model {
+        _ if !matches!(s[2], Slot::Var(_)) => return, // sliding or separating: no cone
+        ContactModel::Sfce(fr) => (fr, &[0, 1, 5]),
+        ContactModel::Pcwf(fr) => (fr, &[0, 1]),
+        _ => return,
+    };
+    let col = |k: usize| match s[k] {
+        Slot::Var(col) => col,
+        _ => unreachable!("frictional components are variables"),
+    };
+    rows.push(&[(col(2), -fr.mu)], 0.0);
+    for &k in comps {
+        let e = match k {
+            0 => fr.e_t,
+            1 => fr.e_o,
+            _ => fr.e_n_m,
         };
-        let col = |k: usize| match s[k] {
-            Slot::Var(col) => col,
-            _ => unreachable!("frictional components are variables"),
-        };
-        t.push(row, col(2), -fr.mu);
-        row += 1;
-        for &k in comps {
-            let e = match k {
-                0 => fr.e_t,
-                1 => fr.e_o,
-                _ => fr.e_n_m,
-            };
-            t.push(row, col(k), -1.0 / e);
-            row += 1;
-        }
+        rows.push(&[(col(k), -1.0 / e)], 0.0);
     }
-    debug_assert_eq!(row, n_rows);
-    Ok(Assembled {
-        layout,
-        adjoints,
-        sliding,
-        rhs_body,
-        objective: task.objective.clone(),
-        span,
-        triplets: t,
-        n_rows,
-        csc: OnceCell::new(),
-        b,
-    })
 }
 
 /// A task along the span of free support components.
