@@ -12,6 +12,16 @@
 //! blocked) from the task's motion twist in `{b}` ([`compile_pose_with_chains`],
 //! SPEC section 9); the default is the paper's sticking model.
 //!
+//! Where things are: `file.rs` the file's serde types, `build/` the checked
+//! scene built from them (a file per table: `finger.rs`, `support.rs`,
+//! `segments.rs` for `[[motion]]`, `task.rs`, `load.rs`, `plan.rs`),
+//! `parameters.rs` the sweep, `scenario.rs` the loaded [`Scenario`],
+//! `model.rs` the resolved scene, `shape.rs` and `mesh.rs` shapes,
+//! `extract.rs` contact frames, `motion.rs` the poses, `manipulator/` the
+//! arms (kinematics, inverse kinematics, URDF), `compile/` one pose into a
+//! problem, `global_metric/` the pose loop and `eta*`, `meaning.rs` the
+//! warnings, `timing.rs` timed motions, `limits.rs` the input limits.
+//!
 //! Frames: `{b}` is the object's body frame, the world is fixed; transforms
 //! are named `a_from_b`. Contact normals point INTO the object. Boxes take
 //! full edge lengths (`size`), not half-extents.
@@ -61,22 +71,22 @@ mod build;
 mod compile;
 mod convert;
 mod error;
-mod evaluate;
 mod expr;
 mod extract;
 mod file;
+mod global_metric;
 pub mod limits;
 mod manipulator;
 mod meaning;
 mod mesh;
 mod model;
 mod motion;
+mod parameters;
 mod resolve;
 mod scenario;
 mod settings;
 mod shape;
 pub mod timing;
-mod urdf;
 
 pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};
 pub use compile::{
@@ -84,16 +94,16 @@ pub use compile::{
 };
 pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;
-pub use evaluate::{
-    evaluate_case, evaluate_case_in, evaluate_cases, global_result, zero_crossings, CaseResult, Crossing, GlobalResult,
-    PoseResult, ZeroCrossing,
-};
 pub use expr::Num;
 pub use extract::{
     contact_points, contact_points_ground, default_approach, place_finger, support_contacts, ManifoldPoint,
     PlacementError,
 };
 pub use file::scenario_schema;
+pub use global_metric::{
+    evaluate_case, evaluate_case_in, evaluate_cases, global_result, zero_crossings, CaseResult, Crossing, GlobalResult,
+    PoseResult, ZeroCrossing,
+};
 pub use manipulator::{
     binding_limit, ChainPose, Follow, ManipulatorModel, TorqueLimitSide, BINDING_TOLERANCE, IK_DAMPING,
     IK_MAX_ITERATIONS, IK_MAX_RETRIES, IK_TOLERANCE_M,
@@ -102,9 +112,10 @@ pub use meaning::{reach_warnings, semantic_warnings};
 pub use mesh::{parse_obj, parse_stl, read_mesh, MeshData};
 pub use model::{
     BoxFace, ContactModes, FingerModel, JointKind, LoadModel, ObjectModel, PlanFingerModel, PlanModel, SampleAmount,
-    SceneModel, Segment, SupportContact, SupportModel, TaskFrame, TaskModel,
+    SceneModel, SupportContact, SupportModel, TaskFrame, TaskModel,
 };
-pub use motion::{poses, MotionPose};
-pub use scenario::{format_value, Case, Parameter, Scenario};
+pub use motion::{poses, MotionPose, Segment};
+pub use parameters::{format_value, Parameter};
+pub use scenario::{Case, Scenario};
 pub use settings::{Expectation, KnownOutcome, OutputSettings, ValidationSettings};
 pub use shape::PlacedShape;

@@ -13,7 +13,8 @@ use grasp_metric::{LocatedError, Pitch};
 use nalgebra::Vector3;
 
 use crate::extract::{contact_points, contact_points_ground};
-use crate::model::{JointKind, SceneModel, Segment, SupportModel};
+use crate::model::{JointKind, SceneModel, SupportModel};
+use crate::motion::Segment;
 use crate::scenario::Scenario;
 
 /// Two unit directions are the same line's direction (either sense).

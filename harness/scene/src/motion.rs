@@ -3,11 +3,52 @@
 //! The pose list starts at the motion's start; each segment adds `steps` poses
 //! (its start is the previous segment's last pose, not repeated).
 
-use grasp_metric::Twist;
+use grasp_metric::{Pitch, Screw, Twist};
 use nalgebra::Isometry3;
 
-use crate::model::Segment;
 use crate::timing::{unit_twist_world, Boundary, PoseTiming};
+
+/// One constant screw motion of the object in the world.
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    /// The twist axis in the world; `Pitch::Infinite` is a pure translation.
+    pub twist: Screw,
+    /// Rad (rotations, screws) or m (translations).
+    pub magnitude: f64,
+    /// Number of steps (poses after the segment's start).
+    pub steps: usize,
+    /// A timed segment's duration and profile (SPEC section 12); `None`:
+    /// quasi-static.
+    pub timing: Option<crate::timing::Timing>,
+    /// Wrench pitch of the default task screw of a general screw motion.
+    pub wrench_pitch: Option<Pitch>,
+}
+
+impl Segment {
+    /// How much of the segment's motion is a translation along the unit
+    /// `axis`, signed (`+1` along, `-1` against, `0` for a rotation or a
+    /// translation across it): the direction a slide's Coulomb friction
+    /// opposes, for the metric and the simulation alike.
+    #[must_use]
+    pub fn translation_along(&self, axis: &nalgebra::Unit<nalgebra::Vector3<f64>>) -> f64 {
+        match self.twist.pitch {
+            Pitch::Infinite => self.twist.direction.dot(axis) * self.magnitude.signum(),
+            Pitch::Finite(_) => 0.0,
+        }
+    }
+
+    /// How much of the segment's motion is a rotation about the unit `axis`,
+    /// signed (`+1` right-handed about it, `-1` against, `0` for a translation
+    /// or a rotation about another direction): the direction a hinge's Coulomb
+    /// friction opposes, for the metric and the simulation alike.
+    #[must_use]
+    pub fn rotation_about(&self, axis: &nalgebra::Unit<nalgebra::Vector3<f64>>) -> f64 {
+        match self.twist.pitch {
+            Pitch::Finite(_) => self.twist.direction.dot(axis) * self.magnitude.signum(),
+            Pitch::Infinite => 0.0,
+        }
+    }
+}
 
 /// One pose of the motion.
 #[derive(Clone, Copy, Debug)]

@@ -4,18 +4,18 @@
 //! is a [`grasp_metric::LocatedError`] naming the file, line, column and
 //! field, located by one [`FieldLocator`]. The limits are in [`crate::limits`].
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use grasp_metric::{FieldLocator, LocatedError};
 
 use crate::build::build_model;
-use crate::error::{FieldError, SceneError};
-use crate::expr::{referenced_names, Num};
-use crate::file::{ParamValue, ScenarioFile};
+use crate::compile::compile_pose_with_chains;
+use crate::error::{field_err, FieldError, SceneError};
+use crate::file::ScenarioFile;
 use crate::limits::{MAX_CASES, MAX_CASE_POSES, MAX_NAME_CHARS};
 use crate::model::SceneModel;
 use crate::motion::{poses, MotionPose};
+use crate::parameters::{format_value, Parameter, Sweep};
 use crate::settings::{OutputSettings, ValidationSettings};
 
 /// Why `name` is not a plain file name (it names `OUT/<name>/`), if it is not.
@@ -34,91 +34,6 @@ fn plain_name_problem(name: &str) -> Option<String> {
         return Some(format!("{c:?} is not allowed: a name is letters, digits, '_', '-' and '.'"));
     }
     None
-}
-
-/// The derived parameters (`r_tip = "r + 0.002"`) in an order that evaluates
-/// each after the parameters it reads; an unknown name or a cycle is an
-/// error at the parameter.
-fn derived_order(
-    all: &BTreeMap<String, ParamValue>,
-    derived: &BTreeMap<String, Num>,
-    locator: &FieldLocator,
-) -> Result<Vec<String>, FieldError> {
-    let mut reads = BTreeMap::new();
-    for (k, e) in derived {
-        let Num::Expr(text) = e else { continue };
-        let at = format!("parameters.{k}");
-        let names = referenced_names(text).map_err(|m| FieldError { field: at.clone(), message: m })?;
-        let mut deps = Vec::new();
-        for n in names {
-            if n == "pi" && !all.contains_key("pi") {
-                continue;
-            }
-            if !all.contains_key(&n) {
-                let known: Vec<&str> = all.keys().map(String::as_str).collect();
-                return Err(FieldError {
-                    field: at,
-                    message: format!("unknown parameter {n:?}; parameters are {known:?} (and pi)"),
-                });
-            }
-            if derived.contains_key(&n) {
-                deps.push(n);
-            }
-        }
-        reads.insert(k.as_str(), deps);
-    }
-    // depth-first, in file order, so that a cycle is reported from its first parameter in the file
-    let mut names: Vec<&str> = derived.keys().map(String::as_str).collect();
-    names.sort_by_key(|k| locator.offset(&format!("parameters.{k}")));
-    let mut order = Vec::new();
-    let mut done = std::collections::BTreeSet::new();
-    for start in names {
-        let mut path: Vec<&str> = Vec::new();
-        visit(start, &reads, &mut path, &mut done, &mut order)?;
-    }
-    return Ok(order);
-
-    fn visit<'a>(
-        k: &'a str,
-        reads: &BTreeMap<&'a str, Vec<String>>,
-        path: &mut Vec<&'a str>,
-        done: &mut std::collections::BTreeSet<&'a str>,
-        order: &mut Vec<String>,
-    ) -> Result<(), FieldError> {
-        if done.contains(k) {
-            return Ok(());
-        }
-        if let Some(i) = path.iter().position(|p| *p == k) {
-            let mut cycle: Vec<&str> = path[i..].to_vec();
-            cycle.push(k);
-            return Err(FieldError {
-                field: format!("parameters.{}", path[i]),
-                message: format!(
-                    "derived parameters read each other in a cycle: {} (give one of them a value)",
-                    cycle.join(" -> ")
-                ),
-            });
-        }
-        path.push(k);
-        let (key, deps) = reads.get_key_value(k).expect("every derived parameter is listed");
-        for d in deps {
-            let (d, _) = reads.get_key_value(d.as_str()).expect("a derived dependency is listed");
-            visit(d, reads, path, done, order)?;
-        }
-        path.pop();
-        done.insert(key);
-        order.push((*key).to_string());
-        Ok(())
-    }
-}
-
-/// A swept parameter: one curve per value.
-#[derive(Clone, Debug)]
-pub struct Parameter {
-    /// Its name.
-    pub name: String,
-    /// Its values, in file order.
-    pub values: Vec<f64>,
 }
 
 /// A case: one value of every swept parameter and one task.
@@ -155,12 +70,6 @@ pub struct Scenario {
     locator: FieldLocator,
 }
 
-/// Formats a parameter value for case ids: the shortest decimal that reads back.
-#[must_use]
-pub fn format_value(v: f64) -> String {
-    format!("{v}")
-}
-
 impl Scenario {
     /// Reads and checks a scenario file.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
@@ -174,156 +83,24 @@ impl Scenario {
         let locator = FieldLocator::toml(text);
         let file: ScenarioFile = toml::from_str(text).map_err(|e| locator.toml_error(path, &e))?;
         let locate = |FieldError { field, message }: FieldError| SceneError::File(locator.error(path, field, message));
-        let name = match &file.name {
-            Some(n) => {
-                if let Some(problem) = plain_name_problem(n) {
-                    return Err(locate(FieldError {
-                        field: "name".into(),
-                        message: format!("{problem} (it names the output directory)"),
-                    }));
-                }
-                n.clone()
-            }
-            None => {
-                let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario").to_string();
-                if let Some(problem) = plain_name_problem(&stem) {
-                    return Err(locate(FieldError {
-                        field: "name".into(),
-                        message: format!(
-                            "the file's stem {stem:?} names the output directory when there is no `name`, and {problem}: give `name`"
-                        ),
-                    }));
-                }
-                stem
-            }
-        };
-        let mut constants = BTreeMap::new();
-        let mut parameters = Vec::new();
-        let mut derived = BTreeMap::new();
-        for (k, v) in &file.parameters {
-            let at = format!("parameters.{k}");
-            let valid_name = k.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-                && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-            if !valid_name {
-                return Err(locate(FieldError {
-                    field: at,
-                    message: "a parameter name is letters, digits and '_' (not starting with a digit)".into(),
-                }));
-            }
-            let values = match v {
-                ParamValue::One(x) => vec![*x],
-                ParamValue::Many(xs) => xs.clone(),
-                ParamValue::Derived(e) => {
-                    derived.insert(k.clone(), Num::Expr(e.clone()));
-                    continue;
-                }
-            };
-            if values.is_empty() {
-                return Err(locate(FieldError {
-                    field: at,
-                    message: "an empty list of values: give at least one".into(),
-                }));
-            }
-            if values.len() > MAX_CASES {
-                return Err(locate(FieldError {
-                    field: at,
-                    message: format!(
-                        "{} values are more than the {MAX_CASES} cases a scenario may have: sweep fewer values, or split the sweep over several scenario files",
-                        values.len()
-                    ),
-                }));
-            }
-            for (i, x) in values.iter().enumerate() {
-                let at_i = if matches!(v, ParamValue::Many(_)) { format!("{at}[{i}]") } else { at.clone() };
-                if !x.is_finite() {
-                    return Err(locate(FieldError {
-                        field: at_i,
-                        message: format!("must be a finite number, got {x}"),
-                    }));
-                }
-                if let Some(j) = values[..i].iter().position(|y| y == x) {
-                    return Err(locate(FieldError {
-                        field: at_i,
-                        message: format!(
-                            "{x} is already value {j} of the list: each value gives one case, with one id"
-                        ),
-                    }));
-                }
-            }
-            match v {
-                ParamValue::One(x) => {
-                    constants.insert(k.clone(), *x);
-                }
-                ParamValue::Many(_) => parameters.push(Parameter { name: k.clone(), values }),
-                ParamValue::Derived(_) => {}
-            }
-        }
-        let derived_order = derived_order(&file.parameters, &derived, &locator).map_err(locate)?;
-        // file order of the swept parameters (BTreeMap sorted them): recover it from the text
-        parameters.sort_by_key(|p| locator.offset(&format!("parameters.{}", p.name)));
-        let n_variants = parameters.iter().try_fold(1usize, |n, p| n.checked_mul(p.values.len())).unwrap_or(usize::MAX);
-        let n_cases = n_variants.saturating_mul(file.task.len().max(1));
-        if n_cases > MAX_CASES {
-            let counts: Vec<String> = parameters.iter().map(|p| format!("{} ({})", p.name, p.values.len())).collect();
-            return Err(locate(FieldError {
-                field: "parameters".into(),
-                message: format!(
-                    "{n_cases} cases ({} value counts x {} tasks) are more than {MAX_CASES}: sweep fewer values, or split the sweep over several scenario files",
-                    counts.join(" x "),
-                    file.task.len().max(1)
-                ),
-            }));
-        }
+        let name = scenario_name(&file, path).map_err(locate)?;
+        let sweep = Sweep::read(&file.parameters, &locator).map_err(locate)?;
+        let n_variants = sweep.variants();
+        check_case_count(&sweep, n_variants, file.task.len().max(1)).map_err(locate)?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let mut asset_dirs = vec![base.clone(), base.join("..").join("assets"), PathBuf::from("assets")];
         asset_dirs.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets"));
         let mut variants = Vec::new();
         for v in 0..n_variants {
-            let mut swept = BTreeMap::new();
-            let mut rest = v;
-            for p in parameters.iter().rev() {
-                swept.insert(p.name.clone(), p.values[rest % p.values.len()]);
-                rest /= p.values.len();
-            }
-            let mut all = constants.clone();
-            all.extend(swept.clone());
-            let with = || {
-                let vals: Vec<String> =
-                    parameters.iter().map(|p| format!("{}={}", p.name, format_value(swept[&p.name]))).collect();
-                if vals.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (with {})", vals.join(", "))
-                }
-            };
-            for k in &derived_order {
-                let at = format!("parameters.{k}");
-                let v = derived[k]
-                    .eval(&all)
-                    .map_err(|m| locate(FieldError { field: at.clone(), message: m + &with() }))?;
-                if !v.is_finite() {
-                    return Err(locate(FieldError {
-                        field: at,
-                        message: format!("must be a finite number, got {v}{}", with()),
-                    }));
-                }
-                all.insert(k.clone(), v);
-            }
+            let (swept, all) = sweep.variant(v).map_err(locate)?;
             let model = build_model(&file, &all, &swept, &asset_dirs).map_err(|mut e| {
-                e.message += &with();
+                e.message += &sweep.with(&swept);
                 locate(e)
             })?;
             variants.push(model);
         }
-        let mut cases = Vec::new();
-        for (vi, m) in variants.iter().enumerate() {
-            let prefix: Vec<String> =
-                parameters.iter().map(|p| format!("{}={}", p.name, format_value(m.params[&p.name]))).collect();
-            for (ti, t) in m.tasks.iter().enumerate() {
-                let id = if prefix.is_empty() { t.name.clone() } else { format!("{}/{}", prefix.join(","), t.name) };
-                cases.push(Case { id, variant: vi, task: ti });
-            }
-        }
+        let parameters = sweep.parameters;
+        let cases = cases_of(&parameters, &variants);
         let n_poses = variants.first().map_or(0, |m| poses(&m.segments, &m.object.world_from_body_start).len());
         if cases.len().saturating_mul(n_poses) > MAX_CASE_POSES {
             return Err(locate(FieldError {
@@ -354,7 +131,7 @@ impl Scenario {
         for (vi, m) in scenario.variants.iter().enumerate() {
             for pose in scenario.poses(vi) {
                 for t in &m.tasks {
-                    crate::compile::compile_pose_with_chains(m, t, &pose)
+                    compile_pose_with_chains(m, t, &pose)
                         .map_err(|e| SceneError::File(scenario.error_at(e.field, e.message)))?;
                 }
             }
@@ -388,4 +165,54 @@ impl Scenario {
     pub fn error_at(&self, field: impl Into<String>, message: impl Into<String>) -> LocatedError {
         self.locator.error(&self.path, field, message)
     }
+}
+
+/// The scenario's name: its `name`, else the file's stem, either a plain file name.
+fn scenario_name(file: &ScenarioFile, path: &Path) -> Result<String, FieldError> {
+    if let Some(n) = &file.name {
+        return match plain_name_problem(n) {
+            Some(problem) => field_err("name", format!("{problem} (it names the output directory)")),
+            None => Ok(n.clone()),
+        };
+    }
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scenario").to_string();
+    match plain_name_problem(&stem) {
+        Some(problem) => field_err(
+            "name",
+            format!(
+                "the file's stem {stem:?} names the output directory when there is no `name`, and {problem}: give `name`"
+            ),
+        ),
+        None => Ok(stem),
+    }
+}
+
+/// At most [`MAX_CASES`] cases: `n_variants` assignments times `n_tasks` tasks.
+fn check_case_count(sweep: &Sweep, n_variants: usize, n_tasks: usize) -> Result<(), FieldError> {
+    let n_cases = n_variants.saturating_mul(n_tasks);
+    if n_cases <= MAX_CASES {
+        return Ok(());
+    }
+    let counts: Vec<String> = sweep.parameters.iter().map(|p| format!("{} ({})", p.name, p.values.len())).collect();
+    field_err(
+        "parameters",
+        format!(
+            "{n_cases} cases ({} value counts x {n_tasks} tasks) are more than {MAX_CASES}: sweep fewer values, or split the sweep over several scenario files",
+            counts.join(" x ")
+        ),
+    )
+}
+
+/// The cases, variants outer, tasks inner: `x_c=0.05/turn`.
+fn cases_of(parameters: &[Parameter], variants: &[SceneModel]) -> Vec<Case> {
+    let mut cases = Vec::new();
+    for (vi, m) in variants.iter().enumerate() {
+        let prefix: Vec<String> =
+            parameters.iter().map(|p| format!("{}={}", p.name, format_value(m.params[&p.name]))).collect();
+        for (ti, t) in m.tasks.iter().enumerate() {
+            let id = if prefix.is_empty() { t.name.clone() } else { format!("{}/{}", prefix.join(","), t.name) };
+            cases.push(Case { id, variant: vi, task: ti });
+        }
+    }
+    cases
 }

@@ -110,27 +110,7 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
         ShapeKind::TriMesh => "tri_mesh",
         ShapeKind::Compound => "compound",
     };
-    let allowed: &[&str] = match kind {
-        ShapeKind::Box => &["size"],
-        ShapeKind::Sphere => &["radius"],
-        ShapeKind::Cylinder | ShapeKind::Capsule => &["radius", "length", "axis"],
-        ShapeKind::ConvexMesh | ShapeKind::TriMesh => &["file", "scale"],
-        ShapeKind::Compound => &["parts"],
-    };
-    let present = [
-        ("size", s.size.is_some()),
-        ("radius", s.radius.is_some()),
-        ("length", s.length.is_some()),
-        ("axis", s.axis.is_some()),
-        ("file", s.file.is_some()),
-        ("scale", s.scale.is_some()),
-        ("parts", s.parts.is_some()),
-    ];
-    for (f, p) in present {
-        if p && !allowed.contains(&f) {
-            return field_err(format!("{path}.{f}"), format!("is not read for a {name} (it reads {allowed:?})"));
-        }
-    }
+    check_fields(s, path, name)?;
     let mut placement = Isometry3::from_parts(
         Translation3::from(r.point_or(&s.center, &format!("{path}.center"), Vector3::zeros())?),
         r.rotation(&s.rotation, &format!("{path}.rotation"))?,
@@ -160,46 +140,7 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
                 SharedShape::new(Capsule::new_y(length / 2.0, radius))
             }
         }
-        ShapeKind::ConvexMesh | ShapeKind::TriMesh => {
-            let file = need(&s.file, path, "file", name)?;
-            let found = find_asset(r, file, path)?;
-            let mesh = read_mesh(&found).map_err(|m| FieldError { field: format!("{path}.file"), message: m })?;
-            let scale = s.scale.unwrap_or(1.0);
-            if !(scale.is_finite() && scale > 0.0) {
-                return field_err(format!("{path}.scale"), format!("must be a finite number > 0, got {scale}"));
-            }
-            let scaled: Vec<Vector3<f64>> = mesh.vertices.iter().map(|v| Vector3::from(*v) * scale).collect();
-            let far = scaled.iter().map(|v| v.amax()).fold(0.0, f64::max);
-            if far > MAX_COORDINATE_M {
-                return field_err(
-                    format!("{path}.scale"),
-                    format!("the scaled mesh reaches {} m from its origin; at most {MAX_COORDINATE_M} m", show(far)),
-                );
-            }
-            let extent = bounding_extent(&scaled);
-            if extent < MIN_LENGTH_M {
-                return field_err(
-                    format!("{path}.scale"),
-                    format!("the scaled mesh is {} m across; at least {MIN_LENGTH_M:e} m", show(extent)),
-                );
-            }
-            let pts: Vec<Vector> = scaled.iter().map(to_parry_vec).collect();
-            let flat = || FieldError {
-                field: format!("{path}.file"),
-                message: "the mesh's convex hull is degenerate (flat or fewer than 4 points)".into(),
-            };
-            if kind == ShapeKind::ConvexMesh {
-                if is_flat(&scaled, extent) {
-                    return Err(flat());
-                }
-                SharedShape::convex_hull(&pts).ok_or_else(flat)?
-            } else {
-                SharedShape::trimesh(pts, mesh.triangles.clone()).map_err(|e| FieldError {
-                    field: format!("{path}.file"),
-                    message: format!("not a valid triangle mesh: {e:?}"),
-                })?
-            }
-        }
+        ShapeKind::ConvexMesh | ShapeKind::TriMesh => mesh_shape(r, s, path, name)?,
         ShapeKind::Compound => {
             let parts = need(&s.parts, path, "parts", name)?;
             if parts.is_empty() {
@@ -220,6 +161,81 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
             SharedShape::compound(list)
         }
     };
+    Ok(placed(shape, placement, name))
+}
+
+/// Every field written is one the shape's type reads.
+fn check_fields(s: &ShapeFile, path: &str, name: &str) -> Result<(), FieldError> {
+    let kind = s.kind;
+    let allowed: &[&str] = match kind {
+        ShapeKind::Box => &["size"],
+        ShapeKind::Sphere => &["radius"],
+        ShapeKind::Cylinder | ShapeKind::Capsule => &["radius", "length", "axis"],
+        ShapeKind::ConvexMesh | ShapeKind::TriMesh => &["file", "scale"],
+        ShapeKind::Compound => &["parts"],
+    };
+    let present = [
+        ("size", s.size.is_some()),
+        ("radius", s.radius.is_some()),
+        ("length", s.length.is_some()),
+        ("axis", s.axis.is_some()),
+        ("file", s.file.is_some()),
+        ("scale", s.scale.is_some()),
+        ("parts", s.parts.is_some()),
+    ];
+    for (f, p) in present {
+        if p && !allowed.contains(&f) {
+            return field_err(format!("{path}.{f}"), format!("is not read for a {name} (it reads {allowed:?})"));
+        }
+    }
+    Ok(())
+}
+
+/// A convex or triangle mesh read from its `file`, scaled by `scale`.
+fn mesh_shape(r: &Resolver, s: &ShapeFile, path: &str, name: &str) -> Result<SharedShape, FieldError> {
+    let kind = s.kind;
+    let file = need(&s.file, path, "file", name)?;
+    let found = find_asset(r, file, path)?;
+    let mesh = read_mesh(&found).map_err(|m| FieldError { field: format!("{path}.file"), message: m })?;
+    let scale = s.scale.unwrap_or(1.0);
+    if !(scale.is_finite() && scale > 0.0) {
+        return field_err(format!("{path}.scale"), format!("must be a finite number > 0, got {scale}"));
+    }
+    let scaled: Vec<Vector3<f64>> = mesh.vertices.iter().map(|v| Vector3::from(*v) * scale).collect();
+    let far = scaled.iter().map(|v| v.amax()).fold(0.0, f64::max);
+    if far > MAX_COORDINATE_M {
+        return field_err(
+            format!("{path}.scale"),
+            format!("the scaled mesh reaches {} m from its origin; at most {MAX_COORDINATE_M} m", show(far)),
+        );
+    }
+    let extent = bounding_extent(&scaled);
+    if extent < MIN_LENGTH_M {
+        return field_err(
+            format!("{path}.scale"),
+            format!("the scaled mesh is {} m across; at least {MIN_LENGTH_M:e} m", show(extent)),
+        );
+    }
+    let pts: Vec<Vector> = scaled.iter().map(to_parry_vec).collect();
+    let flat = || FieldError {
+        field: format!("{path}.file"),
+        message: "the mesh's convex hull is degenerate (flat or fewer than 4 points)".into(),
+    };
+    if kind == ShapeKind::ConvexMesh {
+        if is_flat(&scaled, extent) {
+            return Err(flat());
+        }
+        SharedShape::convex_hull(&pts).ok_or_else(flat)
+    } else {
+        SharedShape::trimesh(pts, mesh.triangles.clone()).map_err(|e| FieldError {
+            field: format!("{path}.file"),
+            message: format!("not a valid triangle mesh: {e:?}"),
+        })
+    }
+}
+
+/// A shape at `placement` with its centroid and its inertia per kg about it.
+fn placed(shape: SharedShape, placement: Isometry3<f64>, name: &'static str) -> PlacedShape {
     let unit = shape.mass_properties(1.0);
     let local_com = from_parry_vec(unit.local_com);
     let m = unit.reconstruct_inertia_matrix();
@@ -227,11 +243,11 @@ pub(crate) fn build_shape(r: &Resolver, s: &ShapeFile, path: &str) -> Result<Pla
     let inertia_local = nalgebra::Matrix3::from_columns(&[col(m.x_axis), col(m.y_axis), col(m.z_axis)]);
     let r = placement.rotation.to_rotation_matrix().into_inner();
     let per_kg = if unit.mass() > 0.0 { 1.0 / unit.mass() } else { 0.0 };
-    Ok(PlacedShape {
+    PlacedShape {
         inertia_centroid_per_kg_m2: r * inertia_local * r.transpose() * per_kg,
         centroid_m: transform_point(&placement, &local_com),
         shape,
         owner_from_shape: placement,
         kind: name,
-    })
+    }
 }

@@ -76,49 +76,21 @@ fn mug_lift_is_the_soft_fingers_grip_over_the_handles_offset_minus_the_weight() 
     matches(&results, |p, _| 2.0 * mu * p["fn"] / (1.0 + (d / e_n) * (d / e_n)).sqrt() - m * G);
 }
 
-/// The door handle of SPEC section 5 at `x_c = 0.1`, with `extra` added.
+/// The tests' door lever (`tests/fixtures/door_lever.toml`).
+const LEVER: &str = include_str!("../../../tests/fixtures/door_lever.toml");
+
+/// The door handle of SPEC section 5 at `x_c = 0.1` (the lever with a
+/// second finger opposite the first, turned 30 degrees), with `extra_support`
+/// added to the hinge and `extra` at the end.
 fn door(extra_support: &str, extra: &str) -> String {
-    format!(
-        r#"
-[parameters]
-x_c = 0.1
-[object]
-mass = 0.3
-weight_neglected = true
-shape = {{ type = "box", size = [0.2, 0.04, 0.03], center = [0.1, 0.0, 0.0] }}
-[[finger]]
-name = "c1"
-at = ["x_c", 0.02, 0.0]
-approach = [0.0, -1.0, 0.0]
-tangent = [1.0, 0.0, 0.0]
-model = "sfce"
-mu = 0.2
-e = [1.0, 1.0, 0.03]
-fn_max = 20.0
-[[finger]]
-name = "c2"
-at = ["x_c", -0.02, 0.0]
-approach = [0.0, 1.0, 0.0]
-tangent = [1.0, 0.0, 0.0]
-model = "sfce"
-mu = 0.2
-e = [1.0, 1.0, 0.03]
-fn_max = 20.0
-[[support]]
-name = "hinge"
-type = "hinge"
-axis = [0.0, 0.0, 1.0]
-stiffness = 0.6
-{extra_support}
-[[motion]]
-axis = [0.0, 0.0, -1.0]
-angle_deg = 30.0
-steps = 10
-[[task]]
-name = "turn"
-{extra}
-"#
-    )
+    let c2 = "[[finger]]\nname = \"c2\"\nat = [\"x_c\", -0.02, 0.0]\napproach = [0.0, 1.0, 0.0]\ntangent = [1.0, 0.0, 0.0]\n\
+              model = \"sfce\"\nmu = 0.2\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n";
+    let text = LEVER
+        .replacen("x_c = [0.05, 0.10]\n", "x_c = 0.1\n", 1)
+        .replacen("[[support]]\n", &format!("{c2}[[support]]\n"), 1)
+        .replacen("stiffness = 0.6\n", &format!("stiffness = 0.6\n{extra_support}\n"), 1)
+        .replacen("angle_deg = 10.0\n", "angle_deg = 30.0\n", 1);
+    format!("{text}{extra}\n")
 }
 
 /// Issue 17: scenarios could not state an external wrench, a constant moment

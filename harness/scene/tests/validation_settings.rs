@@ -3,34 +3,8 @@
 
 use grasp_scene::{Expectation, Scenario};
 
-const BASE: &str = r#"
-[parameters]
-x_c = [0.05, 0.10]
-[object]
-mass = 0.3
-weight_neglected = true
-shape = { type = "box", size = [0.2, 0.04, 0.03], center = [0.1, 0.0, 0.0] }
-[[finger]]
-name = "c1"
-at = ["x_c", 0.02, 0.0]
-approach = [0.0, -1.0, 0.0]
-tangent = [1.0, 0.0, 0.0]
-model = "sfce"
-mu = 0.2
-e = [1.0, 1.0, 0.03]
-fn_max = 20.0
-[[support]]
-name = "hinge"
-type = "hinge"
-axis = [0.0, 0.0, 1.0]
-stiffness = 0.6
-[[motion]]
-axis = [0.0, 0.0, -1.0]
-angle_deg = 10.0
-steps = 10
-[[task]]
-name = "turn"
-"#;
+/// The tests' door lever (line 1 a comment, so fields keep their lines).
+const BASE: &str = include_str!("../../../tests/fixtures/door_lever.toml");
 
 fn parse(validation: &str) -> Result<Scenario, String> {
     Scenario::parse(&format!("{BASE}{validation}"), std::path::Path::new("v.toml")).map_err(|e| e.to_string())
