@@ -242,11 +242,7 @@ pub fn solution_record(s: &Solution) -> SolutionRecord {
             .iter()
             .map(|j| JointTorqueRecord { finger: j.finger.clone(), torque_nm: j.torque_nm.clone() })
             .collect(),
-        modes: s
-            .modes
-            .iter()
-            .map(|m| ModeRecord { name: m.name.clone(), mode: m.mode.as_str().to_string(), slip: m.slip })
-            .collect(),
+        modes: s.modes.iter().map(|m| ModeRecord { name: m.name.clone(), mode: m.mode, slip: m.slip }).collect(),
         iterations: s.iterations,
         solve_us: s.solve_us,
     }

@@ -10,32 +10,10 @@
 //! use grasp_metric::{MetricSettings, MetricSolver};
 //! use grasp_scene::{evaluate_case, Scenario};
 //!
-//! let text = r#"
-//! [object]
-//! mass = 0.3
-//! weight_neglected = true
-//! shape = { type = "box", size = [0.2, 0.04, 0.03], center = [0.1, 0.0, 0.0] }
-//! [[finger]]
-//! name = "c1"
-//! at = [0.05, 0.02, 0.0]
-//! approach = [0.0, -1.0, 0.0]
-//! model = "sfce"
-//! mu = 0.2
-//! e = [1.0, 1.0, 0.03]
-//! fn_max = 20.0
-//! [[support]]
-//! name = "hinge"
-//! type = "hinge"
-//! axis = [0.0, 0.0, 1.0]
-//! stiffness = 0.6
-//! [[motion]]
-//! axis = [0.0, 0.0, -1.0]
-//! angle_deg = 10.0
-//! steps = 2
-//! [[task]]
-//! name = "turn"
-//! "#;
-//! let scenario = Scenario::parse(text, std::path::Path::new("door.toml")).unwrap();
+//! // the tests' door lever: one finger turning a lever against its hinge's spring
+//! let fixture = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/fixtures/door_lever.toml");
+//! let text = std::fs::read_to_string(fixture).unwrap();
+//! let scenario = Scenario::parse(&text, std::path::Path::new("door.toml")).unwrap();
 //! let mut solver = MetricSolver::new(MetricSettings::default()).unwrap();
 //! let result = evaluate_case(&scenario, &scenario.cases[0], &mut solver).unwrap();
 //! let record = RunRecord::from_results(&scenario, &[result]);

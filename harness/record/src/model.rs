@@ -5,6 +5,7 @@
 
 use std::collections::BTreeMap;
 
+use grasp_metric::ModeKind;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -372,7 +373,8 @@ pub struct ModeRecord {
     /// The contact's name.
     pub name: String,
     /// `sticking`, `sliding`, `separating` or `blocked`.
-    pub mode: String,
+    #[schemars(with = "String")]
+    pub mode: ModeKind,
     /// `sliding`: `[s_t, s_o, w_n]` in the contact frame (only its direction matters).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub slip: Option<[f64; 3]>,

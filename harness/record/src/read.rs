@@ -512,27 +512,7 @@ fn read_named(buf: &[u8], name: &str) -> Result<ReadOutcome, RecordError> {
             .get(&format!("solve_us/{ci}"))
             .map(|s| s.split(',').filter(|x| !x.is_empty()).map(|x| x.parse().unwrap_or(0.0)).collect())
             .unwrap_or_default();
-        let mut poses = Vec::new();
-        let mut lost = Vec::new();
-        let pose_keys: Vec<usize> = c.problems.range((ci, 0)..(ci + 1, 0)).map(|(k, _)| k.1).collect();
-        for (k, pose_index) in pose_keys.iter().enumerate() {
-            let problem = c.problems.remove(&(ci, *pose_index)).expect("listed");
-            let Some(sol) = c.solutions.remove(&(ci, *pose_index)) else {
-                lost.push(*pose_index);
-                continue;
-            };
-            let mut solution = sol.solution;
-            solution.solve_us = solve_us.get(k).copied().unwrap_or(0.0);
-            poses.push(PoseRecord {
-                index: problem.pose,
-                s: problem.s,
-                segment: problem.segment,
-                world_from_body: problem.world_from_body,
-                problem: problem.problem,
-                solution,
-                chains: problem.chains,
-            });
-        }
+        let poses = c.take_poses(ci, &solve_us);
         let have: Vec<usize> = poses.iter().map(|p| p.index).collect();
         // pose indices run 0..n in every motion the scene crate builds
         let absent: Vec<usize> = (0..info.pose_count).filter(|i| !have.contains(i)).collect();
@@ -545,49 +525,8 @@ fn read_named(buf: &[u8], name: &str) -> Result<ReadOutcome, RecordError> {
                 ranges(&absent)
             ));
         }
-        let simulation = c.sim_cases.remove(&ci).map(|sc| {
-            let mut checks: Vec<SimCheckRecord> =
-                (0..sc.check_count).map(|_| SimCheckRecord { pose: None, steps: Vec::new(), verdict: None }).collect();
-            let keys: Vec<(usize, usize, usize)> =
-                c.states.range((ci, 0, 0)..(ci + 1, 0, 0)).map(|(k, _)| *k).collect();
-            for key in keys {
-                let m = c.states.remove(&key).expect("listed");
-                if let Some(check) = checks.get_mut(m.check) {
-                    check.pose = m.pose;
-                    check.steps.push(m.state);
-                }
-            }
-            let keys: Vec<(usize, usize)> = c.verdicts.range((ci, 0)..(ci + 1, 0)).map(|(k, _)| *k).collect();
-            for key in keys {
-                let m = c.verdicts.remove(&key).expect("listed");
-                if let Some(check) = checks.get_mut(m.check) {
-                    check.pose = m.pose;
-                    check.verdict = Some(m.verdict);
-                }
-            }
-            SimRecord { status: sc.status, details: sc.details, checks }
-        });
-        let steps: usize = simulation.iter().flat_map(|s| &s.checks).map(|k| k.steps.len()).sum();
-        let verdicts = simulation.iter().flat_map(|s| &s.checks).filter(|k| k.verdict.is_some()).count();
-        if info.sim_step_count + info.sim_verdict_count > 0 && simulation.is_none() {
-            missing.push(format!("case {ci} ({}): its simulation summary (/sim/case)", info.id));
-        }
-        if steps < info.sim_step_count {
-            missing.push(format!(
-                "case {ci} ({}): {} of {} simulation steps",
-                info.id,
-                info.sim_step_count - steps,
-                info.sim_step_count
-            ));
-        }
-        if verdicts < info.sim_verdict_count {
-            missing.push(format!(
-                "case {ci} ({}): {} of {} simulation verdicts",
-                info.id,
-                info.sim_verdict_count - verdicts,
-                info.sim_verdict_count
-            ));
-        }
+        let simulation = c.take_simulation(ci);
+        missing_simulation(ci, info, simulation.as_ref(), &mut missing);
         cases.push(CaseRecord {
             id: head.id,
             variant: head.variant,
@@ -610,4 +549,81 @@ fn read_named(buf: &[u8], name: &str) -> Result<ReadOutcome, RecordError> {
     });
     let created_unix_ms = wall.get("created_unix_ms").and_then(|s| s.parse().ok()).unwrap_or(0);
     Ok(ReadOutcome { record: RunRecord { scenario, cases, created_unix_ms }, message_counts: c.counts, damage })
+}
+
+impl Collector {
+    /// The poses of case `ci` whose problem and solution were both read, in
+    /// order, with their solve times.
+    fn take_poses(&mut self, ci: usize, solve_us: &[f64]) -> Vec<PoseRecord> {
+        let mut poses = Vec::new();
+        let pose_keys: Vec<usize> = self.problems.range((ci, 0)..(ci + 1, 0)).map(|(k, _)| k.1).collect();
+        for (k, pose_index) in pose_keys.iter().enumerate() {
+            let problem = self.problems.remove(&(ci, *pose_index)).expect("listed");
+            let Some(sol) = self.solutions.remove(&(ci, *pose_index)) else { continue };
+            let mut solution = sol.solution;
+            solution.solve_us = solve_us.get(k).copied().unwrap_or(0.0);
+            poses.push(PoseRecord {
+                index: problem.pose,
+                s: problem.s,
+                segment: problem.segment,
+                world_from_body: problem.world_from_body,
+                problem: problem.problem,
+                solution,
+                chains: problem.chains,
+            });
+        }
+        poses
+    }
+
+    /// The simulation check of case `ci` (its summary, and the states and
+    /// verdicts that were read, under their checks); `None` without a summary.
+    fn take_simulation(&mut self, ci: usize) -> Option<SimRecord> {
+        self.sim_cases.remove(&ci).map(|sc| {
+            let mut checks: Vec<SimCheckRecord> =
+                (0..sc.check_count).map(|_| SimCheckRecord { pose: None, steps: Vec::new(), verdict: None }).collect();
+            let keys: Vec<(usize, usize, usize)> =
+                self.states.range((ci, 0, 0)..(ci + 1, 0, 0)).map(|(k, _)| *k).collect();
+            for key in keys {
+                let m = self.states.remove(&key).expect("listed");
+                if let Some(check) = checks.get_mut(m.check) {
+                    check.pose = m.pose;
+                    check.steps.push(m.state);
+                }
+            }
+            let keys: Vec<(usize, usize)> = self.verdicts.range((ci, 0)..(ci + 1, 0)).map(|(k, _)| *k).collect();
+            for key in keys {
+                let m = self.verdicts.remove(&key).expect("listed");
+                if let Some(check) = checks.get_mut(m.check) {
+                    check.pose = m.pose;
+                    check.verdict = Some(m.verdict);
+                }
+            }
+            SimRecord { status: sc.status, details: sc.details, checks }
+        })
+    }
+}
+
+/// What of case `ci`'s simulation check (`info` counts it) was not read.
+fn missing_simulation(ci: usize, info: &CaseInfo, simulation: Option<&SimRecord>, missing: &mut Vec<String>) {
+    let steps: usize = simulation.into_iter().flat_map(|s| &s.checks).map(|k| k.steps.len()).sum();
+    let verdicts = simulation.into_iter().flat_map(|s| &s.checks).filter(|k| k.verdict.is_some()).count();
+    if info.sim_step_count + info.sim_verdict_count > 0 && simulation.is_none() {
+        missing.push(format!("case {ci} ({}): its simulation summary (/sim/case)", info.id));
+    }
+    if steps < info.sim_step_count {
+        missing.push(format!(
+            "case {ci} ({}): {} of {} simulation steps",
+            info.id,
+            info.sim_step_count - steps,
+            info.sim_step_count
+        ));
+    }
+    if verdicts < info.sim_verdict_count {
+        missing.push(format!(
+            "case {ci} ({}): {} of {} simulation verdicts",
+            info.id,
+            info.sim_verdict_count - verdicts,
+            info.sim_verdict_count
+        ));
+    }
 }

@@ -228,14 +228,14 @@ pub fn forces_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseSca
     let mut e = SceneEntity::new(t, "object", "forces".into(), life);
     let d = scale.size_m;
     for a in drawing::force_arrows(pose, scale) {
-        let color = if a.finger { FINGER_FORCE } else { rgba(drawing::mode_rgba(a.mode.as_deref())) };
+        let color = if a.finger { FINGER_FORCE } else { rgba(drawing::mode_rgba(a.mode)) };
         e.arrows.extend(arrow(a.tail_m, a.vector_m, 0.015 * d, color));
         e.texts.push(text(a.label_at_m, a.label.clone(), color));
         e.metadata.push(KeyValuePair { key: a.name.clone(), value: a.label });
     }
     // environment contacts that do not stick: a marker at the contact, coloured by the mode
     for m in drawing::mode_marks(pose) {
-        let color = rgba(drawing::mode_rgba(Some(&m.mode)));
+        let color = rgba(drawing::mode_rgba(Some(m.mode)));
         let size = 0.5 * FINGER_MARKER_FRACTION * d;
         e.spheres.push(SpherePrimitive {
             pose: pose_of(&TransformRecord { translation_m: m.contact_m, rotation_xyzw: [0.0, 0.0, 0.0, 1.0] }),
@@ -245,7 +245,7 @@ pub fn forces_update(t: Time, life: Duration, pose: &PoseRecord, scale: &CaseSca
         if !m.label.is_empty() {
             e.texts.push(text(m.contact_m, m.label.clone(), color));
         }
-        e.metadata.push(KeyValuePair { key: format!("{}.mode", m.name), value: m.mode });
+        e.metadata.push(KeyValuePair { key: format!("{}.mode", m.name), value: m.mode.to_string() });
     }
     let axis = scale.frame_axis_m();
     for c in pose.problem.fingers.iter().chain(&pose.problem.environment) {

@@ -18,7 +18,7 @@ use crate::drawing;
 use crate::error::RecordError;
 use crate::foxglove::{Duration, Log, Time};
 use crate::messages::*;
-use crate::model::RunRecord;
+use crate::model::{CaseRecord, PoseRecord, RunRecord, SceneRecord, SimRecord};
 use crate::scene;
 
 /// File name of the log in a run's output directory.
@@ -60,9 +60,27 @@ pub fn case_starts_ns(record: &RunRecord) -> Vec<u64> {
     starts
 }
 
+/// How long a scene entity lives, unless replaced.
+const LIFE: Duration = Duration { sec: 1, nsec: 0 };
+
+/// The channel index of a topic of [`TOPICS`].
+fn topic(name: &str) -> usize {
+    TOPICS.iter().position(|(t, _)| *t == name).expect("known topic")
+}
+
+/// One case as its messages are written: where it is in the run, its
+/// scene, its scale, when it starts and when each pose is logged.
+struct CaseContext<'a> {
+    record: &'a RunRecord,
+    ci: usize,
+    case: &'a CaseRecord,
+    scene: &'a SceneRecord,
+    scale: &'a scene::CaseScale,
+    start: u64,
+    pose_time: BTreeMap<usize, u64>,
+}
+
 fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
-    let topic = |name: &str| TOPICS.iter().position(|(t, _)| *t == name).expect("known topic");
-    let life = Duration { sec: 1, nsec: 0 };
     let mut out = Vec::new();
     let mut scenario = record.scenario.clone();
     scenario.cases = record.case_infos();
@@ -86,103 +104,118 @@ fn messages(record: &RunRecord) -> Result<Vec<Pending>, RecordError> {
         let scale = scene::CaseScale::of(scene_rec, &case.poses);
         let pose_time: BTreeMap<usize, u64> =
             case.poses.iter().enumerate().map(|(k, p)| (p.index, start + k as u64 * NS_PER_POSE)).collect();
+        let cx = CaseContext { record, ci, case, scene: scene_rec, scale: &scale, start, pose_time };
         for pose in &case.poses {
-            let t = pose_time[&pose.index];
-            let ft = Time::from_ns(t);
-            let problem = PoseProblemMsg {
-                case: ci,
-                id: case.id.clone(),
-                pose: pose.index,
-                s: pose.s,
-                segment: pose.segment,
-                world_from_body: pose.world_from_body,
-                problem: pose.problem.clone(),
-                chains: pose.chains.clone(),
-            };
-            msgs.push(Pending { log_time: t, topic: topic(TOPIC_POSE_PROBLEM), data: json(&problem)? });
-            let solution = PoseSolutionMsg {
-                case: ci,
-                id: case.id.clone(),
-                pose: pose.index,
-                s: pose.s,
-                solution: pose.solution.clone(),
-            };
-            msgs.push(Pending { log_time: t, topic: topic(TOPIC_POSE_SOLUTION), data: json(&solution)? });
-            for f in scene::pose_frames(ft, scene_rec, pose) {
-                msgs.push(Pending { log_time: t, topic: topic(TOPIC_TF), data: json(&f)? });
-            }
-            let shapes = scene::shapes_update(ft, life, scene_rec, &scale);
-            msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_SHAPES), data: json(&shapes)? });
-            let forces = scene::forces_update(ft, life, pose, &scale);
-            msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_FORCES), data: json(&forces)? });
-            let task = scene::task_update(ft, life, pose, &case.task, &scale);
-            msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_TASK), data: json(&task)? });
-            if !pose.chains.is_empty() {
-                let arms = scene::arms_update(ft, life, pose, &scale);
-                msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_ARMS), data: json(&arms)? });
-            }
-            if let Some(line) = drawing::pose_line(&case.id, pose) {
-                let log = log_line(ft, line, drawing::LogLevel::Warn, &case.id, &record.scenario.file);
-                msgs.push(Pending { log_time: t, topic: topic(TOPIC_VERDICTS), data: json(&log)? });
-            }
+            pose_messages(&cx, pose, &mut msgs)?;
         }
         if let Some(sim) = &case.simulation {
-            let sim_case = SimCaseMsg {
-                case: ci,
-                id: case.id.clone(),
-                status: sim.status.clone(),
-                details: sim.details.clone(),
-                check_count: sim.checks.len(),
-            };
-            msgs.push(Pending { log_time: start, topic: topic(TOPIC_SIM_CASE), data: json(&sim_case)? });
-            let rollout_start = start + case.poses.len() as u64 * NS_PER_POSE;
-            for (k, check) in sim.checks.iter().enumerate() {
-                let base = match check.pose {
-                    Some(p) => pose_time.get(&p).copied().unwrap_or(rollout_start),
-                    None => rollout_start,
-                };
-                let duration_s = check.steps.last().map_or(0.0, |s| s.t_s);
-                if !check.steps.is_empty() {
-                    let sim_life = Duration { sec: duration_s.ceil().max(1.0) as i32, nsec: 0 };
-                    let up = scene::sim_update(Time::from_ns(base), sim_life, scene_rec);
-                    msgs.push(Pending { log_time: base, topic: topic(TOPIC_SCENE_SIM), data: json(&up)? });
-                    if let Some(last) = check.steps.last() {
-                        let forces = scene::sim_forces_update(Time::from_ns(base), sim_life, last, &scale);
-                        msgs.push(Pending { log_time: base, topic: topic(TOPIC_SCENE_SIM), data: json(&forces)? });
-                    }
-                }
-                for (i, step) in check.steps.iter().enumerate() {
-                    let t = base + ns(step.t_s);
-                    let m = SimStateMsg {
-                        case: ci,
-                        id: case.id.clone(),
-                        check: k,
-                        pose: check.pose,
-                        step: i,
-                        state: step.clone(),
-                    };
-                    msgs.push(Pending { log_time: t, topic: topic(TOPIC_SIM_STATE), data: json(&m)? });
-                    let f = scene::world_frame(Time::from_ns(t), "sim/object", &step.world_from_body);
-                    msgs.push(Pending { log_time: t, topic: topic(TOPIC_TF), data: json(&f)? });
-                }
-                if let Some(v) = &check.verdict {
-                    let m =
-                        SimVerdictMsg { case: ci, id: case.id.clone(), check: k, pose: check.pose, verdict: v.clone() };
-                    let t = base + ns(duration_s);
-                    msgs.push(Pending { log_time: t, topic: topic(TOPIC_SIM_VERDICT), data: json(&m)? });
-                    if drawing::verdict_listed(check, v) {
-                        let (line, level) = drawing::verdict_line(&case.id, &drawing::check_name(check), v);
-                        let log = log_line(Time::from_ns(t), line, level, &case.id, &record.scenario.file);
-                        msgs.push(Pending { log_time: t, topic: topic(TOPIC_VERDICTS), data: json(&log)? });
-                    }
-                }
-            }
+            sim_messages(&cx, sim, &mut msgs)?;
         }
         // stable: messages of equal time keep their order above
         msgs.sort_by_key(|m| m.log_time);
         out.extend(msgs);
     }
     Ok(out)
+}
+
+/// A pose's messages: its problem and solution, frames, scene updates, a
+/// warning when it is not optimal.
+fn pose_messages(cx: &CaseContext<'_>, pose: &PoseRecord, msgs: &mut Vec<Pending>) -> Result<(), RecordError> {
+    let t = cx.pose_time[&pose.index];
+    let ft = Time::from_ns(t);
+    let problem = PoseProblemMsg {
+        case: cx.ci,
+        id: cx.case.id.clone(),
+        pose: pose.index,
+        s: pose.s,
+        segment: pose.segment,
+        world_from_body: pose.world_from_body,
+        problem: pose.problem.clone(),
+        chains: pose.chains.clone(),
+    };
+    msgs.push(Pending { log_time: t, topic: topic(TOPIC_POSE_PROBLEM), data: json(&problem)? });
+    let solution = PoseSolutionMsg {
+        case: cx.ci,
+        id: cx.case.id.clone(),
+        pose: pose.index,
+        s: pose.s,
+        solution: pose.solution.clone(),
+    };
+    msgs.push(Pending { log_time: t, topic: topic(TOPIC_POSE_SOLUTION), data: json(&solution)? });
+    for f in scene::pose_frames(ft, cx.scene, pose) {
+        msgs.push(Pending { log_time: t, topic: topic(TOPIC_TF), data: json(&f)? });
+    }
+    let shapes = scene::shapes_update(ft, LIFE, cx.scene, cx.scale);
+    msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_SHAPES), data: json(&shapes)? });
+    let forces = scene::forces_update(ft, LIFE, pose, cx.scale);
+    msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_FORCES), data: json(&forces)? });
+    let task = scene::task_update(ft, LIFE, pose, &cx.case.task, cx.scale);
+    msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_TASK), data: json(&task)? });
+    if !pose.chains.is_empty() {
+        let arms = scene::arms_update(ft, LIFE, pose, cx.scale);
+        msgs.push(Pending { log_time: t, topic: topic(TOPIC_SCENE_ARMS), data: json(&arms)? });
+    }
+    if let Some(line) = drawing::pose_line(&cx.case.id, pose) {
+        let log = log_line(ft, line, drawing::LogLevel::Warn, &cx.case.id, &cx.record.scenario.file);
+        msgs.push(Pending { log_time: t, topic: topic(TOPIC_VERDICTS), data: json(&log)? });
+    }
+    Ok(())
+}
+
+/// A case's simulation messages: the summary, every check's states and
+/// frames, its verdict and, where listed, the verdict's log line.
+fn sim_messages(cx: &CaseContext<'_>, sim: &SimRecord, msgs: &mut Vec<Pending>) -> Result<(), RecordError> {
+    let sim_case = SimCaseMsg {
+        case: cx.ci,
+        id: cx.case.id.clone(),
+        status: sim.status.clone(),
+        details: sim.details.clone(),
+        check_count: sim.checks.len(),
+    };
+    msgs.push(Pending { log_time: cx.start, topic: topic(TOPIC_SIM_CASE), data: json(&sim_case)? });
+    let rollout_start = cx.start + cx.case.poses.len() as u64 * NS_PER_POSE;
+    for (k, check) in sim.checks.iter().enumerate() {
+        let base = match check.pose {
+            Some(p) => cx.pose_time.get(&p).copied().unwrap_or(rollout_start),
+            None => rollout_start,
+        };
+        let duration_s = check.steps.last().map_or(0.0, |s| s.t_s);
+        if !check.steps.is_empty() {
+            let sim_life = Duration { sec: duration_s.ceil().max(1.0) as i32, nsec: 0 };
+            let up = scene::sim_update(Time::from_ns(base), sim_life, cx.scene);
+            msgs.push(Pending { log_time: base, topic: topic(TOPIC_SCENE_SIM), data: json(&up)? });
+            if let Some(last) = check.steps.last() {
+                let forces = scene::sim_forces_update(Time::from_ns(base), sim_life, last, cx.scale);
+                msgs.push(Pending { log_time: base, topic: topic(TOPIC_SCENE_SIM), data: json(&forces)? });
+            }
+        }
+        for (i, step) in check.steps.iter().enumerate() {
+            let t = base + ns(step.t_s);
+            let m = SimStateMsg {
+                case: cx.ci,
+                id: cx.case.id.clone(),
+                check: k,
+                pose: check.pose,
+                step: i,
+                state: step.clone(),
+            };
+            msgs.push(Pending { log_time: t, topic: topic(TOPIC_SIM_STATE), data: json(&m)? });
+            let f = scene::world_frame(Time::from_ns(t), "sim/object", &step.world_from_body);
+            msgs.push(Pending { log_time: t, topic: topic(TOPIC_TF), data: json(&f)? });
+        }
+        if let Some(v) = &check.verdict {
+            let m =
+                SimVerdictMsg { case: cx.ci, id: cx.case.id.clone(), check: k, pose: check.pose, verdict: v.clone() };
+            let t = base + ns(duration_s);
+            msgs.push(Pending { log_time: t, topic: topic(TOPIC_SIM_VERDICT), data: json(&m)? });
+            if drawing::verdict_listed(check, v) {
+                let (line, level) = drawing::verdict_line(&cx.case.id, &drawing::check_name(check), v);
+                let log = log_line(Time::from_ns(t), line, level, &cx.case.id, &cx.record.scenario.file);
+                msgs.push(Pending { log_time: t, topic: topic(TOPIC_VERDICTS), data: json(&log)? });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn log_line(t: Time, message: String, level: drawing::LogLevel, case: &str, file: &str) -> Log {

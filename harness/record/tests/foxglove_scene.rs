@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 mod common;
 
 use common::*;
+use grasp_metric::ModeKind;
 use grasp_record::foxglove::{ArrowPrimitive, SceneUpdate};
 use grasp_record::*;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -304,13 +305,13 @@ fn force_labels_are_apart_and_environment_contacts_show_their_modes() {
     let scale = drawing::CaseScale::of(&record.scenario.variants[case.variant], &case.poses);
     let pose = &case.poses[0];
     let separating: Vec<&str> =
-        pose.solution.modes.iter().filter(|m| m.mode == "separating").map(|m| m.name.as_str()).collect();
+        pose.solution.modes.iter().filter(|m| m.mode == ModeKind::Separating).map(|m| m.name.as_str()).collect();
     assert!(!separating.is_empty(), "{:?}", pose.solution.modes);
     let arrows = drawing::force_arrows(pose, &scale);
     for a in arrows.iter().filter(|a| !a.finger) {
-        let mode = pose.solution.modes.iter().find(|m| m.name == a.name).map(|m| m.mode.as_str());
-        assert_eq!(a.mode.as_deref(), mode, "{}", a.name);
-        if mode == Some("separating") {
+        let mode = pose.solution.modes.iter().find(|m| m.name == a.name).map(|m| m.mode);
+        assert_eq!(a.mode, mode, "{}", a.name);
+        if mode == Some(ModeKind::Separating) {
             assert_eq!(a.label, format!("{} separating", a.name));
         }
     }

@@ -910,10 +910,8 @@ fn log_pose(
     for (group, finger) in [("fingers", true), ("environment", false)] {
         let mine: Vec<&drawing::ForceArrow> = all.iter().filter(|a| a.finger == finger).collect();
         // finger forces red; support reactions coloured by their contact's mode (sticking blue)
-        let colors: Vec<rerun::Color> = mine
-            .iter()
-            .map(|a| col(if a.finger { FINGER_FORCE } else { drawing::mode_rgba(a.mode.as_deref()) }))
-            .collect();
+        let colors: Vec<rerun::Color> =
+            mine.iter().map(|a| col(if a.finger { FINGER_FORCE } else { drawing::mode_rgba(a.mode) })).collect();
         let p = format!("{root}/object/forces/{group}");
         rec.log(
             p.clone(),
@@ -929,7 +927,7 @@ fn log_pose(
     rec.log(
         format!("{root}/object/modes"),
         &rerun::Points3D::new(marks.iter().map(|m| f3(m.contact_m)))
-            .with_colors(marks.iter().map(|m| col(drawing::mode_rgba(Some(&m.mode)))))
+            .with_colors(marks.iter().map(|m| col(drawing::mode_rgba(Some(m.mode)))))
             .with_radii([rerun::components::Radius::new_ui_points(MODE_MARK_UI)])
             .with_labels(marks.iter().map(|m| m.label.clone()))
             .with_show_labels(true),
