@@ -50,130 +50,143 @@ pub fn read_candidates(path: &Path, model: &SceneModel) -> Result<Vec<Candidate>
     parse_candidates(&text, path, model)
 }
 
+/// A field and what is wrong with it, located by the caller.
+type Bad = (String, String);
+
 /// Parses candidates text; `path` names it in errors.
 pub fn parse_candidates(text: &str, path: &Path, model: &SceneModel) -> Result<Vec<Candidate>, PlanError> {
     let value: Value = serde_json::from_str(text).map_err(|e| {
         LocatedError::new(path, "", format!("not valid JSON: {e}")).at(e.line().max(1), e.column().max(1))
     })?;
     let locator = FieldLocator::json(text);
-    let err = |field: String, message: String| PlanError::File(locator.error(path, field, message));
+    let err = |(field, message): Bad| PlanError::File(locator.error(path, field, message));
     let Value::Array(list) = value else {
-        return Err(err(
+        return Err(err((
             String::new(),
             "must be a list of candidates: [{\"id\": \"...\", \"fingers\": {\"c1\": {\"at\": [x, y, z]}}}, ...]".into(),
-        ));
+        )));
     };
     if list.len() > grasp_scene::limits::MAX_PLAN_CANDIDATES {
-        return Err(err(
+        return Err(err((
             String::new(),
             format!(
                 "{} candidates are more than {}: split the file",
                 list.len(),
                 grasp_scene::limits::MAX_PLAN_CANDIDATES
             ),
-        ));
+        )));
     }
     let names: Vec<&str> = model.fingers.iter().map(|f| f.contact.name.as_str()).collect();
     let mut ids = BTreeSet::new();
     let mut out = Vec::with_capacity(list.len());
     for (i, c) in list.iter().enumerate() {
-        let at = format!("[{i}]");
-        let Value::Object(obj) = c else {
-            return Err(err(at, "a candidate is an object {\"id\": ..., \"fingers\": {...}}".into()));
-        };
-        if let Some(k) = obj.keys().find(|k| *k != "id" && *k != "fingers") {
-            return Err(err(format!("{at}.{k}"), format!("unknown field {k:?}; a candidate has `id` and `fingers`")));
-        }
-        let id = match obj.get("id") {
-            Some(Value::String(s)) => s.clone(),
-            Some(_) => return Err(err(format!("{at}.id"), "must be a string".into())),
-            None => return Err(err(at, "needs an `id` (a string, unique in the file)".into())),
-        };
-        let problem = if id.is_empty() {
-            Some("must not be empty".to_string())
-        } else if id.chars().count() > MAX_ID_CHARS {
-            Some(format!("must be at most {MAX_ID_CHARS} characters"))
-        } else if id.chars().any(|ch| ch.is_control() || ch == ',' || ch == '"') {
-            Some("must not contain control characters, commas or quotes (it is a column of candidates.csv.gz)".into())
-        } else {
-            None
-        };
-        if let Some(p) = problem {
-            return Err(err(format!("{at}.id"), format!("{p}, got {id:?}")));
-        }
-        if !ids.insert(id.clone()) {
-            return Err(err(format!("{at}.id"), format!("{id:?} is the id of an earlier candidate: ids are unique")));
-        }
-        let Some(Value::Object(fingers)) = obj.get("fingers") else {
-            let field = if obj.contains_key("fingers") { format!("{at}.fingers") } else { at };
-            return Err(err(
-                field,
-                format!(
-                    "needs `fingers`: an object naming fingers of the scenario ({names:?}), each {{\"at\": [x, y, z]}}"
-                ),
-            ));
-        };
-        let mut placed = Vec::new();
-        for (name, f) in fingers {
-            let fat = format!("{at}.fingers.{name}");
-            let Some(finger) = names.iter().position(|n| n == name) else {
-                return Err(err(
-                    fat,
-                    format!("candidate {id:?}: no finger {name:?} in the scenario; fingers are {names:?}"),
-                ));
-            };
-            if model.fingers[finger].manipulator.is_some() {
-                return Err(err(
-                    fat,
-                    format!(
-                        "candidate {id:?}: finger {name:?} is held by a manipulator, whose chain is solved for its own contact: plan cannot move it"
-                    ),
-                ));
-            }
-            let Value::Object(fo) = f else {
-                return Err(err(
-                    fat,
-                    format!("candidate {id:?}: a finger is {{\"at\": [x, y, z], \"approach\": [nx, ny, nz]}}"),
-                ));
-            };
-            if let Some(k) = fo.keys().find(|k| *k != "at" && *k != "approach") {
-                return Err(err(
-                    format!("{fat}.{k}"),
-                    format!("candidate {id:?}: unknown field {k:?}; a finger has `at` and `approach`"),
-                ));
-            }
-            let Some(at_v) = fo.get("at") else {
-                return Err(err(fat, format!("candidate {id:?}: needs `at`, the point it touches in {{b}}, m")));
-            };
-            let at_m = vec3(at_v).map_err(|m| err(format!("{fat}.at"), format!("candidate {id:?}: {m}")))?;
-            if let Some(k) = (0..3).find(|&k| at_m[k].abs() > grasp_scene::limits::MAX_COORDINATE_M) {
-                return Err(err(
-                    format!("{fat}.at[{k}]"),
-                    format!(
-                        "candidate {id:?}: must be within ±{} m, got {}",
-                        grasp_scene::limits::MAX_COORDINATE_M,
-                        at_m[k]
-                    ),
-                ));
-            }
-            let approach = match fo.get("approach") {
-                None | Some(Value::Null) => None,
-                Some(a) => {
-                    let v = vec3(a).map_err(|m| err(format!("{fat}.approach"), format!("candidate {id:?}: {m}")))?;
-                    Some(grasp_metric::unit_direction(v).map_err(|_| {
-                        err(
-                            format!("{fat}.approach"),
-                            format!("candidate {id:?}: must be a nonzero direction, got {v:?}"),
-                        )
-                    })?)
-                }
-            };
-            placed.push(FingerPlacement { finger, at_m, approach });
-        }
-        placed.sort_by_key(|p| p.finger);
-        out.push(Candidate { id, fingers: placed });
+        out.push(candidate(c, &format!("[{i}]"), model, &names, &mut ids).map_err(err)?);
     }
     Ok(out)
+}
+
+/// Candidate `at` of the list: an id not in `ids` yet, and its fingers' placements.
+fn candidate(
+    c: &Value,
+    at: &str,
+    model: &SceneModel,
+    names: &[&str],
+    ids: &mut BTreeSet<String>,
+) -> Result<Candidate, Bad> {
+    let at = at.to_string();
+    let Value::Object(obj) = c else {
+        return Err((at, "a candidate is an object {\"id\": ..., \"fingers\": {...}}".into()));
+    };
+    if let Some(k) = obj.keys().find(|k| *k != "id" && *k != "fingers") {
+        return Err((format!("{at}.{k}"), format!("unknown field {k:?}; a candidate has `id` and `fingers`")));
+    }
+    let id = match obj.get("id") {
+        Some(Value::String(s)) => s.clone(),
+        Some(_) => return Err((format!("{at}.id"), "must be a string".into())),
+        None => return Err((at, "needs an `id` (a string, unique in the file)".into())),
+    };
+    let problem = if id.is_empty() {
+        Some("must not be empty".to_string())
+    } else if id.chars().count() > MAX_ID_CHARS {
+        Some(format!("must be at most {MAX_ID_CHARS} characters"))
+    } else if id.chars().any(|ch| ch.is_control() || ch == ',' || ch == '"') {
+        Some("must not contain control characters, commas or quotes (it is a column of candidates.csv.gz)".into())
+    } else {
+        None
+    };
+    if let Some(p) = problem {
+        return Err((format!("{at}.id"), format!("{p}, got {id:?}")));
+    }
+    if !ids.insert(id.clone()) {
+        return Err((format!("{at}.id"), format!("{id:?} is the id of an earlier candidate: ids are unique")));
+    }
+    let Some(Value::Object(fingers)) = obj.get("fingers") else {
+        let field = if obj.contains_key("fingers") { format!("{at}.fingers") } else { at };
+        return Err((
+            field,
+            format!(
+                "needs `fingers`: an object naming fingers of the scenario ({names:?}), each {{\"at\": [x, y, z]}}"
+            ),
+        ));
+    };
+    let mut placed = Vec::new();
+    for (name, f) in fingers {
+        placed.push(placement(f, name, &format!("{at}.fingers.{name}"), &id, model, names)?);
+    }
+    placed.sort_by_key(|p| p.finger);
+    Ok(Candidate { id, fingers: placed })
+}
+
+/// Finger `name` of candidate `id` (field `fat`): `at` and an optional `approach`.
+fn placement(
+    f: &Value,
+    name: &str,
+    fat: &str,
+    id: &str,
+    model: &SceneModel,
+    names: &[&str],
+) -> Result<FingerPlacement, Bad> {
+    let fat = fat.to_string();
+    let Some(finger) = names.iter().position(|n| *n == name) else {
+        return Err((fat, format!("candidate {id:?}: no finger {name:?} in the scenario; fingers are {names:?}")));
+    };
+    if model.fingers[finger].manipulator.is_some() {
+        return Err((
+            fat,
+            format!(
+                "candidate {id:?}: finger {name:?} is held by a manipulator, whose chain is solved for its own contact: plan cannot move it"
+            ),
+        ));
+    }
+    let Value::Object(fo) = f else {
+        return Err((fat, format!("candidate {id:?}: a finger is {{\"at\": [x, y, z], \"approach\": [nx, ny, nz]}}")));
+    };
+    if let Some(k) = fo.keys().find(|k| *k != "at" && *k != "approach") {
+        return Err((
+            format!("{fat}.{k}"),
+            format!("candidate {id:?}: unknown field {k:?}; a finger has `at` and `approach`"),
+        ));
+    }
+    let Some(at_v) = fo.get("at") else {
+        return Err((fat, format!("candidate {id:?}: needs `at`, the point it touches in {{b}}, m")));
+    };
+    let at_m = vec3(at_v).map_err(|m| (format!("{fat}.at"), format!("candidate {id:?}: {m}")))?;
+    if let Some(k) = (0..3).find(|&k| at_m[k].abs() > grasp_scene::limits::MAX_COORDINATE_M) {
+        return Err((
+            format!("{fat}.at[{k}]"),
+            format!("candidate {id:?}: must be within ±{} m, got {}", grasp_scene::limits::MAX_COORDINATE_M, at_m[k]),
+        ));
+    }
+    let approach = match fo.get("approach") {
+        None | Some(Value::Null) => None,
+        Some(a) => {
+            let v = vec3(a).map_err(|m| (format!("{fat}.approach"), format!("candidate {id:?}: {m}")))?;
+            Some(grasp_metric::unit_direction(v).map_err(|_| {
+                (format!("{fat}.approach"), format!("candidate {id:?}: must be a nonzero direction, got {v:?}"))
+            })?)
+        }
+    };
+    Ok(FingerPlacement { finger, at_m, approach })
 }
 
 fn vec3(v: &Value) -> Result<Vector3<f64>, String> {

@@ -36,7 +36,7 @@
 
 mod candidate;
 mod error;
-mod evaluate;
+mod planner;
 mod rank;
 mod refine;
 mod sample;
@@ -44,7 +44,7 @@ mod write;
 
 pub use candidate::{parse_candidates, read_candidates, Candidate, FingerPlacement, MAX_ID_CHARS};
 pub use error::PlanError;
-pub use evaluate::{CandidateOutcome, CandidateStatus, PlacedFinger, Planner, TaskOutcome, CHUNK_CANDIDATES};
+pub use planner::{CandidateOutcome, CandidateStatus, PlacedFinger, Planner, TaskOutcome, CHUNK_CANDIDATES};
 pub use rank::{Ranked, Ranking};
 pub use refine::{best_placement, BestPlacement, RefineSettings, Refined};
 pub use sample::{exit_point, region_points, sample_candidates, Sampled, SplitMix64, SurfacePoint};

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::evaluate::{CandidateOutcome, CandidateStatus, PlacedFinger};
+use crate::planner::{CandidateOutcome, CandidateStatus, PlacedFinger};
 
 /// One ranked candidate of one task.
 #[derive(Clone, Debug)]

@@ -20,7 +20,7 @@ use serde::Serialize;
 
 use crate::candidate::{Candidate, FingerPlacement};
 use crate::error::PlanError;
-use crate::evaluate::{PlacedFinger, Planner};
+use crate::planner::{PlacedFinger, Planner};
 use crate::rank::Ranked;
 
 /// The search's steps and budget. Every field's doc states its default.

@@ -23,7 +23,9 @@
 //! SplitMix64 stream per finger from the table's `seed`: the same seed gives
 //! the same candidates, in the same order, on every machine.
 
-use grasp_scene::{from_parry_pose, from_parry_vec, to_parry_vec, PlanFingerModel, SampleAmount, Scenario, SceneModel};
+use grasp_scene::{
+    from_parry_pose, from_parry_vec, to_parry_vec, BoxFace, PlanFingerModel, SampleAmount, Scenario, SceneModel,
+};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 use parry3d_f64::query::Ray;
 use parry3d_f64::shape::{Shape, SharedShape};
@@ -154,132 +156,10 @@ pub fn region_points(
         Some(k) => vec![k],
         None => (0..all.len()).collect(),
     };
-    let mut out = Vec::new();
-    if let Some(face) = pf.face {
-        let k = chosen[0];
-        let piece = &all[k];
-        let Some(b) = piece.shape.as_cuboid() else {
-            return Err(scenario.error_at(format!("{}.face", pf.field), "is not on a box").into());
-        };
-        let h = from_parry_vec(b.half_extents);
-        let (u, v) = ((face.axis + 1) % 3, (face.axis + 2) % 3);
-        let mut e = Vector3::zeros();
-        e[face.axis] = face.sign;
-        let inward = Unit::new_normalize(-(piece.body_from_piece.rotation * e));
-        let push = |a: f64, c: f64, out: &mut Vec<SurfacePoint>| {
-            let mut local = Vector3::zeros();
-            local[face.axis] = face.sign * h[face.axis];
-            local[u] = a;
-            local[v] = c;
-            let p = transform(&piece.body_from_piece, &local);
-            if in_box(&p, &pf.within_m) && !inside_other(&all, k, &p) {
-                out.push(SurfacePoint { point_m: p, inward });
-            }
-        };
-        match pf.amount {
-            SampleAmount::Count(n) => {
-                for _ in 0..n {
-                    let a = (2.0 * rng.uniform() - 1.0) * h[u];
-                    let c = (2.0 * rng.uniform() - 1.0) * h[v];
-                    push(a, c, &mut out);
-                }
-            }
-            SampleAmount::Spacing(s) => {
-                let grid = |half: f64| -> Vec<f64> {
-                    let len = 2.0 * half;
-                    let n = (len / s + 1e-9).floor() as usize + 1;
-                    let start = -half + (len - (n - 1) as f64 * s) / 2.0;
-                    (0..n).map(|i| if n == 1 { 0.0 } else { start + i as f64 * s }).collect()
-                };
-                let (gu, gv) = (grid(h[u]), grid(h[v]));
-                if gu.len().saturating_mul(gv.len()) > grasp_scene::limits::MAX_PLAN_SAMPLES {
-                    return Err(scenario
-                        .error_at(
-                            format!("{}.spacing_m", pf.field),
-                            format!(
-                                "gives {} x {} points, more than {}: a larger spacing",
-                                gu.len(),
-                                gv.len(),
-                                grasp_scene::limits::MAX_PLAN_SAMPLES
-                            ),
-                        )
-                        .into());
-                }
-                for a in &gu {
-                    for c in &gv {
-                        push(*a, *c, &mut out);
-                    }
-                }
-            }
-        }
-    } else {
-        // triangles of the chosen pieces in {b}, with their areas and owner
-        let mut tris: Vec<([Vector3<f64>; 3], usize)> = Vec::new();
-        for &k in &chosen {
-            let piece = &all[k];
-            let Some((v, idx)) = triangles(piece.shape) else {
-                return Err(scenario.error_at(pf.field.clone(), "parry cannot triangulate this shape").into());
-            };
-            for t in idx {
-                let p = t.map(|i| transform(&piece.body_from_piece, &v[i as usize]));
-                tris.push((p, k));
-            }
-        }
-        let areas: Vec<f64> = tris.iter().map(|(p, _)| 0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm()).collect();
-        let total: f64 = areas.iter().sum();
-        let n = match pf.amount {
-            SampleAmount::Count(n) => n,
-            SampleAmount::Spacing(s) => {
-                let n = (total / (s * s)).ceil();
-                if n > grasp_scene::limits::MAX_PLAN_SAMPLES as f64 {
-                    return Err(scenario
-                        .error_at(
-                            format!("{}.spacing_m", pf.field),
-                            format!(
-                                "gives {n} points over {total:.4} m^2, more than {}: a larger spacing",
-                                grasp_scene::limits::MAX_PLAN_SAMPLES
-                            ),
-                        )
-                        .into());
-                }
-                (n as usize).max(1)
-            }
-        };
-        let mut cumulative = Vec::with_capacity(areas.len());
-        let mut acc = 0.0;
-        for a in &areas {
-            acc += a;
-            cumulative.push(acc);
-        }
-        for _ in 0..n {
-            let x = rng.uniform() * total;
-            let t = cumulative.partition_point(|c| *c <= x).min(tris.len() - 1);
-            let (p, k) = &tris[t];
-            let (mut r1, mut r2) = (rng.uniform(), rng.uniform());
-            if r1 + r2 > 1.0 {
-                r1 = 1.0 - r1;
-                r2 = 1.0 - r2;
-            }
-            let q = p[0] + (p[1] - p[0]) * r1 + (p[2] - p[0]) * r2;
-            // back onto the exact surface of the piece (a sphere's chord point onto the sphere)
-            let piece = &all[*k];
-            let local = transform(&piece.body_from_piece.inverse(), &q);
-            let proj = piece.shape.project_local_point(to_parry_vec(&local), false);
-            let on = transform(&piece.body_from_piece, &from_parry_vec(proj.point));
-            if !in_box(&on, &pf.within_m) || inside_other(&all, *k, &on) {
-                continue;
-            }
-            let inward = grasp_scene::default_approach(&model.object, &on).unwrap_or_else(|| {
-                let mut nrm = (p[1] - p[0]).cross(&(p[2] - p[0]));
-                let centroid = transform(&piece.body_from_piece, &Vector3::zeros());
-                if nrm.dot(&(q - centroid)) > 0.0 {
-                    nrm = -nrm;
-                }
-                Unit::new_normalize(nrm)
-            });
-            out.push(SurfacePoint { point_m: on, inward });
-        }
-    }
+    let out = match pf.face {
+        Some(face) => face_points(scenario, &all, chosen[0], face, pf, rng)?,
+        None => surface_points(scenario, model, &all, &chosen, pf, rng)?,
+    };
     if out.is_empty() {
         return Err(scenario
             .error_at(
@@ -287,6 +167,154 @@ pub fn region_points(
                 "the region holds no point of the object's surface (is `within` off the part or face?)",
             )
             .into());
+    }
+    Ok(out)
+}
+
+/// Points on one face of box piece `k`: uniform (`count`) or a grid (`spacing_m`).
+fn face_points(
+    scenario: &Scenario,
+    all: &[Piece<'_>],
+    k: usize,
+    face: BoxFace,
+    pf: &PlanFingerModel,
+    rng: &mut SplitMix64,
+) -> Result<Vec<SurfacePoint>, PlanError> {
+    let mut out = Vec::new();
+    let piece = &all[k];
+    let Some(b) = piece.shape.as_cuboid() else {
+        return Err(scenario.error_at(format!("{}.face", pf.field), "is not on a box").into());
+    };
+    let h = from_parry_vec(b.half_extents);
+    let (u, v) = ((face.axis + 1) % 3, (face.axis + 2) % 3);
+    let mut e = Vector3::zeros();
+    e[face.axis] = face.sign;
+    let inward = Unit::new_normalize(-(piece.body_from_piece.rotation * e));
+    let push = |a: f64, c: f64, out: &mut Vec<SurfacePoint>| {
+        let mut local = Vector3::zeros();
+        local[face.axis] = face.sign * h[face.axis];
+        local[u] = a;
+        local[v] = c;
+        let p = transform(&piece.body_from_piece, &local);
+        if in_box(&p, &pf.within_m) && !inside_other(all, k, &p) {
+            out.push(SurfacePoint { point_m: p, inward });
+        }
+    };
+    match pf.amount {
+        SampleAmount::Count(n) => {
+            for _ in 0..n {
+                let a = (2.0 * rng.uniform() - 1.0) * h[u];
+                let c = (2.0 * rng.uniform() - 1.0) * h[v];
+                push(a, c, &mut out);
+            }
+        }
+        SampleAmount::Spacing(s) => {
+            let grid = |half: f64| -> Vec<f64> {
+                let len = 2.0 * half;
+                let n = (len / s + 1e-9).floor() as usize + 1;
+                let start = -half + (len - (n - 1) as f64 * s) / 2.0;
+                (0..n).map(|i| if n == 1 { 0.0 } else { start + i as f64 * s }).collect()
+            };
+            let (gu, gv) = (grid(h[u]), grid(h[v]));
+            if gu.len().saturating_mul(gv.len()) > grasp_scene::limits::MAX_PLAN_SAMPLES {
+                return Err(scenario
+                    .error_at(
+                        format!("{}.spacing_m", pf.field),
+                        format!(
+                            "gives {} x {} points, more than {}: a larger spacing",
+                            gu.len(),
+                            gv.len(),
+                            grasp_scene::limits::MAX_PLAN_SAMPLES
+                        ),
+                    )
+                    .into());
+            }
+            for a in &gu {
+                for c in &gv {
+                    push(*a, *c, &mut out);
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Points spread uniformly by area over the chosen pieces' surfaces
+/// (parry's triangulation, each point projected back onto its piece).
+fn surface_points(
+    scenario: &Scenario,
+    model: &SceneModel,
+    all: &[Piece<'_>],
+    chosen: &[usize],
+    pf: &PlanFingerModel,
+    rng: &mut SplitMix64,
+) -> Result<Vec<SurfacePoint>, PlanError> {
+    let mut out = Vec::new();
+    // triangles of the chosen pieces in {b}, with their areas and owner
+    let mut tris: Vec<([Vector3<f64>; 3], usize)> = Vec::new();
+    for &k in chosen {
+        let piece = &all[k];
+        let Some((v, idx)) = triangles(piece.shape) else {
+            return Err(scenario.error_at(pf.field.clone(), "parry cannot triangulate this shape").into());
+        };
+        for t in idx {
+            let p = t.map(|i| transform(&piece.body_from_piece, &v[i as usize]));
+            tris.push((p, k));
+        }
+    }
+    let areas: Vec<f64> = tris.iter().map(|(p, _)| 0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm()).collect();
+    let total: f64 = areas.iter().sum();
+    let n = match pf.amount {
+        SampleAmount::Count(n) => n,
+        SampleAmount::Spacing(s) => {
+            let n = (total / (s * s)).ceil();
+            if n > grasp_scene::limits::MAX_PLAN_SAMPLES as f64 {
+                return Err(scenario
+                    .error_at(
+                        format!("{}.spacing_m", pf.field),
+                        format!(
+                            "gives {n} points over {total:.4} m^2, more than {}: a larger spacing",
+                            grasp_scene::limits::MAX_PLAN_SAMPLES
+                        ),
+                    )
+                    .into());
+            }
+            (n as usize).max(1)
+        }
+    };
+    let mut cumulative = Vec::with_capacity(areas.len());
+    let mut acc = 0.0;
+    for a in &areas {
+        acc += a;
+        cumulative.push(acc);
+    }
+    for _ in 0..n {
+        let x = rng.uniform() * total;
+        let t = cumulative.partition_point(|c| *c <= x).min(tris.len() - 1);
+        let (p, k) = &tris[t];
+        let (mut r1, mut r2) = (rng.uniform(), rng.uniform());
+        if r1 + r2 > 1.0 {
+            r1 = 1.0 - r1;
+            r2 = 1.0 - r2;
+        }
+        let q = p[0] + (p[1] - p[0]) * r1 + (p[2] - p[0]) * r2;
+        // back onto the exact surface of the piece (a sphere's chord point onto the sphere)
+        let piece = &all[*k];
+        let local = transform(&piece.body_from_piece.inverse(), &q);
+        let proj = piece.shape.project_local_point(to_parry_vec(&local), false);
+        let on = transform(&piece.body_from_piece, &from_parry_vec(proj.point));
+        if !in_box(&on, &pf.within_m) || inside_other(all, *k, &on) {
+            continue;
+        }
+        let inward = grasp_scene::default_approach(&model.object, &on).unwrap_or_else(|| {
+            let mut nrm = (p[1] - p[0]).cross(&(p[2] - p[0]));
+            let centroid = transform(&piece.body_from_piece, &Vector3::zeros());
+            if nrm.dot(&(q - centroid)) > 0.0 {
+                nrm = -nrm;
+            }
+            Unit::new_normalize(nrm)
+        });
+        out.push(SurfacePoint { point_m: on, inward });
     }
     Ok(out)
 }

@@ -9,7 +9,7 @@ use grasp_scene::Scenario;
 use toml::{Table, Value};
 
 use crate::error::PlanError;
-use crate::evaluate::PlacedFinger;
+use crate::planner::PlacedFinger;
 
 fn array3(v: &nalgebra::Vector3<f64>) -> Value {
     Value::Array(v.iter().map(|x| Value::Float(*x)).collect())
