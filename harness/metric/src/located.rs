@@ -245,8 +245,11 @@ impl FieldLocator {
         let message = e.message().trim().to_string();
         let Some(span) = e.span() else { return LocatedError::new(file, "", message) };
         let (line, column) = self.line_col(span.start);
-        let mut field = self.field_at(span.start);
         let missing = message.strip_prefix("missing field `").and_then(|m| m.split('`').next()).map(str::to_string);
+        // a field missing from the top level comes with an empty span at the
+        // start (one missing from a table, with the table's header)
+        let top_level = missing.is_some() && span.is_empty();
+        let mut field = if top_level { String::new() } else { self.field_at(span.start) };
         let message = match missing {
             Some(name) => {
                 let table = if field.is_empty() { "the top level".to_string() } else { format!("`{field}`") };
@@ -477,6 +480,21 @@ mod tests {
         assert_eq!(loc.locate("nothing"), None);
         assert_eq!(loc.field_at(text.find("2, 3").unwrap()), "finger[0].at[1]");
         assert_eq!(loc.field_at(text.find("0.2").unwrap()), "finger[1].mu");
+    }
+
+    #[test]
+    fn a_field_missing_from_the_top_level_is_not_blamed_on_the_first_table() {
+        #[derive(serde::Deserialize)]
+        struct File {
+            #[allow(dead_code)]
+            task: toml::Table,
+        }
+        for text in ["[[finger]]\nname = \"c1\"\n", "finger = []\n"] {
+            let e = toml::from_str::<File>(text).map(|_| ()).unwrap_err();
+            let located = FieldLocator::toml(text).toml_error(Path::new("p.toml"), &e);
+            assert_eq!(located.field, "task", "{text:?}: {located}");
+            assert!(located.message.contains("missing from the top level"), "{located}");
+        }
     }
 
     #[test]
