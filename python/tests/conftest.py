@@ -55,3 +55,13 @@ def close(a, b, tol=1e-12):
     if a is None or b is None:
         return a is None and b is None
     return abs(a - b) <= tol * max(1.0, abs(b))
+
+
+def zero_timings(value):
+    """What `harness run --zero-timings` does to results.json: every timing
+    field (`solve_us`, and the simulation's `wall_*`) set to 0."""
+    if isinstance(value, dict):
+        return {k: 0.0 if (k == "solve_us" or "wall" in k) and isinstance(v, (int, float)) else zero_timings(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [zero_timings(v) for v in value]
+    return value

@@ -9,12 +9,7 @@ import numpy as np
 import pytest
 
 import grasp_harness as gh
-from conftest import REPO, SCENARIOS, close, run_cli
-
-
-@pytest.fixture(scope="module")
-def evaluations():
-    return {p.stem: (gh.Scenario.load(p), None) for p in SCENARIOS}
+from conftest import REPO, SCENARIOS, close, run_cli, zero_timings
 
 
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
@@ -48,10 +43,8 @@ def test_results_json_and_report_are_the_clis(cli_results):
     theirs = cli_results["door_handle"]
     assert mine["scenario"] == theirs["scenario"]
     for a, b in zip(mine["cases"], theirs["cases"]):
-        for pa, pb in zip(a["poses"], b["poses"]):
-            pa.pop("solve_us"), pb.pop("solve_us")
         a["simulation"] = b["simulation"] = None
-        assert a == b
+        assert zero_timings(a) == zero_timings(b)
     report = evaluation[0].report()
     assert report["id"] == evaluation.ids[0] and len(report["poses"]) == 61
 
@@ -103,7 +96,7 @@ def test_simulation_verdicts_equal_the_clis(cli, tmp_path):
         assert case.verdict == want["simulation"]["status"] == "passed"
         mine, theirs = case.simulation, want["simulation"]
         assert mine["status"] == theirs["status"]
-        assert json.dumps(mine, sort_keys=True) == json.dumps(theirs, sort_keys=True)
+        assert zero_timings(mine) == zero_timings(theirs)
 
 
 def test_bad_scenarios_raise_the_clis_message(cli, tmp_path):
