@@ -3,6 +3,7 @@
 
 mod check;
 mod common;
+mod docs;
 mod gws;
 mod mutation;
 mod plan;
