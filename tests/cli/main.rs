@@ -3,8 +3,10 @@
 
 mod check;
 mod common;
+mod faults;
 mod gws;
 mod mutation;
+mod outputs;
 mod plan;
 mod record;
 mod reliability;

@@ -5,7 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::{exit, BadInput};
+use grasp_io::outln;
+
+use crate::{bad, exit};
 
 /// The shipped scenarios a new one can start from (compiled in, so that
 /// `harness new` works outside the repository too). `door_handle_arm` reads
@@ -48,12 +50,11 @@ fn check_name(name: &str) -> anyhow::Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(BadInput(anyhow::anyhow!(
+        Err(bad(format!(
             "NAME {name:?}: a scenario's name names its output folder: 1 to {} letters, digits, `_`, `-` or `.` \
              (not `.` or `..`)",
             grasp_scene::limits::MAX_NAME_CHARS
-        ))
-        .into())
+        )))
     }
 }
 
@@ -88,11 +89,10 @@ pub fn run(name: &str, like: &str, dir: Option<&Path>) -> anyhow::Result<u8> {
     check_name(name)?;
     let Some((_, template)) = TEMPLATES.iter().find(|(n, _)| *n == like) else {
         let names: Vec<&str> = TEMPLATES.iter().map(|(n, _)| *n).collect();
-        return Err(BadInput(anyhow::anyhow!(
+        return Err(bad(format!(
             "--like {like:?}: no such scenario; start from one of {}",
             names.join(", ")
-        ))
-        .into());
+        )));
     };
     let dir: PathBuf = match dir {
         Some(d) => d.to_path_buf(),
@@ -100,15 +100,14 @@ pub fn run(name: &str, like: &str, dir: Option<&Path>) -> anyhow::Result<u8> {
         None => PathBuf::from("."),
     };
     if !dir.is_dir() {
-        return Err(BadInput(anyhow::anyhow!("--dir {}: no such directory", dir.display())).into());
+        return Err(bad(format!("--dir {}: no such directory", dir.display())));
     }
     let path = dir.join(format!("{name}.toml"));
     if path.exists() {
-        return Err(BadInput(anyhow::anyhow!(
+        return Err(bad(format!(
             "{}: already exists; choose another NAME or remove the file",
             path.display()
-        ))
-        .into());
+        )));
     }
     let schema = match schema_from(&dir) {
         Some(s) => s,
@@ -116,14 +115,14 @@ pub fn run(name: &str, like: &str, dir: Option<&Path>) -> anyhow::Result<u8> {
             // outside a checkout: the schema next to the file
             let local = dir.join("scenario.schema.json");
             if !local.exists() {
-                std::fs::write(&local, grasp_scene::scenario_schema())?;
-                println!("wrote {}", local.display());
+                grasp_io::write_file(&local, grasp_scene::scenario_schema().as_bytes())?;
+                outln!("wrote {}", local.display())?;
             }
             "scenario.schema.json".to_string()
         }
     };
-    std::fs::write(&path, starting_file(name, like, template, &schema))?;
-    println!("wrote {} (from {like}); check it with: harness validate {}", path.display(), path.display());
+    grasp_io::write_file(&path, starting_file(name, like, template, &schema).as_bytes())?;
+    outln!("wrote {} (from {like}); check it with: harness validate {}", path.display(), path.display())?;
     Ok(exit::OK)
 }
 

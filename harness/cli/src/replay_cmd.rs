@@ -8,32 +8,34 @@
 
 use std::path::Path;
 
-use crate::{exit, BadInput};
+use grasp_io::{errln, outln};
+
+use crate::{bad, exit};
 
 /// Runs the command; returns the exit code.
 pub fn run(log: &Path, rrd: Option<&Path>, spawn: bool) -> anyhow::Result<u8> {
     let outcome = match grasp_record::read_run(log) {
         Ok(o) => o,
         Err(e @ grasp_record::RecordError::Unreadable { .. }) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}")?;
             return Ok(exit::DAMAGED_LOG);
         }
-        Err(e) => return Err(BadInput(anyhow::Error::new(e)).into()),
+        Err(e) => return Err(bad(e.to_string())),
     };
     let record = &outcome.record;
     let poses: usize = record.cases.iter().map(|c| c.poses.len()).sum();
     let steps: usize =
         record.cases.iter().flat_map(|c| &c.simulation).flat_map(|s| &s.checks).map(|k| k.steps.len()).sum();
-    println!(
+    outln!(
         "{}: scenario {}, {} cases, {} poses, {} simulation steps",
         log.display(),
         record.scenario.name,
         record.cases.len(),
         poses,
         steps
-    );
+    )?;
     if let Some(d) = &outcome.damage {
-        eprint!("{}: {d}", log.display());
+        grasp_io::stdio::write_stderr(format_args!("{}: {d}", log.display()))?;
     }
     render(record, rrd, spawn)?;
     Ok(if outcome.damage.is_some() { exit::DAMAGED_LOG } else { exit::OK })
@@ -43,12 +45,12 @@ pub fn run(log: &Path, rrd: Option<&Path>, spawn: bool) -> anyhow::Result<u8> {
 fn render(record: &grasp_record::RunRecord, rrd: Option<&Path>, spawn: bool) -> anyhow::Result<()> {
     if let Some(path) = rrd {
         grasp_rerun::write_rrd(path, record)?;
-        println!("wrote {} (open it with the Rerun viewer {})", path.display(), grasp_rerun::RERUN_VERSION);
+        outln!("wrote {} (open it with the Rerun viewer {})", path.display(), grasp_rerun::RERUN_VERSION)?;
     }
     if spawn {
         grasp_rerun::spawn(record).map_err(|e| {
             // not a bug of the harness: the machine has no viewer (exit 2)
-            BadInput(anyhow::anyhow!(
+            bad(format!(
                 "could not stream to a Rerun viewer ({e}). --spawn starts `rerun` from PATH: install the viewer \
                  {v} with `cargo install rerun-cli --version {v} --locked` or `pip install rerun-sdk=={v}`, \
                  or write a file with --rrd",
@@ -61,8 +63,5 @@ fn render(record: &grasp_record::RunRecord, rrd: Option<&Path>, spawn: bool) -> 
 
 #[cfg(not(feature = "rerun"))]
 fn render(_: &grasp_record::RunRecord, _: Option<&Path>, _: bool) -> anyhow::Result<()> {
-    Err(BadInput(anyhow::anyhow!(
-        "this harness was built without the `rerun` feature; rebuild with default features to replay into Rerun"
-    ))
-    .into())
+    Err(bad("this harness was built without the `rerun` feature; rebuild with default features to replay into Rerun"))
 }

@@ -1,6 +1,7 @@
 //! The summary table `harness run` prints: case, global eta, where, status,
 //! zero crossings, simulation verdict.
 
+use grasp_io::outln;
 use grasp_metric::ModeKind;
 use grasp_pipeline::{ScenarioEvaluation, SimulationDetails, SimulationReport};
 use grasp_scene::{zero_crossings, Crossing, PoseResult};
@@ -55,13 +56,13 @@ fn sim_text(report: &SimulationReport) -> String {
 /// lists every zero crossing, down and up; `sim` is the case's simulation
 /// status. With contact modes from the motion a second line counts the
 /// poses with sliding, separating and blocked contacts.
-pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
+pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) -> anyhow::Result<()> {
     let unit = |s: f64| if s_in_degrees { format!("{:.1} deg", s.to_degrees()) } else { format!("{s:.4} m") };
-    println!("{}", evaluation.scenario.name);
-    println!(
+    outln!("{}", evaluation.scenario.name)?;
+    outln!(
         "  {:<28} {:>12} {:>20} {:<14} {:<12} sim (pass/model_disagrees/fail)",
         "case", "global eta", "where", "status", "eta = 0 at"
-    );
+    )?;
     for (r, sim) in evaluation.results.iter().zip(&evaluation.simulations) {
         let at = |k: usize| r.poses.get(k).map_or("-".to_string(), |p| format!("pose {k} ({})", unit(p.s)));
         let (eta, place) = match (r.global.eta, r.global.argmin, r.global.first_not_optimal) {
@@ -70,7 +71,7 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
             _ => ("-".to_string(), "-".to_string()),
         };
         let cross = crossings_text(&r.poses, &unit);
-        println!(
+        outln!(
             "  {:<28} {:>12} {:>20} {:<14} {:<12} {}",
             r.id,
             eta,
@@ -78,14 +79,15 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) {
             r.global.status,
             cross,
             sim_text(&sim.report)
-        );
+        )?;
         if let Some(modes) = modes_text(&r.poses, &unit) {
-            println!("    {modes}");
+            outln!("    {modes}")?;
         }
         if let Some(timing) = timing_text(&r.global) {
-            println!("    {timing}");
+            outln!("    {timing}")?;
         }
     }
+    Ok(())
 }
 
 /// For a timed case (SPEC section 12): whether the timing or the geometry

@@ -64,6 +64,20 @@ impl IoError {
         IoError::Read { path: crate::names::shown(path), kind: e.kind(), message: os_text(e) }
     }
 
+    /// The error an [`crate::AtomicFile`] put inside `e` (it names its file), or a
+    /// write error of `path`: for writers (gzip, PNG, MCAP encoders) that hand
+    /// back the `io::Error` of the file they write.
+    #[must_use]
+    pub fn from_io(e: io::Error, path: &Path) -> Self {
+        let fallback = IoError::write(path, &e);
+        if e.get_ref().is_some_and(|inner| inner.is::<IoError>()) {
+            if let Some(Ok(inner)) = e.into_inner().map(|b| b.downcast::<IoError>()) {
+                return *inner;
+            }
+        }
+        fallback
+    }
+
     /// True when standard output was closed by its reader: the harness stops
     /// quietly with exit code 141, as a program ended by SIGPIPE.
     #[must_use]

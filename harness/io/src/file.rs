@@ -2,7 +2,7 @@
 //! final path (`.<name>.partial-<pid>`), synced, then renamed over it.
 
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::IoError;
@@ -69,6 +69,16 @@ impl Write for AtomicFile {
         match self.file.as_mut().map(BufWriter::flush) {
             Some(Err(e)) => Err(self.wrap(e)),
             _ => Ok(()),
+        }
+    }
+}
+
+impl Seek for AtomicFile {
+    fn seek(&mut self, pos: SeekFrom) -> io::Result<u64> {
+        match self.file.as_mut().map(|f| f.seek(pos)) {
+            Some(Ok(n)) => Ok(n),
+            Some(Err(e)) => Err(self.wrap(e)),
+            None => Err(io::Error::other("seek after commit")),
         }
     }
 }

@@ -30,6 +30,17 @@ pub enum PipelineError {
         /// What is wrong and what would be valid.
         message: String,
     },
+    /// An input that is not there or not what it must be (a missing scenario
+    /// file, a folder without scenarios, two scenarios of one name): the
+    /// message names the file and says what would be valid.
+    #[error("{message}")]
+    Input {
+        /// What is wrong.
+        message: String,
+    },
+    /// A file could not be written; names it.
+    #[error(transparent)]
+    Write(#[from] grasp_io::IoError),
     /// A golden baseline file is malformed.
     #[error("{}:{line}: {message}", file.display())]
     Golden {
@@ -78,9 +89,14 @@ impl PipelineError {
         match self {
             PipelineError::Scene(e) => e.is_bad_input(),
             PipelineError::Metric(e) => metric_is_bad_input(e),
-            PipelineError::Request { .. } | PipelineError::Golden { .. } | PipelineError::Unsimulable(_) => true,
+            PipelineError::Request { .. }
+            | PipelineError::Input { .. }
+            | PipelineError::Golden { .. }
+            | PipelineError::Unsimulable(_) => true,
             PipelineError::Sim(grasp_sim::SimError::Invalid { .. }) => true,
-            PipelineError::Sim(_) | PipelineError::Io { .. } | PipelineError::Json { .. } => false,
+            PipelineError::Sim(_) | PipelineError::Io { .. } | PipelineError::Write(_) | PipelineError::Json { .. } => {
+                false
+            }
             PipelineError::Record(e) => record_is_bad_input(e),
         }
     }

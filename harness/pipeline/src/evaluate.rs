@@ -2,44 +2,19 @@
 //! compiles each pose, grasp-metric solves it) and then, unless turned off,
 //! the simulation check ([`crate::simulate_case`]).
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use grasp_metric::{MetricSettings, MetricStatus};
+use grasp_metric::MetricStatus;
 use grasp_scene::{Case, CaseResult, Scenario};
 use rayon::prelude::*;
 
 use crate::error::PipelineError;
 use crate::report::{CaseReport, RecordingReport, ScenarioReport, TaskScrewReport};
 use crate::simulate::CaseSimulation;
-use crate::stream::evaluate_one;
+use crate::case::{evaluate_one, EvaluateOptions};
 
 /// The name of the results file in a scenario's output folder.
 pub const RESULTS_FILE_NAME: &str = "results.json";
-
-/// How to evaluate a scenario.
-#[derive(Clone, Debug)]
-pub struct EvaluateOptions {
-    /// Run the simulation check after the metric (default true; a scenario
-    /// with `validation.simulate = false` is never simulated).
-    pub simulate: bool,
-    /// The metric's settings (default [`MetricSettings::default`]).
-    pub metric: MetricSettings,
-}
-
-impl Default for EvaluateOptions {
-    fn default() -> Self {
-        Self { simulate: true, metric: MetricSettings::default() }
-    }
-}
-
-impl EvaluateOptions {
-    /// The metric only, no simulation.
-    #[must_use]
-    pub fn metric_only() -> Self {
-        Self { simulate: false, ..Self::default() }
-    }
-}
 
 /// A scenario evaluated: per case, the metric's results and the simulation check.
 #[derive(Debug)]
@@ -129,45 +104,8 @@ impl ScenarioEvaluation<'_> {
     pub fn write_results_json(&self, dir: &Path, recording: RecordingReport) -> Result<PathBuf, PipelineError> {
         let path = dir.join(RESULTS_FILE_NAME);
         let text = self.report(recording).to_json()?;
-        std::fs::write(&path, text).map_err(|source| PipelineError::Io { path: path.clone(), source })?;
+        grasp_io::write_file(&path, text.as_bytes())?;
         Ok(path)
-    }
-
-    /// `eta.csv`: one row per pose of every case; `modes` lists the
-    /// environment contacts that are not sticking (`name=mode`, `;`-separated;
-    /// empty with the paper's sticking model).
-    #[must_use]
-    pub fn eta_csv(&self) -> String {
-        let mut out = String::from("case,task,params,index,s,eta,status,solve_us,modes,t_s,s_dot,s_ddot\n");
-        for r in &self.results {
-            let params: Vec<String> = r.params.iter().map(|(k, v)| format!("{k}={v}")).collect();
-            let params = params.join(";");
-            for p in &r.poses {
-                let eta = p.solution.eta().map_or(String::new(), |e| format!("{e}"));
-                let modes: Vec<String> = p
-                    .solution
-                    .modes
-                    .iter()
-                    .filter(|m| m.mode != grasp_metric::ModeKind::Sticking)
-                    .map(|m| format!("{}={}", m.name, m.mode.as_str()))
-                    .collect();
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{:.1},{},{}",
-                    r.id,
-                    r.task,
-                    params,
-                    p.index,
-                    p.s,
-                    eta,
-                    p.solution.status().as_str(),
-                    p.solution.solve_us,
-                    modes.join(";"),
-                    p.timing.map_or_else(|| ",,".to_string(), |t| format!("{},{},{}", t.t_s, t.s_dot, t.s_ddot))
-                );
-            }
-        }
-        out
     }
 
     /// One line per case that has an unbounded pose, naming the supports.

@@ -34,20 +34,24 @@
 //! ```
 #![warn(missing_docs)]
 
+mod case;
 pub mod check;
 mod error;
 mod evaluate;
 pub mod golden;
 pub mod gws;
+mod inputs;
 mod report;
 mod simulate;
 mod stream;
 
 pub use error::{is_bad_input, PipelineError};
+pub use case::EvaluateOptions;
 pub use evaluate::{
-    case_dir_name, evaluate_scenario, evaluate_scenario_cases_with, evaluate_scenario_with, EvaluateOptions,
-    ScenarioEvaluation, RESULTS_FILE_NAME,
+    case_dir_name, evaluate_scenario, evaluate_scenario_cases_with, evaluate_scenario_with, ScenarioEvaluation,
+    RESULTS_FILE_NAME,
 };
+pub use inputs::{load_scenarios, scenario_files, DEFAULT_SCENARIO_DIR};
 pub use report::{
     results_schema, BindingLimit, CaseReport, InfiniteName, ManipulatorReport, PitchReport, PoseReport,
     RecordingReport, RecordingStatus, ScenarioReport, TaskFrameName, TaskScrewReport, TaskSource, UnreachableReport,
@@ -57,10 +61,7 @@ pub use simulate::{
     simulate_case, CaseSimStatus, CaseSimulation, CheckCounts, CheckDetails, CheckSettings, NotRunDetails,
     PoseCheckEntry, PoseCheckOutcome, RolloutEntry, RolloutStatus, SimulationDetails, SimulationReport, SkippedPose,
 };
-pub use stream::{
-    case_json, case_value_json, evaluate_in_order, pose_count, report_header, shard_range, zero_timings,
-    ResultsJsonWriter, CHUNK_CASES, CHUNK_POSES,
-};
+pub use stream::{evaluate_in_order, pose_count, shard_range, CHUNK_CASES, CHUNK_POSES};
 
 /// The README's examples, compiled and run as doctests.
 #[cfg(doctest)]

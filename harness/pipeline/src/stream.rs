@@ -1,20 +1,17 @@
 //! Sweeps of any size: cases evaluated in parallel and handed over in order,
 //! one chunk at a time, so that memory stays bounded whatever the number of
-//! cases ([`evaluate_in_order`]); `results.json` written case by case
-//! ([`ResultsJsonWriter`], byte for byte what [`ScenarioReport::to_json`]
-//! writes); and the deterministic slices of `--shard I/N` ([`shard_range`]).
+//! cases ([`evaluate_in_order`]); and the deterministic slices of
+//! `--shard I/N` ([`shard_range`]). The files a sweep writes are
+//! grasp-output's.
 
-use std::io::Write;
 use std::ops::Range;
 
-use grasp_metric::MetricSolver;
-use grasp_scene::{evaluate_case, CaseResult, Scenario};
+use grasp_scene::{CaseResult, Scenario};
 use rayon::prelude::*;
 
+use crate::case::{evaluate_one, EvaluateOptions};
 use crate::error::PipelineError;
-use crate::evaluate::EvaluateOptions;
-use crate::report::{CaseReport, RecordingReport, ScenarioReport};
-use crate::simulate::{simulate_case, CaseSimulation, SimulationReport};
+use crate::simulate::CaseSimulation;
 
 /// Poses evaluated before a chunk is handed to the sink (memory per chunk is
 /// what the caller keeps of this many poses).
@@ -93,141 +90,6 @@ where
     Ok(())
 }
 
-/// One case of a scenario: its metric results and its simulation check.
-pub(crate) fn evaluate_one(
-    scenario: &Scenario,
-    case: usize,
-    options: &EvaluateOptions,
-) -> Result<(CaseResult, CaseSimulation), PipelineError> {
-    let case = &scenario.cases[case];
-    let mut solver = MetricSolver::new(options.metric.clone())?;
-    let result = evaluate_case(scenario, case, &mut solver)?;
-    let simulation = if options.simulate && scenario.validation.simulate {
-        simulate_case(scenario, case, &result)?
-    } else {
-        CaseSimulation {
-            report: SimulationReport::not_run("simulation disabled (--no-sim or validation.simulate = false)", None),
-            checks: Vec::new(),
-        }
-    };
-    Ok((result, simulation))
-}
-
-/// `results.json` written one case at a time: the same bytes as
-/// [`ScenarioReport::to_json`] of the whole report, without holding it.
-/// Call [`ResultsJsonWriter::case`] (or [`ResultsJsonWriter::case_json`]) per
-/// case in order, then [`ResultsJsonWriter::finish`].
-pub struct ResultsJsonWriter<W: Write> {
-    out: W,
-    cases: usize,
-}
-
-impl<W: Write> ResultsJsonWriter<W> {
-    /// Writes the head of the file: everything of `header` but its cases
-    /// (which are ignored).
-    pub fn new(mut out: W, header: &ScenarioReport) -> Result<Self, PipelineError> {
-        let empty = ScenarioReport { cases: Vec::new(), ..header.clone() };
-        let text = empty.to_json()?;
-        // the pretty form of an empty report ends with `  "cases": []\n}`
-        let head = text
-            .strip_suffix("[]\n}")
-            .or_else(|| text.strip_suffix("[]}"))
-            .filter(|h| h.ends_with("\"cases\": "))
-            .ok_or_else(|| json_bug("the head of results.json"))?;
-        out.write_all(head.as_bytes()).map_err(io)?;
-        out.write_all(b"[").map_err(io)?;
-        Ok(Self { out, cases: 0 })
-    }
-
-    /// Appends one case.
-    pub fn case(&mut self, case: &CaseReport) -> Result<(), PipelineError> {
-        let text = case_json(case)?;
-        self.case_json(&text)
-    }
-
-    /// Appends one case already serialised by [`case_json`] (on another thread, say).
-    pub fn case_json(&mut self, text: &str) -> Result<(), PipelineError> {
-        self.out.write_all(if self.cases == 0 { b"\n" } else { b",\n" }).map_err(io)?;
-        self.out.write_all(text.as_bytes()).map_err(io)?;
-        self.cases += 1;
-        Ok(())
-    }
-
-    /// Closes the array and the object; returns the writer.
-    pub fn finish(mut self) -> Result<W, PipelineError> {
-        self.out.write_all(if self.cases == 0 { b"]\n}" } else { b"\n  ]\n}" }).map_err(io)?;
-        Ok(self.out)
-    }
-}
-
-/// One case as it appears inside `results.json`'s `cases` array (pretty
-/// printed, indented by four spaces, no separator).
-pub fn case_json(case: &CaseReport) -> Result<String, PipelineError> {
-    let text = serde_json::to_string_pretty(case)
-        .map_err(|source| PipelineError::Json { what: "a case of results.json", source })?;
-    Ok(indent(&text))
-}
-
-/// [`case_json`] of a case already turned into a JSON value (a caller that
-/// edits fields first, as `--zero-timings` does).
-pub fn case_value_json(case: &serde_json::Value) -> Result<String, PipelineError> {
-    let text = serde_json::to_string_pretty(case)
-        .map_err(|source| PipelineError::Json { what: "a case of results.json", source })?;
-    Ok(indent(&text))
-}
-
-/// Indents every line by four spaces (JSON strings hold no raw newlines).
-fn indent(text: &str) -> String {
-    let mut out = String::with_capacity(text.len() + text.len() / 8);
-    for (i, line) in text.split('\n').enumerate() {
-        if i > 0 {
-            out.push('\n');
-        }
-        out.push_str("    ");
-        out.push_str(line);
-    }
-    out
-}
-
-fn io(source: std::io::Error) -> PipelineError {
-    PipelineError::Io { path: crate::RESULTS_FILE_NAME.into(), source }
-}
-
-fn json_bug(what: &'static str) -> PipelineError {
-    PipelineError::Json { what, source: <serde_json::Error as serde::de::Error>::custom("unexpected layout") }
-}
-
-/// Every timing field of a case (`solve_us`, and the simulation's
-/// `wall_ms`, `wall_us`, `max_pose_wall_us`) set to 0, so that two runs
-/// compare byte for byte (`harness run --zero-timings`).
-pub fn zero_timings(value: &mut serde_json::Value) {
-    match value {
-        serde_json::Value::Object(m) => {
-            for (k, v) in m.iter_mut() {
-                if (k == "solve_us" || k.contains("wall")) && v.is_number() {
-                    *v = serde_json::json!(0.0);
-                } else {
-                    zero_timings(v);
-                }
-            }
-        }
-        serde_json::Value::Array(a) => a.iter_mut().for_each(zero_timings),
-        _ => {}
-    }
-}
-
-/// The head of a `results.json` with no cases: what [`ResultsJsonWriter::new`] takes.
-#[must_use]
-pub fn report_header(scenario: &Scenario, recording: RecordingReport, poses_file: Option<String>) -> ScenarioReport {
-    ScenarioReport {
-        scenario: scenario.name.clone(),
-        file: scenario.path.display().to_string(),
-        recording,
-        poses_file,
-        cases: Vec::new(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,45 +107,6 @@ mod tests {
                 let sizes: Vec<usize> = ranges.iter().map(ExactSizeIterator::len).collect();
                 assert!(sizes.iter().max().unwrap() - sizes.iter().min().unwrap() <= 1, "{sizes:?}");
             }
-        }
-    }
-
-    fn scenario(name: &str) -> Scenario {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name);
-        Scenario::load(&path).unwrap()
-    }
-
-    /// The streamed file is the whole report's `to_json`, byte for byte,
-    /// whatever the chunking (here: the door handle and the pivot, with and
-    /// without cases).
-    #[test]
-    fn results_json_streamed_case_by_case_equals_the_whole_report() {
-        for name in ["door_handle.toml", "cuboid_pivot.toml"] {
-            let s = scenario(name);
-            let items: Vec<(&Scenario, usize)> = (0..s.cases.len()).map(|c| (&s, c)).collect();
-            let mut streamed =
-                ResultsJsonWriter::new(Vec::new(), &report_header(&s, RecordingReport::disabled(), None)).unwrap();
-            let mut reports = Vec::new();
-            evaluate_in_order(
-                &items,
-                &EvaluateOptions::metric_only(),
-                |sc, c, r, sim| {
-                    let screw = crate::report::TaskScrewReport::of_case(sc, &sc.cases[c]).unwrap();
-                    Ok::<_, PipelineError>(CaseReport::new(&r, screw, sim.report))
-                },
-                |case| {
-                    streamed.case(&case)?;
-                    reports.push(case);
-                    Ok(())
-                },
-            )
-            .unwrap();
-            let streamed = String::from_utf8(streamed.finish().unwrap()).unwrap();
-            let whole = ScenarioReport { cases: reports, ..report_header(&s, RecordingReport::disabled(), None) };
-            assert_eq!(streamed, whole.to_json().unwrap(), "{name}");
-            let empty = ResultsJsonWriter::new(Vec::new(), &whole).unwrap().finish().unwrap();
-            let header = report_header(&s, RecordingReport::disabled(), None);
-            assert_eq!(String::from_utf8(empty).unwrap(), header.to_json().unwrap());
         }
     }
 }

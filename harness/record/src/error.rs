@@ -12,6 +12,9 @@ pub enum RecordError {
         #[source]
         source: std::io::Error,
     },
+    /// An output file could not be written (names it, says the cause once).
+    #[error(transparent)]
+    Write(#[from] grasp_io::IoError),
     /// The mcap crate refused to write.
     #[error("MCAP: {0}")]
     Mcap(#[from] mcap::McapError),

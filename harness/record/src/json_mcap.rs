@@ -18,27 +18,20 @@ pub(crate) fn schema<T: JsonSchema>(title: &str) -> Vec<u8> {
     serde_json::to_vec(&v).expect("schemas serialise")
 }
 
-/// Writes `dir/file_name` with what `fill` writes (first as
-/// `dir/.file_name.partial`, renamed once finished). Returns its path.
+/// Writes `dir/file_name` with what `fill` writes, whole or not at all
+/// ([`grasp_io::AtomicFile`]). Returns its path.
 pub(crate) fn write_json_mcap(
     dir: &Path,
     file_name: &str,
-    fill: impl FnOnce(&mut Writer<std::io::BufWriter<std::fs::File>>) -> Result<(), RecordError>,
+    fill: impl FnOnce(&mut Writer<grasp_io::AtomicFile>) -> Result<(), RecordError>,
 ) -> Result<PathBuf, RecordError> {
     let path = dir.join(file_name);
-    let partial = dir.join(format!(".{file_name}.partial"));
-    let io = |p: &Path| {
-        let p = p.display().to_string();
-        move |source| RecordError::Io { path: p, source }
-    };
-    let file = std::fs::File::create(&partial).map_err(io(&partial))?;
     let mut w = WriteOptions::new()
         .compression(Some(Compression::Zstd))
         .profile("grasp-harness")
-        .create(std::io::BufWriter::new(file))?;
+        .create(grasp_io::AtomicFile::create(&path)?)?;
     fill(&mut w)?;
     w.finish()?;
-    drop(w);
-    std::fs::rename(&partial, &path).map_err(io(&path))?;
-    Ok(path)
+    let file = w.into_inner();
+    Ok(file.commit()?)
 }

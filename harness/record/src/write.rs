@@ -247,21 +247,10 @@ pub fn to_mcap_bytes(record: &RunRecord) -> Result<Vec<u8>, RecordError> {
     Ok(write_mcap(std::io::Cursor::new(Vec::new()), record)?.into_inner())
 }
 
-/// Writes `dir/run.mcap`: first to `dir/.run.mcap.partial`, renamed when
-/// complete, so a `run.mcap` is never a half-written file. Returns its path.
+/// Writes `dir/run.mcap` whole or not at all ([`grasp_io::AtomicFile`]:
+/// written beside it, synced, renamed when complete). Returns its path.
 pub fn write_run(dir: &Path, record: &RunRecord) -> Result<PathBuf, RecordError> {
     let path = dir.join(MCAP_FILE_NAME);
-    let partial = dir.join(format!(".{MCAP_FILE_NAME}.partial"));
-    let io = |p: &Path| {
-        let p = p.display().to_string();
-        move |source| RecordError::Io { path: p, source }
-    };
-    let file = std::fs::File::create(&partial).map_err(io(&partial))?;
-    let buf = write_mcap(std::io::BufWriter::new(file), record)?;
-    let file = buf
-        .into_inner()
-        .map_err(|e| RecordError::Io { path: partial.display().to_string(), source: e.into_error() })?;
-    file.sync_all().map_err(io(&partial))?;
-    std::fs::rename(&partial, &path).map_err(io(&path))?;
-    Ok(path)
+    let file = write_mcap(grasp_io::AtomicFile::create(&path)?, record)?;
+    Ok(file.commit()?)
 }

@@ -221,26 +221,17 @@ fn log(rec: &RecordingStream, s: &GwsSurface) -> Result<(), RerunError> {
     Ok(())
 }
 
-/// Writes `dir/gws.rrd` (first under a temporary name). Returns its path.
+/// Writes `dir/gws.rrd` whole or not at all. Returns its path.
 pub fn write_gws_rrd(dir: &Path, s: &GwsSurface) -> Result<PathBuf, RerunError> {
-    let path = dir.join(GWS_RRD_FILE_NAME);
-    let partial = dir.join(format!(".{GWS_RRD_FILE_NAME}.partial"));
-    {
-        let name = format!("{} gws {} pose {}", s.scenario, s.case, s.pose);
-        let rec = RecordingStreamBuilder::new(APPLICATION_ID)
-            .recording_id(crate::unique_id(
-                &format!("{}-gws-{}-pose{}", s.scenario, crate::case_part(&s.case), s.pose),
-                0,
-            ))
-            // a fixed recording id switches the properties (the name) off: on again
-            .send_properties(true)
-            .recording_name(name.clone())
-            .save(&partial)?;
-        crate::blueprint::send(&rec, &layout(s, &Frame::of(s)), &name)?;
-        log(&rec, s)?;
-        rec.flush_blocking()
-            .map_err(|e| RerunError::Flush { path: partial.display().to_string(), message: e.to_string() })?;
-    }
-    std::fs::rename(&partial, &path).map_err(|source| RerunError::Io { path: path.display().to_string(), source })?;
-    Ok(path)
+    let name = format!("{} gws {} pose {}", s.scenario, s.case, s.pose);
+    let builder = RecordingStreamBuilder::new(APPLICATION_ID)
+        .recording_id(crate::stream::unique_id(&format!("{}-gws-{}-pose{}", s.scenario, crate::case_part(&s.case), s.pose), 0))
+        // a fixed recording id switches the properties (the name) off: on again
+        .send_properties(true)
+        .recording_name(name.clone());
+    crate::save::save_rrd(&dir.join(GWS_RRD_FILE_NAME), builder, |rec| {
+        crate::blueprint::send(rec, &layout(s, &Frame::of(s)), &name)?;
+        log(rec, s)
+    })
 }
+

@@ -123,7 +123,7 @@ fn log(rec: &RecordingStream, m: &PlanMap) -> Result<(), RerunError> {
     rec.log_static("plan", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     rec.log_static("description", &rerun::TextDocument::from_markdown(description(m)))?;
     let size = m.size_m();
-    crate::log_shapes(rec, true, "plan/object/shape", &m.shapes, OBJECT, size)?;
+    crate::shapes::log_shapes(rec, true, "plan/object/shape", &m.shapes, OBJECT, size)?;
     let r = m.point_radius_m() as f32;
     let bar = m.colour_bar(32);
     for (t, task) in m.tasks.iter().enumerate() {
@@ -216,23 +216,17 @@ fn log(rec: &RecordingStream, m: &PlanMap) -> Result<(), RerunError> {
     Ok(())
 }
 
-/// Writes `dir/map.rrd` (first under a temporary name). Returns its path.
+/// Writes `dir/map.rrd` whole or not at all. Returns its path.
 pub fn write_plan_rrd(dir: &Path, m: &PlanMap) -> Result<PathBuf, RerunError> {
     use rerun::components::Text;
-    let path = dir.join(PLAN_RRD_FILE_NAME);
-    let partial = dir.join(format!(".{PLAN_RRD_FILE_NAME}.partial"));
-    {
-        let name = if m.variant.is_empty() {
-            format!("{} plan", m.scenario)
-        } else {
-            format!("{} plan {}", m.scenario, m.variant)
-        };
-        let rec = RecordingStreamBuilder::new(APPLICATION_ID)
-            .recording_id(crate::unique_id(&format!("{}-plan", crate::case_part(&m.scenario)), 0))
-            // a fixed recording id switches the properties (the name) off: on again
-            .send_properties(true)
-            .recording_name(name.clone())
-            .save(&partial)?;
+    let name =
+        if m.variant.is_empty() { format!("{} plan", m.scenario) } else { format!("{} plan {}", m.scenario, m.variant) };
+    let builder = RecordingStreamBuilder::new(APPLICATION_ID)
+        .recording_id(crate::stream::unique_id(&format!("{}-plan", crate::case_part(&m.scenario)), 0))
+        // a fixed recording id switches the properties (the name) off: on again
+        .send_properties(true)
+        .recording_name(name.clone());
+    crate::save::save_rrd(&dir.join(PLAN_RRD_FILE_NAME), builder, |rec| {
         rec.send_property(
             "plan",
             &rerun::AnyValues::default()
@@ -241,11 +235,8 @@ pub fn write_plan_rrd(dir: &Path, m: &PlanMap) -> Result<PathBuf, RerunError> {
                 .with_component::<Text>("candidates", [m.candidates.len().to_string()])
                 .with_component::<Text>("harness_version", [HARNESS_VERSION.to_string()]),
         )?;
-        crate::blueprint::send(&rec, &layout(m), &name)?;
-        log(&rec, m)?;
-        rec.flush_blocking()
-            .map_err(|e| RerunError::Flush { path: partial.display().to_string(), message: e.to_string() })?;
-    }
-    std::fs::rename(&partial, &path).map_err(|source| RerunError::Io { path: path.display().to_string(), source })?;
-    Ok(path)
+        crate::blueprint::send(rec, &layout(m), &name)?;
+        log(rec, m)
+    })
 }
+

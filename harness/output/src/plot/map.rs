@@ -6,11 +6,13 @@
 
 use std::path::Path;
 
-use anyhow::Context;
 use grasp_plan::Ranking;
 use grasp_scene::Scenario;
 use nalgebra::Vector3;
 use plotters::prelude::*;
+
+use super::png::{backend, register_font, write_png};
+use crate::error::OutputError;
 
 const PANEL_W: u32 = 640;
 const PANEL_H: u32 = 440;
@@ -25,7 +27,7 @@ pub fn viridis(u: f64) -> RGBColor {
 /// The unit of each task's `eta*` (`N`, `N·m`), as the plots name it.
 #[must_use]
 pub fn task_units(scenario: &Scenario, tasks: &[String]) -> Vec<String> {
-    let spec = crate::plot::plot_spec(scenario, false);
+    let spec = super::eta::plot_spec(scenario, false);
     tasks
         .iter()
         .map(|t| spec.tasks.iter().find(|p| &p.task == t).map_or("N or N·m".into(), |p| p.unit.clone()))
@@ -40,8 +42,8 @@ pub fn write_map_png(
     tasks: &[String],
     points: &[(Vector3<f64>, Vec<Option<f64>>)],
     ranking: &Ranking,
-) -> anyhow::Result<()> {
-    crate::plot::register_font();
+) -> Result<(), OutputError> {
+    register_font();
     let units = task_units(scenario, tasks);
     let _ = variant;
     // the two axes of {b} the points spread most along
@@ -63,7 +65,7 @@ pub fn write_map_png(
     let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        root.fill(&WHITE).map_err(backend)?;
         let panels = root.split_evenly((1, n as usize));
         for (t, panel) in panels.into_iter().enumerate().take(tasks.len()) {
             let etas: Vec<f64> = points.iter().filter_map(|(_, e)| e[t]).collect();
@@ -96,14 +98,14 @@ pub fn write_map_png(
                 .x_label_area_size(40)
                 .y_label_area_size(60)
                 .build_cartesian_2d(range(ax), range(ay))
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                .map_err(backend)?;
             chart
                 .configure_mesh()
                 .x_desc(format!("{} in {{b}}, m", names[ax]))
                 .y_desc(format!("{} in {{b}}, m", names[ay]))
                 .label_style(("sans-serif", 12))
                 .draw()
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                .map_err(backend)?;
             chart
                 .draw_series(points.iter().map(|(p, e)| {
                     let colour = match e[t] {
@@ -112,13 +114,13 @@ pub fn write_map_png(
                     };
                     Circle::new((p[ax], p[ay]), 3, colour)
                 }))
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                .map_err(backend)?;
             if let Some(best) = ranking.best[t].first() {
                 if let Some(f) = best.fingers.iter().find(|f| f.moved) {
                     let at = (f.contact_m[ax], f.contact_m[ay]);
                     chart
                         .draw_series([Circle::new(at, 8, BLACK.stroke_width(2))])
-                        .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                        .map_err(backend)?;
                 }
             }
             // the colour bar, with the unit
@@ -129,23 +131,23 @@ pub fn write_map_png(
                 .y_label_area_size(55)
                 .caption(format!("eta*, {}", units[t]), ("sans-serif", 13))
                 .build_cartesian_2d(0.0..1.0, e0..e1)
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                .map_err(backend)?;
             bar.configure_mesh()
                 .disable_x_mesh()
                 .disable_x_axis()
                 .disable_y_mesh()
                 .label_style(("sans-serif", 11))
                 .draw()
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                .map_err(backend)?;
             let steps = 100;
             bar.draw_series((0..steps).map(|i| {
                 let a = e0 + (e1 - e0) * i as f64 / steps as f64;
                 let b = e0 + (e1 - e0) * (i + 1) as f64 / steps as f64;
                 Rectangle::new([(0.0, a), (1.0, b)], viridis((i as f64 + 0.5) / steps as f64).filled())
             }))
-            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            .map_err(backend)?;
         }
-        root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        root.present().map_err(backend)?;
     }
-    crate::plot::write_png(path, size, &buf).context("writing map.png")
+    write_png(path, size, &buf)
 }

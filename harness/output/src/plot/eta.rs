@@ -1,27 +1,19 @@
-//! Plots in the style of the paper's figures: `eta` against the motion
+//! The `eta` plots (`eta.svg`, `eta.png`) in the style of the paper's figures: `eta` against the motion
 //! coordinate, one curve per parameter value, one panel per task; SVG and PNG.
 //! Text uses the bundled DejaVu Sans (assets/fonts, free licence), so nothing
 //! is looked up on the system.
 
 use std::path::Path;
 
-use anyhow::Context;
 use grasp_metric::{Pitch, StatusKind};
 use grasp_scene::{CaseResult, Scenario};
 use plotters::prelude::*;
 
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+use super::png::{backend, register_font, write_png};
+use crate::error::OutputError;
 
-/// Registers the bundled font once (plots of every command use it).
-pub(crate) fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    });
-}
-
-const PANEL_W: u32 = 520;
-const PANEL_H: u32 = 400;
+pub(crate) const PANEL_W: u32 = 520;
+pub(crate) const PANEL_H: u32 = 400;
 
 /// At most this many curves per task panel: a sweep of thousands of cases
 /// draws this many, evenly spaced over the task's cases in the scenario's
@@ -181,11 +173,11 @@ fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     spec: &PlotSpec,
     curves: &[Curve],
-) -> anyhow::Result<()>
+) -> Result<(), OutputError>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    root.fill(&WHITE).map_err(backend)?;
     let rows = if spec.time_of_s.is_some() { 2 } else { 1 };
     let panels = root.split_evenly((rows, spec.tasks.len().max(1)));
     let degrees = spec.degrees;
@@ -195,7 +187,7 @@ where
     if let Some(table) = &spec.time_of_s {
         draw_row(bottom, spec, curves, &|s| time_at(table, s), "time along the profile (s)")?;
     }
-    root.present().map_err(|e| anyhow::anyhow!("{e:?}"))?;
+    root.present().map_err(backend)?;
     Ok(())
 }
 
@@ -206,7 +198,7 @@ fn draw_row<DB: DrawingBackend>(
     curves: &[Curve],
     x_of: &dyn Fn(f64) -> f64,
     x_desc: &str,
-) -> anyhow::Result<()>
+) -> Result<(), OutputError>
 where
     DB::ErrorType: 'static,
 {
@@ -244,7 +236,7 @@ where
             .x_label_area_size(40)
             .y_label_area_size(56)
             .build_cartesian_2d(x0..x1.max(x0 + 1e-9), (y0 - pad)..(y1 + pad))
-            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            .map_err(backend)?;
         chart
             .configure_mesh()
             .x_desc(x_desc)
@@ -253,10 +245,10 @@ where
             .y_label_formatter(&|v| tick_label(*v, y_span))
             .label_style(("sans-serif", 13))
             .draw()
-            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            .map_err(backend)?;
         chart
             .draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.4)))
-            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            .map_err(backend)?;
         for (ci, r) in curves.iter().enumerate() {
             let color = Palette99::pick(ci).to_rgba();
             let label = r.label.clone();
@@ -288,7 +280,7 @@ where
                 k_point += run.len();
                 let series = chart
                     .draw_series(LineSeries::new(run, color.stroke_width(2)))
-                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                    .map_err(backend)?;
                 if k == 0 {
                     series.label(label.clone()).legend(move |(x, y)| {
                         EmptyElement::at((x, y))
@@ -298,7 +290,7 @@ where
                 }
                 chart
                     .draw_series(marks.into_iter().map(|p| EmptyElement::at(p) + marker(ci, (0, 0), color)))
-                    .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+                    .map_err(backend)?;
             }
         }
         // blocked poses (contact modes from the motion): no eta, a cross on the zero line
@@ -307,7 +299,7 @@ where
             let red = RGBColor(200, 30, 30);
             chart
                 .draw_series(blocked.into_iter().map(|p| Cross::new(p, 6, red.stroke_width(2))))
-                .map_err(|e| anyhow::anyhow!("{e:?}"))?
+                .map_err(backend)?
                 .label("blocked (no eta)")
                 .legend(move |(x, y)| Cross::new((x + 9, y), 5, red.stroke_width(2)));
         }
@@ -317,7 +309,7 @@ where
             .border_style(BLACK.mix(0.3))
             .label_font(("sans-serif", 12))
             .draw()
-            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+            .map_err(backend)?;
     }
     Ok(())
 }
@@ -378,28 +370,17 @@ fn tick_label(v: f64, span: f64) -> String {
 }
 
 /// Writes `eta.svg` and `eta.png` into `dir`.
-pub fn write_plots(dir: &Path, spec: &PlotSpec, curves: &[Curve]) -> anyhow::Result<()> {
+pub fn write_plots(dir: &Path, spec: &PlotSpec, curves: &[Curve]) -> Result<(), OutputError> {
     register_font();
     let n = spec.tasks.len().max(1) as u32;
     let rows = if spec.time_of_s.is_some() { 2 } else { 1 };
     let size = (PANEL_W * n, PANEL_H * rows);
-    let svg = dir.join("eta.svg");
-    draw(SVGBackend::new(&svg, size).into_drawing_area(), spec, curves).context("drawing eta.svg")?;
+    let mut svg = String::new();
+    draw(SVGBackend::with_string(&mut svg, size).into_drawing_area(), spec, curves)?;
+    grasp_io::write_file(&dir.join("eta.svg"), svg.as_bytes())?;
     let mut buf = vec![0u8; (size.0 * size.1 * 3) as usize];
-    draw(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area(), spec, curves).context("drawing eta.png")?;
+    draw(BitMapBackend::with_buffer(&mut buf, size).into_drawing_area(), spec, curves)?;
     write_png(&dir.join("eta.png"), size, &buf)
-}
-
-/// Writes an RGB buffer drawn by plotters' bitmap backend as a PNG file.
-pub(crate) fn write_png(path: &Path, size: (u32, u32), rgb: &[u8]) -> anyhow::Result<()> {
-    let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size.0, size.1);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    enc.set_compression(png::Compression::Fast);
-    enc.set_filter(png::FilterType::Paeth);
-    enc.write_header()?.write_image_data(rgb)?;
-    Ok(())
 }
 
 #[cfg(test)]

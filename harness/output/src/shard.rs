@@ -1,51 +1,17 @@
-//! What sweeps and shards share: `--shard I/N` and the slice of the cases it
-//! selects, the compact per-pose file (`poses.csv.gz`), the manifest a shard
-//! leaves beside its outputs (`shard.json`) for `harness merge`, and the caps
-//! on what a big sweep draws and records.
+//! Shards of a sweep: `--shard I/N`, the slice of the cases it selects, the
+//! manifest a shard leaves beside its outputs (`shard.json`) for `harness
+//! merge`, and the caps on what a big sweep draws and records.
 
-use std::io::Write;
 use std::ops::Range;
 use std::path::Path;
 use std::str::FromStr;
 
-use anyhow::Context;
-use flate2::write::GzEncoder;
-use grasp_scene::{CaseResult, Scenario};
+use grasp_scene::Scenario;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use crate::error::OutputError;
 use crate::plot::PlotSpec;
-
-/// The compact per-pose file in a scenario's output folder.
-pub const POSES_FILE_NAME: &str = "poses.csv.gz";
-
-/// Its header line: `case` is the case's index in `results.json`'s `cases`
-/// (the scenario's order), `pose` the pose index, `s` the motion coordinate
-/// (rad or m), `eta` empty unless optimal, `status` and `solver` as in
-/// `results.json`. With `--wrenches`, six more columns per finger follow:
-/// its wrench at the optimum in `{b}`, `<finger>_fx_n` ... `<finger>_tz_nm`
-/// (empty unless optimal); see [`poses_header`].
-pub const POSES_HEADER: &str = "case,pose,s,eta,status,solver";
-
-/// The wrench columns of one finger in `poses.csv.gz` (`--wrenches`), the
-/// components of `wrench_body`: force in N, moment in N·m, in `{b}`.
-pub const WRENCH_COLUMNS: [&str; 6] = ["fx_n", "fy_n", "fz_n", "tx_nm", "ty_nm", "tz_nm"];
-
-/// The header of `poses.csv.gz` with the wrench columns of `fingers` (none: [`POSES_HEADER`]).
-pub fn poses_header(fingers: &[String]) -> String {
-    let mut h = POSES_HEADER.to_string();
-    for f in fingers {
-        for c in WRENCH_COLUMNS {
-            h.push_str(&format!(",{f}_{c}"));
-        }
-    }
-    h
-}
-
-/// The gzip level of `poses.csv.gz`: the fastest (about 15 bytes a pose on the door
-/// handle sweep against 12 at level 6, at a third of the time); fixed, since a merge
-/// recompresses the shards' rows and must write the bytes one run writes.
-pub const POSES_GZIP_LEVEL: u32 = 1;
 
 /// The manifest of a shard's scenario folder.
 pub const SHARD_FILE_NAME: &str = "shard.json";
@@ -94,6 +60,7 @@ impl std::fmt::Display for Shard {
 /// The cases of each scenario that a shard runs (every case without one):
 /// the cases of all scenarios in order, cut into `count` contiguous slices
 /// of sizes differing by at most one ([`grasp_pipeline::shard_range`]).
+#[must_use]
 pub fn scenario_slices(scenarios: &[Scenario], shard: Option<Shard>) -> Vec<Range<usize>> {
     let total: usize = scenarios.iter().map(|s| s.cases.len()).sum();
     let global = shard.map_or(0..total, |s| grasp_pipeline::shard_range(total, s.index, s.count));
@@ -112,6 +79,7 @@ pub fn scenario_slices(scenarios: &[Scenario], shard: Option<Shard>) -> Vec<Rang
 
 /// The first cases of `cases` whose poses number at most `max_poses` in
 /// all, at most `max_cases` of them (at least one, when `cases` has one).
+#[must_use]
 pub fn head(scenario: &Scenario, cases: Range<usize>, max_cases: usize, max_poses: usize) -> Range<usize> {
     let mut end = cases.start;
     let mut poses = 0;
@@ -126,49 +94,9 @@ pub fn head(scenario: &Scenario, cases: Range<usize>, max_cases: usize, max_pose
 }
 
 /// The `sha256` of a file's bytes, in hex.
-pub fn sha256_file(path: &Path) -> anyhow::Result<String> {
-    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+pub fn sha256_file(path: &Path) -> Result<String, OutputError> {
+    let bytes = std::fs::read(path).map_err(grasp_io::reading(path))?;
     Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
-}
-
-/// Appends a case's rows of `poses.csv.gz` (uncompressed) to `out`, with
-/// the wrench columns of `fingers` (`--wrenches`; empty: none).
-pub fn compact_rows(case: usize, r: &CaseResult, fingers: &[String], out: &mut String) {
-    use std::fmt::Write as _;
-    let mut buf = ryu::Buffer::new();
-    for p in &r.poses {
-        let _ = write!(out, "{case},{},", p.index);
-        out.push_str(buf.format(p.s));
-        out.push(',');
-        if let Some(e) = p.solution.eta() {
-            out.push_str(buf.format(e));
-        }
-        out.push(',');
-        out.push_str(p.solution.status().as_str());
-        out.push(',');
-        out.push_str(p.solution.solver.name());
-        for f in fingers {
-            let w = p.solution.fingers.iter().find(|w| &w.name == f);
-            for k in 0..6 {
-                out.push(',');
-                if let Some(w) = w {
-                    out.push_str(buf.format(w.wrench_body[k]));
-                }
-            }
-        }
-        out.push('\n');
-    }
-}
-
-/// `poses.csv.gz` being written.
-pub type PosesWriter = GzEncoder<std::io::BufWriter<std::fs::File>>;
-
-/// A new `poses.csv.gz` (its header written).
-pub fn poses_writer(path: &Path, header: &str) -> anyhow::Result<PosesWriter> {
-    let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    let mut gz = GzEncoder::new(std::io::BufWriter::new(file), flate2::Compression::new(POSES_GZIP_LEVEL));
-    writeln!(gz, "{header}").with_context(|| format!("writing {}", path.display()))?;
-    Ok(gz)
 }
 
 /// The options a run was made with that shape its outputs: shards to be
@@ -233,18 +161,19 @@ pub struct CurveInfo {
 }
 
 impl ShardManifest {
-    /// Reads `dir/shard.json`.
-    pub fn read(dir: &Path) -> anyhow::Result<Self> {
+    /// Reads `dir/shard.json`; a file that is not one is bad input.
+    pub fn read(dir: &Path) -> Result<Self, OutputError> {
         let path = dir.join(SHARD_FILE_NAME);
-        let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-        serde_json::from_str(&text).with_context(|| format!("{}: not a shard manifest of this harness", path.display()))
+        let text = std::fs::read_to_string(&path).map_err(grasp_io::reading(&path))?;
+        serde_json::from_str(&text)
+            .map_err(|e| OutputError::bad(format!("{}: not a shard manifest of this harness ({e})", path.display())))
     }
 
     /// Writes `dir/shard.json`.
-    pub fn write(&self, dir: &Path) -> anyhow::Result<()> {
+    pub fn write(&self, dir: &Path) -> Result<(), OutputError> {
         let path = dir.join(SHARD_FILE_NAME);
-        let text = serde_json::to_string_pretty(self)?;
-        std::fs::write(&path, text + "\n").with_context(|| format!("writing {}", path.display()))
+        let text = serde_json::to_string_pretty(self).map_err(OutputError::json("shard.json"))?;
+        Ok(grasp_io::write_file(&path, (text + "\n").as_bytes())?)
     }
 }
 
@@ -259,26 +188,5 @@ mod tests {
         for bad in ["5/5", "1/0", "3", "a/2", "1/b", "-1/2", ""] {
             assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }
-    }
-
-    #[test]
-    fn the_compact_file_is_under_40_bytes_a_pose_on_a_typical_sweep() {
-        // rows as the door handle's, with full-precision s and eta
-        let mut text = format!("{POSES_HEADER}\n");
-        for case in 0..200_usize {
-            for pose in 0..100_usize {
-                let s = pose as f64 * std::f64::consts::PI / 180.0;
-                let eta = 0.5 + case as f64 * 1e-3 - 0.6 * s + 1e-7 * (pose * case) as f64;
-                text.push_str(&format!(
-                    "{case},{pose},{},{},optimal,dense_ipm\n",
-                    ryu::Buffer::new().format(s),
-                    ryu::Buffer::new().format(eta)
-                ));
-            }
-        }
-        let mut gz = GzEncoder::new(Vec::new(), flate2::Compression::new(POSES_GZIP_LEVEL));
-        gz.write_all(text.as_bytes()).unwrap();
-        let bytes = gz.finish().unwrap().len();
-        assert!(bytes < 40 * 20_000, "{} bytes a pose", bytes as f64 / 20_000.0);
     }
 }
