@@ -4,8 +4,10 @@
 mod check;
 mod common;
 mod docs;
+mod faults;
 mod gws;
 mod mutation;
+mod outputs;
 mod plan;
 mod record;
 mod reliability;
