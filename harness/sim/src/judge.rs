@@ -38,7 +38,7 @@ use nalgebra::Vector3;
 use schemars::JsonSchema;
 use serde::Serialize;
 
-use crate::measure::{Constraint, PoseMeasurement};
+use crate::measure::{Constraint, DynamicReaction, PoseMeasurement};
 use crate::rollout::{RolloutEnd, RolloutMeasurement};
 use crate::settings::Tolerances;
 use crate::support::{EnvironmentContact, ExpectedMode};
@@ -48,28 +48,6 @@ use crate::verdict::{Verdict, VerdictKind};
 /// have visibly slid: more than this fraction of the slip tolerance (the
 /// poses that hold slide at most about 0.05 mm in 50 ms).
 pub const SLIP_EVIDENCE: f64 = 0.1;
-
-/// The environment force that the sticking contacts must supply for the
-/// object to accelerate from rest at `eta / I_eff` along the constrained
-/// motion (Newton: `m a_com - f_fingers - m g`). The metric balances forces
-/// quasi-statically: this force differs from the metric's by the inertial
-/// term `m a_com`, and may leave the friction cone the metric kept it in.
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
-pub struct DynamicReaction {
-    /// The required total environment force (world), N.
-    #[schemars(with = "[f64; 3]")]
-    pub force_world_n: Vector3<f64>,
-    /// Its component along the contacts' normal (into the object), N.
-    pub normal_n: f64,
-    /// Its tangential magnitude, N.
-    pub tangential_n: f64,
-    /// `tangential / normal` (infinite when the normal force is not positive).
-    pub friction_ratio: f64,
-    /// The smallest friction coefficient of the sticking contacts.
-    pub friction: f64,
-    /// The same ratio of the metric's environment force, when given.
-    pub model_friction_ratio: Option<f64>,
-}
 
 /// The figures of a disagreement between the metric's model and the physics.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]

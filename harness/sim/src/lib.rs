@@ -25,7 +25,8 @@
 //! ([`judge_pose`], [`judge_rollout`] in `judge.rs`, unit-tested without the
 //! simulator). [`validate_pose`] and [`rollout`] do both.
 //!
-//! Files: `validate.rs` (a pose's inputs and report), `measure.rs` (a pose's
+//! Files: `check.rs` (a pose's inputs), `validate.rs` (a pose's report, measure then judge, and the
+//! rollout's), `measure.rs` (a pose's
 //! simulation and figures), `judge.rs` (every verdict rule), `verdict.rs`
 //! (the verdict type), `rollout.rs` (a rollout's inputs, loop and report),
 //! `timed_rollout.rs` (a timed motion's rollout along its profile, SPEC
@@ -56,6 +57,7 @@
 //! quantities carry their unit (`_m`, `_n`, `_rad`, `_s`).
 #![warn(missing_docs)]
 
+mod check;
 mod convert;
 mod error;
 mod judge;
@@ -75,16 +77,16 @@ mod world;
 pub use error::SimError;
 pub use judge::{
     judge_at_rest, judge_blocked, judge_bracket, judge_pose, judge_rollout, Bracket, BracketRun, Disagreement,
-    DynamicReaction, PoseJudgement, SLIP_EVIDENCE,
+    PoseJudgement, SLIP_EVIDENCE,
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
-    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, ContactForce, FreeAcceleration,
+    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, ContactForce, DynamicReaction, FreeAcceleration,
     PoseMeasurement, ReactionBasis, Resolve, ResolvedLoads, StickingReport, CONTACT_MATCH_M,
 };
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{
-    measure_rollout, rollout, zero_crossing, RolloutEnd, RolloutMeasurement, RolloutReport, RolloutSample,
+    measure_rollout, zero_crossing, RolloutEnd, RolloutMeasurement, RolloutReport, RolloutSample,
     RolloutSettings, RolloutSpec,
 };
 pub use settings::{SimSettings, Tolerances};
@@ -95,9 +97,10 @@ pub use timed_rollout::{
 };
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
+pub use check::{PoseCheck, TimedStart};
 pub use validate::{
-    validate_blocked, validate_pose, validate_pose_resolved, BlockedReport, ContactReport, DynamicReport,
-    HorizonShortened, PoseCheck, PoseReport, TimedStart,
+    rollout, validate_blocked, validate_pose, validate_pose_resolved, BlockedReport, ContactReport, DynamicReport,
+    HorizonShortened, PoseReport,
 };
 pub use verdict::{Verdict, VerdictKind};
 

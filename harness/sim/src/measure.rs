@@ -21,14 +21,13 @@ use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
 use schemars::JsonSchema;
 use serde::Serialize;
 
+use crate::check::PoseCheck;
 use crate::error::SimError;
-use crate::judge::DynamicReaction;
 use crate::load::FingerLoad;
 use crate::settings::SimSettings;
 use crate::support::{EnvironmentContact, ExpectedMode, Support};
 use crate::trajectory::{sample, sampled, SimStep};
 use crate::twist::{normalise_to_unit_power, SpatialTwist, TaskScrew};
-use crate::validate::PoseCheck;
 use crate::world::{SimContact, SimWorld, WorldParams};
 
 /// What constrains the motion along the task.
@@ -157,6 +156,28 @@ const TOUCHING_M: f64 = 1e-4;
 /// Rapier contact points within this distance of a contact of the metric's
 /// problem are that contact's, m.
 pub const CONTACT_MATCH_M: f64 = 0.01;
+
+/// The environment force that the sticking contacts must supply for the
+/// object to accelerate from rest at `eta / I_eff` along the constrained
+/// motion (Newton: `m a_com - f_fingers - m g`). The metric balances forces
+/// quasi-statically: this force differs from the metric's by the inertial
+/// term `m a_com`, and may leave the friction cone the metric kept it in.
+#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct DynamicReaction {
+    /// The required total environment force (world), N.
+    #[schemars(with = "[f64; 3]")]
+    pub force_world_n: Vector3<f64>,
+    /// Its component along the contacts' normal (into the object), N.
+    pub normal_n: f64,
+    /// Its tangential magnitude, N.
+    pub tangential_n: f64,
+    /// `tangential / normal` (infinite when the normal force is not positive).
+    pub friction_ratio: f64,
+    /// The smallest friction coefficient of the sticking contacts.
+    pub friction: f64,
+    /// The same ratio of the metric's environment force, when given.
+    pub model_friction_ratio: Option<f64>,
+}
 
 /// What the sticking contacts of a pivot ([`Constraint::StickingAxis`]) must
 /// supply for the object to accelerate from rest at `a` along the constrained

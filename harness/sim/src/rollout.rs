@@ -4,9 +4,8 @@
 //!
 //! This file owns the rollout's inputs, its settings, its simulation loop
 //! ([`measure_rollout`], which measures and decides nothing) and its report;
-//! the verdict rule is [`crate::judge_rollout`]'s.
-
-use std::time::Instant;
+//! the verdict rule is [`crate::judge_rollout`]'s, and [`crate::rollout`] (in
+//! `validate.rs`, beside the pose check) does both.
 
 use grasp_metric::JointMotion;
 use nalgebra::{Isometry3, Unit, Vector3};
@@ -14,7 +13,6 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::SimError;
-use crate::judge::judge_rollout;
 use crate::load::FingerLoad;
 use crate::object::SimObject;
 use crate::settings::Tolerances;
@@ -333,38 +331,6 @@ where
         dt_s: dt,
         samples,
         trajectory,
-    })
-}
-
-/// Runs a rollout: [`measure_rollout`], then [`crate::judge_rollout`] against
-/// `spec.predicted_stop_s` with the tolerance `stop_rad` (pure-moment task)
-/// or `stop_m`. `loads_at(world_from_body, coordinate)` is the caller's
-/// solve at the simulated pose: `coordinate` is the first hinge's or slide's
-/// joint coordinate, or the task coordinate `s` without joints; `None` (no
-/// admissible loads) ends the rollout.
-pub fn rollout<F>(spec: &RolloutSpec, settings: &RolloutSettings, loads_at: F) -> Result<RolloutReport, SimError>
-where
-    F: FnMut(&Isometry3<f64>, f64) -> Option<Vec<FingerLoad>>,
-{
-    let started = Instant::now();
-    let m = measure_rollout(spec, settings, loads_at)?;
-    let tol = if spec.task.pitch_m.is_none() { settings.tolerances.stop_rad } else { settings.tolerances.stop_m };
-    let verdict = judge_rollout(&m, spec.predicted_stop_s, tol, settings.max_duration_s, spec.expected);
-    Ok(RolloutReport {
-        verdict,
-        unit: m.unit,
-        predicted_stop_s: spec.predicted_stop_s,
-        simulated_stop_s: m.simulated_stop_s,
-        stop_error: spec.predicted_stop_s.map(|p| m.simulated_stop_s - p),
-        stop_tolerance: tol,
-        ended_by: m.ended_by.as_str(),
-        duration_s: m.duration_s,
-        steps: m.steps,
-        solves: m.solves,
-        dt_s: m.dt_s,
-        samples: m.samples,
-        trajectory: m.trajectory,
-        wall_us: started.elapsed().as_secs_f64() * 1e6,
     })
 }
 

@@ -14,10 +14,13 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::SimError;
-use crate::judge::{judge_at_rest, judge_bracket, judge_pose, Bracket, Disagreement, DynamicReaction};
+use crate::check::PoseCheck;
+use crate::judge::{judge_at_rest, judge_bracket, judge_pose, judge_rollout, Bracket, Disagreement};
 use crate::load::FingerLoad;
+use crate::rollout::{measure_rollout, RolloutReport, RolloutSettings, RolloutSpec};
 use crate::measure::{
-    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, PoseMeasurement, Resolve, StickingReport,
+    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, DynamicReaction, PoseMeasurement, Resolve,
+    StickingReport,
 };
 use crate::object::SimObject;
 use crate::settings::{SimSettings, Tolerances};
@@ -25,95 +28,6 @@ use crate::support::{EnvironmentContact, Support};
 use crate::trajectory::SimStep;
 use crate::twist::{SpatialTwist, TaskScrew};
 use crate::verdict::{Verdict, VerdictKind};
-
-/// Everything one pose's check needs, in the world frame at that pose.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct PoseCheck {
-    /// The object at the pose.
-    pub object: SimObject,
-    /// The environment supports.
-    pub supports: Vec<Support>,
-    /// The environment contacts of the metric's problem (tracked for slip,
-    /// separation and their simulated force, checked against their mode).
-    pub environment: Vec<EnvironmentContact>,
-    /// The optimal finger wrenches of the pose's solve.
-    pub loads: Vec<FingerLoad>,
-    /// The task screw (world).
-    pub task: TaskScrew,
-    /// The pose's metric `eta`.
-    pub eta: f64,
-    /// The motion the task means, as a world twist; `None`: derived (a joint's
-    /// coordinate; for a pure moment with collinear sticking contacts parallel
-    /// to `l`, the rotation about that edge; else [`TaskScrew::default_motion`]).
-    pub motion: Option<SpatialTwist>,
-    /// The metric's total environment force (world, N), for the figures of a disagreement.
-    pub model_environment_force_world_n: Option<Vector3<f64>>,
-    /// The verdict the scenario expects (`None`: pass).
-    pub expected: Option<VerdictKind>,
-    /// A timed pose (SPEC section 12): the object's twist at the start (world,
-    /// `linear` the velocity of the point at the world origin) and the
-    /// acceleration the motion's profile prescribes along the task
-    /// coordinate; the bracket is measured relative to the profile.
-    pub timed: Option<TimedStart>,
-    /// The motion's step along the task (rad or m, the task coordinate's
-    /// unit), when known: a bracket run that would move further than this
-    /// over the horizon leaves the pose the metric solved, so the check
-    /// shortens its horizon until it does not ([`HorizonShortened`]).
-    pub motion_step: Option<f64>,
-}
-
-/// How a timed pose's check starts and what the profile prescribes.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct TimedStart {
-    /// The object's twist at the pose, world (`[v; omega]`, `v` of the world origin).
-    pub twist_world: SpatialTwist,
-    /// The profile's acceleration along the task coordinate (rad/s² or m/s²).
-    pub prescribed_accel: f64,
-    /// How long the run lasts (the time the profile takes to the next pose,
-    /// so the loads of this pose still apply); `None`: the settings' horizon.
-    pub horizon_s: Option<f64>,
-}
-
-impl PoseCheck {
-    /// A check with no supports, no sticking contacts and nothing expected.
-    #[must_use]
-    pub fn new(object: SimObject, loads: Vec<FingerLoad>, task: TaskScrew, eta: f64) -> Self {
-        Self {
-            object,
-            supports: Vec::new(),
-            environment: Vec::new(),
-            loads,
-            task,
-            eta,
-            motion: None,
-            model_environment_force_world_n: None,
-            expected: None,
-            timed: None,
-            motion_step: None,
-        }
-    }
-
-    /// With a support.
-    #[must_use]
-    pub fn with_support(mut self, support: Support) -> Self {
-        self.supports.push(support);
-        self
-    }
-
-    /// With a sticking environment contact.
-    #[must_use]
-    pub fn with_environment(mut self, contact: EnvironmentContact) -> Self {
-        self.environment.push(contact);
-        self
-    }
-
-    /// With an expected verdict (a documented, known disagreement).
-    #[must_use]
-    pub fn expecting(mut self, kind: VerdictKind) -> Self {
-        self.expected = Some(kind);
-        self
-    }
-}
 
 /// The run from rest with the optimal loads and nothing resisting (the full
 /// `eta` drives the object): figures for the user, not the verdict. It adds
@@ -470,6 +384,38 @@ pub fn validate_blocked(check: &PoseCheck, settings: &SimSettings, drive: f64) -
         accel_measured: m.accel_measured,
         environment: contact_reports(&m, &check.environment),
         trajectory: std::mem::take(&mut m.trajectory),
+        wall_us: started.elapsed().as_secs_f64() * 1e6,
+    })
+}
+
+/// Runs a rollout: [`measure_rollout`], then [`crate::judge_rollout`] against
+/// `spec.predicted_stop_s` with the tolerance `stop_rad` (pure-moment task)
+/// or `stop_m`. `loads_at(world_from_body, coordinate)` is the caller's
+/// solve at the simulated pose: `coordinate` is the first hinge's or slide's
+/// joint coordinate, or the task coordinate `s` without joints; `None` (no
+/// admissible loads) ends the rollout.
+pub fn rollout<F>(spec: &RolloutSpec, settings: &RolloutSettings, loads_at: F) -> Result<RolloutReport, SimError>
+where
+    F: FnMut(&Isometry3<f64>, f64) -> Option<Vec<FingerLoad>>,
+{
+    let started = Instant::now();
+    let m = measure_rollout(spec, settings, loads_at)?;
+    let tol = if spec.task.pitch_m.is_none() { settings.tolerances.stop_rad } else { settings.tolerances.stop_m };
+    let verdict = judge_rollout(&m, spec.predicted_stop_s, tol, settings.max_duration_s, spec.expected);
+    Ok(RolloutReport {
+        verdict,
+        unit: m.unit,
+        predicted_stop_s: spec.predicted_stop_s,
+        simulated_stop_s: m.simulated_stop_s,
+        stop_error: spec.predicted_stop_s.map(|p| m.simulated_stop_s - p),
+        stop_tolerance: tol,
+        ended_by: m.ended_by.as_str(),
+        duration_s: m.duration_s,
+        steps: m.steps,
+        solves: m.solves,
+        dt_s: m.dt_s,
+        samples: m.samples,
+        trajectory: m.trajectory,
         wall_us: started.elapsed().as_secs_f64() * 1e6,
     })
 }
