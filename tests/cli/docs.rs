@@ -283,8 +283,7 @@ fn run_block(block: &Block, dir: &Path, doctested: &[String]) -> Result<bool, St
                     )
                 }
             };
-            let Some(file) = i.file.clone().or_else(|| role.map(|_| format!("block-{}.{}", block.line, i.lang)))
-            else {
+            let Some(file) = i.file.clone().or_else(|| role.map(|_| format!("block-{}.{}", block.line, i.lang))) else {
                 return Err("a `json` block needs `file:PATH` (what later blocks read), or `not-run`".into());
             };
             let path = dir.join(&file);
@@ -378,7 +377,10 @@ fn every_link_of_the_docs_resolves_inside_the_repository() {
                 let resolved = if file.is_empty() { path.clone() } else { path.parent().expect("a folder").join(file) };
                 match resolved.canonicalize() {
                     Ok(p) if p.starts_with(&repo) => {
-                        if !anchor.is_empty() && p.extension().is_some_and(|e| e == "md") && !anchors(&p).contains(&anchor.to_string()) {
+                        if !anchor.is_empty()
+                            && p.extension().is_some_and(|e| e == "md")
+                            && !anchors(&p).contains(&anchor.to_string())
+                        {
                             failures.push(format!("{page}:{n}: no section #{anchor} in {file}"));
                         }
                     }

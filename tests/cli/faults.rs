@@ -41,7 +41,19 @@ fn every_command(out: &Path) -> Vec<Vec<String>> {
         s(&["solve", PROBLEM]),
         s(&["run", SMALL, "--no-sim", "--no-log", "--out", "{O}/run"]),
         s(&["validate", "scenarios"]),
-        s(&["gws", "scenarios/cuboid_pivot.toml", "--case", "x_E=0.12/lift", "--pose", "50", "--directions", "200", "--no-log", "--out", "{O}/gws"]),
+        s(&[
+            "gws",
+            "scenarios/cuboid_pivot.toml",
+            "--case",
+            "x_E=0.12/lift",
+            "--pose",
+            "50",
+            "--directions",
+            "200",
+            "--no-log",
+            "--out",
+            "{O}/gws",
+        ]),
         s(&["check", "scenarios/drawer.toml"]),
         s(&["plan", SMALL, "--json", "--no-sim", "--no-log", "--out", "{O}/plan"]),
         s(&["plan", SMALL, "--no-sim", "--no-log", "--out", "{O}/plan"]),
@@ -171,7 +183,11 @@ fn a_second_writer_of_an_output_folder_fails_at_once_naming_the_first() {
     assert!(err.contains(&format!("pid {}", first.id())) && err.contains("box_pickup"), "{err}");
     let status = first.wait_with_output().unwrap().status;
     assert_eq!(status.code(), Some(0));
-    assert_eq!(tree(&out.join("box_pickup")), tree(&clean.join("box_pickup")), "the first run's output is not a clean run's");
+    assert_eq!(
+        tree(&out.join("box_pickup")),
+        tree(&clean.join("box_pickup")),
+        "the first run's output is not a clean run's"
+    );
     assert!(leftovers(&out).is_empty(), "{:?}", leftovers(&out));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -184,7 +200,7 @@ fn an_output_folder_that_cannot_be_written_is_named() {
     std::fs::create_dir_all(&out).unwrap();
     let mut perms = std::fs::metadata(&out).unwrap().permissions();
     perms.set_readonly(true);
-    std::fs::set_permissions(&out, perms.clone()).unwrap();
+    std::fs::set_permissions(&out, perms).unwrap();
     // root writes into read-only folders: the trial means nothing there
     if std::fs::write(out.join("probe"), "x").is_ok() {
         eprintln!("SKIPPED: read-only folders are writable here (root)");
@@ -194,8 +210,7 @@ fn an_output_folder_that_cannot_be_written_is_named() {
         assert!(err.contains(&out.display().to_string()), "{err}");
         assert_eq!(err.trim().lines().count(), 1, "{err}");
     }
-    perms.set_readonly(false);
-    std::fs::set_permissions(&out, perms).unwrap();
+    std::fs::set_permissions(&out, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -216,7 +231,8 @@ fn merge_refuses_a_damaged_shard_naming_the_file() {
         assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     }
     let cut = |bytes: &[u8]| bytes[..bytes.len() * 2 / 3].to_vec();
-    let damages: Vec<(&str, Box<dyn Fn(&[u8]) -> Vec<u8>>)> = vec![
+    type Damage = Box<dyn Fn(&[u8]) -> Vec<u8>>;
+    let damages: Vec<(&str, Damage)> = vec![
         ("eta.csv", Box::new(cut)),
         ("poses.csv.gz", Box::new(cut)),
         ("results.json", Box::new(cut)),
@@ -290,7 +306,11 @@ fn a_kill_at_any_step_of_the_replacement_leaves_one_whole_output() {
                 killed += 1;
             }
             let now = tree(&out.join("box_pickup"));
-            assert!(now == old_tree || now == clean_tree, "{syscalls} when={when}: OUT/box_pickup is neither output whole ({} files)", now.len());
+            assert!(
+                now == old_tree || now == clean_tree,
+                "{syscalls} when={when}: OUT/box_pickup is neither output whole ({} files)",
+                now.len()
+            );
             // the next run cleans up and equals a clean run; then back to the earlier output
             assert_eq!(run_small(&out, &[]).0, Some(0), "{syscalls} when={when}: the re-run failed");
             assert_eq!(tree(&out.join("box_pickup")), clean_tree, "{syscalls} when={when}");

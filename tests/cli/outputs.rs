@@ -195,7 +195,8 @@ fn zero_after(text: &str, marks: &[&str]) -> String {
         while let Some(i) = rest.find(mark) {
             done.push_str(&rest[..i + mark.len()]);
             rest = &rest[i + mark.len()..];
-            let n = rest.find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-')).unwrap_or(rest.len());
+            let n =
+                rest.find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-')).unwrap_or(rest.len());
             done.push('0');
             rest = &rest[n..];
         }
@@ -260,9 +261,10 @@ fn mcap_canonical(bytes: &[u8]) -> String {
             Record::Schema { header, data } => {
                 out.push_str(&format!("schema {} {} {} {}\n", header.id, header.name, header.encoding, hex(&data)))
             }
-            Record::Channel(c) => {
-                out.push_str(&format!("channel {} {} {} {} {:?}\n", c.id, c.topic, c.schema_id, c.message_encoding, c.metadata))
-            }
+            Record::Channel(c) => out.push_str(&format!(
+                "channel {} {} {} {} {:?}\n",
+                c.id, c.topic, c.schema_id, c.message_encoding, c.metadata
+            )),
             Record::Message { header, data } => out.push_str(&format!(
                 "message {} {} {} {} {}\n",
                 header.channel_id,

@@ -80,7 +80,11 @@ fn print_report(reports: &[ScenarioCheck], opts: &CheckArgs) -> anyhow::Result<(
     let mut diffs: Vec<(&str, &Difference)> = Vec::new();
     outln!(
         "{:<18} {:>6} {:>7} {:>7} {:>9}  tolerance (|new - old| <=)",
-        "scenario", "cases", "passed", "failed", "time"
+        "scenario",
+        "cases",
+        "passed",
+        "failed",
+        "time"
     )?;
     for r in reports {
         let passed = r.cases.iter().filter(|(_, o)| matches!(o, CaseOutcome::Passed)).count();
@@ -106,10 +110,7 @@ fn print_report(reports: &[ScenarioCheck], opts: &CheckArgs) -> anyhow::Result<(
     if !diffs.is_empty() {
         outln!()?;
         outln!("REGRESSIONS")?;
-        outln!(
-            "{:<16} {:<22} {:<26} {:>22} {:>22} {:>12}",
-            "scenario", "case", "where", "golden", "now", "tolerance"
-        )?;
+        outln!("{:<16} {:<22} {:<26} {:>22} {:>22} {:>12}", "scenario", "case", "where", "golden", "now", "tolerance")?;
         for (s, d) in diffs {
             outln!("{:<16} {:<22} {:<26} {:>22} {:>22} {:>12}", s, d.case, d.place, d.old, d.new, d.tolerance)?;
         }

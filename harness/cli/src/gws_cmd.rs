@@ -16,12 +16,21 @@ pub fn run(a: &GwsArgs) -> anyhow::Result<u8> {
     let scenario = Scenario::load(&a.scenario)?;
     let b = gws_boundary(&scenario, &request)?;
     let dir = grasp_output::gws::write_gws(&a.out.out, &scenario, &b, !a.no_log)?;
-    outln!("{} case {} pose {} (s = {:.4}): grasp wrench space in ({})", b.scenario, b.case, b.pose, b.s, b.axes.join(", "))?;
+    outln!(
+        "{} case {} pose {} (s = {:.4}): grasp wrench space in ({})",
+        b.scenario,
+        b.case,
+        b.pose,
+        b.s,
+        b.axes.join(", ")
+    )?;
     if let Some(s) = &b.slice {
         outln!("slice: {} = {}", s.axis, s.value)?;
     }
     if b.empty {
-        outln!("empty: no admissible contact forces produce any wrench of this subspace (the object cannot be held here)")?;
+        outln!(
+            "empty: no admissible contact forces produce any wrench of this subspace (the object cannot be held here)"
+        )?;
     } else {
         outln!(
             "method: {}; {} boundary points from {} directions in {:.3} s (with verification {:.3} s)",
@@ -36,7 +45,10 @@ pub fn run(a: &GwsArgs) -> anyhow::Result<u8> {
         }
         outln!(
             "verified: {}/{} inside at 0.999, {}/{} outside at 1.001",
-            b.verified.inside, b.points, b.verified.outside, b.points
+            b.verified.inside,
+            b.points,
+            b.verified.outside,
+            b.points
         )?;
         for t in &b.tasks {
             outln!("task {}: boundary at {:?} (eta = {:.6})", t.task, t.wrench, t.eta)?;

@@ -73,7 +73,14 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Plan(a) => plan_cmd::run(&a),
         Command::Merge { shards, out } => {
             for m in grasp_output::merge::merge(&shards, &out)? {
-                grasp_io::outln!("{}: merged {} shards, {} cases ({}) -> {}", m.name, m.shards, m.cases, m.file, m.dir.display())?;
+                grasp_io::outln!(
+                    "{}: merged {} shards, {} cases ({}) -> {}",
+                    m.name,
+                    m.shards,
+                    m.cases,
+                    m.file,
+                    m.dir.display()
+                )?;
             }
             Ok(exit::OK)
         }

@@ -89,10 +89,7 @@ pub fn run(name: &str, like: &str, dir: Option<&Path>) -> anyhow::Result<u8> {
     check_name(name)?;
     let Some((_, template)) = TEMPLATES.iter().find(|(n, _)| *n == like) else {
         let names: Vec<&str> = TEMPLATES.iter().map(|(n, _)| *n).collect();
-        return Err(bad(format!(
-            "--like {like:?}: no such scenario; start from one of {}",
-            names.join(", ")
-        )));
+        return Err(bad(format!("--like {like:?}: no such scenario; start from one of {}", names.join(", "))));
     };
     let dir: PathBuf = match dir {
         Some(d) => d.to_path_buf(),
@@ -104,10 +101,7 @@ pub fn run(name: &str, like: &str, dir: Option<&Path>) -> anyhow::Result<u8> {
     }
     let path = dir.join(format!("{name}.toml"));
     if path.exists() {
-        return Err(bad(format!(
-            "{}: already exists; choose another NAME or remove the file",
-            path.display()
-        )));
+        return Err(bad(format!("{}: already exists; choose another NAME or remove the file", path.display())));
     }
     let schema = match schema_from(&dir) {
         Some(s) => s,

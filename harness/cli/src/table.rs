@@ -61,7 +61,11 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) ->
     outln!("{}", evaluation.scenario.name)?;
     outln!(
         "  {:<28} {:>12} {:>20} {:<14} {:<12} sim (pass/model_disagrees/fail)",
-        "case", "global eta", "where", "status", "eta = 0 at"
+        "case",
+        "global eta",
+        "where",
+        "status",
+        "eta = 0 at"
     )?;
     for (r, sim) in evaluation.results.iter().zip(&evaluation.simulations) {
         let at = |k: usize| r.poses.get(k).map_or("-".to_string(), |p| format!("pose {k} ({})", unit(p.s)));

@@ -40,7 +40,6 @@ pub fn flush_stdout() -> Result<(), IoError> {
 
 /// A writer onto standard output for printers that take `impl Write`; map
 /// its errors with [`stream_error`]`("standard output", ..)`.
-#[must_use]
 pub fn stdout() -> io::StdoutLock<'static> {
     io::stdout().lock()
 }

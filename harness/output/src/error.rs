@@ -76,8 +76,3 @@ impl OutputError {
         }
     }
 }
-
-/// A plotters backend error as [`OutputError::Draw`] of `file`.
-pub(crate) fn draw_error(file: &str) -> impl Fn(&dyn std::fmt::Debug) -> OutputError + '_ {
-    move |e| OutputError::Draw { file: file.to_string(), message: format!("{e:?}") }
-}

@@ -130,7 +130,11 @@ mod tests {
         let row = parse_row("x_c=0.05/turn,turn,x_c=0.05,3,0.05235987755982988,1.2,optimal,12.0,,,,").unwrap();
         assert_eq!(row, EtaRow { case: "x_c=0.05/turn".into(), index: 3, status: StatusKind::Optimal });
         assert!(parse_row("a=1,b=2/t,t,a=1;b=2,0,0,,infeasible,3.0,,0.1,0.2,0.3").is_some());
-        for bad in ["x/turn,turn,,3,0.05,1.2,optimal,12.0,,,", "x/turn,turn,,3,0.05,1.2,opt", "x/turn,turn,,3,0.05,,optimal,1.0,,,,"] {
+        for bad in [
+            "x/turn,turn,,3,0.05,1.2,optimal,12.0,,,",
+            "x/turn,turn,,3,0.05,1.2,opt",
+            "x/turn,turn,,3,0.05,,optimal,1.0,,,,",
+        ] {
             assert!(parse_row(bad).is_none(), "{bad}");
         }
     }

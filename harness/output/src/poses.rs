@@ -96,7 +96,8 @@ impl PosesWriter {
 
     /// Closes the stream and moves the file into place.
     pub fn finish(self) -> Result<(), OutputError> {
-        let file = self.gz.finish().map_err(|e| OutputError::Io(grasp_io::IoError::write(Path::new(POSES_FILE_NAME), &e)))?;
+        let file =
+            self.gz.finish().map_err(|e| OutputError::Io(grasp_io::IoError::write(Path::new(POSES_FILE_NAME), &e)))?;
         file.commit()?;
         Ok(())
     }
@@ -219,7 +220,14 @@ mod tests {
     fn rows_parse_only_whole() {
         assert!(parse_row("3,0,0.1,2.5,optimal,dense_ipm", 6).is_some());
         assert!(parse_row("3,0,0.1,,infeasible,clarabel", 6).is_some());
-        for bad in ["3,0,0.1,2.5,optimal", "3,0,0.1,,optimal,x", "3,0,0.1,2.5,infeasible,x", "x,0,0,,blocked,none", "3,0,0.1,2.", "3,0,nan,1,optimal,x"] {
+        for bad in [
+            "3,0,0.1,2.5,optimal",
+            "3,0,0.1,,optimal,x",
+            "3,0,0.1,2.5,infeasible,x",
+            "x,0,0,,blocked,none",
+            "3,0,0.1,2.",
+            "3,0,nan,1,optimal,x",
+        ] {
             assert!(parse_row(bad, 6).is_none(), "{bad}");
         }
     }

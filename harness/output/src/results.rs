@@ -42,11 +42,13 @@ impl<W: Write> ResultsJsonWriter<W> {
 
     fn with_head_text(mut out: W, text: &str) -> Result<Self, OutputError> {
         // the pretty form of an empty report ends with `  "cases": []\n}` (and a newline or not)
-        let head = text
-            .trim_end_matches('\n')
-            .strip_suffix("[]\n}")
-            .filter(|h| h.ends_with("\"cases\": "))
-            .ok_or_else(|| OutputError::Json { what: "the head of results.json", source: de::Error::custom("unexpected layout") })?;
+        let head =
+            text.trim_end_matches('\n').strip_suffix("[]\n}").filter(|h| h.ends_with("\"cases\": ")).ok_or_else(
+                || OutputError::Json {
+                    what: "the head of results.json",
+                    source: de::Error::custom("unexpected layout"),
+                },
+            )?;
         out.write_all(head.as_bytes()).map_err(io)?;
         out.write_all(b"[").map_err(io)?;
         Ok(Self { out, cases: 0 })
@@ -166,7 +168,9 @@ pub fn read_results(
     }
     match parsed {
         Ok(true) => Ok(()),
-        Ok(false) => Err(OutputError::bad(format!("{}: not a results.json of this harness (no cases)", path.display()))),
+        Ok(false) => {
+            Err(OutputError::bad(format!("{}: not a results.json of this harness (no cases)", path.display())))
+        }
         Err(e) => Err(OutputError::bad(format!("{}: not a results.json of this harness ({e})", path.display()))),
     }
 }

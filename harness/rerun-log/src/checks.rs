@@ -1,17 +1,12 @@
 //! The simulation checks: the simulated object, the forces applied and resolved, the verdict log.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
+use grasp_record::drawing::{self};
+use rerun::RecordingStream;
 
-use crate::shapes::{log_shapes};
-use crate::style::{FINGER_FORCE, SIM, SIM_ENV_FORCE, arrows, case_part, col, f3, labels, transform};
-use crate::timeline::{MotionAxis, set_pose_time};
-use crate::view::{CaseView};
+use crate::shapes::log_shapes;
+use crate::style::{arrows, case_part, col, f3, labels, transform, FINGER_FORCE, SIM, SIM_ENV_FORCE};
+use crate::timeline::{set_pose_time, MotionAxis};
+use crate::view::CaseView;
 use crate::RerunError;
 
 /// A simulated force below this has no label, N (every check starts at rest with none).

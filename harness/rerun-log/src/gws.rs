@@ -225,7 +225,10 @@ fn log(rec: &RecordingStream, s: &GwsSurface) -> Result<(), RerunError> {
 pub fn write_gws_rrd(dir: &Path, s: &GwsSurface) -> Result<PathBuf, RerunError> {
     let name = format!("{} gws {} pose {}", s.scenario, s.case, s.pose);
     let builder = RecordingStreamBuilder::new(APPLICATION_ID)
-        .recording_id(crate::stream::unique_id(&format!("{}-gws-{}-pose{}", s.scenario, crate::case_part(&s.case), s.pose), 0))
+        .recording_id(crate::stream::unique_id(
+            &format!("{}-gws-{}-pose{}", s.scenario, crate::case_part(&s.case), s.pose),
+            0,
+        ))
         // a fixed recording id switches the properties (the name) off: on again
         .send_properties(true)
         .recording_name(name.clone());
@@ -234,4 +237,3 @@ pub fn write_gws_rrd(dir: &Path, s: &GwsSurface) -> Result<PathBuf, RerunError> 
         log(rec, s)
     })
 }
-

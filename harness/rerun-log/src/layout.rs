@@ -1,17 +1,13 @@
 //! The default blueprint of a run: per case a tab with the model over its simulation check, the `eta` curves over the verdicts.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
+use grasp_record::RunRecord;
 use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
 use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
 
+use crate::blueprint::{Layout, Node, View};
 use crate::style::{case_part, f3};
 use crate::timeline::{MotionAxis, POSES_PER_SECOND, S_MDEG};
-use crate::view::{CaseView};
-use crate::blueprint::{Layout, Node, View};
+use crate::view::CaseView;
 
 /// The default layout (see the crate's notes): per case a tab (the model over the simulation
 /// check), the `eta` curves over the verdict log and the scenario's text, the time panel.

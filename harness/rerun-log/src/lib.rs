@@ -71,21 +71,25 @@ mod style;
 mod timeline;
 mod view;
 
+pub use checks::{verdict_line, SIM_GAP_S, SIM_LABEL_MIN_N};
 pub use gws::{write_gws_rrd, GWS_RRD_FILE_NAME};
+pub use layout::eta_unit;
 pub use plan::{write_plan_rrd, PLAN_RRD_FILE_NAME};
-pub use checks::{SIM_GAP_S, SIM_LABEL_MIN_N, verdict_line};
-pub use layout::{eta_unit};
-pub use pose::{zero_line_entity};
-pub use run::{log_run};
-pub use shapes::{vertex_normals};
-pub use stream::{HARNESS_VERSION, unique_recording_id};
-pub use style::{ARM_JOINT_UI, ARM_LINK_UI, FINGER_MARKER_UI, FORCE_ARROW_UI, FRAME_AXIS_UI, LABEL_DOT_UI, MODE_MARK_UI, TAB10, case_color, case_part};
+pub use pose::zero_line_entity;
+pub use run::log_run;
+pub use shapes::vertex_normals;
+pub use stream::{unique_recording_id, HARNESS_VERSION};
+pub use style::{
+    case_color, case_part, ARM_JOINT_UI, ARM_LINK_UI, FINGER_MARKER_UI, FORCE_ARROW_UI, FRAME_AXIS_UI, LABEL_DOT_UI,
+    MODE_MARK_UI, TAB10,
+};
 pub use timeline::{MotionAxis, POSES_PER_SECOND, S_MDEG, S_UM};
 pub use view::{CaseView, LABEL_CHAR_PX, LABEL_LINE_PX, MODEL_VIEW_PX, VIEW_FOV_DEG};
 
 use std::path::{Path, PathBuf};
 
 use grasp_record::RunRecord;
+use stream::builder;
 
 /// The application id of every recording.
 pub const APPLICATION_ID: &str = "grasp-harness";

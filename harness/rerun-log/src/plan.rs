@@ -219,8 +219,11 @@ fn log(rec: &RecordingStream, m: &PlanMap) -> Result<(), RerunError> {
 /// Writes `dir/map.rrd` whole or not at all. Returns its path.
 pub fn write_plan_rrd(dir: &Path, m: &PlanMap) -> Result<PathBuf, RerunError> {
     use rerun::components::Text;
-    let name =
-        if m.variant.is_empty() { format!("{} plan", m.scenario) } else { format!("{} plan {}", m.scenario, m.variant) };
+    let name = if m.variant.is_empty() {
+        format!("{} plan", m.scenario)
+    } else {
+        format!("{} plan {}", m.scenario, m.variant)
+    };
     let builder = RecordingStreamBuilder::new(APPLICATION_ID)
         .recording_id(crate::stream::unique_id(&format!("{}-plan", crate::case_part(&m.scenario)), 0))
         // a fixed recording id switches the properties (the name) off: on again
@@ -239,4 +242,3 @@ pub fn write_plan_rrd(dir: &Path, m: &PlanMap) -> Result<PathBuf, RerunError> {
         log(rec, m)
     })
 }
-

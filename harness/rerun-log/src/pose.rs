@@ -1,14 +1,13 @@
 //! One pose of the model: the object, contact frames, forces, task screw, arms, a timed pose's inertial wrench.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
+use grasp_record::drawing::{self, CaseScale};
+use grasp_record::RunRecord;
+use rerun::RecordingStream;
 
-use crate::style::{ARM, ARM_JOINT, ARM_JOINT_UI, ARM_LINK_UI, BINDING, FINGER, FINGER_FORCE, FORCE_ARROW_UI, FRAME_AXES, FRAME_AXIS_UI, INERTIAL, MODE_MARK_UI, TASK, UNREACHABLE, arrows, case_part, col, f3, labels, transform};
+use crate::style::{
+    arrows, case_part, col, f3, labels, transform, ARM, ARM_JOINT, ARM_JOINT_UI, ARM_LINK_UI, BINDING, FINGER,
+    FINGER_FORCE, FORCE_ARROW_UI, FRAME_AXES, FRAME_AXIS_UI, INERTIAL, MODE_MARK_UI, TASK, UNREACHABLE,
+};
 use crate::RerunError;
 
 /// Logs one pose of a case in `{b}`: the object's pose, the contact frames, the force arrows and
@@ -37,10 +36,8 @@ pub(crate) fn log_pose(
     for (group, finger) in [("fingers", true), ("environment", false)] {
         let mine: Vec<&drawing::ForceArrow> = all.iter().filter(|a| a.finger == finger).collect();
         // finger forces red; support reactions coloured by their contact's mode (sticking blue)
-        let colors: Vec<rerun::Color> = mine
-            .iter()
-            .map(|a| col(if a.finger { FINGER_FORCE } else { drawing::mode_rgba(a.mode) }))
-            .collect();
+        let colors: Vec<rerun::Color> =
+            mine.iter().map(|a| col(if a.finger { FINGER_FORCE } else { drawing::mode_rgba(a.mode) })).collect();
         let p = format!("{root}/object/forces/{group}");
         rec.log(
             p.clone(),

@@ -1,27 +1,24 @@
 //! A whole run: the scene of each case once, then every pose and every check.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
+use grasp_record::drawing::{self, CaseScale};
+use grasp_record::RunRecord;
+use rerun::RecordingStream;
 
 use crate::checks::{log_check, text_log_level};
-use crate::layout::{layout};
+use crate::layout::layout;
 use crate::pose::{log_chains, log_pose, log_timing, zero_line_entity};
-use crate::shapes::{log_shapes};
-use crate::stream::{log_properties};
-use crate::style::{FINGER, FINGER_MARKER_UI, OBJECT, SUPPORT, SUPPORT_AXIS, ZERO_LINE, case_color, case_part, col, labels, transform};
-use crate::timeline::{MotionAxis, PROFILE_TIMELINE, set_pose_time};
-use crate::view::{CaseView};
+use crate::shapes::log_shapes;
+use crate::stream::log_properties;
+use crate::style::{
+    case_color, case_part, col, transform, FINGER, FINGER_MARKER_UI, OBJECT, SUPPORT, SUPPORT_AXIS, ZERO_LINE,
+};
+use crate::timeline::{set_pose_time, MotionAxis, PROFILE_TIMELINE};
+use crate::view::CaseView;
 use crate::RerunError;
-use crate::blueprint::{Layout, Node, View};
 
 /// Logs the whole run into a recording stream (its default blueprint included).
 pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunError> {
-    blueprint::send(rec, &layout(record), &record.scenario.name)?;
+    crate::blueprint::send(rec, &layout(record), &record.scenario.name)?;
     log_properties(rec, record)?;
     rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     let mut doc = format!("# {}\n\n", record.scenario.name);

@@ -1,12 +1,7 @@
 //! Shapes (boxes, spheres, cylinders, capsules, meshes, planes) as Rerun archetypes.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
+use grasp_record::{Geometry, ShapeRecord};
+use rerun::RecordingStream;
 
 use crate::style::{col, f3, put, quat};
 use crate::RerunError;

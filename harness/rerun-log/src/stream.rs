@@ -1,14 +1,9 @@
 //! The recording itself: its id, its properties, the builder every `.rrd` starts from.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
+use grasp_record::RunRecord;
 use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
 
-use crate::style::{case_part};
+use crate::style::case_part;
 use crate::RerunError;
 use crate::APPLICATION_ID;
 

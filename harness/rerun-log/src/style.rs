@@ -1,12 +1,7 @@
 //! The recording's look: sizes in ui points, colours, and the small helpers every entity uses.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
+use grasp_record::TransformRecord;
+use rerun::RecordingStream;
 
 use crate::RerunError;
 
@@ -81,7 +76,12 @@ pub(crate) fn col([r, g, b, a]: [u8; 4]) -> rerun::Color {
     rerun::Color::from_unmultiplied_rgba(r, g, b, a)
 }
 
-pub(crate) fn put(rec: &RecordingStream, static_: bool, path: String, a: &dyn rerun::AsComponents) -> Result<(), RerunError> {
+pub(crate) fn put(
+    rec: &RecordingStream,
+    static_: bool,
+    path: String,
+    a: &dyn rerun::AsComponents,
+) -> Result<(), RerunError> {
     if static_ {
         rec.log_static(path, a)?;
     } else {
@@ -90,7 +90,12 @@ pub(crate) fn put(rec: &RecordingStream, static_: bool, path: String, a: &dyn re
     Ok(())
 }
 
-pub(crate) fn arrows(origins: Vec<[f32; 3]>, vectors: Vec<[f32; 3]>, labels: Vec<String>, rgba: [u8; 4]) -> rerun::Arrows3D {
+pub(crate) fn arrows(
+    origins: Vec<[f32; 3]>,
+    vectors: Vec<[f32; 3]>,
+    labels: Vec<String>,
+    rgba: [u8; 4],
+) -> rerun::Arrows3D {
     rerun::Arrows3D::from_vectors(vectors)
         .with_origins(origins)
         .with_labels(labels)

@@ -1,14 +1,7 @@
 //! The timelines: `pose`, the motion coordinate (`s_mdeg` or `s_um`) and `sim_time`.
 
-use std::path::{Path, PathBuf};
-use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
-
-
+use grasp_record::RunRecord;
+use rerun::RecordingStream;
 
 /// The motion-coordinate timeline (Rerun 0.36 timelines are integers or times, and a time-series
 /// view's x axis is the active timeline): a sequence in millidegrees where every step of the

@@ -1,14 +1,6 @@
 //! How a case's 3D views look at it: the camera on the object's sweep.
 
-use std::path::{Path, PathBuf};
 use grasp_record::drawing::{self, Bounds, CaseScale};
-use grasp_record::{Geometry, RunRecord, ShapeRecord, TransformRecord};
-use rerun::blueprint::components::{ContainerKind, Corner2D, Eye3DKind, LinkAxis, PanelState, PlayState};
-use rerun::external::re_sdk_types::blueprint::archetypes as bp;
-use rerun::{RecordingStream, RecordingStreamBuilder};
-use blueprint::{Layout, Node, View};
-
-use crate::style::{labels};
 
 /// How a case's 3D views look at it: the camera, its target and the case's scale.
 #[derive(Clone, Copy, Debug, PartialEq)]

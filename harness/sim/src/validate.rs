@@ -9,24 +9,22 @@
 
 use std::time::Instant;
 
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
 use schemars::JsonSchema;
 use serde::Serialize;
 
-use crate::error::SimError;
 use crate::check::PoseCheck;
+use crate::error::SimError;
 use crate::judge::{judge_at_rest, judge_bracket, judge_pose, judge_rollout, Bracket, Disagreement};
 use crate::load::FingerLoad;
-use crate::rollout::{measure_rollout, RolloutReport, RolloutSettings, RolloutSpec};
 use crate::measure::{
     measure_pose, measure_resisted, measure_resisted_resolved, Constraint, DynamicReaction, PoseMeasurement, Resolve,
     StickingReport,
 };
-use crate::object::SimObject;
+use crate::rollout::{measure_rollout, RolloutReport, RolloutSettings, RolloutSpec};
 use crate::settings::{SimSettings, Tolerances};
 use crate::support::{EnvironmentContact, Support};
 use crate::trajectory::SimStep;
-use crate::twist::{SpatialTwist, TaskScrew};
 use crate::verdict::{Verdict, VerdictKind};
 
 /// The run from rest with the optimal loads and nothing resisting (the full

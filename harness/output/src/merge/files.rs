@@ -32,7 +32,8 @@ pub(super) fn merge_results_json(parts: &[ShardPart], dir: &Path) -> Result<Case
         let path = p.dir.join(RESULTS_FILE_NAME);
         let shown = path.display().to_string();
         let before = index.cases.len();
-        results::read_results(&path, |item| match item {
+        results::read_results(&path, |item| {
+            match item {
             ResultsItem::Head(head) => match &first_head {
                 None => {
                     writer = Some(ResultsJsonWriter::from_head(AtomicFile::create(&out)?, head)?);
@@ -63,6 +64,7 @@ pub(super) fn merge_results_json(parts: &[ShardPart], dir: &Path) -> Result<Case
                 let text = results::case_value_json(&case)?;
                 writer.as_mut().map_or(Ok(()), |w| w.case_json(&text))
             }
+        }
         })?;
         let got = index.cases.len() - before;
         if got != p.manifest.cases.len() {
@@ -210,8 +212,8 @@ pub(super) fn merge_recordings(parts: &[ShardPart], dir: &Path) -> Result<(), Ou
     let mut merged: Option<grasp_record::RunRecord> = None;
     for p in parts.iter().filter(|p| !p.manifest.recorded.is_empty()) {
         let path = p.dir.join(grasp_record::MCAP_FILE_NAME);
-        let outcome = grasp_record::read_run(&path)
-            .map_err(|e| OutputError::bad(format!("{}: {e}", path.display())))?;
+        let outcome =
+            grasp_record::read_run(&path).map_err(|e| OutputError::bad(format!("{}: {e}", path.display())))?;
         if let Some(d) = outcome.damage {
             return Err(OutputError::bad(format!("{}: damaged: {d}", path.display())));
         }

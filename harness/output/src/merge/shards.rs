@@ -5,8 +5,8 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use crate::error::OutputError;
-use crate::results::RESULTS_FILE_NAME;
 use crate::poses::POSES_FILE_NAME;
+use crate::results::RESULTS_FILE_NAME;
 use crate::shard::{ShardManifest, SHARD_FILE_NAME};
 
 /// One scenario's folder in one shard.

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use grasp_pipeline::{CaseSimStatus, EvaluateOptions};
-use grasp_plan::{file_safe, placement_scenario, BestPlacement, PlacedFinger, Ranking, RefineSettings, RefinedPlacement};
+use grasp_plan::{file_safe, placement_scenario, BestPlacement, PlacedFinger, Ranking, RefineSettings, Refined};
 use grasp_scene::Scenario;
 use serde_json::json;
 
@@ -36,7 +36,7 @@ pub(super) fn task_report(
     task: &str,
     t: usize,
     ranking: &Ranking,
-    refined: Option<&[RefinedPlacement]>,
+    refined: Option<&[Refined]>,
     settings: &RefineSettings,
 ) -> serde_json::Value {
     let mut report = json!({

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use grasp_io::{OutputLock, StagedDir};
 use grasp_pipeline::CaseSimStatus;
-use grasp_plan::{Candidate, Planner, Ranking, RefinedPlacement, RefineSettings};
+use grasp_plan::{Candidate, Planner, Ranking, RefineSettings, Refined};
 use grasp_scene::{format_value, Scenario};
 use serde_json::json;
 
@@ -135,7 +135,9 @@ fn fill(
     }
     csv.finish()?;
     if options.json {
-        writeln!(json_out, "{}]", if first { "" } else { "\n" }).and_then(|()| json_out.flush()).map_err(|e| stdout_error(&e))?;
+        writeln!(json_out, "{}]", if first { "" } else { "\n" })
+            .and_then(|()| json_out.flush())
+            .map_err(|e| stdout_error(&e))?;
     }
     let solves = candidates.len() * planner.pose_count() * tasks.len();
     let refine_settings = RefineSettings::default();
@@ -151,7 +153,7 @@ fn fill(
     let mut check_failed = false;
     let mut reports = Vec::new();
     for (t, task) in tasks.iter().enumerate() {
-        let refined_t: Option<&[RefinedPlacement]> = refined.as_ref().map(|r| r[t].as_slice());
+        let refined_t: Option<&[Refined]> = refined.as_ref().map(|r| r[t].as_slice());
         let mut report = best::task_report(task, t, &ranking, refined_t, &refine_settings);
         if let Some(b) = grasp_plan::best_placement(&ranking.best[t], refined_t) {
             let (file_name, verdict) = best::write_best(dir, scenario, variant, task, &b, options.simulate)?;

@@ -246,9 +246,7 @@ where
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(backend)?;
-        chart
-            .draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.4)))
-            .map_err(backend)?;
+        chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.4))).map_err(backend)?;
         for (ci, r) in curves.iter().enumerate() {
             let color = Palette99::pick(ci).to_rgba();
             let label = r.label.clone();
@@ -278,9 +276,7 @@ where
                     .map(|(_, p)| *p)
                     .collect();
                 k_point += run.len();
-                let series = chart
-                    .draw_series(LineSeries::new(run, color.stroke_width(2)))
-                    .map_err(backend)?;
+                let series = chart.draw_series(LineSeries::new(run, color.stroke_width(2))).map_err(backend)?;
                 if k == 0 {
                     series.label(label.clone()).legend(move |(x, y)| {
                         EmptyElement::at((x, y))

@@ -11,7 +11,12 @@ use super::png::{backend, register_font, write_png};
 use crate::error::OutputError;
 
 /// Writes `boundary.svg` and `boundary.png` into `dir`.
-pub fn write_boundary_plots(dir: &Path, axes: &[&str], points: &[BoundaryPoint], faces: &[[usize; 3]]) -> Result<(), OutputError> {
+pub fn write_boundary_plots(
+    dir: &Path,
+    axes: &[&str],
+    points: &[BoundaryPoint],
+    faces: &[[usize; 3]],
+) -> Result<(), OutputError> {
     register_font();
     let size = (720, 600);
     let mut svg = String::new();

@@ -118,9 +118,7 @@ pub fn write_map_png(
             if let Some(best) = ranking.best[t].first() {
                 if let Some(f) = best.fingers.iter().find(|f| f.moved) {
                     let at = (f.contact_m[ax], f.contact_m[ay]);
-                    chart
-                        .draw_series([Circle::new(at, 8, BLACK.stroke_width(2))])
-                        .map_err(backend)?;
+                    chart.draw_series([Circle::new(at, 8, BLACK.stroke_width(2))]).map_err(backend)?;
                 }
             }
             // the colour bar, with the unit

@@ -162,7 +162,7 @@ impl<'a> CaseFile<'a> for ManifestFile {
 pub(crate) struct ScenarioFiles<'a> {
     pub(crate) layout: &'a ScenarioLayout<'a>,
     dir: PathBuf,
-    files: Vec<Box<dyn CaseFile<'a> + 'a>>,
+    files: Vec<Box<dyn CaseFile<'a> + Send + 'a>>,
     table: Vec<(CaseResult, CaseSimulation)>,
     fails_run: bool,
     unbounded: Vec<String>,
@@ -175,7 +175,8 @@ impl<'a> ScenarioFiles<'a> {
         let header = report_header(layout.scenario, layout.recording.clone(), poses_file);
         let results = ResultsJsonWriter::new(AtomicFile::create(&dir.join(RESULTS_FILE_NAME))?, &header)?;
         let poses = PosesWriter::create(&dir.join(POSES_FILE_NAME), &poses_header(&layout.wrench_fingers))?;
-        let mut files: Vec<Box<dyn CaseFile<'a> + 'a>> = vec![Box::new(ResultsFile(results)), Box::new(PosesFile(poses))];
+        let mut files: Vec<Box<dyn CaseFile<'a> + Send + 'a>> =
+            vec![Box::new(ResultsFile(results)), Box::new(PosesFile(poses))];
         if !layout.options.compact {
             use std::io::Write;
             let path = dir.join(ETA_CSV_FILE_NAME);

@@ -64,8 +64,12 @@ impl<'a> RunLayout<'a> {
     /// The layout of `scenarios`, with `slices[k]` the cases of scenario `k` this run evaluates.
     #[must_use]
     pub fn new(scenarios: &'a [Scenario], slices: &[Range<usize>], options: &'a RunOptions) -> Self {
-        let scenarios =
-            scenarios.iter().zip(slices).enumerate().map(|(i, (s, r))| ScenarioLayout::new(i, s, r.clone(), options)).collect();
+        let scenarios = scenarios
+            .iter()
+            .zip(slices)
+            .enumerate()
+            .map(|(i, (s, r))| ScenarioLayout::new(i, s, r.clone(), options))
+            .collect();
         Self { options, scenarios }
     }
 

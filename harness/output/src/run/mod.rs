@@ -24,7 +24,7 @@ use grasp_pipeline::ScenarioEvaluation;
 use grasp_scene::Scenario;
 
 pub use case::CaseOut;
-pub use layout::{recording, RunLayout, RunOptions, ScenarioLayout};
+pub use layout::{degrees, recording, RunLayout, RunOptions, ScenarioLayout, RERUN};
 
 use crate::error::OutputError;
 use files::ScenarioFiles;
@@ -93,7 +93,7 @@ impl<'a> RunWriter<'a> {
     /// Writes one case (in the run's order); returns the scenarios this
     /// finished (the ones before the case's, including those without a case).
     pub fn write(&mut self, case: CaseOut) -> Result<Vec<FinishedScenario<'a>>, OutputError> {
-        let mut done = self.advance_to(case.scenario)?;
+        let done = self.advance_to(case.scenario)?;
         if self.current.is_none() {
             let k = case.scenario;
             self.current = Some(ScenarioFiles::create(&self.layout.scenarios[k], self.staged[k].path())?);
