@@ -43,7 +43,7 @@ pub struct PoseCheck {
     /// The motion's step along the task (rad or m, the task coordinate's
     /// unit), when known: a bracket run that would move further than this
     /// over the horizon leaves the pose the metric solved, so the check
-    /// shortens its horizon until it does not ([`HorizonShortened`]).
+    /// shortens its horizon until it does not ([`crate::HorizonShortened`]).
     pub motion_step: Option<f64>,
 }
 

@@ -74,6 +74,7 @@ mod validate;
 mod verdict;
 mod world;
 
+pub use check::{PoseCheck, TimedStart};
 pub use error::SimError;
 pub use judge::{
     judge_at_rest, judge_blocked, judge_bracket, judge_pose, judge_rollout, Bracket, BracketRun, Disagreement,
@@ -81,13 +82,13 @@ pub use judge::{
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
-    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, ContactForce, DynamicReaction, FreeAcceleration,
-    PoseMeasurement, ReactionBasis, Resolve, ResolvedLoads, StickingReport, CONTACT_MATCH_M,
+    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, ContactForce, DynamicReaction,
+    FreeAcceleration, PoseMeasurement, ReactionBasis, Resolve, ResolvedLoads, StickingReport, CONTACT_MATCH_M,
 };
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{
-    measure_rollout, zero_crossing, RolloutEnd, RolloutMeasurement, RolloutReport, RolloutSample,
-    RolloutSettings, RolloutSpec,
+    measure_rollout, zero_crossing, RolloutEnd, RolloutMeasurement, RolloutReport, RolloutSample, RolloutSettings,
+    RolloutSpec,
 };
 pub use settings::{SimSettings, Tolerances};
 pub use support::{CombineRule, EnvironmentContact, ExpectedMode, Support};
@@ -97,7 +98,6 @@ pub use timed_rollout::{
 };
 pub use trajectory::{AppliedLoad, ContactPoint, SimStep};
 pub use twist::{SpatialTwist, TaskScrew};
-pub use check::{PoseCheck, TimedStart};
 pub use validate::{
     rollout, validate_blocked, validate_pose, validate_pose_resolved, BlockedReport, ContactReport, DynamicReport,
     HorizonShortened, PoseReport,

@@ -221,7 +221,7 @@ pub struct RolloutMeasurement {
     pub trajectory: Vec<SimStep>,
 }
 
-/// Runs a rollout's simulation (see [`rollout`] for `loads_at`) and
+/// Runs a rollout's simulation (see [`crate::rollout`] for `loads_at`) and
 /// measures it; decides nothing. Errors on bad settings or input and on a
 /// diverging simulation.
 pub fn measure_rollout<F>(

@@ -1,32 +1,31 @@
-//! One pose's check (SPEC sections 6 and 10): the inputs ([`PoseCheck`]), the
-//! report ([`PoseReport`]) and [`validate_pose`], which measures (the loads
+//! One pose's check (SPEC sections 6 and 10): the report ([`PoseReport`]) of
+//! the inputs ([`PoseCheck`], in `check.rs`) and [`validate_pose`], which measures (the loads
 //! applied from rest over a short horizon in rapier: [`crate::measure_pose`]
 //! with nothing resisting, [`crate::measure_resisted`] for the bracket) and
 //! then judges ([`crate::judge_bracket`], [`crate::judge_at_rest`]; the
 //! `dynamic` figures by [`crate::judge_pose`]). The motion coordinate and the prediction
 //! `s'' = eta / I_eff` are explained in `measure.rs`, the verdict rules in
-//! `judge.rs`.
+//! `judge.rs`. [`rollout`] does the same for a rollout: [`measure_rollout`],
+//! then [`crate::judge_rollout`].
 
 use std::time::Instant;
 
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
 use schemars::JsonSchema;
 use serde::Serialize;
 
-use crate::error::SimError;
 use crate::check::PoseCheck;
+use crate::error::SimError;
 use crate::judge::{judge_at_rest, judge_bracket, judge_pose, judge_rollout, Bracket, Disagreement};
 use crate::load::FingerLoad;
-use crate::rollout::{measure_rollout, RolloutReport, RolloutSettings, RolloutSpec};
 use crate::measure::{
     measure_pose, measure_resisted, measure_resisted_resolved, Constraint, DynamicReaction, PoseMeasurement, Resolve,
     StickingReport,
 };
-use crate::object::SimObject;
+use crate::rollout::{measure_rollout, RolloutReport, RolloutSettings, RolloutSpec};
 use crate::settings::{SimSettings, Tolerances};
 use crate::support::{EnvironmentContact, Support};
 use crate::trajectory::SimStep;
-use crate::twist::{SpatialTwist, TaskScrew};
 use crate::verdict::{Verdict, VerdictKind};
 
 /// The run from rest with the optimal loads and nothing resisting (the full
