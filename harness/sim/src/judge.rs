@@ -120,39 +120,110 @@ pub fn judge_pose(
     expected: Option<VerdictKind>,
     tolerances: &Tolerances,
 ) -> PoseJudgement {
-    let m = measurement;
+    let p = PoseFigures::new(measurement, eta, tolerances);
+    let (s, unit) = (p.m.task_displacement, p.m.task_unit);
     let tol = tolerances;
-    let (s, accel_measured, unit) = (m.task_displacement, m.accel_measured, m.task_unit);
-    let (max_slip_m, max_separation_m) = (m.max_slip_m, m.max_separation_m);
-    let horizon = m.horizon_s;
 
-    let model_accel = m.effective_inertia.filter(|i| *i > 0.0).map(|i| eta / i);
-    let accel_predicted = if m.constraint.constrains_the_motion() { model_accel } else { None };
-    let rel = |pred: f64| (accel_measured - pred).abs() / pred.abs().max(1e-12);
-    let applied_generalized_force = m.applied_generalized_force;
-    let loads_consistent = applied_generalized_force.is_some_and(|q| (q - eta).abs() <= tol.accel_rel * eta.abs());
-    let dynamic_reaction = match (m.constraint, m.reaction, accel_predicted) {
-        (Constraint::StickingAxis, Some(basis), Some(a)) => Some(basis.at(a)),
-        _ => None,
-    };
-    let accel_rel_error = accel_predicted.map(rel);
-    let moved = s > tol.motion;
-    let disagreement_at = |assumption: &str, model: f64| Disagreement {
-        assumption: assumption.into(),
-        model_accel: model,
-        sim_accel: accel_measured,
-        model_displacement: 0.5 * model * horizon * horizon,
-        sim_displacement: s,
-        model_environment_force_along_task_n: m.model_environment_force_along_task_n,
-        sim_environment_force_along_task_n: m.sim_environment_force_along_task_n,
-        required_friction_ratio: None,
-        friction: None,
+    let (kind, reason, disagreement) = if p.m.constraint == Constraint::SlidingContacts {
+        p.sliding()
+    } else if eta > 0.0 {
+        p.moving_forward()
+    } else if p.moved {
+        (
+            VerdictKind::Fail,
+            format!(
+                "eta = {eta:.4} <= 0 but the object moved {s:.3e} {unit} in the task direction (> {:.1e})",
+                tol.motion
+            ),
+            None,
+        )
+    } else {
+        (
+            VerdictKind::Pass,
+            format!("eta = {eta:.4} <= 0 and the object did not move in the task direction ({s:.3e} {unit})"),
+            None,
+        )
     };
 
-    let mut disagreement = None;
-    let (kind, reason) = if m.constraint == Constraint::SlidingContacts {
-        let model = model_accel.unwrap_or(0.0);
-        let d = disagreement_at(
+    PoseJudgement {
+        verdict: Verdict::new(kind, reason, expected),
+        accel_predicted: p.accel_predicted,
+        accel_rel_error: p.accel_rel_error,
+        dynamic_reaction: p.dynamic_reaction,
+        disagreement,
+    }
+}
+
+/// A pose's measurement with the figures [`judge_pose`] derives from it and `eta`.
+struct PoseFigures<'a> {
+    m: &'a PoseMeasurement,
+    eta: f64,
+    tol: &'a Tolerances,
+    /// `eta / I_eff`, constrained or not.
+    model_accel: Option<f64>,
+    accel_predicted: Option<f64>,
+    accel_rel_error: Option<f64>,
+    /// The loads' generalized force along the constrained motion is `eta`.
+    loads_consistent: bool,
+    dynamic_reaction: Option<DynamicReaction>,
+    moved: bool,
+}
+
+/// A verdict's kind, its reason and the disagreement's figures, if any.
+type PoseOutcome = (VerdictKind, String, Option<Disagreement>);
+
+impl<'a> PoseFigures<'a> {
+    fn new(m: &'a PoseMeasurement, eta: f64, tol: &'a Tolerances) -> Self {
+        let model_accel = m.effective_inertia.filter(|i| *i > 0.0).map(|i| eta / i);
+        let accel_predicted = if m.constraint.constrains_the_motion() { model_accel } else { None };
+        let loads_consistent =
+            m.applied_generalized_force.is_some_and(|q| (q - eta).abs() <= tol.accel_rel * eta.abs());
+        let dynamic_reaction = match (m.constraint, m.reaction, accel_predicted) {
+            (Constraint::StickingAxis, Some(basis), Some(a)) => Some(basis.at(a)),
+            _ => None,
+        };
+        let mut figures = PoseFigures {
+            m,
+            eta,
+            tol,
+            model_accel,
+            accel_predicted,
+            accel_rel_error: None,
+            loads_consistent,
+            dynamic_reaction,
+            moved: m.task_displacement > tol.motion,
+        };
+        figures.accel_rel_error = accel_predicted.map(|pred| figures.rel(pred));
+        figures
+    }
+
+    /// `|measured - pred| / |pred|`.
+    fn rel(&self, pred: f64) -> f64 {
+        (self.m.accel_measured - pred).abs() / pred.abs().max(1e-12)
+    }
+
+    fn disagreement_at(&self, assumption: &str, model: f64) -> Disagreement {
+        let m = self.m;
+        let horizon = m.horizon_s;
+        Disagreement {
+            assumption: assumption.into(),
+            model_accel: model,
+            sim_accel: m.accel_measured,
+            model_displacement: 0.5 * model * horizon * horizon,
+            sim_displacement: m.task_displacement,
+            model_environment_force_along_task_n: m.model_environment_force_along_task_n,
+            sim_environment_force_along_task_n: m.sim_environment_force_along_task_n,
+            required_friction_ratio: None,
+            friction: None,
+        }
+    }
+
+    /// The task motion slides the environment contacts the metric held sticking.
+    fn sliding(&self) -> PoseOutcome {
+        let (eta, tol) = (self.eta, self.tol);
+        let (s, accel_measured, unit) = (self.m.task_displacement, self.m.accel_measured, self.m.task_unit);
+        let model = self.model_accel.unwrap_or(0.0);
+        let d = self.disagreement_at(
             "the metric treats the environment contacts as sticking friction cones, but the task motion slides them: \
              physics gives kinetic friction opposing the motion",
             model,
@@ -164,22 +235,31 @@ pub fn judge_pose(
             d.model_environment_force_along_task_n.map_or("n/a".to_string(), |f| format!("{f:.3} N")),
             d.sim_environment_force_along_task_n
         );
-        disagreement = Some(d);
-        let agrees = if eta > 0.0 { moved && rel(model) <= tol.accel_rel } else { !moved };
+        let agrees = if eta > 0.0 { self.moved && self.rel(model) <= tol.accel_rel } else { !self.moved };
         if agrees {
-            (VerdictKind::Pass, format!("sliding contacts, yet the simulation agrees with eta = {eta:.4}: {figures}"))
+            (
+                VerdictKind::Pass,
+                format!("sliding contacts, yet the simulation agrees with eta = {eta:.4}: {figures}"),
+                Some(d),
+            )
         } else {
-            (VerdictKind::ModelDisagrees, format!("eta = {eta:.4} but the contacts must slide: {figures}"))
+            (VerdictKind::ModelDisagrees, format!("eta = {eta:.4} but the contacts must slide: {figures}"), Some(d))
         }
-    } else if eta > 0.0 {
+    }
+
+    /// What keeps a pose with `eta > 0` from passing (none: it passes).
+    fn forward_problems(&self) -> Vec<String> {
+        let tol = self.tol;
+        let (s, accel_measured, unit) = (self.m.task_displacement, self.m.accel_measured, self.m.task_unit);
+        let (max_slip_m, max_separation_m) = (self.m.max_slip_m, self.m.max_separation_m);
         let mut problems = Vec::new();
-        if !moved {
+        if !self.moved {
             problems.push(format!(
                 "did not move in the task direction (displacement {s:.3e} {unit} <= {:.1e})",
                 tol.motion
             ));
         }
-        if let (Some(pred), Some(err)) = (accel_predicted, accel_rel_error) {
+        if let (Some(pred), Some(err)) = (self.accel_predicted, self.accel_rel_error) {
             if err > tol.accel_rel {
                 problems.push(format!(
                     "acceleration {accel_measured:.4} vs eta/I = {pred:.4} {unit}/s² (error {:.2}% > {:.0}%)",
@@ -198,11 +278,20 @@ pub fn judge_pose(
                 tol.separation_m * 1e3
             ));
         }
-        if let Some(q) = applied_generalized_force.filter(|_| !loads_consistent) {
+        if let Some(q) = self.m.applied_generalized_force.filter(|_| !self.loads_consistent) {
             problems.push(format!("the loads' generalized force along the constrained motion is {q:.4}, not eta (a frame or sign error in the loads?)"));
         }
+        problems
+    }
+
+    /// `eta > 0`: the object must move forward (at `eta / I_eff` where constrained).
+    fn moving_forward(&self) -> PoseOutcome {
+        let (eta, tol) = (self.eta, self.tol);
+        let (s, accel_measured, unit) = (self.m.task_displacement, self.m.accel_measured, self.m.task_unit);
+        let (max_slip_m, max_separation_m) = (self.m.max_slip_m, self.m.max_separation_m);
+        let problems = self.forward_problems();
         if problems.is_empty() {
-            let accel = match (accel_predicted, accel_rel_error) {
+            let accel = match (self.accel_predicted, self.accel_rel_error) {
                 (Some(p), Some(e)) => {
                     format!(", acceleration {accel_measured:.4} vs eta/I = {p:.4} {unit}/s² ({:.2}%)", e * 100.0)
                 }
@@ -215,20 +304,20 @@ pub fn judge_pose(
                     max_slip_m * 1e3,
                     max_separation_m * 1e3
                 ),
+                None,
             )
-        } else if let Some(dr) = dynamic_reaction
-            .as_ref()
-            .filter(|d| loads_consistent && max_slip_m > SLIP_EVIDENCE * tol.slip_m && d.friction_ratio > d.friction)
-        {
-            disagreement = Some(Disagreement {
+        } else if let Some(dr) = self.dynamic_reaction.as_ref().filter(|d| {
+            self.loads_consistent && max_slip_m > SLIP_EVIDENCE * tol.slip_m && d.friction_ratio > d.friction
+        }) {
+            let disagreement = Disagreement {
                 required_friction_ratio: Some(dr.friction_ratio),
                 friction: Some(dr.friction),
-                ..disagreement_at(
+                ..self.disagreement_at(
                     "the metric balances forces quasi-statically; accelerating at eta/I from rest adds the inertial force \
                      m a_com, which takes the sticking contacts' force out of their friction cone",
-                    model_accel.unwrap_or(0.0),
+                    self.model_accel.unwrap_or(0.0),
                 )
-            });
+            };
             (
                 VerdictKind::ModelDisagrees,
                 format!(
@@ -237,31 +326,11 @@ pub fn judge_pose(
                     required_friction_text(dr),
                     dr.model_friction_ratio.map_or("n/a".to_string(), ratio_text),
                 ),
+                Some(disagreement),
             )
         } else {
-            (VerdictKind::Fail, format!("eta = {eta:.4} > 0 but {}", problems.join("; ")))
+            (VerdictKind::Fail, format!("eta = {eta:.4} > 0 but {}", problems.join("; ")), None)
         }
-    } else if moved {
-        (
-            VerdictKind::Fail,
-            format!(
-                "eta = {eta:.4} <= 0 but the object moved {s:.3e} {unit} in the task direction (> {:.1e})",
-                tol.motion
-            ),
-        )
-    } else {
-        (
-            VerdictKind::Pass,
-            format!("eta = {eta:.4} <= 0 and the object did not move in the task direction ({s:.3e} {unit})"),
-        )
-    };
-
-    PoseJudgement {
-        verdict: Verdict::new(kind, reason, expected),
-        accel_predicted,
-        accel_rel_error,
-        dynamic_reaction,
-        disagreement,
     }
 }
 
