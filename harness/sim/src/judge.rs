@@ -38,7 +38,8 @@ use nalgebra::Vector3;
 use schemars::JsonSchema;
 use serde::Serialize;
 
-use crate::measure::{Constraint, DynamicReaction, PoseMeasurement};
+use crate::figures::DynamicReaction;
+use crate::measure::{Constraint, PoseMeasurement};
 use crate::rollout::{RolloutEnd, RolloutMeasurement};
 use crate::settings::Tolerances;
 use crate::support::{EnvironmentContact, ExpectedMode};
@@ -708,7 +709,8 @@ pub fn judge_rollout(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::measure::{ReactionBasis, StickingReport};
+    use crate::figures::ReactionBasis;
+    use crate::measure::StickingReport;
     use crate::rollout::RolloutMeasurement;
 
     const TOL: Tolerances = Tolerances {

@@ -60,6 +60,7 @@
 mod check;
 mod convert;
 mod error;
+mod figures;
 mod judge;
 mod load;
 mod measure;
@@ -76,14 +77,15 @@ mod world;
 
 pub use check::{PoseCheck, TimedStart};
 pub use error::SimError;
+pub use figures::{ContactForce, DynamicReaction, FreeAcceleration, ReactionBasis};
 pub use judge::{
     judge_at_rest, judge_blocked, judge_bracket, judge_pose, judge_rollout, Bracket, BracketRun, Disagreement,
     PoseJudgement, SLIP_EVIDENCE,
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
-    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, ContactForce, DynamicReaction,
-    FreeAcceleration, PoseMeasurement, ReactionBasis, Resolve, ResolvedLoads, StickingReport, CONTACT_MATCH_M,
+    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, PoseMeasurement, Resolve, ResolvedLoads,
+    StickingReport, CONTACT_MATCH_M,
 };
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{

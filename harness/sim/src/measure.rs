@@ -17,12 +17,13 @@
 //! module measures `s`, `s''`, `I_eff` and the applied power; the judge
 //! divides `eta` by `I_eff`.
 
-use nalgebra::{Isometry3, Matrix3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::check::PoseCheck;
 use crate::error::SimError;
+use crate::figures::{contact_forces, ContactForce, FreeAcceleration, ReactionBasis};
 use crate::load::FingerLoad;
 use crate::settings::SimSettings;
 use crate::support::{EnvironmentContact, ExpectedMode, Support};
@@ -84,151 +85,12 @@ pub struct StickingReport {
     pub slip_world_m: Vector3<f64>,
 }
 
-/// The simulated force at one environment contact of the metric's problem
-/// (the rapier contact points nearest to it), or at the points no contact of
-/// the problem is near (`unmodelled`), averaged over the acceleration window.
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
-pub struct ContactForce {
-    /// The contact's name, or `unmodelled`.
-    pub name: String,
-    /// Whether the metric's problem has this contact.
-    pub modelled: bool,
-    /// Rapier contact points assigned to it at the end of the window.
-    pub points: usize,
-    /// The force the environment applied to the object there (world), N.
-    #[schemars(with = "[f64; 3]")]
-    pub force_world_n: Vector3<f64>,
-    /// Its component along the contact's normal (into the object), N.
-    pub normal_n: f64,
-    /// Its tangential magnitude, N.
-    pub tangential_n: f64,
-}
-
-/// A free body's spatial acceleration from rest (world, at the centre of
-/// mass) and `M^-1` of the unit task wrench: with nothing touching the
-/// object, the metric's balance says the applied wrench (fingers, weight,
-/// loads) is `eta w`, so a run resisted by `r w` must accelerate at
-/// `(eta - r) M^-1 w` ([`crate::judge_bracket`] compares them in the
-/// kinetic-energy norm `sqrt(m |a|^2 + alpha^T I alpha)`).
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
-pub struct FreeAcceleration {
-    /// Measured acceleration of the centre of mass (velocity at the window / window), m/s².
-    #[schemars(with = "[f64; 3]")]
-    pub linear_mps2: Vector3<f64>,
-    /// Measured angular acceleration (world), rad/s².
-    #[schemars(with = "[f64; 3]")]
-    pub angular_radps2: Vector3<f64>,
-    /// `M^-1 w`, linear part: the centre of mass's acceleration per unit of task wrench, m/s² per N (or N·m).
-    #[schemars(with = "[f64; 3]")]
-    pub unit_linear_mps2: Vector3<f64>,
-    /// `M^-1 w`, angular part, rad/s² per N (or N·m).
-    #[schemars(with = "[f64; 3]")]
-    pub unit_angular_radps2: Vector3<f64>,
-    /// The object's mass, kg.
-    pub mass_kg: f64,
-    /// Its inertia about the centre of mass (world, at the start), kg·m².
-    #[schemars(with = "[[f64; 3]; 3]")]
-    pub inertia_com_world: Matrix3<f64>,
-}
-
-impl FreeAcceleration {
-    /// `sqrt(m |a|^2 + alpha^T I alpha)` of a spatial acceleration.
-    #[must_use]
-    pub fn kinetic_norm(&self, linear: &Vector3<f64>, angular: &Vector3<f64>) -> f64 {
-        (self.mass_kg * linear.norm_squared() + angular.dot(&(self.inertia_com_world * angular))).max(0.0).sqrt()
-    }
-
-    /// `|a_measured - k M^-1 w| / |eta M^-1 w|` in the kinetic norm: the error
-    /// of the run against a net task wrench `k w`, a fraction of `eta`'s.
-    #[must_use]
-    pub fn error(&self, k: f64, eta: f64) -> f64 {
-        let scale = self.kinetic_norm(&(self.unit_linear_mps2 * eta), &(self.unit_angular_radps2 * eta));
-        self.kinetic_norm(
-            &(self.linear_mps2 - self.unit_linear_mps2 * k),
-            &(self.angular_radps2 - self.unit_angular_radps2 * k),
-        ) / scale.max(1e-300)
-    }
-}
-
 /// A rapier contact point farther apart than this is speculative, not touching, m.
 const TOUCHING_M: f64 = 1e-4;
 
 /// Rapier contact points within this distance of a contact of the metric's
 /// problem are that contact's, m.
 pub const CONTACT_MATCH_M: f64 = 0.01;
-
-/// The environment force that the sticking contacts must supply for the
-/// object to accelerate from rest at `eta / I_eff` along the constrained
-/// motion (Newton: `m a_com - f_fingers - m g`). The metric balances forces
-/// quasi-statically: this force differs from the metric's by the inertial
-/// term `m a_com`, and may leave the friction cone the metric kept it in.
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
-pub struct DynamicReaction {
-    /// The required total environment force (world), N.
-    #[schemars(with = "[f64; 3]")]
-    pub force_world_n: Vector3<f64>,
-    /// Its component along the contacts' normal (into the object), N.
-    pub normal_n: f64,
-    /// Its tangential magnitude, N.
-    pub tangential_n: f64,
-    /// `tangential / normal` (infinite when the normal force is not positive).
-    pub friction_ratio: f64,
-    /// The smallest friction coefficient of the sticking contacts.
-    pub friction: f64,
-    /// The same ratio of the metric's environment force, when given.
-    pub model_friction_ratio: Option<f64>,
-}
-
-/// What the sticking contacts of a pivot ([`Constraint::StickingAxis`]) must
-/// supply for the object to accelerate from rest at `a` along the constrained
-/// motion, as a function of `a` (Newton: `m a v_com - f_fingers - m g`, with
-/// `v_com` the centre of mass's velocity on the unit motion). The figures are
-/// of the start pose; [`ReactionBasis::at`] evaluates it at the acceleration
-/// the judge predicts.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ReactionBasis {
-    /// The object's mass, kg.
-    pub mass_kg: f64,
-    /// Velocity of the centre of mass on the unit constrained motion (world),
-    /// m per unit of the task coordinate.
-    pub com_velocity_per_unit: Vector3<f64>,
-    /// Total finger force at the start pose (world), N.
-    pub finger_force_world_n: Vector3<f64>,
-    /// The weight (world), N; zero when it is neglected.
-    pub weight_world_n: Vector3<f64>,
-    /// The sticking contacts' normal into the object (world, unit; the first contact's).
-    pub normal_world: Vector3<f64>,
-    /// The smallest friction coefficient of the sticking contacts.
-    pub friction: f64,
-    /// `|f_t| / f_n` of the metric's environment force, when the check gives it.
-    pub model_friction_ratio: Option<f64>,
-}
-
-/// Normal component, tangential magnitude and their ratio (infinite when the
-/// normal component is not positive) of `force` against the unit `normal`.
-fn friction_ratio(force: &Vector3<f64>, normal: &Vector3<f64>) -> (f64, f64, f64) {
-    let fn_ = force.dot(normal);
-    let ft = (force - normal * fn_).norm();
-    (fn_, ft, if fn_ > 0.0 { ft / fn_ } else { f64::INFINITY })
-}
-
-impl ReactionBasis {
-    /// The environment force the sticking contacts must supply at the acceleration `accel` along the motion.
-    #[must_use]
-    pub fn at(&self, accel: f64) -> DynamicReaction {
-        let a_com = self.com_velocity_per_unit * accel;
-        let force = self.mass_kg * a_com - self.finger_force_world_n - self.weight_world_n;
-        let (normal_n, tangential_n, friction_ratio) = friction_ratio(&force, &self.normal_world);
-        DynamicReaction {
-            force_world_n: force,
-            normal_n,
-            tangential_n,
-            friction_ratio,
-            friction: self.friction,
-            model_friction_ratio: self.model_friction_ratio,
-        }
-    }
-}
 
 /// Every figure of one pose's simulation that its verdict needs, and the
 /// figures of the check's inputs at the start pose it compares them with
@@ -501,184 +363,304 @@ fn measure_run(
     r: f64,
     mut resolve: Option<&mut Resolve<'_>>,
 ) -> Result<PoseMeasurement, SimError> {
+    let mut run = PoseRun::start(check, settings, r, resolve.is_some())?;
+    for k in 1..=run.n_steps {
+        run.step(k, resolve.as_deref_mut())?;
+    }
+    Ok(run.finish())
+}
+
+/// The run's steps and its acceleration window's: the settings', or for a
+/// timed pose, whose loads hold only near the pose, until the profile
+/// reaches the next pose (at least 5 steps, at most the horizon).
+fn run_steps(check: &PoseCheck, settings: &SimSettings) -> Result<(usize, usize), SimError> {
     let (n_steps, n_window) = settings.validate()?;
-    // a timed pose: its loads hold only near the pose, so the run lasts until
-    // the profile reaches the next pose (at least 5 steps, at most the horizon)
-    let (n_steps, n_window) = match check.timed.and_then(|t| t.horizon_s) {
+    Ok(match check.timed.and_then(|t| t.horizon_s) {
         Some(h) => {
             let n = ((h / settings.dt_s).round() as usize).clamp(5, n_steps);
             (n, n_window.min(n))
         }
         None => (n_steps, n_window),
-    };
-    let params = WorldParams {
-        dt_s: settings.dt_s,
-        gravity_world: settings.gravity_world,
-        solver_iterations: settings.solver_iterations,
-        linear_damping_per_s: 0.0,
-        prediction_m: settings.prediction_m,
-        angular_damping_per_s: 0.0,
-    };
-    let mut world = SimWorld::build(&check.object, &check.supports, &params)?;
-    let mut loads = check.loads.clone();
-    if r != 0.0 {
-        loads.push(resistance_load(&check.task, &check.object.world_from_body, r));
-    }
-    // Settle rapier's soft contacts under the loads (velocities zeroed after
-    // every step), so that the run starts from rest with loaded contacts;
-    // joints are exact and need none (each settling step moves a free body by
-    // a dt^2 along its motion).
-    let touches = check.supports.iter().any(|s| matches!(s, Support::Ground { .. } | Support::StaticShape { .. }));
-    for _ in 0..if touches { settings.settle_steps } else { 0 } {
-        world.apply(&loads);
-        world.step()?;
-        world.stop();
-    }
-    if let Some(t) = &check.timed {
-        world.set_twist(&t.twist_world);
-    }
-    let pose0 = world.pose();
-    let n_env = check.environment.len();
-    let mut force_sum = vec![Vector3::zeros(); n_env + 1];
-    let mut force_points = vec![0_usize; n_env + 1];
-    let mut unmodelled_blocking = Vec::new();
-    let com0 = world.com_world(&pose0);
-    // the model's geometry decides the motion and its inertia; the settled pose is where the run starts
-    let pose_model = check.object.world_from_body;
-    let (constraint, motion) =
-        constraint_of(&check.task, &check.supports, &check.environment, &pose_model, check.motion);
-    let i_eff = motion.map(|m| world.mass.effective_inertia(&pose_model, &m));
+    })
+}
 
-    let start_points: Vec<Vector3<f64>> =
-        check.environment.iter().map(|c| (pose0 * Point3::from(c.body_point_m)).coords).collect();
-    let mut sticking: Vec<StickingReport> = check
-        .environment
-        .iter()
-        .map(|c| StickingReport {
-            name: c.name.clone(),
-            max_slip_m: 0.0,
-            max_separation_m: 0.0,
-            slip_world_m: Vector3::zeros(),
+/// One pose's run in progress: the world, the loads and what the steps add up.
+struct PoseRun<'a> {
+    check: &'a PoseCheck,
+    settings: &'a SimSettings,
+    /// The resistance's coefficient.
+    r: f64,
+    n_steps: usize,
+    n_window: usize,
+    world: SimWorld,
+    loads: Vec<FingerLoad>,
+    /// The loads at the start (resistance included).
+    start_loads: Vec<FingerLoad>,
+    /// Whether the loads are re-solved along the run.
+    resolved: bool,
+    /// Re-solved loads: the fraction of the local eta that resists.
+    fraction: f64,
+    /// The lead-in's steps (0 without re-solved loads).
+    lead_in: usize,
+    pose0: Isometry3<f64>,
+    com0: Vector3<f64>,
+    constraint: Constraint,
+    motion: Option<SpatialTwist>,
+    i_eff: Option<f64>,
+    gravity_force: Vector3<f64>,
+    finger_force0: Vector3<f64>,
+    /// A timed pose's task rate and centre-of-mass velocity at the start.
+    rate0: f64,
+    v_com0: Vector3<f64>,
+    /// The profile's acceleration at the start.
+    prescribed: f64,
+    start_points: Vec<Vector3<f64>>,
+    sticking: Vec<StickingReport>,
+    /// The force over the window per environment contact, then the unmodelled rest.
+    force_sum: Vec<Vector3<f64>>,
+    /// The rapier points per environment contact at the window's end, then the unmodelled rest.
+    force_points: Vec<usize>,
+    unmodelled_blocking: Vec<[f64; 3]>,
+    s: f64,
+    s_rate_window: f64,
+    rate_lead_in: f64,
+    finger_impulse: Vector3<f64>,
+    v_com_window: Vector3<f64>,
+    omega_window: Vector3<f64>,
+    rotation_rad: Vector3<f64>,
+    pose_before: Isometry3<f64>,
+    trajectory: Vec<SimStep>,
+    /// A timed pose's applied power summed over the window.
+    q_window: f64,
+    /// Re-solved loads: the local eta and the profile's acceleration summed
+    /// over the window after the lead-in, and the latter over the horizon.
+    eta_window: f64,
+    prescribed_window: f64,
+    prescribed_horizon: f64,
+    /// The local eta and the profile's acceleration at the step.
+    eta_k: f64,
+    prescribed_k: f64,
+}
+
+impl<'a> PoseRun<'a> {
+    /// The world built and settled under the loads, at the start of the run.
+    fn start(check: &'a PoseCheck, settings: &'a SimSettings, r: f64, resolved: bool) -> Result<Self, SimError> {
+        let (n_steps, n_window) = run_steps(check, settings)?;
+        let params = WorldParams {
+            dt_s: settings.dt_s,
+            gravity_world: settings.gravity_world,
+            solver_iterations: settings.solver_iterations,
+            linear_damping_per_s: 0.0,
+            prediction_m: settings.prediction_m,
+            angular_damping_per_s: 0.0,
+        };
+        let mut world = SimWorld::build(&check.object, &check.supports, &params)?;
+        let mut loads = check.loads.clone();
+        if r != 0.0 {
+            loads.push(resistance_load(&check.task, &check.object.world_from_body, r));
+        }
+        // Settle rapier's soft contacts under the loads (velocities zeroed after
+        // every step), so that the run starts from rest with loaded contacts;
+        // joints are exact and need none (each settling step moves a free body by
+        // a dt^2 along its motion).
+        let touches = check.supports.iter().any(|s| matches!(s, Support::Ground { .. } | Support::StaticShape { .. }));
+        for _ in 0..if touches { settings.settle_steps } else { 0 } {
+            world.apply(&loads);
+            world.step()?;
+            world.stop();
+        }
+        if let Some(t) = &check.timed {
+            world.set_twist(&t.twist_world);
+        }
+        let pose0 = world.pose();
+        let n_env = check.environment.len();
+        let com0 = world.com_world(&pose0);
+        // the model's geometry decides the motion and its inertia; the settled pose is where the run starts
+        let pose_model = check.object.world_from_body;
+        let (constraint, motion) =
+            constraint_of(&check.task, &check.supports, &check.environment, &pose_model, check.motion);
+        let i_eff = motion.map(|m| world.mass.effective_inertia(&pose_model, &m));
+        let start_points: Vec<Vector3<f64>> =
+            check.environment.iter().map(|c| (pose0 * Point3::from(c.body_point_m)).coords).collect();
+        let sticking: Vec<StickingReport> = check
+            .environment
+            .iter()
+            .map(|c| StickingReport {
+                name: c.name.clone(),
+                max_slip_m: 0.0,
+                max_separation_m: 0.0,
+                slip_world_m: Vector3::zeros(),
+            })
+            .collect();
+        let finger_force0 = crate::load::resultant(&loads, &pose0, &com0).0;
+        // a timed pose starts moving: its task rate and centre-of-mass velocity at the start
+        let twist0 = world.twist();
+        let (rate0, v_com0) = (check.task.power(&twist0), twist0.velocity_at(&com0));
+        let prescribed = check.timed.map_or(0.0, |t| t.prescribed_accel);
+        let every = settings.trajectory_every_steps;
+        let mut trajectory = Vec::with_capacity(n_steps.checked_div(every).map_or(0, |n| n + 2));
+        if sampled(0, n_steps, every) {
+            trajectory.push(sample(&world, 0.0, &loads, &check.environment, &pose0, &[]));
+        }
+        let gravity_force =
+            if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
+        let start_loads = loads.clone();
+        let fraction = if check.eta != 0.0 { r / check.eta } else { 0.0 };
+        let lead_in = lead_in_steps(settings, n_window, resolved);
+        if lead_in > 0 {
+            world.scale_friction(LEAD_IN_FRICTION_FACTOR);
+        }
+        Ok(PoseRun {
+            check,
+            settings,
+            r,
+            n_steps,
+            n_window,
+            world,
+            loads,
+            start_loads,
+            resolved,
+            fraction,
+            lead_in,
+            pose0,
+            com0,
+            constraint,
+            motion,
+            i_eff,
+            gravity_force,
+            finger_force0,
+            rate0,
+            v_com0,
+            prescribed,
+            start_points,
+            sticking,
+            force_sum: vec![Vector3::zeros(); n_env + 1],
+            force_points: vec![0_usize; n_env + 1],
+            unmodelled_blocking: Vec::new(),
+            s: 0.0,
+            s_rate_window: 0.0,
+            rate_lead_in: rate0,
+            finger_impulse: Vector3::zeros(),
+            v_com_window: Vector3::zeros(),
+            omega_window: Vector3::zeros(),
+            rotation_rad: Vector3::zeros(),
+            pose_before: pose0,
+            trajectory,
+            q_window: 0.0,
+            eta_window: 0.0,
+            prescribed_window: 0.0,
+            prescribed_horizon: 0.0,
+            eta_k: check.eta,
+            prescribed_k: prescribed,
         })
-        .collect();
-    let (mut s, mut s_rate_window) = (0.0_f64, 0.0);
-    let mut finger_impulse = Vector3::zeros();
-    let finger_force0 = crate::load::resultant(&loads, &pose0, &com0).0;
-    // a timed pose starts moving: its task rate and centre-of-mass velocity at the start
-    let twist0 = world.twist();
-    let (rate0, v_com0) = (check.task.power(&twist0), twist0.velocity_at(&com0));
-    let prescribed = check.timed.map_or(0.0, |t| t.prescribed_accel);
-    let mut v_com_window = Vector3::zeros();
-    let mut omega_window = Vector3::zeros();
-    let mut rotation_rad = Vector3::zeros();
-    let mut pose_before = pose0;
-    let every = settings.trajectory_every_steps;
-    let mut trajectory = Vec::with_capacity(n_steps.checked_div(every).map_or(0, |n| n + 2));
-    if sampled(0, n_steps, every) {
-        trajectory.push(sample(&world, 0.0, &loads, &check.environment, &pose0, &[]));
     }
-    let gravity_force = if world.gravity_on { settings.gravity_world * world.mass.mass_kg } else { Vector3::zeros() };
-    let mut q_window = 0.0;
-    let start_loads = loads.clone();
-    // re-solved loads: the fraction of the local eta that resists, and the
-    // sums over the window of the local eta and the profile's acceleration
-    let fraction = if check.eta != 0.0 { r / check.eta } else { 0.0 };
-    // With re-solved loads the check starts with a lead-in (LEAD_IN_S) whose
-    // end the acceleration is measured from: it is rapier's start-up. Its
-    // first steps solve the contacts with the lever arms of a body that has
-    // not turned yet, so the centripetal unloading of a pivot's edge comes a
-    // step late: the edge is asked for the friction of the body at rest (a
-    // ratio of 0.72 at the pivot's edge at 20 deg and 4.19 rad/s, where the
-    // turning body needs 0.249 < mu = 0.25) and the soft contacts ring for
-    // about 0.5 ms. At the scene's friction that start-up sets off a slip the
-    // motion itself would not (the edge then slid on at its cone's boundary,
-    // 0.12 rad/s² off against delta eta / I = 0.007 rad/s²), so the lead-in
-    // runs with the friction raised (LEAD_IN_FRICTION_FACTOR); a run from
-    // rest has no start-up.
-    let lead_in =
-        if resolve.is_some() { ((LEAD_IN_S / settings.dt_s).round() as usize).max(1).min(n_window / 2) } else { 0 };
-    if lead_in > 0 {
-        world.scale_friction(LEAD_IN_FRICTION_FACTOR);
-    }
-    let mut rate_lead_in = rate0;
-    let (mut eta_window, mut prescribed_window, mut prescribed_horizon) = (0.0, 0.0, 0.0);
-    let (mut eta_k, mut prescribed_k) = (check.eta, prescribed);
-    for k in 1..=n_steps {
-        if let Some(resolve) = resolve.as_deref_mut().filter(|_| k > 1) {
-            let pose = world.pose();
+
+    /// Step `k` (from 1): the loads (re-solved), the world's step, and what it adds up.
+    fn step(&mut self, k: usize, resolve: Option<&mut Resolve<'_>>) -> Result<(), SimError> {
+        let (check, settings, n_window) = (self.check, self.settings, self.n_window);
+        if let Some(resolve) = resolve.filter(|_| k > 1) {
+            let pose = self.world.pose();
             if let Some(step) = resolve(&pose, (k - 1) as f64 * settings.dt_s) {
-                loads = step.loads;
-                if r != 0.0 {
-                    loads.push(resistance_load(&check.task, &pose, fraction * step.eta));
+                self.loads = step.loads;
+                if self.r != 0.0 {
+                    self.loads.push(resistance_load(&check.task, &pose, self.fraction * step.eta));
                 }
-                (eta_k, prescribed_k) = (step.eta, step.prescribed_accel);
+                (self.eta_k, self.prescribed_k) = (step.eta, step.prescribed_accel);
             }
         }
-        if k > lead_in && k <= n_window {
-            eta_window += eta_k;
-            prescribed_window += prescribed_k;
+        if k > self.lead_in && k <= n_window {
+            self.eta_window += self.eta_k;
+            self.prescribed_window += self.prescribed_k;
         }
-        prescribed_horizon += prescribed_k;
-        if k <= n_window && check.timed.is_some() && resolve.is_none() {
-            if let Some(m) = motion {
-                let pose = world.pose();
-                q_window += applied_power_at(check, &loads, &gravity_force, &world.com_world(&pose), &pose0, &pose, &m);
+        self.prescribed_horizon += self.prescribed_k;
+        if k <= n_window && check.timed.is_some() && !self.resolved {
+            if let Some(m) = self.motion {
+                let pose = self.world.pose();
+                let com = self.world.com_world(&pose);
+                self.q_window +=
+                    applied_power_at(check, &self.loads, &self.gravity_force, &com, &self.pose0, &pose, &m);
             }
         }
-        let f = world.apply(&loads);
+        let f = self.world.apply(&self.loads);
         if k <= n_window {
-            finger_impulse += f * settings.dt_s;
+            self.finger_impulse += f * settings.dt_s;
         }
-        world.step()?;
-        let pose = world.pose();
-        let sample_now = sampled(k, n_steps, every);
+        self.world.step()?;
+        let pose = self.world.pose();
+        let sample_now = sampled(k, self.n_steps, settings.trajectory_every_steps);
         let (contacts, owners) = if k <= n_window || sample_now {
             let points_world: Vec<Vector3<f64>> =
                 check.environment.iter().map(|c| (pose * Point3::from(c.body_point_m)).coords).collect();
-            let contacts = world.contacts();
+            let contacts = self.world.contacts();
             let owners = assign(&contacts, &points_world);
             (contacts, owners)
         } else {
             (Vec::new(), Vec::new())
         };
         if k == 1 {
-            if let Some(m) = motion {
-                let scale = m.angular.norm() + m.linear.norm();
-                for (c, owner) in contacts.iter().zip(&owners) {
-                    let u_n = m.velocity_at(&c.point_world_m).dot(&c.normal_into_object);
-                    let touching = c.separation_m <= TOUCHING_M;
-                    if owner.is_none() && touching && u_n < -1e-9 * scale.max(1e-12) {
-                        unmodelled_blocking.push(c.point_world_m.into());
-                    }
+            self.find_unmodelled_blocking(&contacts, &owners);
+        }
+        self.add_contact_forces(k, &contacts, &owners);
+        self.follow_motion(k, &pose);
+        self.follow_sticking(&pose);
+        if sample_now {
+            self.sample(k, &contacts, &owners);
+        }
+        Ok(())
+    }
+
+    /// At the first step: the simulation's touching contacts that are not the
+    /// problem's and that the task motion drives the object into.
+    fn find_unmodelled_blocking(&mut self, contacts: &[SimContact], owners: &[Option<usize>]) {
+        if let Some(m) = self.motion {
+            let scale = m.angular.norm() + m.linear.norm();
+            for (c, owner) in contacts.iter().zip(owners) {
+                let u_n = m.velocity_at(&c.point_world_m).dot(&c.normal_into_object);
+                let touching = c.separation_m <= TOUCHING_M;
+                if owner.is_none() && touching && u_n < -1e-9 * scale.max(1e-12) {
+                    self.unmodelled_blocking.push(c.point_world_m.into());
                 }
             }
         }
-        if k <= n_window {
-            for (c, owner) in contacts.iter().zip(&owners) {
-                force_sum[owner.unwrap_or(n_env)] += c.force_world_n;
+    }
+
+    /// The contact forces over the window and their points at its end.
+    fn add_contact_forces(&mut self, k: usize, contacts: &[SimContact], owners: &[Option<usize>]) {
+        let n_env = self.check.environment.len();
+        if k <= self.n_window {
+            for (c, owner) in contacts.iter().zip(owners) {
+                self.force_sum[owner.unwrap_or(n_env)] += c.force_world_n;
             }
         }
-        if k == n_window {
-            for owner in &owners {
-                force_points[owner.unwrap_or(n_env)] += 1;
+        if k == self.n_window {
+            for owner in owners {
+                self.force_points[owner.unwrap_or(n_env)] += 1;
             }
         }
-        let tw = world.twist();
-        let rate = check.task.power(&tw);
+    }
+
+    /// The task coordinate, the rotation, and the rates at the lead-in's and the window's end.
+    fn follow_motion(&mut self, k: usize, pose: &Isometry3<f64>) {
+        let tw = self.world.twist();
+        let rate = self.check.task.power(&tw);
         // accumulated step by step: a rotation past pi does not wrap
-        s += check.task.displacement(&pose_before, &pose);
-        rotation_rad += step_rotation(&pose_before, &pose);
-        pose_before = pose;
-        if k == lead_in {
-            rate_lead_in = rate;
-            world.scale_friction(1.0);
+        self.s += self.check.task.displacement(&self.pose_before, pose);
+        self.rotation_rad += step_rotation(&self.pose_before, pose);
+        self.pose_before = *pose;
+        if k == self.lead_in {
+            self.rate_lead_in = rate;
+            self.world.scale_friction(1.0);
         }
-        if k == n_window {
-            s_rate_window = rate;
-            v_com_window = tw.velocity_at(&world.com_world(&pose));
-            omega_window = tw.angular;
+        if k == self.n_window {
+            self.s_rate_window = rate;
+            self.v_com_window = tw.velocity_at(&self.world.com_world(pose));
+            self.omega_window = tw.angular;
         }
-        for ((c, p0), rep) in check.environment.iter().zip(&start_points).zip(sticking.iter_mut()) {
+    }
+
+    /// Slip and separation of the environment contacts since the start.
+    fn follow_sticking(&mut self, pose: &Isometry3<f64>) {
+        for ((c, p0), rep) in self.check.environment.iter().zip(&self.start_points).zip(self.sticking.iter_mut()) {
             let d = (pose * Point3::from(c.body_point_m)).coords - p0;
             let n = c.normal_world.normalize();
             let along = d.dot(&n);
@@ -686,130 +668,132 @@ fn measure_run(
             rep.max_slip_m = rep.max_slip_m.max(rep.slip_world_m.norm());
             rep.max_separation_m = rep.max_separation_m.max(along);
         }
-        if sample_now {
-            let mut per_contact = vec![Vector3::zeros(); n_env];
-            for (c, owner) in contacts.iter().zip(&owners) {
-                if let Some(i) = owner {
-                    per_contact[*i] += c.force_world_n;
-                }
+    }
+
+    /// The state after step `k`, with the force per environment contact.
+    fn sample(&mut self, k: usize, contacts: &[SimContact], owners: &[Option<usize>]) {
+        let mut per_contact = vec![Vector3::zeros(); self.check.environment.len()];
+        for (c, owner) in contacts.iter().zip(owners) {
+            if let Some(i) = owner {
+                per_contact[*i] += c.force_world_n;
             }
-            trajectory.push(sample(&world, k as f64 * settings.dt_s, &loads, &check.environment, &pose0, &per_contact));
+        }
+        let t_s = k as f64 * self.settings.dt_s;
+        self.trajectory.push(sample(&self.world, t_s, &self.loads, &self.check.environment, &self.pose0, &per_contact));
+    }
+
+    /// A timed pose moves during the window: the applied loads' generalized
+    /// force there (the weight's moment, the springs) is not the start's,
+    /// where the metric balanced it; the difference, and the dampers'
+    /// resistance, are added back so that the bracket compares like with like.
+    /// With re-solved loads, the surplus `eta_k - r_k` of each step is
+    /// `(1 - r / eta) eta_k`: the window's mean is taken back to the pose's
+    /// `eta`, and the profile's acceleration is the window's mean. Returns
+    /// that drift of the acceleration, the profile's acceleration over the
+    /// window and over the horizon.
+    fn profile_terms(&self) -> (f64, f64, f64) {
+        let check = self.check;
+        match (check.timed, self.motion, self.i_eff.filter(|i| *i > 0.0)) {
+            (Some(_), Some(_), Some(i)) if self.resolved => {
+                let measured_steps = (self.n_window - self.lead_in) as f64;
+                let eta_mean = self.eta_window / measured_steps;
+                (
+                    (-(1.0 - self.fraction) * (eta_mean - check.eta) + joint_damping(&check.supports, self.rate0)) / i,
+                    self.prescribed_window / measured_steps,
+                    self.prescribed_horizon / self.n_steps as f64,
+                )
+            }
+            (Some(_), Some(m), Some(i)) => {
+                let (pose0, com0) = (&self.pose0, &self.com0);
+                let q0 = applied_power_at(check, &self.start_loads, &self.gravity_force, com0, pose0, pose0, &m);
+                let drift =
+                    (q0 - self.q_window / self.n_window as f64 + joint_damping(&check.supports, self.rate0)) / i;
+                (drift, self.prescribed, self.prescribed)
+            }
+            _ => (0.0, self.prescribed, self.prescribed),
         }
     }
-    let pose_t = world.pose();
-    let t_window = n_window as f64 * settings.dt_s;
-    let contact_forces: Vec<ContactForce> = force_sum
-        .iter()
-        .zip(&force_points)
-        .enumerate()
-        .filter(|(i, (f, n))| *i < n_env || **n > 0 || f.norm() > 0.0)
-        .map(|(i, (f, n))| {
-            let force = f / n_window as f64;
-            let (name, modelled, normal) = match check.environment.get(i) {
-                Some(c) => (c.name.clone(), true, c.normal_world.normalize()),
-                None => ("unmodelled".to_string(), false, force.try_normalize(1e-12).unwrap_or_else(Vector3::z)),
-            };
-            let (normal_n, tangential_n, _) = friction_ratio(&force, &normal);
-            ContactForce { name, modelled, points: *n, force_world_n: force, normal_n, tangential_n }
-        })
-        .collect();
-    let sim_env_force =
-        world.mass.mass_kg * (v_com_window - v_com0) / t_window - finger_impulse / t_window - gravity_force;
-    let horizon_s = n_steps as f64 * settings.dt_s;
-    // a timed pose moves during the window: the applied loads' generalized
-    // force there (the weight's moment, the springs) is not the start's,
-    // where the metric balanced it; the difference, and the dampers'
-    // resistance, are added back so that the bracket compares like with like
-    // With re-solved loads, the surplus `eta_k - r_k` of each step is
-    // `(1 - r / eta) eta_k`: the window's mean is taken back to the pose's
-    // `eta`, and the profile's acceleration is the window's mean.
-    let (drift, prescribed, prescribed_horizon) = match (check.timed, motion, i_eff.filter(|i| *i > 0.0)) {
-        (Some(_), Some(_), Some(i)) if resolve.is_some() => {
-            let measured_steps = (n_window - lead_in) as f64;
-            let eta_mean = eta_window / measured_steps;
-            (
-                (-(1.0 - fraction) * (eta_mean - check.eta) + joint_damping(&check.supports, rate0)) / i,
-                prescribed_window / measured_steps,
-                prescribed_horizon / n_steps as f64,
-            )
-        }
-        (Some(_), Some(m), Some(i)) => {
-            let q0 = applied_power_at(check, &start_loads, &gravity_force, &com0, &pose0, &pose0, &m);
-            ((q0 - q_window / n_window as f64 + joint_damping(&check.supports, rate0)) / i, prescribed, prescribed)
-        }
-        _ => (0.0, prescribed, prescribed),
-    };
-    // relative to the profile of a timed pose (zero from rest)
-    let s = s - rate0 * horizon_s - 0.5 * prescribed_horizon * horizon_s * horizon_s;
-    let constrained = constraint.constrains_the_motion();
-    let reaction = match (constraint, motion) {
-        (Constraint::StickingAxis, Some(m)) => {
-            let first = check.environment.iter().find(|c| c.holds()).unwrap_or(&check.environment[0]);
-            let normal_world = first.normal_world.normalize();
-            Some(ReactionBasis {
-                mass_kg: world.mass.mass_kg,
-                com_velocity_per_unit: m.velocity_at(&com0),
-                finger_force_world_n: finger_force0,
-                weight_world_n: gravity_force,
-                normal_world,
-                friction: check
-                    .environment
-                    .iter()
-                    .filter(|c| c.holds())
-                    .map(|c| c.friction)
-                    .fold(f64::INFINITY, f64::min),
-                model_friction_ratio: check
-                    .model_environment_force_world_n
-                    .map(|f| friction_ratio(&f, &normal_world).2),
-            })
-        }
-        _ => None,
-    };
-    let free =
-        (constraint == Constraint::Free && check.supports.is_empty() && check.environment.is_empty()).then(|| {
-            let r = pose0.rotation.to_rotation_matrix();
-            let inertia_com_world = r.matrix() * world.mass.inertia_com_body * r.matrix().transpose();
-            let (f_u, m_u) = check.task.unit_wrench();
-            let tau_com = m_u - com0.cross(&f_u);
-            FreeAcceleration {
-                linear_mps2: v_com_window / t_window,
-                angular_radps2: omega_window / t_window,
-                unit_linear_mps2: f_u / world.mass.mass_kg,
-                unit_angular_radps2: inertia_com_world.try_inverse().map_or_else(Vector3::zeros, |inv| inv * tau_com),
-                mass_kg: world.mass.mass_kg,
-                inertia_com_world,
+
+    /// The measurement of the finished run.
+    fn finish(self) -> PoseMeasurement {
+        let (check, settings, world) = (self.check, self.settings, &self.world);
+        let pose_t = world.pose();
+        let t_window = self.n_window as f64 * settings.dt_s;
+        let contact_forces = contact_forces(&check.environment, &self.force_sum, &self.force_points, self.n_window);
+        let sim_env_force = world.mass.mass_kg * (self.v_com_window - self.v_com0) / t_window
+            - self.finger_impulse / t_window
+            - self.gravity_force;
+        let horizon_s = self.n_steps as f64 * settings.dt_s;
+        let (drift, prescribed, prescribed_horizon) = self.profile_terms();
+        // relative to the profile of a timed pose (zero from rest)
+        let s = self.s - self.rate0 * horizon_s - 0.5 * prescribed_horizon * horizon_s * horizon_s;
+        let constrained = self.constraint.constrains_the_motion();
+        let (com0, gravity_force) = (self.com0, self.gravity_force);
+        let reaction = match (self.constraint, self.motion) {
+            (Constraint::StickingAxis, Some(m)) => {
+                Some(ReactionBasis::of_pivot(check, world.mass.mass_kg, &m, &com0, self.finger_force0, gravity_force))
             }
-        });
-    Ok(PoseMeasurement {
-        constraint,
-        task_unit: check.task.coordinate_unit(),
-        dt_s: settings.dt_s,
-        horizon_s: n_steps as f64 * settings.dt_s,
-        accel_window_s: t_window,
-        task_displacement: s,
-        rotation_rad,
-        com_translation_m: world.com_world(&pose_t) - com0,
-        accel_measured: (s_rate_window - rate_lead_in) / (t_window - lead_in as f64 * settings.dt_s) - prescribed
-            + drift,
-        effective_inertia: i_eff,
-        applied_generalized_force: motion
-            .filter(|_| constrained)
-            .map(|m| applied_power(check, &start_loads, &gravity_force, &com0, &m)),
-        max_slip_m: holding_reports(&sticking, &check.environment).map(|r| r.max_slip_m).fold(0.0, f64::max),
-        max_separation_m: holding_reports(&sticking, &check.environment)
-            .map(|r| r.max_separation_m)
-            .fold(0.0, f64::max),
-        sticking,
-        sim_environment_force_world_n: sim_env_force,
-        sim_environment_force_along_task_n: sim_env_force.dot(&check.task.direction),
-        model_environment_force_along_task_n: check
-            .model_environment_force_world_n
-            .map(|f| f.dot(&check.task.direction)),
-        reaction,
-        free,
-        resistance: r,
-        contact_forces,
-        unmodelled_blocking_world_m: unmodelled_blocking,
-        trajectory,
-    })
+            _ => None,
+        };
+        let free = (self.constraint == Constraint::Free && check.supports.is_empty() && check.environment.is_empty())
+            .then(|| {
+                let (v, omega) = (self.v_com_window, self.omega_window);
+                FreeAcceleration::of_run(&world.mass, &check.task, &self.pose0, &com0, v, omega, t_window)
+            });
+        let lead_in_s = self.lead_in as f64 * settings.dt_s;
+        PoseMeasurement {
+            constraint: self.constraint,
+            task_unit: check.task.coordinate_unit(),
+            dt_s: settings.dt_s,
+            horizon_s: self.n_steps as f64 * settings.dt_s,
+            accel_window_s: t_window,
+            task_displacement: s,
+            rotation_rad: self.rotation_rad,
+            com_translation_m: world.com_world(&pose_t) - com0,
+            accel_measured: (self.s_rate_window - self.rate_lead_in) / (t_window - lead_in_s) - prescribed + drift,
+            effective_inertia: self.i_eff,
+            applied_generalized_force: self
+                .motion
+                .filter(|_| constrained)
+                .map(|m| applied_power(check, &self.start_loads, &gravity_force, &com0, &m)),
+            max_slip_m: holding_reports(&self.sticking, &check.environment).map(|r| r.max_slip_m).fold(0.0, f64::max),
+            max_separation_m: holding_reports(&self.sticking, &check.environment)
+                .map(|r| r.max_separation_m)
+                .fold(0.0, f64::max),
+            sticking: self.sticking,
+            sim_environment_force_world_n: sim_env_force,
+            sim_environment_force_along_task_n: sim_env_force.dot(&check.task.direction),
+            model_environment_force_along_task_n: check
+                .model_environment_force_world_n
+                .map(|f| f.dot(&check.task.direction)),
+            reaction,
+            free,
+            resistance: self.r,
+            contact_forces,
+            unmodelled_blocking_world_m: self.unmodelled_blocking,
+            trajectory: self.trajectory,
+        }
+    }
+}
+
+/// The lead-in of a check with re-solved loads, in steps (0 without).
+///
+/// With re-solved loads the check starts with a lead-in (LEAD_IN_S) whose
+/// end the acceleration is measured from: it is rapier's start-up. Its
+/// first steps solve the contacts with the lever arms of a body that has
+/// not turned yet, so the centripetal unloading of a pivot's edge comes a
+/// step late: the edge is asked for the friction of the body at rest (a
+/// ratio of 0.72 at the pivot's edge at 20 deg and 4.19 rad/s, where the
+/// turning body needs 0.249 < mu = 0.25) and the soft contacts ring for
+/// about 0.5 ms. At the scene's friction that start-up sets off a slip the
+/// motion itself would not (the edge then slid on at its cone's boundary,
+/// 0.12 rad/s² off against delta eta / I = 0.007 rad/s²), so the lead-in
+/// runs with the friction raised (LEAD_IN_FRICTION_FACTOR); a run from
+/// rest has no start-up.
+fn lead_in_steps(settings: &SimSettings, n_window: usize, resolved: bool) -> usize {
+    if resolved {
+        ((LEAD_IN_S / settings.dt_s).round() as usize).max(1).min(n_window / 2)
+    } else {
+        0
+    }
 }

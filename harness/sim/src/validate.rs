@@ -16,11 +16,11 @@ use serde::Serialize;
 
 use crate::check::PoseCheck;
 use crate::error::SimError;
+use crate::figures::DynamicReaction;
 use crate::judge::{judge_at_rest, judge_bracket, judge_pose, judge_rollout, Bracket, Disagreement};
 use crate::load::FingerLoad;
 use crate::measure::{
-    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, DynamicReaction, PoseMeasurement, Resolve,
-    StickingReport,
+    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, PoseMeasurement, Resolve, StickingReport,
 };
 use crate::rollout::{measure_rollout, RolloutReport, RolloutSettings, RolloutSpec};
 use crate::settings::{SimSettings, Tolerances};
