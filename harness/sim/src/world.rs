@@ -156,184 +156,243 @@ fn unit_axis(axis: &Vector3<f64>, field: String) -> Result<Vector3<f64>, SimErro
     }
 }
 
+/// Rapier's world with this crate's integration parameters (see the module docs).
+fn physics_world(params: &WorldParams) -> PhysicsWorld {
+    let mut world = PhysicsWorld::new();
+    world.gravity = vec_to_glam(&params.gravity_world);
+    let ip = &mut world.integration_parameters;
+    ip.dt = params.dt_s;
+    ip.num_solver_iterations = params.solver_iterations;
+    ip.friction_model = FrictionModel::Simplified;
+    ip.normalized_prediction_distance = params.prediction_m;
+    ip.static_contact_softness =
+        rapier3d_f64::dynamics::SpringCoefficients::new(STATIC_CONTACT_HZ, STATIC_CONTACT_DAMPING_RATIO);
+    ip.contact_recycling = false;
+    world
+}
+
+/// Inserts the object as a dynamic body with its collider, which carries its mass.
+fn insert_object(
+    world: &mut PhysicsWorld,
+    object: &SimObject,
+    mass: &MassModel,
+    params: &WorldParams,
+    gravity_on: bool,
+) -> Result<(RigidBodyHandle, ColliderHandle), SimError> {
+    // the mass lives in the collider, in the collider's frame: rapier then moves it into the body
+    // frame without re-diagonalising the inertia (see `mass_properties`)
+    let mprops = mass_properties(mass, &object.body_from_shape);
+    let body = RigidBodyBuilder::dynamic()
+        .pose(pose_to_glam(&object.world_from_body))
+        .gravity_scale(if gravity_on { 1.0 } else { 0.0 })
+        .linear_damping(params.linear_damping_per_s)
+        .angular_damping(params.angular_damping_per_s)
+        .can_sleep(false)
+        .build();
+    let collider = ColliderBuilder::new(object.shared_shape()?)
+        .position(object.shape_pose_glam())
+        .mass_properties(mprops)
+        .friction(object.friction)
+        .friction_combine_rule(rapier3d_f64::dynamics::CoefficientCombineRule::Average)
+        .restitution(0.0)
+        .build();
+    Ok(world.insert(body, collider))
+}
+
+/// A joint's spring as a force-based motor on `axis` towards `rest` (none
+/// when its stiffness and damping are zero), then its limits.
+fn with_spring_and_limits(
+    mut joint: GenericJointBuilder,
+    axis: JointAxis,
+    rest: f64,
+    stiffness: f64,
+    damping: f64,
+    limits: Option<[f64; 2]>,
+) -> GenericJointBuilder {
+    if stiffness != 0.0 || damping != 0.0 {
+        joint = joint.motor_model(axis, MotorModel::ForceBased).motor_position(axis, rest, stiffness, damping);
+    }
+    if let Some(l) = limits {
+        joint = joint.limits(axis, l);
+    }
+    joint
+}
+
+/// The supports being added to a world: the object's body at its pose, the
+/// fixed body they hang on (made at the first one) and a screw's coupling.
+struct SupportBuilder<'w> {
+    world: &'w mut PhysicsWorld,
+    body: RigidBodyHandle,
+    world_from_body: Isometry3<f64>,
+    anchor: Option<RigidBodyHandle>,
+    helix: Option<Helix>,
+}
+
+impl SupportBuilder<'_> {
+    /// The fixed body the supports hang on.
+    fn anchor_body(&mut self) -> RigidBodyHandle {
+        *self.anchor.get_or_insert_with(|| self.world.insert_body(RigidBodyBuilder::fixed()))
+    }
+
+    /// A static collider on the fixed body.
+    fn attach_collider(&mut self, collider: ColliderBuilder) {
+        let parent = self.anchor_body();
+        self.world.insert_collider(collider, Some(parent));
+    }
+
+    /// A joint from the fixed body to the object.
+    fn attach_joint(&mut self, joint: GenericJointBuilder) {
+        let parent = self.anchor_body();
+        self.world.insert_impulse_joint(parent, self.body, joint.build());
+    }
+
+    /// Support `i`, as a static collider or a joint.
+    fn add(&mut self, i: usize, support: &Support) -> Result<(), SimError> {
+        let world_from_body = self.world_from_body;
+        let friction_ok = |mu: f64| {
+            if mu.is_finite() && mu >= 0.0 {
+                Ok(mu)
+            } else {
+                Err(SimError::Invalid {
+                    field: format!("supports[{i}].friction"),
+                    message: format!("must be finite and >= 0, got {mu}"),
+                })
+            }
+        };
+        match support {
+            Support::Ground { point_m, normal, friction, combine_rule } => {
+                let n = unit_axis(normal, format!("supports[{i}].normal"))?;
+                let collider = ColliderBuilder::new(SharedShape::halfspace(vec_to_glam(&n)))
+                    .position(pose_to_glam(&Isometry3::from_parts(
+                        Translation3::from(*point_m),
+                        UnitQuaternion::identity(),
+                    )))
+                    .friction(friction_ok(*friction)?)
+                    .friction_combine_rule(combine_rule.to_rapier())
+                    .restitution(0.0);
+                self.attach_collider(collider);
+            }
+            Support::StaticShape { shape, world_from_shape, friction, combine_rule } => {
+                let collider = ColliderBuilder::new(shape.shared_shape()?)
+                    .position(pose_to_glam(world_from_shape))
+                    .friction(friction_ok(*friction)?)
+                    .friction_combine_rule(combine_rule.to_rapier())
+                    .restitution(0.0);
+                self.attach_collider(collider);
+            }
+            Support::Hinge {
+                anchor_m,
+                axis,
+                angle_rad,
+                rest_angle_rad,
+                stiffness_nm_per_rad,
+                damping_nms_per_rad,
+                limits_rad,
+            } => {
+                let a = unit_axis(axis, format!("supports[{i}].axis"))?;
+                let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
+                // frame 2 is frame 1 turned by the current angle: rapier then reads the coordinate as `angle_rad`.
+                let turn = Isometry3::rotation_wrt_point(
+                    UnitQuaternion::from_axis_angle(&Unit::new_unchecked(a), *angle_rad),
+                    Point3::from(*anchor_m),
+                );
+                let body_from_frame2 = world_from_body.inverse() * turn * world_from_frame1;
+                let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                    .local_frame1(pose_to_glam(&world_from_frame1))
+                    .local_frame2(pose_to_glam(&body_from_frame2));
+                let (rest, k, c) = (*rest_angle_rad, *stiffness_nm_per_rad, *damping_nms_per_rad);
+                self.attach_joint(with_spring_and_limits(joint, JointAxis::AngX, rest, k, c, *limits_rad));
+            }
+            Support::Slide {
+                anchor_m,
+                axis,
+                position_m,
+                rest_position_m,
+                stiffness_n_per_m,
+                damping_ns_per_m,
+                limits_m,
+                ..
+            } => {
+                let a = unit_axis(axis, format!("supports[{i}].axis"))?;
+                let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
+                let shift = Isometry3::from_parts(Translation3::from(a * *position_m), UnitQuaternion::identity());
+                let body_from_frame2 = world_from_body.inverse() * shift * world_from_frame1;
+                let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+                    .local_frame1(pose_to_glam(&world_from_frame1))
+                    .local_frame2(pose_to_glam(&body_from_frame2));
+                let (rest, k, c) = (*rest_position_m, *stiffness_n_per_m, *damping_ns_per_m);
+                self.attach_joint(with_spring_and_limits(joint, JointAxis::LinX, rest, k, c, *limits_m));
+            }
+            Support::Screw { anchor_m, axis, pitch_m_per_rad, .. } => {
+                self.add_screw(i, anchor_m, axis, *pitch_m_per_rad)?;
+            }
+            Support::Weld => {
+                let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+                    .local_frame1(pose_to_glam(&world_from_body))
+                    .local_frame2(pose_to_glam(&Isometry3::identity()));
+                self.attach_joint(joint);
+            }
+        }
+        Ok(())
+    }
+
+    /// A screw joint (support `i`): rapier's cylindrical joint, and the coupling enforced after every step.
+    fn add_screw(
+        &mut self,
+        i: usize,
+        anchor_m: &Vector3<f64>,
+        axis: &Vector3<f64>,
+        pitch_m_per_rad: f64,
+    ) -> Result<(), SimError> {
+        if self.helix.is_some() {
+            return Err(SimError::Invalid {
+                field: format!("supports[{i}]"),
+                message: "one screw joint per object: a second one would lock it".into(),
+            });
+        }
+        let a = unit_axis(axis, format!("supports[{i}].axis"))?;
+        if !(pitch_m_per_rad.is_finite()) {
+            return Err(SimError::Invalid {
+                field: format!("supports[{i}].pitch_m_per_rad"),
+                message: format!("must be finite, got {pitch_m_per_rad}"),
+            });
+        }
+        // rapier's cylindrical joint: x (the axis) free in translation and rotation
+        let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
+        let body_from_frame2 = self.world_from_body.inverse() * world_from_frame1;
+        let mask = JointAxesMask::LIN_Y | JointAxesMask::LIN_Z | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
+        let joint = GenericJointBuilder::new(mask)
+            .local_frame1(pose_to_glam(&world_from_frame1))
+            .local_frame2(pose_to_glam(&body_from_frame2));
+        self.attach_joint(joint);
+        self.helix = Some(Helix {
+            anchor_m: *anchor_m,
+            axis: Unit::new_normalize(a),
+            pitch_m_per_rad,
+            world_from_body0: self.world_from_body,
+            turn_rad: 0.0,
+        });
+        Ok(())
+    }
+}
+
 impl SimWorld {
     pub fn build(object: &SimObject, supports: &[Support], params: &WorldParams) -> Result<Self, SimError> {
         let mass = object.mass_model()?;
-        let mut world = PhysicsWorld::new();
-        world.gravity = vec_to_glam(&params.gravity_world);
-        let ip = &mut world.integration_parameters;
-        ip.dt = params.dt_s;
-        ip.num_solver_iterations = params.solver_iterations;
-        ip.friction_model = FrictionModel::Simplified;
-        ip.normalized_prediction_distance = params.prediction_m;
-        ip.static_contact_softness =
-            rapier3d_f64::dynamics::SpringCoefficients::new(STATIC_CONTACT_HZ, STATIC_CONTACT_DAMPING_RATIO);
-        ip.contact_recycling = false;
-
-        let world_from_body = object.world_from_body;
+        let mut world = physics_world(params);
         let gravity_on = !object.weight_neglected;
-        // the mass lives in the collider, in the collider's frame: rapier then moves it into the body
-        // frame without re-diagonalising the inertia (see `mass_properties`)
-        let mprops = mass_properties(&mass, &object.body_from_shape);
-        let body = RigidBodyBuilder::dynamic()
-            .pose(pose_to_glam(&world_from_body))
-            .gravity_scale(if gravity_on { 1.0 } else { 0.0 })
-            .linear_damping(params.linear_damping_per_s)
-            .angular_damping(params.angular_damping_per_s)
-            .can_sleep(false)
-            .build();
-        let collider = ColliderBuilder::new(object.shared_shape()?)
-            .position(object.shape_pose_glam())
-            .mass_properties(mprops)
-            .friction(object.friction)
-            .friction_combine_rule(rapier3d_f64::dynamics::CoefficientCombineRule::Average)
-            .restitution(0.0)
-            .build();
-        let (body, object_collider) = world.insert(body, collider);
-
-        let mut anchor = None;
-        let mut helix = None;
+        let (body, object_collider) = insert_object(&mut world, object, &mass, params, gravity_on)?;
+        let mut builder = SupportBuilder {
+            world: &mut world,
+            body,
+            world_from_body: object.world_from_body,
+            anchor: None,
+            helix: None,
+        };
         for (i, support) in supports.iter().enumerate() {
-            let mut anchor_body = || *anchor.get_or_insert_with(|| world.insert_body(RigidBodyBuilder::fixed()));
-            let friction_ok = |mu: f64| {
-                if mu.is_finite() && mu >= 0.0 {
-                    Ok(mu)
-                } else {
-                    Err(SimError::Invalid {
-                        field: format!("supports[{i}].friction"),
-                        message: format!("must be finite and >= 0, got {mu}"),
-                    })
-                }
-            };
-            match support {
-                Support::Ground { point_m, normal, friction, combine_rule } => {
-                    let n = unit_axis(normal, format!("supports[{i}].normal"))?;
-                    let collider = ColliderBuilder::new(SharedShape::halfspace(vec_to_glam(&n)))
-                        .position(pose_to_glam(&Isometry3::from_parts(
-                            Translation3::from(*point_m),
-                            UnitQuaternion::identity(),
-                        )))
-                        .friction(friction_ok(*friction)?)
-                        .friction_combine_rule(combine_rule.to_rapier())
-                        .restitution(0.0);
-                    let parent = anchor_body();
-                    world.insert_collider(collider, Some(parent));
-                }
-                Support::StaticShape { shape, world_from_shape, friction, combine_rule } => {
-                    let collider = ColliderBuilder::new(shape.shared_shape()?)
-                        .position(pose_to_glam(world_from_shape))
-                        .friction(friction_ok(*friction)?)
-                        .friction_combine_rule(combine_rule.to_rapier())
-                        .restitution(0.0);
-                    let parent = anchor_body();
-                    world.insert_collider(collider, Some(parent));
-                }
-                Support::Hinge {
-                    anchor_m,
-                    axis,
-                    angle_rad,
-                    rest_angle_rad,
-                    stiffness_nm_per_rad,
-                    damping_nms_per_rad,
-                    limits_rad,
-                } => {
-                    let a = unit_axis(axis, format!("supports[{i}].axis"))?;
-                    let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
-                    // frame 2 is frame 1 turned by the current angle: rapier then reads the coordinate as `angle_rad`.
-                    let turn = Isometry3::rotation_wrt_point(
-                        UnitQuaternion::from_axis_angle(&Unit::new_unchecked(a), *angle_rad),
-                        Point3::from(*anchor_m),
-                    );
-                    let body_from_frame2 = world_from_body.inverse() * turn * world_from_frame1;
-                    let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                        .local_frame1(pose_to_glam(&world_from_frame1))
-                        .local_frame2(pose_to_glam(&body_from_frame2));
-                    if *stiffness_nm_per_rad != 0.0 || *damping_nms_per_rad != 0.0 {
-                        joint = joint.motor_model(JointAxis::AngX, MotorModel::ForceBased).motor_position(
-                            JointAxis::AngX,
-                            *rest_angle_rad,
-                            *stiffness_nm_per_rad,
-                            *damping_nms_per_rad,
-                        );
-                    }
-                    if let Some(l) = limits_rad {
-                        joint = joint.limits(JointAxis::AngX, *l);
-                    }
-                    let parent = anchor_body();
-                    world.insert_impulse_joint(parent, body, joint.build());
-                }
-                Support::Slide {
-                    anchor_m,
-                    axis,
-                    position_m,
-                    rest_position_m,
-                    stiffness_n_per_m,
-                    damping_ns_per_m,
-                    limits_m,
-                    ..
-                } => {
-                    let a = unit_axis(axis, format!("supports[{i}].axis"))?;
-                    let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
-                    let shift = Isometry3::from_parts(Translation3::from(a * *position_m), UnitQuaternion::identity());
-                    let body_from_frame2 = world_from_body.inverse() * shift * world_from_frame1;
-                    let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-                        .local_frame1(pose_to_glam(&world_from_frame1))
-                        .local_frame2(pose_to_glam(&body_from_frame2));
-                    if *stiffness_n_per_m != 0.0 || *damping_ns_per_m != 0.0 {
-                        joint = joint.motor_model(JointAxis::LinX, MotorModel::ForceBased).motor_position(
-                            JointAxis::LinX,
-                            *rest_position_m,
-                            *stiffness_n_per_m,
-                            *damping_ns_per_m,
-                        );
-                    }
-                    if let Some(l) = limits_m {
-                        joint = joint.limits(JointAxis::LinX, *l);
-                    }
-                    let parent = anchor_body();
-                    world.insert_impulse_joint(parent, body, joint.build());
-                }
-                Support::Screw { anchor_m, axis, pitch_m_per_rad, .. } => {
-                    if helix.is_some() {
-                        return Err(SimError::Invalid {
-                            field: format!("supports[{i}]"),
-                            message: "one screw joint per object: a second one would lock it".into(),
-                        });
-                    }
-                    let a = unit_axis(axis, format!("supports[{i}].axis"))?;
-                    if !(pitch_m_per_rad.is_finite()) {
-                        return Err(SimError::Invalid {
-                            field: format!("supports[{i}].pitch_m_per_rad"),
-                            message: format!("must be finite, got {pitch_m_per_rad}"),
-                        });
-                    }
-                    // rapier's cylindrical joint: x (the axis) free in translation and rotation
-                    let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
-                    let body_from_frame2 = world_from_body.inverse() * world_from_frame1;
-                    let mask =
-                        JointAxesMask::LIN_Y | JointAxesMask::LIN_Z | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z;
-                    let joint = GenericJointBuilder::new(mask)
-                        .local_frame1(pose_to_glam(&world_from_frame1))
-                        .local_frame2(pose_to_glam(&body_from_frame2));
-                    let parent = anchor_body();
-                    world.insert_impulse_joint(parent, body, joint.build());
-                    helix = Some(Helix {
-                        anchor_m: *anchor_m,
-                        axis: Unit::new_normalize(a),
-                        pitch_m_per_rad: *pitch_m_per_rad,
-                        world_from_body0: world_from_body,
-                        turn_rad: 0.0,
-                    });
-                }
-                Support::Weld => {
-                    let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-                        .local_frame1(pose_to_glam(&world_from_body))
-                        .local_frame2(pose_to_glam(&Isometry3::identity()));
-                    let parent = anchor_body();
-                    world.insert_impulse_joint(parent, body, joint.build());
-                }
-            }
+            builder.add(i, support)?;
         }
+        let helix = builder.helix;
         let friction = world.colliders.iter().map(|(h, c)| (h, c.friction())).collect();
         let mut out = Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0, helix, friction };
         out.enforce_helix(0.0);
