@@ -566,6 +566,44 @@ fn check_record(
     grasp_record::SimCheckRecord { pose, steps, verdict: Some(verdict) }
 }
 
+/// Why a pose is not simulated: the scenario skips it, a `blocked` pose's
+/// task motion has no joint to hold it to, or the metric gave nothing to apply.
+fn skip_reason(expect: Expectation, why: Option<&str>, blocked: bool, solution: &Solution) -> String {
+    if expect == Expectation::Skip {
+        format!("expected skip: {}", why.unwrap_or("the scenario skips this pose"))
+    } else if blocked {
+        "blocked, but the task's motion is neither a rotation nor a translation: no joint to hold the object to it"
+            .into()
+    } else {
+        format!("the metric's status is {}: nothing to apply", solution.status().as_str())
+    }
+}
+
+/// The outcome of a pose check whose simulation could not run: a `fail`.
+fn not_simulated(err: &grasp_sim::SimError, expect: Expectation) -> PoseCheckOutcome {
+    PoseCheckOutcome::NotSimulated {
+        verdict: Verdict::new(VerdictKind::Fail, format!("the simulation could not run: {err}"), expected_kind(expect)),
+    }
+}
+
+impl CheckCounts {
+    /// Counts one pose's verdict; returns whether the scenario documents it
+    /// (accepted, but not a pass).
+    fn add(&mut self, verdict: &Verdict) -> bool {
+        match verdict.kind {
+            VerdictKind::Pass => self.pass += 1,
+            VerdictKind::ModelDisagrees => self.model_disagrees += 1,
+            VerdictKind::Fail => self.fail += 1,
+        }
+        if !verdict.as_expected {
+            self.not_as_expected += 1;
+            false
+        } else {
+            verdict.kind != VerdictKind::Pass
+        }
+    }
+}
+
 /// Checks one case whose metric results are `result` in simulation.
 pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> Result<CaseSimulation, PipelineError> {
     let started = Instant::now();
@@ -610,55 +648,31 @@ pub fn simulate_case(scenario: &Scenario, case: &Case, result: &CaseResult) -> R
         };
         let Some((check, drive)) = check else {
             counts.skipped += 1;
-            let reason = if expect == Expectation::Skip {
-                format!("expected skip: {}", why.unwrap_or("the scenario skips this pose"))
-            } else if blocked {
-                "blocked, but the task's motion is neither a rotation nor a translation: no joint to hold the object to it".into()
-            } else {
-                format!("the metric's status is {}: nothing to apply", pr.solution.status().as_str())
-            };
+            let reason = skip_reason(expect, why, blocked, &pr.solution);
             skipped.push(SkippedPose { index: k, s: pr.s, status: pr.solution.status().kind(), reason });
             continue;
         };
         counts.validated += 1;
-        let mut trajectory = Vec::new();
-        let not_simulated = |err: grasp_sim::SimError| PoseCheckOutcome::NotSimulated {
-            verdict: Verdict::new(
-                VerdictKind::Fail,
-                format!("the simulation could not run: {err}"),
-                expected_kind(expect),
-            ),
-        };
-        let outcome = if let Some(drive) = drive {
-            match validate_blocked(&check, &settings, drive) {
-                Ok(mut report) => {
-                    trajectory = std::mem::take(&mut report.trajectory);
-                    worst_wall_us = worst_wall_us.max(report.wall_us);
-                    PoseCheckOutcome::Blocked(Box::new(report))
-                }
-                Err(err) => not_simulated(err),
-            }
-        } else {
-            match check_pose(&scene, &resolve_model, &model.tasks[case.task], mp, &check, &settings)? {
-                Ok(mut report) => {
-                    trajectory = std::mem::take(&mut report.trajectory);
-                    worst_wall_us = worst_wall_us.max(report.wall_us);
-                    PoseCheckOutcome::Simulated(Box::new(report))
-                }
-                Err(err) => not_simulated(err),
+        let ran = match drive {
+            Some(drive) => validate_blocked(&check, &settings, drive).map(|mut report| {
+                let trajectory = std::mem::take(&mut report.trajectory);
+                (trajectory, report.wall_us, PoseCheckOutcome::Blocked(Box::new(report)))
+            }),
+            None => {
+                check_pose(&scene, &resolve_model, &model.tasks[case.task], mp, &check, &settings)?.map(|mut report| {
+                    let trajectory = std::mem::take(&mut report.trajectory);
+                    (trajectory, report.wall_us, PoseCheckOutcome::Simulated(Box::new(report)))
+                })
             }
         };
-        let verdict = outcome.verdict();
-        match verdict.kind {
-            VerdictKind::Pass => counts.pass += 1,
-            VerdictKind::ModelDisagrees => counts.model_disagrees += 1,
-            VerdictKind::Fail => counts.fail += 1,
-        }
-        if !verdict.as_expected {
-            counts.not_as_expected += 1;
-        } else if verdict.kind != VerdictKind::Pass {
-            documented = true;
-        }
+        let (trajectory, outcome) = match ran {
+            Ok((trajectory, wall_us, outcome)) => {
+                worst_wall_us = worst_wall_us.max(wall_us);
+                (trajectory, outcome)
+            }
+            Err(err) => (Vec::new(), not_simulated(&err, expect)),
+        };
+        documented |= counts.add(outcome.verdict());
         let entry = PoseCheckEntry { index: k, s: pr.s, expectation: expect, why: why.map(str::to_string), outcome };
         checks.push(check_record(Some(k), &trajectory, entry.outcome.verdict(), &entry));
         poses.push(entry);
