@@ -112,6 +112,66 @@ fn rollout_obstacle(model: &SceneModel, task: &TaskScrew, result: &CaseResult) -
     None
 }
 
+impl RolloutStatus {
+    /// The status of a rollout that ran with this verdict.
+    fn of(kind: VerdictKind) -> Self {
+        match kind {
+            VerdictKind::Pass => RolloutStatus::Pass,
+            VerdictKind::Fail => RolloutStatus::Fail,
+            VerdictKind::ModelDisagrees => RolloutStatus::ModelDisagrees,
+        }
+    }
+}
+
+impl RolloutCheck {
+    /// A rollout not run, and why.
+    fn not_run(reason: &str) -> Self {
+        RolloutCheck { entry: RolloutEntry::not_run(reason), record: None, fails_run: false, documented: false }
+    }
+
+    /// A rollout that could not run: a failure, and why.
+    fn could_not_run(reason: String) -> Self {
+        RolloutCheck {
+            entry: RolloutEntry { status: RolloutStatus::Fail, reason: Some(reason), report: None, timed: None },
+            record: None,
+            fails_run: true,
+            documented: false,
+        }
+    }
+}
+
+/// The rollout of a timed case along its profile (SPEC section 12), on the
+/// rollout's model `rollout_model`.
+fn timed_check(
+    scene: &SimScene<'_>,
+    rollout_model: &SceneModel,
+    case: &Case,
+    result: &CaseResult,
+    start: &MotionPose,
+    task: TaskScrew,
+    expected: Option<VerdictKind>,
+) -> Result<RolloutCheck, PipelineError> {
+    let details = match timed_rollout::run(scene, rollout_model, case, result, start, task, expected)? {
+        None => {
+            return Ok(RolloutCheck::not_run(
+                "a timed motion of more than one segment: a timed rollout follows one profile",
+            ))
+        }
+        Some(Err(e)) => return Ok(RolloutCheck::could_not_run(format!("the timed rollout could not run: {e}"))),
+        Some(Ok(d)) => d,
+    };
+    let kind = details.report.verdict.kind;
+    let as_expected = details.report.verdict.as_expected;
+    let status = RolloutStatus::of(kind);
+    let record = check_record(None, &details.report.trajectory, &details.report.verdict, &details);
+    Ok(RolloutCheck {
+        entry: RolloutEntry { status, reason: None, report: None, timed: Some(Box::new(details)) },
+        record: Some(record),
+        fails_run: !as_expected,
+        documented: as_expected && kind != VerdictKind::Pass,
+    })
+}
+
 /// The rollout of a case.
 pub(crate) fn check(
     enabled: bool,
@@ -122,12 +182,7 @@ pub(crate) fn check(
     settings: &SimSettings,
     expected: Option<VerdictKind>,
 ) -> Result<RolloutCheck, PipelineError> {
-    let not_run = |reason: &str| RolloutCheck {
-        entry: RolloutEntry::not_run(reason),
-        record: None,
-        fails_run: false,
-        documented: false,
-    };
+    let not_run = RolloutCheck::not_run;
     let model = scene.model;
     if !enabled {
         return Ok(not_run("validation.rollout = false"));
@@ -144,37 +199,7 @@ pub(crate) fn check(
     let mut rollout_model = model.clone();
     rollout_model.contact_tolerance_m = model.contact_tolerance_m.max(ROLLOUT_CONTACT_TOLERANCE_M);
     if start.timing.is_some() {
-        let details = match timed_rollout::run(scene, &rollout_model, case, result, start, task, expected)? {
-            None => return Ok(not_run("a timed motion of more than one segment: a timed rollout follows one profile")),
-            Some(Err(e)) => {
-                return Ok(RolloutCheck {
-                    entry: RolloutEntry {
-                        status: RolloutStatus::Fail,
-                        reason: Some(format!("the timed rollout could not run: {e}")),
-                        report: None,
-                        timed: None,
-                    },
-                    record: None,
-                    fails_run: true,
-                    documented: false,
-                })
-            }
-            Some(Ok(d)) => d,
-        };
-        let kind = details.report.verdict.kind;
-        let as_expected = details.report.verdict.as_expected;
-        let status = match kind {
-            VerdictKind::Pass => RolloutStatus::Pass,
-            VerdictKind::Fail => RolloutStatus::Fail,
-            VerdictKind::ModelDisagrees => RolloutStatus::ModelDisagrees,
-        };
-        let record = check_record(None, &details.report.trajectory, &details.report.verdict, &details);
-        return Ok(RolloutCheck {
-            entry: RolloutEntry { status, reason: None, report: None, timed: Some(Box::new(details)) },
-            record: Some(record),
-            fails_run: !as_expected,
-            documented: as_expected && kind != VerdictKind::Pass,
-        });
+        return timed_check(scene, &rollout_model, case, result, start, task, expected);
     }
     let task_model = &model.tasks[case.task];
     let spec = RolloutSpec {
@@ -212,11 +237,7 @@ pub(crate) fn check(
             let trajectory = std::mem::take(&mut r.trajectory);
             let kind = r.verdict.kind;
             let as_expected = r.verdict.as_expected;
-            let status = match kind {
-                VerdictKind::Pass => RolloutStatus::Pass,
-                VerdictKind::Fail => RolloutStatus::Fail,
-                VerdictKind::ModelDisagrees => RolloutStatus::ModelDisagrees,
-            };
+            let status = RolloutStatus::of(kind);
             let details =
                 RolloutDetails { report: r, contact_tolerance_m: rollout_model.contact_tolerance_m, compile_error };
             let record = check_record(None, &trajectory, &details.report.verdict, &details);
@@ -227,16 +248,6 @@ pub(crate) fn check(
                 documented: as_expected && kind != VerdictKind::Pass,
             }
         }
-        Err(e) => RolloutCheck {
-            entry: RolloutEntry {
-                status: RolloutStatus::Fail,
-                reason: Some(format!("the rollout could not run: {e}")),
-                report: None,
-                timed: None,
-            },
-            record: None,
-            fails_run: true,
-            documented: false,
-        },
+        Err(e) => RolloutCheck::could_not_run(format!("the rollout could not run: {e}")),
     })
 }
