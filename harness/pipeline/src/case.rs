@@ -52,4 +52,3 @@ pub(crate) fn evaluate_one(
     };
     Ok((result, simulation))
 }
-

@@ -8,10 +8,10 @@ use grasp_metric::MetricStatus;
 use grasp_scene::{Case, CaseResult, Scenario};
 use rayon::prelude::*;
 
+use crate::case::{evaluate_one, EvaluateOptions};
 use crate::error::PipelineError;
 use crate::report::{CaseReport, RecordingReport, ScenarioReport, TaskScrewReport};
 use crate::simulate::CaseSimulation;
-use crate::case::{evaluate_one, EvaluateOptions};
 
 /// The name of the results file in a scenario's output folder.
 pub const RESULTS_FILE_NAME: &str = "results.json";

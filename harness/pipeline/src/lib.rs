@@ -45,8 +45,8 @@ mod report;
 mod simulate;
 mod stream;
 
-pub use error::{is_bad_input, PipelineError};
 pub use case::EvaluateOptions;
+pub use error::{is_bad_input, PipelineError};
 pub use evaluate::{
     case_dir_name, evaluate_scenario, evaluate_scenario_cases_with, evaluate_scenario_with, ScenarioEvaluation,
     RESULTS_FILE_NAME,
