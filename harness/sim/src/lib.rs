@@ -26,14 +26,13 @@
 //! simulator). [`validate_pose`] and [`rollout`] do both.
 //!
 //! Files: `check.rs` (a pose's inputs), `validate.rs` (a pose's report, measure then judge, and the
-//! rollout's), `measure.rs` (a pose's
-//! simulation and figures), `judge.rs` (every verdict rule), `verdict.rs`
-//! (the verdict type), `rollout.rs` (a rollout's inputs, loop and report),
-//! `timed_rollout.rs` (a timed motion's rollout along its profile, SPEC
-//! section 12), `world.rs` (the rapier world), `object.rs`, `support.rs`, `load.rs`,
-//! `twist.rs` (the inputs' types), `trajectory.rs` (sampled states),
-//! `settings.rs`, `error.rs`, `convert.rs` (nalgebra to glam and back). Only
-//! `world.rs`, `object.rs`, `support.rs` and `convert.rs` see rapier's types.
+//! rollout's), `measure.rs` (a pose's simulation and figures), `figures.rs` (the figures from a
+//! run's totals), `judge.rs` (every verdict rule), `verdict.rs` (the verdict type), `rollout.rs` (a
+//! rollout's inputs, loop and report), `timed_rollout.rs` (a timed motion's rollout along its
+//! profile, SPEC section 12), `world.rs` (the rapier world), `object.rs`, `support.rs`, `load.rs`,
+//! `twist.rs` (the inputs' types), `trajectory.rs` (sampled states), `settings.rs`, `error.rs`,
+//! `convert.rs` (nalgebra to glam and back). Only `world.rs`, `object.rs`, `support.rs` and
+//! `convert.rs` see rapier's types.
 //!
 //! Everything here is in the WORLD frame at the pose, except finger loads,
 //! which are fixed in the body frame `{b}` (`body_from_contact`, wrench in
