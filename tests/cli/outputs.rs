@@ -6,8 +6,8 @@
 //! `validate`, `solve` of every problem file, and what each prints.
 //!
 //! Timings are taken out before hashing (`--zero-timings` for runs; the
-//! timing fields of `gws.json`, `solve --json`, JUnit and the check's table
-//! zeroed), and the wall clock an MCAP log carries in its metadata; an MCAP
+//! timing fields of `gws.json`, `solve --json`, JUnit, the check's table and
+//! what `gws` prints zeroed), and the wall clock an MCAP log carries in its metadata; an MCAP
 //! file is hashed as its records in order (schemas, channels, messages with
 //! their times and bytes, metadata). The `.rrd` recordings are left out:
 //! each carries a recording id unique per write, by design.
@@ -225,6 +225,9 @@ fn digest(path: &Path, snapshot: &str) -> String {
         text.lines().map(|l| zero_seconds(l) + "\n").collect()
     } else if name.starts_with("solvet_") {
         zero_after(&text, &["solve time: "])
+    } else if name.starts_with("gws") && name.ends_with(".stdout") {
+        // "2002 boundary points from 2002 directions in 0.044 s (with verification 0.246 s)"
+        zero_after(&text, &[" in ", "verification "])
     } else if name.ends_with(".stderr") {
         zero_after(&text, &[" in ", "(", "solves/s"])
     } else {
