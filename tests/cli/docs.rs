@@ -186,7 +186,7 @@ fn command_lines(body: &str) -> Vec<String> {
         }
         match trimmed.strip_suffix('\\') {
             Some(head) => {
-                current.push_str(head);
+                current.push_str(head.trim_end());
                 current.push(' ');
             }
             None => {

@@ -63,6 +63,12 @@ fn every_command(out: &Path) -> Vec<Vec<String>> {
     ]
 }
 
+/// What a command left: its exit code and standard error.
+struct Finished {
+    code: Option<i32>,
+    stderr: Vec<u8>,
+}
+
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).to_string()
 }
@@ -80,9 +86,10 @@ fn a_full_standard_output_is_exit_3_with_one_line_for_every_command() {
     cmds.push(vec!["replay".into(), "tests/none.mcap".into(), "--rrd".into(), dir.join("x.rrd").display().to_string()]);
     for args in cmds {
         let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
-        let mut c = harness();
-        c.args(&args).stdout(full).stderr(Stdio::piped());
-        let f = run_bounded(c, Duration::from_secs(60));
+        // not run_bounded: it pipes standard output, and this one is /dev/full
+        let child = harness().args(&args).stdin(Stdio::null()).stdout(full).stderr(Stdio::piped()).spawn().unwrap();
+        let f = child.wait_with_output().unwrap();
+        let f = Finished { code: f.status.code(), stderr: f.stderr };
         let err = text(&f.stderr);
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         if args[0] == "replay" {
@@ -107,8 +114,11 @@ fn a_full_standard_output_is_exit_3_with_one_line_for_every_command() {
 fn a_closed_pipe_is_141_and_quiet_for_every_command() {
     let dir = scratch("pipe");
     for args in every_command(&dir) {
-        let mut child = harness().args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
-        drop(child.stdout.take()); // the reader is gone before the harness writes
+        // the reader is gone before the harness starts (dropping it after the
+        // spawn would race with a command that prints at once, `--version`)
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let child = harness().args(&args).stdin(Stdio::null()).stdout(writer).stderr(Stdio::piped()).spawn().unwrap();
         let out = child.wait_with_output().unwrap();
         let err = text(&out.stderr);
         assert!(!err.contains("panicked"), "{args:?}: {err}");
@@ -128,7 +138,23 @@ fn leftovers(dir: &Path) -> Vec<String> {
         .collect()
 }
 
-/// Every file of a folder with its bytes (timings zeroed by `--zero-timings` in the runs compared).
+/// A recording carries the wall clock (`run.mcap`) or an id unique per write
+/// (`run.rrd`): compared as whole (an MCAP file ends with its magic, a Rerun
+/// file is not empty), not byte for byte.
+fn recording_or_bytes(name: &str, bytes: Vec<u8>) -> Vec<u8> {
+    if name.ends_with(".mcap") {
+        assert!(bytes.ends_with(b"\x89MCAP0\r\n"), "{name} is cut short");
+        b"a whole MCAP file".to_vec()
+    } else if name.ends_with(".rrd") {
+        assert!(!bytes.is_empty(), "{name} is empty");
+        b"a Rerun recording".to_vec()
+    } else {
+        bytes
+    }
+}
+
+/// Every file of a folder with its bytes (timings zeroed by `--zero-timings`
+/// in the runs compared; recordings as whole or not).
 fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -140,7 +166,8 @@ fn tree(dir: &Path) -> Vec<(String, Vec<u8>)> {
                 stack.push(p);
             } else {
                 let rel = p.strip_prefix(dir).unwrap().display().to_string();
-                out.push((rel, std::fs::read(&p).unwrap()));
+                let bytes = std::fs::read(&p).unwrap();
+                out.push((rel.clone(), recording_or_bytes(&rel, bytes)));
             }
         }
     }
@@ -170,10 +197,10 @@ fn a_second_writer_of_an_output_folder_fails_at_once_naming_the_first() {
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    // the first holds the locks from its start; wait until they are taken
-    let lock = out.join(".box_pickup.lock");
-    for _ in 0..200 {
-        if std::fs::read_to_string(&lock).is_ok_and(|t| t.trim() == first.id().to_string()) {
+    // the first holds the locks from its start and then stages its folders: wait for them
+    let staged = out.join(format!(".box_pickup.partial-{}", first.id()));
+    for _ in 0..500 {
+        if staged.is_dir() {
             break;
         }
         std::thread::sleep(Duration::from_millis(10));

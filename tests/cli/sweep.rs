@@ -286,7 +286,11 @@ fn many_scenario_files_run_under_a_small_open_file_limit() {
     let o = Command::new("sh").args(["-c", &script, env!("CARGO_BIN_EXE_harness")]).output().unwrap();
     let text = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{text}");
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 40);
+    // 40 folders beside the folder's one lock file (.harness.lock)
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().to_string()).collect();
+    assert_eq!(names.iter().filter(|n| !n.starts_with('.')).count(), 40, "{names:?}");
+    assert_eq!(names.iter().filter(|n| n.starts_with('.')).collect::<Vec<_>>(), [".harness.lock"]);
     assert!(out.join("drawer_39/results.json").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -92,8 +92,14 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
 /// The file error in `e`'s chain, also where it sits inside an `io::Error`
 /// (a writer handing back the error of the file it writes).
 fn io_error(e: &anyhow::Error) -> Option<&IoError> {
+    // the library errors wrap it transparently: their own chain skips it
     e.chain().find_map(|c| {
         c.downcast_ref::<IoError>()
+            .or_else(|| c.downcast_ref::<grasp_output::OutputError>().and_then(grasp_output::OutputError::io_error))
+            .or_else(|| {
+                c.downcast_ref::<grasp_pipeline::PipelineError>().and_then(grasp_pipeline::PipelineError::io_error)
+            })
+            .or_else(|| c.downcast_ref::<grasp_record::RecordError>().and_then(grasp_record::RecordError::io_error))
             .or_else(|| c.downcast_ref::<std::io::Error>().and_then(|io| io.get_ref()?.downcast_ref::<IoError>()))
     })
 }
@@ -133,13 +139,15 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            // --help and --version print to stdout and exit 0, usage errors to stderr with 2
-            let code = if e.use_stderr() { exit::BAD_INPUT } else { exit::OK };
-            let printed = e.print().and_then(|()| std::io::Write::flush(&mut std::io::stdout()));
+            // usage errors to stderr with 2; --help and --version to stdout, checked like every print
+            if e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::from(exit::BAD_INPUT);
+            }
+            let printed = grasp_io::out!("{}", e.render()).and_then(|()| grasp_io::stdio::flush_stdout());
             return ExitCode::from(match printed {
-                Ok(()) => code,
-                Err(err) if err.kind() == std::io::ErrorKind::BrokenPipe => exit::BROKEN_PIPE,
-                Err(_) => exit::INTERNAL,
+                Ok(()) => exit::OK,
+                Err(io) => report(&io.into()),
             });
         }
     };

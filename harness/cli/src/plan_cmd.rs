@@ -68,6 +68,8 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<u8> {
     };
     let mut stdout = std::io::BufWriter::new(grasp_io::stdio::stdout());
     let outcome = write_plan(&args.out.out, &scenario, variant, &planner, &candidates, &options, &mut stdout)?;
+    // a BufWriter dropped unflushed would lose a full disk's error
+    std::io::Write::flush(&mut stdout).map_err(|e| grasp_io::stdio::stream_error("standard output", &e))?;
     drop(stdout);
     errln!(
         "plan {}: {} candidates x {} poses x {} tasks = {} solves in {:.2} s ({:.0} solves/s)",

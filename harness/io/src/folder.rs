@@ -200,13 +200,13 @@ mod tests {
         assert_eq!(names(&target), ["old.txt"]);
         staged.commit().unwrap();
         assert_eq!(names(&target), ["new.txt"]);
-        assert_eq!(names(&d), [".box.lock", "box"]);
+        assert_eq!(names(&d), [crate::lock::LOCK_FILE_NAME, "box"]);
         // dropped without a commit: nothing changes
         let staged = StagedDir::create(&target).unwrap();
         std::fs::write(staged.path().join("lost.txt"), "x").unwrap();
         drop(staged);
         assert_eq!(names(&target), ["new.txt"]);
-        assert_eq!(names(&d), [".box.lock", "box"]);
+        assert_eq!(names(&d), [crate::lock::LOCK_FILE_NAME, "box"]);
         std::fs::remove_dir_all(&d).unwrap();
     }
 
@@ -223,7 +223,7 @@ mod tests {
         let staged = StagedDir::create(&target).unwrap();
         assert_eq!(std::fs::read_to_string(target.join("results.json")).unwrap(), "old");
         let staging = staged.path().file_name().unwrap().to_string_lossy().to_string();
-        assert_eq!(names(&d), [".box.lock".to_string(), staging, "box".into(), "box2".into()]);
+        assert_eq!(names(&d), [staging, crate::lock::LOCK_FILE_NAME.to_string(), "box".into(), "box2".into()]);
         drop(staged);
         std::fs::remove_dir_all(&d).unwrap();
     }

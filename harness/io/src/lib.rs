@@ -34,5 +34,5 @@ pub mod stdio;
 pub use error::{reading, writing, IoError};
 pub use file::{display_path, partial_path, write_file, write_via, AtomicFile};
 pub use folder::StagedDir;
-pub use lock::OutputLock;
+pub use lock::{OutputLock, LOCK_FILE_NAME};
 pub use names::partial_name;

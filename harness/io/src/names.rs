@@ -4,7 +4,8 @@
 //! `DIR/.NAME.partial-<pid>` is what process `<pid>` is writing,
 //! `DIR/.NAME.old-<pid>` the earlier output while it is being replaced (only
 //! where the file system cannot swap two folders in one step), and
-//! `DIR/.NAME.lock` the lock of the one writer. None of them is ever output.
+//! and `DIR/.harness.lock` the folder's locks (a byte an output). None of them
+//! is ever output.
 
 use std::path::{Component, Path, PathBuf};
 
@@ -18,12 +19,6 @@ pub fn partial_name(name: &str) -> String {
 #[must_use]
 pub(crate) fn old_name(name: &str) -> String {
     format!(".{name}.old-{}", std::process::id())
-}
-
-/// `.NAME.lock`.
-#[must_use]
-pub(crate) fn lock_name(name: &str) -> String {
-    format!(".{name}.lock")
 }
 
 /// What a leftover `entry` of folder `DIR` is to the output `NAME` beside it.

@@ -62,6 +62,20 @@ impl OutputError {
         move |source| OutputError::Json { what, source }
     }
 
+    /// The file error this one is, however deep it sits (a writer handing
+    /// back the error of the file it writes): the binary reports it alone.
+    #[must_use]
+    pub fn io_error(&self) -> Option<&IoError> {
+        match self {
+            OutputError::Io(e) => Some(e),
+            OutputError::Pipeline(e) => e.io_error(),
+            OutputError::Record(e) => e.io_error(),
+            #[cfg(feature = "rerun")]
+            OutputError::Rerun(e) => e.io_error(),
+            _ => None,
+        }
+    }
+
     /// True when the error is the input's fault (exit code 2); everything
     /// else (a file that cannot be written, a bug) is internal (exit code 3).
     #[must_use]

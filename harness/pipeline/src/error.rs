@@ -80,6 +80,16 @@ impl PipelineError {
         PipelineError::Request { what: what.into(), message: message.into() }
     }
 
+    /// The file error this one is ([`PipelineError::Write`], or a recording's).
+    #[must_use]
+    pub fn io_error(&self) -> Option<&grasp_io::IoError> {
+        match self {
+            PipelineError::Write(e) => Some(e),
+            PipelineError::Record(e) => e.io_error(),
+            _ => None,
+        }
+    }
+
     /// True when the error is the input's fault (a bad scenario, problem or
     /// golden file, a missing input, a request that does not fit): exit code 2.
     /// Everything else (solver failures, outputs that cannot be written,

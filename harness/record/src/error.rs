@@ -42,3 +42,14 @@ pub enum RecordError {
         message: String,
     },
 }
+
+impl RecordError {
+    /// The file error this one is ([`RecordError::Write`]).
+    #[must_use]
+    pub fn io_error(&self) -> Option<&grasp_io::IoError> {
+        match self {
+            RecordError::Write(e) => Some(e),
+            _ => None,
+        }
+    }
+}

@@ -119,6 +119,17 @@ pub enum RerunError {
     Write(#[from] grasp_io::IoError),
 }
 
+impl RerunError {
+    /// The file error this one is ([`RerunError::Write`]).
+    #[must_use]
+    pub fn io_error(&self) -> Option<&grasp_io::IoError> {
+        match self {
+            RerunError::Write(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 /// Writes `path` whole or not at all.
 pub fn write_rrd(path: &Path, record: &RunRecord) -> Result<PathBuf, RerunError> {
     save::save_rrd(path, builder(record), |rec| log_run(rec, record))

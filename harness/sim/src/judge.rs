@@ -687,6 +687,16 @@ pub fn judge_rollout(
     let tol = stop_tolerance;
     let stop_error = predicted_stop_s.map(|p| stop_s - p);
     let (kind, reason) = match (measurement.ended_by, predicted_stop_s, stop_error) {
+        // eta <= 0 from the start (the predicted stop is the start): the grasp
+        // cannot move the object forward; where it goes backwards (a lid
+        // falling shut under its weight) the metric predicts nothing, so only
+        // a forward motion past the tolerance fails
+        (RolloutEnd::Settled, Some(p), Some(_)) if p <= tol && stop_s < p - tol => (
+            VerdictKind::Pass,
+            format!(
+                "did not move forward: eta <= 0 from the start (predicted stop {p:.5} {unit}); moved back to s = {stop_s:.5} {unit}, which the metric does not predict"
+            ),
+        ),
         (RolloutEnd::Settled, Some(p), Some(e)) if e.abs() <= tol => {
             (VerdictKind::Pass, format!("stopped at s = {stop_s:.5} {unit}, predicted zero crossing {p:.5} {unit} (error {e:+.2e}, tolerance {tol:.2e})"))
         }
@@ -1151,6 +1161,24 @@ mod tests {
         let v = judge_rollout(&ended(RolloutEnd::Settled, 0.75_f64.next_up()), Some(0.5), 0.25, 5.0, None);
         assert_eq!(v.kind, VerdictKind::Fail);
         assert!(v.reason.contains("exceeds 2.50e-1"), "{}", v.reason);
+    }
+
+    #[test]
+    fn a_rollout_with_eta_negative_from_the_start_passes_moving_back_and_fails_moving_forward() {
+        // predicted stop at the start: a lid the finger cannot hold falls shut (s < 0)
+        let v = judge_rollout(&ended(RolloutEnd::Settled, -0.37), Some(0.0), 0.01, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Pass, "{}", v.reason);
+        assert!(v.reason.starts_with("did not move forward"), "{}", v.reason);
+        // within the tolerance of the start: the usual rule
+        let v = judge_rollout(&ended(RolloutEnd::Settled, 0.005), Some(0.0), 0.01, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Pass, "{}", v.reason);
+        assert!(v.reason.starts_with("stopped at"), "{}", v.reason);
+        // forward past the tolerance fails
+        let v = judge_rollout(&ended(RolloutEnd::Settled, 0.05), Some(0.0), 0.01, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Fail, "{}", v.reason);
+        // a stop predicted further on is not this rule's: short of it fails
+        let v = judge_rollout(&ended(RolloutEnd::Settled, -0.37), Some(0.5), 0.01, 5.0, None);
+        assert_eq!(v.kind, VerdictKind::Fail, "{}", v.reason);
     }
 
     #[test]
