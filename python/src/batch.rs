@@ -526,3 +526,7 @@ mod arrays;
 mod tests;
 
 pub use arrays::arrays_of;
+
+/// One array of a batch: its field, its shape (the batch dimension first)
+/// and its values, row-major.
+pub type FieldArray = (Field, Vec<usize>, Vec<f64>);

@@ -4,7 +4,7 @@
 use grasp_metric::{Component, ContactModel, GraspProblem, Pitch, Screw, Wrench};
 use nalgebra::{Isometry3, Vector3};
 
-use super::{bad, BatchError, Field};
+use super::{bad, BatchError, Field, FieldArray};
 
 /// The problem with every number the arrays carry set to one value: two
 /// problems of one structure have equal skeletons.
@@ -35,7 +35,7 @@ fn skeleton(p: &GraspProblem) -> GraspProblem {
 /// with its batch dimension. Normals and tangents are the frames' `n` and `t`
 /// columns (a frame rebuilt from them may differ from the original in the
 /// last bit).
-pub fn arrays_of(problems: &[GraspProblem]) -> Result<Vec<(Field, Vec<usize>, Vec<f64>)>, BatchError> {
+pub fn arrays_of(problems: &[GraspProblem]) -> Result<Vec<FieldArray>, BatchError> {
     let Some(first) = problems.first() else {
         return bad("problems", "give at least one problem");
     };
@@ -49,7 +49,7 @@ pub fn arrays_of(problems: &[GraspProblem]) -> Result<Vec<(Field, Vec<usize>, Ve
     }
     let b = problems.len();
     let c = first.fingers.len() + first.environment.len();
-    let mut out: Vec<(Field, Vec<usize>, Vec<f64>)> = Field::ALL
+    let mut out: Vec<FieldArray> = Field::ALL
         .iter()
         .map(|f| {
             let mut s = vec![b];

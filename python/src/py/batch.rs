@@ -10,7 +10,7 @@ use pyo3::types::{PyDict, PyList};
 
 use super::problem::problem_from_any;
 use super::{guard, on_pool, pool, threads, Failure};
-use crate::batch::{arrays_of, Batch, Field, Outputs};
+use crate::batch::{arrays_of, Batch, Field, FieldArray, Outputs};
 
 /// Problems per thread in a chunk (between two checks for Ctrl-C): about
 /// 25 ms of door-handle solves.
@@ -47,7 +47,7 @@ impl PyBatchResult {
     }
 }
 
-fn collect_arrays(arrays: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(Field, Vec<usize>, Vec<f64>)>> {
+fn collect_arrays(arrays: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<FieldArray>> {
     let mut out = Vec::new();
     let Some(arrays) = arrays else { return Ok(out) };
     for (k, v) in arrays.iter() {

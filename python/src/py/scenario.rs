@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use grasp_metric::{problem_to_toml, MetricSolver};
 use grasp_pipeline::{
-    case_json, evaluate_scenario_cases_with, pose_count, CaseReport, CaseSimulation, EvaluateOptions, RecordingReport,
+    evaluate_scenario_cases_with, pose_count, CaseReport, CaseSimulation, EvaluateOptions, RecordingReport,
     ScenarioEvaluation, TaskScrewReport,
 };
 use grasp_scene::{CaseResult, Scenario};
@@ -375,7 +375,9 @@ impl PyCaseEvaluation {
 
     /// The case exactly as `results.json` holds it (a dict).
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let text = case_json(&self.data.report(self.index)?).map_err(|e| Failure::pipeline(&e).into_err())?;
+        // the serde form results.json is written from (grasp_output::results::case_json indents it)
+        let text = serde_json::to_string(&self.data.report(self.index)?)
+            .map_err(|e| internal_error(format!("a case report as JSON: {e}")))?;
         json_loads(py, &text)
     }
 
