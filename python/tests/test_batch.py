@@ -172,9 +172,11 @@ def test_ctrl_c_interrupts_a_long_batch(tmp_path):
         positions = np.zeros((n, 3, 3))
         positions[:, 0] = [0.1, 0.02, 0.0]
         positions[:, 1] = [0.1, -0.02, 0.0]
-        print("started", flush=True)
         start = time.perf_counter()
         try:
+            # inside the try: a child descheduled for the parent's whole second
+            # (a loaded CI machine) may see the signal before the batch starts
+            print("started", flush=True)
             gh.solve_batch({str(DOOR)!r}, positions=positions)
         except KeyboardInterrupt:
             print(f"interrupted after {{time.perf_counter() - start:.2f}} s", flush=True)
