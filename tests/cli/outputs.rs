@@ -13,7 +13,11 @@
 //! each carries a recording id unique per write, by design.
 //!
 //! The list was written from the binary before the output layer moved into
-//! grasp-output; a change to any output must be deliberate: regenerate it
+//! grasp-output, and the moved layer matched it byte for byte; it was
+//! regenerated once since, deliberately, when the doc comments that become
+//! `run.mcap`'s JSON schema descriptions stopped citing an outside document
+//! (58 `run.mcap` and 24 `shard.json`, whose scenario checksums follow the
+//! edited scenario comments). A change to any output must be deliberate: regenerate it
 //! with `HARNESS_BLESS_OUTPUTS=1 cargo test --release --test cli outputs`
 //! (`HARNESS_OUTPUTS_BINARY=path` writes it from another binary) and review
 //! the diff of `tests/outputs.sha256`, which names each file that changed.

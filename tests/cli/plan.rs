@@ -103,8 +103,7 @@ fn plan_json_is_in_file_order_and_the_best_runs_as_it_is_with_the_same_eta() {
 
 /// `--refine`: the pinch at x = 0.10 m is refined to the tip; `ranking.json`
 /// states the gain over the sample, `best_turn.toml` is the refined
-/// placement, and `harness run` of it gives the refined `eta*`, SPEC section
-/// 5's largest.
+/// placement, and `harness run` of it gives the refined `eta*`, docs/paper-tasks.md's largest.
 #[test]
 fn refine_writes_the_gain_and_the_refined_best_runs_with_its_eta() {
     let dir = tmp("refine");

@@ -272,7 +272,7 @@ fn new_writes_a_commented_starting_file_that_validates() {
     let path = dir.join("my_handle.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(text.starts_with("#:schema "), "{text}");
-    assert!(text.contains("name = \"my_handle\"") && text.contains("# Door handle (SPEC section 5"), "{text}");
+    assert!(text.contains("name = \"my_handle\"") && text.contains("# Door handle (docs/paper-tasks.md"), "{text}");
     let o = bin().arg("validate").arg(&path).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     // outside a checkout the schema is written next to the file (the temp dir is not in the repository)

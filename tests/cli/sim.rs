@@ -377,7 +377,7 @@ fn scenario_loads_reach_the_simulation_as_the_metric_holds_them() {
     }
 }
 
-/// The timed door handle (SPEC section 12), simulated: every pose passes from
+/// The timed door handle (docs/timed-motions.md), simulated: every pose passes from
 /// its twist; the rollout along the profile tracks it where `eta > 0` and
 /// falls behind at once where the motion starts at `eta < 0` (x_c = 0), as
 /// `-eta / I_hinge` integrated predicts; the quasi-static `eta*` beside the
@@ -413,7 +413,7 @@ fn the_timed_door_handle_passes_from_each_pose_s_twist_and_its_rollout_falls_beh
     }
 }
 
-/// The timed pivots (SPEC section 12), simulated: every pose of the 0.5 s
+/// The timed pivots (docs/timed-motions.md), simulated: every pose of the 0.5 s
 /// trapezoid passes the bracket from its twist, and all but the minimum-jerk
 /// profile's pose 0 of two lowerings (documented: it is the quasi-static
 /// pivot's pose 0, whose bottom face lies on the ground); the rollouts track

@@ -1,4 +1,4 @@
-//! End-to-end tests of `harness solve FILE [--json]` (SPEC section 7): the
+//! End-to-end tests of `harness solve FILE [--json]` (docs/problem-format.md): the
 //! JSON fields, the exit codes, and bad files that must end with exit code 2
 //! and a message naming the file, the line and the field, never a panic.
 

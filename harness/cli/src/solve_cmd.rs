@@ -14,7 +14,7 @@ pub fn run(file: &Path, as_json: bool) -> anyhow::Result<u8> {
     let problem = read_problem(file)?;
     let solution = grasp_metric::solve(&problem, &MetricSettings::default())?;
     if as_json {
-        // The JSON object of SPEC section 7: the solution's own serialisation
+        // The JSON object of docs/problem-format.md: the solution's own serialisation
         // (status with `supports`, `solver_status` or `contacts` where they
         // apply, eta, wrenches, joint torques, every environment contact's
         // mode, solver, iterations, solve_us).

@@ -94,7 +94,7 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) ->
     Ok(())
 }
 
-/// For a timed case (SPEC section 12): whether the timing or the geometry
+/// For a timed case (docs/timed-motions.md): whether the timing or the geometry
 /// decides `eta*`, against the quasi-static `eta*` of the same poses.
 fn timing_text(global: &grasp_scene::GlobalResult) -> Option<String> {
     let (timed, quasi) = (global.eta?, global.quasi_static_eta?);

@@ -1,4 +1,4 @@
-//! Contact and support models (SPEC section 2) and contact frames.
+//! Contact and support models (docs/models.md) and contact frames.
 //!
 //! A contact frame `{c}` has axes `(t, o, n)` as the columns of `R_bc`, with
 //! `n` the surface normal pointing INTO the object and `t x o = n`. A contact
@@ -15,7 +15,7 @@ pub const COMPONENT_NAMES: [&str; 6] = ["fx", "fy", "fz", "mx", "my", "mz"];
 /// Below this norm a projected tangent hint is considered parallel to the normal.
 const FRAME_TOL: f64 = 1e-9;
 
-/// Friction parameters of a frictional contact (anisotropic, SPEC section 2).
+/// Friction parameters of a frictional contact (anisotropic, docs/models.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Friction {
     /// Friction coefficient `mu > 0`.
@@ -131,7 +131,7 @@ pub struct Contact {
     pub fn_min_n: Option<f64>,
     /// Optional upper bound on the normal force `f_n`, N.
     pub fn_max_n: Option<f64>,
-    /// How the contact behaves under the task motion (SPEC section 9):
+    /// How the contact behaves under the task motion (docs/contact-modes.md):
     /// sticking (the paper's cone, the default), sliding, separating or
     /// blocked. Fingers and `fixed` supports are always sticking
     /// ([`crate::GraspProblem::validate`] rejects anything else).

@@ -1,4 +1,4 @@
-//! The mode of a contact under the task motion (SPEC section 9), as types:
+//! The mode of a contact under the task motion (docs/contact-modes.md), as types:
 //! [`ContactMode`] (with a sliding contact's slip) and [`ModeKind`] (without).
 //! Below the contacts and problems that carry a mode; the rules that decide
 //! a mode from a motion live in `modes.rs`.

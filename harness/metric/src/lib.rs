@@ -8,7 +8,7 @@
 //! together, subject to every contact model, force bound and joint-torque
 //! limit. Everything fed to the solver is expressed in the body frame `{b}`.
 //!
-//! Beyond the paper (SPEC section 9), an environment contact may be sliding,
+//! Beyond the paper (docs/contact-modes.md), an environment contact may be sliding,
 //! separating or blocked under the task's motion ([`ContactMode`],
 //! [`modes_from_twist`]); the paper's sticking cone is the default.
 //!

@@ -1,4 +1,4 @@
-//! Contact modes from the task motion (SPEC section 9, beyond the paper).
+//! Contact modes from the task motion (docs/contact-modes.md, beyond the paper).
 //!
 //! The paper treats every environment contact as a sticking friction cone.
 //! Under the task's motion twist `xi = [v; omega]` (in `{b}`) a contact point
@@ -79,7 +79,7 @@ pub struct ContactMotion {
 }
 
 impl Screw {
-    /// The task's motion twist of SPEC section 9, in the frame of the screw:
+    /// The task's motion twist of docs/contact-modes.md, in the frame of the screw:
     /// a translation along `l` (`v = l`, `omega = 0`) for a pure-force task
     /// (`h = 0`), a rotation about the axis (`omega = l`, `v = q x l`, the
     /// velocity of the origin) for a pure-moment task (`h = inf`). `None` for
@@ -105,8 +105,7 @@ pub fn contact_velocity(contact: &Contact, twist: &Twist) -> (f64, [f64; 3]) {
 }
 
 /// The mode of a contact of `model` moving at `(u_n, slip)` (see
-/// [`contact_velocity`]), with the tolerance `tol`: the rules of SPEC
-/// section 9. `None` for a `fixed` support.
+/// [`contact_velocity`]), with the tolerance `tol`: the rules of docs/contact-modes.md. `None` for a `fixed` support.
 #[must_use]
 pub fn mode_of(model: &ContactModel, normal_velocity: f64, slip: [f64; 3], tol: f64) -> Option<ContactMode> {
     let spin = match model {

@@ -7,7 +7,7 @@ use crate::contact::Contact;
 use crate::screw::{Screw, Wrench};
 
 /// Joint-torque limits of the serial manipulator that holds one finger:
-/// `tau = J^T f_c + g`, `torque_min <= tau <= torque_max` (SPEC section 2,
+/// `tau = J^T f_c + g`, `torque_min <= tau <= torque_max` (docs/models.md,
 /// the physical sign convention).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Manipulator {
@@ -39,7 +39,7 @@ impl Manipulator {
     }
 }
 
-/// The instantaneous problem of SPEC section 7.
+/// The instantaneous problem of docs/problem-format.md.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GraspProblem {
     /// The task screw `S` in `{b}`.
@@ -51,7 +51,7 @@ pub struct GraspProblem {
     /// The external wrench `f_ext` in `{b}` (moment about the origin of `{b}`).
     pub external: Wrench,
     /// The inertial wrench `[f_in; tau_in]` in `{b}` (moment about the origin
-    /// of `{b}`) that a timed motion needs (SPEC section 12): the contacts
+    /// of `{b}`) that a timed motion needs (docs/timed-motions.md): the contacts
     /// balance `f_ext - [f_in; tau_in]`; zero for a quasi-static pose.
     pub inertial: Wrench,
     /// Joint-torque limits, at most one per finger.
@@ -73,7 +73,7 @@ impl GraspProblem {
     }
 
     /// What the contacts balance besides the task: `f_ext - [f_in; tau_in]`
-    /// in `{b}` (SPEC sections 3 and 12).
+    /// in `{b}` (docs/metric.md and docs/timed-motions.md).
     #[must_use]
     pub fn net_external(&self) -> Wrench {
         Wrench::from_vector(&(self.external.to_vector() - self.inertial.to_vector()))

@@ -1,7 +1,7 @@
 //! Screw algebra: wrenches, twists, the wrench adjoint, screw coordinates and
 //! the exponential of a constant screw motion.
 //!
-//! Conventions (SPEC section 1): a wrench is `[f; tau]` (force first), a twist
+//! Conventions (docs/conventions.md): a wrench is `[f; tau]` (force first), a twist
 //! is `[v; omega]` (linear velocity first). Transforms are named by the frames
 //! they map: `a_from_b` takes coordinates in `{b}` to coordinates in `{a}`.
 

@@ -25,7 +25,7 @@ pub enum MetricStatus {
         solver_status: String,
     },
     /// The task motion drives the object into the named supports' contacts
-    /// (SPEC section 9): the motion cannot happen, whatever the forces. No
+    /// (docs/contact-modes.md): the motion cannot happen, whatever the forces. No
     /// solver runs.
     Blocked {
         /// The environment contacts whose mode is blocked.
@@ -42,7 +42,7 @@ pub enum MetricStatus {
 }
 
 impl MetricStatus {
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`, `unreachable`.
+    /// The name the files use (docs/metric.md): `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`, `unreachable`.
     #[must_use]
     pub fn as_str(&self) -> &'static str {
         self.kind().as_str()
@@ -75,14 +75,14 @@ pub enum StatusKind {
     Unbounded,
     /// Numerical trouble.
     SolverFailure,
-    /// The task motion drives the object into a support (SPEC section 9).
+    /// The task motion drives the object into a support (docs/contact-modes.md).
     Blocked,
     /// A manipulator cannot reach its contact.
     Unreachable,
 }
 
 impl StatusKind {
-    /// Every kind, in the order of the SPEC.
+    /// Every kind, in the order docs/metric.md lists them.
     pub const ALL: [StatusKind; 6] = [
         StatusKind::Optimal,
         StatusKind::Infeasible,
@@ -92,7 +92,7 @@ impl StatusKind {
         StatusKind::Unreachable,
     ];
 
-    /// The SPEC name: `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`, `unreachable`.
+    /// The name the files use (docs/metric.md): `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked`, `unreachable`.
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
@@ -105,7 +105,7 @@ impl StatusKind {
         }
     }
 
-    /// The kind with this SPEC name.
+    /// The kind with this name (as the files spell it).
     #[must_use]
     pub fn from_name(name: &str) -> Option<StatusKind> {
         Self::ALL.into_iter().find(|k| k.as_str() == name)
@@ -180,7 +180,7 @@ pub struct Solution {
     /// Joint torques per manipulator (empty unless optimal).
     pub joint_torques: Vec<JointTorques>,
     /// The mode of every environment contact that is not a `fixed` support,
-    /// in the problem's order, whatever the status (SPEC section 9).
+    /// in the problem's order, whatever the status (docs/contact-modes.md).
     pub modes: Vec<ModeReport>,
     /// Which solver produced the answer.
     pub solver: SolverUsed,

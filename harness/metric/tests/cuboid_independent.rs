@@ -1,4 +1,4 @@
-//! The cuboid pivot and slide (SPEC section 5) against an independent
+//! The cuboid pivot and slide (docs/paper-tasks.md) against an independent
 //! computation: polyhedral approximations of every friction cone, solved as
 //! linear programs assembled here at full size (all six equilibrium rows,
 //! every contact's own adjoint written out again), not through the library's

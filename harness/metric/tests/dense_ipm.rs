@@ -1,6 +1,6 @@
 //! The dense interior-point method against clarabel alone: on the paper's
 //! three problem kinds over their whole grids (the slide also with its edge
-//! sliding, SPEC section 9), and on random problems with external wrenches
+//! sliding, docs/contact-modes.md), and on random problems with external wrenches
 //! and fixed supports, and with sliding environment contacts and torsion
 //! caps (proptest, fixed seed). Both must
 //! give the same status and `eta` to 1e-7 relative; the dense method must

@@ -1,4 +1,4 @@
-//! The door handle of SPEC section 5 against its closed form.
+//! The door handle of docs/paper-tasks.md against its closed form.
 //!
 //! Derivation. `{b}` sits at the hinge, the task is a pure moment about
 //! `l = -z`, so only the z row of the equilibrium matters: the hinge supplies

@@ -1,4 +1,4 @@
-//! Contact modes (SPEC section 9) against numbers derived by hand:
+//! Contact modes (docs/contact-modes.md) against numbers derived by hand:
 //! - a block pushed along a plane by frictionless fingers: with the ground
 //!   sliding, `eta = F - mu (m g + N)`; with the paper's sticking cone it is
 //!   `F + mu (m g + N)`;

@@ -1,4 +1,4 @@
-//! Problem files (SPEC section 7): round trips, and bad input that must come
+//! Problem files (docs/problem-format.md): round trips, and bad input that must come
 //! back as a typed error naming the field and the line.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Every outcome of SPEC section 3, each with its expected status and value.
+//! Every outcome of docs/metric.md, each with its expected status and value.
 
 mod common;
 

@@ -1,4 +1,4 @@
-//! The typed `results.json` (SPEC section 8 and everything the harness adds):
+//! The typed `results.json` (docs/outputs.md and everything the harness adds):
 //! [`ScenarioReport`] > [`CaseReport`] > [`PoseReport`], [`GlobalResult`] and
 //! the case's [`SimulationReport`]. `results.json` is these types serialised,
 //! nothing else; its JSON Schema ([`results_schema`]) is generated from them
@@ -82,7 +82,7 @@ pub struct CaseReport {
     pub task_screw: TaskScrewReport,
     /// Every pose of the motion, in order.
     pub poses: Vec<PoseReport>,
-    /// The global metric over the motion (SPEC section 4).
+    /// The global metric over the motion (docs/metric.md).
     pub global: GlobalResult,
     /// The simulation check of the case.
     pub simulation: SimulationReport,
@@ -108,7 +108,7 @@ pub struct TaskScrewReport {
     pub eta_unit: &'static str,
     /// The task's motion twist `[vx, vy, vz, wx, wy, wz]` per unit of task
     /// motion in `frame` (`v` the velocity of the frame's origin): the
-    /// scenario's `twist`, else SPEC section 9's default (a translation
+    /// scenario's `twist`, else docs/contact-modes.md's default (a translation
     /// along `l` for `h = 0`, a rotation about the axis for `h = inf`); null
     /// for another pitch without a `twist`.
     pub twist: Option<[f64; 6]>,
@@ -222,7 +222,7 @@ pub struct PoseReport {
     /// The mode of every environment contact that is not a joint (`sticking`
     /// throughout with the paper's model), whatever the status.
     pub modes: Vec<ModeReport>,
-    /// A timed motion (SPEC section 12): `t`, `s'`, `s''`, the body twist
+    /// A timed motion (docs/timed-motions.md): `t`, `s'`, `s''`, the body twist
     /// and its derivative, and the inertial wrench the contacts supply.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub timing: Option<TimingReport>,
@@ -234,7 +234,7 @@ pub struct PoseReport {
     pub manipulators: Vec<ManipulatorReport>,
 }
 
-/// A timed pose's state (SPEC section 12), everything in `{b}`.
+/// A timed pose's state (docs/timed-motions.md), everything in `{b}`.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct TimingReport {
     /// Time from the start of the motion, s.

@@ -50,7 +50,7 @@ fn every_bundled_scenarios_results_json_is_valid_against_the_committed_schema() 
         let errors: Vec<String> =
             validator.iter_errors(&value).take(5).map(|e| format!("{} at {}", e, e.instance_path)).collect();
         assert!(errors.is_empty(), "{}: {errors:#?}", file.display());
-        // SPEC section 8's fields keep their names and meaning
+        // docs/outputs.md's fields keep their names and meaning
         let case = &value["cases"][0];
         for key in ["id", "params", "task", "poses", "global"] {
             assert!(case.get(key).is_some(), "{}: cases[0].{key}", file.display());

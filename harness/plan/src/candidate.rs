@@ -1,5 +1,5 @@
 //! Candidates: a placement of some of the scenario's fingers, from a
-//! candidates file (SPEC section 11) or from the sampler.
+//! candidates file (docs/plan.md) or from the sampler.
 //!
 //! The file is JSON: a list of `{"id": "...", "fingers": {"c1": {"at": [x,
 //! y, z], "approach": [nx, ny, nz]}, ...}}`, positions in `{b}` at the start

@@ -1,4 +1,4 @@
-//! Where to grasp (SPEC section 11): candidate finger placements evaluated
+//! Where to grasp (docs/plan.md): candidate finger placements evaluated
 //! over a scenario's whole motion and ranked by the global metric `eta*` of
 //! each task.
 //!
@@ -27,7 +27,7 @@
 //! let candidates = parse_candidates(file, "candidates.json".as_ref(), planner.model())?;
 //! let mut solver = planner.solver()?;
 //! let outcome = planner.evaluate(0, &candidates[0], &mut solver)?;
-//! // SPEC section 5: 20 N (x_c + mu H / 2) - k_t theta at theta = 60 degrees
+//! // docs/paper-tasks.md: 20 N (x_c + mu H / 2) - k_t theta at theta = 60 degrees
 //! let expected = 20.0 * (0.2 + 0.2 * 0.02) - 0.6 * 60f64.to_radians();
 //! assert!((outcome.tasks[0].eta.unwrap() - expected).abs() < 1e-6);
 //! # Ok::<(), Box<dyn std::error::Error>>(())

@@ -1,5 +1,4 @@
-//! Local refinement of a ranked placement (`harness plan --refine`, SPEC
-//! section 11): a compass (pattern) search over the surface coordinates of
+//! Local refinement of a ranked placement (`harness plan --refine`, docs/plan.md): a compass (pattern) search over the surface coordinates of
 //! each finger the candidate moved. From the placement, each finger in turn
 //! is tried a step `h` along the two tangent directions of its contact, both
 //! ways, the point projected back onto the object's surface with parry (the

@@ -1,6 +1,6 @@
 //! `harness plan`'s library: a candidate's `eta*` is `harness run`'s `eta*`
 //! of the same placement (written as a scenario file and run), the door
-//! handle's closed form (SPEC section 5) over sampled pinches, the box
+//! handle's closed form (docs/paper-tasks.md) over sampled pinches, the box
 //! pick-up's closed form, off-surface candidates, located errors, the
 //! sampler's determinism, and `--refine` reaching the door handle's tip.
 
@@ -120,7 +120,7 @@ fn plan_equals_run_on_the_pivoting_cuboid_and_its_timed_motion() {
 
 #[test]
 fn door_handle_pinches_follow_the_closed_form_and_the_best_is_at_the_tip() {
-    // SPEC section 5: eta = 20 (x_c + mu H/2) + 20 max(0, mu H/2 - x_c) - k_t theta, lowest at theta = 60 deg
+    // docs/paper-tasks.md: eta = 20 (x_c + mu H/2) + 20 max(0, mu H/2 - x_c) - k_t theta, lowest at theta = 60 deg
     let (mu, h, l, k_t) = (0.2, 0.04, 0.20, 0.6);
     let closed = |x: f64| 20.0 * (x + mu * h / 2.0) + 20.0 * (mu * h / 2.0 - x).max(0.0) - k_t * 60f64.to_radians();
     let s = scenario("door_handle.toml");
@@ -312,7 +312,7 @@ fn a_bad_plan_table_is_a_located_error() {
 
 /// `--refine`: from three pinches short of the tip (x = 0.05, 0.10, 0.15 m),
 /// the compass search moves the finger that matters (c1) to the tip x = L
-/// and every one reaches SPEC section 5's largest `eta*`,
+/// and every one reaches docs/paper-tasks.md's largest `eta*`,
 /// `20 N (L + mu H / 2) - k_t 60 deg` = 3.451681 N·m (+1, +2, +3 N·m over
 /// the samples); the refined placement is what `harness run` gives for it;
 /// the search is the same on one thread and on several.

@@ -204,7 +204,7 @@ pub fn problem_record(p: &GraspProblem) -> ProblemRecord {
     }
 }
 
-/// The record of a timed pose's timing (SPEC section 12), with the problem's inertial wrench.
+/// The record of a timed pose's timing (docs/timed-motions.md), with the problem's inertial wrench.
 #[must_use]
 pub fn timing_record(timing: &grasp_scene::timing::PoseTiming, problem: &GraspProblem) -> TimingRecord {
     let w = problem.inertial.to_vector();

@@ -328,13 +328,13 @@ pub struct ProblemRecord {
     pub external_wrench: [f64; 6],
     /// Joint-torque limits.
     pub manipulators: Vec<ManipulatorRecord>,
-    /// A timed motion's pose (SPEC section 12): `t`, `s'`, `s''` and the
+    /// A timed motion's pose (docs/timed-motions.md): `t`, `s'`, `s''` and the
     /// inertial wrench the contacts also supply; absent when quasi-static.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timing: Option<TimingRecord>,
 }
 
-/// The timing of a pose of a timed motion (SPEC section 12).
+/// The timing of a pose of a timed motion (docs/timed-motions.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TimingRecord {
     /// Time from the start of the motion, s.
@@ -367,7 +367,7 @@ pub struct JointTorqueRecord {
     pub torque_nm: Vec<f64>,
 }
 
-/// An environment contact's mode at a pose (SPEC section 9).
+/// An environment contact's mode at a pose (docs/contact-modes.md).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ModeRecord {
     /// The contact's name.

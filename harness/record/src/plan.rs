@@ -1,4 +1,4 @@
-//! The placement map of `harness plan` (SPEC section 11) as an MCAP log:
+//! The placement map of `harness plan` (docs/plan.md) as an MCAP log:
 //! `map.mcap` with `/plan/map` (`foxglove.SceneUpdate` in the frame
 //! `object`, the object's `{b}` at the start of the motion: the object's
 //! shapes as entity `plan/object`; per task an entity `plan/<task>` with

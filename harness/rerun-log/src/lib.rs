@@ -39,7 +39,7 @@
 //! | `world/<case>/sim/labels/applied`, `…/environment` | `Points3D`: the current check's force labels in N, at its last step, emptied when it ends (one entity for every check of the case) | `sim_time` (and `pose`) |
 //! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id, coloured by [`case_color`]: a tab10 hue per variant, a lighter shade for a second task) | `pose`, motion coordinate |
 //! | `eta/zero` | `Scalars` 0 at the first and the last pose: the `eta = 0` line | `pose`, motion coordinate |
-//! | `timing/<case>/{t_s, s_dot, s_ddot, inertial_force_n, inertial_moment_nm}` | `Scalars`: a timed pose's time, `s'`, `s''` and the inertial wrench's magnitudes (SPEC section 12) | `pose`, motion coordinate, `profile_time` |
+//! | `timing/<case>/{t_s, s_dot, s_ddot, inertial_force_n, inertial_moment_nm}` | `Scalars`: a timed pose's time, `s'`, `s''` and the inertial wrench's magnitudes (docs/timed-motions.md) | `pose`, motion coordinate, `profile_time` |
 //! | `world/<case>/object/forces/inertial` | `Arrows3D`: a timed pose's inertial force `f_in` from the centre of mass, in `{b}`, labelled with `|f_in|` and `|tau_in|` (purple) | `pose`, `profile_time` |
 //! | `verdicts` | `TextLog`: the non-passing simulation verdicts (WARN where the scenario expects them, ERROR where not), the rollouts' verdicts (a pass INFO) and the non-optimal poses (WARN) | `pose` |
 //!

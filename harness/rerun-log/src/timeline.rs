@@ -68,5 +68,5 @@ pub(crate) fn set_pose_time(rec: &RecordingStream, axis: &MotionAxis, pose: &gra
     rec.set_time_sequence(axis.timeline, axis.at(pose.s));
 }
 
-/// The timeline of a timed motion's poses: the time along the profile (SPEC section 12).
+/// The timeline of a timed motion's poses: the time along the profile (docs/timed-motions.md).
 pub(crate) const PROFILE_TIMELINE: &str = "profile_time";

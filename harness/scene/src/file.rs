@@ -63,7 +63,7 @@ pub(crate) struct ScenarioFile {
     pub contact_modes: Option<ContactModesFile>,
     pub validation: Option<ValidationFile>,
     pub output: Option<OutputFile>,
-    /// Where `harness plan` samples finger placements (SPEC section 11);
+    /// Where `harness plan` samples finger placements (docs/plan.md);
     /// `harness run` does not read it.
     pub plan: Option<PlanFile>,
 }
@@ -114,7 +114,7 @@ pub(crate) struct PlanBoxFile {
 
 /// `[contact_modes]`: the paper's sticking cones, or every environment
 /// contact's mode (sticking, sliding, separating, blocked) derived from the
-/// task's motion twist at each pose (SPEC section 9).
+/// task's motion twist at each pose (docs/contact-modes.md).
 #[derive(Debug, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct ContactModesFile {
@@ -212,7 +212,7 @@ pub(crate) struct ObjectFile {
     pub rotation: Option<RotationFile>,
 }
 
-/// The contact models (SPEC section 2).
+/// The contact models (docs/models.md).
 #[derive(Debug, Deserialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub(crate) enum ModelFile {
@@ -395,7 +395,7 @@ pub(crate) struct SegmentFile {
     pub steps: usize,
     /// Wrench pitch of the default task screw for a general screw motion, m.
     pub wrench_pitch: Option<Num>,
-    /// A timed segment (SPEC section 12): seconds from rest to rest. Either
+    /// A timed segment (docs/timed-motions.md): seconds from rest to rest. Either
     /// every segment is timed or none (quasi-static).
     pub duration_s: Option<Num>,
     /// `"trapezoid"` (default with `duration_s`) or `"minimum_jerk"`.
@@ -436,7 +436,7 @@ pub(crate) struct ValidationFile {
     pub expect_cases: BTreeMap<String, String>,
     pub rollout: Option<bool>,
     pub acceleration_tolerance: Option<f64>,
-    /// The bracket's delta (SPEC section 10): resistances (1 - delta) eta and (1 + delta) eta; default 0.02, in (0, 0.5].
+    /// The bracket's delta (docs/simulation.md): resistances (1 - delta) eta and (1 + delta) eta; default 0.02, in (0, 0.5].
     #[serde(default)]
     pub bracket_delta: Option<f64>,
     /// Largest error of the bracket's acceleration, as a fraction of eta / I_eff; default 0.015, below bracket_delta.

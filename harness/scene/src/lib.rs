@@ -10,7 +10,7 @@
 //! Contact modes: with `[contact_modes] model = "from_motion"` each pose's
 //! environment contacts get their modes (sticking, sliding, separating,
 //! blocked) from the task's motion twist in `{b}` ([`compile_pose_with_chains`],
-//! SPEC section 9); the default is the paper's sticking model.
+//! docs/contact-modes.md); the default is the paper's sticking model.
 //!
 //! Where things are: `file.rs` the file's serde types, `build/` the checked
 //! scene built from them (a file per table: `finger.rs`, `support.rs`,

@@ -234,7 +234,7 @@ pub struct TaskModel {
     /// The frame of `direction` and `point`.
     pub frame: TaskFrame,
     /// The task's motion twist in `frame` (`v` the velocity of the frame's
-    /// origin), for modes from the motion; `None`: SPEC section 9's default.
+    /// origin), for modes from the motion; `None`: docs/contact-modes.md's default.
     pub twist: Option<Twist>,
 }
 
@@ -244,7 +244,7 @@ pub enum ContactModes {
     /// The paper's sticking friction cones (the default).
     Sticking,
     /// Every environment contact's mode from the task's motion twist at each
-    /// pose (SPEC section 9), with this tolerance (m per unit of task motion).
+    /// pose (docs/contact-modes.md), with this tolerance (m per unit of task motion).
     FromMotion {
         /// The tolerance of [`grasp_metric::modes_from_twist`].
         tolerance: f64,

@@ -17,7 +17,7 @@ pub struct Segment {
     pub magnitude: f64,
     /// Number of steps (poses after the segment's start).
     pub steps: usize,
-    /// A timed segment's duration and profile (SPEC section 12); `None`:
+    /// A timed segment's duration and profile (docs/timed-motions.md); `None`:
     /// quasi-static.
     pub timing: Option<crate::timing::Timing>,
     /// Wrench pitch of the default task screw of a general screw motion.
@@ -61,7 +61,7 @@ pub struct MotionPose {
     pub segment: usize,
     /// The object's pose.
     pub world_from_body: Isometry3<f64>,
-    /// With a timed motion (SPEC section 12): `t`, `s'`, `s''`, the body
+    /// With a timed motion (docs/timed-motions.md): `t`, `s'`, `s''`, the body
     /// twist and its derivative; `None` for a quasi-static motion.
     pub timing: Option<PoseTiming>,
 }

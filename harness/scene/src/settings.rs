@@ -93,7 +93,7 @@ pub struct ValidationSettings {
     pub acceleration_tolerance: f64,
     /// Largest slip or separation of sticking contacts, m (default 1e-3).
     pub slip_tolerance_m: f64,
-    /// The bracket's `delta` (SPEC section 10; default 0.02).
+    /// The bracket's `delta` (docs/simulation.md; default 0.02).
     pub bracket_delta: f64,
     /// Largest error of the bracket's acceleration as a fraction of `eta / I_eff` (default 0.015).
     pub bracket_tolerance: f64,

@@ -1,4 +1,4 @@
-//! Timed motions (SPEC section 12): a `[[motion]]` segment with
+//! Timed motions (docs/timed-motions.md): a `[[motion]]` segment with
 //! `duration_s` and a `profile` moves along its screw with a known
 //! `s(t)`, at rest at both ends. The poses stay equally spaced in `s`; at
 //! each pose [`Timing::at`] finds `t`, `s'` and `s''`, and
@@ -148,7 +148,7 @@ impl Timing {
     }
 }
 
-/// The state of a timed pose (SPEC section 12): its time along the whole
+/// The state of a timed pose (docs/timed-motions.md): its time along the whole
 /// motion, its speed and acceleration along its segment, the body twist and
 /// its body-frame derivative.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -224,7 +224,7 @@ impl Inertia {
 }
 
 /// `f_in = m (v' + w x v + w' x c + w x (w x c))`,
-/// `tau_in = I_o w' + w x (I_o w) + m c x (v' + w x v)` (SPEC section 12),
+/// `tau_in = I_o w' + w x (I_o w) + m c x (v' + w x v)` (docs/timed-motions.md),
 /// with `V_b = [v; w]` and `V_b' = [v'; w']` in `{b}`.
 #[must_use]
 pub fn inertial_wrench(inertia: &Inertia, twist_body: &Twist, accel_body: &Twist) -> Wrench {

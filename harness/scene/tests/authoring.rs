@@ -79,7 +79,7 @@ fn mug_lift_is_the_soft_fingers_grip_over_the_handles_offset_minus_the_weight() 
 /// The tests' door lever (`tests/fixtures/door_lever.toml`).
 const LEVER: &str = include_str!("../../../tests/fixtures/door_lever.toml");
 
-/// The door handle of SPEC section 5 at `x_c = 0.1` (the lever with a
+/// The door handle of docs/paper-tasks.md at `x_c = 0.1` (the lever with a
 /// second finger opposite the first, turned 30 degrees), with `extra_support`
 /// added to the hinge and `extra` at the end.
 fn door(extra_support: &str, extra: &str) -> String {

@@ -1,5 +1,5 @@
 //! Contact modes from the task motion (`[contact_modes] model =
-//! "from_motion"`, SPEC section 9) on the shipped cuboid geometry:
+//! "from_motion"`, docs/contact-modes.md) on the shipped cuboid geometry:
 //! - the pivot (`scenarios/cuboid_pivot.toml`) with `keep = "all"` (every
 //!   point parry finds on the ground) and the task axis on the pivot edge:
 //!   lowering at 0 deg and lifting at 90 deg are `blocked` (the far edge of the

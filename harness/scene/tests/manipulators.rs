@@ -1,4 +1,4 @@
-//! Serial manipulators (SPEC sections 2 and 13) against closed forms: a
+//! Serial manipulators (docs/models.md and docs/manipulators.md) against closed forms: a
 //! planar two-link arm in a vertical plane, its gravity torques against the
 //! scenario's gravity, its Jacobian, and `follow = "ik"` along a circular
 //! motion of the contact against the analytic inverse kinematics.

@@ -1,4 +1,4 @@
-//! The paper's qualitative findings (SPEC section 5, issue 3's acceptance),
+//! The paper's qualitative findings (docs/paper-tasks.md, issue 3's acceptance),
 //! computed through the scenario files in `scenarios/`.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Timed motions (SPEC section 12) against closed forms: the door handle's
+//! Timed motions (docs/timed-motions.md) against closed forms: the door handle's
 //! eta shifts by exactly the inertial moment `I_hinge s''`; a free box pushed
 //! along a line needs `m a` more; the shipped timed pivot's start; a
 //! `--dump-problems` file of a timed pose reproduces its eta; the timing's
@@ -42,7 +42,7 @@ type SDdotAt = Box<dyn Fn(f64) -> f64>;
 
 /// The door handle on profiles and durations the shipped scenario does not
 /// use: at every pose `eta` is the quasi-static one less `I_hinge s''`, with
-/// `s''` computed here from SPEC section 12's formulas (the minimum-jerk
+/// `s''` computed here from docs/timed-motions.md's formulas (the minimum-jerk
 /// time found by bisection), to 1e-5.
 #[test]
 fn the_door_handle_shifts_eta_by_i_hinge_s_ddot_on_other_profiles_and_durations() {
@@ -88,7 +88,7 @@ fn the_door_handle_shifts_eta_by_i_hinge_s_ddot_on_other_profiles_and_durations(
     ];
     for (timing, s_ddot_at) in cases {
         let edited = text.replacen(
-            "duration_s = 0.25           # rest to rest in a quarter second (SPEC section 12)\nprofile = \"trapezoid\"",
+            "duration_s = 0.25           # rest to rest in a quarter second (docs/timed-motions.md)\nprofile = \"trapezoid\"",
             timing,
             1,
         );

@@ -35,7 +35,7 @@ pub struct PoseCheck {
     pub model_environment_force_world_n: Option<Vector3<f64>>,
     /// The verdict the scenario expects (`None`: pass).
     pub expected: Option<VerdictKind>,
-    /// A timed pose (SPEC section 12): the object's twist at the start (world,
+    /// A timed pose (docs/timed-motions.md): the object's twist at the start (world,
     /// `linear` the velocity of the point at the world origin) and the
     /// acceleration the motion's profile prescribes along the task
     /// coordinate; the bracket is measured relative to the profile.

@@ -1,4 +1,4 @@
-//! What one pose's run adds up to once its loop is over (SPEC section 6):
+//! What one pose's run adds up to once its loop is over (docs/simulation.md):
 //! the simulated force per environment contact ([`ContactForce`]), the
 //! reaction the sticking contacts of a pivot must supply ([`ReactionBasis`],
 //! evaluated by the judge into a [`DynamicReaction`]) and a free body's

@@ -4,7 +4,7 @@
 //! simulation, no rapier type: the figures come from [`crate::measure_pose`],
 //! [`crate::measure_resisted`] or [`crate::measure_rollout`], or by hand.
 //!
-//! A pose's verdict (SPEC section 10) is the bracket ([`judge_bracket`]) for
+//! A pose's verdict (docs/simulation.md) is the bracket ([`judge_bracket`]) for
 //! `eta > 0`: resisted by `(1 - delta) eta` the object accelerates at
 //! `delta eta / I_eff` within `bracket_accel` of `eta / I_eff` where the
 //! motion is constrained (else moves forward), the contacts in their modes;
@@ -361,7 +361,7 @@ pub struct BracketRun {
     pub findings: Vec<String>,
 }
 
-/// The bracket check of SPEC section 10: `-(1 - delta) eta` along the task
+/// The bracket check of docs/simulation.md: `-(1 - delta) eta` along the task
 /// must let the object move forward, `-(1 + delta) eta` must not.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct Bracket {
@@ -553,7 +553,7 @@ fn model_reason(m: &PoseMeasurement) -> Option<String> {
     None
 }
 
-/// Decides a pose's verdict by the bracket (SPEC section 10) from the runs
+/// Decides a pose's verdict by the bracket (docs/simulation.md) from the runs
 /// resisted by `(1 - delta) eta` and `(1 + delta) eta` (`eta > 0`). Pure.
 #[must_use]
 pub fn judge_bracket(
@@ -623,7 +623,7 @@ pub fn judge_at_rest(m: &PoseMeasurement, eta: f64, expected: Option<VerdictKind
     Verdict::new(kind, reason, expected)
 }
 
-/// Decides a `blocked` pose's verdict (SPEC section 9) from the run driven
+/// Decides a `blocked` pose's verdict (docs/contact-modes.md) from the run driven
 /// along the task by `drive` (N·m or N) with the object held to the task's
 /// motion: the supports must stop it, so it must not move forward, and the
 /// contacts the metric found blocked must be what stops it (at least one

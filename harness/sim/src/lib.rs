@@ -1,4 +1,4 @@
-//! Simulation check of the task-dependent grasp metric (SPEC section 6), on
+//! Simulation check of the task-dependent grasp metric (docs/simulation.md), on
 //! rapier (`rapier3d-f64`, glam-based; nalgebra at this crate's boundary).
 //!
 //! For one pose, [`validate_pose`] spawns the object as a dynamic body (mass
@@ -6,7 +6,7 @@
 //! colliders and joints (springs as force-based joint motors), and applies
 //! the optimal finger wrenches of the pose's solve at the contact points as
 //! the object moves (the fingers do not collide). The verdict is the bracket
-//! of SPEC section 10: with a resisting wrench `-(1 - delta) eta` along the
+//! of docs/simulation.md: with a resisting wrench `-(1 - delta) eta` along the
 //! task the object must move forward (at `delta eta / I_eff` where the
 //! supports or the modelled contacts constrain the motion, the contacts in
 //! the modes the metric used), with `-(1 + delta) eta` it must not; for
@@ -29,7 +29,7 @@
 //! rollout's), `measure.rs` (a pose's simulation and figures), `figures.rs` (the figures from a
 //! run's totals), `judge.rs` (every verdict rule), `verdict.rs` (the verdict type), `rollout.rs` (a
 //! rollout's inputs, loop and report), `timed_rollout.rs` (a timed motion's rollout along its
-//! profile, SPEC section 12), `world.rs` (the rapier world), `object.rs`, `support.rs`, `load.rs`,
+//! profile, docs/timed-motions.md), `world.rs` (the rapier world), `object.rs`, `support.rs`, `load.rs`,
 //! `twist.rs` (the inputs' types), `trajectory.rs` (sampled states), `settings.rs`, `error.rs`,
 //! `convert.rs` (nalgebra to glam and back). Only `world.rs`, `object.rs`, `support.rs` and
 //! `convert.rs` see rapier's types.

@@ -1,5 +1,5 @@
 //! Measurement of one pose: runs rapier and collects every figure the
-//! verdict needs into a [`PoseMeasurement`] (SPEC section 6). Nothing here
+//! verdict needs into a [`PoseMeasurement`] (docs/simulation.md). Nothing here
 //! decides anything, and nothing here reads `eta`: comparing the figures with
 //! what `eta` predicts is [`crate::judge`]'s.
 //!
@@ -49,7 +49,7 @@ pub enum Constraint {
     /// slide, which the metric's cone model does not describe.
     SlidingContacts,
     /// The contacts the metric treats as sliding slide along the task motion
-    /// (contact modes from the motion, SPEC section 9), any sticking ones stay put.
+    /// (contact modes from the motion, docs/contact-modes.md), any sticking ones stay put.
     SlidingAsModelled,
     /// Nothing constrains the motion to the task screw (no acceleration check).
     Free,
@@ -333,7 +333,7 @@ pub struct ResolvedLoads {
 pub type Resolve<'a> = dyn FnMut(&Isometry3<f64>, f64) -> Option<ResolvedLoads> + 'a;
 
 /// [`measure_pose`] with the resisting wrench `-r w` along the task added to
-/// the check's loads (the bracket check of SPEC section 10).
+/// the check's loads (the bracket check of docs/simulation.md).
 pub fn measure_resisted(check: &PoseCheck, settings: &SimSettings, r: f64) -> Result<PoseMeasurement, SimError> {
     measure_run(check, settings, r, None)
 }

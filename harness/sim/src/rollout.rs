@@ -1,6 +1,6 @@
 //! A whole-task rollout: the object driven along the task by finger loads
 //! recomputed at the simulated pose, damped so that the motion stays
-//! quasi-static; it must stop where `eta` crosses zero (SPEC section 6).
+//! quasi-static; it must stop where `eta` crosses zero (docs/simulation.md).
 //!
 //! This file owns the rollout's inputs, its settings, its simulation loop
 //! ([`measure_rollout`], which measures and decides nothing) and its report;

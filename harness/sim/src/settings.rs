@@ -1,4 +1,4 @@
-//! Time stepping and the tolerances of the checks (SPEC section 6). Every
+//! Time stepping and the tolerances of the checks (docs/simulation.md). Every
 //! field's doc states its default.
 
 use nalgebra::Vector3;
@@ -27,7 +27,7 @@ pub struct Tolerances {
     pub stop_rad: f64,
     /// The same for force and screw tasks, m. Default 1e-3.
     pub stop_m: f64,
-    /// The bracket's `delta` (SPEC section 10): the resisting wrenches are
+    /// The bracket's `delta` (docs/simulation.md): the resisting wrenches are
     /// `(1 - delta) eta` (must move forward) and `(1 + delta) eta` (must not).
     /// Default 0.02.
     pub bracket_delta: f64,

@@ -212,7 +212,7 @@ impl Support {
     }
 }
 
-/// The mode in which the metric treated an environment contact (SPEC section 9).
+/// The mode in which the metric treated an environment contact (docs/contact-modes.md).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Default)]
 #[serde(tag = "mode", rename_all = "snake_case")]
 pub enum ExpectedMode {

@@ -1,4 +1,4 @@
-//! A timed rollout (SPEC section 12): the object starts at rest at the
+//! A timed rollout (docs/timed-motions.md): the object starts at rest at the
 //! start of a timed motion and the caller's solve, at the simulated pose and
 //! the profile's `t`, `s'` and `s''`, gives the finger loads at every step.
 //! The loads are the optimal finger wrenches with the surplus `eta` taken

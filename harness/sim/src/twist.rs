@@ -1,7 +1,7 @@
 //! World-frame twists and the task screw of the simulation.
 //!
 //! A twist is `[v; omega]` with `v` the velocity of the point at the WORLD
-//! origin (SPEC section 1); a wrench is `[f; tau]` with the moment about the
+//! origin (docs/conventions.md); a wrench is `[f; tau]` with the moment about the
 //! world origin. Their pairing `f·v + tau·omega` is the power.
 
 use nalgebra::Vector3;
@@ -145,7 +145,7 @@ impl TaskScrew {
         }
     }
 
-    /// The default task motion (SPEC section 4, read backwards): a pure
+    /// The default task motion (docs/metric.md, read backwards): a pure
     /// moment moves by rotation about the axis, a pure force by translation
     /// along it, any other pitch by the screw motion of the same axis and
     /// pitch. Scaled so that its power is 1; `None` when that power is zero.

@@ -1,4 +1,4 @@
-//! One pose's check (SPEC sections 6 and 10): the report ([`PoseReport`]) of
+//! One pose's check (docs/simulation.md): the report ([`PoseReport`]) of
 //! the inputs ([`PoseCheck`], in `check.rs`) and [`validate_pose`], which measures (the loads
 //! applied from rest over a short horizon in rapier: [`crate::measure_pose`]
 //! with nothing resisting, [`crate::measure_resisted`] for the bracket) and
@@ -31,10 +31,10 @@ use crate::verdict::{Verdict, VerdictKind};
 /// The run from rest with the optimal loads and nothing resisting (the full
 /// `eta` drives the object): figures for the user, not the verdict. It adds
 /// the inertial forces `m a` the quasi-static metric never had, so its
-/// failures are no evidence against `eta` (SPEC section 10).
+/// failures are no evidence against `eta` (docs/simulation.md).
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct DynamicReport {
-    /// What the rules of a run from rest would say (SPEC section 6): information only.
+    /// What the rules of a run from rest would say (docs/simulation.md): information only.
     pub assessment: VerdictKind,
     /// Why.
     pub assessment_reason: String,
@@ -134,7 +134,7 @@ fn shorter_horizon(settings: &SimSettings, step: f64, moved: f64) -> Option<f64>
 /// The report of one pose.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct PoseReport {
-    /// The verdict: the bracket's for `eta > 0`, the run at rest's otherwise (SPEC section 10).
+    /// The verdict: the bracket's for `eta > 0`, the run at rest's otherwise (docs/simulation.md).
     pub verdict: Verdict,
     /// The pose's `eta`.
     pub eta: f64,
@@ -189,7 +189,7 @@ fn contact_reports(m: &PoseMeasurement, contacts: &[EnvironmentContact]) -> Vec<
         .collect()
 }
 
-/// Runs one pose's check (SPEC section 10): the run from rest with the full
+/// Runs one pose's check (docs/simulation.md): the run from rest with the full
 /// `eta` ([`DynamicReport`], information), and for `eta > 0` the bracket:
 /// the runs resisted by `(1 - delta) eta` and `(1 + delta) eta`
 /// ([`judge_bracket`]); for `eta <= 0` the verdict is the run at rest's
@@ -318,7 +318,7 @@ fn validate_pose_with(
     })
 }
 
-/// The report of a pose the metric found `blocked` (SPEC section 9): the
+/// The report of a pose the metric found `blocked` (docs/contact-modes.md): the
 /// object held to the task's motion by a joint on it, driven along the task,
 /// with the environment's supports.
 #[derive(Clone, Debug, Serialize, JsonSchema)]

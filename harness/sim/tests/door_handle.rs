@@ -1,4 +1,4 @@
-//! Door handle (SPEC section 5): a hinge at the origin of `{b}`, a torsion
+//! Door handle (docs/paper-tasks.md): a hinge at the origin of `{b}`, a torsion
 //! spring `k_t = 0.6 N·m/rad` as a force-based joint motor, weight neglected.
 //! The SOCP's optimal finger wrenches balance the spring exactly and add
 //! `eta` about `-z`, so the hinge sees `eta`: `theta'' = eta / I_hinge`.

@@ -1,9 +1,9 @@
-//! Cuboid pivoting about its bottom edge on the ground (SPEC section 5), task
+//! Cuboid pivoting about its bottom edge on the ground (docs/paper-tasks.md), task
 //! `lift` (a moment about `-y`). The edge vertices are the sticking contacts;
 //! the supports leave the rotation about the edge, so
 //! `alpha'' = eta / I_edge`, `I_edge = m (L^2 + H^2) / 3`.
 //!
-//! The verdict is the bracket (SPEC section 10): resisted by `0.98 eta` the
+//! The verdict is the bracket (docs/simulation.md): resisted by `0.98 eta` the
 //! cuboid turns at `0.02 eta / I_edge`, resisted by `1.02 eta` it does not
 //! turn forward. Where the quasi-static optimum puts the edge forces on the
 //! boundary of their cone, accelerating at the full `eta / I_edge` from rest
@@ -66,7 +66,7 @@ fn lift_turns_the_cuboid_about_its_edge_at_eta_over_i_edge_without_slip() {
 }
 
 /// At `alpha = 90 deg` the end face rests on the ground: its far edge, which
-/// the metric does not model (SPEC models the pivot edge only), carries part
+/// the metric does not model (the scenario models the pivot edge only), carries part
 /// of the weight. The check must not pass there, and says why: the support
 /// carries force at contacts the metric does not have.
 #[test]

@@ -1,4 +1,4 @@
-//! A ball on a screw joint (SPEC section 10's bracket on a helical support):
+//! A ball on a screw joint (docs/simulation.md's bracket on a helical support):
 //! the metric's `eta` with the thread's coupling is what the simulation
 //! confirms, and without the advance (pitch 0 in rapier) it is not.
 //!

@@ -1,9 +1,9 @@
-//! Cuboid sliding on the ground (SPEC section 5), tasks `+X` and `-X`: a force
+//! Cuboid sliding on the ground (docs/paper-tasks.md), tasks `+X` and `-X`: a force
 //! along world X through the centroid. The metric treats the edge vertices as
 //! sticking friction cones, so it lets the ground's friction push the cuboid
 //! along the task; physics slides the edge and kinetic friction opposes the
 //! motion. The harness must report that disagreement with its figures where
-//! it decides the bracket (SPEC section 10); where the metric's optimum
+//! it decides the bracket (docs/simulation.md); where the metric's optimum
 //! already leaves the ground's friction opposing the motion, the bracket
 //! confirms eta.
 
@@ -86,7 +86,7 @@ fn reports_serialize_with_their_verdict_and_figures() {
     assert_eq!(v["horizon_s"], 0.05);
 }
 
-/// The slide with contact modes from the task's motion (SPEC section 9): the
+/// The slide with contact modes from the task's motion (docs/contact-modes.md): the
 /// edge slides along the task, the metric's friction lies against the slip,
 /// and the bracket confirms `eta` (the edge sliding the predicted way at
 /// `mu`); the same check told the edge slips the other way does not pass.

@@ -1,10 +1,9 @@
-//! The problem file of SPEC section 7 (TOML, or JSON with the same fields):
+//! The problem file of docs/problem-format.md (TOML, or JSON with the same fields):
 //! reading with errors that name the file, line, column and field (a
 //! [`LocatedError`], located by [`FieldLocator`]), and writing (what
 //! `harness run --dump-problems` produces).
 //!
-//! Environment contacts may state their mode (`mode`, `slip`; SPEC section
-//! 9), or `[task] modes = "from_twist"` derives them from `twist` (or the
+//! Environment contacts may state their mode (`mode`, `slip`; docs/contact-modes.md), or `[task] modes = "from_twist"` derives them from `twist` (or the
 //! task's default twist) with [`crate::modes_from_twist`]; `sfce` contacts
 //! may carry the torsion cap `sigma`.
 //!
@@ -55,7 +54,7 @@ impl ProblemFormat {
     }
 }
 
-/// A problem file (SPEC section 7), TOML or JSON.
+/// A problem file (docs/problem-format.md), TOML or JSON.
 /// The JSON Schema (2020-12) of a problem file in its JSON form (a TOML
 /// problem file is the same document), generated from the reader's types;
 /// committed as `harness/metric/schema/problem.schema.json`. The reader

@@ -18,7 +18,7 @@ pub(super) struct FileProblem {
     pub(super) environment: Vec<FileContact>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(super) external: Option<FileExternal>,
-    /// The inertial wrench of a timed pose (SPEC section 12) in `{b}`: the
+    /// The inertial wrench of a timed pose (docs/timed-motions.md) in `{b}`: the
     /// contacts balance `external - inertial`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(super) inertial: Option<FileInertial>,
@@ -35,7 +35,7 @@ pub(super) struct FileTask {
     pub(super) pitch: FilePitch,
     /// The task's motion twist `[vx, vy, vz, wx, wy, wz]` in `{b}` (`v` the
     /// velocity of `{b}`'s origin), read with `modes = "from_twist"`; default
-    /// SPEC section 9's (a translation along `l` for `h = 0`, a rotation about
+    /// docs/contact-modes.md's (a translation along `l` for `h = 0`, a rotation about
     /// the axis for `h = inf`; required for any other pitch).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub(super) twist: Option<Exact<f64, 6>>,
@@ -51,11 +51,11 @@ pub(super) struct FileTask {
 #[derive(Debug, Deserialize, Serialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub(super) enum FileModes {
-    /// From `[task] twist` (or its default), SPEC section 9.
+    /// From `[task] twist` (or its default), docs/contact-modes.md.
     FromTwist,
 }
 
-/// An environment contact's mode (SPEC section 9).
+/// An environment contact's mode (docs/contact-modes.md).
 #[derive(Debug, Deserialize, Serialize, JsonSchema, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub(super) enum FileMode {

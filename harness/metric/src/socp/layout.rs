@@ -4,7 +4,7 @@
 //! cone there are. Two instances with equal layouts have the same sparsity
 //! pattern (what [`super::MetricSolver`] reuses).
 //!
-//! Contact modes (SPEC section 9) are structure: a `sliding` contact has one
+//! Contact modes (docs/contact-modes.md) are structure: a `sliding` contact has one
 //! column (`f_n`, whose wrench is `f_n d` with `d` its sliding direction:
 //! data, not structure) and non-negative rows only; a `separating` contact
 //! has no column and no row (its force bounds are dropped). A `blocked`

@@ -1,11 +1,11 @@
-//! The SOCP of SPEC section 3, assembled for the dense interior-point method
+//! The SOCP of docs/metric.md, assembled for the dense interior-point method
 //! of [`crate::ipm`] and for clarabel.
 //!
 //! # Formulation handed to the solver
 //! Variables are `eta` followed by the *active* components of every contact:
 //! `sfce` gives `(f_t, f_o, f_n, m_n)`, `pcwf` `(f_t, f_o, f_n)`,
 //! `frictionless` `f_n`, and a `fixed` support one variable per boxed
-//! component. An environment contact's mode (SPEC section 9) changes that: a
+//! component. An environment contact's mode (docs/contact-modes.md) changes that: a
 //! `sliding` contact is one variable `f_n >= 0` whose column is `G_i d` (`d`
 //! the sliding direction of [`crate::sliding_direction`]), a `separating` one
 //! has no variable and no row, and a `blocked` one stops the solve before the

@@ -1,11 +1,11 @@
-//! Problem builders for the paper's geometry (SPEC section 5), shared by the
+//! Problem builders for the paper's geometry (docs/paper-tasks.md), shared by the
 //! metric crate's tests and benchmarks.
 #![allow(dead_code)]
 
 use grasp_metric::prelude::*;
 use nalgebra::{Isometry3, Rotation3, Unit, UnitQuaternion, Vector3};
 
-/// Door handle dimensions and constants (SPEC section 5).
+/// Door handle dimensions and constants (docs/paper-tasks.md).
 pub const DOOR_H: f64 = 0.04;
 pub const DOOR_MU: f64 = 0.2;
 pub const DOOR_FN_MAX: f64 = 20.0;
@@ -27,7 +27,7 @@ pub fn door(x_c: f64, theta: f64) -> GraspProblem {
     p
 }
 
-/// Cuboid dimensions and constants (SPEC section 5).
+/// Cuboid dimensions and constants (docs/paper-tasks.md).
 pub const CUB_L: f64 = 0.3;
 pub const CUB_W: f64 = 0.2;
 pub const CUB_H: f64 = 0.1;
@@ -81,7 +81,7 @@ pub fn cuboid(alpha: f64, x_e: f64, task: CuboidTask) -> GraspProblem {
 }
 
 /// `p` with its environment contacts' modes derived from the task's default
-/// motion twist (SPEC section 9), default tolerance.
+/// motion twist (docs/contact-modes.md), default tolerance.
 pub fn with_task_modes(p: &GraspProblem) -> GraspProblem {
     let twist = p.task.task_motion_twist().expect("a task of pitch 0 or inf");
     grasp_metric::modes_from_twist(p, &twist, grasp_metric::MODE_TOLERANCE).unwrap().0

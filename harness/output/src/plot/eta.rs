@@ -30,7 +30,7 @@ pub struct PlotSpec {
     pub tasks: Vec<PanelSpec>,
     /// The motion coordinate is an angle (drawn in degrees).
     pub degrees: bool,
-    /// A timed motion (SPEC section 12): `(s, t_s)` at every pose, the time
+    /// A timed motion (docs/timed-motions.md): `(s, t_s)` at every pose, the time
     /// along the profile, when every case has the same; the plot adds a row
     /// of panels with `eta` against the time.
     #[serde(default, skip_serializing_if = "Option::is_none")]

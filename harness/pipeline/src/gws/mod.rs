@@ -1,4 +1,4 @@
-//! The boundary of the grasp wrench space (SPEC section 3's set, external
+//! The boundary of the grasp wrench space (docs/metric.md's set, external
 //! wrench included) at one pose, restricted to a 2D or 3D subspace of wrench
 //! coordinates in `{b}`.
 //!

@@ -1,4 +1,4 @@
-//! The simulation check of a case (SPEC section 6): each checked pose, as
+//! The simulation check of a case (docs/simulation.md): each checked pose, as
 //! grasp-scene compiled it and the metric solved it, mapped into grasp-sim's
 //! world-frame checks ([`mapping`]), and one rollout along the task
 //! ([`rollout`]); the typed [`SimulationReport`] that goes into
@@ -367,7 +367,7 @@ fn expected_mode(c: &Contact, world_from_body: &Isometry3<f64>) -> ExpectedMode 
     }
 }
 
-/// The check of a `blocked` pose (SPEC section 9): the object with its
+/// The check of a `blocked` pose (docs/contact-modes.md): the object with its
 /// supports and the environment contacts in their modes, no fingers, held
 /// to the task's motion twist by a joint on it (a hinge on the axis of a
 /// rotation, a slide along a translation), and how hard to drive it
@@ -494,7 +494,7 @@ fn timed_settings(settings: &SimSettings) -> SimSettings {
     s
 }
 
-/// Runs the bracket check of a pose with `eta` (SPEC section 10). A timed
+/// Runs the bracket check of a pose with `eta` (docs/simulation.md). A timed
 /// pose starts at its twist and its loads are re-solved as it moves on
 /// ([`PoseResolver`] on `resolve_model`), at the timed settings.
 fn check_pose(

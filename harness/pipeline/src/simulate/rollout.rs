@@ -44,7 +44,7 @@ pub struct RolloutEntry {
     /// The rollout's figures, when it ran.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub report: Option<Box<RolloutDetails>>,
-    /// A timed case's rollout along its profile (SPEC section 12), when it ran.
+    /// A timed case's rollout along its profile (docs/timed-motions.md), when it ran.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub timed: Option<Box<TimedRolloutDetails>>,
 }
@@ -140,7 +140,7 @@ impl RolloutCheck {
     }
 }
 
-/// The rollout of a timed case along its profile (SPEC section 12), on the
+/// The rollout of a timed case along its profile (docs/timed-motions.md), on the
 /// rollout's model `rollout_model`.
 fn timed_check(
     scene: &SimScene<'_>,

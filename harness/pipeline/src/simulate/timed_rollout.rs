@@ -1,4 +1,4 @@
-//! The rollout of a timed case (SPEC section 12): the object starts at rest
+//! The rollout of a timed case (docs/timed-motions.md): the object starts at rest
 //! at the first pose; at every step the problem is compiled at the
 //! simulated pose with the profile's `t`, `s'` and `s''` (the inertial
 //! wrench of the profile there) and solved; the fingers apply the optimal

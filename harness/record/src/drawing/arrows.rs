@@ -12,7 +12,7 @@ use super::task::task_drawing;
 use super::vector::{norm, scale, sub};
 use crate::model::{PoseRecord, TransformRecord};
 
-/// A timed pose's inertial force (SPEC section 12): `f_in`, the net force
+/// A timed pose's inertial force (docs/timed-motions.md): `f_in`, the net force
 /// the object needs to follow the profile, drawn from its centre of mass in
 /// `{b}` at the case's force scale, labelled with `|f_in|` and `|tau_in|`.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,4 +1,4 @@
-//! `[plan]` (`harness plan`'s sampling, SPEC section 11), checked against the
+//! `[plan]` (`harness plan`'s sampling, docs/plan.md), checked against the
 //! fingers and the object's shape: a pair of opposed fingers and their
 //! aperture, and per planned finger its region (a compound's part, a box's
 //! face, a box in `{b}`) and how many placements (a count or a spacing).

@@ -1,6 +1,6 @@
 //! The `[[motion]]` segments: each a constant screw motion of the object
 //! (axis, point, pitch, magnitude or angle, steps), optionally timed
-//! (duration and profile, SPEC section 12), and the poses they give checked
+//! (duration and profile, docs/timed-motions.md), and the poses they give checked
 //! against the limits.
 
 use grasp_metric::{Pitch, Screw};
@@ -82,7 +82,7 @@ fn build_timing(r: &Resolver, m: &SegmentFile, at: &str) -> Result<Option<Timing
         (None, None, None) => None,
         (None, _, _) => {
             let field = if m.profile.is_some() { "profile" } else { "accel_fraction" };
-            return field_err(format!("{at}.{field}"), "needs `duration_s` (a timed segment, SPEC section 12)");
+            return field_err(format!("{at}.{field}"), "needs `duration_s` (a timed segment, docs/timed-motions.md)");
         }
         (Some(d), profile, fraction) => {
             let duration_s = r.positive(d, &format!("{at}.duration_s"))?;

@@ -1,10 +1,9 @@
-//! Compiling one pose into the instantaneous problem of SPEC section 7: the
+//! Compiling one pose into the instantaneous problem of docs/problem-format.md: the
 //! fingers' contacts as they are in `{b}` with their manipulators at the
 //! pose, every support's contacts (`support.rs`), the weight and the loads
 //! in `{b}`, a timed pose's inertial wrench, the task screw in `{b}`
 //! (`task.rs`), and with `[contact_modes] model = "from_motion"` every
-//! environment contact's mode from the task's motion twist in `{b}` (SPEC
-//! section 9).
+//! environment contact's mode from the task's motion twist in `{b}` (docs/contact-modes.md).
 
 use grasp_metric::{modes_from_twist, ContactMotion, GraspProblem, Wrench};
 use nalgebra::Vector3;

@@ -1,5 +1,5 @@
 //! The task at a pose, in `{b}`: its wrench screw (the task's own, or the
-//! default from the motion's segment) and its motion twist (SPEC section 9).
+//! default from the motion's segment) and its motion twist (docs/contact-modes.md).
 
 use grasp_metric::{Pitch, Screw, Twist};
 use nalgebra::Vector3;
@@ -41,7 +41,7 @@ pub fn task_in_body(model: &SceneModel, task: &TaskModel, pose: &MotionPose) -> 
     }
 }
 
-/// The task's motion twist in `{b}` at a pose (SPEC section 9): the task's
+/// The task's motion twist in `{b}` at a pose (docs/contact-modes.md): the task's
 /// `twist` moved from its frame into `{b}`, else the default of the task
 /// screw in `{b}` (a translation along `l` for `h = 0`, a rotation about the
 /// axis through the task's point for `h = inf`); `None` for another pitch

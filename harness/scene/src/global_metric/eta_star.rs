@@ -1,5 +1,4 @@
-//! The global metric `eta*` of a case from its poses' results (SPEC section
-//! 4): the minimum over the poses and where it is, the first infeasible pose
+//! The global metric `eta*` of a case from its poses' results (docs/metric.md): the minimum over the poses and where it is, the first infeasible pose
 //! (which makes the whole motion infeasible), and where `eta` crosses zero.
 
 use grasp_metric::{MetricStatus, StatusKind};

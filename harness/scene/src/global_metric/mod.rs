@@ -1,4 +1,4 @@
-//! The global metric of a case (SPEC section 4): the local `eta` at every
+//! The global metric of a case (docs/metric.md): the local `eta` at every
 //! pose of the motion (`pose_loop.rs`: compile, solve, in order) and `eta*`,
 //! their minimum, with the first pose that is not optimal and the zero
 //! crossings (`eta_star.rs`); the results' types in `result.rs`.

@@ -48,7 +48,7 @@ pub struct GlobalResult {
     pub first_not_optimal_s: Option<f64>,
     /// Where `eta` first crosses zero from above, linearly interpolated, in the motion coordinate.
     pub zero_crossing_s: Option<f64>,
-    /// A timed motion (SPEC section 12): `eta*` of the same problems with the
+    /// A timed motion (docs/timed-motions.md): `eta*` of the same problems with the
     /// inertial wrench zeroed (the quasi-static motion through the same
     /// poses); absent when the motion is quasi-static or a quasi-static pose
     /// is not optimal.

@@ -1,7 +1,7 @@
 //! A serial chain's kinematics: joints as screw axes in the home pose
 //! (world frame), the links they carry, the product of exponentials at the
 //! joint coordinates, the Jacobian of a contact point's twist and the links'
-//! gravity torques (SPEC section 13: `tau = J^T f_c + g`). A joint's
+//! gravity torques (docs/manipulators.md: `tau = J^T f_c + g`). A joint's
 //! coordinate is an angle (rad) for a revolute joint and a distance (m) for a
 //! prismatic one.
 

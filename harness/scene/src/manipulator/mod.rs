@@ -3,7 +3,7 @@
 //! chain by [`urdf`], revolute, continuous and prismatic), product of
 //! exponentials at the joint coordinates, the Jacobian of the contact point's
 //! twist in the contact frame and the gravity torques of the links against
-//! the scenario's gravity (SPEC sections 2 and 13: `tau = J^T f_c + g`).
+//! the scenario's gravity (docs/models.md and docs/manipulators.md: `tau = J^T f_c + g`).
 //!
 //! The fingertip is the contact point fixed to the last link at the grasp's
 //! angles. Over the motion, `follow = "held"` keeps the angles, `J` and `g` of

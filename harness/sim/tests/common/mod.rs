@@ -1,4 +1,4 @@
-//! The paper's door handle and cuboid (SPEC section 5), built by hand: the
+//! The paper's door handle and cuboid (docs/paper-tasks.md), built by hand: the
 //! metric's problem in `{b}` and the simulation's inputs in the world.
 #![allow(dead_code)]
 
