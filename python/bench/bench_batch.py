@@ -158,10 +158,21 @@ def main():
         for k, (name, template, arrays) in enumerate(batches):
             d = pathlib.Path(tmp) / str(k)
             write_batch(d, template, arrays)
-            rust = json.loads(subprocess.run([binary, str(d), str(args.repeats)], capture_output=True, text=True, check=True).stdout)
+            # Rust and Python alternate, one run each per repeat, so that the
+            # load of a shared machine falls on both alike; the best run counts
+            rust, py1, pyall = None, float("inf"), float("inf")
+            for _ in range(args.repeats):
+                run = json.loads(subprocess.run([binary, str(d), "1"], capture_output=True, text=True, check=True).stdout)
+                if rust is None:
+                    rust = run
+                else:
+                    for t, fig in run["threads"].items():
+                        for key, v in fig.items():
+                            rust["threads"][t][key] = min(rust["threads"][t][key], v)
+                s1, result = time_python(template, arrays, 1, 1)
+                sall, _ = time_python(template, arrays, None, 1)
+                py1, pyall = min(py1, s1), min(pyall, sall)
             n = rust["problems"]
-            py1, result = time_python(template, arrays, 1, args.repeats)
-            pyall, _ = time_python(template, arrays, None, args.repeats)
             eta_rust = np.fromfile(d / "eta_rust.f64", dtype="<f8")
             same = np.array_equal(result.eta.view(np.uint64), eta_rust.view(np.uint64))
             r1, rall = rust["threads"]["1"], rust["threads"][str(max(int(t) for t in rust["threads"]))]
