@@ -92,14 +92,9 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
 /// The file error in `e`'s chain, also where it sits inside an `io::Error`
 /// (a writer handing back the error of the file it writes).
 fn io_error(e: &anyhow::Error) -> Option<&IoError> {
-    // the library errors wrap it transparently: their own chain skips it
+    // the library errors keep it as their source (not transparent), so it is in the chain
     e.chain().find_map(|c| {
         c.downcast_ref::<IoError>()
-            .or_else(|| c.downcast_ref::<grasp_output::OutputError>().and_then(grasp_output::OutputError::io_error))
-            .or_else(|| {
-                c.downcast_ref::<grasp_pipeline::PipelineError>().and_then(grasp_pipeline::PipelineError::io_error)
-            })
-            .or_else(|| c.downcast_ref::<grasp_record::RecordError>().and_then(grasp_record::RecordError::io_error))
             .or_else(|| c.downcast_ref::<std::io::Error>().and_then(|io| io.get_ref()?.downcast_ref::<IoError>()))
     })
 }

@@ -6,7 +6,9 @@ use grasp_io::IoError;
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// A file or folder could not be written or read; names it.
-    #[error(transparent)]
+    // its own message (not transparent): the file error stays in the error's
+    // chain, where the binary finds it however deep it is wrapped
+    #[error("{0}")]
     Io(#[from] IoError),
     /// The pipeline failed (a scenario, a pose, a solve).
     #[error(transparent)]
@@ -60,20 +62,6 @@ impl OutputError {
     /// A serialisation error (a bug).
     pub fn json(what: &'static str) -> impl FnOnce(serde_json::Error) -> Self {
         move |source| OutputError::Json { what, source }
-    }
-
-    /// The file error this one is, however deep it sits (a writer handing
-    /// back the error of the file it writes): the binary reports it alone.
-    #[must_use]
-    pub fn io_error(&self) -> Option<&IoError> {
-        match self {
-            OutputError::Io(e) => Some(e),
-            OutputError::Pipeline(e) => e.io_error(),
-            OutputError::Record(e) => e.io_error(),
-            #[cfg(feature = "rerun")]
-            OutputError::Rerun(e) => e.io_error(),
-            _ => None,
-        }
     }
 
     /// True when the error is the input's fault (exit code 2); everything

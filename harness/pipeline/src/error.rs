@@ -39,7 +39,9 @@ pub enum PipelineError {
         message: String,
     },
     /// A file could not be written; names it.
-    #[error(transparent)]
+    // its own message (not transparent): the file error stays in the error's
+    // chain, where the binary finds it however deep it is wrapped
+    #[error("{0}")]
     Write(#[from] grasp_io::IoError),
     /// A golden baseline file is malformed.
     #[error("{}:{line}: {message}", file.display())]
@@ -78,16 +80,6 @@ impl PipelineError {
     /// A request error for option `what`.
     pub fn request(what: impl Into<String>, message: impl Into<String>) -> Self {
         PipelineError::Request { what: what.into(), message: message.into() }
-    }
-
-    /// The file error this one is ([`PipelineError::Write`], or a recording's).
-    #[must_use]
-    pub fn io_error(&self) -> Option<&grasp_io::IoError> {
-        match self {
-            PipelineError::Write(e) => Some(e),
-            PipelineError::Record(e) => e.io_error(),
-            _ => None,
-        }
     }
 
     /// True when the error is the input's fault (a bad scenario, problem or

@@ -13,7 +13,9 @@ pub enum RecordError {
         source: std::io::Error,
     },
     /// An output file could not be written (names it, says the cause once).
-    #[error(transparent)]
+    // its own message (not transparent): the file error stays in the error's
+    // chain, where the binary finds it however deep it is wrapped
+    #[error("{0}")]
     Write(#[from] grasp_io::IoError),
     /// The mcap crate refused to write.
     #[error("MCAP: {0}")]
@@ -41,15 +43,4 @@ pub enum RecordError {
         /// What was found.
         message: String,
     },
-}
-
-impl RecordError {
-    /// The file error this one is ([`RecordError::Write`]).
-    #[must_use]
-    pub fn io_error(&self) -> Option<&grasp_io::IoError> {
-        match self {
-            RecordError::Write(e) => Some(e),
-            _ => None,
-        }
-    }
 }

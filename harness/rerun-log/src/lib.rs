@@ -115,19 +115,10 @@ pub enum RerunError {
         message: String,
     },
     /// A file could not be written (names it, says the cause once).
-    #[error(transparent)]
+    // its own message (not transparent): the file error stays in the error's
+    // chain, where the binary finds it however deep it is wrapped
+    #[error("{0}")]
     Write(#[from] grasp_io::IoError),
-}
-
-impl RerunError {
-    /// The file error this one is ([`RerunError::Write`]).
-    #[must_use]
-    pub fn io_error(&self) -> Option<&grasp_io::IoError> {
-        match self {
-            RerunError::Write(e) => Some(e),
-            _ => None,
-        }
-    }
 }
 
 /// Writes `path` whole or not at all.
