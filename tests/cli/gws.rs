@@ -126,3 +126,96 @@ fn bad_gws_arguments_exit_2() {
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
     }
 }
+
+/// Issue 31: every task's `eta` in `gws.json` is the metric's at the pose,
+/// what `harness run` reports, whatever the boundary's value along it: the
+/// screwdriver's task screw has a pitch, so the ray along its unit wrench is
+/// longer than `eta` (49.68588 against 49.68526 at pose 10), and the old
+/// `eta` was that ray length. On a set unbounded along the default axes (the
+/// screwdriver's screw joint carries fx, fy, tx and ty), axes along which it
+/// is bounded are chosen and the choice is said; a hinge that leaves one
+/// bounded axis (the door knob) is an error naming it, exit 2, nothing written.
+#[test]
+fn task_eta_is_the_metrics_and_unbounded_default_axes_are_replaced_or_explained() {
+    let out = out_dir("screw");
+    let run = harness(&[
+        "run",
+        "--no-sim",
+        "--no-log",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+        "scenarios/screwdriver.toml",
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", String::from_utf8_lossy(&run.stderr));
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("screwdriver/results.json")).unwrap()).unwrap();
+    let case = &results["cases"][0];
+    let id = case["id"].as_str().unwrap();
+    let o = harness(&[
+        "gws",
+        "scenarios/screwdriver.toml",
+        "--case",
+        id,
+        "--pose",
+        "10",
+        "--directions",
+        "200",
+        "--no-log",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("axes: the set is unbounded along fx (by \"screw\")") && stdout.contains("using fz, tz"),
+        "{stdout}"
+    );
+    let dir = out.join("screwdriver/gws").join(format!("{}_pose10_fz-tz", id.replace(['/', '='], "_")));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("gws.json")).unwrap()).unwrap();
+    assert_eq!(v["axes"], serde_json::json!(["fz", "tz"]));
+    let task = case["task"].as_str().unwrap();
+    let on =
+        v["tasks"].as_array().unwrap().iter().find(|t| t["task"] == task).expect("the case's task on the boundary");
+    let eta = case["poses"][10]["eta"].as_f64().unwrap();
+    assert!((on["eta"].as_f64().unwrap() - eta).abs() <= 1e-9 * eta.abs(), "{on} vs run's {eta}");
+    assert_eq!(on["eta_status"], "optimal");
+    assert!(
+        on["boundary_value"].as_f64().unwrap() > eta * (1.0 + 1e-6),
+        "{on}: the ray along the unit wrench reaches further"
+    );
+
+    let knob = out_dir("knob");
+    let o = harness(&[
+        "gws",
+        "scenarios/door_knob.toml",
+        "--case",
+        "mu=0.3/turn",
+        "--pose",
+        "0",
+        "--out",
+        knob.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("unbounded along fx (by \"spindle\")") && err.contains("bounded along tx only"), "{err}");
+    assert!(
+        !knob.join("door_knob/gws").exists() || std::fs::read_dir(knob.join("door_knob/gws")).unwrap().next().is_none()
+    );
+    // given axes along which it is unbounded: the bounded ones named
+    let o = harness(&[
+        "gws",
+        "scenarios/screwdriver.toml",
+        "--case",
+        id,
+        "--pose",
+        "10",
+        "--axes",
+        "fx,fy",
+        "--out",
+        knob.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("give --axes among fz, tz"), "{err}");
+}

@@ -163,9 +163,10 @@ pub struct GwsArgs {
     /// Pose index along the motion.
     #[arg(long)]
     pub pose: usize,
-    /// Wrench axes of {b}: fx, fy, fz, tx, ty, tz.
-    #[arg(long, default_value = "fx,fz,ty")]
-    pub axes: String,
+    /// Wrench axes of {b}: fx, fy, fz, tx, ty, tz [default: fx,fz,ty; where the set is
+    /// unbounded along those (a hinge), axes along which it is bounded].
+    #[arg(long)]
+    pub axes: Option<String>,
     /// Number of directions (even angles in 2D, a Fibonacci sphere in 3D).
     #[arg(long, default_value_t = 2000)]
     pub directions: usize,

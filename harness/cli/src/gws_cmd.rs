@@ -4,7 +4,7 @@
 //! `OUT/<scenario>/gws/<case>_pose<K>_<axes>[_<slice>]/`.
 
 use grasp_io::outln;
-use grasp_pipeline::gws::{gws_boundary, GwsRequest};
+use grasp_pipeline::gws::{gws_boundary, GwsMethod, GwsRequest};
 use grasp_scene::Scenario;
 
 use crate::args::GwsArgs;
@@ -12,7 +12,7 @@ use crate::exit;
 
 /// `harness gws`.
 pub fn run(a: &GwsArgs) -> anyhow::Result<u8> {
-    let request = GwsRequest::parse(&a.case, a.pose, &a.axes, a.directions, a.slice.as_deref())?;
+    let request = GwsRequest::parse(&a.case, a.pose, a.axes.as_deref(), a.directions, a.slice.as_deref())?;
     let scenario = Scenario::load(&a.scenario)?;
     let b = gws_boundary(&scenario, &request)?;
     let dir = grasp_output::gws::write_gws(&a.out.out, &scenario, &b, !a.no_log)?;
@@ -24,6 +24,9 @@ pub fn run(a: &GwsArgs) -> anyhow::Result<u8> {
         b.s,
         b.axes.join(", ")
     )?;
+    if let Some(note) = &b.axes_note {
+        outln!("axes: {note}")?;
+    }
     if let Some(s) = &b.slice {
         outln!("slice: {} = {}", s.axis, s.value)?;
     }
@@ -51,7 +54,12 @@ pub fn run(a: &GwsArgs) -> anyhow::Result<u8> {
             b.points
         )?;
         for t in &b.tasks {
-            outln!("task {}: boundary at {:?} (eta = {:.6})", t.task, t.wrench, t.eta)?;
+            let eta = t.eta.map_or(format!("none ({})", t.eta_status.as_str()), |e| format!("{e:.6}"));
+            let value = match b.method {
+                GwsMethod::SupportFunction => "support value (the origin is outside the set: not eta)",
+                _ => "ray length",
+            };
+            outln!("task {}: eta = {eta}; boundary at {:?}, {value} {:.6}", t.task, t.wrench, t.boundary_value)?;
         }
     }
     outln!("wrote {}", dir.display())?;

@@ -52,8 +52,26 @@ pub struct GwsTask {
     pub name: String,
     /// Its boundary point (in the chosen axes).
     pub point: [f64; 3],
-    /// Its `eta`: the ray length along the task's wrench.
-    pub eta: f64,
+    /// How far the boundary reaches along the task's unit wrench (the ray
+    /// length, or the support value where the origin is outside the set).
+    pub boundary_value: f64,
+    /// The task's `eta` at this pose (`harness run`'s), if optimal.
+    pub eta: Option<f64>,
+}
+
+impl GwsTask {
+    /// `task +X: eta = 6.48`, with the support value beside it where the
+    /// boundary point is a support point (`method` `support_function`): it
+    /// is how far the set reaches along the task, not the task's `eta`.
+    #[must_use]
+    pub fn label(&self, method: &str) -> String {
+        let eta = self.eta.map_or("none (no optimum)".to_string(), crate::drawing::fmt3);
+        if method == "support_function" {
+            format!("task {}: eta = {eta}, support value {}", self.name, crate::drawing::fmt3(self.boundary_value))
+        } else {
+            format!("task {}: eta = {eta}", self.name)
+        }
+    }
 }
 
 /// The share of the boundary points a view keeps inside its frame on each axis: the 2nd to
@@ -138,7 +156,7 @@ pub fn gws_scene(s: &GwsSurface) -> SceneUpdate {
             font_size: 14.0,
             scale_invariant: true,
             color: Color { r: 0.0, g: 0.0, b: 0.0, a: 1.0 },
-            text: format!("task {}: eta = {}", t.name, crate::drawing::fmt3(t.eta)),
+            text: t.label(&s.method),
         });
     }
     SceneUpdate { deletions: Vec::new(), entities: vec![e] }
@@ -175,7 +193,7 @@ mod tests {
             points: vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -1.0, -1.0]],
             triangles: vec![[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]],
             polygon: Vec::new(),
-            tasks: vec![GwsTask { name: "lift".into(), point: [0.0, 0.0, 1.0], eta: 1.0 }],
+            tasks: vec![GwsTask { name: "lift".into(), point: [0.0, 0.0, 1.0], boundary_value: 1.0, eta: Some(1.0) }],
         };
         let dir = std::env::temp_dir().join(format!("grasp-record-gws-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

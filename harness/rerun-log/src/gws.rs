@@ -81,7 +81,7 @@ fn description(s: &GwsSurface, frame: &Frame) -> String {
         d.push_str("\nTask wrenches on the boundary (red arrows from the origin):\n\n");
         for t in &s.tasks {
             let at: Vec<String> = t.point[..s.axes.len()].iter().map(|v| fmt3(*v)).collect();
-            d.push_str(&format!("- {}: eta = {} at ({})\n", t.name, fmt3(t.eta), at.join(", ")));
+            d.push_str(&format!("- {} at ({})\n", t.label(&s.method), at.join(", ")));
         }
     }
     d
@@ -213,7 +213,7 @@ fn log(rec: &RecordingStream, s: &GwsSurface) -> Result<(), RerunError> {
         rec.log_static(
             "gws/tasks/names",
             &rerun::Points3D::new(s.tasks.iter().map(|t| frame.view(&t.point)))
-                .with_labels(s.tasks.iter().map(|t| format!("task {}: eta = {}", t.name, fmt3(t.eta))))
+                .with_labels(s.tasks.iter().map(|t| t.label(&s.method)))
                 .with_colors([c(TASK)])
                 .with_radii([ui(3.0)]),
         )?;

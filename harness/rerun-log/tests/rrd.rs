@@ -233,7 +233,12 @@ fn the_wrench_space_recording_is_clipped_scaled_lit_with_axes_origin_and_task_ar
         points,
         triangles,
         polygon: Vec::new(),
-        tasks: vec![grasp_record::GwsTask { name: "+X".into(), point: [4.0, -4.7, 0.0], eta: 6.2073 }],
+        tasks: vec![grasp_record::GwsTask {
+            name: "+X".into(),
+            point: [4.0, -4.7, 0.0],
+            boundary_value: 6.2073,
+            eta: Some(6.2073),
+        }],
     };
     let dir = std::env::temp_dir().join(format!("grasp-rerun-gws-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

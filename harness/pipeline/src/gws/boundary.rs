@@ -1,6 +1,7 @@
 //! The boundary found (`gws.json`): its points, how they were found, the
 //! verification, the task wrenches on it and its connectivity.
 
+use grasp_metric::StatusKind;
 use schemars::JsonSchema;
 use serde::Serialize;
 
@@ -40,8 +41,15 @@ pub struct TaskOnBoundary {
     pub task: String,
     /// Its boundary point.
     pub wrench: Vec<f64>,
-    /// The ray length: the task's `eta`.
-    pub eta: f64,
+    /// How far the boundary reaches along the task's unit wrench: the ray
+    /// length where the rays start inside the set (`ray_shooting`), else the
+    /// support value (`support_function`), which is not the task's `eta`.
+    pub boundary_value: f64,
+    /// The task's `eta` at this pose, as `harness run` computes it (`null`
+    /// when that solve has no optimum: `eta_status` says why).
+    pub eta: Option<f64>,
+    /// The status of that solve.
+    pub eta_status: StatusKind,
 }
 
 /// The slice of a boundary.
@@ -110,6 +118,10 @@ pub struct GwsBoundary {
     /// The closed polygon of a 2D boundary (indices into `boundary`, in order).
     #[serde(skip)]
     pub polygon: Vec<usize>,
+    /// Why these axes where none were given: the defaults saw a set
+    /// unbounded in every direction (a joint carries those wrenches).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axes_note: Option<String>,
 }
 
 impl GwsBoundary {

@@ -66,7 +66,13 @@ impl GwsBoundary {
                 .boundary
                 .iter()
                 .filter_map(|p| {
-                    p.task.as_ref().map(|t| grasp_record::GwsTask { name: t.clone(), point: xyz(p), eta: p.value })
+                    let t = self.tasks.iter().find(|t| Some(&t.task) == p.task.as_ref())?;
+                    Some(grasp_record::GwsTask {
+                        name: t.task.clone(),
+                        point: xyz(p),
+                        boundary_value: p.value,
+                        eta: t.eta,
+                    })
                 })
                 .collect(),
         }

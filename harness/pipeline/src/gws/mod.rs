@@ -8,7 +8,12 @@
 //! structure reused per thread. When the origin is not inside the set (some
 //! ray has `t <= 0`), the rays do not describe the boundary and the support
 //! function is used instead: the support point of the set in each direction
-//! (directions where the set is unbounded are reported and skipped). When no
+//! (directions where the set is unbounded are reported and skipped). Where
+//! the set is unbounded in every direction of the default axes (a hinge
+//! carries forces without limit), axes along which it is bounded are chosen
+//! instead; given axes along which it is unbounded are an error that names
+//! the bounded ones. Each task's `eta` is the metric's at the pose (what
+//! `harness run` reports), beside the boundary's value along it. When no
 //! wrench of the subspace can be produced at all (the object cannot be held
 //! there), that is the result. Every boundary point is verified: moved 0.1%
 //! outward from the centre it is outside the set, 0.1% inward it is inside.
@@ -29,7 +34,7 @@ mod verify;
 
 use std::time::Instant;
 
-use grasp_metric::{MetricSettings, MetricSolver, WRENCH_AXES};
+use grasp_metric::{MetricSettings, MetricSolver, Probe, WRENCH_AXES};
 use grasp_scene::{compile_pose, Scenario};
 use nalgebra::Vector6;
 
@@ -37,7 +42,7 @@ use crate::error::PipelineError;
 
 pub use boundary::{BoundaryPoint, GwsBoundary, GwsMethod, GwsSlice, TaskOnBoundary, Verification};
 pub use connectivity::polygon_order;
-pub use request::{axis_index, GwsRequest, MIN_DIRECTIONS};
+pub use request::{axis_index, GwsRequest, DEFAULT_AXES, MIN_DIRECTIONS};
 
 /// Computes the boundary of a scenario's grasp wrench space at one pose.
 pub fn gws_boundary(scenario: &Scenario, request: &GwsRequest) -> Result<GwsBoundary, PipelineError> {
@@ -79,12 +84,31 @@ pub fn gws_boundary(scenario: &Scenario, request: &GwsRequest) -> Result<GwsBoun
     // The boundary's connectivity: triangles in 3D, the closed polygon in 2D.
     let faces = if free.len() == 3 { connectivity::triangulate(&points) } else { Vec::new() };
     let polygon = if free.len() == 2 { polygon_order(&points) } else { Vec::new() };
-    let tasks = points
-        .iter()
-        .filter_map(|p| {
-            p.task.as_ref().map(|t| TaskOnBoundary { task: t.clone(), wrench: p.coords.clone(), eta: p.value })
-        })
-        .collect();
+    if !probed.empty && points.is_empty() && probed.unbounded_directions > 0 {
+        let along = bounded_along(&problem, &settings)?;
+        let bounded: Vec<usize> = PREFERRED_AXES.into_iter().filter(|&a| along[a].is_none()).collect();
+        let name = |v: &[usize]| v.iter().map(|&a| WRENCH_AXES[a]).collect::<Vec<_>>().join(", ");
+        let unbounded: Vec<String> =
+            (0..6).filter_map(|a| along[a].as_ref().map(|by| format!("{}{by}", WRENCH_AXES[a]))).collect();
+        let why = format!("the set is unbounded along {} at this pose", unbounded.join(", "));
+        if !request.axes_given && bounded.len() >= 2 && request.slice.is_none() {
+            let chosen = &bounded[..bounded.len().min(3)];
+            let mut again = request.clone();
+            again.axes = chosen.to_vec();
+            again.axes_given = true;
+            let mut b = gws_boundary(scenario, &again)?;
+            b.axes_note =
+                Some(format!("{why}: the default axes ({DEFAULT_AXES}) see no boundary, using {}", name(chosen)));
+            return Ok(b);
+        }
+        let advice = match bounded.len() {
+            0 => "it is bounded along no axis: no boundary to draw".to_string(),
+            1 => format!("it is bounded along {} only: a boundary needs 2 or 3 bounded axes", name(&bounded)),
+            _ => format!("give --axes among {}", name(&bounded)),
+        };
+        return Err(PipelineError::request("--axes", format!("{}: no boundary point; {why}; {advice}", name(&free))));
+    }
+    let tasks = tasks_on_boundary(scenario, model, pose, &points, &settings)?;
     Ok(GwsBoundary {
         scenario: scenario.name.clone(),
         case: case.id.clone(),
@@ -106,5 +130,67 @@ pub fn gws_boundary(scenario: &Scenario, request: &GwsRequest) -> Result<GwsBoun
         boundary: points,
         faces,
         polygon,
+        axes_note: None,
     })
+}
+
+/// The order in which bounded axes are chosen where the defaults see none.
+const PREFERRED_AXES: [usize; 6] = [0, 2, 4, 1, 3, 5];
+
+/// For each wrench axis, `None` where the set is bounded along it both ways
+/// (its support values at `+e` and `-e` on the line through the origin are
+/// finite), else why not (` (by "hinge")`, naming the supports that make it
+/// unbounded, or ` (no wrench on it)`).
+fn bounded_along(
+    problem: &grasp_metric::GraspProblem,
+    settings: &MetricSettings,
+) -> Result<Vec<Option<String>>, PipelineError> {
+    let mut solver = MetricSolver::new(settings.clone())?;
+    let mut along = Vec::new();
+    for a in 0..6 {
+        let basis = [Vector6::ith(a, 1.0)];
+        let mut why = None;
+        for sign in [1.0, -1.0] {
+            match solver.support(problem, &Vector6::zeros(), &basis, &[sign])? {
+                Probe::Optimal { .. } => {}
+                Probe::Unbounded(by) if by.is_empty() => why = Some(String::new()),
+                Probe::Unbounded(by) => {
+                    why = Some(format!(" (by {})", by.iter().map(|b| format!("{b:?}")).collect::<Vec<_>>().join(", ")))
+                }
+                Probe::Empty => why = Some(" (no wrench on it)".to_string()),
+                Probe::Failure(s) => why = Some(format!(" (the solver failed: {s})")),
+            }
+        }
+        along.push(why);
+    }
+    Ok(along)
+}
+
+/// The task wrenches on the boundary, each with its `eta` at the pose as
+/// `harness run` computes it (its own problem solved).
+fn tasks_on_boundary(
+    scenario: &Scenario,
+    model: &grasp_scene::SceneModel,
+    pose: &grasp_scene::MotionPose,
+    points: &[BoundaryPoint],
+    settings: &MetricSettings,
+) -> Result<Vec<TaskOnBoundary>, PipelineError> {
+    let mut solver = MetricSolver::new(settings.clone())?;
+    let mut tasks = Vec::new();
+    for p in points {
+        let Some(name) = &p.task else { continue };
+        let Some(task) = model.tasks.iter().find(|t| t.name == *name) else { continue };
+        let problem = compile_pose(model, task, pose).map_err(|e| {
+            PipelineError::request(scenario.path.display().to_string(), format!("{}: {}", e.field, e.message))
+        })?;
+        let solution = solver.solve(&problem)?;
+        tasks.push(TaskOnBoundary {
+            task: name.clone(),
+            wrench: p.coords.clone(),
+            boundary_value: p.value,
+            eta: solution.eta(),
+            eta_status: solution.status().kind(),
+        });
+    }
+    Ok(tasks)
 }

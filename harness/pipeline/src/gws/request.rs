@@ -21,7 +21,13 @@ pub struct GwsRequest {
     pub directions: usize,
     /// Restrict to the plane where this axis (one of `axes`) has this value.
     pub slice: Option<(usize, f64)>,
+    /// The axes were given (`--axes`), not [`DEFAULT_AXES`]: where the set is
+    /// unbounded along the defaults, others are chosen only when not given.
+    pub axes_given: bool,
 }
+
+/// The axes of a request that gives none.
+pub const DEFAULT_AXES: &str = "fx,fz,ty";
 
 /// The index of a wrench axis name (`fx` .. `tz`; `taux`/`mx` for `tx` and so on).
 pub fn axis_index(name: &str) -> Result<usize, PipelineError> {
@@ -41,14 +47,17 @@ pub fn axis_index(name: &str) -> Result<usize, PipelineError> {
 }
 
 impl GwsRequest {
-    /// A request from the command line's words: `axes` as `fx,fz,ty`, `slice` as `AXIS=VALUE`.
+    /// A request from the command line's words: `axes` as `fx,fz,ty`
+    /// ([`DEFAULT_AXES`] when `None`), `slice` as `AXIS=VALUE`.
     pub fn parse(
         case: &str,
         pose: usize,
-        axes: &str,
+        axes: Option<&str>,
         directions: usize,
         slice: Option<&str>,
     ) -> Result<Self, PipelineError> {
+        let axes_given = axes.is_some();
+        let axes = axes.unwrap_or(DEFAULT_AXES);
         let axis_list: Vec<usize> = axes.split(',').map(axis_index).collect::<Result<_, _>>()?;
         if axis_list.len() < 2
             || axis_list.len() > 3
@@ -85,7 +94,7 @@ impl GwsRequest {
         if directions < MIN_DIRECTIONS {
             return Err(PipelineError::request("--directions", format!("at least {MIN_DIRECTIONS}, got {directions}")));
         }
-        Ok(Self { case: case.to_string(), pose, axes: axis_list, directions, slice })
+        Ok(Self { case: case.to_string(), pose, axes: axis_list, directions, slice, axes_given })
     }
 
     /// The axes that vary (the slice's axis removed).
