@@ -85,3 +85,42 @@ fn bad_arguments_and_files_exit_2() {
     let out = harness(&["replay", d.join("none.mcap").to_str().unwrap(), "--rrd", rrd.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Issue 31: a file shorter than the MCAP magic (0 to 7 bytes, a prefix of
+/// the magic too) is not an MCAP file: exit 2, not 4 (damaged).
+#[test]
+fn a_file_too_short_to_be_mcap_exits_2() {
+    let d = dir("short");
+    let magic = b"\x89MCAP0\r\n";
+    for n in 0..8 {
+        let f = d.join(format!("short{n}.mcap"));
+        std::fs::write(&f, &magic[..n]).unwrap();
+        let out = harness(&["replay", f.to_str().unwrap(), "--rrd", d.join("x.rrd").to_str().unwrap()]);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{n} bytes: {err}");
+        assert!(err.contains("not an MCAP file") && err.contains(&format!("({n} bytes")), "{err}");
+        assert!(!d.join("x.rrd").exists());
+    }
+}
+
+/// Issue 31: `replay --spawn` with no `rerun` viewer on PATH streamed to
+/// whatever listened on the viewer's port and exited 0; it exits 2 with the
+/// install command before reading anything (a listener stands in for a
+/// stranger on the port).
+#[cfg(feature = "rerun")]
+#[test]
+fn spawn_without_a_viewer_on_path_exits_2_with_the_install_command() {
+    let d = dir("spawn");
+    let log = door_log(&d);
+    let _listener = std::net::TcpListener::bind("127.0.0.1:9876").ok();
+    let empty = d.join("bin");
+    std::fs::create_dir_all(&empty).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_harness"))
+        .args(["replay", log.to_str().unwrap(), "--spawn"])
+        .env("PATH", &empty)
+        .output()
+        .unwrap();
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("no `rerun` viewer on PATH") && err.contains("cargo install rerun-cli --version"), "{err}");
+}

@@ -12,8 +12,28 @@ use grasp_io::{errln, outln};
 
 use crate::{bad, exit};
 
+/// The `rerun` viewer on `PATH`, if any.
+#[cfg(feature = "rerun")]
+fn viewer_on_path() -> Option<std::path::PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path).map(|d| d.join("rerun")).find(|p| {
+        use std::os::unix::fs::PermissionsExt;
+        p.metadata().is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
+    })
+}
+
 /// Runs the command; returns the exit code.
 pub fn run(log: &Path, rrd: Option<&Path>, spawn: bool) -> anyhow::Result<u8> {
+    // checked first: without a viewer of its own, --spawn would stream to
+    // whatever listens on the viewer's port
+    #[cfg(feature = "rerun")]
+    if spawn && viewer_on_path().is_none() {
+        return Err(bad(format!(
+            "--spawn: no `rerun` viewer on PATH. Install the viewer {v} with `cargo install rerun-cli --version {v} \
+             --locked` or `pip install rerun-sdk=={v}`, or write a file with --rrd and open it later",
+            v = grasp_rerun::RERUN_VERSION
+        )));
+    }
     let outcome = match grasp_record::read_run(log) {
         Ok(o) => o,
         Err(e @ grasp_record::RecordError::Unreadable { .. }) => {

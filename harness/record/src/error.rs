@@ -35,6 +35,15 @@ pub enum RecordError {
         /// The file.
         path: String,
     },
+    /// The file is shorter than the MCAP magic (8 bytes): no MCAP file, not
+    /// even a damaged one.
+    #[error("{path}: not an MCAP file ({bytes} bytes: an MCAP file starts with an 8-byte magic)")]
+    TooShort {
+        /// The file.
+        path: String,
+        /// Its length.
+        bytes: usize,
+    },
     /// Nothing of the run could be recovered (not an MCAP file, or its `/scenario` message is lost).
     #[error("{path}: unreadable log: {message}")]
     Unreadable {

@@ -480,8 +480,8 @@ pub fn read_mcap(buf: &[u8]) -> Result<ReadOutcome, RecordError> {
 fn read_named(buf: &[u8], name: &str) -> Result<ReadOutcome, RecordError> {
     let unreadable = |message: String| RecordError::Unreadable { path: name.into(), message };
     let mut c = Collector::default();
-    if mcap::MAGIC.starts_with(buf) {
-        return Err(unreadable(format!("the file ends inside the MCAP magic ({} bytes)", buf.len())));
+    if buf.len() < mcap::MAGIC.len() {
+        return Err(RecordError::TooShort { path: name.into(), bytes: buf.len() });
     }
     if !buf.starts_with(mcap::MAGIC) {
         if !header_after_magic(buf) {

@@ -91,6 +91,7 @@ fn read_damaged(bytes: &[u8], written: &RunRecord, prefix: bool, what: &str) -> 
             outcome.record.cases.iter().map(|c| c.poses.len()).sum()
         }
         Err(RecordError::Unreadable { .. }) => 0,
+        Err(RecordError::TooShort { bytes: n, .. }) if n < 8 && n == bytes.len() => 0,
         Err(e) => panic!("{what}: {e}"),
     }
 }
