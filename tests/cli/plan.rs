@@ -285,3 +285,43 @@ fn the_plan_map_is_recorded_with_every_candidate_coloured_by_eta_and_no_log_skip
     assert!(!plan_dir.join("map.rrd").exists() && !plan_dir.join("map.mcap").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 31: `harness plan` of a scenario with a finger on a URDF arm wrote
+/// the URDF's absolute path into `best_<task>.toml`, which the scenario reader
+/// refuses (a URDF path may not leave the scenario's folder): the plan's own
+/// simulation check then failed (exit 2). Now the URDF is copied beside the
+/// file under the name it gives it, and the plan folder runs as it is from
+/// anywhere, moved too.
+#[test]
+fn a_plan_with_a_urdf_arm_writes_a_best_scenario_that_runs_where_it_is_written() {
+    let dir = tmp("urdf");
+    std::fs::create_dir_all(dir.join("scenarios")).unwrap();
+    std::fs::create_dir_all(dir.join("assets/urdf")).unwrap();
+    std::fs::copy(root().join("assets/urdf/planar_arm_3r.urdf"), dir.join("assets/urdf/planar_arm_3r.urdf")).unwrap();
+    // the arm's finger on top (the chain holds it), a free finger below that plan moves
+    let arm = std::fs::read_to_string(root().join("scenarios/door_handle_arm.toml")).unwrap();
+    let free = "[[finger]]\nname = \"c2\"\nat = [\"x_c\", \"-H/2\", 0.0]\napproach = [0.0, 1.0, 0.0]\n\
+                tangent = [1.0, 0.0, 0.0]\nmodel = \"sfce\"\nmu = 0.2\ne = [1.0, 1.0, 0.03]\nfn_max = 20.0\n\n[[support]]";
+    let text = arm.replacen("[[support]]", free, 1)
+        + "\n[plan]\nseed = 1\n\n[plan.finger.c2]\nface = \"-y\"\nspacing_m = 0.02\n";
+    std::fs::write(dir.join("scenarios/arm.toml"), text).unwrap();
+    let o = bin()
+        .current_dir(&dir)
+        .args(["plan", "scenarios/arm.toml", "--variant", "x_c=0.1", "--no-log", "--out", "out"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan = dir.join("out/door_handle_arm/plan");
+    let best = std::fs::read_to_string(plan.join("best_turn.toml")).unwrap();
+    assert!(best.contains("urdf = \"urdf/planar_arm_3r.urdf\""), "{best}");
+    assert!(plan.join("urdf/planar_arm_3r.urdf").is_file());
+    // moved away from the scenarios and their assets, run from its own folder
+    let moved = dir.join("elsewhere");
+    std::fs::rename(&plan, &moved).unwrap();
+    let o = bin()
+        .current_dir(&moved)
+        .args(["run", "best_turn.toml", "--no-log", "--no-plots", "--out", "o"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -48,4 +48,4 @@ pub use planner::{CandidateOutcome, CandidateStatus, PlacedFinger, Planner, Task
 pub use rank::{Ranked, Ranking};
 pub use refine::{best_placement, BestPlacement, RefineSettings, Refined};
 pub use sample::{exit_point, region_points, sample_candidates, Sampled, SplitMix64, SurfacePoint};
-pub use write::{file_safe, placement_scenario};
+pub use write::{file_safe, placement_scenario, PlacementFile};

@@ -12,7 +12,10 @@
 //!   triangle's. `spacing_m` there means `area / spacing_m^2` samples.
 //!   Points on a compound's part that lie inside another part are not on the
 //!   surface and are dropped.
-//! - `within = { min, max }` keeps the points inside that box of `{b}`.
+//! - `within = { min, max }` keeps the points inside that box of `{b}`:
+//!   `count` points of the region (draws outside it are drawn again, up to
+//!   [`DRAWS_PER_POINT`] a point: a region that small is an error), and
+//!   with `spacing_m` the points of the surface's grid or density inside it.
 //! - `pair = ["c1", "c2"]`: for each point of `c1` the line along its inward
 //!   normal is followed through the object (parry's ray cast) to where it
 //!   leaves; `c2` touches there, pushing along the surface's inward normal.
@@ -140,6 +143,42 @@ fn triangles(shape: &dyn Shape) -> Option<Mesh> {
     Some((v.into_iter().map(from_parry_vec).collect(), i))
 }
 
+/// How many draws a `count` point may take before the region is called too
+/// small a share of the surface or face to sample (`within` off most of it).
+pub const DRAWS_PER_POINT: usize = 1000;
+
+/// Draws `n` points with `draw` (which gives `None` for a point outside the
+/// region) until `n` are kept, or fails after `n * DRAWS_PER_POINT` draws.
+fn draw_count(
+    scenario: &Scenario,
+    pf: &PlanFingerModel,
+    n: usize,
+    mut draw: impl FnMut() -> Option<SurfacePoint>,
+) -> Result<Vec<SurfacePoint>, PlanError> {
+    let mut out = Vec::with_capacity(n);
+    let budget = n.saturating_mul(DRAWS_PER_POINT);
+    let mut draws = 0;
+    while out.len() < n && draws < budget {
+        draws += 1;
+        if let Some(p) = draw() {
+            out.push(p);
+        }
+    }
+    if out.len() < n && !out.is_empty() {
+        return Err(scenario
+            .error_at(
+                format!("{}.count", pf.field),
+                format!(
+                    "{} of {n} points fell in the region after {draws} draws: it is too small a share of the surface \
+                     (widen `within`, or give `spacing_m`)",
+                    out.len()
+                ),
+            )
+            .into());
+    }
+    Ok(out)
+}
+
 fn in_box(p: &Vector3<f64>, within: &Option<[Vector3<f64>; 2]>) -> bool {
     within.as_ref().is_none_or(|[lo, hi]| (0..3).all(|k| p[k] >= lo[k] - 1e-12 && p[k] <= hi[k] + 1e-12))
 }
@@ -190,23 +229,21 @@ fn face_points(
     let mut e = Vector3::zeros();
     e[face.axis] = face.sign;
     let inward = Unit::new_normalize(-(piece.body_from_piece.rotation * e));
-    let push = |a: f64, c: f64, out: &mut Vec<SurfacePoint>| {
+    let at = |a: f64, c: f64| -> Option<SurfacePoint> {
         let mut local = Vector3::zeros();
         local[face.axis] = face.sign * h[face.axis];
         local[u] = a;
         local[v] = c;
         let p = transform(&piece.body_from_piece, &local);
-        if in_box(&p, &pf.within_m) && !inside_other(all, k, &p) {
-            out.push(SurfacePoint { point_m: p, inward });
-        }
+        (in_box(&p, &pf.within_m) && !inside_other(all, k, &p)).then_some(SurfacePoint { point_m: p, inward })
     };
     match pf.amount {
         SampleAmount::Count(n) => {
-            for _ in 0..n {
+            out = draw_count(scenario, pf, n, || {
                 let a = (2.0 * rng.uniform() - 1.0) * h[u];
                 let c = (2.0 * rng.uniform() - 1.0) * h[v];
-                push(a, c, &mut out);
-            }
+                at(a, c)
+            })?;
         }
         SampleAmount::Spacing(s) => {
             let grid = |half: f64| -> Vec<f64> {
@@ -231,7 +268,7 @@ fn face_points(
             }
             for a in &gu {
                 for c in &gv {
-                    push(*a, *c, &mut out);
+                    out.extend(at(*a, *c));
                 }
             }
         }
@@ -249,7 +286,6 @@ fn surface_points(
     pf: &PlanFingerModel,
     rng: &mut SplitMix64,
 ) -> Result<Vec<SurfacePoint>, PlanError> {
-    let mut out = Vec::new();
     // triangles of the chosen pieces in {b}, with their areas and owner
     let mut tris: Vec<([Vector3<f64>; 3], usize)> = Vec::new();
     for &k in chosen {
@@ -264,8 +300,8 @@ fn surface_points(
     }
     let areas: Vec<f64> = tris.iter().map(|(p, _)| 0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm()).collect();
     let total: f64 = areas.iter().sum();
-    let n = match pf.amount {
-        SampleAmount::Count(n) => n,
+    let (n, count) = match pf.amount {
+        SampleAmount::Count(n) => (n, true),
         SampleAmount::Spacing(s) => {
             let n = (total / (s * s)).ceil();
             if n > grasp_scene::limits::MAX_PLAN_SAMPLES as f64 {
@@ -279,7 +315,7 @@ fn surface_points(
                     )
                     .into());
             }
-            (n as usize).max(1)
+            ((n as usize).max(1), false)
         }
     };
     let mut cumulative = Vec::with_capacity(areas.len());
@@ -288,7 +324,7 @@ fn surface_points(
         acc += a;
         cumulative.push(acc);
     }
-    for _ in 0..n {
+    let mut draw = || -> Option<SurfacePoint> {
         let x = rng.uniform() * total;
         let t = cumulative.partition_point(|c| *c <= x).min(tris.len() - 1);
         let (p, k) = &tris[t];
@@ -304,7 +340,7 @@ fn surface_points(
         let proj = piece.shape.project_local_point(to_parry_vec(&local), false);
         let on = transform(&piece.body_from_piece, &from_parry_vec(proj.point));
         if !in_box(&on, &pf.within_m) || inside_other(all, *k, &on) {
-            continue;
+            return None;
         }
         let inward = grasp_scene::default_approach(&model.object, &on).unwrap_or_else(|| {
             let mut nrm = (p[1] - p[0]).cross(&(p[2] - p[0]));
@@ -314,9 +350,13 @@ fn surface_points(
             }
             Unit::new_normalize(nrm)
         });
-        out.push(SurfacePoint { point_m: on, inward });
+        Some(SurfacePoint { point_m: on, inward })
+    };
+    if count {
+        return draw_count(scenario, pf, n, draw);
     }
-    Ok(out)
+    // `spacing_m`: the density of the whole surface, kept where it is in the region
+    Ok((0..n).filter_map(|_| draw()).collect())
 }
 
 /// Where the line from `p` along `dir` (into the object) leaves the object,

@@ -1,7 +1,9 @@
 //! A placement written as a scenario file that `harness run` reads as it is:
 //! the scenario's own file with the moved fingers' `at` and `approach`
 //! replaced, the swept parameters fixed at the planned variant's values, and
-//! asset paths made absolute (the file is written elsewhere).
+//! the asset files it reads (`urdf`, meshes) to be copied beside it under the
+//! names it gives them: the file is written elsewhere, and a URDF path may
+//! not leave the folder of the scenario that names it.
 
 use std::path::{Path, PathBuf};
 
@@ -15,38 +17,70 @@ fn array3(v: &nalgebra::Vector3<f64>) -> Value {
     Value::Array(v.iter().map(|x| Value::Float(*x)).collect())
 }
 
-/// Asset paths (`file`, `urdf`) relative to the scenario, made absolute.
-fn absolute_assets(v: &mut Value, dirs: &[PathBuf]) {
+/// A placement scenario: its text and the asset files it reads, each to be
+/// copied to `relative` (a path below the folder the file is written into)
+/// from `source`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacementFile {
+    /// The scenario file's text.
+    pub text: String,
+    /// `(relative, source)`: the assets to copy beside it.
+    pub assets: Vec<(PathBuf, PathBuf)>,
+}
+
+/// The name an asset gets beside the written file: the scenario's own value,
+/// without a leading `../assets/` (where the reader also looks); `None` for
+/// a path that climbs elsewhere.
+fn beside_name(value: &str) -> Option<PathBuf> {
+    let p = Path::new(value);
+    let p = p.strip_prefix("../assets").unwrap_or(p);
+    let plain = p.components().all(|c| matches!(c, std::path::Component::Normal(_)));
+    (plain && p.components().next().is_some()).then(|| p.to_path_buf())
+}
+
+/// Asset paths (`file`, `urdf`) relative to the scenario: renamed to where
+/// they are copied (`assets`), or made absolute where they climb elsewhere.
+fn relocate_assets(v: &mut Value, dirs: &[PathBuf], assets: &mut Vec<(PathBuf, PathBuf)>) {
     match v {
         Value::Table(t) => {
             for (k, x) in t.iter_mut() {
                 if let (true, Value::String(s)) = (k == "file" || k == "urdf", &*x) {
-                    if Path::new(s).is_relative() {
-                        if let Some(found) = dirs.iter().map(|d| d.join(s.as_str())).find(|p| p.is_file()) {
+                    if !Path::new(s).is_relative() {
+                        continue;
+                    }
+                    let Some(found) = dirs.iter().map(|d| d.join(s.as_str())).find(|p| p.is_file()) else { continue };
+                    match beside_name(s) {
+                        Some(rel) => {
+                            *x = Value::String(rel.display().to_string());
+                            if !assets.iter().any(|(r, _)| *r == rel) {
+                                assets.push((rel, found));
+                            }
+                        }
+                        None => {
                             let abs = found.canonicalize().unwrap_or(found);
                             *x = Value::String(abs.display().to_string());
                         }
                     }
                 } else {
-                    absolute_assets(x, dirs);
+                    relocate_assets(x, dirs, assets);
                 }
             }
         }
-        Value::Array(a) => a.iter_mut().for_each(|x| absolute_assets(x, dirs)),
+        Value::Array(a) => a.iter_mut().for_each(|x| relocate_assets(x, dirs, assets)),
         _ => {}
     }
 }
 
-/// The text of a scenario file: `scenario` (variant `variant`) with the
-/// fingers where `fingers` puts them, named `name`. `header` is written as
-/// comment lines at the top.
+/// A scenario file: `scenario` (variant `variant`) with the fingers where
+/// `fingers` puts them, named `name`. `header` is written as comment lines at
+/// the top. The file runs as it is once its `assets` are copied beside it.
 pub fn placement_scenario(
     scenario: &Scenario,
     variant: usize,
     fingers: &[PlacedFinger],
     name: &str,
     header: &str,
-) -> Result<String, PlanError> {
+) -> Result<PlacementFile, PlanError> {
     let path = &scenario.path;
     let text =
         std::fs::read_to_string(path).map_err(|source| PlanError::Io { path: path.display().to_string(), source })?;
@@ -107,7 +141,8 @@ pub fn placement_scenario(
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let dirs = [base.clone(), base.join("..").join("assets"), PathBuf::from("assets")];
     let mut root = Value::Table(doc);
-    absolute_assets(&mut root, &dirs);
+    let mut assets = Vec::new();
+    relocate_assets(&mut root, &dirs, &mut assets);
     let Value::Table(doc) = root else { unreachable!("the root stays a table") };
     let body = toml::to_string(&doc).map_err(|e| scenario.error_at("", format!("cannot be written again: {e}")))?;
     let mut out = String::new();
@@ -117,7 +152,7 @@ pub fn placement_scenario(
         out.push('\n');
     }
     out.push_str(&body);
-    Ok(out)
+    Ok(PlacementFile { text: out, assets })
 }
 
 /// A plain file name from a task's name (`+X` -> `plus_X`).

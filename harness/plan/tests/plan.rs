@@ -12,6 +12,10 @@ use grasp_plan::{
 };
 use grasp_scene::{evaluate_case, Scenario};
 
+fn scenarios() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
 fn scenario(name: &str) -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name);
     Scenario::load(&path).unwrap()
@@ -55,9 +59,13 @@ fn assert_plan_equals_run(s: &Scenario, variant: usize, outcomes: &[CandidateOut
             continue;
         }
         let name = format!("{}_check_{}", s.name, o.index);
-        let text = placement_scenario(s, variant, &o.fingers, &name, "test").unwrap();
+        let file = placement_scenario(s, variant, &o.fingers, &name, "test").unwrap();
         let path = dir.join(format!("{name}.toml"));
-        std::fs::write(&path, text).unwrap();
+        std::fs::write(&path, file.text).unwrap();
+        for (rel, source) in &file.assets {
+            std::fs::create_dir_all(dir.join(rel).parent().unwrap()).unwrap();
+            std::fs::copy(source, dir.join(rel)).unwrap();
+        }
         let run = Scenario::load(&path).unwrap();
         assert_eq!(run.cases.len(), o.tasks.len(), "{}: one case per task", o.id);
         for (case, t) in run.cases.iter().zip(&o.tasks) {
@@ -369,5 +377,32 @@ fn refining_the_door_handle_s_pinches_reaches_the_tip_and_its_closed_form() {
             )
             .unwrap();
         assert_plan_equals_run(&s, v, &[again], "refined");
+    }
+}
+
+/// Issue 31: `count` with `within` drew `count` points over the whole surface
+/// and then kept those in the box (200 asked, a dozen kept); it means that
+/// many points of the region, on a face and on a whole surface alike.
+#[test]
+fn count_with_within_gives_that_many_points_of_the_region() {
+    let text = std::fs::read_to_string(scenarios().join("door_handle.toml")).unwrap();
+    let plan = text.find("[plan]").unwrap();
+    for (region, k) in [("face = \"+y\"\n", 0), ("", 1)] {
+        let table = format!(
+            "[plan]\nseed = 3\n\n[plan.finger.c1]\n{region}within = {{ min = [0.0, 0.0, -1.0], max = [0.01, 1.0, 1.0] }}\ncount = 200\n"
+        );
+        let s = Scenario::parse(&format!("{}{table}", &text[..plan]), &scenarios().join("count.toml")).unwrap();
+        let sampled = sample_candidates(&s, 0).unwrap().unwrap();
+        assert_eq!(sampled.candidates.len(), 200, "case {k}");
+        let x_max =
+            sampled.candidates.iter().filter_map(|c| c.fingers.first()).map(|f| f.at_m.x).fold(f64::MIN, f64::max);
+        assert!(x_max <= 0.01 + 1e-12, "case {k}: every point in the box ({x_max})");
+    }
+    // a box that catches a point now and then but far too few: an error naming count
+    let table = "[plan]\nseed = 3\n\n[plan.finger.c1]\nwithin = { min = [0.1, -1.0, -1.0], max = [0.1001, 1.0, 1.0] }\ncount = 50\n";
+    let s = Scenario::parse(&format!("{}{table}", &text[..plan]), &scenarios().join("count.toml")).unwrap();
+    match sample_candidates(&s, 0) {
+        Err(e) => assert!(e.to_string().contains("plan.finger.c1.count"), "{e}"),
+        Ok(_) => panic!("a sliver of the surface sampled 50 times"),
     }
 }

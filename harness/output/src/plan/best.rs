@@ -93,9 +93,18 @@ pub(super) fn write_best(
         "Written by `harness plan {}`: the best placement for task {task:?} (candidate {id:?}, eta* = {eta}).\nRun it as it is: harness run {file_name}",
         scenario.path.display(),
     );
-    let text = placement_scenario(scenario, variant, fingers, &name, &header)?;
+    let file = placement_scenario(scenario, variant, fingers, &name, &header)?;
+    // the URDF and mesh files it reads, beside it under the names it gives them
+    for (rel, source) in &file.assets {
+        let copy = dir.join(rel);
+        let bytes = std::fs::read(source).map_err(|e| grasp_io::IoError::read(source, &e))?;
+        if let Some(parent) = copy.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| grasp_io::IoError::write(parent, &e))?;
+        }
+        grasp_io::write_file(&copy, &bytes)?;
+    }
     let path = dir.join(&file_name);
-    grasp_io::write_file(&path, text.as_bytes())?;
+    grasp_io::write_file(&path, file.text.as_bytes())?;
     let verdict = if simulate { Some(simulate_best(&path, task)?) } else { None };
     Ok((file_name, verdict))
 }
