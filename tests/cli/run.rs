@@ -72,18 +72,42 @@ fn bad_files_exit_2_naming_file_line_column_and_field() {
     );
 }
 
+/// Issue 31: a scenario with no `[[motion]]` was refused ("the motion is
+/// empty"); it is a static hold of one pose (docs/plan.md). A task that
+/// takes its screw from the motion must then give its own (exit 2, named);
+/// with one, `run` evaluates and simulates the one pose.
 #[test]
-fn no_motion_at_all_is_bad_input() {
+fn no_motion_is_a_static_hold_of_one_pose() {
     let dir = tmp("nomotion");
     let text = std::fs::read_to_string(root().join(DOOR)).unwrap();
     let start = text.find("[[motion]]").unwrap();
     let end = text.find("[[task]]").unwrap();
-    let file = dir.join("bad.toml");
-    std::fs::write(&file, format!("{}{}", &text[..start], &text[end..])).unwrap();
+    let file = dir.join("hold.toml");
+    let hold = format!("{}{}", &text[..start], &text[end..]);
+    std::fs::write(&file, &hold).unwrap();
     let o = bin().arg("validate").arg(&file).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("bad.toml:") && err.contains("motion") && err.contains("empty"), "{err}");
+    assert!(err.contains("hold.toml:") && err.contains("task[0].direction") && err.contains("no [[motion]]"), "{err}");
+    let task = "name = \"turn\"";
+    let at = hold.find(task).unwrap() + task.len();
+    let own = "\ndirection = [0.0, 0.0, -1.0]\npoint = [0.0, 0.0, 0.0]\npitch = \"inf\"";
+    std::fs::write(&file, format!("{}{own}{}", &hold[..at], &hold[at..])).unwrap();
+    let out = dir.join("out");
+    let o = bin().args(["run", "--no-log", "--no-plots", "--out"]).arg(&out).arg(&file).output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("door_handle/results.json")).unwrap()).unwrap();
+    for case in results["cases"].as_array().unwrap() {
+        assert_eq!(case["poses"].as_array().unwrap().len(), 1, "{}", case["id"]);
+        assert!(case["global"]["eta"].is_f64(), "{}", case["id"]);
+    }
 }
 
 #[test]
@@ -288,9 +312,51 @@ fn new_writes_a_commented_starting_file_that_validates() {
     let o = bin().args(["new", "x", "--like", "door_handel", "--dir"]).arg(&dir).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("door_handel") && err.contains("door_handle, cuboid_pivot"), "{err}");
+    assert!(
+        err.contains("door_handel") && err.contains("door_handle, door_handle_timed") && err.contains("--list"),
+        "{err}"
+    );
     let o = bin().args(["new", "../x", "--dir"]).arg(&dir).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// Issue 31: `harness new --list` names every shipped scenario with what it
+/// shows, and `--like` takes every one, a manipulator's too: its URDF is
+/// written beside the new file where the folder has none, so the file
+/// validates wherever it is written (no path baked into the binary).
+#[test]
+fn new_lists_every_shipped_scenario_and_starts_from_any_of_them() {
+    let o = bin().args(["new", "--list"]).output().unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let shipped: Vec<String> = std::fs::read_dir(root().join("scenarios"))
+        .unwrap()
+        .filter_map(|e| e.unwrap().file_name().into_string().ok()?.strip_suffix(".toml").map(str::to_string))
+        .collect();
+    assert_eq!(shipped.len(), 18);
+    let row = |name: &str| -> String {
+        out.lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("{name}: {out}"))
+            .into()
+    };
+    for name in &shipped {
+        row(name);
+    }
+    assert!(row("door_handle_arm").contains("manipulator") && row("door_handle_arm").contains("URDF arm"), "{out}");
+    assert!(row("cuboid_pivot_timed").contains("timed") && row("box_pickup").contains("plan"), "{out}");
+    assert!(row("cuboid_slide_modes").contains("modes"), "{out}");
+    let dir = tmp("new-like-every");
+    for name in ["door_handle_arm", "pinch_hand", "cuboid_pivot_timed_smooth", "cuboid_slide_modes"] {
+        let o = bin().args(["new", &format!("my_{name}"), "--like", name, "--dir"]).arg(&dir).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+        // validated from the new file's folder: no ./assets, no repository around it
+        let o = bin().current_dir(&dir).args(["validate", &format!("my_{name}.toml")]).output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert!(dir.join("urdf/planar_arm_3r.urdf").is_file() && dir.join("urdf/planar_hand_2f.urdf").is_file());
+    let o = bin().args(["new", "--list", "x"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "--list with a NAME is a usage error");
 }
 
 /// Issue 17: a book floating 5 mm above its table ran `infeasible` at every

@@ -196,10 +196,14 @@ pub enum Command {
     /// Write a commented starting scenario, copied from a shipped one.
     New {
         /// The new scenario's name (its file NAME.toml and its output folder).
-        name: String,
-        /// The shipped scenario to start from.
+        #[arg(required_unless_present = "list")]
+        name: Option<String>,
+        /// The shipped scenario to start from (`--list` names them all).
         #[arg(long, default_value = "door_handle")]
         like: String,
+        /// List the shipped scenarios a new one can start from, with what each shows.
+        #[arg(long, conflicts_with_all = ["name", "dir"])]
+        list: bool,
         /// Where to write NAME.toml (default: scenarios/ when it exists, else the current directory).
         #[arg(long)]
         dir: Option<PathBuf>,

@@ -68,7 +68,10 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Solve { file, json } => solve_cmd::run(&file, json),
         Command::Run(a) => run_cmd::run(&a),
         Command::Validate { inputs, strict } => run_cmd::validate(&inputs, strict),
-        Command::New { name, like, dir } => new_cmd::run(&name, &like, dir.as_deref()),
+        Command::New { list: true, .. } => new_cmd::list(),
+        Command::New { name, like, dir, .. } => {
+            new_cmd::run(name.as_deref().unwrap_or_default(), &like, dir.as_deref())
+        }
         Command::Check(a) => check_cmd::run(&a),
         Command::Plan(a) => plan_cmd::run(&a),
         Command::Merge { shards, out } => {

@@ -1,7 +1,9 @@
 //! `harness new NAME [--like TEMPLATE] [--dir DIR]`: a commented starting
 //! scenario, copied from one of the shipped scenarios (their header comments
 //! say what each models) with its own name, the `#:schema` line pointing at
-//! the scenario schema, and a header saying where it came from.
+//! the scenario schema, and a header saying where it came from; the URDF
+//! files a template reads are written beside it where its folder has none.
+//! `harness new --list`: every template, its description and what it shows.
 
 use std::path::{Path, PathBuf};
 
@@ -9,21 +11,91 @@ use grasp_io::outln;
 
 use crate::{bad, exit};
 
-/// The shipped scenarios a new one can start from (compiled in, so that
-/// `harness new` works outside the repository too). `door_handle_arm` reads
-/// a URDF file relative to `scenarios/`, so it is not offered.
+/// The shipped scenarios a new one can start from, every one of them
+/// (compiled in, so that `harness new` works outside the repository too).
 const TEMPLATES: &[(&str, &str)] = &[
     ("door_handle", include_str!("../../../scenarios/door_handle.toml")),
-    ("cuboid_pivot", include_str!("../../../scenarios/cuboid_pivot.toml")),
-    ("cuboid_slide", include_str!("../../../scenarios/cuboid_slide.toml")),
-    ("drawer", include_str!("../../../scenarios/drawer.toml")),
-    ("screwdriver", include_str!("../../../scenarios/screwdriver.toml")),
+    ("door_handle_timed", include_str!("../../../scenarios/door_handle_timed.toml")),
+    ("door_handle_arm", include_str!("../../../scenarios/door_handle_arm.toml")),
     ("door_knob", include_str!("../../../scenarios/door_knob.toml")),
+    ("drawer", include_str!("../../../scenarios/drawer.toml")),
     ("jar_lid", include_str!("../../../scenarios/jar_lid.toml")),
+    ("screwdriver", include_str!("../../../scenarios/screwdriver.toml")),
     ("mug_lift", include_str!("../../../scenarios/mug_lift.toml")),
+    ("box_pickup", include_str!("../../../scenarios/box_pickup.toml")),
+    ("pinch_hand", include_str!("../../../scenarios/pinch_hand.toml")),
     ("book_push", include_str!("../../../scenarios/book_push.toml")),
     ("book_tip", include_str!("../../../scenarios/book_tip.toml")),
+    ("cuboid_pivot", include_str!("../../../scenarios/cuboid_pivot.toml")),
+    ("cuboid_pivot_modes", include_str!("../../../scenarios/cuboid_pivot_modes.toml")),
+    ("cuboid_pivot_timed", include_str!("../../../scenarios/cuboid_pivot_timed.toml")),
+    ("cuboid_pivot_timed_smooth", include_str!("../../../scenarios/cuboid_pivot_timed_smooth.toml")),
+    ("cuboid_slide", include_str!("../../../scenarios/cuboid_slide.toml")),
+    ("cuboid_slide_modes", include_str!("../../../scenarios/cuboid_slide_modes.toml")),
 ];
+
+/// The assets the templates read (`urdf = ...`, relative to `assets/`),
+/// written next to a new scenario where its folder does not find them.
+const ASSETS: &[(&str, &str)] = &[
+    ("urdf/planar_arm_3r.urdf", include_str!("../../../assets/urdf/planar_arm_3r.urdf")),
+    ("urdf/planar_hand_2f.urdf", include_str!("../../../assets/urdf/planar_hand_2f.urdf")),
+];
+
+/// What a template is: its `description` and what it shows beyond a plain
+/// grasp along a motion (a timing, a manipulator, a `[plan]`, contact modes).
+struct TemplateInfo {
+    description: String,
+    shows: Vec<&'static str>,
+}
+
+fn template_info(text: &str) -> TemplateInfo {
+    let file: toml::Table = text.parse().unwrap_or_default();
+    let tables = |key: &str| -> Vec<toml::Table> {
+        match file.get(key) {
+            Some(toml::Value::Array(a)) => a.iter().filter_map(|v| v.as_table().cloned()).collect(),
+            _ => Vec::new(),
+        }
+    };
+    let mut shows = Vec::new();
+    if tables("motion").iter().any(|m| m.contains_key("duration_s")) {
+        shows.push("timed");
+    }
+    if tables("finger").iter().any(|f| f.contains_key("manipulator")) {
+        shows.push("manipulator");
+    }
+    if file.contains_key("plan") {
+        shows.push("plan");
+    }
+    if file.contains_key("contact_modes") {
+        shows.push("modes");
+    }
+    let description = file.get("description").and_then(|d| d.as_str()).unwrap_or("").to_string();
+    TemplateInfo { description, shows }
+}
+
+/// `harness new --list`: one line a template.
+pub fn list() -> anyhow::Result<u8> {
+    let width = TEMPLATES.iter().map(|(n, _)| n.len()).max().unwrap_or(0);
+    outln!("{:width$}  {:11}  description", "template", "shows")?;
+    for (name, text) in TEMPLATES {
+        let info = template_info(text);
+        let shows = if info.shows.is_empty() { "-".to_string() } else { info.shows.join(",") };
+        outln!("{name:width$}  {shows:11}  {}", info.description)?;
+    }
+    outln!("start from one with: harness new NAME --like TEMPLATE")?;
+    Ok(exit::OK)
+}
+
+/// The assets `template` reads that `dir` does not find (next to the file
+/// or in `../assets/`, where the scenario reader looks): written into `dir`.
+fn missing_assets(template: &str, dir: &Path) -> Vec<(&'static str, &'static str)> {
+    ASSETS
+        .iter()
+        .filter(|(rel, _)| template.contains(&format!("\"{rel}\"")))
+        .filter(|(rel, _)| !dir.join(rel).is_file() && !dir.join("..").join("assets").join(rel).is_file())
+        .copied()
+        .collect()
+}
 
 /// Where the scenario schema lives in the repository.
 const SCHEMA_IN_REPO: &str = "harness/scene/schema/scenario.schema.json";
@@ -89,7 +161,10 @@ pub fn run(name: &str, like: &str, dir: Option<&Path>) -> anyhow::Result<u8> {
     check_name(name)?;
     let Some((_, template)) = TEMPLATES.iter().find(|(n, _)| *n == like) else {
         let names: Vec<&str> = TEMPLATES.iter().map(|(n, _)| *n).collect();
-        return Err(bad(format!("--like {like:?}: no such scenario; start from one of {}", names.join(", "))));
+        return Err(bad(format!(
+            "--like {like:?}: no such scenario; start from one of {} (`harness new --list` says what each shows)",
+            names.join(", ")
+        )));
     };
     let dir: PathBuf = match dir {
         Some(d) => d.to_path_buf(),
@@ -115,6 +190,14 @@ pub fn run(name: &str, like: &str, dir: Option<&Path>) -> anyhow::Result<u8> {
             "scenario.schema.json".to_string()
         }
     };
+    for (rel, text) in missing_assets(template, &dir) {
+        let asset = dir.join(rel);
+        if let Some(parent) = asset.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| grasp_io::IoError::write(parent, &e))?;
+        }
+        grasp_io::write_file(&asset, text.as_bytes())?;
+        outln!("wrote {} (the URDF file {like} reads)", asset.display())?;
+    }
     grasp_io::write_file(&path, starting_file(name, like, template, &schema).as_bytes())?;
     outln!("wrote {} (from {like}); check it with: harness validate {}", path.display(), path.display())?;
     Ok(exit::OK)
@@ -134,6 +217,10 @@ mod tests {
             assert_eq!(text.matches("#:schema").count(), 1, "{like}");
             let path = dir.join(format!("{like}.toml"));
             std::fs::write(&path, &text).unwrap();
+            for (rel, asset) in missing_assets(template, &dir) {
+                std::fs::create_dir_all(dir.join(rel).parent().unwrap()).unwrap();
+                std::fs::write(dir.join(rel), asset).unwrap();
+            }
             let s = grasp_scene::Scenario::load(&path).unwrap_or_else(|e| panic!("{like}: {e}"));
             assert_eq!(s.name, "mine", "{like}");
         }
@@ -146,6 +233,41 @@ mod tests {
         assert_eq!(schema_from(&scenarios).as_deref(), Some("../harness/scene/schema/scenario.schema.json"));
         let shipped = TEMPLATES[0].1.lines().next().unwrap();
         assert_eq!(shipped, "#:schema ../harness/scene/schema/scenario.schema.json");
+    }
+
+    #[test]
+    fn every_shipped_scenario_is_a_template_and_says_what_it_shows() {
+        let scenarios = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let mut shipped: Vec<String> = std::fs::read_dir(&scenarios)
+            .unwrap()
+            .filter_map(|e| e.unwrap().file_name().into_string().ok()?.strip_suffix(".toml").map(str::to_string))
+            .collect();
+        shipped.sort();
+        let mut names: Vec<String> = TEMPLATES.iter().map(|(n, _)| n.to_string()).collect();
+        names.sort();
+        assert_eq!(names, shipped);
+        let shows = |name: &str| template_info(TEMPLATES.iter().find(|(n, _)| *n == name).unwrap().1).shows;
+        assert_eq!(shows("door_handle_timed"), ["timed"]);
+        assert_eq!(shows("door_handle_arm"), ["manipulator"]);
+        assert_eq!(shows("pinch_hand"), ["manipulator"]);
+        assert_eq!(shows("box_pickup"), ["plan"]);
+        assert_eq!(shows("book_push"), ["modes"]);
+        assert!(shows("door_knob").is_empty());
+        for (name, text) in TEMPLATES {
+            assert!(!template_info(text).description.is_empty(), "{name} has no description");
+        }
+    }
+
+    #[test]
+    fn a_urdf_the_folder_does_not_find_is_written_beside_the_file() {
+        let arm = TEMPLATES.iter().find(|(n, _)| *n == "door_handle_arm").unwrap().1;
+        let scenarios = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        assert!(missing_assets(arm, &scenarios).is_empty(), "the repository's ../assets holds it");
+        let elsewhere = std::env::temp_dir().join(format!("grasp-new-assets-{}", std::process::id()));
+        std::fs::create_dir_all(&elsewhere).unwrap();
+        let missing: Vec<&str> = missing_assets(arm, &elsewhere).iter().map(|(rel, _)| *rel).collect();
+        assert_eq!(missing, ["urdf/planar_arm_3r.urdf"]);
+        std::fs::remove_dir_all(&elsewhere).unwrap();
     }
 
     #[test]

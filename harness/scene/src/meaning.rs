@@ -7,7 +7,12 @@
 //! - a hinge whose axis is not the line a motion segment turns about, or a
 //!   slide whose axis is not the direction a segment translates along (the
 //!   metric then reports `unbounded` or a different `eta`, and the
-//!   simulation fails).
+//!   simulation fails);
+//! - what is implausible for a hand-sized task: an object whose mass and
+//!   shape make a density outside [`DENSITY_KG_M3`] (a mass in g, a size in
+//!   mm), a hinge, screw or slide further than [`JOINT_REACH_SIZES`] object
+//!   sizes from the object, and a field in degrees written with `pi`
+//!   (`angle_deg = "pi/2"` is 1.57 deg).
 
 use grasp_metric::{LocatedError, Pitch};
 use nalgebra::Vector3;
@@ -16,6 +21,13 @@ use crate::extract::{contact_points, contact_points_ground};
 use crate::model::{JointKind, SceneModel, SupportModel};
 use crate::motion::Segment;
 use crate::scenario::Scenario;
+
+/// The densities a real object has, kg/m^3 (foam to tungsten, with room).
+pub const DENSITY_KG_M3: (f64, f64) = (10.0, 25_000.0);
+
+/// How far from the object, in object sizes (its largest extent), a joint
+/// still plausibly holds it.
+pub const JOINT_REACH_SIZES: f64 = 10.0;
 
 /// Two unit directions are the same line's direction (either sense).
 fn parallel(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
@@ -84,7 +96,49 @@ fn joint_against_segment(
     }
 }
 
+/// The object's density and the joints' distance from it, where implausible.
+fn plausibility_warnings(scenario: &Scenario, model: &SceneModel, out: &mut Vec<LocatedError>) {
+    let object = &model.object;
+    let shape = object.shape.shape.as_ref();
+    let volume_m3 = shape.mass_properties(1.0).mass();
+    let density = object.mass_kg / volume_m3;
+    let (lo, hi) = DENSITY_KG_M3;
+    if volume_m3 > 0.0 && !(lo..=hi).contains(&density) {
+        out.push(scenario.error_at(
+            "object.mass",
+            format!(
+                "{} kg in {volume_m3:.3e} m^3 of shape is a density of {density:.3e} kg/m^3, outside {lo} to {hi} \
+                 (foam to tungsten): check `mass` (kg) and the shape's sizes (m)",
+                object.mass_kg
+            ),
+        ));
+    }
+    let aabb = shape.compute_local_aabb();
+    let (mins, maxs) = (crate::from_parry_vec(aabb.mins), crate::from_parry_vec(aabb.maxs));
+    let size_m = (maxs - mins).amax();
+    let world_from_shape = object.world_from_body_start * object.shape.owner_from_shape;
+    let centre = world_from_shape * nalgebra::Point3::from((mins + maxs) / 2.0);
+    for (k, sup) in model.supports.iter().enumerate() {
+        let SupportModel::Joint { name, kind, point_m, axis, .. } = sup else { continue };
+        if *kind == JointKind::Weld {
+            continue;
+        }
+        let d = distance_from_line(&centre.coords, point_m, axis);
+        if size_m > 0.0 && d > JOINT_REACH_SIZES * size_m {
+            out.push(scenario.error_at(
+                format!("support[{k}].point"),
+                format!(
+                    "joint {name:?}'s axis passes {d:.3} m from the object's centre, more than {JOINT_REACH_SIZES} times \
+                     its size ({size_m:.3} m): a joint holds the object where they meet; check the units and the \
+                     frame of `point` (world, m)"
+                ),
+            ));
+        }
+    }
+}
+
 fn model_warnings(scenario: &Scenario, model: &SceneModel, out: &mut Vec<LocatedError>) {
+    plausibility_warnings(scenario, model, out);
     let tol = model.contact_tolerance_m;
     let object = &model.object;
     let world_from_object = object.world_from_body_start * object.shape.owner_from_shape;
@@ -150,6 +204,20 @@ fn model_warnings(scenario: &Scenario, model: &SceneModel, out: &mut Vec<Located
 #[must_use]
 pub fn semantic_warnings(scenario: &Scenario) -> Vec<LocatedError> {
     let mut out: Vec<LocatedError> = Vec::new();
+    for (field, expression) in scenario.degrees_with_pi() {
+        out.push(scenario.error_at(
+            field.clone(),
+            format!(
+                "{expression:?} is in degrees and uses `pi`: it is {} deg; write degrees (90, not pi/2), or give the \
+                 radians to a field in radians (`magnitude`)",
+                scenario
+                    .variants
+                    .first()
+                    .and_then(|m| crate::Num::Expr(expression.clone()).eval(&m.params).ok())
+                    .map_or("not a number".to_string(), crate::format_value)
+            ),
+        ));
+    }
     for model in &scenario.variants {
         let mut found = Vec::new();
         model_warnings(scenario, model, &mut found);

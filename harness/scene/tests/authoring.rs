@@ -146,3 +146,71 @@ fn bad_loads_name_the_field_and_the_valid_choices() {
         assert!(e.contains("s.toml:") && e.contains(want), "{want}: {e}");
     }
 }
+
+fn door_handle_text() -> String {
+    std::fs::read_to_string(scenario_path("door_handle.toml")).unwrap()
+}
+
+fn warnings_of(text: &str) -> Vec<String> {
+    let s = Scenario::parse(text, &scenario_path("door_handle.toml")).unwrap_or_else(|e| panic!("{e}"));
+    grasp_scene::semantic_warnings(&s).iter().map(ToString::to_string).collect()
+}
+
+/// Issue 31: a scenario with no `[[motion]]` was refused; it is a static
+/// hold, one pose (the start), whose `eta` is the pose-0 `eta` of the same
+/// scenario with its motion.
+#[test]
+fn no_motion_is_one_pose_the_static_hold() {
+    let text = door_handle_text();
+    let start = text.find("[[motion]]").unwrap();
+    let end = start + text[start..].find("\n[[task]]").unwrap();
+    let hold = format!("{}{}", &text[..start], &text[end + 1..]);
+    assert!(!hold.contains("[[motion]]"));
+    // the task took its screw from the motion: without one it must say its own
+    let path = scenario_path("door_handle.toml");
+    let err = Scenario::parse(&hold, &path).unwrap_err().to_string();
+    assert!(err.contains("task[0].direction") && err.contains("no [[motion]]"), "{err}");
+    let task = "name = \"turn\"";
+    let at = hold.find(task).unwrap() + task.len();
+    let hold = format!(
+        "{}\ndirection = [0.0, 0.0, -1.0]\npoint = [0.0, 0.0, 0.0]\npitch = \"inf\"{}",
+        &hold[..at],
+        &hold[at..]
+    );
+    let held = load_text(&hold);
+    let moving = load_text(&text);
+    assert_eq!(held.len(), moving.len());
+    for (h, m) in held.iter().zip(&moving) {
+        assert_eq!(h.poses.len(), 1, "{}", h.id);
+        assert_eq!(h.poses[0].s, 0.0);
+        assert_eq!(h.poses[0].solution.eta(), m.poses[0].solution.eta(), "{}", h.id);
+        assert_eq!(h.global.eta, m.poses[0].solution.eta(), "{}: eta* of one pose is its eta", h.id);
+    }
+}
+
+/// Issue 31: what the format accepts but no hand-sized task means is a
+/// warning: an angle in degrees written with `pi` (a 1.57 deg motion), a
+/// 150 kg lever of 20 x 4 x 1.2 cm (a density of 1.6e6 kg/m^3), a hinge
+/// 10 m from a 20 cm handle. The shipped scenario has none of them.
+#[test]
+fn implausible_angles_densities_and_joints_are_warned_about() {
+    let text = door_handle_text();
+    assert!(warnings_of(&text).is_empty(), "{:?}", warnings_of(&text));
+    let angle = text.find("angle_deg = ").unwrap();
+    let line_end = angle + text[angle..].find('\n').unwrap();
+    let pi = format!("{}angle_deg = \"pi/2\"{}", &text[..angle], &text[line_end..]);
+    let w = warnings_of(&pi);
+    assert!(
+        w.iter().any(|w| w.contains("motion[0].angle_deg") && w.contains("uses `pi`") && w.contains("1.5707")),
+        "{w:?}"
+    );
+    let mass = text.find("mass = ").unwrap();
+    let line_end = mass + text[mass..].find('\n').unwrap();
+    let heavy = format!("{}mass = 150.0{}", &text[..mass], &text[line_end..]);
+    let w = warnings_of(&heavy);
+    assert!(w.iter().any(|w| w.contains("object.mass") && w.contains("kg/m^3, outside 10 to 25000")), "{w:?}");
+    let point = text.find("point = [0.0, 0.0, 0.0]").expect("the hinge's point");
+    let far = format!("{}point = [0.0, 10.0, 0.0]{}", &text[..point], &text[point + "point = [0.0, 0.0, 0.0]".len()..]);
+    let w = warnings_of(&far);
+    assert!(w.iter().any(|w| w.contains(".point") && w.contains("more than 10 times")), "{w:?}");
+}

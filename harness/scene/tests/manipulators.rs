@@ -79,7 +79,9 @@ name = "turn"
 }
 
 fn load(text: &str) -> Scenario {
-    Scenario::parse(text, Path::new("two_link.toml")).unwrap_or_else(|e| panic!("{e}"))
+    // as if in scenarios/: the URDF files are found in ../assets/
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/two_link.toml");
+    Scenario::parse(text, &path).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// `J` and `g` compiled at pose `k` of the first task.
@@ -655,9 +657,12 @@ fn the_scenario_overrides_the_urdfs_effort_and_angle_limits_side_by_side() {
     assert_eq!(m.angle_max_rad.as_slice(), [2.6, 2.6, 2.0]);
     // the grasp's angles must lie within the URDF's limits, and the message names the joint and its line
     let (outside, _) = arm_both_ways([0.0, 0.0, 1.0], 0.0, [0.5, -0.8, 2.1], "");
-    let e = Scenario::parse(&cube_with([0.0, -9.81, 0.0], &outside, turn), Path::new("arm.toml"))
-        .expect_err("outside")
-        .to_string();
+    let e = Scenario::parse(
+        &cube_with([0.0, -9.81, 0.0], &outside, turn),
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/arm.toml"),
+    )
+    .expect_err("outside")
+    .to_string();
     assert!(e.contains("angles[2]") && e.contains("[-2, 2]") && e.contains("URDF joint \"wrist\""), "{e}");
     assert!(e.contains("planar_arm_3r.urdf line 62"), "{e}");
 }
@@ -912,6 +917,9 @@ fn urdf_errors_are_located_at_the_field_and_name_the_urdfs_line() {
     std::fs::create_dir_all(&dir).unwrap();
     let scenario = dir.join("arm.toml");
     let shipped = include_str!("../../../assets/urdf/planar_arm_3r.urdf");
+    // beside the scenario, where the reader looks (next to it)
+    std::fs::create_dir_all(dir.join("urdf")).unwrap();
+    std::fs::write(dir.join("urdf/planar_arm_3r.urdf"), shipped).unwrap();
     let (good, _) = arm_both_ways([0.0, 0.0, 1.0], 0.0, [0.5, -0.8, 0.6], "");
     Scenario::parse(&cube_with([0.0, -9.81, 0.0], &good, TURN), &scenario).unwrap();
     let with = |from: &str, to: &str| good.replacen(from, to, 1);

@@ -287,10 +287,10 @@ impl<'a> SimScene<'a> {
             .zip(&problem.fingers)
             .map(|(w, c)| FingerLoad::new(w.name.clone(), c.body_from_contact, w.wrench_contact))
             .collect();
-        let seg = &self.model.segments[segment];
+        let seg = self.model.segments.get(segment);
         for s in &self.model.supports {
             if let SupportModel::Joint { name, kind: JointKind::Slide, axis, friction_n, .. } = s {
-                let along = seg.translation_along(axis);
+                let along = seg.map_or(0.0, |g| g.translation_along(axis));
                 if *friction_n != 0.0 && along.abs() > 1e-9 {
                     let f_world = -axis.into_inner() * (*friction_n * along.signum());
                     let f_body = world_from_body.rotation.inverse() * f_world;
@@ -311,7 +311,7 @@ impl<'a> SimScene<'a> {
                 ..
             } = s
             {
-                let along = seg.rotation_about(axis);
+                let along = seg.map_or(0.0, |g| g.rotation_about(axis));
                 let friction = if along.abs() > 1e-9 { -friction_nm * along.signum() } else { 0.0 };
                 let moment = moment_nm + friction;
                 if moment != 0.0 {

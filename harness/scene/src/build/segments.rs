@@ -13,14 +13,9 @@ use crate::motion::{poses, Segment};
 use crate::resolve::{show, Resolver};
 use crate::timing::{Profile, Timing, ACCEL_FRACTION};
 
-/// Every segment (at least one; all timed or none).
+/// Every segment (all timed or none). No segment is a static hold: one
+/// pose, the start.
 pub(super) fn build_segments(r: &Resolver, file: &[SegmentFile]) -> Result<Vec<Segment>, FieldError> {
-    if file.is_empty() {
-        return field_err(
-            "motion",
-            "the motion is empty: give at least one [[motion]] segment (axis, magnitude or angle_deg, steps)",
-        );
-    }
     let mut segments = Vec::new();
     for (i, m) in file.iter().enumerate() {
         let at = format!("motion[{i}]");

@@ -109,6 +109,16 @@ fn build_task(
         if pitch.is_some() || point.is_some() {
             return field_err(format!("{at}.direction"), "is required when `pitch` or `point` is given");
         }
+        if segments.is_empty() {
+            return field_err(
+                format!("{at}.direction"),
+                format!(
+                    "task {:?} would take its screw from the motion, and there is no [[motion]] (a static hold): \
+                     give `direction` and `pitch` (and `point`)",
+                    t.name
+                ),
+            );
+        }
         for (k, g) in segments.iter().enumerate() {
             if matches!(g.twist.pitch, Pitch::Finite(h) if h != 0.0) && g.wrench_pitch.is_none() {
                 return field_err(

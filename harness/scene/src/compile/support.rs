@@ -42,7 +42,8 @@ fn touching(
     world_from_object: &Isometry3<f64>,
 ) -> Result<Vec<Contact>, String> {
     let body_from_world = pose.world_from_body.inverse();
-    let seg = &model.segments[pose.segment];
+    // no segment: a static hold (no motion axis to keep contacts on)
+    let seg = model.segments.get(pose.segment);
     let tol = model.contact_tolerance_m;
     let object_shape = model.object.shape.shape.as_ref();
     let points = match s {
@@ -63,11 +64,12 @@ fn touching(
     let kept: Vec<_> = points
         .into_iter()
         .filter(|p| {
-            !contact.keep_motion_axis || {
-                let l = seg.twist.direction.into_inner();
-                let d = p.point_m - seg.twist.point_m;
-                (d - l * l.dot(&d)).norm() <= tol.max(1e-9)
-            }
+            !contact.keep_motion_axis
+                || seg.is_none_or(|seg| {
+                    let l = seg.twist.direction.into_inner();
+                    let d = p.point_m - seg.twist.point_m;
+                    (d - l * l.dot(&d)).norm() <= tol.max(1e-9)
+                })
         })
         .collect();
     support_contacts(name, &kept, &body_from_world, contact)
@@ -94,7 +96,8 @@ fn joint(model: &SceneModel, s: &SupportModel, pose: &MotionPose, moved: &Isomet
         unreachable!("joint() is called for joints only")
     };
     let body_from_world = pose.world_from_body.inverse();
-    let seg = &model.segments[pose.segment];
+    // no segment (a static hold): the joint does not move, friction holds both ways
+    let seg = model.segments.get(pose.segment);
     let point_now = (moved * Point3::from(*point_m)).coords;
     let position = transform_point(&body_from_world, &point_now);
     let axis_b = body_from_world.rotation * axis.into_inner();
@@ -106,11 +109,11 @@ fn joint(model: &SceneModel, s: &SupportModel, pose: &MotionPose, moved: &Isomet
         JointKind::Hinge | JointKind::Screw => {
             // the spring, the constant moment, and Coulomb friction against the rotation
             let held = -stiffness * (q - rest) + moment_nm;
-            comps[5] = with_friction(held, *friction_nm, seg.rotation_about(axis));
+            comps[5] = with_friction(held, *friction_nm, seg.map_or(0.0, |g| g.rotation_about(axis)));
         }
         JointKind::Slide => {
             let spring = -stiffness * (q - rest);
-            comps[2] = with_friction(spring, *friction_n, seg.translation_along(axis));
+            comps[2] = with_friction(spring, *friction_n, seg.map_or(0.0, |g| g.translation_along(axis)));
         }
         JointKind::Weld => {}
     }
