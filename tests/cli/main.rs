@@ -14,5 +14,6 @@ mod reliability;
 mod replay;
 mod run;
 mod sim;
+mod sim_fixtures;
 mod solve;
 mod sweep;

@@ -90,7 +90,8 @@ pub mod timing;
 
 pub use build::{DEFAULT_CONTACT_TOLERANCE_M, DEFAULT_FINGERTIP_RADIUS_M};
 pub use compile::{
-    compile_pose, compile_pose_with_chains, task_in_body, task_twist_in_body, ChainState, CompileError, CompiledPose,
+    compile_pose, compile_pose_with_chains, environment_supports, task_in_body, task_twist_in_body, ChainState,
+    CompileError, CompiledPose,
 };
 pub use convert::{from_parry_pose, from_parry_vec, to_parry_pose, to_parry_vec};
 pub use error::SceneError;

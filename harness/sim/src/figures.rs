@@ -15,8 +15,9 @@ use crate::support::EnvironmentContact;
 use crate::twist::{SpatialTwist, TaskScrew};
 
 /// The simulated force at one environment contact of the metric's problem
-/// (the rapier contact points nearest to it), or at the points no contact of
-/// the problem is near (`unmodelled`), averaged over the acceleration window.
+/// (the rapier contact points on its own support's collider nearest to it),
+/// or at the points no contact of their support is near (`unmodelled`),
+/// averaged over the acceleration window.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct ContactForce {
     /// The contact's name, or `unmodelled`.

@@ -292,16 +292,25 @@ fn resistance_load(task: &TaskScrew, world_from_body0: &Isometry3<f64>, r: f64) 
     )
 }
 
-/// Assigns rapier's contact points to the problem's environment contacts
-/// (nearest within [`CONTACT_MATCH_M`]); the rest are `None`.
-fn assign(contacts: &[SimContact], points_world: &[Vector3<f64>]) -> Vec<Option<usize>> {
+/// Assigns rapier's contact points to the problem's environment contacts:
+/// each to the nearest within [`CONTACT_MATCH_M`] among the contacts of the
+/// support whose collider it touches (any, for a contact that names no
+/// support); the rest are `None`. Two supports touching the object at the
+/// same points (a box in the corner of a wall and a table) stay apart.
+fn assign(
+    contacts: &[SimContact],
+    environment: &[EnvironmentContact],
+    points_world: &[Vector3<f64>],
+) -> Vec<Option<usize>> {
     contacts
         .iter()
         .map(|c| {
             points_world
                 .iter()
+                .zip(environment)
                 .enumerate()
-                .map(|(i, p)| (i, (p - c.point_world_m).norm()))
+                .filter(|(_, (_, e))| e.support.is_none() || e.support == c.support)
+                .map(|(i, (p, _))| (i, (p - c.point_world_m).norm()))
                 .filter(|(_, d)| *d <= CONTACT_MATCH_M)
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|(i, _)| i)
@@ -592,7 +601,7 @@ impl<'a> PoseRun<'a> {
             let points_world: Vec<Vector3<f64>> =
                 check.environment.iter().map(|c| (pose * Point3::from(c.body_point_m)).coords).collect();
             let contacts = self.world.contacts();
-            let owners = assign(&contacts, &points_world);
+            let owners = assign(&contacts, &check.environment, &points_world);
             (contacts, owners)
         } else {
             (Vec::new(), Vec::new())

@@ -261,6 +261,10 @@ pub struct EnvironmentContact {
     pub mode: ExpectedMode,
     /// The metric's force at the contact (world, N), when known.
     pub model_force_world_n: Option<Vector3<f64>>,
+    /// The support it belongs to, as an index into the check's supports:
+    /// only that support's simulated contacts are its (two supports may touch
+    /// the object at the same points). `None`: any support's, by position alone.
+    pub support: Option<usize>,
 }
 
 impl EnvironmentContact {
@@ -286,6 +290,14 @@ impl EnvironmentContact {
             friction,
             mode: ExpectedMode::Sticking,
             model_force_world_n: None,
+            support: None,
         }
+    }
+
+    /// The same contact, belonging to support `index` of the check.
+    #[must_use]
+    pub fn on_support(mut self, index: usize) -> Self {
+        self.support = Some(index);
+        self
     }
 }

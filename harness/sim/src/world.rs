@@ -70,6 +70,9 @@ pub(crate) struct SimContact {
     pub force_world_n: Vector3<f64>,
     /// Rapier's distance between the contact points (negative: penetration), m.
     pub separation_m: f64,
+    /// The support whose collider the object touches there (its index in
+    /// the world's supports), `None` for a collider that is no support's.
+    pub support: Option<usize>,
 }
 
 pub(crate) struct SimWorld {
@@ -83,6 +86,8 @@ pub(crate) struct SimWorld {
     helix: Option<Helix>,
     /// Every collider's friction coefficient as built ([`SimWorld::scale_friction`]).
     friction: Vec<(ColliderHandle, f64)>,
+    /// The support each static collider is (its index in the supports the world was built with).
+    support_colliders: Vec<(ColliderHandle, usize)>,
 }
 
 /// The coupling of a screw joint that rapier's cylindrical joint leaves
@@ -226,6 +231,8 @@ struct SupportBuilder<'w> {
     world_from_body: Isometry3<f64>,
     anchor: Option<RigidBodyHandle>,
     helix: Option<Helix>,
+    /// The static colliders added so far, with their support's index.
+    colliders: Vec<(ColliderHandle, usize)>,
 }
 
 impl SupportBuilder<'_> {
@@ -234,10 +241,11 @@ impl SupportBuilder<'_> {
         *self.anchor.get_or_insert_with(|| self.world.insert_body(RigidBodyBuilder::fixed()))
     }
 
-    /// A static collider on the fixed body.
-    fn attach_collider(&mut self, collider: ColliderBuilder) {
+    /// Support `i`'s static collider on the fixed body.
+    fn attach_collider(&mut self, i: usize, collider: ColliderBuilder) {
         let parent = self.anchor_body();
-        self.world.insert_collider(collider, Some(parent));
+        let handle = self.world.insert_collider(collider, Some(parent));
+        self.colliders.push((handle, i));
     }
 
     /// A joint from the fixed body to the object.
@@ -270,7 +278,7 @@ impl SupportBuilder<'_> {
                     .friction(friction_ok(*friction)?)
                     .friction_combine_rule(combine_rule.to_rapier())
                     .restitution(0.0);
-                self.attach_collider(collider);
+                self.attach_collider(i, collider);
             }
             Support::StaticShape { shape, world_from_shape, friction, combine_rule } => {
                 let collider = ColliderBuilder::new(shape.shared_shape()?)
@@ -278,7 +286,7 @@ impl SupportBuilder<'_> {
                     .friction(friction_ok(*friction)?)
                     .friction_combine_rule(combine_rule.to_rapier())
                     .restitution(0.0);
-                self.attach_collider(collider);
+                self.attach_collider(i, collider);
             }
             Support::Hinge {
                 anchor_m,
@@ -388,13 +396,24 @@ impl SimWorld {
             world_from_body: object.world_from_body,
             anchor: None,
             helix: None,
+            colliders: Vec::new(),
         };
         for (i, support) in supports.iter().enumerate() {
             builder.add(i, support)?;
         }
-        let helix = builder.helix;
+        let (helix, support_colliders) = (builder.helix, builder.colliders);
         let friction = world.colliders.iter().map(|(h, c)| (h, c.friction())).collect();
-        let mut out = Self { world, body, collider: object_collider, mass, gravity_on, time_s: 0.0, helix, friction };
+        let mut out = Self {
+            world,
+            body,
+            collider: object_collider,
+            mass,
+            gravity_on,
+            time_s: 0.0,
+            helix,
+            friction,
+            support_colliders,
+        };
         out.enforce_helix(0.0);
         Ok(out)
     }
@@ -470,8 +489,8 @@ impl SimWorld {
     }
 
     /// The contact points of the object with the environment after the last
-    /// step, each with the force the environment applied to the object over
-    /// that step. The normal force is rapier's total normal impulse of the
+    /// step, each with the support whose collider it touches and the force
+    /// the environment applied to the object over that step. The normal force is rapier's total normal impulse of the
     /// point over the step divided by the step. Rapier's simplified friction
     /// model solves one friction cone (and one twist) per manifold: its
     /// friction impulse, stored in world axes for the last substep, times the
@@ -491,6 +510,8 @@ impl SimWorld {
             // from the first collider to the second), its friction impulse as stored (both
             // pinned by the tests below).
             let sign = if object_is_first { -1.0 } else { 1.0 };
+            let other = if object_is_first { pair.collider2 } else { pair.collider1 };
+            let support = self.support_colliders.iter().find(|(h, _)| *h == other).map(|(_, i)| *i);
             for manifold in pair.manifolds() {
                 let n = vec_from_glam(manifold.data.normal);
                 if n.norm() < 0.5 {
@@ -510,6 +531,7 @@ impl SimWorld {
                         normal_into_object: n * sign,
                         force_world_n: n * (sign * d.impulse / dt) - friction * (sign * share),
                         separation_m: point.dist,
+                        support,
                     });
                 }
             }

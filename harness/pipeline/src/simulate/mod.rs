@@ -285,7 +285,7 @@ fn pose_check(
         check.supports = supports;
         check.loads.extend(springs.iter().map(|s| s.load(&w, &w)));
     }
-    check.environment = environment_contacts(problem, Some(solution), &w);
+    check.environment = environment_contacts(scene.model, problem, Some(solution), &w);
     if !problem.environment.is_empty() {
         check.model_environment_force_world_n = Some(
             solution
@@ -327,18 +327,24 @@ fn motion_step(model: &SceneModel, segment: usize, task: &grasp_metric::Screw) -
 
 /// The problem's environment contacts that are not joints, as the
 /// simulation tracks them: in the world at the pose, in their modes, with
-/// the metric's force when there is a solution (a `blocked` pose has none).
+/// the metric's force when there is a solution (a `blocked` pose has none),
+/// each on its support ([`grasp_scene::environment_supports`]: the index of
+/// the support in `model.supports` is its index in the check's supports,
+/// [`SimScene::supports`]).
 fn environment_contacts(
+    model: &SceneModel,
     problem: &GraspProblem,
     solution: Option<&Solution>,
     w: &Isometry3<f64>,
 ) -> Vec<EnvironmentContact> {
+    let owners = grasp_scene::environment_supports(model, problem);
     problem
         .environment
         .iter()
         .enumerate()
         .filter(|(_, c)| !matches!(c.model, ContactModel::Fixed(_)))
         .map(|(i, c)| EnvironmentContact {
+            support: owners[i],
             model_force_world_n: solution
                 .and_then(|s| s.environment.get(i))
                 .map(|e| w.rotation * Vector3::new(e.wrench_body[0], e.wrench_body[1], e.wrench_body[2])),
@@ -408,7 +414,7 @@ fn blocked_check(
     let mut check = PoseCheck::new(scene.object(w), Vec::new(), task_world(&problem.task, &w)?, 0.0);
     check.supports = scene.supports(&w);
     check.supports.push(joint);
-    check.environment = environment_contacts(problem, None, &w);
+    check.environment = environment_contacts(scene.model, problem, None, &w);
     check.expected = expected_kind(expect);
     let com_world = (w * nalgebra::Point3::from(model.object.center_of_mass_m)).coords;
     let drive = blocked_drive(model, &check.task, &com_world);

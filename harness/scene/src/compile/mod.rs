@@ -8,4 +8,5 @@ mod support;
 mod task;
 
 pub use pose::{compile_pose, compile_pose_with_chains, ChainState, CompileError, CompiledPose};
+pub use support::environment_supports;
 pub use task::{task_in_body, task_twist_in_body};

@@ -136,3 +136,102 @@ fn with_friction(held: f64, friction: f64, along: f64) -> Component {
         Component::Boxed { min: held - friction, max: held + friction }
     }
 }
+
+/// Which support of `model` each environment contact of `problem` (compiled
+/// from `model` at some pose) belongs to, as an index into `model.supports`:
+/// the compiler adds each support's contacts in the supports' order, a
+/// ground's or static support's named `name1`, `name2`, ... and a joint's
+/// `name`. `None` for a contact the walk does not place (a problem not
+/// compiled from `model`). Two supports that touch the object at the same
+/// points (a box in the corner of a wall and a table) stay apart by this,
+/// where their contacts' positions cannot tell them apart.
+#[must_use]
+pub fn environment_supports(model: &SceneModel, problem: &grasp_metric::GraspProblem) -> Vec<Option<usize>> {
+    let names: Vec<&str> = problem.environment.iter().map(|c| c.name.as_str()).collect();
+    let mut out = vec![None; names.len()];
+    let mut next = 0;
+    for (k, s) in model.supports.iter().enumerate() {
+        match s {
+            SupportModel::Joint { name, .. } => {
+                if names.get(next) == Some(&name.as_str()) {
+                    out[next] = Some(k);
+                    next += 1;
+                }
+            }
+            SupportModel::Ground { name, .. } | SupportModel::Static { name, .. } => {
+                let mut number = 1;
+                while names
+                    .get(next)
+                    .is_some_and(|n| n.strip_prefix(name.as_str()) == Some(number.to_string().as_str()))
+                {
+                    out[next] = Some(k);
+                    next += 1;
+                    number += 1;
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scenario;
+
+    /// Supports named so that a name is another's prefix (`wall`, `wall1`),
+    /// one of them touching nothing: every contact goes to its own.
+    #[test]
+    fn each_environment_contact_is_placed_on_the_support_that_made_it() {
+        let text = r#"
+name = "corner"
+[object]
+mass = 1.0
+position = [0.0, 0.0, 0.05]
+shape = { type = "box", size = [0.2, 0.2, 0.1] }
+[[finger]]
+name = "f"
+at = [-0.1, 0.0, 0.0]
+approach = [1.0, 0.0, 0.0]
+model = "frictionless"
+fn_max = 10.0
+[[support]]
+name = "wall"
+type = "ground"
+point = [0.0, -0.5, 0.0]
+normal = [0.0, 1.0, 0.0]
+model = "pcwf"
+mu = 0.2
+[[support]]
+name = "wall1"
+type = "ground"
+point = [0.0, -0.1, 0.0]
+normal = [0.0, 1.0, 0.0]
+model = "pcwf"
+mu = 0.2
+keep = "all"
+[[support]]
+name = "table"
+type = "ground"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+model = "pcwf"
+mu = 0.3
+keep = "all"
+[[motion]]
+axis = [1.0, 0.0, 0.0]
+pitch = "inf"
+magnitude = 0.1
+steps = 1
+[[task]]
+name = "drag"
+"#;
+        let scenario = Scenario::parse(text, "corner.toml".as_ref()).unwrap();
+        let model = &scenario.variants[0];
+        let problem = crate::compile_pose(model, &model.tasks[0], &scenario.poses(0)[0]).unwrap();
+        let names: Vec<&str> = problem.environment.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(names, ["wall11", "wall12", "wall13", "wall14", "table1", "table2", "table3", "table4"]);
+        let owners = environment_supports(model, &problem);
+        assert_eq!(owners, [1, 1, 1, 1, 2, 2, 2, 2].map(Some));
+    }
+}
