@@ -160,7 +160,16 @@ fn pivot_passing_poses_hold_the_edge_and_turn_at_eta_over_i_edge() {
             }
         }
     }
-    assert!(passed as f64 >= 0.99 * validated as f64, "{passed} of {validated}");
+    // the six documented poses (issue 27: x_E = 0 lowering at 0 deg among them) disagree; every other passes
+    assert_eq!((passed, validated), (540, 546));
+    // issue 27: lowering at 0 deg with the fingers at x_E = 0 bracketed eta within the window, but the
+    // far corners (a few um up after settling) close later in the run: the motion is blocked there
+    let c = r["cases"].as_array().unwrap().iter().find(|c| c["id"] == "x_E=0/lower").unwrap();
+    let p = &c["simulation"]["details"]["poses"][0];
+    assert_eq!(p["verdict"]["kind"], "model_disagrees", "{p}");
+    let reason = p["verdict"]["reason"].as_str().unwrap();
+    assert!(reason.contains("closes at") && reason.contains("so the motion is blocked there"), "{p}");
+    assert_eq!(c["simulation"]["status"], "as_documented");
     // x_E = 0.4 L, alpha = 50 deg: the bracket confirms eta; the full-eta run from rest slips
     let c = r["cases"].as_array().unwrap().iter().find(|c| c["id"] == "x_E=0.12/lift").unwrap();
     let p = &c["simulation"]["details"]["poses"][50];
@@ -421,7 +430,7 @@ fn the_timed_door_handle_passes_from_each_pose_s_twist_and_its_rollout_falls_beh
 /// 1% of the profile's duration of the reference.
 #[test]
 fn the_timed_pivots_pass_from_each_pose_s_twist_and_their_rollouts_fall_behind_where_eta_is_negative() {
-    for (name, duration_s, passes) in [("cuboid_pivot_timed", 0.5, 546), ("cuboid_pivot_timed_smooth", 1.0, 544)] {
+    for (name, duration_s, passes) in [("cuboid_pivot_timed", 0.5, 546), ("cuboid_pivot_timed_smooth", 1.0, 541)] {
         let out = tmp(name);
         let (code, text) = run(&["--no-plots", &format!("scenarios/{name}.toml")], &out);
         assert_eq!(code, 0, "{text}");

@@ -73,3 +73,34 @@ fn two_supports_touching_at_the_same_points_are_measured_apart() {
         assert!((table_n - 9.81).abs() < 0.5 && (wall_n - 4.0).abs() < 0.2, "table {table_n} N, wall {wall_n} N");
     }
 }
+
+/// A bottle pinched and tilted 90 deg in 0.5 s (trapezoid): a timed free
+/// body. Its check starts from the pose's twist and must show the profile's
+/// `s'' xi` plus the bracket's `(eta - r) M^-1 w`; before, it took the window's
+/// mean velocity change for the bracket's acceleration alone, and every pose
+/// failed ("spatial acceleration off (eta - r) M^-1 w by 1001.04%").
+#[test]
+fn a_timed_free_body_is_checked_against_its_profile() {
+    let (code, text, r) = run("tests/fixtures/bottle_tilt_timed.toml", "bottle");
+    assert_eq!(code, 0, "{text}");
+    let cases = r["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    // eta by hand: 2 e_n sqrt((mu fn)^2 - (m g / 2)^2) - I_yy s'', I_yy s'' = 0.06098 N·m accelerating
+    let i_yy = 0.5 * (3.0 * 0.035f64.powi(2) + 0.2f64.powi(2)) / 12.0;
+    let s_ddot = std::f64::consts::FRAC_PI_2 / (0.5 * 0.75) / (0.25 * 0.5);
+    for (c, fn_max) in cases.iter().zip([10.0f64, 15.0]) {
+        let quasi_static = 2.0 * 0.01 * ((0.8 * fn_max).powi(2) - (0.5 * 9.81f64 / 2.0).powi(2)).sqrt();
+        assert!((f(&c["global"]["eta"]) - (quasi_static - i_yy * s_ddot)).abs() < 1e-4, "{}", c["global"]);
+        assert_eq!(c["simulation"]["status"], "passed", "{text}");
+        let poses = c["simulation"]["details"]["poses"].as_array().unwrap();
+        assert_eq!(poses.len(), 46);
+        for p in poses {
+            assert_eq!(p["verdict"]["kind"], "pass", "{} pose {}: {}", c["id"], p["index"], p["verdict"]);
+            assert_eq!(p["constraint"], "free");
+            for run in ["forward", "backward"] {
+                let err = f(&p["bracket"][run]["spatial_accel_error"]);
+                assert!(err < 0.015, "{} pose {} {run}: {err}", c["id"], p["index"]);
+            }
+        }
+    }
+}

@@ -54,6 +54,10 @@ pub struct TimedStart {
     pub twist_world: SpatialTwist,
     /// The profile's acceleration along the task coordinate (rad/s² or m/s²).
     pub prescribed_accel: f64,
+    /// The profile's spatial acceleration at the pose, world: `s'' xi`, the
+    /// derivative of the world twist `s' xi` (`xi` the segment's unit twist);
+    /// a free body's check expects it plus the bracket's `(eta - r) M^-1 w`.
+    pub accel_world: SpatialTwist,
     /// How long the run lasts (the time the profile takes to the next pose,
     /// so the loads of this pose still apply); `None`: the settings' horizon.
     pub horizon_s: Option<f64>,

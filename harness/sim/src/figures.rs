@@ -43,7 +43,8 @@ pub struct ContactForce {
 /// kinetic-energy norm `sqrt(m |a|^2 + alpha^T I alpha)`).
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
 pub struct FreeAcceleration {
-    /// Measured acceleration of the centre of mass (velocity at the window / window), m/s².
+    /// Measured acceleration of the centre of mass (velocity at the window /
+    /// window; a timed pose's beyond the profile's), m/s².
     #[schemars(with = "[f64; 3]")]
     pub linear_mps2: Vector3<f64>,
     /// Measured angular acceleration (world), rad/s².
@@ -210,25 +211,24 @@ impl ReactionBasis {
 }
 
 impl FreeAcceleration {
-    /// A free body's figures: its velocities `v_com_window` (centre of mass)
-    /// and `omega_window` after `t_window` from rest, and `M^-1` of the unit
-    /// task wrench at the start pose `pose0` (centre of mass at `com0`).
+    /// A free body's figures: its measured accelerations `linear_mps2`
+    /// (centre of mass) and `angular_radps2`, and `M^-1` of the unit task
+    /// wrench at the start pose `pose0` (centre of mass at `com0`).
     pub(crate) fn of_run(
         mass: &MassModel,
         task: &TaskScrew,
         pose0: &Isometry3<f64>,
         com0: &Vector3<f64>,
-        v_com_window: Vector3<f64>,
-        omega_window: Vector3<f64>,
-        t_window: f64,
+        linear_mps2: Vector3<f64>,
+        angular_radps2: Vector3<f64>,
     ) -> Self {
         let r = pose0.rotation.to_rotation_matrix();
         let inertia_com_world = r.matrix() * mass.inertia_com_body * r.matrix().transpose();
         let (f_u, m_u) = task.unit_wrench();
         let tau_com = m_u - com0.cross(&f_u);
         FreeAcceleration {
-            linear_mps2: v_com_window / t_window,
-            angular_radps2: omega_window / t_window,
+            linear_mps2,
+            angular_radps2,
             unit_linear_mps2: f_u / mass.mass_kg,
             unit_angular_radps2: inertia_com_world.try_inverse().map_or_else(Vector3::zeros, |inv| inv * tau_com),
             mass_kg: mass.mass_kg,

@@ -40,6 +40,7 @@ use serde::Serialize;
 
 use crate::figures::DynamicReaction;
 use crate::measure::{Constraint, PoseMeasurement};
+use crate::reasons::{blocking_reason, carries_force, model_reason, total_normal_n};
 use crate::rollout::{RolloutEnd, RolloutMeasurement};
 use crate::settings::Tolerances;
 use crate::support::{EnvironmentContact, ExpectedMode};
@@ -373,17 +374,6 @@ pub struct Bracket {
     pub backward: BracketRun,
 }
 
-/// Whether a normal force is more than a trace of the environment's total on
-/// the object (2% of it, and 1 mN).
-fn carries_force(normal_n: f64, total_normal_n: f64) -> bool {
-    normal_n > 0.02 * total_normal_n + 1e-3
-}
-
-/// The environment's total normal force on the object over the run's window, N.
-fn total_normal_n(m: &PoseMeasurement) -> f64 {
-    m.contact_forces.iter().map(|f| f.normal_n.max(0.0)).sum()
-}
-
 /// `0.5 a T^2`.
 fn displacement_of(accel: f64, horizon_s: f64) -> f64 {
     0.5 * accel * horizon_s * horizon_s
@@ -522,37 +512,6 @@ fn bracket_run(
     }
 }
 
-/// The physical reason a run does not do what `eta` says, when the metric's
-/// model leaves out what decides it; `None`: no such reason (a `fail`).
-fn model_reason(m: &PoseMeasurement) -> Option<String> {
-    if m.constraint == Constraint::SlidingContacts {
-        return Some(format!(
-            "the metric treats the environment contacts as sticking friction cones, but the task motion slides them: \
-             physics gives kinetic friction opposing the motion (environment force along the task: model {}, simulation {:.3} N)",
-            m.model_environment_force_along_task_n.map_or("n/a".to_string(), |f| format!("{f:.3} N")),
-            m.sim_environment_force_along_task_n
-        ));
-    }
-    let total = total_normal_n(m);
-    if let Some(u) = m.contact_forces.iter().find(|f| !f.modelled && carries_force(f.normal_n, total)) {
-        return Some(format!(
-            "the support carries {:.3} N at {} contact point(s) the metric does not model (of {:.3} N on the object)",
-            u.normal_n, u.points, total
-        ));
-    }
-    if let Some(p) = m.unmodelled_blocking_world_m.first() {
-        return Some(format!(
-            "the task motion drives the object into the support at {} contact point(s) the metric does not model \
-             (first at ({:.3}, {:.3}, {:.3}) m): the motion is blocked there",
-            m.unmodelled_blocking_world_m.len(),
-            p[0],
-            p[1],
-            p[2]
-        ));
-    }
-    None
-}
-
 /// Decides a pose's verdict by the bracket (docs/simulation.md) from the runs
 /// resisted by `(1 - delta) eta` and `(1 + delta) eta` (`eta > 0`). Pure.
 #[must_use]
@@ -568,7 +527,8 @@ pub fn judge_bracket(
     let f = bracket_run(forward, eta, contacts, tolerances, true);
     let b = bracket_run(backward, eta, contacts, tolerances, false);
     let unit = forward.task_unit;
-    let (kind, reason) = if f.holds && b.holds {
+    let blocked = blocking_reason(forward);
+    let (kind, reason) = if f.holds && b.holds && blocked.is_none() {
         let accel = match (f.accel_expected, f.accel_error, f.spatial_accel_error) {
             (Some(e), Some(err), _) => format!(
                 " at {:.4} {unit}/s² (delta eta/I = {e:.4}, error {:.2}% of eta/I)",
@@ -588,6 +548,15 @@ pub fn judge_bracket(
             format!(
                 "eta = {eta:.4} bracketed: resisted by {:.4} it moved forward {:.3e} {unit}{accel}; resisted by {:.4} it did not ({:.3e} {unit})",
                 f.resistance, f.displacement, b.resistance, b.displacement
+            ),
+        )
+    } else if f.holds && b.holds {
+        let why = blocked.unwrap_or_default();
+        (
+            VerdictKind::ModelDisagrees,
+            format!(
+                "eta = {eta:.4} bracketed over the {:.1} ms acceleration window, but {why}",
+                forward.accel_window_s * 1e3
             ),
         )
     } else {
@@ -759,6 +728,7 @@ mod tests {
             resistance: 0.0,
             contact_forces: Vec::new(),
             unmodelled_blocking_world_m: Vec::new(),
+            blocking_closed: None,
             trajectory: Vec::new(),
         }
     }
@@ -1015,6 +985,33 @@ mod tests {
         // the reaction leaves the cone (0.25 > 0.2), but nothing failed: no disagreement
         assert_eq!(j.dynamic_reaction.unwrap().friction_ratio, 0.25);
         assert!(j.disagreement.is_none());
+    }
+
+    /// Issue 27: a bracket that holds within the acceleration window is no pass
+    /// when a contact the metric does not have, which the task motion drives
+    /// the object into, closes later in the run (the pivot lowered at 0 deg:
+    /// rapier's settling left its far corners 8 um up, closing just after the
+    /// 5 ms window).
+    #[test]
+    fn a_blocking_contact_closing_after_the_window_makes_a_held_bracket_disagree() {
+        let forward = PoseMeasurement { resistance: 19.6, accel_measured: 0.4, task_displacement: 5e-4, ..hinge() };
+        let backward = PoseMeasurement { resistance: 20.4, accel_measured: 0.0, task_displacement: 0.0, ..hinge() };
+        let (v, bracket) = judge_bracket(&forward, &backward, 20.0, &[], None, &TOL);
+        assert_eq!(v.kind, VerdictKind::Pass, "{}", v.reason);
+        let closing = PoseMeasurement {
+            blocking_closed: Some(crate::measure::BlockingClosure { t_s: 0.0057, point_world_m: [0.15, 0.1, 0.0] }),
+            unmodelled_blocking_world_m: vec![[0.15, 0.1, 0.0], [0.15, -0.1, 0.0]],
+            ..forward.clone()
+        };
+        let (v, closed_bracket) = judge_bracket(&closing, &backward, 20.0, &[], None, &TOL);
+        assert_eq!(v.kind, VerdictKind::ModelDisagrees, "{}", v.reason);
+        assert!(v.reason.contains("closes at 5.7 ms") && v.reason.contains("does not model"), "{}", v.reason);
+        assert!(v.reason.contains("2 such point(s) within 0.1 mm"), "{}", v.reason);
+        // the bracket's figures are the same: only the verdict changes
+        assert_eq!(closed_bracket, bracket);
+        // one that touches at the start but never closes (a profile carrying the object away) does not decide
+        let touching = PoseMeasurement { blocking_closed: None, ..closing };
+        assert_eq!(judge_bracket(&touching, &backward, 20.0, &[], None, &TOL).0.kind, VerdictKind::Pass);
     }
 
     /// Issue 17: where the contacts would have to pull (a normal force <= 0),

@@ -57,6 +57,7 @@
 #![warn(missing_docs)]
 
 mod check;
+mod constraint;
 mod convert;
 mod error;
 mod figures;
@@ -64,6 +65,7 @@ mod judge;
 mod load;
 mod measure;
 mod object;
+mod reasons;
 mod rollout;
 mod settings;
 mod support;
@@ -83,8 +85,8 @@ pub use judge::{
 };
 pub use load::{resultant, FingerLoad};
 pub use measure::{
-    measure_pose, measure_resisted, measure_resisted_resolved, Constraint, PoseMeasurement, Resolve, ResolvedLoads,
-    StickingReport, CONTACT_MATCH_M,
+    measure_pose, measure_resisted, measure_resisted_resolved, BlockingClosure, Constraint, PoseMeasurement, Resolve,
+    ResolvedLoads, StickingReport, CONTACT_MATCH_M, TOUCHING_M,
 };
 pub use object::{MassModel, SimObject, SimShape};
 pub use rollout::{

@@ -22,54 +22,16 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::check::PoseCheck;
+use crate::constraint::constraint_of;
+pub use crate::constraint::Constraint;
 use crate::error::SimError;
 use crate::figures::{contact_forces, ContactForce, FreeAcceleration, ReactionBasis};
 use crate::load::FingerLoad;
 use crate::settings::SimSettings;
-use crate::support::{EnvironmentContact, ExpectedMode, Support};
+use crate::support::{EnvironmentContact, Support};
 use crate::trajectory::{sample, sampled, SimStep};
-use crate::twist::{normalise_to_unit_power, SpatialTwist, TaskScrew};
+use crate::twist::{SpatialTwist, TaskScrew};
 use crate::world::{SimContact, SimWorld, WorldParams};
-
-/// What constrains the motion along the task.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum Constraint {
-    /// A hinge leaves one rotation.
-    Hinge,
-    /// A slide leaves one translation.
-    Slide,
-    /// A screw joint leaves one screw motion (a turn with its advance).
-    Screw,
-    /// A weld leaves nothing.
-    Weld,
-    /// The sticking contacts lie on the axis of the task motion (a pivot edge).
-    StickingAxis,
-    /// The task motion moves sticking contacts along the surface: they must
-    /// slide, which the metric's cone model does not describe.
-    SlidingContacts,
-    /// The contacts the metric treats as sliding slide along the task motion
-    /// (contact modes from the motion, docs/contact-modes.md), any sticking ones stay put.
-    SlidingAsModelled,
-    /// Nothing constrains the motion to the task screw (no acceleration check).
-    Free,
-}
-
-impl Constraint {
-    /// Whether the supports leave exactly the task motion, so that the
-    /// acceleration along it is predicted (`hinge`, `slide`, `sticking_axis`).
-    #[must_use]
-    pub fn constrains_the_motion(self) -> bool {
-        matches!(
-            self,
-            Constraint::Hinge
-                | Constraint::Slide
-                | Constraint::Screw
-                | Constraint::StickingAxis
-                | Constraint::SlidingAsModelled
-        )
-    }
-}
 
 /// Slip and separation of one environment contact of the metric's problem over the horizon.
 #[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
@@ -85,8 +47,24 @@ pub struct StickingReport {
     pub slip_world_m: Vector3<f64>,
 }
 
-/// A rapier contact point farther apart than this is speculative, not touching, m.
-const TOUCHING_M: f64 = 1e-4;
+/// A rapier contact point farther apart than this is speculative, not
+/// touching, m: the tolerance the settling holds. Rapier's soft contacts rest
+/// 1-10 um inside a support, and settling under the loads may leave a
+/// contact the metric places on a support up to about 10 um above it (the
+/// pivot's far corners lowering at 0 deg: 6-9 um); a contact within this of
+/// its support at the start counts as touching.
+pub const TOUCHING_M: f64 = 1e-4;
+
+/// A contact the simulation has and the metric's problem does not, which the
+/// task motion drives the object into (a blocking contact), closing during
+/// a run: its gap at the step it first touched (rapier's distance <= 0).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, JsonSchema)]
+pub struct BlockingClosure {
+    /// When it closed, s after the start of the run.
+    pub t_s: f64,
+    /// Where (world), m.
+    pub point_world_m: [f64; 3],
+}
 
 /// Rapier contact points within this distance of a contact of the metric's
 /// problem are that contact's, m.
@@ -149,6 +127,10 @@ pub struct PoseMeasurement {
     /// Points (world) where the simulation's contacts at the start are not the
     /// problem's and the task motion drives the object into the support.
     pub unmodelled_blocking_world_m: Vec<[f64; 3]>,
+    /// The first contact the metric does not have that the task motion drives
+    /// the object into and that closed during the run (at any step, not only
+    /// within the acceleration window).
+    pub blocking_closed: Option<BlockingClosure>,
     /// The sampled state, every [`SimSettings::trajectory_every_steps`] (the start and the last step always).
     pub trajectory: Vec<SimStep>,
 }
@@ -165,61 +147,12 @@ fn joint_damping(supports: &[Support], rate0: f64) -> f64 {
         .sum()
 }
 
-/// The motion the task means and what constrains it.
-pub(crate) fn constraint_of(
-    task: &TaskScrew,
-    supports: &[Support],
-    sticking: &[EnvironmentContact],
-    world_from_body: &Isometry3<f64>,
-    motion: Option<SpatialTwist>,
-) -> (Constraint, Option<SpatialTwist>) {
-    if let Some((joint, twist)) = supports.iter().find_map(|s| s.joint_motion().map(|(t, _)| (s, t))) {
-        let kind = match joint {
-            Support::Hinge { .. } => Constraint::Hinge,
-            Support::Slide { .. } => Constraint::Slide,
-            Support::Screw { .. } => Constraint::Screw,
-            _ => Constraint::Weld,
-        };
-        return (kind, twist.and_then(|t| normalise_to_unit_power(task, t)));
-    }
-    let holding: Vec<&EnvironmentContact> = sticking.iter().filter(|c| c.holds()).collect();
-    let slides = sticking.iter().any(|c| matches!(c.mode, ExpectedMode::Sliding { .. }));
-    let points: Vec<Vector3<f64>> =
-        holding.iter().map(|c| (world_from_body * Point3::from(c.body_point_m)).coords).collect();
-    let motion = motion.and_then(|m| normalise_to_unit_power(task, m)).or_else(|| {
-        edge_of(&points)
-            .filter(|(_, dir)| task.pitch_m.is_none() && dir.cross(&task.direction).norm() < 1e-9)
-            .and_then(|(p, dir)| normalise_to_unit_power(task, SpatialTwist::rotation_about(dir, p)))
-            .or_else(|| task.default_motion())
-    });
-    let Some(m) = motion else {
-        return (Constraint::Free, None);
-    };
-    if points.is_empty() {
-        return (if slides { Constraint::SlidingAsModelled } else { Constraint::Free }, Some(m));
-    }
-    let scale = m.angular.norm() + m.linear.norm();
-    let all_fixed = points.iter().all(|p| m.velocity_at(p).norm() <= 1e-9 * scale.max(1e-12) * (1.0 + p.norm()));
-    (if all_fixed { Constraint::StickingAxis } else { Constraint::SlidingContacts }, Some(m))
-}
-
 /// The motion reports of the contacts that must hold (sticking, with friction).
 fn holding_reports<'a>(
     reports: &'a [StickingReport],
     contacts: &'a [EnvironmentContact],
 ) -> impl Iterator<Item = &'a StickingReport> {
     reports.iter().zip(contacts).filter(|(_, c)| c.holds()).map(|(r, _)| r)
-}
-
-/// The line through the points when there are at least two and they are collinear.
-fn edge_of(points: &[Vector3<f64>]) -> Option<(Vector3<f64>, Vector3<f64>)> {
-    let first = *points.first()?;
-    let far = points.iter().map(|p| p - first).max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
-    if far.norm() < 1e-9 {
-        return None;
-    }
-    let dir = far.normalize();
-    points.iter().all(|p| (p - first).cross(&dir).norm() < 1e-9).then_some((first, dir))
 }
 
 /// The rotation over one step from `before` to `after` (world), rad: summed
@@ -334,6 +267,8 @@ pub struct ResolvedLoads {
     pub eta: f64,
     /// The profile's acceleration along the task coordinate there (rad/s² or m/s²).
     pub prescribed_accel: f64,
+    /// The profile's spatial acceleration there (world, `s'' xi`; [`crate::TimedStart::accel_world`]).
+    pub profile_accel_world: SpatialTwist,
 }
 
 /// The caller's solve of a timed pose's check: at the simulated pose
@@ -430,6 +365,7 @@ struct PoseRun<'a> {
     /// The rapier points per environment contact at the window's end, then the unmodelled rest.
     force_points: Vec<usize>,
     unmodelled_blocking: Vec<[f64; 3]>,
+    blocking_closed: Option<BlockingClosure>,
     s: f64,
     s_rate_window: f64,
     rate_lead_in: f64,
@@ -442,13 +378,25 @@ struct PoseRun<'a> {
     /// A timed pose's applied power summed over the window.
     q_window: f64,
     /// Re-solved loads: the local eta and the profile's acceleration summed
-    /// over the window after the lead-in, and the latter over the horizon.
+    /// over the window after the lead-in.
     eta_window: f64,
     prescribed_window: f64,
-    prescribed_horizon: f64,
     /// The local eta and the profile's acceleration at the step.
     eta_k: f64,
     prescribed_k: f64,
+    /// A timed pose: the world twist at the lead-in's end (the start without
+    /// one) and at the window's end, the profile's spatial acceleration at the
+    /// step and summed over the window after the lead-in.
+    twist_lead_in: SpatialTwist,
+    twist_window: SpatialTwist,
+    /// The profile's task rate and coordinate from the start, integrated step
+    /// by step as rapier integrates (semi-implicit Euler): a profile whose
+    /// `s''` switches within the run (a trapezoid's phase boundary) is
+    /// followed where it switches.
+    profile_rate: f64,
+    profile_s: f64,
+    profile_accel_k: SpatialTwist,
+    profile_accel_window: SpatialTwist,
 }
 
 impl<'a> PoseRun<'a> {
@@ -546,6 +494,7 @@ impl<'a> PoseRun<'a> {
             force_sum: vec![Vector3::zeros(); n_env + 1],
             force_points: vec![0_usize; n_env + 1],
             unmodelled_blocking: Vec::new(),
+            blocking_closed: None,
             s: 0.0,
             s_rate_window: 0.0,
             rate_lead_in: rate0,
@@ -558,9 +507,14 @@ impl<'a> PoseRun<'a> {
             q_window: 0.0,
             eta_window: 0.0,
             prescribed_window: 0.0,
-            prescribed_horizon: 0.0,
             eta_k: check.eta,
             prescribed_k: prescribed,
+            twist_lead_in: twist0,
+            twist_window: twist0,
+            profile_rate: rate0,
+            profile_s: 0.0,
+            profile_accel_k: check.timed.map_or(SpatialTwist::default(), |t| t.accel_world),
+            profile_accel_window: SpatialTwist::default(),
         })
     }
 
@@ -575,13 +529,16 @@ impl<'a> PoseRun<'a> {
                     self.loads.push(resistance_load(&check.task, &pose, self.fraction * step.eta));
                 }
                 (self.eta_k, self.prescribed_k) = (step.eta, step.prescribed_accel);
+                self.profile_accel_k = step.profile_accel_world;
             }
         }
         if k > self.lead_in && k <= n_window {
             self.eta_window += self.eta_k;
             self.prescribed_window += self.prescribed_k;
+            self.profile_accel_window = self.profile_accel_window.plus(&self.profile_accel_k);
         }
-        self.prescribed_horizon += self.prescribed_k;
+        self.profile_rate += self.prescribed_k * settings.dt_s;
+        self.profile_s += self.profile_rate * settings.dt_s;
         if k <= n_window && check.timed.is_some() && !self.resolved {
             if let Some(m) = self.motion {
                 let pose = self.world.pose();
@@ -597,7 +554,9 @@ impl<'a> PoseRun<'a> {
         self.world.step()?;
         let pose = self.world.pose();
         let sample_now = sampled(k, self.n_steps, settings.trajectory_every_steps);
-        let (contacts, owners) = if k <= n_window || sample_now {
+        // a blocking contact may close at any step of the run
+        let watch_blocking = self.motion.is_some() && self.blocking_closed.is_none();
+        let (contacts, owners) = if k <= n_window || sample_now || watch_blocking {
             let points_world: Vec<Vector3<f64>> =
                 check.environment.iter().map(|c| (pose * Point3::from(c.body_point_m)).coords).collect();
             let contacts = self.world.contacts();
@@ -606,9 +565,7 @@ impl<'a> PoseRun<'a> {
         } else {
             (Vec::new(), Vec::new())
         };
-        if k == 1 {
-            self.find_unmodelled_blocking(&contacts, &owners);
-        }
+        self.find_unmodelled_blocking(k, &contacts, &owners);
         self.add_contact_forces(k, &contacts, &owners);
         self.follow_motion(k, &pose);
         self.follow_sticking(&pose);
@@ -618,17 +575,22 @@ impl<'a> PoseRun<'a> {
         Ok(())
     }
 
-    /// At the first step: the simulation's touching contacts that are not the
-    /// problem's and that the task motion drives the object into.
-    fn find_unmodelled_blocking(&mut self, contacts: &[SimContact], owners: &[Option<usize>]) {
-        if let Some(m) = self.motion {
-            let scale = m.angular.norm() + m.linear.norm();
-            for (c, owner) in contacts.iter().zip(owners) {
-                let u_n = m.velocity_at(&c.point_world_m).dot(&c.normal_into_object);
-                let touching = c.separation_m <= TOUCHING_M;
-                if owner.is_none() && touching && u_n < -1e-9 * scale.max(1e-12) {
-                    self.unmodelled_blocking.push(c.point_world_m.into());
-                }
+    /// The simulation's contacts that are not the problem's and that the task
+    /// motion drives the object into: at the first step those touching
+    /// (within [`TOUCHING_M`]); at every step the first that closes.
+    fn find_unmodelled_blocking(&mut self, k: usize, contacts: &[SimContact], owners: &[Option<usize>]) {
+        let Some(m) = self.motion else { return };
+        let scale = m.angular.norm() + m.linear.norm();
+        let blocking = contacts.iter().zip(owners).filter(|(c, owner)| {
+            owner.is_none() && m.velocity_at(&c.point_world_m).dot(&c.normal_into_object) < -1e-9 * scale.max(1e-12)
+        });
+        for (c, _) in blocking {
+            if k == 1 && c.separation_m <= TOUCHING_M {
+                self.unmodelled_blocking.push(c.point_world_m.into());
+            }
+            if self.blocking_closed.is_none() && c.separation_m <= 0.0 {
+                let t_s = k as f64 * self.settings.dt_s;
+                self.blocking_closed = Some(BlockingClosure { t_s, point_world_m: c.point_world_m.into() });
             }
         }
     }
@@ -658,10 +620,12 @@ impl<'a> PoseRun<'a> {
         self.pose_before = *pose;
         if k == self.lead_in {
             self.rate_lead_in = rate;
+            self.twist_lead_in = tw;
             self.world.scale_friction(1.0);
         }
         if k == self.n_window {
             self.s_rate_window = rate;
+            self.twist_window = tw;
             self.v_com_window = tw.velocity_at(&self.world.com_world(pose));
             self.omega_window = tw.angular;
         }
@@ -698,9 +662,9 @@ impl<'a> PoseRun<'a> {
     /// With re-solved loads, the surplus `eta_k - r_k` of each step is
     /// `(1 - r / eta) eta_k`: the window's mean is taken back to the pose's
     /// `eta`, and the profile's acceleration is the window's mean. Returns
-    /// that drift of the acceleration, the profile's acceleration over the
-    /// window and over the horizon.
-    fn profile_terms(&self) -> (f64, f64, f64) {
+    /// that drift of the acceleration and the profile's acceleration over the
+    /// window.
+    fn profile_terms(&self) -> (f64, f64) {
         let check = self.check;
         match (check.timed, self.motion, self.i_eff.filter(|i| *i > 0.0)) {
             (Some(_), Some(_), Some(i)) if self.resolved => {
@@ -709,7 +673,6 @@ impl<'a> PoseRun<'a> {
                 (
                     (-(1.0 - self.fraction) * (eta_mean - check.eta) + joint_damping(&check.supports, self.rate0)) / i,
                     self.prescribed_window / measured_steps,
-                    self.prescribed_horizon / self.n_steps as f64,
                 )
             }
             (Some(_), Some(m), Some(i)) => {
@@ -717,10 +680,38 @@ impl<'a> PoseRun<'a> {
                 let q0 = applied_power_at(check, &self.start_loads, &self.gravity_force, com0, pose0, pose0, &m);
                 let drift =
                     (q0 - self.q_window / self.n_window as f64 + joint_damping(&check.supports, self.rate0)) / i;
-                (drift, self.prescribed, self.prescribed)
+                (drift, self.prescribed)
             }
-            _ => (0.0, self.prescribed, self.prescribed),
+            _ => (0.0, self.prescribed),
         }
+    }
+
+    /// A free body's acceleration. From rest: its velocities at the window's
+    /// end over the window. A timed pose (docs/timed-motions.md): the change
+    /// of its world twist from the lead-in's end to the window's, less the
+    /// profile's spatial acceleration `s'' xi` there (the velocity terms are
+    /// in that twist's derivative: `d/dt (s' xi) = s'' xi`), and with
+    /// re-solved loads less the part of `eta`'s drift along the window, so
+    /// that what is left is the bracket's `(eta - r) M^-1 w`.
+    fn free_acceleration(&self, t_window: f64) -> FreeAcceleration {
+        let (mass, task, pose0, com0) = (&self.world.mass, &self.check.task, &self.pose0, &self.com0);
+        if self.check.timed.is_none() {
+            let (v, omega) = (self.v_com_window, self.omega_window);
+            return FreeAcceleration::of_run(mass, task, pose0, com0, v / t_window, omega / t_window);
+        }
+        let measured_steps = (self.n_window - self.lead_in) as f64;
+        let dt = measured_steps * self.settings.dt_s;
+        let change = self.twist_window.plus(&self.twist_lead_in.scaled(-1.0)).scaled(1.0 / dt);
+        let beyond = change.plus(&self.profile_accel_window.scaled(-1.0 / measured_steps));
+        let com = self.world.com_world(&self.world.pose());
+        let mut free = FreeAcceleration::of_run(mass, task, pose0, com0, beyond.velocity_at(&com), beyond.angular);
+        if self.resolved {
+            // the window's net task wrench is (1 - r / eta) eta_k: taken back to the pose's eta
+            let drift = (1.0 - self.fraction) * (self.eta_window / measured_steps - self.check.eta);
+            free.linear_mps2 -= free.unit_linear_mps2 * drift;
+            free.angular_radps2 -= free.unit_angular_radps2 * drift;
+        }
+        free
     }
 
     /// The measurement of the finished run.
@@ -732,10 +723,9 @@ impl<'a> PoseRun<'a> {
         let sim_env_force = world.mass.mass_kg * (self.v_com_window - self.v_com0) / t_window
             - self.finger_impulse / t_window
             - self.gravity_force;
-        let horizon_s = self.n_steps as f64 * settings.dt_s;
-        let (drift, prescribed, prescribed_horizon) = self.profile_terms();
+        let (drift, prescribed) = self.profile_terms();
         // relative to the profile of a timed pose (zero from rest)
-        let s = self.s - self.rate0 * horizon_s - 0.5 * prescribed_horizon * horizon_s * horizon_s;
+        let s = self.s - self.profile_s;
         let constrained = self.constraint.constrains_the_motion();
         let (com0, gravity_force) = (self.com0, self.gravity_force);
         let reaction = match (self.constraint, self.motion) {
@@ -745,10 +735,7 @@ impl<'a> PoseRun<'a> {
             _ => None,
         };
         let free = (self.constraint == Constraint::Free && check.supports.is_empty() && check.environment.is_empty())
-            .then(|| {
-                let (v, omega) = (self.v_com_window, self.omega_window);
-                FreeAcceleration::of_run(&world.mass, &check.task, &self.pose0, &com0, v, omega, t_window)
-            });
+            .then(|| self.free_acceleration(t_window));
         let lead_in_s = self.lead_in as f64 * settings.dt_s;
         PoseMeasurement {
             constraint: self.constraint,
@@ -780,6 +767,7 @@ impl<'a> PoseRun<'a> {
             resistance: self.r,
             contact_forces,
             unmodelled_blocking_world_m: self.unmodelled_blocking,
+            blocking_closed: self.blocking_closed,
             trajectory: self.trajectory,
         }
     }

@@ -54,6 +54,12 @@ impl SpatialTwist {
     pub fn scaled(&self, k: f64) -> Self {
         Self { linear: self.linear * k, angular: self.angular * k }
     }
+
+    /// The sum of this twist and `other`.
+    #[must_use]
+    pub fn plus(&self, other: &SpatialTwist) -> Self {
+        Self { linear: self.linear + other.linear, angular: self.angular + other.angular }
+    }
 }
 
 /// The task screw in the WORLD frame: unit direction `l`, a point `q` on the

@@ -307,6 +307,7 @@ fn pose_check(
         check.timed = Some(grasp_sim::TimedStart {
             twist_world: to_sim(&twist),
             prescribed_accel: check.task.power(&to_sim(&accel)),
+            accel_world: to_sim(&accel),
             horizon_s: Some(if t.s_dot > 0.0 { step / t.s_dot } else { f64::INFINITY }.min(TIMED_HORIZON_S)),
         });
     }

@@ -189,7 +189,9 @@ impl<'a> PoseResolver<'a> {
         let eta = solution.eta()?;
         let mut loads = self.scene.loads(&problem, &solution, self.pose.segment, world_from_body);
         loads.extend(self.springs.iter().map(|s| s.load(&self.pose.world_from_body, world_from_body)));
-        Some(ResolvedLoads { loads, eta, prescribed_accel: self.task_rate * p.s_ddot })
+        let profile_accel_world =
+            SpatialTwist { linear: self.unit_world.linear * p.s_ddot, angular: self.unit_world.angular * p.s_ddot };
+        Some(ResolvedLoads { loads, eta, prescribed_accel: self.task_rate * p.s_ddot, profile_accel_world })
     }
 }
 
