@@ -36,6 +36,7 @@ use grasp_metric::{
     MetricSettings, MetricSolver, Pitch, Screw, StatusKind, Wrench,
 };
 use nalgebra::{Isometry3, Vector3};
+use rayon::iter::Either;
 use rayon::prelude::*;
 
 /// The arrays a batch reads, in the order of the table above.
@@ -310,17 +311,36 @@ impl<'a> Batch<'a> {
     /// Problem `i` (0-based), checked as the metric checks a problem.
     pub fn problem(&self, i: usize) -> Result<GraspProblem, BatchError> {
         let mut p = self.template.clone();
-        let fingers = p.fingers.len();
-        for c in 0..fingers + p.environment.len() {
-            let contact = if c < fingers { &mut p.fingers[c] } else { &mut p.environment[c - fingers] };
+        self.fill(&mut p, i)?;
+        p.validate().map_err(|e| self.locate(e, i))?;
+        Ok(p)
+    }
+
+    /// Writes problem `i`'s array values into `p`, a working copy of the
+    /// template (a clone of it, then filled for any other problems of this
+    /// batch, successfully or not): what [`Batch::problem`] builds from a
+    /// fresh clone, without the clone and unchecked (the solver checks).
+    ///
+    /// Every field an array controls is written for every problem, whatever
+    /// the row holds (`fn_min = -inf` writes `None`), and every default it
+    /// needs (a frame's position or tangent hint where only normals are
+    /// given, the task screw's parts no array gives) is read from the
+    /// template, never from `p`: nothing of an earlier problem survives
+    /// into this one. The checks run in [`Batch::problem`]'s order, so the
+    /// first bad value found is the same one.
+    fn fill(&self, p: &mut GraspProblem, i: usize) -> Result<(), BatchError> {
+        let templates = self.template.fingers.iter().chain(&self.template.environment);
+        let contacts = p.fingers.iter_mut().chain(p.environment.iter_mut());
+        for (c, (template, contact)) in templates.zip(contacts).enumerate() {
+            debug_assert_eq!(contact.name, template.name, "a working copy of the template");
             let position = self.vector(Field::Positions, i, c)?;
             let normal = self.direction(Field::Normals, i, c, "the surface normal into the object")?;
             let tangent = self.direction(Field::Tangents, i, c, "a hint for the tangent axis t")?;
             if normal.is_some() || tangent.is_some() {
-                let r = contact.body_from_contact.rotation;
+                let r = template.body_from_contact.rotation;
                 let n = normal.unwrap_or_else(|| r * Vector3::z());
                 let t = tangent.unwrap_or_else(|| r * Vector3::x());
-                let at = position.unwrap_or_else(|| contact.position());
+                let at = position.unwrap_or_else(|| template.position());
                 contact.body_from_contact = contact_frame(at, n, Some(t)).or_else(|e| {
                     let field = match (e, tangent.is_some()) {
                         (FrameError::BadNormal, _) | (FrameError::BadTangent, false) => Field::Normals,
@@ -329,7 +349,7 @@ impl<'a> Batch<'a> {
                     bad(self.index(field, i, &[c]), "the tangent hint must not be parallel to the normal")
                 })?;
             } else if let Some(at) = position {
-                contact.body_from_contact = Isometry3::from_parts(at.into(), contact.body_from_contact.rotation);
+                contact.body_from_contact = Isometry3::from_parts(at.into(), template.body_from_contact.rotation);
             }
             if let Some(v) = self.values(Field::Mu, i) {
                 if let ContactModel::Sfce(fr) | ContactModel::Pcwf(fr) = &mut contact.model {
@@ -364,7 +384,7 @@ impl<'a> Batch<'a> {
                 }
             }
         }
-        self.task(&mut p, i)?;
+        p.task = self.task(i)?;
         if let Some(v) = self.values(Field::External, i) {
             let mut w = [0.0; 6];
             for (k, x) in w.iter_mut().enumerate() {
@@ -372,14 +392,15 @@ impl<'a> Batch<'a> {
             }
             p.external = Wrench::new(Vector3::new(w[0], w[1], w[2]), Vector3::new(w[3], w[4], w[5]));
         }
-        p.validate().map_err(|e| self.locate(e, i))?;
-        Ok(p)
+        Ok(())
     }
 
-    fn task(&self, p: &mut GraspProblem, i: usize) -> Result<(), BatchError> {
+    /// Problem `i`'s task screw: the arrays' parts, the template's for the rest.
+    fn task(&self, i: usize) -> Result<Screw, BatchError> {
+        let template = &self.template.task;
         let direction = match self.direction(Field::TaskDirection, i, 0, "the task screw's direction l")? {
             Some(d) => d,
-            None => p.task.direction.into_inner(),
+            None => template.direction.into_inner(),
         };
         let point = match self.values(Field::TaskPoint, i) {
             Some(v) => {
@@ -389,18 +410,17 @@ impl<'a> Batch<'a> {
                 }
                 Vector3::from(q)
             }
-            None => p.task.point_m,
+            None => template.point_m,
         };
         let pitch = match self.values(Field::TaskPitch, i) {
             Some([h]) if *h == f64::INFINITY => Pitch::Infinite,
             Some([h]) => Pitch::Finite(self.finite(Field::TaskPitch, i, &[], *h)?),
-            _ => p.task.pitch,
+            _ => template.pitch,
         };
-        p.task = Screw::new(direction, point, pitch).ok_or_else(|| BatchError {
+        Screw::new(direction, point, pitch).ok_or_else(|| BatchError {
             field: self.index(Field::TaskDirection, i, &[]),
             message: "must be non-zero (the task screw's direction l)".into(),
-        })?;
-        Ok(())
+        })
     }
 
     /// The metric's complaint about problem `i` at the array it came from
@@ -450,12 +470,18 @@ impl<'a> Batch<'a> {
         }
     }
 
-    /// Solves the problems `range` on rayon's current pool (a solver per
-    /// worker) and writes each one's `eta` (NaN unless optimal), status code
-    /// ([`status_code`]) and iterations into the outputs at the same index
-    /// relative to `range.start`; with `wrenches` (`C x 6` per problem,
-    /// `NaN` unless optimal) also every contact's wrench in its own frame.
-    /// The first bad problem (lowest index) is the error.
+    /// Solves the problems `range` on rayon's current pool and writes each
+    /// one's `eta` (NaN unless optimal), status code ([`status_code`]) and
+    /// iterations into the outputs at the same index relative to
+    /// `range.start`; with `wrenches` (`C x 6` per problem, `NaN` unless
+    /// optimal) also every contact's wrench in its own frame. The first bad
+    /// problem (lowest index) is the error (the outputs are then
+    /// unspecified).
+    ///
+    /// Each worker keeps a solver and one working copy of the template that
+    /// [`Batch::fill`] overwrites for each of its problems (no clone, no
+    /// allocation of the batch's own per problem), and writes its outputs
+    /// itself: the bits of [`Batch::problem`] solved on its own.
     pub fn solve_range(
         &self,
         range: Range<usize>,
@@ -468,37 +494,50 @@ impl<'a> Batch<'a> {
         if let Some(w) = &out.wrenches {
             assert_eq!(w.len(), n * contacts * 6);
         }
-        let solved: Vec<Result<grasp_metric::Solution, BatchError>> = range
-            .into_par_iter()
+        // Each problem's `C x 6` wrenches, or nothing to write (none asked
+        // for, or a template with no contacts).
+        let wrenches = match out.wrenches {
+            Some(w) if contacts > 0 => Either::Left(w.par_chunks_mut(contacts * 6).map(Some)),
+            _ => Either::Right(rayon::iter::repeat_n((), n).map(|()| None)),
+        };
+        let rows = range.into_par_iter().zip(out.eta.par_iter_mut()).zip(out.status.par_iter_mut());
+        let rows = rows.zip(out.iterations.par_iter_mut()).zip(wrenches);
+        let first_error = rows
             .map_init(
-                || MetricSolver::without_reuse(settings.clone()),
-                |solver, i| {
-                    let problem = self.problem(i)?;
-                    match solver {
-                        Ok(s) => s.solve(&problem).map_err(|e| self.locate(e, i)),
-                        Err(e) => Err(BatchError { field: "settings".into(), message: e.to_string() }),
+                || (MetricSolver::without_reuse(settings.clone()), self.template.clone()),
+                |(solver, problem), ((((i, eta), status), iterations), wrench)| {
+                    let solved = self.fill(problem, i).and_then(|()| match solver {
+                        Ok(s) => s.solve(problem).map_err(|e| self.locate(e, i)),
+                        Err(e) => {
+                            // A bad problem before bad settings, as `problem(i)` then the solver.
+                            problem.validate().map_err(|e| self.locate(e, i))?;
+                            Err(BatchError { field: "settings".into(), message: e.to_string() })
+                        }
+                    });
+                    let s = match solved {
+                        Ok(s) => s,
+                        Err(e) => return Some(e),
+                    };
+                    *eta = s.eta().unwrap_or(f64::NAN);
+                    *status = status_code(s.status().kind());
+                    *iterations = s.iterations;
+                    if let Some(w) = wrench {
+                        if s.is_optimal() {
+                            for (c, cw) in s.fingers.iter().chain(&s.environment).enumerate() {
+                                w[6 * c..6 * c + 6].copy_from_slice(&cw.wrench_contact);
+                            }
+                        } else {
+                            w.fill(f64::NAN);
+                        }
                     }
+                    None
                 },
             )
-            .collect();
-        let mut wrenches = out.wrenches;
-        for (k, s) in solved.into_iter().enumerate() {
-            let s = s?;
-            out.eta[k] = s.eta().unwrap_or(f64::NAN);
-            out.status[k] = status_code(s.status().kind());
-            out.iterations[k] = s.iterations;
-            if let Some(w) = wrenches.as_deref_mut() {
-                let w = &mut w[k * contacts * 6..(k + 1) * contacts * 6];
-                if s.is_optimal() {
-                    for (c, cw) in s.fingers.iter().chain(&s.environment).enumerate() {
-                        w[6 * c..6 * c + 6].copy_from_slice(&cw.wrench_contact);
-                    }
-                } else {
-                    w.fill(f64::NAN);
-                }
-            }
+            .find_map_first(|e| e);
+        match first_error {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 

@@ -177,3 +177,115 @@ fn the_arrays_of_problems_solve_to_the_same_eta() {
     assert_eq!(e.field, "problems[1]");
     assert_eq!(arrays_of(&[]).unwrap_err().field, "problems");
 }
+
+/// A batch whose rows set and unset optional values (`fn_min = -inf` is
+/// none, a finite pitch then `inf`), tilt the normals with no tangents or
+/// positions given (the frames' tangent hints and positions come from the
+/// template), with a value the metric refuses at row 4 (`mu = -1`) and one
+/// the batch refuses at row 7 (`mu = NaN`).
+struct Mixed {
+    arrays: Vec<FieldArray>,
+    n: usize,
+}
+
+fn mixed() -> Mixed {
+    let n = 12;
+    let (mut normals, mut mu, mut fn_min, mut fn_max, mut pitch) = (vec![], vec![], vec![], vec![], vec![]);
+    for i in 0..n {
+        let a = 0.05 * i as f64;
+        normals.extend([a.sin(), -a.cos(), 0.0, -a.sin(), a.cos(), 0.0, 0.0, 0.0, 1.0]);
+        let mu0 = if i == 7 { f64::NAN } else { 0.2 + 0.01 * i as f64 };
+        mu.extend([mu0, if i == 4 { -1.0 } else { 0.2 }, 0.0]);
+        fn_min.extend([if i % 2 == 0 { f64::NEG_INFINITY } else { 0.5 }, f64::NEG_INFINITY, f64::NEG_INFINITY]);
+        fn_max.extend([if i % 3 == 0 { f64::INFINITY } else { 20.0 }, 20.0, f64::INFINITY]);
+        pitch.push(if i % 2 == 0 { 0.01 } else { f64::INFINITY });
+    }
+    let arrays = vec![
+        (Field::Normals, vec![n, 3, 3], normals),
+        (Field::Mu, vec![n, 3], mu),
+        (Field::FnMin, vec![n, 3], fn_min),
+        (Field::FnMax, vec![n, 3], fn_max),
+        (Field::TaskPitch, vec![n], pitch),
+        (Field::External, vec![6], vec![0.0, 0.0, -1.0, 0.0, 0.0, 0.0]),
+    ];
+    Mixed { arrays, n }
+}
+
+#[test]
+fn a_working_copy_filled_row_after_row_is_each_row_built_fresh() {
+    let m = mixed();
+    let borrowed: Vec<(Field, Vec<usize>, &[f64])> =
+        m.arrays.iter().map(|(f, s, d)| (*f, s.clone(), d.as_slice())).collect();
+    let batch = Batch::new(door(), &borrowed).unwrap();
+    let mut working = door();
+    for i in 0..m.n {
+        let filled = batch.fill(&mut working, i).and_then(|()| {
+            working.validate().map_err(|e| batch.locate(e, i))?;
+            Ok(&working)
+        });
+        let fresh = batch.problem(i);
+        match (i, filled, fresh) {
+            (4 | 7, Err(a), Err(b)) => assert_eq!(a, b, "row {i}"),
+            // Debug text: every number's shortest round-trip form, -0.0 too.
+            (_, Ok(a), Ok(b)) => assert_eq!(format!("{a:?}"), format!("{b:?}"), "row {i}"),
+            (_, a, b) => panic!("row {i}: {a:?} vs {b:?}"),
+        }
+    }
+    let e = batch.problem(4).unwrap_err();
+    assert_eq!(e.field, "mu[4, 1]");
+    assert!(e.message.contains("> 0"), "{}", e.message);
+    assert_eq!(
+        batch.problem(7).unwrap_err(),
+        BatchError { field: "mu[7, 0]".into(), message: "must be a finite number, got NaN".into() }
+    );
+}
+
+#[test]
+fn a_batch_solved_in_chunks_gives_the_bits_of_each_problem_solved_alone() {
+    let m = mixed();
+    let borrowed: Vec<(Field, Vec<usize>, &[f64])> =
+        m.arrays.iter().map(|(f, s, d)| (*f, s.clone(), d.as_slice())).collect();
+    let batch = Batch::new(door(), &borrowed).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let settings = MetricSettings::default();
+    let (c, mut optimal) = (3, 0);
+    for start in (0..m.n).step_by(3) {
+        let range = start..start + 3;
+        let (mut eta, mut status, mut iterations, mut wrenches) =
+            (vec![0.0; 3], vec![0; 3], vec![0; 3], vec![0.0; 3 * c * 6]);
+        let out =
+            Outputs { eta: &mut eta, status: &mut status, iterations: &mut iterations, wrenches: Some(&mut wrenches) };
+        let solved = pool.install(|| batch.solve_range(range.clone(), &settings, out));
+        match start {
+            3 => assert_eq!(solved.unwrap_err(), batch.problem(4).unwrap_err()),
+            6 => assert_eq!(solved.unwrap_err().field, "mu[7, 0]"),
+            _ => {
+                solved.unwrap();
+                for (k, i) in range.enumerate() {
+                    let single = solve(&batch.problem(i).unwrap(), &settings).unwrap();
+                    let eta_single = single.eta().unwrap_or(f64::NAN);
+                    assert_eq!(eta[k].to_bits(), eta_single.to_bits(), "row {i}");
+                    assert_eq!(status[k], status_code(single.status().kind()), "row {i}");
+                    assert_eq!(iterations[k], single.iterations, "row {i}");
+                    let w = &wrenches[k * c * 6..(k + 1) * c * 6];
+                    if single.is_optimal() {
+                        optimal += 1;
+                        let expected: Vec<f64> =
+                            single.fingers.iter().chain(&single.environment).flat_map(|cw| cw.wrench_contact).collect();
+                        assert_eq!(format!("{w:?}"), format!("{expected:?}"), "row {i}");
+                    } else {
+                        assert!(w.iter().all(|v| v.is_nan()), "row {i}");
+                    }
+                }
+            }
+        }
+    }
+    // Both kinds of row: an optimum's wrenches and a NaN-filled non-optimum.
+    assert!((1..6).contains(&optimal), "{optimal} of the 6 good rows optimal");
+    // The whole batch: the lowest bad row, though rows after it are bad too.
+    let n = m.n;
+    let (mut eta, mut status, mut iterations) = (vec![0.0; n], vec![0; n], vec![0; n]);
+    let out = Outputs { eta: &mut eta, status: &mut status, iterations: &mut iterations, wrenches: None };
+    let e = pool.install(|| batch.solve_range(0..n, &settings, out)).unwrap_err();
+    assert_eq!(e.field, "mu[4, 1]");
+}
