@@ -34,13 +34,7 @@ fn gws(scenario: &str, case: &str, extra: &[&str], name: &str) -> serde_json::Va
     let mut args = vec!["gws", scenario, "--case", case, "--pose", "50", "--out", out.to_str().unwrap()];
     args.extend_from_slice(extra);
     let o = harness(&args);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    super::common::assert_code(&o, 0);
     let dir = std::fs::read_dir(out.join(std::path::Path::new(scenario).file_stem().unwrap()).join("gws"))
         .unwrap()
         .next()
@@ -152,19 +146,13 @@ fn task_eta_is_the_metrics_and_unbounded_default_axes_are_replaced_or_explained(
         serde_json::from_str(&std::fs::read_to_string(out.join("screwdriver/results.json")).unwrap()).unwrap();
     let case = &results["cases"][0];
     let id = case["id"].as_str().unwrap();
-    let o = harness(&[
-        "gws",
-        "scenarios/screwdriver.toml",
-        "--case",
-        id,
-        "--pose",
-        "10",
-        "--directions",
-        "200",
-        "--no-log",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    // one pose of a scenario, into `out`, with more arguments
+    let at = |scenario: &str, case: &str, pose: &str, more: &[&str], out: &std::path::Path| {
+        let mut args = vec!["gws", scenario, "--case", case, "--pose", pose, "--out", out.to_str().unwrap()];
+        args.extend_from_slice(more);
+        harness(&args)
+    };
+    let o = at("scenarios/screwdriver.toml", id, "10", &["--directions", "200", "--no-log"], &out);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
     assert!(
@@ -186,16 +174,7 @@ fn task_eta_is_the_metrics_and_unbounded_default_axes_are_replaced_or_explained(
     );
 
     let knob = out_dir("knob");
-    let o = harness(&[
-        "gws",
-        "scenarios/door_knob.toml",
-        "--case",
-        "mu=0.3/turn",
-        "--pose",
-        "0",
-        "--out",
-        knob.to_str().unwrap(),
-    ]);
+    let o = at("scenarios/door_knob.toml", "mu=0.3/turn", "0", &[], &knob);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("unbounded along fx (by \"spindle\")") && err.contains("bounded along tx only"), "{err}");
@@ -203,18 +182,7 @@ fn task_eta_is_the_metrics_and_unbounded_default_axes_are_replaced_or_explained(
         !knob.join("door_knob/gws").exists() || std::fs::read_dir(knob.join("door_knob/gws")).unwrap().next().is_none()
     );
     // given axes along which it is unbounded: the bounded ones named
-    let o = harness(&[
-        "gws",
-        "scenarios/screwdriver.toml",
-        "--case",
-        id,
-        "--pose",
-        "10",
-        "--axes",
-        "fx,fy",
-        "--out",
-        knob.to_str().unwrap(),
-    ]);
+    let o = at("scenarios/screwdriver.toml", id, "10", &["--axes", "fx,fy"], &knob);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("give --axes among fz, tz"), "{err}");

@@ -95,13 +95,7 @@ fn no_motion_is_a_static_hold_of_one_pose() {
     std::fs::write(&file, format!("{}{own}{}", &hold[..at], &hold[at..])).unwrap();
     let out = dir.join("out");
     let o = bin().args(["run", "--no-log", "--no-plots", "--out"]).arg(&out).arg(&file).output().unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    super::common::assert_code(&o, 0);
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("door_handle/results.json")).unwrap()).unwrap();
     for case in results["cases"].as_array().unwrap() {
