@@ -64,7 +64,7 @@ pub use modes::{
 };
 pub use problem::{GraspProblem, Manipulator};
 pub use problem_file::{parse_problem, problem_schema, problem_to_toml, read_problem, ProblemFormat};
-pub use screw::{skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
+pub use screw::{eta_unit_label, skew, wrench_adjoint, Pitch, Screw, ScrewCoordinates, Twist, Wrench};
 pub use settings::MetricSettings;
 pub use socp::{solve, MetricSolver};
 pub use solution::{ContactWrench, JointTorques, MetricStatus, NoOptimum, Solution, SolverUsed, StatusKind};

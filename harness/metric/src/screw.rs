@@ -167,6 +167,17 @@ pub enum Pitch {
 }
 
 impl Pitch {
+    /// The unit of `eta` along a task screw of this pitch: N·m for a pure
+    /// moment (`inf`), N otherwise (the force; along a finite pitch `h` the
+    /// moment is `h` times it). Every output that names the unit says this.
+    #[must_use]
+    pub fn eta_unit(self) -> &'static str {
+        match self {
+            Pitch::Infinite => "N·m",
+            Pitch::Finite(_) => "N",
+        }
+    }
+
     /// `Some(h)` for a finite pitch.
     #[must_use]
     pub fn finite(self) -> Option<f64> {
@@ -174,6 +185,34 @@ impl Pitch {
             Pitch::Finite(h) => Some(h),
             Pitch::Infinite => None,
         }
+    }
+}
+
+/// The unit of `eta` for a task whose screws (at every pose) have these
+/// pitches, as an axis label: [`Pitch::eta_unit`], with the pitch named where
+/// it is finite and not zero (`N (wrench along a screw of pitch 0.005 m)`),
+/// and `N or N·m` where the task changes between a moment and a force.
+#[must_use]
+pub fn eta_unit_label(pitches: impl IntoIterator<Item = Pitch>) -> String {
+    let (mut moment, mut finite) = (false, Vec::<f64>::new());
+    for p in pitches {
+        match p {
+            Pitch::Infinite => moment = true,
+            Pitch::Finite(h) if !finite.contains(&h) => finite.push(h),
+            Pitch::Finite(_) => {}
+        }
+    }
+    finite.sort_by(f64::total_cmp);
+    let unit = |p: Pitch| p.eta_unit();
+    let show = |h: f64| format!("{}", if h == 0.0 { 0.0 } else { h });
+    match (moment, finite.as_slice()) {
+        (true, []) => unit(Pitch::Infinite).into(),
+        (false, [] | [0.0]) => unit(Pitch::Finite(0.0)).into(),
+        (false, [h]) => format!("{} (wrench along a screw of pitch {} m)", unit(Pitch::Finite(*h)), show(*h)),
+        (false, [lo, .., hi]) if !finite.contains(&0.0) => {
+            format!("{} (wrench along a screw of pitch {} to {} m)", unit(Pitch::Finite(*lo)), show(*lo), show(*hi))
+        }
+        _ => format!("{} or {} (the task changes along the motion)", unit(Pitch::Finite(0.0)), unit(Pitch::Infinite)),
     }
 }
 

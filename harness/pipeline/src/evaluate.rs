@@ -134,7 +134,7 @@ impl ScenarioEvaluation<'_> {
         let mut record = grasp_record::RunRecord::from_results(self.scenario, &self.results);
         for (case, sim) in record.cases.iter_mut().zip(&self.simulations) {
             let details = serde_json::to_value(&sim.report.details).unwrap_or(serde_json::Value::Null);
-            let mut summary = grasp_record::SimRecord::summary(sim.report.status.as_str(), &details);
+            let mut summary = grasp_record::SimRecord::summary(sim.report.status, &details);
             summary.checks = sim.checks.clone();
             case.simulation = Some(summary);
         }

@@ -178,7 +178,7 @@ impl TaskScrewReport {
                 grasp_metric::Pitch::Finite(h) => PitchReport::Finite(h),
                 grasp_metric::Pitch::Infinite => PitchReport::Infinite(InfiniteName::Inf),
             },
-            eta_unit: if screw.pitch == grasp_metric::Pitch::Infinite { "N·m" } else { "N" },
+            eta_unit: screw.pitch.eta_unit(),
             twist: twist.map(|t| {
                 let v = t.to_vector();
                 [v[0], v[1], v[2], v[3], v[4], v[5]]

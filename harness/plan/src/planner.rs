@@ -13,23 +13,13 @@ use serde::Serialize;
 use crate::candidate::Candidate;
 use crate::error::PlanError;
 
-/// A candidate's outcome for one task: the run's global statuses, plus the
-/// placement's own when it was not solved.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
+/// A candidate's outcome for one task: the run's global status where it was
+/// solved (the solve status, not repeated), or the placement's own where not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum CandidateStatus {
-    /// Every pose optimal: `eta*` is the minimum.
-    Optimal,
-    /// Some pose is infeasible (the first one decides, as in `harness run`).
-    Infeasible,
-    /// Some pose is unbounded.
-    Unbounded,
-    /// The solver failed at some pose.
-    SolverFailure,
-    /// The motion drives the object into a support at some pose.
-    Blocked,
-    /// A manipulator cannot reach its contact at some pose.
-    Unreachable,
+    /// Solved: `eta*`'s status as `harness run` gives it (optimal, or the
+    /// status of the pose that decides: the first infeasible one first).
+    Solved(StatusKind),
     /// A fingertip is farther from the surface, or deeper in it, than the
     /// scenario's contact tolerance: not solved.
     OffSurface,
@@ -39,44 +29,45 @@ pub enum CandidateStatus {
 }
 
 impl CandidateStatus {
-    /// Every status, in the order of the table's counters.
-    pub const ALL: [CandidateStatus; 8] = [
-        CandidateStatus::Optimal,
-        CandidateStatus::Infeasible,
-        CandidateStatus::Unbounded,
-        CandidateStatus::SolverFailure,
-        CandidateStatus::Blocked,
-        CandidateStatus::Unreachable,
-        CandidateStatus::OffSurface,
-        CandidateStatus::BadPlacement,
-    ];
+    /// Every status, in the order of the table's counters: the solve
+    /// statuses in their own order, then the placement's.
+    pub const ALL: [CandidateStatus; 8] = {
+        let k = StatusKind::ALL;
+        [
+            CandidateStatus::Solved(k[0]),
+            CandidateStatus::Solved(k[1]),
+            CandidateStatus::Solved(k[2]),
+            CandidateStatus::Solved(k[3]),
+            CandidateStatus::Solved(k[4]),
+            CandidateStatus::Solved(k[5]),
+            CandidateStatus::OffSurface,
+            CandidateStatus::BadPlacement,
+        ]
+    };
 
-    /// The run's status of the same meaning.
+    /// Solved, optimal: `eta*` is the minimum.
+    pub const OPTIMAL: CandidateStatus = CandidateStatus::Solved(StatusKind::Optimal);
+
+    /// The run's status.
     #[must_use]
     pub fn from_run(s: StatusKind) -> Self {
-        match s {
-            StatusKind::Optimal => CandidateStatus::Optimal,
-            StatusKind::Infeasible => CandidateStatus::Infeasible,
-            StatusKind::Unbounded => CandidateStatus::Unbounded,
-            StatusKind::SolverFailure => CandidateStatus::SolverFailure,
-            StatusKind::Blocked => CandidateStatus::Blocked,
-            StatusKind::Unreachable => CandidateStatus::Unreachable,
-        }
+        CandidateStatus::Solved(s)
     }
 
-    /// `off_surface`, ... as written in the outputs.
+    /// `optimal`, ..., `off_surface`, `bad_placement`, as written in the outputs.
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
-            CandidateStatus::Optimal => "optimal",
-            CandidateStatus::Infeasible => "infeasible",
-            CandidateStatus::Unbounded => "unbounded",
-            CandidateStatus::SolverFailure => "solver_failure",
-            CandidateStatus::Blocked => "blocked",
-            CandidateStatus::Unreachable => "unreachable",
+            CandidateStatus::Solved(s) => s.as_str(),
             CandidateStatus::OffSurface => "off_surface",
             CandidateStatus::BadPlacement => "bad_placement",
         }
+    }
+}
+
+impl Serialize for CandidateStatus {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
     }
 }
 

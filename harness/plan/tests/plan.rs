@@ -103,7 +103,7 @@ fn a_candidate_file_gives_the_runs_eta_of_the_same_placement() {
         outcomes.iter().map(|o| o.id.as_str()).collect::<Vec<_>>(),
         ["tip", "mid-off-centre", "one-finger-moved", "hinge", "side-faces"]
     );
-    assert!(outcomes.iter().all(|o| o.tasks[0].status == CandidateStatus::Optimal));
+    assert!(outcomes.iter().all(|o| o.tasks[0].status == CandidateStatus::OPTIMAL));
     assert_plan_equals_run(&s, v, &outcomes, "door");
 }
 
@@ -208,7 +208,7 @@ fn a_fingertip_off_the_surface_is_reported_not_solved() {
     assert_eq!(outcomes[0].tasks[0].eta, None);
     assert!(outcomes[0].message.as_deref().unwrap().contains("off the surface"), "{:?}", outcomes[0].message);
     assert_eq!(outcomes[1].tasks[0].status, CandidateStatus::OffSurface);
-    assert_eq!(outcomes[2].tasks[0].status, CandidateStatus::Optimal);
+    assert_eq!(outcomes[2].tasks[0].status, CandidateStatus::OPTIMAL);
 }
 
 #[test]

@@ -225,7 +225,7 @@ pub fn solution_record(s: &Solution) -> SolutionRecord {
         wrench_body: w.wrench_body,
     };
     SolutionRecord {
-        status: s.status().as_str().to_string(),
+        status: s.status().kind(),
         eta: s.eta(),
         unbounded_supports: match s.status() {
             MetricStatus::Unbounded { supports } => supports.clone(),
@@ -336,7 +336,7 @@ impl RunRecord {
                     poses,
                     global: GlobalRecord {
                         eta: r.global.eta,
-                        status: r.global.status.to_string(),
+                        status: r.global.status,
                         argmin: r.global.argmin,
                         first_not_optimal: r.global.first_not_optimal,
                         zero_crossing_s: r.global.zero_crossing_s,

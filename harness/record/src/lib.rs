@@ -46,6 +46,8 @@ mod write;
 
 pub use error::RecordError;
 pub use from_results::{chain_records, problem_record, scene_record, screw_record, solution_record, timing_record};
+/// The status vocabulary the records carry, from the crates that own it.
+pub use grasp_sim::{CaseSimStatus, VerdictKind};
 pub use gws::{
     clip_ranges, gws_scene, write_gws_mcap, GwsSurface, GwsTask, CLIP_PAD, CLIP_PERCENTILES, GWS_MCAP_FILE_NAME,
 };

@@ -141,8 +141,8 @@ pub struct SimCaseMsg {
     pub case: usize,
     /// Case id.
     pub id: String,
-    /// `passed`, `failed`, `model_disagrees` or `not_run`.
-    pub status: String,
+    /// `passed`, `failed`, `as_documented` (read as `model_disagrees` too) or `not_run`.
+    pub status: grasp_sim::CaseSimStatus,
     /// Details as in results.json.
     pub details: serde_json::Value,
     /// Number of checks.

@@ -5,7 +5,8 @@
 
 use std::collections::BTreeMap;
 
-use grasp_metric::ModeKind;
+use grasp_metric::{ModeKind, StatusKind};
+use grasp_sim::{CaseSimStatus, VerdictKind};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -383,8 +384,8 @@ pub struct ModeRecord {
 /// The solve of one pose.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SolutionRecord {
-    /// `optimal`, `infeasible`, `unbounded` or `solver_failure`.
-    pub status: String,
+    /// `optimal`, `infeasible`, `unbounded`, `solver_failure`, `blocked` or `unreachable`.
+    pub status: StatusKind,
     /// `eta` (N, N·m or their mix along the screw); `null` unless optimal.
     pub eta: Option<f64>,
     /// `unbounded`: the supports that make it so.
@@ -435,7 +436,7 @@ pub struct GlobalRecord {
     /// `eta* = min_k eta_k`, `null` unless every pose is optimal.
     pub eta: Option<f64>,
     /// `optimal`, or the status of the first pose that is not.
-    pub status: String,
+    pub status: StatusKind,
     /// The pose of the minimum.
     pub argmin: Option<usize>,
     /// The pose that makes the motion not optimal (the first infeasible one first).
@@ -489,9 +490,9 @@ pub struct SimStepRecord {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct VerdictRecord {
     /// `pass`, `fail` or `model_disagrees`.
-    pub kind: String,
+    pub kind: VerdictKind,
     /// What the scenario expected (`null`: pass).
-    pub expected: Option<String>,
+    pub expected: Option<VerdictKind>,
     /// `kind == expected`.
     pub as_expected: bool,
     /// Why, with the figures.
@@ -514,8 +515,8 @@ pub struct SimCheckRecord {
 /// The simulation check of a case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SimRecord {
-    /// `passed`, `failed`, `model_disagrees` or `not_run`.
-    pub status: String,
+    /// `passed`, `failed`, `as_documented` (read as `model_disagrees` too) or `not_run`.
+    pub status: CaseSimStatus,
     /// The details written to results.json.
     pub details: serde_json::Value,
     /// The checks.
@@ -528,8 +529,8 @@ impl SimRecord {
     /// containing `wall`, at any depth) are dropped so that the log stays
     /// deterministic.
     #[must_use]
-    pub fn summary(status: &str, details: &serde_json::Value) -> SimRecord {
-        SimRecord { status: status.to_string(), details: without_wall_clock(details), checks: Vec::new() }
+    pub fn summary(status: CaseSimStatus, details: &serde_json::Value) -> SimRecord {
+        SimRecord { status, details: without_wall_clock(details), checks: Vec::new() }
     }
 }
 
@@ -579,6 +580,16 @@ pub struct RunRecord {
 }
 
 impl RunRecord {
+    /// The unit of `eta` over the run's tasks, as the plots name it
+    /// ([`grasp_metric::eta_unit_label`] of every pose's task pitch).
+    #[must_use]
+    pub fn eta_unit(&self) -> String {
+        let pitch = |h: Option<f64>| h.map_or(grasp_metric::Pitch::Infinite, grasp_metric::Pitch::Finite);
+        grasp_metric::eta_unit_label(
+            self.cases.iter().flat_map(|c| c.poses.iter().map(|p| pitch(p.problem.task.pitch_m))),
+        )
+    }
+
     /// Fills [`ScenarioRecord::cases`] from the cases (pose and simulation
     /// counts), so that the log says what it holds. Called by the writer.
     #[must_use]

@@ -168,7 +168,7 @@ fn sim_messages(cx: &CaseContext<'_>, sim: &SimRecord, msgs: &mut Vec<Pending>) 
     let sim_case = SimCaseMsg {
         case: cx.ci,
         id: cx.case.id.clone(),
-        status: sim.status.clone(),
+        status: sim.status,
         details: sim.details.clone(),
         check_count: sim.checks.len(),
     };

@@ -138,15 +138,15 @@ fn the_verdict_log_lists_non_passes_and_rollouts_at_the_levels_results_json_give
         pose,
         steps: Vec::new(),
         verdict: Some(VerdictRecord {
-            kind: kind.into(),
-            expected: expected.map(Into::into),
+            kind: grasp_sim::VerdictKind::from_name(kind).expect("a verdict kind"),
+            expected: expected.map(|e| grasp_sim::VerdictKind::from_name(e).expect("a verdict kind")),
             as_expected,
             reason: "synthetic".into(),
             details: serde_json::json!({}),
         }),
     };
     record.cases[0].simulation = Some(SimRecord {
-        status: "failed".into(),
+        status: grasp_sim::CaseSimStatus::Failed,
         details: serde_json::json!({}),
         checks: vec![
             check(Some(2), "pass", None, true),

@@ -267,7 +267,7 @@ fn write_run_renames_a_complete_file() {
 fn simulation_summaries_drop_wall_clock_figures() {
     let details =
         serde_json::json!({ "poses": 3, "wall_ms": 12.5, "checks": [{ "max_pose_wall_us": 1.0, "eta": 2.0 }] });
-    let s = SimRecord::summary("passed", &details);
+    let s = SimRecord::summary(grasp_sim::CaseSimStatus::Passed, &details);
     assert_eq!(s.details, serde_json::json!({ "poses": 3, "checks": [{ "eta": 2.0 }] }));
-    assert_eq!(s.status, "passed");
+    assert_eq!(s.status, grasp_sim::CaseSimStatus::Passed);
 }

@@ -53,7 +53,7 @@ pub(crate) fn layout(record: &RunRecord) -> Layout {
     let etas = record.cases.iter().flat_map(|c| c.poses.iter().filter_map(|p| p.solution.eta));
     let (e_lo, e_hi) = etas.fold((0.0f64, 0.0f64), |(a, b), e| (a.min(e), b.max(e)));
     let span = (e_hi - e_lo).max(1e-3);
-    let unit = eta_unit(record);
+    let unit = record.eta_unit();
     let plot = View::new("TimeSeries", format!("eta ({unit}) over {x}"), "eta")
         .with_property(
             "TimeAxis",
@@ -95,19 +95,4 @@ pub(crate) fn layout(record: &RunRecord) -> Layout {
         .with_play_state(PlayState::Paused)
         .with_fps(POSES_PER_SECOND * axis.units_per_pose(record));
     Layout { root, blueprint_panel: PanelState::Expanded, selection_panel: PanelState::Collapsed, time_panel }
-}
-
-/// The unit of `eta` over the run's tasks, as the plots name it: N·m when every task is a pure
-/// moment, N when none is, else `N or N·m`.
-#[must_use]
-pub fn eta_unit(record: &RunRecord) -> &'static str {
-    let pitches: Vec<bool> =
-        record.cases.iter().flat_map(|c| c.poses.iter().map(|p| p.problem.task.pitch_m.is_none())).collect();
-    if !pitches.is_empty() && pitches.iter().all(|&m| m) {
-        "N·m"
-    } else if pitches.iter().all(|&m| !m) {
-        "N"
-    } else {
-        "N or N·m"
-    }
 }

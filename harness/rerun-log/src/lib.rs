@@ -73,7 +73,6 @@ mod view;
 
 pub use checks::{verdict_line, SIM_GAP_S, SIM_LABEL_MIN_N};
 pub use gws::{write_gws_rrd, GWS_RRD_FILE_NAME};
-pub use layout::eta_unit;
 pub use plan::{write_plan_rrd, PLAN_RRD_FILE_NAME};
 pub use pose::zero_line_entity;
 pub use run::log_run;

@@ -33,15 +33,15 @@ fn record() -> RunRecord {
         pose,
         steps: (0..=10).map(|i| step(0.001 * i as f64)).collect(),
         verdict: Some(VerdictRecord {
-            kind: kind.into(),
-            expected: expected.map(Into::into),
+            kind: grasp_record::VerdictKind::from_name(kind).expect("a verdict kind"),
+            expected: expected.map(|e| grasp_record::VerdictKind::from_name(e).expect("a verdict kind")),
             as_expected,
             reason: "synthetic".into(),
             details: serde_json::json!({}),
         }),
     };
     r.cases[0].simulation = Some(SimRecord {
-        status: "passed".into(),
+        status: grasp_record::CaseSimStatus::Passed,
         details: serde_json::json!({}),
         checks: vec![
             check(Some(2), "pass", None, true),

@@ -105,7 +105,7 @@ pub use validate::{
     rollout, validate_blocked, validate_pose, validate_pose_resolved, BlockedReport, ContactReport, DynamicReport,
     HorizonShortened, PoseReport,
 };
-pub use verdict::{Verdict, VerdictKind};
+pub use verdict::{CaseSimStatus, Verdict, VerdictKind};
 
 /// The types most users need.
 pub mod prelude {

@@ -3,10 +3,10 @@
 //! [`crate::judge_rollout`]).
 
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The outcome of a check.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum VerdictKind {
     /// The simulation shows what the metric predicts, within the tolerances.
@@ -31,6 +31,12 @@ impl VerdictKind {
         }
     }
 
+    /// The kind with this name (`pass`, `fail`, `model_disagrees`).
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::Pass, Self::Fail, Self::ModelDisagrees].into_iter().find(|k| k.as_str() == name)
+    }
+
     /// The one rule for "as expected", used by every verdict and by the
     /// harness's case status: a pass always is (a documented disagreement
     /// that does not show up is no failure); anything else only when it is
@@ -38,6 +44,52 @@ impl VerdictKind {
     #[must_use]
     pub fn acceptable(self, expected: Option<VerdictKind>) -> bool {
         self == VerdictKind::Pass || Some(self) == expected
+    }
+}
+
+/// The simulation status of a case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CaseSimStatus {
+    /// Every check passed.
+    Passed,
+    /// A check that was expected to pass did not: the run fails (exit 1).
+    Failed,
+    /// Every non-pass is one the scenario documents (`expect`, `expect_cases`
+    /// or `[[validation.known]]`: a `model_disagrees` or `fail` it expects).
+    // read from its name before, `model_disagrees`, too (old logs and goldens)
+    #[serde(alias = "model_disagrees")]
+    AsDocumented,
+    /// Nothing was simulated (turned off, skipped, or no optimal pose).
+    NotRun,
+}
+
+impl CaseSimStatus {
+    /// `passed`, `failed`, `as_documented`, `not_run`.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CaseSimStatus::Passed => "passed",
+            CaseSimStatus::Failed => "failed",
+            CaseSimStatus::AsDocumented => "as_documented",
+            CaseSimStatus::NotRun => "not_run",
+        }
+    }
+
+    /// The status with this name (`model_disagrees`, its name before
+    /// `as_documented`, is read as `as_documented`: old goldens stay readable).
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Self> {
+        if name == "model_disagrees" {
+            return Some(Self::AsDocumented);
+        }
+        [Self::Passed, Self::Failed, Self::AsDocumented, Self::NotRun].into_iter().find(|s| s.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for CaseSimStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
     }
 }
 

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use grasp_metric::{Pitch, StatusKind};
+use grasp_metric::StatusKind;
 use grasp_scene::{CaseResult, Scenario};
 use plotters::prelude::*;
 
@@ -146,7 +146,7 @@ pub fn plot_spec(scenario: &Scenario, degrees: bool) -> PlotSpec {
             }
             PanelSpec {
                 task: model0.tasks[t].name.clone(),
-                unit: eta_unit(pitches),
+                unit: grasp_metric::eta_unit_label(pitches),
                 cases: scenario.cases.iter().filter(|c| c.task == t).count(),
             }
         })
@@ -327,31 +327,6 @@ fn marker<DB: DrawingBackend>(ci: usize, at: (i32, i32), color: RGBAColor) -> Dy
     }
 }
 
-/// The unit of `eta` for a task whose screws (at every pose) have these
-/// pitches: N for a force (pitch 0), N·m for a pure moment (pitch inf), and
-/// N along a screw of finite pitch `h` (the force; the moment is `h` times it).
-fn eta_unit(pitches: impl IntoIterator<Item = Pitch>) -> String {
-    let (mut moment, mut finite) = (false, Vec::<f64>::new());
-    for p in pitches {
-        match p {
-            Pitch::Infinite => moment = true,
-            Pitch::Finite(h) if !finite.contains(&h) => finite.push(h),
-            Pitch::Finite(_) => {}
-        }
-    }
-    finite.sort_by(f64::total_cmp);
-    let show = |h: f64| grasp_scene::format_value(if h == 0.0 { 0.0 } else { h });
-    match (moment, finite.as_slice()) {
-        (true, []) => "N·m".into(),
-        (false, [] | [0.0]) => "N".into(),
-        (false, [h]) => format!("N (wrench along a screw of pitch {} m)", show(*h)),
-        (false, [lo, .., hi]) if !finite.contains(&0.0) => {
-            format!("N (wrench along a screw of pitch {} to {} m)", show(*lo), show(*hi))
-        }
-        _ => "N or N·m (the task changes along the motion)".into(),
-    }
-}
-
 /// A tick label for an axis spanning `span`: as many decimals as ticks about
 /// a tenth of the span apart need, and `0`, never `-0` (a tick a rounding
 /// error below zero).
@@ -401,15 +376,18 @@ mod tests {
 
     #[test]
     fn the_eta_axis_names_the_unit_of_the_task() {
-        assert_eq!(eta_unit([Pitch::Infinite, Pitch::Infinite]), "N·m");
-        assert_eq!(eta_unit([Pitch::Finite(0.0)]), "N");
-        assert_eq!(eta_unit([Pitch::Finite(-0.0), Pitch::Finite(0.0)]), "N");
-        assert_eq!(eta_unit([Pitch::Finite(0.01)]), "N (wrench along a screw of pitch 0.01 m)");
+        use grasp_metric::Pitch;
+        assert_eq!(grasp_metric::eta_unit_label([Pitch::Infinite, Pitch::Infinite]), "N·m");
+        assert_eq!(grasp_metric::eta_unit_label([Pitch::Finite(0.0)]), "N");
+        assert_eq!(grasp_metric::eta_unit_label([Pitch::Finite(-0.0), Pitch::Finite(0.0)]), "N");
+        assert_eq!(grasp_metric::eta_unit_label([Pitch::Finite(0.01)]), "N (wrench along a screw of pitch 0.01 m)");
         assert_eq!(
-            eta_unit([Pitch::Finite(-0.005), Pitch::Finite(-0.02), Pitch::Finite(-0.01)]),
+            grasp_metric::eta_unit_label([Pitch::Finite(-0.005), Pitch::Finite(-0.02), Pitch::Finite(-0.01)]),
             "N (wrench along a screw of pitch -0.02 to -0.005 m)"
         );
-        assert!(eta_unit([Pitch::Infinite, Pitch::Finite(0.0)]).contains("changes along the motion"));
+        assert!(
+            grasp_metric::eta_unit_label([Pitch::Infinite, Pitch::Finite(0.0)]).contains("changes along the motion")
+        );
     }
 
     #[test]
@@ -423,7 +401,7 @@ mod tests {
             .iter()
             .map(|p| grasp_scene::task_in_body(model, &model.tasks[0], p).pitch)
             .collect::<Vec<_>>();
-        assert_eq!(eta_unit(pitches), "N");
+        assert_eq!(grasp_metric::eta_unit_label(pitches), "N");
     }
 
     const TWO_EQUAL_CURVES: &str = r#"

@@ -36,54 +36,11 @@ use schemars::JsonSchema;
 use serde::Serialize;
 
 use crate::error::PipelineError;
+pub use grasp_sim::CaseSimStatus;
 pub use rollout::{RolloutEntry, RolloutStatus};
 
 use mapping::{friction_of, task_world, SimScene};
 use timed_rollout::PoseResolver;
-
-/// The simulation status of a case.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum CaseSimStatus {
-    /// Every check passed.
-    Passed,
-    /// A check that was expected to pass did not: the run fails (exit 1).
-    Failed,
-    /// Every non-pass is one the scenario documents (`expect`, `expect_cases`
-    /// or `[[validation.known]]`: a `model_disagrees` or `fail` it expects).
-    AsDocumented,
-    /// Nothing was simulated (turned off, skipped, or no optimal pose).
-    NotRun,
-}
-
-impl CaseSimStatus {
-    /// `passed`, `failed`, `as_documented`, `not_run`.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            CaseSimStatus::Passed => "passed",
-            CaseSimStatus::Failed => "failed",
-            CaseSimStatus::AsDocumented => "as_documented",
-            CaseSimStatus::NotRun => "not_run",
-        }
-    }
-
-    /// The status with this name (`model_disagrees`, its name before
-    /// `as_documented`, is read as `as_documented`: old goldens stay readable).
-    #[must_use]
-    pub fn from_name(name: &str) -> Option<Self> {
-        if name == "model_disagrees" {
-            return Some(Self::AsDocumented);
-        }
-        [Self::Passed, Self::Failed, Self::AsDocumented, Self::NotRun].into_iter().find(|s| s.as_str() == name)
-    }
-}
-
-impl std::fmt::Display for CaseSimStatus {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
 
 /// The simulation check of a case, as written to `results.json`.
 #[derive(Clone, Debug, Serialize, JsonSchema)]
@@ -564,8 +521,8 @@ fn check_record(
         o.remove("verdict");
     }
     let verdict = grasp_record::VerdictRecord {
-        kind: verdict.kind.as_str().to_string(),
-        expected: verdict.expected.map(|k| k.as_str().to_string()),
+        kind: verdict.kind,
+        expected: verdict.expected,
         as_expected: verdict.as_expected,
         reason: verdict.reason.clone(),
         details,

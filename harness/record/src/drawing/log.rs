@@ -4,6 +4,7 @@
 
 use super::labels::fmt3;
 use crate::model::{PoseRecord, SimCheckRecord, VerdictRecord};
+use grasp_sim::VerdictKind;
 
 /// The level of a line of the verdict log (Rerun's text log, Foxglove's `/verdicts`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,20 +27,28 @@ pub fn check_name(check: &SimCheckRecord) -> String {
 /// (passing pose checks are many and say nothing new).
 #[must_use]
 pub fn verdict_listed(check: &SimCheckRecord, v: &VerdictRecord) -> bool {
-    v.kind != "pass" || check.pose.is_none()
+    v.kind != VerdictKind::Pass || check.pose.is_none()
 }
 
 /// The line and level of a verdict, as `results.json` judges it: a pass is INFO, a non-pass the
 /// scenario expects (documented) WARN with `expected X, got X`, any other ERROR.
 #[must_use]
 pub fn verdict_line(case: &str, check: &str, v: &VerdictRecord) -> (String, LogLevel) {
-    if v.kind == "pass" {
+    if v.kind == VerdictKind::Pass {
         (format!("{case} {check}: pass ({})", v.reason), LogLevel::Info)
     } else {
-        let expected = v.expected.as_deref().unwrap_or("pass");
+        let expected = v.expected.unwrap_or(VerdictKind::Pass).as_str();
         let level = if v.as_expected { LogLevel::Warn } else { LogLevel::Error };
         let how = if v.as_expected { "documented" } else { "not as expected" };
-        (format!("{case} {check}: {} ({how}: expected {expected}, got {}): {}", v.kind, v.kind, v.reason), level)
+        (
+            format!(
+                "{case} {check}: {} ({how}: expected {expected}, got {}): {}",
+                v.kind.as_str(),
+                v.kind.as_str(),
+                v.reason
+            ),
+            level,
+        )
     }
 }
 

@@ -39,14 +39,14 @@ pub fn with_simulation(mut record: RunRecord, steps: usize) -> RunRecord {
         }],
     };
     let verdict = |kind: &str| VerdictRecord {
-        kind: kind.into(),
+        kind: grasp_sim::VerdictKind::from_name(kind).expect("a verdict kind"),
         expected: None,
         as_expected: kind == "pass",
         reason: format!("synthetic {kind}"),
         details: serde_json::json!({ "accel_measured": 1.25, "accel_predicted": 1.25 }),
     };
     record.cases[0].simulation = Some(SimRecord {
-        status: "passed".into(),
+        status: grasp_sim::CaseSimStatus::Passed,
         details: serde_json::json!({ "poses_checked": 1 }),
         checks: vec![
             SimCheckRecord {
