@@ -1156,3 +1156,25 @@ fn ik_of_the_three_link_arm_along_the_handles_circle_matches_the_analytic_ik() {
     }
     assert_eq!(checked, 61 + 50, "every reachable pose");
 }
+
+/// Issue 31: the asset lookup also tried a path baked into the binary at
+/// build time (the repository's `assets/`), so a scenario found a URDF that
+/// an installed binary would not. Written where no `urdf/` and no
+/// `../assets/` are (and run from a folder without `assets/`), the shipped
+/// arm's URDF is not found, and the error says where it looked.
+#[test]
+fn a_urdf_is_found_only_where_the_scenario_reader_documents_it() {
+    let dir = std::env::temp_dir().join(format!("grasp-urdf-nowhere-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("scenarios")).unwrap();
+    let text = include_str!("../../../scenarios/door_handle_arm.toml");
+    assert!(!Path::new("assets").exists(), "the test runs in a folder without assets/");
+    let e = Scenario::parse(text, &dir.join("scenarios/arm.toml")).expect_err("no URDF beside it").to_string();
+    assert!(e.contains("finger[0].manipulator.urdf") && e.contains("not found (looked for"), "{e}");
+    assert!(!e.contains(env!("CARGO_MANIFEST_DIR")), "{e}");
+    // beside it, in ../assets/: found
+    std::fs::create_dir_all(dir.join("assets/urdf")).unwrap();
+    std::fs::write(dir.join("assets/urdf/planar_arm_3r.urdf"), include_str!("../../../assets/urdf/planar_arm_3r.urdf"))
+        .unwrap();
+    Scenario::parse(text, &dir.join("scenarios/arm.toml")).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
