@@ -119,3 +119,35 @@ fn the_bundled_goldens_pass() {
     let o = harness(&["check", "--strict"], &root());
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
 }
+
+/// Issue 27: a case whose simulation is not `passed` says which check decides
+/// it and why, where people look: the run's summary line, and a check's
+/// regression in stdout, JUnit and the Markdown summary (the book tip's
+/// `fn = 2` case, documented: eta < 0 from the start, so the book must not
+/// tip; its golden edited to say `passed`).
+#[test]
+fn a_non_passing_simulation_names_its_check_and_reason_everywhere() {
+    let d = scratch("why");
+    std::fs::copy(root().join("scenarios/book_tip.toml"), d.join("scenarios/book_tip.toml")).unwrap();
+    assert_eq!(harness(&["check", "--bless", "scenarios/book_tip.toml"], &d).status.code(), Some(0));
+    let golden = d.join("scenarios/golden/book_tip.golden");
+    let g = std::fs::read_to_string(&golden).unwrap();
+    let line = "case \"fn=2/tip\" status optimal eta -0.89176 argmin 0 sim as_documented";
+    assert!(g.contains(line), "{g}");
+    std::fs::write(&golden, g.replacen(line, &line.replace("as_documented", "passed"), 1)).unwrap();
+    let o = harness(&["check", "scenarios/book_tip.toml", "--junit", "j.xml", "--summary", "s.md"], &d);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let why = "(documented): ";
+    for (what, t) in [
+        ("stdout", text(&o)),
+        ("junit", std::fs::read_to_string(d.join("j.xml")).unwrap()),
+        ("summary", std::fs::read_to_string(d.join("s.md")).unwrap()),
+    ] {
+        assert!(t.contains("as_documented (") && t.contains(why) && t.contains("model_disagrees"), "{what}: {t}");
+    }
+    let run = harness(&["run", "scenarios/book_tip.toml", "--no-log", "--no-plots", "--out", "o"], &d);
+    let out = text(&run);
+    let row = out.lines().position(|l| l.trim_start().starts_with("fn=2/tip")).expect("the case's row");
+    let next = out.lines().nth(row + 1).unwrap_or_default();
+    assert!(next.trim_start().starts_with("simulation: ") && next.contains(why), "{out}");
+}

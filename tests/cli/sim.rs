@@ -281,7 +281,9 @@ fn a_case_whose_only_non_pass_is_documented_reads_as_documented() {
     let out = tmp("as-documented");
     let (code, text) = run(&["scenarios/book_tip.toml"], &out);
     assert_eq!(code, 0, "{text}");
-    assert!(text.contains("as_documented") && !text.contains(" model_disagrees"), "{text}");
+    // the status column says as_documented; only the line naming the deciding check says model_disagrees
+    let rows = || text.lines().filter(|l| !l.trim_start().starts_with("simulation: "));
+    assert!(rows().any(|l| l.contains("as_documented")) && !rows().any(|l| l.contains(" model_disagrees")), "{text}");
     let r: Value = serde_json::from_str(&std::fs::read_to_string(out.join("book_tip/results.json")).unwrap()).unwrap();
     for c in r["cases"].as_array().unwrap() {
         assert_eq!(c["simulation"]["status"], "as_documented", "{}", c["id"]);

@@ -54,8 +54,9 @@ fn sim_text(report: &SimulationReport) -> String {
 /// One row per case; `where` is the pose index and motion coordinate of the
 /// minimum, or of the pose that makes the motion not optimal; `eta = 0 at`
 /// lists every zero crossing, down and up; `sim` is the case's simulation
-/// status. With contact modes from the motion a second line counts the
-/// poses with sliding, separating and blocked contacts.
+/// status. A case whose simulation is not `passed` gets a line naming the
+/// check that decides it and why; with contact modes from the motion a line
+/// counts the poses with sliding, separating and blocked contacts.
 pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) -> anyhow::Result<()> {
     let unit = |s: f64| if s_in_degrees { format!("{:.1} deg", s.to_degrees()) } else { format!("{s:.4} m") };
     outln!("{}", evaluation.scenario.name)?;
@@ -84,6 +85,9 @@ pub fn print_summary(evaluation: &ScenarioEvaluation<'_>, s_in_degrees: bool) ->
             cross,
             sim_text(&sim.report)
         )?;
+        if let Some(why) = sim.report.deciding_non_pass() {
+            outln!("    simulation: {why}")?;
+        }
         if let Some(modes) = modes_text(&r.poses, &unit) {
             outln!("    {modes}")?;
         }

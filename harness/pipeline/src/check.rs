@@ -76,7 +76,14 @@ pub fn check_scenario_cases(
     let new = Golden::from_report(report, tolerance);
     let cases = match &old {
         Some(old) => {
-            let diffs = compare(old, &new);
+            let mut diffs = compare(old, &new);
+            // a simulation status that changed says which check decides it, and why
+            for d in diffs.iter_mut().filter(|d| d.place == "simulation") {
+                let why = report.cases.iter().find(|c| c.id == d.case).and_then(|c| c.simulation.deciding_non_pass());
+                if let Some(why) = why {
+                    d.new = format!("{} ({why})", d.new);
+                }
+            }
             let mut ids: Vec<String> = new.cases.iter().map(|c| c.id.clone()).collect();
             for d in &diffs {
                 if !ids.contains(&d.case) {

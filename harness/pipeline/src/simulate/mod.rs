@@ -52,6 +52,24 @@ pub struct SimulationReport {
 }
 
 impl SimulationReport {
+    /// What decides a case's status that is not `passed`, in one line: the
+    /// first check not as expected (the rollout first, then the poses in
+    /// order), else the first documented non-pass; `None` where every check
+    /// passed or none ran. "the rollout: fail (not as expected): why" or
+    /// "pose 12 (s = 0.2094): model_disagrees (documented): why", the
+    /// reason's first line.
+    #[must_use]
+    pub fn deciding_non_pass(&self) -> Option<String> {
+        let SimulationDetails::Checked(d) = &self.details else { return None };
+        let rollout = d.rollout.verdict().map(|v| ("the rollout".to_string(), v));
+        let poses = d.poses.iter().map(|p| (format!("pose {} (s = {:.4})", p.index, p.s), p.outcome.verdict()));
+        let non_pass: Vec<(String, &Verdict)> =
+            rollout.into_iter().chain(poses).filter(|(_, v)| v.kind != VerdictKind::Pass).collect();
+        let (at, v) = non_pass.iter().find(|(_, v)| !v.as_expected).or_else(|| non_pass.first())?;
+        let how = if v.as_expected { "documented" } else { "not as expected" };
+        Some(format!("{at}: {} ({how}): {}", v.kind.as_str(), v.reason.lines().next().unwrap_or_default()))
+    }
+
     /// A check that did not run, and why.
     #[must_use]
     pub fn not_run(reason: impl Into<String>, expectation: Option<Expectation>) -> Self {
