@@ -209,6 +209,12 @@ impl FieldLocator {
         self.offset(field).map(|o| self.line_col(o))
     }
 
+    /// Every key's value as written in the file (its path and its source
+    /// text: `("motion[0].angle_deg", "\"pi/2\"")`), in the order found.
+    pub fn written_values(&self) -> impl Iterator<Item = (&str, &str)> {
+        self.extents.iter().filter_map(|(r, path)| Some((path.as_str(), self.text.get(r.clone())?)))
+    }
+
     /// The field path of the narrowest key or value that contains a byte
     /// offset (for a parser's error span); empty when none does.
     #[must_use]

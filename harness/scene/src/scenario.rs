@@ -68,36 +68,6 @@ pub struct Scenario {
     pub output: OutputSettings,
     /// Where each field is written in the file.
     locator: FieldLocator,
-    /// The fields in degrees (`..._deg`) whose expression uses `pi`, with
-    /// the expression (`validate` warns about them).
-    degrees_with_pi: Vec<(String, String)>,
-}
-
-/// The fields of `value` (at `path`) whose name ends in `_deg` and whose
-/// expression names `pi`: `("motion[0].angle_deg", "pi/2")`.
-fn find_degrees_with_pi(value: &toml::Value, path: &str, out: &mut Vec<(String, String)>) {
-    let join = |key: &str| if path.is_empty() { key.to_string() } else { format!("{path}.{key}") };
-    match value {
-        toml::Value::Table(t) => {
-            for (k, v) in t {
-                match v {
-                    toml::Value::String(e)
-                        if k.ends_with("_deg")
-                            && e.split(|c: char| !(c.is_alphanumeric() || c == '_')).any(|w| w == "pi") =>
-                    {
-                        out.push((join(k), e.clone()));
-                    }
-                    _ => find_degrees_with_pi(v, &join(k), out),
-                }
-            }
-        }
-        toml::Value::Array(a) => {
-            for (i, v) in a.iter().enumerate() {
-                find_degrees_with_pi(v, &format!("{path}[{i}]"), out);
-            }
-        }
-        _ => {}
-    }
 }
 
 impl Scenario {
@@ -112,10 +82,6 @@ impl Scenario {
     pub fn parse(text: &str, path: &Path) -> Result<Self, SceneError> {
         let locator = FieldLocator::toml(text);
         let file: ScenarioFile = toml::from_str(text).map_err(|e| locator.toml_error(path, &e))?;
-        let mut degrees_with_pi = Vec::new();
-        if let Ok(value) = text.parse::<toml::Table>() {
-            find_degrees_with_pi(&toml::Value::Table(value), "", &mut degrees_with_pi);
-        }
         let locate = |FieldError { field, message }: FieldError| SceneError::File(locator.error(path, field, message));
         let name = scenario_name(&file, path).map_err(locate)?;
         let sweep = Sweep::read(&file.parameters, &locator).map_err(locate)?;
@@ -160,7 +126,6 @@ impl Scenario {
             validation,
             output,
             locator,
-            degrees_with_pi,
         };
         // every pose of every variant must compile (penetrations, missing
         // contacts); a chain out of reach is the pose's status, not an error
@@ -196,10 +161,19 @@ impl Scenario {
         self.locator.locate(field)
     }
 
-    /// The fields in degrees whose expression uses `pi` (field, expression).
+    /// The fields in degrees (`..._deg`) whose expression uses `pi`, with
+    /// the expression, as the file writes them (`validate` warns about them).
     #[must_use]
-    pub fn degrees_with_pi(&self) -> &[(String, String)] {
-        &self.degrees_with_pi
+    pub fn degrees_with_pi(&self) -> Vec<(String, String)> {
+        let names_pi = |e: &str| e.split(|c: char| !(c.is_alphanumeric() || c == '_')).any(|w| w == "pi");
+        self.locator
+            .written_values()
+            .filter(|(path, _)| path.ends_with("_deg"))
+            .filter_map(|(path, raw)| {
+                let expression = raw.strip_prefix(['"', '\''])?.strip_suffix(['"', '\''])?;
+                names_pi(expression).then(|| (path.to_string(), expression.to_string()))
+            })
+            .collect()
     }
 
     /// An error about `field` of this scenario, located in its file.
