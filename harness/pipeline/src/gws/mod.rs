@@ -61,9 +61,7 @@ pub fn gws_boundary(scenario: &Scenario, request: &GwsRequest) -> Result<GwsBoun
         ));
     };
     let model = scenario.model(case);
-    let problem = compile_pose(model, &model.tasks[case.task], pose).map_err(|e| {
-        PipelineError::request(scenario.path.display().to_string(), format!("{}: {}", e.field, e.message))
-    })?;
+    let problem = compile(scenario, model, &model.tasks[case.task], pose)?;
     let free = request.free_axes();
     let (slice_axis, slice_value) = request.slice.map_or((None, 0.0), |(a, v)| (Some(a), v));
     let mut origin = Vector6::zeros();
@@ -108,7 +106,8 @@ pub fn gws_boundary(scenario: &Scenario, request: &GwsRequest) -> Result<GwsBoun
         };
         return Err(PipelineError::request("--axes", format!("{}: no boundary point; {why}; {advice}", name(&free))));
     }
-    let tasks = tasks_on_boundary(scenario, model, pose, &points, &settings)?;
+    let own = (model.tasks[case.task].name.as_str(), &problem);
+    let tasks = tasks_on_boundary(scenario, model, pose, own, &points, &settings)?;
     Ok(GwsBoundary {
         scenario: scenario.name.clone(),
         case: case.id.clone(),
@@ -166,12 +165,25 @@ fn bounded_along(
     Ok(along)
 }
 
+/// A task's problem at the pose, a compile error located in the scenario.
+fn compile(
+    scenario: &Scenario,
+    model: &grasp_scene::SceneModel,
+    task: &grasp_scene::TaskModel,
+    pose: &grasp_scene::MotionPose,
+) -> Result<grasp_metric::GraspProblem, PipelineError> {
+    compile_pose(model, task, pose)
+        .map_err(|e| PipelineError::request(scenario.path.display().to_string(), format!("{}: {}", e.field, e.message)))
+}
+
 /// The task wrenches on the boundary, each with its `eta` at the pose as
-/// `harness run` computes it (its own problem solved).
+/// `harness run` computes it: its own problem solved (the case's task's,
+/// `own`, already compiled).
 fn tasks_on_boundary(
     scenario: &Scenario,
     model: &grasp_scene::SceneModel,
     pose: &grasp_scene::MotionPose,
+    own: (&str, &grasp_metric::GraspProblem),
     points: &[BoundaryPoint],
     settings: &MetricSettings,
 ) -> Result<Vec<TaskOnBoundary>, PipelineError> {
@@ -180,10 +192,11 @@ fn tasks_on_boundary(
     for p in points {
         let Some(name) = &p.task else { continue };
         let Some(task) = model.tasks.iter().find(|t| t.name == *name) else { continue };
-        let problem = compile_pose(model, task, pose).map_err(|e| {
-            PipelineError::request(scenario.path.display().to_string(), format!("{}: {}", e.field, e.message))
-        })?;
-        let solution = solver.solve(&problem)?;
+        let solution = if task.name == own.0 {
+            solver.solve(own.1)?
+        } else {
+            solver.solve(&compile(scenario, model, task, pose)?)?
+        };
         tasks.push(TaskOnBoundary {
             task: name.clone(),
             wrench: p.coords.clone(),
