@@ -355,7 +355,8 @@ fn the_authoring_scenarios_pass_their_simulation_checks() {
 /// Issue 17: scenario loads (a hinge's constant moment and friction, a
 /// `[[load]]` fixed in the world) must reach the simulation as the metric
 /// holds them: were any left out, the bracket's forward run would accelerate
-/// at (eta + 0.1 N·m)/I, and the backward run would not stop.
+/// at (eta + 0.1 N·m)/I, and the backward run would not stop. The friction is
+/// the hinge's own dry friction in the simulation (issue 27), the moment a load.
 #[test]
 fn scenario_loads_reach_the_simulation_as_the_metric_holds_them() {
     let dir = tmp("loads");
@@ -384,7 +385,11 @@ fn scenario_loads_reach_the_simulation_as_the_metric_holds_them() {
             assert!((f(&p["eta"]) - (f(&b["eta"]) - 0.2)).abs() < 1e-7, "{} pose {}", c["id"], p["index"]);
         }
         let notes = c["simulation"]["details"]["notes"].to_string();
-        assert!(notes.contains("constant moment about the hinge axis") && notes.contains("load pull"), "{notes}");
+        assert!(
+            notes.contains("constant moment is applied about the hinge axis") && notes.contains("load pull"),
+            "{notes}"
+        );
+        assert!(notes.contains("Coulomb friction is a velocity motor at rest"), "{notes}");
     }
 }
 

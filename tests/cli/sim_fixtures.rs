@@ -104,3 +104,41 @@ fn a_timed_free_body_is_checked_against_its_profile() {
         }
     }
 }
+
+/// A lever on a hinge with dry friction, turned against its spring either way
+/// (`tests/fixtures/lever_friction.toml`): `eta(q) = 0.16 - 0.6 |q| - friction`.
+/// The friction is the joint's own in the simulation, so the lever sticks
+/// where the loads stay within it: with `eta < 0` from the start it stays
+/// where it is (before, applied as a constant moment against the turn, it was
+/// driven back to q = -0.067 rad), and the bracket's backward run does not
+/// move; with `eta` crossing zero the rollout stops there, either way.
+#[test]
+fn a_lever_with_dry_friction_sticks_and_its_rollout_stops_where_eta_crosses_zero() {
+    let (code, text, r) = run("tests/fixtures/lever_friction.toml", "lever");
+    assert_eq!(code, 0, "{text}");
+    let cases = r["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 4);
+    for case in cases {
+        let id = case["id"].as_str().unwrap();
+        let friction = if id.starts_with("friction=0.1") { 0.1 } else { 0.2 };
+        assert_eq!(case["simulation"]["status"], "passed", "{id}: {text}");
+        let eta_end = 0.16 - 0.6 * 12_f64.to_radians() - friction;
+        assert!((f(&case["global"]["eta"]) - eta_end).abs() < 1e-6, "{id}: {}", case["global"]);
+        let details = &case["simulation"]["details"];
+        let rollout = &details["rollout"]["report"];
+        assert_eq!(rollout["verdict"]["kind"], "pass", "{id}: {}", rollout["verdict"]);
+        let stop = f(&rollout["simulated_stop_s"]);
+        let pose0 = &details["poses"][0];
+        if friction == 0.1 {
+            // eta(0) = 0.06 > 0: zero at |q| = 0.1 rad
+            assert!((stop - 0.1).abs() < f(&rollout["stop_tolerance"]), "{id}: stopped at {stop}");
+            let backward = f(&pose0["bracket"]["backward"]["displacement"]);
+            assert!(backward.abs() < 1e-9, "{id}: resisted by more than eta it moved {backward} rad");
+        } else {
+            // eta(0) = -0.04: the friction's 0.2 N·m holds it
+            assert!(stop.abs() < 1e-9, "{id}: the rollout moved to {stop} rad");
+            let moved = f(&pose0["dynamic"]["task_displacement"]);
+            assert!(moved.abs() < 1e-9, "{id}: pose 0 moved {moved} rad");
+        }
+    }
+}

@@ -164,7 +164,9 @@ fn step_rotation(before: &Isometry3<f64>, after: &Isometry3<f64>) -> Vector3<f64
 
 /// [`applied_power`] at the pose `pose` the run reached from `pose0`: the
 /// body-fixed loads and the weight where they are then, the springs at the
-/// joint coordinate moved by the rotation (hinge) or translation (slide).
+/// joint coordinate moved by the rotation (hinge) or translation (slide), and
+/// a joint's dry friction against the forward motion (as the metric holds it:
+/// the friction of a joint that `motion` moves resists it).
 fn applied_power_at(
     check: &PoseCheck,
     loads: &[FingerLoad],
@@ -180,13 +182,17 @@ fn applied_power_at(
     let shift = pose.translation.vector - pose0.translation.vector;
     for support in &check.supports {
         match support {
-            Support::Hinge { axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad, .. } => {
+            Support::Hinge { axis, angle_rad, rest_angle_rad, stiffness_nm_per_rad, friction_nm, .. } => {
                 let a = axis.normalize();
-                power += -stiffness_nm_per_rad * (angle_rad + a.dot(&phi) - rest_angle_rad) * a.dot(&motion.angular);
+                let rate = a.dot(&motion.angular);
+                power += -stiffness_nm_per_rad * (angle_rad + a.dot(&phi) - rest_angle_rad) * rate;
+                power -= friction_nm * rate.abs();
             }
-            Support::Slide { axis, position_m, rest_position_m, stiffness_n_per_m, .. } => {
+            Support::Slide { axis, position_m, rest_position_m, stiffness_n_per_m, friction_n, .. } => {
                 let a = axis.normalize();
-                power += -stiffness_n_per_m * (position_m + a.dot(&shift) - rest_position_m) * a.dot(&motion.linear);
+                let rate = a.dot(&motion.linear);
+                power += -stiffness_n_per_m * (position_m + a.dot(&shift) - rest_position_m) * rate;
+                power -= friction_n * rate.abs();
             }
             _ => {}
         }
@@ -194,7 +200,7 @@ fn applied_power_at(
     power
 }
 
-/// The power of the fingers, the weight and the joint springs on `motion` at the start pose.
+/// The power of the fingers, the weight, the joint springs and the joints' friction on `motion` at the start pose.
 fn applied_power(
     check: &PoseCheck,
     loads: &[FingerLoad],

@@ -3,7 +3,10 @@
 //! Everything here is in the WORLD frame at the pose being checked. Springs
 //! are rapier joint motors in the force-based model, so the stiffness is in
 //! N·m/rad (hinge) or N/m (slide), not scaled by the body's inertia:
-//! torque `= stiffness (rest - coordinate) - damping * rate`.
+//! torque `= stiffness (rest - coordinate) - damping * rate`. A joint's dry
+//! friction is a second motor on the same axis that drives the rate to zero
+//! with at most the friction's moment or force (`world.rs`): it holds the
+//! joint at rest up to that value and opposes its rate with it when it moves.
 
 use nalgebra::{Isometry3, Vector3};
 use serde::Serialize;
@@ -95,7 +98,8 @@ pub enum Support {
         /// Combine rule.
         combine_rule: CombineRule,
     },
-    /// A revolute joint to the world with a torsion spring (a joint motor).
+    /// A revolute joint to the world with a torsion spring (a joint motor)
+    /// and dry friction.
     Hinge {
         /// A point on the axis, m (world).
         anchor_m: Vector3<f64>,
@@ -111,8 +115,13 @@ pub enum Support {
         damping_nms_per_rad: f64,
         /// Joint limits `[min, max]` on the coordinate, rad.
         limits_rad: Option<[f64; 2]>,
+        /// Coulomb (dry) friction of the hinge, N·m (0: none): at rest it
+        /// holds any moment up to this about the axis (stiction), turning it
+        /// opposes the rate with this moment.
+        friction_nm: f64,
     },
-    /// A prismatic joint to the world with a linear spring (a joint motor).
+    /// A prismatic joint to the world with a linear spring (a joint motor)
+    /// and dry friction.
     Slide {
         /// A point on the axis, m (world).
         anchor_m: Vector3<f64>,
@@ -128,9 +137,10 @@ pub enum Support {
         damping_ns_per_m: f64,
         /// Joint limits `[min, max]` on the coordinate, m.
         limits_m: Option<[f64; 2]>,
-        /// Friction of the slide: not simulated (rapier joints have none);
-        /// kept so that the report can say so.
-        friction_note: Option<String>,
+        /// Coulomb (dry) friction of the slide, N (0: none): at rest it holds
+        /// any force up to this along the axis, sliding it opposes the rate
+        /// with this force.
+        friction_n: f64,
     },
     /// A helical (screw) joint to the world: turning by `q` about `axis`
     /// advances the object by `pitch q` along it. Rapier has no helical
@@ -160,7 +170,7 @@ impl Support {
         Support::Ground { point_m, normal, friction, combine_rule: CombineRule::default() }
     }
 
-    /// A hinge with a torsion spring and no damping or limits.
+    /// A hinge with a torsion spring and no damping, limits or friction.
     #[must_use]
     pub fn hinge(
         anchor_m: Vector3<f64>,
@@ -177,6 +187,7 @@ impl Support {
             stiffness_nm_per_rad,
             damping_nms_per_rad: 0.0,
             limits_rad: None,
+            friction_nm: 0.0,
         }
     }
 

@@ -13,6 +13,8 @@
 //!   default, and a 2 mm contact prediction distance (`PREDICTION_M`);
 //! - joint springs are force-based motors (`MotorModel::ForceBased`), so the
 //!   stiffness is N·m/rad (rapier's default model scales it by the inertia);
+//! - a joint's dry friction is a velocity motor at rate zero whose force is
+//!   clamped to the friction (a second joint between the same frames);
 //! - user forces persist in rapier until reset: they are reset and re-added
 //!   at the current pose before every step; the moment of a force is taken
 //!   about the centre of mass computed here, not rapier's cached one.
@@ -56,6 +58,12 @@ const STATIC_CONTACT_HZ: f64 = 200.0;
 /// friction off the edge and its moment took 1-2.6% of `eta` off the pivot's
 /// acceleration.
 pub(crate) const PREDICTION_M: f64 = 0.002;
+/// The velocity gain of a joint's dry-friction motor, N·m·s/rad or N·s/m
+/// (`attach_dry_friction`): rapier softens the motor's velocity constraint by
+/// `1 / (dt gain)` against the joint's inverse effective mass `1 / m_eff`, so
+/// at 1e12 and 1 ms a step takes the rate to zero but for `1e-9 m_eff` of it
+/// (1e-6 up to 1000 kg or kg·m²): the friction's clamp is what limits it.
+const DRY_FRICTION_GAIN: f64 = 1e12;
 /// Damping ratio of the contacts with static supports.
 const STATIC_CONTACT_DAMPING_RATIO: f64 = 1.0;
 
@@ -88,6 +96,48 @@ pub(crate) struct SimWorld {
     friction: Vec<(ColliderHandle, f64)>,
     /// The support each static collider is (its index in the supports the world was built with).
     support_colliders: Vec<(ColliderHandle, usize)>,
+    /// The springs of joints with dry friction, applied as loads ([`LoadSpring`]).
+    load_springs: Vec<LoadSpring>,
+}
+
+/// The spring of a joint with dry friction, applied as a load at the joint
+/// coordinate of every step instead of as rapier's spring motor: a spring
+/// motor and the friction motor on one axis fight in rapier's Gauss-Seidel
+/// solve (a lever held by its friction against a turned spring crept 4e-4
+/// rad in 50 ms, and more solver iterations only shrank it as 1/n).
+#[derive(Clone, Copy, Debug)]
+struct LoadSpring {
+    /// A hinge (a moment about `axis`) or a slide (a force along it).
+    revolute: bool,
+    /// The joint axis (world, unit).
+    axis: Vector3<f64>,
+    /// The joint coordinate now, rad or m (the steps' motions along the axis, summed).
+    coordinate: f64,
+    /// The rest coordinate, rad or m.
+    rest: f64,
+    /// N·m/rad or N/m.
+    stiffness: f64,
+}
+
+impl LoadSpring {
+    /// The spring's force and moment on the object (world).
+    fn wrench(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let along = self.axis * (-self.stiffness * (self.coordinate - self.rest));
+        if self.revolute {
+            (Vector3::zeros(), along)
+        } else {
+            (along, Vector3::zeros())
+        }
+    }
+
+    /// The coordinate advanced by the object's motion from `before` to `after`.
+    fn advance(&mut self, before: &Isometry3<f64>, after: &Isometry3<f64>) {
+        self.coordinate += if self.revolute {
+            self.axis.dot(&(after.rotation * before.rotation.inverse()).scaled_axis())
+        } else {
+            self.axis.dot(&(after.translation.vector - before.translation.vector))
+        };
+    }
 }
 
 /// The coupling of a screw joint that rapier's cylindrical joint leaves
@@ -233,6 +283,8 @@ struct SupportBuilder<'w> {
     helix: Option<Helix>,
     /// The static colliders added so far, with their support's index.
     colliders: Vec<(ColliderHandle, usize)>,
+    /// The springs of joints with dry friction.
+    load_springs: Vec<LoadSpring>,
 }
 
 impl SupportBuilder<'_> {
@@ -252,6 +304,48 @@ impl SupportBuilder<'_> {
     fn attach_joint(&mut self, joint: GenericJointBuilder) {
         let parent = self.anchor_body();
         self.world.insert_impulse_joint(parent, self.body, joint.build());
+    }
+
+    /// The stiffness left to a joint's spring motor: all of it without
+    /// friction; with friction none, the spring becoming a [`LoadSpring`].
+    fn spring_of(&mut self, friction: f64, revolute: bool, axis: Vector3<f64>, q: f64, rest: f64, k: f64) -> f64 {
+        if friction == 0.0 || k == 0.0 {
+            return k;
+        }
+        self.load_springs.push(LoadSpring { revolute, axis, coordinate: q, rest, stiffness: k });
+        0.0
+    }
+
+    /// A joint's dry friction `friction` (N·m or N; nothing when 0) on its
+    /// free `axis`: a second joint between the same frames that locks
+    /// nothing and carries a velocity motor driving the rate to zero with at
+    /// most `friction` (rapier joints have no friction of their own). The
+    /// motor's impulse is clamped to `friction dt`, so the joint sticks while
+    /// the rest of the loads stay within `friction` and slides against its
+    /// rate with `friction` otherwise: Coulomb's law with stiction.
+    fn attach_dry_friction(
+        &mut self,
+        i: usize,
+        (world_from_frame1, body_from_frame2): (Isometry3<f64>, Isometry3<f64>),
+        axis: JointAxis,
+        friction: f64,
+    ) -> Result<(), SimError> {
+        if !(friction.is_finite() && friction >= 0.0) {
+            return Err(SimError::Invalid {
+                field: format!("supports[{i}].friction"),
+                message: format!("a joint's friction must be finite and >= 0, got {friction}"),
+            });
+        }
+        if friction > 0.0 {
+            let joint = GenericJointBuilder::new(JointAxesMask::empty())
+                .local_frame1(pose_to_glam(&world_from_frame1))
+                .local_frame2(pose_to_glam(&body_from_frame2))
+                .motor_model(axis, MotorModel::ForceBased)
+                .motor_velocity(axis, 0.0, DRY_FRICTION_GAIN)
+                .motor_max_force(axis, friction);
+            self.attach_joint(joint);
+        }
+        Ok(())
     }
 
     /// Support `i`, as a static collider or a joint.
@@ -296,6 +390,7 @@ impl SupportBuilder<'_> {
                 stiffness_nm_per_rad,
                 damping_nms_per_rad,
                 limits_rad,
+                friction_nm,
             } => {
                 let a = unit_axis(axis, format!("supports[{i}].axis"))?;
                 let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
@@ -305,11 +400,14 @@ impl SupportBuilder<'_> {
                     Point3::from(*anchor_m),
                 );
                 let body_from_frame2 = world_from_body.inverse() * turn * world_from_frame1;
+                let frames = (world_from_frame1, body_from_frame2);
                 let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                    .local_frame1(pose_to_glam(&world_from_frame1))
-                    .local_frame2(pose_to_glam(&body_from_frame2));
+                    .local_frame1(pose_to_glam(&frames.0))
+                    .local_frame2(pose_to_glam(&frames.1));
                 let (rest, k, c) = (*rest_angle_rad, *stiffness_nm_per_rad, *damping_nms_per_rad);
+                let k = self.spring_of(*friction_nm, true, a, *angle_rad, rest, k);
                 self.attach_joint(with_spring_and_limits(joint, JointAxis::AngX, rest, k, c, *limits_rad));
+                self.attach_dry_friction(i, frames, JointAxis::AngX, *friction_nm)?;
             }
             Support::Slide {
                 anchor_m,
@@ -319,17 +417,20 @@ impl SupportBuilder<'_> {
                 stiffness_n_per_m,
                 damping_ns_per_m,
                 limits_m,
-                ..
+                friction_n,
             } => {
                 let a = unit_axis(axis, format!("supports[{i}].axis"))?;
                 let world_from_frame1 = Isometry3::from_parts(Translation3::from(*anchor_m), frame_rotation(&a));
                 let shift = Isometry3::from_parts(Translation3::from(a * *position_m), UnitQuaternion::identity());
                 let body_from_frame2 = world_from_body.inverse() * shift * world_from_frame1;
+                let frames = (world_from_frame1, body_from_frame2);
                 let joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-                    .local_frame1(pose_to_glam(&world_from_frame1))
-                    .local_frame2(pose_to_glam(&body_from_frame2));
+                    .local_frame1(pose_to_glam(&frames.0))
+                    .local_frame2(pose_to_glam(&frames.1));
                 let (rest, k, c) = (*rest_position_m, *stiffness_n_per_m, *damping_ns_per_m);
+                let k = self.spring_of(*friction_n, false, a, *position_m, rest, k);
                 self.attach_joint(with_spring_and_limits(joint, JointAxis::LinX, rest, k, c, *limits_m));
+                self.attach_dry_friction(i, frames, JointAxis::LinX, *friction_n)?;
             }
             Support::Screw { anchor_m, axis, pitch_m_per_rad, .. } => {
                 self.add_screw(i, anchor_m, axis, *pitch_m_per_rad)?;
@@ -397,11 +498,12 @@ impl SimWorld {
             anchor: None,
             helix: None,
             colliders: Vec::new(),
+            load_springs: Vec::new(),
         };
         for (i, support) in supports.iter().enumerate() {
             builder.add(i, support)?;
         }
-        let (helix, support_colliders) = (builder.helix, builder.colliders);
+        let (helix, support_colliders, load_springs) = (builder.helix, builder.colliders, builder.load_springs);
         let friction = world.colliders.iter().map(|(h, c)| (h, c.friction())).collect();
         let mut out = Self {
             world,
@@ -413,6 +515,7 @@ impl SimWorld {
             helix,
             friction,
             support_colliders,
+            load_springs,
         };
         out.enforce_helix(0.0);
         Ok(out)
@@ -469,8 +572,9 @@ impl SimWorld {
         SpatialTwist { linear: v_com - w.cross(&c), angular: w }
     }
 
-    /// Replaces the applied loads by `loads` at the current pose; returns the
-    /// total finger force applied (world).
+    /// Replaces the applied loads by `loads` at the current pose, with the
+    /// [`LoadSpring`]s at the current joint coordinates; returns the total
+    /// force of `loads` (world).
     pub fn apply(&mut self, loads: &[FingerLoad]) -> Vector3<f64> {
         let pose = self.pose();
         let c = self.com_world(&pose);
@@ -480,11 +584,17 @@ impl SimWorld {
             force += f;
             torque += (p - c).cross(&f) + m;
         }
+        // a spring's force acts along a slide (whose joint takes any moment): through the centre of mass
+        let (spring_force, spring_torque) = self
+            .load_springs
+            .iter()
+            .map(LoadSpring::wrench)
+            .fold((Vector3::zeros(), Vector3::zeros()), |(f, m), (df, dm)| (f + df, m + dm));
         let rb = &mut self.world.bodies[self.body];
         rb.reset_forces(false);
         rb.reset_torques(false);
-        rb.add_force(vec_to_glam(&force), true);
-        rb.add_torque(vec_to_glam(&torque), true);
+        rb.add_force(vec_to_glam(&(force + spring_force)), true);
+        rb.add_torque(vec_to_glam(&(torque + spring_torque)), true);
         force
     }
 
@@ -560,8 +670,13 @@ impl SimWorld {
     }
 
     pub fn step(&mut self) -> Result<(), SimError> {
+        let before = self.pose();
         self.world.step();
         self.enforce_helix(self.world.integration_parameters.dt);
+        let after = self.pose();
+        for spring in &mut self.load_springs {
+            spring.advance(&before, &after);
+        }
         self.time_s += self.world.integration_parameters.dt;
         let pose = self.pose();
         let finite = pose.translation.vector.iter().chain(pose.rotation.coords.iter()).all(|v| v.is_finite());

@@ -128,3 +128,75 @@ fn a_handle_shape_placed_off_the_body_origin_keeps_its_inertia() {
     assert!((mm.com_body - Vector3::new(0.1, 0.0, 0.0)).norm() < 1e-12);
     let _ = Translation3::new(0.0, 0.0, 0.0);
 }
+
+/// A hinge's dry friction (a velocity motor whose moment is clamped to the
+/// friction, docs/simulation.md): at rest it holds any moment up to its value,
+/// beyond it the handle turns at `(M - friction) / I`, either way, with or
+/// without a turned spring (the push balances the spring's `k theta` and adds
+/// `M`). A constant moment against the turn (as before) would turn it
+/// backwards below the friction; the spring as rapier's motor beside the
+/// friction's made the lever creep 4e-4 rad in 50 ms at rest.
+#[test]
+fn hinge_dry_friction_holds_up_to_its_value_and_opposes_the_turn_beyond_it() {
+    let friction_nm = 0.2;
+    for (stiffness, theta) in [(0.0, 0.0), (K_T, 0.1), (K_T, -0.3)] {
+        for sign in [1.0, -1.0] {
+            for moment_nm in [0.0, 0.1, 0.19, 0.25, 0.3, 1.0] {
+                let mut hinge = Support::hinge(Vector3::zeros(), -Vector3::z(), theta, stiffness, 0.0);
+                if let Support::Hinge { friction_nm: f, .. } = &mut hinge {
+                    *f = friction_nm;
+                }
+                // about -z (the task's direction): the spring's k theta balanced, and `sign moment_nm`
+                let about_minus_z = stiffness * theta + sign * moment_nm;
+                let push =
+                    FingerLoad::new("push", nalgebra::Isometry3::identity(), [0.0, 0.0, 0.0, 0.0, 0.0, -about_minus_z]);
+                let check = PoseCheck::new(handle_object(theta), vec![push], door_task(), 0.0).with_support(hinge);
+                let m = measure_pose(&check, &SimSettings::default()).unwrap();
+                let expected = sign * (moment_nm - friction_nm).max(0.0) / i_hinge();
+                let case = format!("k {stiffness} theta {theta} moment {}", sign * moment_nm);
+                if expected == 0.0 {
+                    assert!(m.task_displacement.abs() < 1e-9, "{case}: turned {}", m.task_displacement);
+                } else {
+                    // the spring's change over the 5 ms window is k dtheta = 0.6 * 1e-3 at most: < 0.5% of M - friction
+                    let err = (m.accel_measured - expected).abs() / expected.abs();
+                    assert!(err < 5e-3, "{case}: accel {} vs {expected}", m.accel_measured);
+                }
+            }
+        }
+    }
+}
+
+/// A slide's dry friction, as a hinge's: the handle on a slide along x holds
+/// a force up to the friction at rest and slides at `(F - friction) / m`
+/// beyond it, either way.
+#[test]
+fn slide_dry_friction_holds_up_to_its_value_and_opposes_the_slide_beyond_it() {
+    let friction_n = 2.0;
+    for sign in [1.0, -1.0] {
+        for force_n in [0.0, 1.0, 1.99, 2.5, 5.0] {
+            let slide = Support::Slide {
+                anchor_m: Vector3::zeros(),
+                axis: Vector3::x(),
+                position_m: 0.0,
+                rest_position_m: 0.0,
+                stiffness_n_per_m: 0.0,
+                damping_ns_per_m: 0.0,
+                limits_m: None,
+                friction_n,
+            };
+            // a force of `sign force_n` along x through the centroid
+            let at_com = nalgebra::Isometry3::translation(HANDLE.0 / 2.0, 0.0, 0.0);
+            let push = FingerLoad::new("push", at_com, [sign * force_n, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            let task = TaskScrew::force(Vector3::x(), Vector3::zeros()).unwrap();
+            let check = PoseCheck::new(handle_object(0.0), vec![push], task, 0.0).with_support(slide);
+            let m = measure_pose(&check, &SimSettings::default()).unwrap();
+            let expected = sign * (force_n - friction_n).max(0.0) / HANDLE_MASS;
+            if expected == 0.0 {
+                assert!(m.task_displacement.abs() < 1e-9, "{sign} {force_n}: slid {}", m.task_displacement);
+            } else {
+                let err = (m.accel_measured - expected).abs() / expected.abs();
+                assert!(err < 1e-3, "{sign} {force_n}: accel {} vs {expected}", m.accel_measured);
+            }
+        }
+    }
+}

@@ -15,7 +15,7 @@
 use grasp_metric::{even_directions, joint_coordinate, ContactModel, GraspProblem, Pitch, Screw, Solution};
 use grasp_scene::{from_parry_pose, from_parry_vec, JointKind, PlacedShape, SceneModel, SupportModel};
 use grasp_sim::{FingerLoad, SimObject, SimShape, Support, TaskScrew};
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::error::PipelineError;
 
@@ -141,18 +141,26 @@ impl<'a> SimScene<'a> {
                 SupportModel::Joint { name, kind: JointKind::Slide, friction_n, .. } if *friction_n != 0.0 => {
                     notes.push(format!(
                         "support {name}: rapier joints have no friction; the slide's {friction_n} N Coulomb friction is \
-                         applied as a constant force opposing the motion along the slide"
+                         a velocity motor at rest whose force is clamped to {friction_n} N (it holds the slide up to it, \
+                         and opposes its motion with it)"
                     ));
                     None
                 }
                 SupportModel::Joint { name, kind: JointKind::Hinge, friction_nm, moment_nm, .. }
                     if *friction_nm != 0.0 || *moment_nm != 0.0 =>
                 {
-                    notes.push(format!(
-                        "support {name}: rapier joints have no friction; the hinge's {friction_nm} N·m Coulomb friction \
-                         (opposing the motion) and its {moment_nm} N·m constant moment are applied as a constant moment \
-                         about the hinge axis"
-                    ));
+                    let mut note = format!("support {name}:");
+                    if *friction_nm != 0.0 {
+                        note += &format!(
+                            " rapier joints have no friction; the hinge's {friction_nm} N·m Coulomb friction is a \
+                             velocity motor at rest whose moment is clamped to {friction_nm} N·m (it holds the hinge \
+                             up to it, and opposes its turning with it)"
+                        );
+                    }
+                    if *moment_nm != 0.0 {
+                        note += &format!(" its {moment_nm} N·m constant moment is applied about the hinge axis");
+                    }
+                    notes.push(note);
                     None
                 }
                 SupportModel::Joint { name, kind: JointKind::Screw, pitch_m_per_rad, friction_nm, moment_nm, .. } => {
@@ -227,6 +235,7 @@ impl<'a> SimScene<'a> {
                         damping,
                         limits,
                         friction_n,
+                        friction_nm,
                         pitch_m_per_rad,
                         ..
                     },
@@ -243,6 +252,7 @@ impl<'a> SimScene<'a> {
                             stiffness_nm_per_rad: *stiffness,
                             damping_nms_per_rad: *damping,
                             limits_rad: *limits,
+                            friction_nm: *friction_nm,
                         },
                         JointKind::Slide => Support::Slide {
                             anchor_m: *point_m,
@@ -252,9 +262,7 @@ impl<'a> SimScene<'a> {
                             stiffness_n_per_m: *stiffness,
                             damping_ns_per_m: *damping,
                             limits_m: *limits,
-                            friction_note: (*friction_n != 0.0).then(|| {
-                                format!("{friction_n} N Coulomb friction applied as a load opposing the motion")
-                            }),
+                            friction_n: *friction_n,
                         },
                         JointKind::Screw => Support::Screw {
                             anchor_m: *point_m,
@@ -270,10 +278,11 @@ impl<'a> SimScene<'a> {
         out
     }
 
-    /// The optimal finger wrenches, plus each slide's friction as a load
-    /// opposing the motion, each hinge's friction and constant moment as a
-    /// moment about its axis, and the scenario's `[[load]]`s (as the metric
-    /// holds them at the pose).
+    /// The optimal finger wrenches, plus each hinge's constant moment and
+    /// each screw's friction and constant moment as a moment about its axis,
+    /// and the scenario's `[[load]]`s (as the metric holds them at the pose).
+    /// A hinge's or slide's friction is no load: it is the joint's own dry
+    /// friction in the simulation ([`SimScene::supports`]).
     pub fn loads(
         &self,
         problem: &GraspProblem,
@@ -289,22 +298,9 @@ impl<'a> SimScene<'a> {
             .collect();
         let seg = self.model.segments.get(segment);
         for s in &self.model.supports {
-            if let SupportModel::Joint { name, kind: JointKind::Slide, axis, friction_n, .. } = s {
-                let along = seg.map_or(0.0, |g| g.translation_along(axis));
-                if *friction_n != 0.0 && along.abs() > 1e-9 {
-                    let f_world = -axis.into_inner() * (*friction_n * along.signum());
-                    let f_body = world_from_body.rotation.inverse() * f_world;
-                    let com = Translation3::from(self.model.object.center_of_mass_m);
-                    loads.push(FingerLoad::new(
-                        format!("{name} friction"),
-                        Isometry3::from_parts(com, UnitQuaternion::identity()),
-                        [f_body.x, f_body.y, f_body.z, 0.0, 0.0, 0.0],
-                    ));
-                }
-            }
             if let SupportModel::Joint {
                 name,
-                kind: JointKind::Hinge | JointKind::Screw,
+                kind: kind @ (JointKind::Hinge | JointKind::Screw),
                 axis,
                 friction_nm,
                 moment_nm,
@@ -312,7 +308,10 @@ impl<'a> SimScene<'a> {
             } = s
             {
                 let along = seg.map_or(0.0, |g| g.rotation_about(axis));
-                let friction = if along.abs() > 1e-9 { -friction_nm * along.signum() } else { 0.0 };
+                let friction = match kind {
+                    JointKind::Screw if along.abs() > 1e-9 => -friction_nm * along.signum(),
+                    _ => 0.0,
+                };
                 let moment = moment_nm + friction;
                 if moment != 0.0 {
                     let m_body = world_from_body.rotation.inverse() * (axis.into_inner() * moment);

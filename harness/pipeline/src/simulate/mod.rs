@@ -382,7 +382,7 @@ fn blocked_check(
             stiffness_n_per_m: 0.0,
             damping_ns_per_m: 0.0,
             limits_m: None,
-            friction_note: None,
+            friction_n: 0.0,
         }
     } else {
         return Ok(None);
