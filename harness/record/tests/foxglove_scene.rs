@@ -164,13 +164,13 @@ fn the_verdict_log_lists_non_passes_and_rollouts_at_the_levels_results_json_give
     let lines: Vec<(u8, &str)> = logs.iter().map(|(_, l)| (l.level, l.message.as_str())).collect();
     assert_eq!(lines.len(), 3, "no passing pose check: {lines:#?}");
     assert_eq!(lines[0].0, foxglove::LOG_WARNING);
-    assert!(lines[0]
-        .1
-        .starts_with("x_c=0/turn pose_3: model_disagrees (documented: expected model_disagrees, got model_disagrees)"));
+    // the reason first and whole, then the check and its verdict
+    assert!(lines[0].1.ends_with(" [x_c=0/turn pose_3: model_disagrees, documented]"), "{lines:#?}");
+    assert!(!lines[0].1.starts_with('['), "{lines:#?}");
     assert_eq!(lines[1].0, foxglove::LOG_ERROR);
-    assert!(lines[1].1.contains("pose_4: fail (not as expected: expected pass, got fail)"));
+    assert!(lines[1].1.ends_with(" [x_c=0/turn pose_4: fail, not as expected: expected pass]"), "{lines:#?}");
     assert_eq!(lines[2].0, foxglove::LOG_INFO);
-    assert!(lines[2].1.starts_with("x_c=0/turn rollout: pass"));
+    assert!(lines[2].1.ends_with(" [x_c=0/turn rollout: pass]"), "{lines:#?}");
     // at the checked pose's time (1 s per pose)
     assert_eq!(logs[0].0, 3 * NS_PER_POSE);
     assert!(logs.iter().all(|(_, l)| l.name == "x_c=0/turn" && l.file == record.scenario.file));

@@ -4,13 +4,21 @@ use grasp_record::drawing::{self};
 use rerun::RecordingStream;
 
 use crate::shapes::log_shapes;
-use crate::style::{arrows, case_part, col, f3, labels, transform, FINGER_FORCE, SIM, SIM_ENV_FORCE};
+use crate::style::{
+    arrows, case_part, col, f3, labels, transform, verdict_color, with_alpha, FINGER_FORCE, SIM, SIM_ENV_FORCE,
+};
 use crate::timeline::{set_pose_time, MotionAxis};
 use crate::view::CaseView;
 use crate::RerunError;
 
 /// A simulated force below this has no label, N (every check starts at rest with none).
 pub const SIM_LABEL_MIN_N: f64 = 1e-6;
+
+/// The size of a passing pose's mark on the `eta` curve (Rerun's marker size, ui points).
+pub const PASS_MARK_SIZE: f32 = 1.5;
+
+/// The size of a non-passing pose's mark on the `eta` curve.
+pub const NON_PASS_MARK_SIZE: f32 = 5.0;
 
 /// Gap on `sim_time` between two checks, s.
 pub const SIM_GAP_S: f64 = 0.01;
@@ -60,7 +68,9 @@ pub(crate) fn log_check(
         rec.set_duration_secs("sim_time", t0 + t_s);
     };
     set_time(0.0);
-    log_shapes(rec, false, &format!("{p}/object/shape"), &scene.object.shapes, SIM, 0.0)?;
+    // the simulated object in its verdict's colour: passed, documented, not as expected
+    let body_color = check.verdict.as_ref().map_or(SIM, |v| with_alpha(verdict_color(v), SIM[3]));
+    log_shapes(rec, false, &format!("{p}/object/shape"), &scene.object.shapes, body_color, 0.0)?;
     let mut end = 0.0_f64;
     let last = check.steps.len().saturating_sub(1);
     for (i, step) in check.steps.iter().enumerate() {
@@ -85,6 +95,15 @@ pub(crate) fn log_check(
             .collect();
         // the labels of both groups kept clear of each other, beyond the arrows' tails
         let centre = step.world_from_body.transform_point(scale.object.center());
+        if let (Some(v), true) = (&check.verdict, i == last) {
+            // the verdict above the object, in its colour
+            let above = [centre[0], centre[1], centre[2] + 0.6 * scale.size_m];
+            let text = drawing::verdict_label(&name, v);
+            rec.log(
+                format!("{root}/sim/labels/verdict"),
+                &labels([(above, text)].into_iter(), vec![col(verdict_color(v))]),
+            )?;
+        }
         let placed = drawing::place_labels(
             &drawn
                 .iter()
@@ -143,11 +162,35 @@ pub(crate) fn log_check(
     }
     rec.set_duration_secs("sim_time", t0 + end + SIM_GAP_S / 2.0);
     rec.log(p, &rerun::Clear::recursive())?;
-    for group in ["applied", "environment"] {
+    for group in ["applied", "environment", "verdict"] {
         rec.log(format!("{root}/sim/labels/{group}"), &labels(std::iter::empty(), Vec::new()))?;
     }
     rec.reset_time();
     Ok(t0 + end + SIM_GAP_S)
+}
+
+/// The verdict marks of a case's pose checks on its `eta` curve (`eta/<case>/sim`, a point at
+/// the pose's `eta` in its verdict's colour; its style is logged statically by the run).
+pub(crate) fn log_verdict_marks(
+    rec: &RecordingStream,
+    case: &grasp_record::CaseRecord,
+    axis: &MotionAxis,
+) -> Result<(), RerunError> {
+    let Some(sim) = &case.simulation else { return Ok(()) };
+    let entity = format!("eta/{}/sim", case_part(&case.id));
+    for check in &sim.checks {
+        let (Some(k), Some(v)) = (check.pose, &check.verdict) else { continue };
+        let Some(pose) = case.poses.iter().find(|q| q.index == k) else { continue };
+        let Some(eta) = pose.solution.eta else { continue };
+        rec.reset_time();
+        set_pose_time(rec, axis, pose);
+        // a pass small on the curve, a non-pass large enough to find
+        let size = if v.kind == grasp_record::VerdictKind::Pass { PASS_MARK_SIZE } else { NON_PASS_MARK_SIZE };
+        let mark = rerun::SeriesPoints::new().with_colors([col(verdict_color(v))]).with_marker_sizes([size]);
+        rec.log(entity.clone(), &[&rerun::Scalars::new([eta]) as &dyn rerun::AsComponents, &mark])?;
+    }
+    rec.reset_time();
+    Ok(())
 }
 
 /// The pose nearest to a case's zero crossing of `eta` (the first pose without one).

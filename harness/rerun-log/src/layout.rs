@@ -6,7 +6,7 @@ use rerun::external::re_sdk_types::blueprint::archetypes as bp;
 
 use crate::blueprint::{Layout, Node, View};
 use crate::style::{case_part, f3};
-use crate::timeline::{MotionAxis, POSES_PER_SECOND, S_MDEG};
+use crate::timeline::{MotionAxis, POSES_PER_SECOND};
 use crate::view::CaseView;
 
 /// The default layout (see the crate's notes): per case a tab (the model over the simulation
@@ -39,7 +39,7 @@ pub(crate) fn layout(record: &RunRecord) -> Layout {
             vec![3.0, 2.0],
         ));
     }
-    let x = if axis.timeline == S_MDEG { "s (millidegrees)" } else { "s (micrometres)" };
+    let x = format!("s ({})", axis.unit);
     let (first, last) = record
         .cases
         .first()
@@ -54,6 +54,8 @@ pub(crate) fn layout(record: &RunRecord) -> Layout {
     let (e_lo, e_hi) = etas.fold((0.0f64, 0.0f64), |(a, b), e| (a.min(e), b.max(e)));
     let span = (e_hi - e_lo).max(1e-3);
     let unit = record.eta_unit();
+    let series = 1 + record.cases.iter().map(|c| 1 + usize::from(c.simulation.is_some())).sum::<usize>();
+    let legend_room = (0.09 * series as f64).max(0.6);
     let plot = View::new("TimeSeries", format!("eta ({unit}) over {x}"), "eta")
         .with_property(
             "TimeAxis",
@@ -61,8 +63,9 @@ pub(crate) fn layout(record: &RunRecord) -> Layout {
                 .with_link(LinkAxis::Independent)
                 .with_view_range(rerun::blueprint::components::TimeRange(range)),
         )
-        // room at the top for the legend, so that it covers no curve
-        .with_property("ScalarAxis", &bp::ScalarAxis::new().with_range([e_lo - 0.05 * span, e_hi + 0.6 * span]))
+        // room at the top for the legend, so that it covers no curve: a line of it per series
+        // (a case's curve, its simulation's marks, the eta = 0 line)
+        .with_property("ScalarAxis", &bp::ScalarAxis::new().with_range([e_lo - 0.05 * span, e_hi + legend_room * span]))
         .with_property("PlotLegend", &bp::PlotLegend::new().with_corner(Corner2D::RightTop));
     use rerun::blueprint::datatypes::{TextLogColumn, TextLogColumnKind, TimelineColumn};
     let columns = bp::TextLogColumns::new()

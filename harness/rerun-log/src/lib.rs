@@ -33,19 +33,21 @@
 //! | `world/<case>/object/task_screw/curl` | `LineStrips3D` and `/curl/head` `Arrows3D`: a pure moment's (or a screw's) turning sense about its axis through `q` | `pose` |
 //! | `world/<case>/object/task_screw/line` | `LineStrips3D`: the line of action through `q` of a force or a screw of finite pitch (empty for a pure moment) | `pose` |
 //! | `world/<case>/supports/<support>` | `Transform3D` world_from_support, and `/shape` (a ground: a square around the object) or `/axis` (a joint: its axis, labelled) | static |
-//! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape`; a pose check only at pose `k` (a recursive `Clear` of `sim/pose_<k>` at pose `k + 1`), each check cleared on `sim_time` when it ends | `sim_time` (and `pose` for pose checks) |
+//! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape` in its verdict's colour (pass green, documented amber, not as expected red); a pose check only at pose `k` (a recursive `Clear` of `sim/pose_<k>` at pose `k + 1`), each check cleared on `sim_time` when it ends | `sim_time` (and `pose` for pose checks) |
 //! | `world/<case>/sim/<check>/applied` | `Arrows3D`: the forces the harness applies, world, ending at their points | `sim_time` |
 //! | `world/<case>/sim/<check>/environment` | `Arrows3D`: the environment's contact forces as the simulation resolves them (teal), world, ending at their points | `sim_time` |
-//! | `world/<case>/sim/labels/applied`, `…/environment` | `Points3D`: the current check's force labels in N, at its last step, emptied when it ends (one entity for every check of the case) | `sim_time` (and `pose`) |
+//! | `world/<case>/sim/labels/applied`, `…/environment`, `…/verdict` | `Points3D`: the current check's force labels in N and its verdict (`pose_0: model_disagrees (documented)`, above the object), at its last step, emptied when it ends (one entity for every check of the case) | `sim_time` (and `pose`) |
 //! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id, coloured by [`case_color`]: a tab10 hue per variant, a lighter shade for a second task) | `pose`, motion coordinate |
 //! | `eta/zero` | `Scalars` 0 at the first and the last pose: the `eta = 0` line | `pose`, motion coordinate |
+//! | `eta/<case>/sim` | `Scalars` + `SeriesPoints`: a mark at each checked pose's `eta`, coloured by its verdict (pass small and green, documented amber, not as expected red) | `pose`, motion coordinate |
 //! | `timing/<case>/{t_s, s_dot, s_ddot, inertial_force_n, inertial_moment_nm}` | `Scalars`: a timed pose's time, `s'`, `s''` and the inertial wrench's magnitudes (docs/timed-motions.md) | `pose`, motion coordinate, `profile_time` |
 //! | `world/<case>/object/forces/inertial` | `Arrows3D`: a timed pose's inertial force `f_in` from the centre of mass, in `{b}`, labelled with `|f_in|` and `|tau_in|` (purple) | `pose`, `profile_time` |
 //! | `verdicts` | `TextLog`: the non-passing simulation verdicts (WARN where the scenario expects them, ERROR where not), the rollouts' verdicts (a pass INFO) and the non-optimal poses (WARN) | `pose` |
 //!
 //! Timelines: `pose` (sequence: the pose index), the motion coordinate `s`
-//! ([`S_MDEG`]: millidegrees where the motion turns, else [`S_UM`]:
-//! micrometres; a sequence, since Rerun 0.36's time-series x axis is a
+//! (degrees where the motion turns, else millimetres, in the coarsest
+//! decimal unit that puts every pose on a whole number: `s_deg` down to
+//! [`S_MDEG`], `s_mm` down to [`S_UM`], [`MotionAxis::of`]; a sequence, since Rerun 0.36's time-series x axis is a
 //! timeline and timelines are integers or times; every entity on `pose` is
 //! on it too) and `sim_time` (duration, s:
 //! the checks one after the other, each starting [`SIM_GAP_S`] after the
@@ -71,7 +73,7 @@ mod style;
 mod timeline;
 mod view;
 
-pub use checks::{verdict_line, SIM_GAP_S, SIM_LABEL_MIN_N};
+pub use checks::{verdict_line, NON_PASS_MARK_SIZE, PASS_MARK_SIZE, SIM_GAP_S, SIM_LABEL_MIN_N};
 pub use gws::{write_gws_rrd, GWS_RRD_FILE_NAME};
 pub use plan::{write_plan_rrd, PLAN_RRD_FILE_NAME};
 pub use pose::zero_line_entity;
@@ -82,7 +84,7 @@ pub use style::{
     case_color, case_part, ARM_JOINT_UI, ARM_LINK_UI, FINGER_MARKER_UI, FORCE_ARROW_UI, FRAME_AXIS_UI, LABEL_DOT_UI,
     MODE_MARK_UI, TAB10,
 };
-pub use timeline::{MotionAxis, POSES_PER_SECOND, S_MDEG, S_UM};
+pub use timeline::{MotionAxis, POSES_PER_SECOND, SLIDE_TIMELINES, S_MDEG, S_UM, TURN_TIMELINES};
 pub use view::{CaseView, LABEL_CHAR_PX, LABEL_LINE_PX, MODEL_VIEW_PX, VIEW_FOV_DEG};
 
 use std::path::{Path, PathBuf};

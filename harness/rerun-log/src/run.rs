@@ -81,6 +81,15 @@ pub fn log_run(rec: &RecordingStream, record: &RunRecord) -> Result<(), RerunErr
                 rec.log("verdicts", &rerun::TextLog::new(line).with_level(text_log_level(drawing::LogLevel::Warn)))?;
             }
         }
+        if case.simulation.is_some() {
+            rec.log_static(
+                format!("eta/{cp}/sim"),
+                &rerun::SeriesPoints::new()
+                    .with_names([format!("{} simulated", case.id)])
+                    .with_markers([rerun::components::MarkerShape::Circle]),
+            )?;
+            crate::checks::log_verdict_marks(rec, case, &axis)?;
+        }
         if let Some(sim) = &case.simulation {
             for check in &sim.checks {
                 sim_t0 = log_check(rec, case, scene, check, &axis, &view, sim_t0)?;

@@ -143,5 +143,30 @@ pub fn case_color(variant: usize, task: usize) -> [u8; 4] {
 
 pub(crate) const ZERO_LINE: [u8; 4] = [200, 200, 200, 255];
 
+/// Colour of a simulation verdict that passed: the marker on the `eta` curve and the simulated object.
+pub(crate) const VERDICT_PASS: [u8; 4] = [44, 160, 44, 255];
+/// Colour of a non-pass the scenario documents (expects).
+pub(crate) const VERDICT_DOCUMENTED: [u8; 4] = [255, 165, 0, 255];
+/// Colour of a non-pass the scenario does not expect.
+pub(crate) const VERDICT_UNEXPECTED: [u8; 4] = [230, 25, 25, 255];
+
+/// The colour of a verdict: passed, documented, or not as expected (as the verdict log's levels).
+#[must_use]
+pub(crate) fn verdict_color(v: &grasp_record::VerdictRecord) -> [u8; 4] {
+    if v.kind == grasp_record::VerdictKind::Pass {
+        VERDICT_PASS
+    } else if v.as_expected {
+        VERDICT_DOCUMENTED
+    } else {
+        VERDICT_UNEXPECTED
+    }
+}
+
+/// `color` with opacity `alpha`.
+#[must_use]
+pub(crate) fn with_alpha(color: [u8; 4], alpha: u8) -> [u8; 4] {
+    [color[0], color[1], color[2], alpha]
+}
+
 /// Colour of the inertial force arrow.
 pub(crate) const INERTIAL: [u8; 4] = [148, 103, 189, 255];

@@ -77,7 +77,8 @@ fn decode(path: &Path) -> (BTreeSet<String>, EtaSeries) {
         let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
         let entity = chunk.entity_path().to_string();
         paths.insert(entity.clone());
-        if entity.starts_with("/eta/") && entity != "/eta/zero" {
+        // the curves (a case's simulation marks are `eta/<case>/sim`)
+        if entity.starts_with("/eta/") && entity != "/eta/zero" && !entity.ends_with("/sim") {
             let times: Vec<i64> =
                 chunk.iter_component_indices("pose".into(), scalars).map(|(t, _)| t.as_i64()).collect();
             let values: Vec<f64> =
@@ -372,11 +373,11 @@ fn verdict_levels_follow_results_json() {
     let documented = find("pose_3");
     assert_eq!(documented.len(), 1, "{lines:#?}");
     assert_eq!(documented[0].1, "WARN");
-    assert!(documented[0].0.contains("expected model_disagrees, got model_disagrees"), "{documented:?}");
+    assert!(documented[0].0.ends_with("pose_3: model_disagrees, documented]"), "{documented:?}");
     let unexpected = find("pose_4");
     assert_eq!(unexpected.len(), 1);
     assert_eq!(unexpected[0].1, "ERROR");
-    assert!(unexpected[0].0.contains("expected pass, got fail"), "{unexpected:?}");
+    assert!(unexpected[0].0.ends_with("pose_4: fail, not as expected: expected pass]"), "{unexpected:?}");
     let rollout = find("rollout");
     assert_eq!(rollout.len(), 1);
     assert_eq!(rollout[0].1, "INFO");
@@ -392,18 +393,20 @@ fn the_eta_curves_have_fixed_distinct_colours_names_a_zero_line_and_the_motion_c
     let names = rerun::SeriesLines::descriptor_names().component;
     let scalars = rerun::Scalars::descriptor_scalars().component;
     let mut style: BTreeMap<String, (u32, String)> = BTreeMap::new();
-    let mut s_mdeg: BTreeMap<String, Vec<i64>> = BTreeMap::new();
-    for (_, _, c) in all
-        .iter()
-        .filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string().starts_with("/eta/"))
-    {
+    let mut s_deg: BTreeMap<String, Vec<i64>> = BTreeMap::new();
+    // the door handle turns in 1 deg steps: the motion coordinate in whole degrees
+    assert_eq!(grasp_rerun::MotionAxis::of(&r).timeline, "s_deg");
+    for (_, _, c) in all.iter().filter(|(k, _, c)| {
+        let e = c.entity_path().to_string();
+        *k == rerun::StoreKind::Recording && e.starts_with("/eta/") && !e.ends_with("/sim")
+    }) {
         let e = c.entity_path().to_string();
         if c.is_static() {
             let col = c.iter_component::<rerun::components::Color>(colors).map(|v| v[0].0 .0).next().unwrap();
             let name = c.iter_component::<rerun::components::Name>(names).map(|v| v[0].0.to_string()).next().unwrap();
             style.insert(e, (col, name));
         } else if c.components().contains_component(scalars) {
-            s_mdeg.entry(e).or_default().extend(times(c, grasp_rerun::S_MDEG).expect("eta on the motion coordinate"));
+            s_deg.entry(e).or_default().extend(times(c, "s_deg").expect("eta on the motion coordinate"));
         }
     }
     assert_eq!(style.len(), 6, "five cases and the zero line: {style:?}");
@@ -414,14 +417,63 @@ fn the_eta_curves_have_fixed_distinct_colours_names_a_zero_line_and_the_motion_c
     }
     assert_eq!(style["/eta/zero"].1, "eta = 0");
     let c0 = &r.cases[0];
-    let mut got = s_mdeg[&format!("/eta/{}", grasp_rerun::case_part(&c0.id))].clone();
+    let mut got = s_deg[&format!("/eta/{}", grasp_rerun::case_part(&c0.id))].clone();
     got.sort_unstable();
-    let expected: Vec<i64> = c0.poses.iter().map(|p| (p.s.to_degrees() * 1000.0).round() as i64).collect();
-    assert_eq!(got, expected, "door handle: s in millidegrees");
-    assert_eq!(*got.last().unwrap(), 60_000);
-    let mut zero = s_mdeg["/eta/zero"].clone();
+    let expected: Vec<i64> = c0.poses.iter().map(|p| p.s.to_degrees().round() as i64).collect();
+    assert_eq!(got, expected, "door handle: s in degrees");
+    assert_eq!(*got.last().unwrap(), 60);
+    let mut zero = s_deg["/eta/zero"].clone();
     zero.sort_unstable();
-    assert_eq!(zero, [0, 60_000], "the zero line spans the motion");
+    assert_eq!(zero, [0, 60], "the zero line spans the motion");
+}
+
+/// Each checked pose's verdict is a mark on its case's `eta` curve (`eta/<case>/sim`) at the
+/// pose's `eta`, coloured as the verdict log's levels: a pass green, a documented non-pass
+/// amber, one not as expected red; a finer unit where the poses need it.
+#[test]
+fn each_checked_pose_is_a_mark_on_the_eta_curve_coloured_by_its_verdict() {
+    let r = record();
+    let path = tmp("marks.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let c0 = &r.cases[0];
+    let entity = format!("/eta/{}/sim", grasp_rerun::case_part(&c0.id));
+    let colors = rerun::SeriesPoints::descriptor_colors().component;
+    let names = rerun::SeriesPoints::descriptor_names().component;
+    let scalars = rerun::Scalars::descriptor_scalars().component;
+    let mut marks: BTreeMap<i64, (f64, u32)> = BTreeMap::new();
+    let mut name = None;
+    for (_, _, c) in
+        all.iter().filter(|(k, _, c)| *k == rerun::StoreKind::Recording && c.entity_path().to_string() == entity)
+    {
+        if c.is_static() {
+            name = c.iter_component::<rerun::components::Name>(names).map(|v| v[0].0.to_string()).next();
+            continue;
+        }
+        let t = times(c, "pose").expect("on the pose timeline");
+        let e: Vec<f64> = c.iter_component::<rerun::components::Scalar>(scalars).map(|v| v[0].0 .0).collect();
+        let k: Vec<u32> = c.iter_component::<rerun::components::Color>(colors).map(|v| v[0].0 .0).collect();
+        for ((t, e), k) in t.into_iter().zip(e).zip(k) {
+            marks.insert(t, (e, k));
+        }
+    }
+    assert_eq!(name.as_deref(), Some(format!("{} simulated", c0.id).as_str()));
+    let rgba = |[r, g, b, a]: [u8; 4]| u32::from_be_bytes([r, g, b, a]);
+    let expected = [(2, rgba([44, 160, 44, 255])), (3, rgba([255, 165, 0, 255])), (4, rgba([230, 25, 25, 255]))];
+    assert_eq!(marks.keys().copied().collect::<Vec<_>>(), [2, 3, 4], "one mark per pose check: {marks:?}");
+    for (k, color) in expected {
+        let eta = c0.poses[k as usize].solution.eta.unwrap();
+        assert_eq!(marks[&k], (eta, color), "pose {k}");
+    }
+    // half-degree steps: the coordinate in tenths of a degree, every pose on a whole number
+    let mut fine = r.clone();
+    for c in &mut fine.cases {
+        for p in &mut c.poses {
+            p.s *= 0.5;
+        }
+    }
+    assert_eq!(grasp_rerun::MotionAxis::of(&fine).timeline, "s_ddeg");
+    assert_eq!(grasp_rerun::MotionAxis::of(&fine).at(fine.cases[0].poses[1].s), 5);
 }
 
 /// The blueprint's chunks by entity path (`/view/<id>`, `/view/<id>/EyeControls3D`, ...), and
@@ -483,7 +535,7 @@ fn the_blueprint_has_a_model_and_a_check_view_per_case_the_eta_plot_the_verdicts
         .collect();
     expected.sort();
     assert_eq!(of("3D"), expected, "a model view and a check view per case");
-    assert_eq!(of("TimeSeries"), ["eta (N·m) over s (millidegrees)"], "the door handle's task is a pure moment");
+    assert_eq!(of("TimeSeries"), ["eta (N·m) over s (deg)"], "the door handle's task is a pure moment, in 1 deg steps");
     assert_eq!(of("TextLog"), ["verdicts: non-passes and rollouts"]);
     assert_eq!(of("TextDocument"), ["scenario door_handle"]);
     for (e, class, name) in &views {
@@ -528,7 +580,7 @@ fn the_blueprint_has_a_model_and_a_check_view_per_case_the_eta_plot_the_verdicts
                 .collect::<Vec<_>>()
         })
         .collect();
-    assert_eq!(timelines, [grasp_rerun::S_MDEG], "the time panel on the motion coordinate");
+    assert_eq!(timelines, ["s_deg"], "the time panel on the motion coordinate");
     // the same run gives the same blueprint (ids from names)
     let again = tmp("blueprint-again.rrd");
     write_rrd_checked(&again, &r);

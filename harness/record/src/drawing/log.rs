@@ -30,25 +30,34 @@ pub fn verdict_listed(check: &SimCheckRecord, v: &VerdictRecord) -> bool {
     v.kind != VerdictKind::Pass || check.pose.is_none()
 }
 
-/// The line and level of a verdict, as `results.json` judges it: a pass is INFO, a non-pass the
-/// scenario expects (documented) WARN with `expected X, got X`, any other ERROR.
+/// The line and level of a verdict, as `results.json` judges it: the reason first and whole (what
+/// a reader needs, where a narrow log view cuts the line), then which check it is and its
+/// verdict, `[x_E=0/lower pose_0: model_disagrees, documented]`. A pass is INFO, a non-pass the
+/// scenario expects (documented) WARN, any other ERROR (`not as expected: expected pass`).
 #[must_use]
 pub fn verdict_line(case: &str, check: &str, v: &VerdictRecord) -> (String, LogLevel) {
+    let kind = v.kind.as_str();
     if v.kind == VerdictKind::Pass {
-        (format!("{case} {check}: pass ({})", v.reason), LogLevel::Info)
+        (format!("{} [{case} {check}: pass]", v.reason), LogLevel::Info)
+    } else if v.as_expected {
+        (format!("{} [{case} {check}: {kind}, documented]", v.reason), LogLevel::Warn)
     } else {
         let expected = v.expected.unwrap_or(VerdictKind::Pass).as_str();
-        let level = if v.as_expected { LogLevel::Warn } else { LogLevel::Error };
-        let how = if v.as_expected { "documented" } else { "not as expected" };
-        (
-            format!(
-                "{case} {check}: {} ({how}: expected {expected}, got {}): {}",
-                v.kind.as_str(),
-                v.kind.as_str(),
-                v.reason
-            ),
-            level,
-        )
+        (format!("{} [{case} {check}: {kind}, not as expected: expected {expected}]", v.reason), LogLevel::Error)
+    }
+}
+
+/// The short label of a check's verdict drawn beside the simulated object:
+/// `pose_3: model_disagrees (documented)`, `pose_4: fail (not as expected)`, `pose_2: pass`.
+#[must_use]
+pub fn verdict_label(check: &str, v: &VerdictRecord) -> String {
+    let kind = v.kind.as_str();
+    if v.kind == VerdictKind::Pass {
+        format!("{check}: pass")
+    } else if v.as_expected {
+        format!("{check}: {kind} (documented)")
+    } else {
+        format!("{check}: {kind} (not as expected)")
     }
 }
 

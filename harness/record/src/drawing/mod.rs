@@ -34,7 +34,7 @@ pub use arrows::{
 };
 pub use chains::{chain_drawings, chain_drawings_seen_from, ChainDrawing, JointMark, JOINT_LABEL_FRACTION};
 pub use labels::{fmt3, place_labels, LabelItem, LabelView, LABEL_GAP_FRACTION, TASK_LABEL_CHARS};
-pub use log::{check_name, pose_line, verdict_line, verdict_listed, LogLevel};
+pub use log::{check_name, pose_line, verdict_label, verdict_line, verdict_listed, LogLevel};
 pub use modes::{mode_marks, mode_rgba, ModeMark};
 pub use scale::{
     plane_size_m, shapes_bounds, Bounds, CaseScale, FALLBACK_SIZE_M, FORCE_ARROW_FRACTION, FRAME_AXIS_FRACTION,
