@@ -103,6 +103,7 @@ pub(crate) fn log_check(
                 format!("{root}/sim/labels/verdict"),
                 &labels([(above, text)].into_iter(), vec![col(verdict_color(v))]),
             )?;
+            log_unmodelled(rec, &p, v)?;
         }
         let placed = drawing::place_labels(
             &drawn
@@ -168,6 +169,53 @@ pub(crate) fn log_check(
     rec.reset_time();
     Ok(t0 + end + SIM_GAP_S)
 }
+
+/// A non-passing pose check's contacts the metric does not have where the task motion drives
+/// the object into the support (`unmodelled_blocking_world_m` of its figures, world, at the
+/// start): what made it disagree, drawn in its verdict's colour at `<check>/unmodelled`,
+/// labelled with the force the simulation's unmodelled contacts carried over the window.
+fn log_unmodelled(rec: &RecordingStream, p: &str, v: &grasp_record::VerdictRecord) -> Result<(), RerunError> {
+    if v.kind == grasp_record::VerdictKind::Pass {
+        return Ok(());
+    }
+    let points: Vec<[f64; 3]> = v.details["unmodelled_blocking_world_m"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|q| {
+                    let q = q.as_array()?;
+                    Some([q.first()?.as_f64()?, q.get(1)?.as_f64()?, q.get(2)?.as_f64()?])
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    if points.is_empty() {
+        return Ok(());
+    }
+    let force_n = v.details["environment"].as_array().and_then(|cs| {
+        cs.iter()
+            .find(|c| c["mode"] == "unmodelled")
+            .and_then(|c| c["sim_force_world_n"].as_array())
+            .map(|f| f.iter().filter_map(|x| x.as_f64()).map(|x| x * x).sum::<f64>().sqrt())
+    });
+    let text = match force_n {
+        Some(f) if f > SIM_LABEL_MIN_N => format!("not in the model: blocking, {} N", drawing::fmt3(f)),
+        _ => "not in the model: blocking".to_string(),
+    };
+    let texts: Vec<String> = (0..points.len()).map(|i| if i == 0 { text.clone() } else { String::new() }).collect();
+    rec.log(
+        format!("{p}/unmodelled"),
+        &rerun::Points3D::new(points.iter().map(|q| f3(*q)))
+            .with_radii([rerun::components::Radius::new_ui_points(UNMODELLED_MARK_UI)])
+            .with_colors([col(verdict_color(v))])
+            .with_labels(texts)
+            .with_show_labels(true),
+    )?;
+    Ok(())
+}
+
+/// The size of a contact the metric does not have, in the check's view (ui points).
+pub const UNMODELLED_MARK_UI: f32 = 7.0;
 
 /// The verdict marks of a case's pose checks on its `eta` curve (`eta/<case>/sim`, a point at
 /// the pose's `eta` in its verdict's colour; its style is logged statically by the run).

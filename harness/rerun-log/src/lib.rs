@@ -35,13 +35,14 @@
 //! | `world/<case>/supports/<support>` | `Transform3D` world_from_support, and `/shape` (a ground: a square around the object) or `/axis` (a joint: its axis, labelled) | static |
 //! | `world/<case>/sim/<check>/object` | `Transform3D` of the simulated object (`<check>` is `pose_<k>` or `rollout`), and `/shape` in its verdict's colour (pass green, documented amber, not as expected red); a pose check only at pose `k` (a recursive `Clear` of `sim/pose_<k>` at pose `k + 1`), each check cleared on `sim_time` when it ends | `sim_time` (and `pose` for pose checks) |
 //! | `world/<case>/sim/<check>/applied` | `Arrows3D`: the forces the harness applies, world, ending at their points | `sim_time` |
+//! | `world/<case>/sim/<check>/unmodelled` | `Points3D`: a non-passing check's contacts the metric does not have where the motion drives the object into the support (its figures' `unmodelled_blocking_world_m`), in the verdict's colour, labelled with the force there | `sim_time` (and `pose`) |
 //! | `world/<case>/sim/<check>/environment` | `Arrows3D`: the environment's contact forces as the simulation resolves them (teal), world, ending at their points | `sim_time` |
 //! | `world/<case>/sim/labels/applied`, `…/environment`, `…/verdict` | `Points3D`: the current check's force labels in N and its verdict (`pose_0: model_disagrees (documented)`, above the object), at its last step, emptied when it ends (one entity for every check of the case) | `sim_time` (and `pose`) |
 //! | `eta/<case>` | `Scalars`: the local `eta` (`SeriesLines` named by the case id, coloured by [`case_color`]: a tab10 hue per variant, a lighter shade for a second task) | `pose`, motion coordinate |
 //! | `eta/zero` | `Scalars` 0 at the first and the last pose: the `eta = 0` line | `pose`, motion coordinate |
 //! | `eta/<case>/sim` | `Scalars` + `SeriesPoints`: a mark at each checked pose's `eta`, coloured by its verdict (pass small and green, documented amber, not as expected red) | `pose`, motion coordinate |
 //! | `timing/<case>/{t_s, s_dot, s_ddot, inertial_force_n, inertial_moment_nm}` | `Scalars`: a timed pose's time, `s'`, `s''` and the inertial wrench's magnitudes (docs/timed-motions.md) | `pose`, motion coordinate, `profile_time` |
-//! | `world/<case>/object/forces/inertial` | `Arrows3D`: a timed pose's inertial force `f_in` from the centre of mass, in `{b}`, labelled with `|f_in|` and `|tau_in|` (purple) | `pose`, `profile_time` |
+//! | `world/<case>/object/forces/inertial` | `Arrows3D`: a timed pose's inertial force `f_in = m a_com` in `{b}`, outside the object along `f_in`, ending where its line through the centre of mass enters the object, labelled with `|f_in|` and `|tau_in|` (purple) | `pose`, `profile_time` |
 //! | `verdicts` | `TextLog`: the non-passing simulation verdicts (WARN where the scenario expects them, ERROR where not), the rollouts' verdicts (a pass INFO) and the non-optimal poses (WARN) | `pose` |
 //!
 //! Timelines: `pose` (sequence: the pose index), the motion coordinate `s`

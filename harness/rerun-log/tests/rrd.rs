@@ -40,12 +40,20 @@ fn record() -> RunRecord {
             details: serde_json::json!({}),
         }),
     };
+    // the documented disagreement: a contact the metric does not have, which the motion drives into
+    let mut documented = check(Some(3), "model_disagrees", Some("model_disagrees"), true);
+    if let Some(v) = &mut documented.verdict {
+        v.details = serde_json::json!({
+            "unmodelled_blocking_world_m": [[0.2, 0.0, 0.0], [0.2, 0.02, 0.0]],
+            "environment": [{"name": "unmodelled", "mode": "unmodelled", "sim_force_world_n": [0.0, 0.3, 0.4]}]
+        });
+    }
     r.cases[0].simulation = Some(SimRecord {
         status: grasp_record::CaseSimStatus::Passed,
         details: serde_json::json!({}),
         checks: vec![
             check(Some(2), "pass", None, true),
-            check(Some(3), "model_disagrees", Some("model_disagrees"), true),
+            documented,
             check(Some(4), "fail", None, false),
             check(None, "pass", None, true),
         ],
@@ -931,4 +939,38 @@ fn a_scenario_without_arms_draws_none() {
     write_rrd_checked(&path, &r);
     let (paths, _) = decode(&path);
     assert!(!paths.iter().any(|p| p.contains("/arms/")), "{paths:?}");
+}
+
+/// What made a pose disagree is drawn in its check's view: the contacts the metric does not
+/// have where the motion drives the object into the support, in the verdict's colour, labelled
+/// with the force the simulation's unmodelled contacts carried; a passing check has none.
+#[test]
+fn a_disagreeing_pose_check_draws_the_contacts_the_metric_does_not_have() {
+    let r = record();
+    let path = tmp("unmodelled.rrd");
+    write_rrd_checked(&path, &r);
+    let all = chunks(&path);
+    let c0 = grasp_rerun::case_part(&r.cases[0].id);
+    let of = |k: usize| -> Vec<&Chunk> {
+        let e = format!("/world/{c0}/sim/pose_{k}/unmodelled");
+        all.iter().filter(|(_, _, c)| c.entity_path().to_string() == e).map(|(_, _, c)| c).collect()
+    };
+    assert!(of(2).is_empty() && of(4).is_empty(), "only where the figures name such contacts");
+    let chunks3 = of(3);
+    assert_eq!(chunks3.len(), 1);
+    let positions = rerun::Points3D::descriptor_positions().component;
+    let labels = rerun::Points3D::descriptor_labels().component;
+    let colors = rerun::Points3D::descriptor_colors().component;
+    let p: Vec<[f32; 3]> = chunks3[0]
+        .iter_component::<rerun::components::Position3D>(positions)
+        .flat_map(|v| v.iter().map(|q| [q.x(), q.y(), q.z()]).collect::<Vec<_>>())
+        .collect();
+    assert_eq!(p, [[0.2, 0.0, 0.0], [0.2, 0.02, 0.0]]);
+    let text: Vec<String> = chunks3[0]
+        .iter_component::<rerun::components::Text>(labels)
+        .flat_map(|v| v.iter().map(|t| t.to_string()).collect::<Vec<_>>())
+        .collect();
+    assert_eq!(text[0], "not in the model: blocking, 0.500 N");
+    let color: Vec<u32> = chunks3[0].iter_component::<rerun::components::Color>(colors).map(|v| v[0].0 .0).collect();
+    assert_eq!(color, [u32::from_be_bytes([255, 165, 0, 255])], "documented: amber");
 }

@@ -7,21 +7,23 @@ use grasp_metric::ModeKind;
 use super::chains::chain_drawings_seen_from;
 use super::labels::{fmt3, place_labels, LabelItem, LabelView, TASK_LABEL_CHARS};
 use super::modes::mode_of;
-use super::scale::{force_of, CaseScale};
+use super::scale::{force_of, Bounds, CaseScale};
 use super::task::task_drawing;
 use super::vector::{norm, scale, sub};
 use crate::model::{PoseRecord, TransformRecord};
 
-/// A timed pose's inertial force (docs/timed-motions.md): `f_in`, the net force
-/// the object needs to follow the profile, drawn from its centre of mass in
-/// `{b}` at the case's force scale, labelled with `|f_in|` and `|tau_in|`.
+/// A timed pose's inertial force (docs/timed-motions.md): `f_in = m a_com`, the
+/// net force the object needs to follow the profile, drawn outside the object
+/// as the finger forces are: along `f_in` (its sign), on its line of action
+/// through the centre of mass, ending where that line enters the object's
+/// bounds, at the case's force scale, labelled with `|f_in|` and `|tau_in|`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InertialArrow {
-    /// The arrow's tail: the centre of mass in `{b}`, m.
+    /// The arrow's tail in `{b}`, m: outside the object, behind the head along `-f_in`.
     pub origin_m: [f64; 3],
     /// The arrow, m.
     pub vector_m: [f64; 3],
-    /// `inertial 1.23 N, 0.456 N·m`.
+    /// `inertial f_in = m a 1.23 N, tau_in 0.456 N·m`.
     pub label: String,
 }
 
@@ -30,11 +32,29 @@ pub struct InertialArrow {
 pub fn inertial_arrow(pose: &PoseRecord, com_m: [f64; 3], scale: &CaseScale) -> Option<InertialArrow> {
     let w = pose.problem.timing.as_ref()?.inertial_wrench;
     let f = [w[0], w[1], w[2]];
+    let vector_m = self::scale(f, scale.force_m_per_n);
+    let head = entry_point(com_m, f, &scale.object);
     Some(InertialArrow {
-        origin_m: com_m,
-        vector_m: self::scale(f, scale.force_m_per_n),
-        label: format!("inertial {} N, {} N·m", fmt3(norm(f)), fmt3(norm([w[3], w[4], w[5]]))),
+        origin_m: sub(head, vector_m),
+        vector_m,
+        label: format!("inertial f_in = m a {} N, tau_in {} N·m", fmt3(norm(f)), fmt3(norm([w[3], w[4], w[5]]))),
     })
+}
+
+/// Where the line through `point_m` along `direction` enters `bounds` coming from
+/// `-direction` (the point itself where the direction is zero or the point is outside).
+fn entry_point(point_m: [f64; 3], direction: [f64; 3], bounds: &Bounds) -> [f64; 3] {
+    let n = norm(direction);
+    if n <= 0.0 {
+        return point_m;
+    }
+    let u = self::scale(direction, 1.0 / n);
+    let t = (0..3)
+        .filter(|&i| u[i].abs() > 1e-12)
+        .map(|i| if u[i] > 0.0 { (point_m[i] - bounds.min[i]) / u[i] } else { (point_m[i] - bounds.max[i]) / u[i] })
+        .fold(f64::INFINITY, f64::min)
+        .max(0.0);
+    sub(point_m, self::scale(u, if t.is_finite() { t } else { 0.0 }))
 }
 
 /// One contact's optimal force, drawn outside the object: the arrow ends at the contact.
@@ -139,4 +159,23 @@ pub fn force_arrows_seen_from(pose: &PoseRecord, scale: &CaseScale, view: Option
         a.label_at_m = at;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The inertial arrow's head is where its line through the centre of mass enters the
+    /// object's bounds from behind: outside the object, pointing along `f_in`.
+    #[test]
+    fn the_inertial_arrow_ends_where_its_line_enters_the_bounds() {
+        let b = Bounds { min: [-0.1, -0.05, 0.0], max: [0.1, 0.05, 0.02] };
+        let c = [0.0, 0.0, 0.01];
+        assert_eq!(entry_point(c, [1.0, 0.0, 0.0], &b), [-0.1, 0.0, 0.01]);
+        assert_eq!(entry_point(c, [0.0, -3.0, 0.0], &b), [0.0, 0.05, 0.01]);
+        // diagonal: the nearer face (z at 0.01 from the centre) first
+        let p = entry_point(c, [1.0, 0.0, 1.0], &b);
+        assert!((p[0] + 0.01).abs() < 1e-12 && p[2].abs() < 1e-12, "{p:?}");
+        assert_eq!(entry_point(c, [0.0; 3], &b), c);
+    }
 }
