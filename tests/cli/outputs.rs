@@ -240,9 +240,10 @@ fn digest(path: &Path, snapshot: &str) -> String {
     hex(text.as_bytes())
 }
 
-/// `0.12s` / `0.12 s` numbers of a line zeroed.
+/// `0.12s` / `0.12 s` numbers of a line zeroed, and every run of spaces one space: a table's
+/// column is padded to its widest entry, so a time of `10.11s` under load would move the rest.
 fn zero_seconds(line: &str) -> String {
-    line.split(' ')
+    line.split_whitespace()
         .map(|w| {
             let t = w.trim_end_matches('s');
             if !t.is_empty() && t.len() < w.len() && t.parse::<f64>().is_ok() {
