@@ -245,4 +245,18 @@ pub enum Command {
     },
     /// The grasp wrench space at one pose, restricted to 2 or 3 wrench axes.
     Gws(GwsArgs),
+    /// Write one solved pose as a MuJoCo MJCF model, meshes beside it (docs/mujoco.md).
+    ExportMjcf {
+        /// The scenario file.
+        scenario: PathBuf,
+        /// The case's id (as in results.json: `x_c=0.05/turn`).
+        #[arg(long)]
+        case: String,
+        /// The pose's index along the motion (0-based).
+        #[arg(long)]
+        pose: usize,
+        /// The model's file (default: <scenario>_pose<K>.xml in the current directory).
+        #[arg(short = 'o', long = "out")]
+        out: Option<PathBuf>,
+    },
 }

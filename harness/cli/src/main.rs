@@ -5,6 +5,7 @@
 
 mod args;
 mod check_cmd;
+mod export_cmd;
 mod gws_cmd;
 mod new_cmd;
 mod plan_cmd;
@@ -89,6 +90,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         }
         Command::Replay { log, rrd, spawn } => replay_cmd::run(&log, rrd.as_deref(), spawn),
         Command::Gws(a) => gws_cmd::run(&a),
+        Command::ExportMjcf { scenario, case, pose, out } => export_cmd::run(&scenario, &case, pose, out.as_deref()),
     }
 }
 

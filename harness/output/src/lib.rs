@@ -42,6 +42,7 @@ mod error;
 pub mod eta_csv;
 pub mod gws;
 pub mod merge;
+pub mod mjcf;
 pub mod plan;
 pub mod plot;
 pub mod poses;
