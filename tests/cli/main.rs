@@ -6,6 +6,7 @@ mod common;
 mod docs;
 mod faults;
 mod gws;
+mod mjcf;
 mod mutation;
 mod outputs;
 mod plan;

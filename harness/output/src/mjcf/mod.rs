@@ -125,7 +125,12 @@ pub fn export_pose(scenario: &Scenario, case_id: &str, pose: usize, mesh_stem: &
         }),
         validation: &scenario.validation,
     };
-    build(&inputs, mesh_stem)
+    build(&inputs, mesh_stem).map_err(|e| match e {
+        OutputError::BadInput { message } => {
+            OutputError::bad(format!("{}: {message}", grasp_io::display_path(&scenario.path)))
+        }
+        other => other,
+    })
 }
 
 /// Everything one pose's model is made of.
@@ -140,9 +145,15 @@ struct PoseInputs<'a> {
     validation: &'a grasp_scene::ValidationSettings,
 }
 
-/// `<geom>` friction of a support (sliding only: the harness's simulated contacts have no torsional friction).
+/// `<geom>` friction of a support (sliding only: the harness's simulated contacts have no torsional
+/// friction) and its contact's stiffness: at MuJoCo's default (`solref` 0.02 s) the pivot's edge was
+/// still sinking into the ground after settling and the bracket's forward run turned 0.3 rad/s² faster
+/// than `delta eta / I` (0.005 rad/s²) at 33 deg.
 fn with_friction(geom: Element, mu: f64) -> Element {
-    geom.attr("friction", numbers(&[mu, 0.0, 0.0])).attr("condim", if mu > 0.0 { "3" } else { "1" })
+    geom.attr("friction", numbers(&[mu, 0.0, 0.0]))
+        .attr("condim", if mu > 0.0 { "3" } else { "1" })
+        .attr("solref", HARD_SOLREF)
+        .attr("solimp", HARD_SOLIMP)
 }
 
 /// A rotation taking `z` onto `n` (unit).
@@ -326,9 +337,12 @@ fn object_body(
         constant.push(name);
     }
     for (_, c) in check::tracked(p.problem) {
-        body.push(Element::new("site").attr("name", format!("env:{}", c.name)).attr("size", "0.002").pose(
-            &Isometry3::from_parts(Translation3::from(c.position()), c.body_from_contact.rotation),
-        ));
+        body.push(
+            Element::new("site")
+                .attr("name", format!("env:{}", c.name))
+                .attr("size", "0.002")
+                .pose(&Isometry3::from_parts(Translation3::from(c.position()), c.body_from_contact.rotation)),
+        );
     }
     // the resistance: the unit task wrench (moment about the world origin), reversed, on a site where
     // the world's origin is at the pose, with the world's axes
