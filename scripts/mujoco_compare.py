@@ -28,6 +28,8 @@ from pathlib import Path
 MUJOCO_REQUIREMENT = os.environ.get("GRASP_MUJOCO_REQUIREMENT", "mujoco==4.2.0")
 DEFAULT_VENV = Path.home() / ".cache" / "grasp-harness" / "venv-mujoco"
 REPO = Path(__file__).resolve().parent.parent
+# how long the object settles under the loads on its contacts before each run, s (--settle-s)
+SETTLE_S = 0.5
 # a MuJoCo contact farther than this from every contact the metric has on its support is not the metric's (m)
 CONTACT_MATCH_M = 0.01
 # a gap below this at the start counts as touching (m), as the harness's TOUCHING_M
@@ -97,8 +99,11 @@ class Run:
         self.env = check["environment"]
         self.env_sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, e["site"]) for e in self.env]
         mujoco.mj_forward(m, d)
+        dt = m.opt.timestep
         if self.geom_support:
-            for _ in range(check["settings"]["settle_steps"]):
+            # MuJoCo's soft contacts reach their static depth under the loads far slower than rapier's
+            # (velocities zeroed after every step: 10-50 um after 0.5 s, 2-8 um after the harness's 20 ms)
+            for _ in range(max(check["settings"]["settle_steps"], round(SETTLE_S / dt))):
                 mujoco.mj_step(m, d)
                 d.qvel[:] = 0.0
             mujoco.mj_forward(m, d)
@@ -115,9 +120,8 @@ class Run:
         self.closed = None
         self.rate_window = None
         self.qvel_window = None
-        self.n_window = max(1, round(check["settings"]["accel_window_s"] / check["settings"]["dt_s"]))
+        self.n_window = max(1, round(check["settings"]["accel_window_s"] / dt))
         self.steps_run = 0
-        dt = m.opt.timestep
         motion_step = check.get("motion_step")
         for k in range(1, n_steps + 1):
             mujoco.mj_step(m, d)
@@ -215,6 +219,19 @@ class Run:
         return [j for j, e in enumerate(self.env) if e["mode"] == "sticking" and e["friction"] > 0.0]
 
 
+def substep(model, n):
+    """MuJoCo at a step n times shorter than the harness's, its stiff constraints' time constant with it
+    (two steps: the contacts with the supports, the joints' dry friction, a screw's thread)."""
+    if n == 1:
+        return
+    hard = 2.0 * model.opt.timestep
+    model.opt.timestep /= n
+    for solref in (model.geom_solref, model.dof_solref, model.eq_solref):
+        for row in solref:
+            if abs(row[0] - hard) < 1e-12:
+                row[0] = hard / n
+
+
 def effective_inertia(model, data, body, twist):
     """xi^T M xi from MuJoCo's own mass, centre of mass and inertia of the body."""
     import numpy as np
@@ -241,15 +258,32 @@ def free_accel_error(model, check, forward, eta, r):
     model.opt.gravity[:] = saved
     unit = d.qacc.copy()
     full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, full, d.qM)
+    try:
+        mujoco.mj_fullM(model, d, full)  # MuJoCo 4
+    except TypeError:
+        mujoco.mj_fullM(model, full, d.qM)  # MuJoCo 3
     measured = forward.qvel_window / (forward.n_window * model.opt.timestep)
     err = measured - (eta - r) * unit
     scale = abs(eta) * math.sqrt(max(unit @ full @ unit, 1e-300))
     return math.sqrt(max(err @ full @ err, 0.0)) / scale
 
 
+def driven_into(run, motion):
+    """Contacts the metric does not have, touching at the start, that the task motion drives the object into."""
+    import numpy as np
+    if motion is None:
+        return []
+    out = []
+    for support, point, normal, dist, _, _ in run.start_contacts:
+        v = np.array(motion[:3]) + np.cross(np.array(motion[3:]), point)
+        if dist <= TOUCHING_M and run.nearest_env(support, point) is None and float(v @ normal) < -1e-9:
+            out.append(point)
+    return out
+
+
 def bracket(model, check):
     """The bracket check of docs/simulation.md in MuJoCo: (verdict kind, reason, effective inertia)."""
+    import mujoco
     s = check["settings"]
     eta = check["eta"]
     delta, tol = s["bracket_delta"], s["bracket_tolerance"]
@@ -258,8 +292,11 @@ def bracket(model, check):
     constraint = check["task"]["constraint"]
     motion = check["task"]["motion_twist_world"]
     constrained = constraint in ("hinge", "slide", "screw", "sticking_axis", "sliding_as_modelled")
-    probe = Run(model, check, 0.0, 0)
-    i_eff = effective_inertia(model, probe.d, probe.body, motion) if motion is not None else None
+    # the model's pose decides the inertia, as in the harness (not the pose settling leaves)
+    at_pose = mujoco.MjData(model)
+    mujoco.mj_forward(model, at_pose)
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "object")
+    i_eff = effective_inertia(model, at_pose, body, motion) if motion is not None else None
     unit = check["task"]["unit"]
     if eta <= 0.0:
         run = Run(model, check, 0.0, n_steps)
@@ -321,6 +358,11 @@ def bracket(model, check):
                f"(of {fwd.total_normal / fwd.n_window:.3f} N)")
     elif fwd.closed is not None:
         why = f"a contact the metric does not model closes at {fwd.closed[0] * 1e3:.1f} ms"
+    elif driven_into(fwd, motion):
+        points = driven_into(fwd, motion)
+        p = points[0]
+        why = (f"the task motion drives the object into the support at {len(points)} contact point(s) the metric does "
+               f"not model (first at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m)")
     if why:
         return "model_disagrees", f"eta = {eta:.4f}: {'; '.join(findings)}; {why}", i_eff
     return "fail", f"eta = {eta:.4f}: {'; '.join(findings)}", i_eff
@@ -343,7 +385,7 @@ def harness_results(harness, scenario, results_dir, work):
     sys.exit(f"error: harness run {scenario} wrote no results.json under {out}")
 
 
-def compare_scenario(harness, scenario, results_dir, work, verbose):
+def compare_scenario(harness, scenario, results_dir, work, verbose, substeps):
     import mujoco
     results = harness_results(harness, scenario, results_dir, work)
     counts = {"compared": 0, "agree": 0, "not_compared": 0, "loaded": 0}
@@ -365,6 +407,7 @@ def compare_scenario(harness, scenario, results_dir, work, verbose):
                 continue
             model = mujoco.MjModel.from_xml_path(str(xml))
             counts["loaded"] += 1
+            substep(model, substeps)
             adr = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, "grasp:check")
             text = model.text_data[model.text_adr[adr]:model.text_adr[adr] + model.text_size[adr] - 1].decode()
             check = json.loads(text)
@@ -397,21 +440,27 @@ def main():
     parser.add_argument("--results", default=None, help="an earlier `harness run --out DIR` (default: run it now)")
     parser.add_argument("--venv", default=str(DEFAULT_VENV), help=f"the virtual environment for mujoco (default {DEFAULT_VENV})")
     parser.add_argument("--min-agreement", type=float, default=0.0, help="exit 1 below this fraction of agreeing poses")
+    parser.add_argument("--substeps", type=int, default=4,
+                        help="MuJoCo steps per step of the harness (default 4: 0.25 ms at the harness's 1 ms)")
+    parser.add_argument("--settle-s", type=float, default=SETTLE_S,
+                        help=f"how long the object settles on its contacts before each run (default {SETTLE_S} s)")
     parser.add_argument("--verbose", action="store_true", help="print every pose, not only the disagreements")
     args = parser.parse_args()
     ensure_mujoco(Path(args.venv))
+    globals()["SETTLE_S"] = args.settle_s
     import mujoco
     harness = args.harness
     if harness is None:
         target = Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target")) / "release" / "harness"
         harness = str(target) if target.exists() else "harness"
-    print(f"MuJoCo {mujoco.__version__}; harness {harness}")
+    print(f"MuJoCo {mujoco.__version__}; harness {harness}; {args.substeps} MuJoCo steps per harness step")
     worst = 1.0
     with tempfile.TemporaryDirectory(prefix="mujoco-compare-") as tmp:
         for scenario in args.scenarios:
             work = Path(tmp) / Path(scenario).stem
             work.mkdir()
-            name, c, rows, inertia_err = compare_scenario(harness, scenario, args.results, work, args.verbose)
+            name, c, rows, inertia_err = compare_scenario(harness, scenario, args.results, work, args.verbose,
+                                                         args.substeps)
             share = c["agree"] / c["compared"] if c["compared"] else 1.0
             worst = min(worst, share)
             print(f"{name}: {c['agree']}/{c['compared']} poses agree ({share * 100:.1f}%), {c['loaded']} models loaded, "
