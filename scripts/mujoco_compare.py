@@ -465,8 +465,14 @@ def main():
             worst = min(worst, share)
             print(f"{name}: {c['agree']}/{c['compared']} poses agree ({share * 100:.1f}%), {c['loaded']} models loaded, "
                   f"{c['not_compared']} not compared; effective inertia within {inertia_err:.1e} of the harness's")
+            skipped = {}
             for case, pose, what, why in rows:
+                if what.startswith("not ") and not args.verbose:
+                    skipped[why] = skipped.get(why, 0) + 1
+                    continue
                 print(f"  {case} pose {pose}: {what}: {why}")
+            for why, n in skipped.items():
+                print(f"  not compared: {n} poses: {why}")
     return 1 if worst < args.min_agreement else 0
 
 
