@@ -56,21 +56,6 @@ def ensure_mujoco(venv):
     os.execve(str(python), [str(python), *sys.argv], env)
 
 
-# --- geometry helpers (numpy) -------------------------------------------------------------------
-
-
-def quat_to_rotvec(q):
-    import numpy as np
-    w, v = q[0], np.asarray(q[1:])
-    s = np.linalg.norm(v)
-    if s < 1e-15:
-        return 2.0 * v
-    angle = 2.0 * math.atan2(s, w)
-    if angle > math.pi:
-        angle -= 2.0 * math.pi
-    return v / s * angle
-
-
 class Run:
     """One run of the object under the pose's loads and a resistance `r` along the task."""
 
@@ -385,10 +370,10 @@ def harness_results(harness, scenario, results_dir, work):
     sys.exit(f"error: harness run {scenario} wrote no results.json under {out}")
 
 
-def compare_scenario(harness, scenario, results_dir, work, verbose, substeps):
+def compare_scenario(harness, scenario, results_dir, work, verbose, substeps, self_check):
     import mujoco
     results = harness_results(harness, scenario, results_dir, work)
-    counts = {"compared": 0, "agree": 0, "not_compared": 0, "loaded": 0}
+    counts = {"compared": 0, "agree": 0, "not_compared": 0, "loaded": 0, "self_checked": 0, "self_passed": 0}
     rows = []
     inertia_err = 0.0
     for case in results["cases"]:
@@ -416,6 +401,14 @@ def compare_scenario(harness, scenario, results_dir, work, verbose, substeps):
                 rows.append((case["id"], p["index"], "not compared", "a timed pose (this script checks poses from rest)"))
                 continue
             kind, reason, i_eff = bracket(model, check)
+            if self_check and check["eta"] > 0 and kind == "pass":
+                # the check must be able to fail: with eta overstated or understated by 5% no pose may pass
+                for scale in (1.05, 0.95):
+                    off = dict(check, eta=check["eta"] * scale)
+                    counts["self_checked"] += 1
+                    if bracket(model, off)[0] == "pass":
+                        counts["self_passed"] += 1
+                        rows.append((case["id"], p["index"], f"self-check: passes with eta x {scale}", reason))
             if i_eff is not None and p.get("effective_inertia"):
                 inertia_err = max(inertia_err, abs(i_eff - p["effective_inertia"]) / p["effective_inertia"])
             harness_kind = p["verdict"]["kind"]
@@ -444,6 +437,8 @@ def main():
                         help="MuJoCo steps per step of the harness (default 4: 0.25 ms at the harness's 1 ms)")
     parser.add_argument("--settle-s", type=float, default=SETTLE_S,
                         help=f"how long the object settles on its contacts before each run (default {SETTLE_S} s)")
+    parser.add_argument("--self-check", action="store_true",
+                        help="also run every pose MuJoCo passes with eta 5%% too high and too low: none may pass")
     parser.add_argument("--verbose", action="store_true", help="print every pose, not only the disagreements")
     args = parser.parse_args()
     ensure_mujoco(Path(args.venv))
@@ -460,11 +455,14 @@ def main():
             work = Path(tmp) / Path(scenario).stem
             work.mkdir()
             name, c, rows, inertia_err = compare_scenario(harness, scenario, args.results, work, args.verbose,
-                                                         args.substeps)
+                                                         args.substeps, args.self_check)
             share = c["agree"] / c["compared"] if c["compared"] else 1.0
             worst = min(worst, share)
             print(f"{name}: {c['agree']}/{c['compared']} poses agree ({share * 100:.1f}%), {c['loaded']} models loaded, "
                   f"{c['not_compared']} not compared; effective inertia within {inertia_err:.1e} of the harness's")
+            if args.self_check:
+                print(f"  self-check: {c['self_checked'] - c['self_passed']} of {c['self_checked']} runs with eta off by "
+                      f"5% do not pass")
             skipped = {}
             for case, pose, what, why in rows:
                 if what.startswith("not ") and not args.verbose:
