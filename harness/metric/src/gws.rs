@@ -59,7 +59,7 @@ impl MetricSolver {
         let task = TaskSpec { basis: vec![*direction], objective: vec![1.0] };
         let (outcome, ..) = self.run_task(&shifted, &task)?;
         Ok(match outcome {
-            Outcome::Optimal(x, _) => Probe::Optimal { value: x[0], wrench: origin + direction * x[0] },
+            Outcome::Optimal(x, ..) => Probe::Optimal { value: x[0], wrench: origin + direction * x[0] },
             Outcome::Infeasible => Probe::Empty,
             Outcome::Unbounded(s) => Probe::Unbounded(s),
             Outcome::Failure(s) => Probe::Failure(s),
@@ -82,7 +82,7 @@ impl MetricSolver {
         let task = TaskSpec { basis: basis.to_vec(), objective: objective.to_vec() };
         let (outcome, ..) = self.run_task(&shifted, &task)?;
         Ok(match outcome {
-            Outcome::Optimal(x, _) => {
+            Outcome::Optimal(x, ..) => {
                 let c = &x[..basis.len()];
                 let value = c.iter().zip(objective).map(|(a, b)| a * b).sum();
                 let wrench = basis.iter().zip(c).fold(*offset, |w, (b, cj)| w + b * *cj);

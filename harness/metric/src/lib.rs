@@ -38,6 +38,7 @@
 mod contact;
 mod contact_mode;
 mod error;
+mod gradient;
 mod gws;
 mod ipm;
 mod kinematics;
@@ -56,6 +57,10 @@ pub use contact::{
 };
 pub use contact_mode::{ContactMode, ModeKind};
 pub use error::MetricError;
+pub use gradient::{
+    finite_differences, ContactGradient, Degeneracy, FdSolve, FiniteDifference, Gradients, ManipulatorGradient,
+    NoGradients, TaskGradient,
+};
 pub use gws::{even_directions, Probe, WRENCH_AXES};
 pub use kinematics::{joint_coordinate, JointMotion};
 pub use located::{unit_direction, DirectionError, Exact, FieldLocator, LocatedError};

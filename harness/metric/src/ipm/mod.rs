@@ -55,6 +55,11 @@ use workspace::Workspace;
 pub(crate) struct Certified {
     /// The primal point (the task columns first).
     pub(crate) x: Vec<f64>,
+    /// The dual point at it: `y` of `A x = b`, `z` and the slacks `s` of
+    /// `G x + s = h` (what the gradients of `eta` read).
+    pub(crate) y: Vec<f64>,
+    pub(crate) z: Vec<f64>,
+    pub(crate) s: Vec<f64>,
     /// Iterations (Newton steps) taken to reach it.
     pub(crate) iterations: u32,
 }
@@ -159,7 +164,8 @@ fn solve_with<const B: usize>(p: &ConeProblem, st: &Structure, tol: f64, max_ite
             if !(strictly_inside(st, w.s, w.z) && w.x.iter().all(|v| v.is_finite())) {
                 return declined(it, DeclineReason::NotCertified);
             }
-            return DenseOutcome::Certified(Certified { x: w.x.to_vec(), iterations: it });
+            let (x, y, z, s) = (w.x.to_vec(), w.y.to_vec(), w.z.to_vec(), w.s.to_vec());
+            return DenseOutcome::Certified(Certified { x, y, z, s, iterations: it });
         }
         if !gap.is_finite() || amax(w.x) > 1e12 || amax(w.z) > 1e12 {
             return declined(it, DeclineReason::Diverged);

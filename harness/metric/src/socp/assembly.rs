@@ -18,6 +18,7 @@ use clarabel::algebra::CscMatrix;
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
 use super::layout::{held_value, ContactRows, Layout, Slot};
+use super::rows::{RowOwners, RowTag};
 use super::span::{free_matrix, FreeSpan};
 use super::TaskSpec;
 
@@ -42,6 +43,8 @@ pub(crate) struct Assembled {
     csc: OnceCell<CscMatrix<f64>>,
     /// The right-hand side: `A x + s = b`, `s` in the cones of the layout.
     pub(super) b: Vec<f64>,
+    /// Which constraint each non-negative row and cone is.
+    pub(super) owners: RowOwners,
 }
 
 impl Assembled {
@@ -80,6 +83,8 @@ struct Rows {
     t: Triplets,
     b: Vec<f64>,
     row: usize,
+    /// The owner of every non-negative row and cone written so far.
+    owners: RowOwners,
 }
 
 impl Rows {
@@ -90,6 +95,12 @@ impl Rows {
         }
         self.b[self.row] = rhs;
         self.row += 1;
+    }
+
+    /// A non-negative row, tagged with the constraint it is.
+    fn nonneg(&mut self, entries: &[(usize, f64)], rhs: f64, tag: RowTag) {
+        self.owners.nonneg.push(tag);
+        self.push(entries, rhs);
     }
 }
 
@@ -136,18 +147,18 @@ pub(super) fn assemble(
         cols: Vec::with_capacity(capacity),
         vals: Vec::with_capacity(capacity),
     };
-    let mut rows = Rows { t, b: vec![0.0; n_rows], row: 0 };
+    let mut rows = Rows { t, b: vec![0.0; n_rows], row: 0, owners: RowOwners::default() };
     equilibrium_rows(&mut rows, &layout, task, (&projection, span.as_ref()), &adjoints, &sliding);
     let prhs = &projection * DVector::from_column_slice(rhs_body.as_slice());
     rows.b[..layout.n_eq].copy_from_slice(prhs.as_slice());
     rows.row = layout.n_eq;
     for (ci, c) in contacts.iter().enumerate() {
-        contact_rows(&mut rows, c, &layout.slots[ci], layout.rows[ci]);
+        contact_rows(&mut rows, ci, c, &layout.slots[ci], layout.rows[ci]);
     }
     joint_torque_rows(&mut rows, problem, &layout);
     debug_assert_eq!(rows.row, layout.n_eq + layout.n_nonneg);
     for (ci, c) in contacts.iter().enumerate() {
-        cone_rows(&mut rows, c, &layout.slots[ci]);
+        cone_rows(&mut rows, ci, c, &layout.slots[ci]);
     }
     debug_assert_eq!(rows.row, n_rows);
     Ok(Assembled {
@@ -161,6 +172,7 @@ pub(super) fn assemble(
         n_rows,
         csc: OnceCell::new(),
         b: rows.b,
+        owners: rows.owners,
     })
 }
 
@@ -268,42 +280,44 @@ fn equilibrium_rows(
 /// One contact's non-negative rows `s = b - A x >= 0`: `f_n >= 0` of a
 /// frictionless or sliding contact, a support's boxes, the normal-force
 /// bounds, the torsion cap.
-fn contact_rows(rows: &mut Rows, c: &Contact, s: &[Slot; 6], owned: ContactRows) {
+fn contact_rows(rows: &mut Rows, ci: usize, c: &Contact, s: &[Slot; 6], owned: ContactRows) {
     let fn_col = s[2].column();
     if matches!(s[2], Slot::Along(_)) || (c.model == ContactModel::Frictionless && fn_col.is_some()) {
-        rows.push(&[(fn_col.expect("f_n is a variable"), -1.0)], 0.0);
+        rows.nonneg(&[(fn_col.expect("f_n is a variable"), -1.0)], 0.0, RowTag::NormalForce { contact: ci });
     }
     if let ContactModel::Fixed(components) = &c.model {
         for (k, comp) in components.iter().enumerate() {
             if let (Component::Boxed { min, max }, Slot::Var(col)) = (comp, s[k]) {
                 if max.is_finite() {
-                    rows.push(&[(col, 1.0)], *max);
+                    rows.nonneg(&[(col, 1.0)], *max, RowTag::BoxMax { contact: ci, component: k });
                 }
                 if min.is_finite() {
-                    rows.push(&[(col, -1.0)], -*min);
+                    rows.nonneg(&[(col, -1.0)], -*min, RowTag::BoxMin { contact: ci, component: k });
                 }
             }
         }
     }
     if let (true, Some(max)) = (owned.fn_max, c.fn_max_n) {
-        rows.push(&[(fn_col.expect("bounded f_n is a variable"), 1.0)], max);
+        let col = fn_col.expect("bounded f_n is a variable");
+        rows.nonneg(&[(col, 1.0)], max, RowTag::FnMax { contact: ci });
     }
     if let (true, Some(min)) = (owned.fn_min, c.fn_min_n) {
-        rows.push(&[(fn_col.expect("bounded f_n is a variable"), -1.0)], -min);
+        let col = fn_col.expect("bounded f_n is a variable");
+        rows.nonneg(&[(col, -1.0)], -min, RowTag::FnMin { contact: ci });
     }
     if let (true, ContactModel::Sfce(fr), Some(m_col)) = (owned.torsion_cap, &c.model, s[5].column()) {
         // |m_n| <= sigma f_n: sigma f_n - m_n >= 0 and sigma f_n + m_n >= 0
         let sigma = fr.sigma_m.expect("a torsion-cap row has a cap");
         let f_col = fn_col.expect("a sticking sfce f_n is a variable");
-        for sign in [1.0, -1.0] {
-            rows.push(&[(f_col, -sigma), (m_col, sign)], 0.0);
+        for sign in [1, -1] {
+            rows.nonneg(&[(f_col, -sigma), (m_col, f64::from(sign))], 0.0, RowTag::TorsionCap { contact: ci, sign });
         }
     }
 }
 
 /// Joint torques: `tau_min <= J^T f + g <= tau_max`, a row per finite bound.
 fn joint_torque_rows(rows: &mut Rows, problem: &GraspProblem, layout: &Layout) {
-    for m in &problem.manipulators {
+    for (mi, m) in problem.manipulators.iter().enumerate() {
         let s = &layout.slots[m.finger];
         for q in 0..m.joints() {
             let mut held = m.gravity_torque_nm[q];
@@ -323,6 +337,11 @@ fn joint_torque_rows(rows: &mut Rows, problem: &GraspProblem, layout: &Layout) {
                 }
                 rows.b[rows.row] = sign * (bound - held);
                 rows.row += 1;
+                rows.owners.nonneg.push(if sign > 0.0 {
+                    RowTag::TorqueMax { manipulator: mi, joint: q }
+                } else {
+                    RowTag::TorqueMin { manipulator: mi, joint: q }
+                });
             }
         }
     }
@@ -330,7 +349,7 @@ fn joint_torque_rows(rows: &mut Rows, problem: &GraspProblem, layout: &Layout) {
 
 /// A sticking frictional contact's second-order cone
 /// `(mu f_n, f_t / e_t, f_o / e_o [, m_n / e_n])`; nothing for any other.
-fn cone_rows(rows: &mut Rows, c: &Contact, s: &[Slot; 6]) {
+fn cone_rows(rows: &mut Rows, ci: usize, c: &Contact, s: &[Slot; 6]) {
     let (fr, comps): (_, &[usize]) = match &c.model {
         _ if !matches!(s[2], Slot::Var(_)) => return, // sliding or separating: no cone
         ContactModel::Sfce(fr) => (fr, &[0, 1, 5]),
@@ -341,6 +360,7 @@ fn cone_rows(rows: &mut Rows, c: &Contact, s: &[Slot; 6]) {
         Slot::Var(col) => col,
         _ => unreachable!("frictional components are variables"),
     };
+    rows.owners.cones.push(ci);
     rows.push(&[(col(2), -fr.mu)], 0.0);
     for &k in comps {
         let e = match k {

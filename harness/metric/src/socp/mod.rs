@@ -55,13 +55,17 @@
 //! is and how its solve ended.
 
 mod assembly;
+mod duals;
 mod layout;
 mod phase_one;
 mod recovery;
+mod rows;
 mod solver;
 mod span;
 
 pub(crate) use assembly::Assembled;
+pub(crate) use duals::{KktPoint, Multipliers};
+pub(crate) use rows::RowTag;
 pub(crate) use solver::blocked_contacts;
 pub use solver::{solve, MetricSolver};
 
@@ -86,8 +90,9 @@ impl TaskSpec {
 
 /// How one task solve ended.
 pub(crate) enum Outcome {
-    /// The optimal `x` and the instance it solves.
-    Optimal(Vec<f64>, Box<Assembled>),
+    /// The optimal `x`, the instance it solves, and the solver's dual point
+    /// (`None` when clarabel reached reduced accuracy only).
+    Optimal(Vec<f64>, Box<Assembled>, Option<Box<duals::Duals>>),
     /// No admissible forces hold the object (clarabel's certificate or phase one).
     Infeasible,
     /// The task is unbounded; the supports that carry it.

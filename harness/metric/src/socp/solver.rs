@@ -16,6 +16,7 @@ use crate::solution::{NoOptimum, Solution, SolverUsed};
 use clarabel::solver::{DefaultSolver, IPSolver, SolverStatus};
 
 use super::assembly::{assemble, dense_problem, objective, zero_p, Assembled, Unbounded};
+use super::duals::{Duals, Optimum};
 use super::layout::Layout;
 use super::phase_one::phase_one;
 use super::recovery::{empty, recover};
@@ -56,13 +57,24 @@ impl MetricSolver {
     /// contact is [`crate::MetricStatus::Blocked`] (naming them) without a solver.
     /// The solution reports every environment contact's mode.
     pub fn solve(&mut self, problem: &GraspProblem) -> Result<Solution, MetricError> {
+        Ok(self.solve_keeping(problem)?.0)
+    }
+
+    /// [`MetricSolver::solve`], and at an optimum the point, its dual and
+    /// the instance it solves (what the gradients of `eta` read).
+    pub(crate) fn solve_keeping(&mut self, problem: &GraspProblem) -> Result<(Solution, Option<Optimum>), MetricError> {
         problem.validate()?;
         let start = Instant::now();
         let blocked = blocked_contacts(problem);
+        let mut kept = None;
         let mut solution = if blocked.is_empty() {
             let (outcome, iterations, solver) = self.run_task(problem, &TaskSpec::metric(problem))?;
             let mut solution = match outcome {
-                Outcome::Optimal(x, asm) => recover(problem, &asm, &x, iterations, start),
+                Outcome::Optimal(x, asm, duals) => {
+                    let solution = recover(problem, &asm, &x, iterations, start);
+                    kept = Some(Optimum { x, asm, duals });
+                    solution
+                }
                 Outcome::Infeasible => empty(NoOptimum::Infeasible, iterations, start),
                 Outcome::Unbounded(supports) => empty(NoOptimum::Unbounded { supports }, iterations, start),
                 Outcome::Failure(solver_status) => empty(NoOptimum::SolverFailure { solver_status }, iterations, start),
@@ -73,7 +85,7 @@ impl MetricSolver {
             empty(NoOptimum::Blocked { contacts: blocked }, 0, start)
         };
         solution.modes = ModeReport::of_problem(problem);
-        Ok(solution)
+        Ok((solution, kept))
     }
 
     /// Assembles and solves one task, classifying the outcome (the dense
@@ -94,18 +106,20 @@ impl MetricSolver {
         self.span.clone_from(&assembled.span);
         let mut declined_after = 0;
         if self.settings.dense_ipm {
-            match ipm::solve(&dense_problem(&assembled), self.settings.tolerance, DENSE_MAX_ITER) {
+            let program = dense_problem(&assembled);
+            match ipm::solve(&program, self.settings.tolerance, DENSE_MAX_ITER) {
                 DenseOutcome::Certified(c) => {
-                    return Ok((Outcome::Optimal(c.x, Box::new(assembled)), c.iterations, SolverUsed::DenseIpm))
+                    let duals = Some(Box::new(Duals { y: c.y, z: c.z, s: c.s, program: Some(program) }));
+                    return Ok((Outcome::Optimal(c.x, Box::new(assembled), duals), c.iterations, SolverUsed::DenseIpm));
                 }
                 // Whatever the reason, clarabel decides; the iterations spent count.
                 DenseOutcome::Declined { iterations, .. } => declined_after = iterations,
             }
         }
-        let (status, x, mut iterations) = self.run_main(&assembled)?;
+        let (status, x, duals, mut iterations) = self.run_main(&assembled)?;
         iterations += declined_after;
         let outcome = match status {
-            SolverStatus::Solved => Outcome::Optimal(x, Box::new(assembled)),
+            SolverStatus::Solved => Outcome::Optimal(x, Box::new(assembled), Some(Box::new(duals))),
             SolverStatus::PrimalInfeasible => Outcome::Infeasible,
             SolverStatus::DualInfeasible => Outcome::Unbounded(ray_supports(problem, &assembled.layout, &x)),
             other => {
@@ -128,8 +142,11 @@ impl MetricSolver {
                 solver.solve();
                 iterations += solver.solution.iterations;
                 match solver.solution.status {
+                    // reduced accuracy: no dual point for the gradients
                     SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                        Outcome::Optimal(solver.solution.x.clone(), Box::new(assembled))
+                        let duals = (solver.solution.status == SolverStatus::Solved)
+                            .then(|| Box::new(Duals::of_clarabel(&solver.solution, assembled.layout.n_eq)));
+                        Outcome::Optimal(solver.solution.x.clone(), Box::new(assembled), duals)
                     }
                     SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
                         Outcome::Unbounded(ray_supports(problem, &assembled.layout, &solver.solution.x))
@@ -142,7 +159,7 @@ impl MetricSolver {
     }
 
     /// The main clarabel solve, on the cached solver when the layout is unchanged.
-    fn run_main(&mut self, asm: &Assembled) -> Result<(SolverStatus, Vec<f64>, u32), MetricError> {
+    fn run_main(&mut self, asm: &Assembled) -> Result<(SolverStatus, Vec<f64>, Duals, u32), MetricError> {
         let reusable = self.reuse && matches!(&self.cached, Some((layout, _)) if *layout == asm.layout);
         if reusable {
             let (_, solver) = self.cached.as_mut().expect("cached solver");
@@ -151,7 +168,7 @@ impl MetricSolver {
             solver.update_q(&objective(asm)).map_err(|e| MetricError::Solver(e.to_string()))?;
             solver.solve();
             let s = &solver.solution;
-            return Ok((s.status, s.x.clone(), s.iterations));
+            return Ok((s.status, s.x.clone(), Duals::of_clarabel(s, asm.layout.n_eq), s.iterations));
         }
         let mut solver = DefaultSolver::new(
             &zero_p(asm),
@@ -162,7 +179,8 @@ impl MetricSolver {
             self.settings.clarabel(self.settings.max_iter),
         )?;
         solver.solve();
-        let out = (solver.solution.status, solver.solution.x.clone(), solver.solution.iterations);
+        let s = &solver.solution;
+        let out = (s.status, s.x.clone(), Duals::of_clarabel(s, asm.layout.n_eq), s.iterations);
         if self.reuse {
             self.cached = Some((asm.layout.clone(), solver));
         }
