@@ -48,6 +48,6 @@ fn random_problems_agree_with_finite_differences() {
     ] {
         assert!(tally.nonzero.get(kind).is_some_and(|n| *n >= 2), "{kind}: {tally:?}");
     }
-    // plain estimates that cannot resolve their derivative (compared with the refined one only)
-    assert!(tally.unresolved * 10 <= tally.derivatives, "{tally:?}");
+    // derivatives that neither estimate resolves
+    assert!(tally.unresolved * 100 <= tally.derivatives, "{tally:?}");
 }

@@ -25,8 +25,9 @@ pub struct FiniteDifference {
     pub parameter: String,
     /// What the gradients say.
     pub reported: f64,
-    /// The estimate: with [`FdSolve::Refined`] the central difference
-    /// `(eta(+h) - eta(-h)) / 2h`; with [`FdSolve::Plain`] Ridders'
+    /// The estimate: with [`FdSolve::Refined`] Richardson's extrapolation
+    /// `(4 D(h/2) - D(h)) / 3` of the central differences `D(h) = (eta(+h) -
+    /// eta(-h)) / 2h` (error of order `h^4`); with [`FdSolve::Plain`] Ridders'
     /// extrapolation of central differences from `h` down to `h / 128`
     /// (the tableau entry with the smallest error estimate, so neither the
     /// solver's error at small steps nor the curvature at large ones
@@ -34,10 +35,12 @@ pub struct FiniteDifference {
     pub estimate: Option<f64>,
     /// `h`, in the datum's unit.
     pub step: f64,
-    /// Ridders' own error estimate of a [`FdSolve::Plain`] estimate (0 for
-    /// [`FdSolve::Refined`]): where the curvature is extreme and the
-    /// solver's error large it exceeds any tolerance, and the estimate
-    /// says nothing at that tolerance.
+    /// The estimate's own error: Ridders' for [`FdSolve::Plain`] (raised to
+    /// the solver's noise over the step), `|D(h/2) - D(h)| / 3` for
+    /// [`FdSolve::Refined`] (the error of `D(h/2)`, a bound on the
+    /// extrapolation's; infinite when a moved optimum could not be refined). Where the curvature is extreme or the solver's
+    /// error large it exceeds the tolerance, and the estimate says nothing
+    /// at that tolerance.
     pub uncertainty: f64,
 }
 
@@ -165,6 +168,8 @@ impl Fd<'_> {
         moved: &dyn Fn(&mut GraspProblem, f64),
     ) -> Result<(), MetricError> {
         let Some(reported) = reported else { return Ok(()) };
+        // a refined estimate from a moved optimum that could not be refined is no better than a plain one
+        let mut all_refined = true;
         let mut eta = |delta: f64| -> Result<Option<f64>, MetricError> {
             let mut p = self.problem.clone();
             moved(&mut p, delta);
@@ -172,13 +177,20 @@ impl Fd<'_> {
                 FdSolve::Plain => self.solver.solve(&p)?.eta(),
                 FdSolve::Refined => {
                     let (s, g) = self.solver.solve_with_gradients(&p)?;
-                    g.ok().and_then(|g| g.eta_refined).or(s.eta())
+                    let refined = g.ok().and_then(|g| g.eta_refined);
+                    all_refined &= refined.is_some();
+                    refined.or(s.eta())
                 }
             })
         };
         let (estimate, uncertainty) = match self.how {
-            FdSolve::Refined => match (eta(h)?, eta(-h)?) {
-                (Some(a), Some(b)) => (Some((a - b) / (2.0 * h)), 0.0),
+            FdSolve::Refined => match (eta(h)?, eta(-h)?, eta(h / 2.0)?, eta(-h / 2.0)?) {
+                // Richardson: (4 D(h/2) - D(h)) / 3 cancels the h^2 term
+                (Some(a), Some(b), Some(c), Some(d)) => {
+                    let (wide, narrow) = ((a - b) / (2.0 * h), (c - d) / h);
+                    let error = if all_refined { (narrow - wide).abs() / 3.0 } else { f64::INFINITY };
+                    (Some((4.0 * narrow - wide) / 3.0), error)
+                }
                 _ => (None, 0.0),
             },
             FdSolve::Plain => ridders(&mut eta, h)?.map_or((None, 0.0), |(e, u)| (Some(e), u)),

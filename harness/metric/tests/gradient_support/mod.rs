@@ -13,12 +13,13 @@ pub const REL: f64 = 1e-4;
 pub const ABS: f64 = 1e-6;
 
 /// Step of the plain estimate (relative to each datum's scale), solved at
-/// 1e-12 (clarabel answers within about 1e-11 relative there): Richardson's
-/// extrapolation of central differences at h and 2h.
+/// 1e-12 (clarabel answers within about 1e-11 relative there): Ridders'
+/// extrapolation of central differences from h down to h / 128.
 pub const PLAIN_STEP: f64 = 1e-3;
 
 /// Step of the refined estimate (each moved optimum refined to machine
-/// precision on its active set): plain central differences.
+/// precision on its active set): Richardson's extrapolation of the central
+/// differences at h and h / 2.
 pub const REFINED_STEP: f64 = 1e-5;
 
 /// How one problem's derivatives compared.
@@ -28,9 +29,8 @@ pub struct Checked {
     pub derivatives: usize,
     /// The largest |reported - estimate| / max(ABS, REL |estimate|) over both.
     pub worst: f64,
-    /// Plain estimates whose own error (Ridders') exceeds the tolerance:
-    /// extreme curvature next to a kink, where only the refined estimate
-    /// resolves the derivative.
+    /// Derivatives that neither estimate resolves (each one's own error
+    /// exceeds the tolerance: extreme curvature next to a kink).
     pub unresolved: usize,
     /// Disagreements, as text.
     pub failures: Vec<String>,
@@ -38,22 +38,30 @@ pub struct Checked {
     pub nonzero: std::collections::BTreeMap<String, usize>,
 }
 
-fn compare(out: &mut Checked, label: &str, what: &str, fd: &[FiniteDifference]) {
-    for f in fd {
-        let Some(e) = f.estimate else {
-            out.failures.push(format!("{label}: {} ({what}): a moved problem has no optimum", f.parameter));
-            continue;
-        };
-        let tolerance = ABS.max(REL * e.abs());
-        if f.uncertainty > tolerance {
-            out.unresolved += 1;
-            continue;
+/// Compares every derivative with both estimates of it: each estimate
+/// whose own error is within the tolerance must agree; a derivative that
+/// neither resolves is counted as unresolved.
+fn compare(out: &mut Checked, label: &str, plain: &[FiniteDifference], refined: &[FiniteDifference]) {
+    for (p, r) in plain.iter().zip(refined) {
+        assert_eq!(p.parameter, r.parameter);
+        let mut resolved = false;
+        for (what, f) in [("plain", p), ("refined", r)] {
+            let Some(e) = f.estimate else {
+                out.failures.push(format!("{label}: {} ({what}): a moved problem has no optimum", f.parameter));
+                continue;
+            };
+            let tolerance = ABS.max(REL * e.abs());
+            if f.uncertainty > tolerance {
+                continue;
+            }
+            resolved = true;
+            let ratio = (f.reported - e).abs() / tolerance;
+            out.worst = out.worst.max(ratio);
+            if ratio > 1.0 {
+                out.failures.push(format!("{label}: {} reported {:e}, {what} estimate {e:e}", f.parameter, f.reported));
+            }
         }
-        let ratio = (f.reported - e).abs() / tolerance;
-        out.worst = out.worst.max(ratio);
-        if ratio > 1.0 {
-            out.failures.push(format!("{label}: {} reported {:e}, {what} estimate {e:e}", f.parameter, f.reported));
-        }
+        out.unresolved += usize::from(!resolved);
     }
 }
 
@@ -78,8 +86,7 @@ pub fn check(label: &str, problem: &GraspProblem) -> Option<(Gradients, Checked)
             *out.nonzero.entry(kind(&f.parameter)).or_default() += 1;
         }
     }
-    compare(&mut out, label, "plain", &plain);
-    compare(&mut out, label, "refined", &refined);
+    compare(&mut out, label, &plain, &refined);
     Some((g, out))
 }
 
@@ -89,7 +96,7 @@ pub struct Tally {
     pub optimal: usize,
     pub degenerate: usize,
     pub derivatives: usize,
-    /// Plain estimates that could not resolve their derivative (see [`Checked::unresolved`]).
+    /// Derivatives neither estimate could resolve (see [`Checked::unresolved`]).
     pub unresolved: usize,
     /// Per kind of datum (`position`, `fn_max`, `torque_max`, ...), the
     /// derivatives compared whose value is not zero (above 1e-9).
@@ -111,9 +118,8 @@ pub fn kind(parameter: &str) -> String {
     }
 }
 
-/// Asserts that every derivative of every problem agrees with both
-/// estimates (a plain estimate whose own error exceeds the tolerance is
-/// counted, not compared; the refined one always is).
+/// Asserts that every derivative of every problem agrees with each
+/// estimate that resolves it (see `compare`).
 pub fn assert_all_agree<'a>(problems: impl IntoIterator<Item = (String, &'a GraspProblem)>) -> Tally {
     let mut tally = Tally::default();
     let mut failures = Vec::new();
