@@ -5,6 +5,7 @@ mod check;
 mod common;
 mod docs;
 mod faults;
+mod gradients;
 mod gws;
 mod mutation;
 mod outputs;

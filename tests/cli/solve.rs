@@ -90,6 +90,82 @@ force = [0.0, 0.0, -9.81]
     assert_eq!(v["solver"], "clarabel");
 }
 
+/// The door handle at x_c = 0.05 m (docs/paper-tasks.md): `eta = 20 (x_c +
+/// mu H / 2) - k_t theta`, so `d eta / d x_c` (both fingers along x) is 20,
+/// `d eta / d fn_max` of c1 is `x_c + mu H / 2 = 0.054`, of c2 0 (it
+/// carries nothing), and the hinge's held `mz` costs 1 per N·m.
+#[test]
+fn solve_gradients_json_sits_beside_eta_with_the_closed_form() {
+    let out = harness().arg("solve").arg(door_file()).args(["--json", "--gradients"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+    let at = keys.iter().position(|k| *k == "eta").unwrap();
+    assert_eq!(keys[at + 1], "gradients", "{keys:?}");
+    let g = &v["gradients"];
+    assert_eq!(g["degenerate"], false);
+    for key in ["fingers", "environment", "task", "external_wrench"] {
+        assert!(g.get(key).is_some(), "missing gradients.{key}: {g}");
+    }
+    let fingers = g["fingers"].as_array().unwrap();
+    assert_eq!(fingers.len(), 2);
+    for (f, name) in fingers.iter().zip(["c1", "c2"]) {
+        assert_eq!(f["name"], name);
+        for key in ["position", "normal", "tangent"] {
+            assert_eq!(f[key].as_array().unwrap().len(), 3, "{key}: {f}");
+        }
+        for key in ["mu", "fn_max"] {
+            assert!(f[key].is_number(), "{key}: {f}");
+        }
+        assert!(f.get("fn_min").is_none(), "no fn_min in the file: {f}");
+    }
+    let x = |f: &serde_json::Value| f["position"][0].as_f64().unwrap();
+    assert!((x(&fingers[0]) + x(&fingers[1]) - 20.0).abs() < 1e-6, "{fingers:?}");
+    assert!((fingers[0]["fn_max"].as_f64().unwrap() - 0.054).abs() < 1e-6);
+    assert!(fingers[1]["fn_max"].as_f64().unwrap().abs() < 1e-6);
+    assert!((g["environment"][0]["held"]["mz"].as_f64().unwrap() + 1.0).abs() < 1e-6, "{g}");
+    assert_eq!(g["external_wrench"].as_array().unwrap().len(), 6);
+    assert!(g["task"].get("pitch").is_none(), "an infinite pitch has no pitch derivative: {g}");
+    // without the option, no gradients
+    let plain = harness().arg("solve").arg(door_file()).arg("--json").output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    assert!(v.get("gradients").is_none());
+}
+
+#[test]
+fn solve_gradients_prints_them_for_a_person() {
+    let out = harness().arg("solve").arg(door_file()).arg("--gradients").output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("gradients of eta (not degenerate"), "{text}");
+    assert!(text.contains("d/d position [20.000000, 4.000000, 0.000000]"), "{text}");
+    assert!(text.contains("d/d fn_max 0.054000") && text.contains("d/d mz -1.000000"), "{text}");
+}
+
+#[test]
+fn solve_gradients_without_an_optimum_exits_2_naming_the_status() {
+    let door = std::fs::read_to_string(door_file()).unwrap();
+    // the hinge free in mz too: the task lies along its free span (unbounded)
+    let path = write_temp("unbounded.toml", &door.replace("fixed = { mz = 0.10471975511965977 }", "fixed = {}"));
+    let plain = harness().arg("solve").arg(&path).arg("--json").output().unwrap();
+    assert_eq!(plain.status.code(), Some(0), "{}", String::from_utf8_lossy(&plain.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    assert_eq!(v["status"], "unbounded", "{v}");
+    for json in [false, true] {
+        let mut cmd = harness();
+        cmd.arg("solve").arg(&path).arg("--gradients");
+        if json {
+            cmd.arg("--json");
+        }
+        let out = cmd.output().unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        assert!(out.stdout.is_empty(), "nothing half-written: {}", String::from_utf8_lossy(&out.stdout));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("unbounded.toml") && err.contains("--gradients") && err.contains("unbounded"), "{err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
 #[test]
 fn bad_files_exit_2_with_file_line_and_field() {
     let door = std::fs::read_to_string(door_file()).unwrap();

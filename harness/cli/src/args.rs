@@ -83,6 +83,10 @@ pub struct RunArgs {
     /// Add each finger's wrench at the optimum ({b}: fx_n ... tz_nm) to poses.csv.gz.
     #[arg(long)]
     pub wrenches: bool,
+    /// The derivatives of eta at every optimal pose (`gradients` of each pose in
+    /// results.json) and of eta* at its argmin (`global_gradients`); docs/gradients.md.
+    #[arg(long)]
+    pub gradients: bool,
 }
 
 impl RunArgs {
@@ -190,6 +194,11 @@ pub enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+        /// Also the derivatives of eta with respect to every datum (docs/gradients.md):
+        /// a `gradients` object beside `eta` in --json. A problem with no optimum has
+        /// none (exit code 2).
+        #[arg(long)]
+        gradients: bool,
     },
     /// Run scenarios: eta along the motion, results.json, eta.csv, plots.
     Run(RunArgs),

@@ -65,7 +65,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         rayon::ThreadPoolBuilder::new().num_threads(jobs).build_global()?;
     }
     match cli.command {
-        Command::Solve { file, json } => solve_cmd::run(&file, json),
+        Command::Solve { file, json, gradients } => solve_cmd::run(&file, json, gradients),
         Command::Run(a) => run_cmd::run(&a),
         Command::Validate { inputs, strict } => run_cmd::validate(&inputs, strict),
         Command::New { list: true, .. } => new_cmd::list(),

@@ -75,7 +75,8 @@ pub fn run(args: &RunArgs) -> anyhow::Result<u8> {
     let layout = RunLayout::new(&scenarios, &slices, &options);
     let mut writer = RunWriter::create(&layout)?;
     let staging = writer.staging_dirs();
-    let evaluate = EvaluateOptions { simulate: options.simulate, ..EvaluateOptions::default() };
+    let evaluate =
+        EvaluateOptions { simulate: options.simulate, gradients: args.gradients, ..EvaluateOptions::default() };
     let mut code = exit::OK;
     let mut print = |done: Vec<FinishedScenario<'_>>| -> anyhow::Result<()> {
         for f in done {

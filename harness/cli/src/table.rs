@@ -132,6 +132,7 @@ mod tests {
                 contact_motion: Vec::new(),
                 chains: Vec::new(),
                 timing: None,
+                gradients: None,
             })
             .collect()
     }

@@ -92,9 +92,9 @@ fn door_handle_derivatives_equal_the_closed_form() {
 /// component freely, so only the y row of the equilibrium is left. c1 at
 /// `+a y` pushes along `n1 = (-sin b, -cos b, 0)` up to 10 N, c2 at `-a y`
 /// along `+y` up to 15 N; the task is a force along `-y`. So `eta = 10 cos b
-/// - f_n2`, at `f_n2 = 0`: `d eta / d fn_max(c1) = cos b`, `d eta / d
-/// fn_max(c2) = 0`, `d eta / d b = -10 sin b` along `dn1/db = (-cos b, sin
-/// b, 0)`, `d eta / d f_ext = (0, -1, 0, 0, 0, 0)` and no position matters.
+/// minus f_n2`, at `f_n2 = 0`: `d eta / d fn_max(c1) = cos b`, `d eta / d
+/// fn_max(c2) = 0`, `d eta / d b = -10 sin b` along `dn1/db = (-cos b, sin b, 0)`,
+/// `d eta / d f_ext = (0, -1, 0, 0, 0, 0)` and no position matters.
 #[test]
 fn a_frictionless_pinch_equals_its_closed_form() {
     let (half, b) = (0.03, 0.3_f64);

@@ -17,11 +17,14 @@ pub struct EvaluateOptions {
     pub simulate: bool,
     /// The metric's settings (default [`MetricSettings::default`]).
     pub metric: MetricSettings,
+    /// The derivatives of `eta` at every optimal pose and of `eta*`
+    /// (`harness run --gradients`, docs/gradients.md; default false).
+    pub gradients: bool,
 }
 
 impl Default for EvaluateOptions {
     fn default() -> Self {
-        Self { simulate: true, metric: MetricSettings::default() }
+        Self { simulate: true, metric: MetricSettings::default(), gradients: false }
     }
 }
 
@@ -41,6 +44,7 @@ pub(crate) fn evaluate_one(
 ) -> Result<(CaseResult, CaseSimulation), PipelineError> {
     let case = &scenario.cases[case];
     let mut solver = MetricSolver::new(options.metric.clone())?;
+    solver.set_gradients(options.gradients);
     let result = evaluate_case(scenario, case, &mut solver)?;
     let simulation = if options.simulate && scenario.validation.simulate {
         simulate_case(scenario, case, &result)?

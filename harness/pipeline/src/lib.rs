@@ -38,6 +38,7 @@ mod case;
 pub mod check;
 mod error;
 mod evaluate;
+mod global_gradients;
 pub mod golden;
 pub mod gws;
 mod inputs;
@@ -51,6 +52,7 @@ pub use evaluate::{
     case_dir_name, evaluate_scenario, evaluate_scenario_cases_with, evaluate_scenario_with, ScenarioEvaluation,
     RESULTS_FILE_NAME,
 };
+pub use global_gradients::{GlobalGradients, TIE_TOLERANCE};
 pub use inputs::{load_scenarios, scenario_files, DEFAULT_SCENARIO_DIR};
 pub use report::{
     results_schema, BindingLimit, CaseReport, InfiniteName, ManipulatorReport, PitchReport, PoseReport,

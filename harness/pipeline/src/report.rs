@@ -84,6 +84,10 @@ pub struct CaseReport {
     pub poses: Vec<PoseReport>,
     /// The global metric over the motion (docs/metric.md).
     pub global: GlobalResult,
+    /// With `harness run --gradients`: `d eta* / d datum`, the gradients at
+    /// the argmin pose (docs/gradients.md); absent otherwise or without `eta*`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub global_gradients: Option<crate::global_gradients::GlobalGradients>,
     /// The simulation check of the case.
     pub simulation: SimulationReport,
 }
@@ -232,6 +236,10 @@ pub struct PoseReport {
     /// Every finger's manipulator at the pose: its joint coordinates and, at
     /// the optimum, its joint torques and the limits they reach.
     pub manipulators: Vec<ManipulatorReport>,
+    /// With `harness run --gradients`: the derivatives of `eta` at the pose
+    /// (docs/gradients.md); absent otherwise, and unless the pose is optimal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gradients: Option<grasp_metric::Gradients>,
 }
 
 /// A timed pose's state (docs/timed-motions.md), everything in `{b}`.
@@ -383,6 +391,7 @@ impl PoseReport {
             }),
             unreachable,
             manipulators: p.chains.iter().map(|c| ManipulatorReport::new(p, c)).collect(),
+            gradients: p.gradients.clone(),
         }
     }
 }
@@ -398,6 +407,7 @@ impl CaseReport {
             task_screw,
             poses: r.poses.iter().map(PoseReport::new).collect(),
             global: r.global.clone(),
+            global_gradients: crate::global_gradients::GlobalGradients::of_case(r),
             simulation,
         }
     }

@@ -80,3 +80,25 @@ fn a_report_with_a_wrong_status_is_invalid() {
     value["cases"][0]["global"]["argmin"] = "zero".into();
     assert!(!validator.is_valid(&value));
 }
+
+/// A report with gradients (`harness run --gradients`) is valid too, and a
+/// gradient of the wrong shape is not.
+#[test]
+fn a_report_with_gradients_is_valid() {
+    let schema: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(committed_path()).unwrap()).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    for name in ["door_handle.toml", "screwdriver.toml", "pinch_hand.toml"] {
+        let scenario = Scenario::load(&root().join("scenarios").join(name)).unwrap();
+        let options = EvaluateOptions { gradients: true, ..EvaluateOptions::metric_only() };
+        let evaluation = evaluate_scenario(&scenario, &options).unwrap();
+        let mut value: serde_json::Value =
+            serde_json::from_str(&evaluation.report(RecordingReport::disabled()).to_json().unwrap()).unwrap();
+        assert!(value["cases"][0]["poses"][0].get("gradients").is_some(), "{name}");
+        assert!(value["cases"][0].get("global_gradients").is_some(), "{name}");
+        if let Err(e) = validator.validate(&value) {
+            panic!("{name}: {e}");
+        }
+        value["cases"][0]["poses"][0]["gradients"]["fingers"][0]["position"] = "up".into();
+        assert!(!validator.is_valid(&value), "{name}");
+    }
+}

@@ -89,11 +89,11 @@ pub struct ContactGradient {
     pub fn_min: Option<Option<f64>>,
     /// A `fixed` support: `d eta / d value` of each component held at a
     /// value, by component name (`fx` .. `mz`).
-    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub held: BTreeMap<String, Option<f64>>,
     /// A `fixed` support: `[d eta / d min, d eta / d max]` of each boxed
     /// component (0 for an infinite end), by component name.
-    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub bounds: BTreeMap<String, Option<[f64; 2]>>,
 }
 
@@ -141,7 +141,7 @@ pub struct Gradients {
     /// task's unit wrench `w`. (The inertial wrench's is its negative.)
     pub external_wrench: Option<[f64; 6]>,
     /// One entry per manipulator (left out without one).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub manipulators: Vec<ManipulatorGradient>,
     /// `eta` at the optimum refined on its active set (Newton's method on
     /// its first-order conditions, to machine precision: what the

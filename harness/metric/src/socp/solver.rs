@@ -32,18 +32,35 @@ pub struct MetricSolver {
     span: Option<FreeSpan>,
     cached: Option<(Layout, DefaultSolver<f64>)>,
     reuse: bool,
+    /// Whether callers that solve many problems (the motion's pose loop)
+    /// should ask for gradients too ([`MetricSolver::set_gradients`]).
+    gradients: bool,
 }
 
 impl MetricSolver {
     /// A solver that reuses structure between calls.
     pub fn new(settings: MetricSettings) -> Result<Self, MetricError> {
         settings.validate()?;
-        Ok(Self { settings, span: None, cached: None, reuse: true })
+        Ok(Self { settings, span: None, cached: None, reuse: true, gradients: false })
     }
 
     /// A solver that builds every problem from scratch (for comparisons).
     pub fn without_reuse(settings: MetricSettings) -> Result<Self, MetricError> {
         Ok(Self { reuse: false, ..Self::new(settings)? })
+    }
+
+    /// Asks callers that solve through this solver for many problems (the
+    /// motion's pose loop, `grasp_scene::evaluate_case`) to use
+    /// [`MetricSolver::solve_with_gradients`]; [`MetricSolver::solve`]
+    /// itself is unchanged.
+    pub fn set_gradients(&mut self, on: bool) {
+        self.gradients = on;
+    }
+
+    /// Whether gradients are asked for ([`MetricSolver::set_gradients`]).
+    #[must_use]
+    pub fn gradients(&self) -> bool {
+        self.gradients
     }
 
     /// The settings in use.

@@ -80,6 +80,7 @@ impl ScenarioLayout<'_> {
                 task_screw,
                 poses: Vec::new(),
                 global: result.global.clone(),
+                global_gradients: grasp_pipeline::GlobalGradients::of_case(&result),
                 simulation: simulation.report.clone(),
             }
         } else {

@@ -49,11 +49,17 @@ pub fn evaluate_case_in(
                 contact_motion: compiled.contact_motion,
                 chains: compiled.chains,
                 timing: pose.timing,
+                gradients: None,
             });
             continue;
         }
         let CompiledPose { problem, chains, contact_motion } = compiled;
-        let solution = solver.solve(&problem).map_err(|e| match e {
+        let solved = if solver.gradients() {
+            solver.solve_with_gradients(&problem).map(|(s, g)| (s, g.ok()))
+        } else {
+            solver.solve(&problem).map(|s| (s, None))
+        };
+        let (solution, gradients) = solved.map_err(|e| match e {
             // a value the scenario produced (a spring's moment, a bound) that the metric refuses
             grasp_metric::MetricError::Invalid { field, message } => {
                 let name = contact_name(&problem, &field).map(|n| format!(" (`{n}`)")).unwrap_or_default();
@@ -75,6 +81,7 @@ pub fn evaluate_case_in(
             contact_motion,
             chains,
             timing: pose.timing,
+            gradients,
         });
     }
     let mut global = global_result(&poses);

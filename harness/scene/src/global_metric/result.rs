@@ -30,6 +30,10 @@ pub struct PoseResult {
     /// A timed motion's `t`, `s'`, `s''` and twists at the pose (the
     /// inertial wrench is `problem.inertial`); `None` when quasi-static.
     pub timing: Option<PoseTiming>,
+    /// The derivatives of `eta` at the pose (docs/gradients.md): only when the
+    /// solver asked for them ([`grasp_metric::MetricSolver::set_gradients`])
+    /// and the pose is optimal at full accuracy.
+    pub gradients: Option<grasp_metric::Gradients>,
 }
 
 /// The global outcome of a case (`global` in `results.json`).
