@@ -138,6 +138,49 @@ fn refine_writes_the_gain_and_the_refined_best_runs_with_its_eta() {
     assert!(best.contains("candidate \"mid refined\""), "{best}");
     let run_eta = run_best_turn(&dir, &plan_dir);
     assert!((run_eta - eta).abs() <= 1e-9, "run {run_eta} refined {eta}");
+    // by gradient ascent (the default): 1 cm steps along d eta / d x to the tip, then the step halves
+    assert_eq!(ranking["tasks"][0]["refine"]["method"], "gradient", "{ranking}");
+    assert_eq!(refined["stopped"], "step below min_step_m", "{refined}");
+    let gradient_evaluations = refined["evaluations"].as_u64().unwrap();
+    // the compass search reaches the same, in more evaluations
+    let o = bin()
+        .args(["plan", "scenarios/door_handle.toml", "--variant", "x_c=0.2", "--refine", "--refine-method", "compass"])
+        .args(["--no-log", "--no-sim", "--candidates"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let ranking: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plan_dir.join("ranking.json")).unwrap()).unwrap();
+    let compass = &ranking["tasks"][0]["refined"][0];
+    assert_eq!(ranking["tasks"][0]["refine"]["method"], "compass");
+    assert!((compass["eta"].as_f64().unwrap() - eta).abs() < 1e-6, "{compass}");
+    assert!(compass["evaluations"].as_u64().unwrap() > gradient_evaluations, "{compass} vs {gradient_evaluations}");
+    // --refine-method needs --refine, and names a method
+    for bad in [&["--refine-method", "compass"][..], &["--refine", "--refine-method", "newton"][..]] {
+        let o = bin()
+            .args([
+                "plan",
+                "scenarios/door_handle.toml",
+                "--variant",
+                "x_c=0.2",
+                "--no-log",
+                "--no-sim",
+                "--candidates",
+            ])
+            .arg(&file)
+            .args(bad)
+            .arg("--out")
+            .arg(dir.join("bad"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {err}");
+        assert!(err.contains("--refine"), "{bad:?}: {err}");
+        assert!(!dir.join("bad").exists(), "{bad:?}: nothing written");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -324,4 +367,53 @@ fn a_plan_with_a_urdf_arm_writes_a_best_scenario_that_runs_where_it_is_written()
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// `--refine` of a plan sampled from `[plan]` keeps each sampled finger in its region: the door
+/// handle's c1 limited to x <= 0.1037 m on its face ends at that bound, the closed form's best
+/// there (`20 N (x + mu H / 2) - k_t 60 deg`), to 1e-4; a region without an area (x = 0.1 exactly)
+/// has nowhere to move a finger: exit 2 naming its `within`, nothing written.
+#[test]
+fn refine_keeps_sampled_fingers_in_their_region_and_refuses_one_without_area() {
+    let dir = tmp("refine-region");
+    let text = std::fs::read_to_string(root().join("scenarios/door_handle.toml")).unwrap();
+    let with = |max_x: &str, min_x: &str| {
+        text.replace(
+            "[plan.finger.c1]\nface = \"+y\"",
+            &format!("[plan.finger.c1]\nface = \"+y\"\nwithin = {{ min = [{min_x}, -1.0, -1.0], max = [{max_x}, 1.0, 1.0] }}"),
+        )
+    };
+    let region = dir.join("door_handle.toml");
+    std::fs::write(&region, with("0.1037", "0.0")).unwrap();
+    let out = dir.join("out");
+    let o = bin()
+        .args(["plan", "--variant", "x_c=0.2", "--refine", "--no-sim", "--no-log", "--top", "3", "--out"])
+        .arg(&out)
+        .arg(&region)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let ranking: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("door_handle").join("plan").join("ranking.json")).unwrap(),
+    )
+    .unwrap();
+    let refined = &ranking["tasks"][0]["refined"][0];
+    let x = refined["fingers"][0]["contact"][0].as_f64().unwrap();
+    assert!((x - 0.1037).abs() < 1e-4, "c1 at x = {x}: {refined}");
+    let closed = 20.0 * (0.1037 + 0.2 * 0.04 / 2.0) - 0.6 * std::f64::consts::FRAC_PI_3;
+    assert!((refined["eta"].as_f64().unwrap() - closed).abs() < 1e-4, "{refined} vs {closed}");
+    // x = 0.1 exactly: a line on the face
+    std::fs::write(&region, with("0.1", "0.1")).unwrap();
+    let flat_out = dir.join("flat");
+    let o = bin()
+        .args(["plan", "--variant", "x_c=0.2", "--refine", "--no-sim", "--no-log", "--out"])
+        .arg(&flat_out)
+        .arg(&region)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("plan.finger.c1.within") && err.contains("no area"), "{err}");
+    assert!(!flat_out.exists(), "nothing written");
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -154,6 +154,19 @@ pub struct PlanArgs {
     /// coordinates; the best placement written is then the refined one.
     #[arg(long)]
     pub refine: bool,
+    /// How --refine moves a placement: projected gradient ascent on the object's
+    /// surface (`gradient`) or a compass search without derivatives (`compass`).
+    #[arg(long, value_enum, default_value_t = RefineArg::Gradient, value_name = "METHOD", requires = "refine")]
+    pub refine_method: RefineArg,
+}
+
+/// `--refine-method`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum RefineArg {
+    /// Projected gradient ascent from d eta / d position at the pose of the minimum.
+    Gradient,
+    /// A compass (pattern) search over the surface coordinates.
+    Compass,
 }
 
 /// `harness gws`.

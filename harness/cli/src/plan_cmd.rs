@@ -1,4 +1,4 @@
-//! `harness plan SCENARIO [--candidates FILE] [--variant PARAMS] [--top K] [--json] [--out DIR] [--no-sim] [--no-log] [--refine]`
+//! `harness plan SCENARIO [--candidates FILE] [--variant PARAMS] [--top K] [--json] [--out DIR] [--no-sim] [--no-log] [--refine [--refine-method gradient|compass]]`
 //! (docs/plan.md): candidate placements from a file or from the scenario's
 //! `[plan]` table, each evaluated over the whole motion for every task by
 //! grasp-plan, ranked by `eta*`; the outputs are grasp-output's
@@ -10,7 +10,7 @@ use grasp_output::plan::{variant_label, write_plan, PlanOutcome, PlanOutputOptio
 use grasp_plan::Planner;
 use grasp_scene::Scenario;
 
-use crate::args::PlanArgs;
+use crate::args::{PlanArgs, RefineArg};
 use crate::{bad, exit};
 
 fn choose_variant(s: &Scenario, asked: Option<&str>) -> anyhow::Result<usize> {
@@ -64,8 +64,20 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<u8> {
         json: args.json,
         simulate: !args.skips.no_sim,
         log: !args.skips.no_log,
-        refine: args.refine,
+        refine: args.refine.then_some(match args.refine_method {
+            RefineArg::Gradient => grasp_plan::RefineMethod::Gradient,
+            RefineArg::Compass => grasp_plan::RefineMethod::Compass,
+        }),
+        sampled: args.candidates.is_none(),
     };
+    if let Some(method) = options.refine {
+        // before anything is written: a region the refinement cannot move in is bad input
+        planner.check_refine(&grasp_plan::RefineSettings {
+            method,
+            in_plan_regions: options.sampled,
+            ..Default::default()
+        })?;
+    }
     let mut stdout = std::io::BufWriter::new(grasp_io::stdio::stdout());
     let outcome = write_plan(&args.out.out, &scenario, variant, &planner, &candidates, &options, &mut stdout)?;
     // a BufWriter dropped unflushed would lose a full disk's error
@@ -114,13 +126,14 @@ fn print_table(o: &PlanOutcome) -> anyhow::Result<()> {
             for r in refined.iter().take(3) {
                 let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
                 outln!(
-                    "  refined {:<12} eta* {:.6} -> {:.6} ({:+.6}) in {} evaluations, {} moves",
+                    "  refined {:<12} eta* {:.6} -> {:.6} ({:+.6}) in {} evaluations, {} moves ({})",
                     r["from"].as_str().unwrap_or(""),
                     f("eta_sample"),
                     f("eta"),
                     f("gain"),
                     r["evaluations"],
-                    r["moves"]
+                    r["moves"],
+                    r["stopped"].as_str().unwrap_or("")
                 )?;
             }
         }

@@ -8,7 +8,8 @@
 //! candidate's fingers placed through parry as the scenario reader places
 //! them, then the run's own loop over the poses, in parallel, one chunk at a
 //! time) -> [`Ranking`] (the best `K` per task and a counter per status) ->
-//! optionally [`Planner::refine_all`] (a compass search from each of them,
+//! optionally [`Planner::refine_all`] (projected gradient ascent on the
+//! surface from each of them, `refine_gradient.rs`, or a compass search,
 //! `refine.rs`) -> [`placement_scenario`] (the best placement as a scenario
 //! file).
 //!
@@ -39,6 +40,7 @@ mod error;
 mod planner;
 mod rank;
 mod refine;
+mod refine_gradient;
 mod sample;
 mod write;
 
@@ -46,6 +48,7 @@ pub use candidate::{parse_candidates, read_candidates, Candidate, FingerPlacemen
 pub use error::PlanError;
 pub use planner::{CandidateOutcome, CandidateStatus, PlacedFinger, Planner, TaskOutcome, CHUNK_CANDIDATES};
 pub use rank::{Ranked, Ranking};
-pub use refine::{best_placement, BestPlacement, RefineSettings, Refined};
+pub use refine::{best_placement, region_has_no_area, BestPlacement, RefineMethod, RefineSettings, Refined};
+pub use refine_gradient::STATIONARY_PER_M;
 pub use sample::{exit_point, region_points, sample_candidates, Sampled, SplitMix64, SurfacePoint};
 pub use write::{file_safe, placement_scenario, PlacementFile};

@@ -159,6 +159,16 @@ impl<'a> Planner<'a> {
         self.cases.iter().map(|c| self.model().tasks[c.task].name.clone()).collect()
     }
 
+    /// The case of task `t` (the order of [`Planner::tasks`]).
+    pub(crate) fn case(&self, t: usize) -> Option<&'a Case> {
+        self.cases.get(t).copied()
+    }
+
+    /// Pose `k` of the motion.
+    pub(crate) fn pose(&self, k: usize) -> Option<&grasp_scene::MotionPose> {
+        self.poses.get(k)
+    }
+
     /// Poses of the motion.
     #[must_use]
     pub fn pose_count(&self) -> usize {

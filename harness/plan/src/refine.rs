@@ -1,4 +1,5 @@
-//! Local refinement of a ranked placement (`harness plan --refine`, docs/plan.md): a compass (pattern) search over the surface coordinates of
+//! Local refinement of a ranked placement (`harness plan --refine`, docs/plan.md):
+//! projected gradient ascent (`refine_gradient.rs`, the default), or a compass (pattern) search over the surface coordinates of
 //! each finger the candidate moved. From the placement, each finger in turn
 //! is tried a step `h` along the two tangent directions of its contact, both
 //! ways, the point projected back onto the object's surface with parry (the
@@ -21,21 +22,46 @@ use crate::candidate::{Candidate, FingerPlacement};
 use crate::error::PlanError;
 use crate::planner::{PlacedFinger, Planner};
 use crate::rank::Ranked;
+use grasp_scene::PlanFingerModel;
+
+/// How `--refine` moves a placement.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RefineMethod {
+    /// Projected gradient ascent on the object's surface from `d eta / d position` at the
+    /// pose of the minimum (`refine_gradient.rs`).
+    #[default]
+    Gradient,
+    /// The compass search of this module's doc (no derivatives).
+    Compass,
+}
 
 /// The search's steps and budget. Every field's doc states its default.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct RefineSettings {
+    /// How the placement moves. Default [`RefineMethod::Gradient`].
+    pub method: RefineMethod,
     /// The first step along the surface, m. Default 0.01.
     pub initial_step_m: f64,
     /// The search stops when the step falls below this, m. Default 5e-4.
     pub min_step_m: f64,
     /// At most this many whole-motion evaluations per placement. Default 300.
     pub max_evaluations: usize,
+    /// Keep every finger the scenario's `[plan]` samples inside its region (its
+    /// `within` box): what a plan sampled from `[plan]` does; a candidates file's
+    /// placements move anywhere on the surface. Default false.
+    pub in_plan_regions: bool,
 }
 
 impl Default for RefineSettings {
     fn default() -> Self {
-        Self { initial_step_m: 0.01, min_step_m: 5e-4, max_evaluations: 300 }
+        Self {
+            method: RefineMethod::Gradient,
+            initial_step_m: 0.01,
+            min_step_m: 5e-4,
+            max_evaluations: 300,
+            in_plan_regions: false,
+        }
     }
 }
 
@@ -60,6 +86,9 @@ pub struct Refined {
     pub moves: usize,
     /// The step the search ended at, m.
     pub final_step_m: f64,
+    /// Why it stopped: `step below min_step_m`, `budget`, `stationary` (the projected gradient
+    /// vanishes), `no gradient at the pose of the minimum (...)`.
+    pub stopped: String,
 }
 
 impl Refined {
@@ -94,7 +123,7 @@ pub fn best_placement<'a>(best: &'a [Ranked], refined: Option<&'a [Refined]>) ->
 }
 
 /// The closest point of the object's surface to `p` (`{b}`).
-fn project_onto_surface(object: &ObjectModel, p: &Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn project_onto_surface(object: &ObjectModel, p: &Vector3<f64>) -> Vector3<f64> {
     let local = (object.shape.owner_from_shape.inverse() * Point3::from(*p)).coords;
     let projected = object.shape.shape.project_local_point(to_parry_vec(&local), false);
     (object.shape.owner_from_shape * Point3::from(from_parry_vec(projected.point))).coords
@@ -108,9 +137,86 @@ fn tangents(approach: &Unit<Vector3<f64>>) -> [Vector3<f64>; 2] {
     [t1, a.cross(&t1)]
 }
 
+/// A finger moved to `at_m` on the surface: the same direction while the point stays on
+/// the contact's tangent plane (a flat face, up to its edge), else the surface's inward
+/// normal there.
+pub(crate) fn moved_to(object: &ObjectModel, from: &FingerPlacement, at_m: Vector3<f64>) -> FingerPlacement {
+    let approach = from.approach.map(|a| {
+        if (at_m - from.at_m).dot(&a).abs() <= 1e-9 {
+            a
+        } else {
+            grasp_scene::default_approach(object, &at_m).unwrap_or(a)
+        }
+    });
+    FingerPlacement { finger: from.finger, at_m, approach }
+}
+
+/// Whether the region of a sampled finger has no area to move in: a `within` box flat along an
+/// axis in its face (with a face), or along two axes (without one: a flat box can still hold a
+/// face lying in its plane).
+#[must_use]
+pub fn region_has_no_area(pf: &PlanFingerModel) -> bool {
+    let Some([lo, hi]) = pf.within_m else { return false };
+    let flat: Vec<usize> = (0..3).filter(|&k| hi[k] - lo[k] <= 1e-12).collect();
+    match pf.face {
+        Some(face) => flat.iter().any(|&k| k != face.axis),
+        None => flat.len() >= 2,
+    }
+}
+
 impl Planner<'_> {
-    /// Refines `start`, a ranked candidate of `task`, by the compass search
-    /// of the module doc, with `solver`.
+    /// Whether `settings` can refine this plan: with [`RefineSettings::in_plan_regions`], a
+    /// sampled finger's region without an area is bad input (there is nowhere to move it),
+    /// named at its `within`.
+    pub fn check_refine(&self, settings: &RefineSettings) -> Result<(), PlanError> {
+        let Some(plan) = self.model().plan.as_ref().filter(|_| settings.in_plan_regions) else { return Ok(()) };
+        match plan.fingers.iter().find(|pf| region_has_no_area(pf)) {
+            Some(pf) => Err(self
+                .scenario
+                .error_at(
+                    format!("{}.within", pf.field),
+                    "the region has no area on the surface (`min` equals `max` along an axis of the face): \
+                     --refine has nowhere to move the finger; widen `within`, or plan without --refine",
+                )
+                .into()),
+            None => Ok(()),
+        }
+    }
+
+    /// A finger moved from `from` to `at_m` on the surface ([`moved_to`]), kept in its
+    /// `[plan]` region where `settings` says so: the point clamped into its `within` box and
+    /// projected back onto the surface (on a flat face the clamped point is on it already).
+    pub(crate) fn moved_in_region(
+        &self,
+        from: &FingerPlacement,
+        at_m: Vector3<f64>,
+        settings: &RefineSettings,
+    ) -> FingerPlacement {
+        let object = &self.model().object;
+        let within = self
+            .model()
+            .plan
+            .as_ref()
+            .filter(|_| settings.in_plan_regions)
+            .and_then(|p| p.fingers.iter().find(|pf| pf.finger == from.finger))
+            .and_then(|pf| pf.within_m);
+        let at_m = match within {
+            Some([lo, hi]) => {
+                let clamped = Vector3::from_fn(|k, _| at_m[k].clamp(lo[k], hi[k]));
+                if clamped == at_m {
+                    at_m
+                } else {
+                    project_onto_surface(object, &clamped)
+                }
+            }
+            None => at_m,
+        };
+        moved_to(object, from, at_m)
+    }
+
+    /// Refines `start`, a ranked candidate of `task`, with `solver`: by
+    /// projected gradient ascent or the compass search of the module doc, as
+    /// `settings.method` says.
     pub fn refine(
         &self,
         start: &Ranked,
@@ -118,14 +224,25 @@ impl Planner<'_> {
         settings: &RefineSettings,
         solver: &mut MetricSolver,
     ) -> Result<Refined, PlanError> {
-        let object = &self.model().object;
-        let mut current: Vec<FingerPlacement> = start
+        match settings.method {
+            RefineMethod::Gradient => self.refine_gradient(start, task, settings, solver),
+            RefineMethod::Compass => self.refine_compass(start, task, settings, solver),
+        }
+    }
+
+    /// The start of a refinement: the moved fingers of `start`, and the result so far.
+    pub(crate) fn refine_start(
+        start: &Ranked,
+        task: usize,
+        settings: &RefineSettings,
+    ) -> (Vec<FingerPlacement>, Refined) {
+        let current = start
             .fingers
             .iter()
             .filter(|f| f.moved)
             .map(|f| FingerPlacement { finger: f.finger, at_m: f.at_m, approach: Some(f.approach) })
             .collect();
-        let mut refined = Refined {
+        let refined = Refined {
             task,
             from: start.clone(),
             eta: start.eta,
@@ -135,8 +252,23 @@ impl Planner<'_> {
             evaluations: 0,
             moves: 0,
             final_step_m: settings.initial_step_m,
+            stopped: String::new(),
         };
+        (current, refined)
+    }
+
+    /// The compass search of the module doc.
+    pub(crate) fn refine_compass(
+        &self,
+        start: &Ranked,
+        task: usize,
+        settings: &RefineSettings,
+        solver: &mut MetricSolver,
+    ) -> Result<Refined, PlanError> {
+        let object = &self.model().object;
+        let (mut current, mut refined) = Self::refine_start(start, task, settings);
         let mut h = settings.initial_step_m;
+        refined.stopped = "step below min_step_m".into();
         'search: while h >= settings.min_step_m {
             for i in 0..current.len() {
                 // every moved finger starts with the direction it was placed with
@@ -144,22 +276,18 @@ impl Planner<'_> {
                 for t in tangents(&approach) {
                     for sign in [1.0, -1.0] {
                         if refined.evaluations >= settings.max_evaluations {
+                            refined.stopped = "budget".into();
                             break 'search;
                         }
                         let at_m = project_onto_surface(object, &(current[i].at_m + t * (sign * h)));
                         if (at_m - current[i].at_m).norm() < 1e-3 * h {
                             continue; // the surface ends there: the projection comes back
                         }
-                        // still on the contact's tangent plane (a flat face, up to its
-                        // edge): the same direction; else the surface's normal there
-                        let on_plane = (at_m - current[i].at_m).dot(&approach).abs() <= 1e-9;
-                        let approach = if on_plane {
-                            approach
-                        } else {
-                            grasp_scene::default_approach(object, &at_m).unwrap_or(approach)
-                        };
                         let mut trial = current.clone();
-                        trial[i] = FingerPlacement { finger: current[i].finger, at_m, approach: Some(approach) };
+                        trial[i] = self.moved_in_region(&current[i], at_m, settings);
+                        if (trial[i].at_m - current[i].at_m).norm() < 1e-3 * h {
+                            continue; // the finger's [plan] region ends there
+                        }
                         let candidate = Candidate { id: format!("{}~refined", start.id), fingers: trial.clone() };
                         let outcome = self.evaluate(start.index, &candidate, solver)?;
                         refined.evaluations += 1;
@@ -186,8 +314,10 @@ impl Planner<'_> {
     /// [`Planner::refine`] of every ranked candidate of every task
     /// (`best[task]`, best first), in parallel (a solver per worker); the
     /// results per task, best first. The same whatever the number of threads.
+    /// Errs as [`Planner::check_refine`] does.
     pub fn refine_all(&self, best: &[Vec<Ranked>], settings: &RefineSettings) -> Result<Vec<Vec<Refined>>, PlanError> {
         drop(self.solver()?);
+        self.check_refine(settings)?;
         let jobs: Vec<(usize, &Ranked)> =
             best.iter().enumerate().flat_map(|(t, list)| list.iter().map(move |r| (t, r))).collect();
         let done: Vec<Result<Refined, PlanError>> = jobs

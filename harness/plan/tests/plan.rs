@@ -319,11 +319,12 @@ fn a_bad_plan_table_is_a_located_error() {
 }
 
 /// `--refine`: from three pinches short of the tip (x = 0.05, 0.10, 0.15 m),
-/// the compass search moves the finger that matters (c1) to the tip x = L
-/// and every one reaches docs/paper-tasks.md's largest `eta*`,
-/// `20 N (L + mu H / 2) - k_t 60 deg` = 3.451681 N·m (+1, +2, +3 N·m over
-/// the samples); the refined placement is what `harness run` gives for it;
-/// the search is the same on one thread and on several.
+/// the gradient ascent (the default) and the compass search both move the
+/// finger that matters (c1) to the tip x = L and every one reaches
+/// docs/paper-tasks.md's largest `eta*`, `20 N (L + mu H / 2) - k_t 60 deg` =
+/// 3.451681 N·m (+1, +2, +3 N·m over the samples); the gradient in far fewer
+/// whole-motion evaluations; the refined placement is what `harness run`
+/// gives for it; the search is the same on one thread and on several.
 #[test]
 fn refining_the_door_handle_s_pinches_reaches_the_tip_and_its_closed_form() {
     let (mu, h, l, k_t) = (0.2, 0.04, 0.20, 0.6);
@@ -341,43 +342,54 @@ fn refining_the_door_handle_s_pinches_reaches_the_tip_and_its_closed_form() {
     for o in &outcomes {
         ranking.add(o);
     }
-    let settings = grasp_plan::RefineSettings::default();
-    let refined = planner.refine_all(&ranking.best, &settings).unwrap();
-    let one_thread = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap()
-        .install(|| planner.refine_all(&ranking.best, &settings).unwrap());
-    assert_eq!(refined[0].len(), 3);
-    for (r, single) in refined[0].iter().zip(&one_thread[0]) {
-        assert_eq!((r.eta, r.evaluations, r.moves), (single.eta, single.evaluations, single.moves), "{}", r.from.id);
-        assert!((r.eta - closed_max).abs() < 1e-6, "{}: {} vs {closed_max}", r.from.id, r.eta);
-        assert!((r.fingers[0].contact_m.x - l).abs() < 1e-12, "{}: c1 at {:?}", r.from.id, r.fingers[0].contact_m);
-        let x0: f64 = r.from.fingers[0].contact_m.x;
-        assert!((r.gain() - 20.0 * (l - x0)).abs() < 1e-6, "{}: gain {}", r.from.id, r.gain());
-        assert!(r.evaluations <= settings.max_evaluations && r.final_step_m < settings.min_step_m);
-        // the refined placement, written as a scenario and run
-        let again = planner
-            .evaluate(
-                0,
-                &grasp_plan::Candidate {
-                    id: "again".into(),
-                    fingers: r
-                        .fingers
-                        .iter()
-                        .filter(|f| f.moved)
-                        .map(|f| grasp_plan::FingerPlacement {
-                            finger: f.finger,
-                            at_m: f.at_m,
-                            approach: Some(f.approach),
-                        })
-                        .collect(),
-                },
-                &mut planner.solver().unwrap(),
-            )
-            .unwrap();
-        assert_plan_equals_run(&s, v, &[again], "refined");
+    let mut spent = Vec::new();
+    for method in [grasp_plan::RefineMethod::Gradient, grasp_plan::RefineMethod::Compass] {
+        let settings = grasp_plan::RefineSettings { method, ..Default::default() };
+        let refined = planner.refine_all(&ranking.best, &settings).unwrap();
+        let one_thread = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| planner.refine_all(&ranking.best, &settings).unwrap());
+        assert_eq!(refined[0].len(), 3);
+        for (r, single) in refined[0].iter().zip(&one_thread[0]) {
+            assert_eq!(
+                (r.eta, r.evaluations, r.moves),
+                (single.eta, single.evaluations, single.moves),
+                "{}",
+                r.from.id
+            );
+            assert!((r.eta - closed_max).abs() < 1e-6, "{}: {} vs {closed_max}", r.from.id, r.eta);
+            assert!((r.fingers[0].contact_m.x - l).abs() < 1e-12, "{}: c1 at {:?}", r.from.id, r.fingers[0].contact_m);
+            let x0: f64 = r.from.fingers[0].contact_m.x;
+            assert!((r.gain() - 20.0 * (l - x0)).abs() < 1e-6, "{}: gain {}", r.from.id, r.gain());
+            assert!(r.evaluations <= settings.max_evaluations && r.final_step_m < settings.min_step_m);
+            assert_eq!(r.stopped, "step below min_step_m", "{method:?} {}", r.from.id);
+            // the refined placement, written as a scenario and run
+            let again = planner
+                .evaluate(
+                    0,
+                    &grasp_plan::Candidate {
+                        id: "again".into(),
+                        fingers: r
+                            .fingers
+                            .iter()
+                            .filter(|f| f.moved)
+                            .map(|f| grasp_plan::FingerPlacement {
+                                finger: f.finger,
+                                at_m: f.at_m,
+                                approach: Some(f.approach),
+                            })
+                            .collect(),
+                    },
+                    &mut planner.solver().unwrap(),
+                )
+                .unwrap();
+            assert_plan_equals_run(&s, v, &[again], "refined");
+        }
+        spent.push(refined[0].iter().map(|r| r.evaluations).sum::<usize>());
     }
+    assert!(spent[0] * 2 < spent[1], "gradient ascent {} evaluations, compass {}", spent[0], spent[1]);
 }
 
 /// Issue 31: `count` with `within` drew `count` points over the whole surface

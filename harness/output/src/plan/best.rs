@@ -69,6 +69,7 @@ pub(super) fn task_report(
                 "evaluations": r.evaluations,
                 "moves": r.moves,
                 "final_step_m": r.final_step_m,
+                "stopped": r.stopped,
                 "fingers": fingers_json(&r.fingers),
             }))
             .collect::<Vec<_>>());

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use grasp_io::{OutputLock, StagedDir};
 use grasp_pipeline::CaseSimStatus;
-use grasp_plan::{Candidate, Planner, Ranking, RefineSettings, Refined};
+use grasp_plan::{Candidate, Planner, Ranking, RefineMethod, RefineSettings, Refined};
 use grasp_scene::{format_value, Scenario};
 use serde_json::json;
 
@@ -36,8 +36,11 @@ pub struct PlanOutputOptions {
     pub simulate: bool,
     /// Write the map's recordings (`map.rrd`, `map.mcap`).
     pub log: bool,
-    /// Refine the best `top` of each task.
-    pub refine: bool,
+    /// Refine the best `top` of each task, and how.
+    pub refine: Option<RefineMethod>,
+    /// The candidates were sampled from the scenario's `[plan]`: refining keeps each
+    /// sampled finger in its region.
+    pub sampled: bool,
 }
 
 /// What a plan found, for the caller's table.
@@ -140,8 +143,12 @@ fn fill(
             .map_err(|e| stdout_error(&e))?;
     }
     let solves = candidates.len() * planner.pose_count() * tasks.len();
-    let refine_settings = RefineSettings::default();
-    let (refined, refine_stats) = if options.refine {
+    let refine_settings = RefineSettings {
+        method: options.refine.unwrap_or_default(),
+        in_plan_regions: options.sampled,
+        ..RefineSettings::default()
+    };
+    let (refined, refine_stats) = if options.refine.is_some() {
         let started = Instant::now();
         let refined = planner.refine_all(&ranking.best, &refine_settings)?;
         let evaluations: usize = refined.iter().flatten().map(|r| r.evaluations).sum();
