@@ -5,8 +5,11 @@ slide grids), writes each problem family as one parametrized cvxpy problem (docs
 eta subject to the wrench balance, the contact cones and the bounds), and times in one run:
 
 - the harness's own solver (the metric crate's `problem_timing` example, a reused MetricSolver);
-- the code-generated C solver (cvxpygen with QOCO, built with the machine's C compiler, timed by a
-  small C driver: parameter updates and cpg_solve, nothing of Python);
+- qocogen's custom C solver, generated for each family's cone form (cvxpy's canonicalization on
+  the union of the family's sparsity patterns), compiled with cc, timed by a small C driver (the
+  update_* of the new data and the solve, nothing of Python);
+- cvxpygen's C code with QOCO, built with cmake and cc, timed by a C driver (parameter updates
+  and cpg_solve);
 - cvxpy with Clarabel, the whole `problem.solve` of the parametrized problem, and a problem built
   anew and solved (what a script that calls cvxpy per pose does).
 
@@ -16,6 +19,8 @@ printed. Usage: python bench_peer.py PROBLEMS_DIR HARNESS_TIMING_BIN WORK_DIR [-
 
 import argparse
 import collections
+import contextlib
+import io
 import importlib.metadata as md
 import os
 import pathlib
@@ -356,6 +361,8 @@ def main():
     for p in paths:
         families.setdefault(structure(problems[p]), []).append(p)
     peer = {}
+    qgen = {}
+    shapes = []
     cvx = {}
     fresh = {}
     for fi, (key, members) in enumerate(families.items()):
@@ -366,6 +373,10 @@ def main():
         exe = build_peer(code, name)
         for path, row in zip(members, peer_times(exe, fam, [problems[m] for m in members], args.work, name, args.repeats)):
             peer[path] = row
+        rows, dims = qocogen_peer(fam, [problems[m] for m in members], name, args.work, args.repeats, args.peer_tol)
+        shapes.append(f"{len(members)} problems: n = {dims['n']}, p = {dims['p']} equality rows, m = {dims['m']} cone rows")
+        for path, row in zip(members, rows):
+            qgen[path] = row
         for j, path in enumerate(members):
             fam.set(problems[path])
             t0 = time.perf_counter()
@@ -385,7 +396,7 @@ def main():
     bad = []
     for path in paths:
         ref = harness[path]["eta"]
-        for label, rows in (("generated C", peer), ("cvxpy", cvx), ("cvxpy fresh", fresh)):
+        for label, rows in (("qocogen", qgen), ("cvxpygen", peer), ("cvxpy", cvx), ("cvxpy fresh", fresh)):
             if path not in rows:
                 continue
             e = rel_err(rows[path]["eta"], ref)
@@ -396,40 +407,154 @@ def main():
         print("\n".join(bad), file=sys.stderr)
         sys.exit(f"{len(bad)} eta differ from the harness's by more than {REL_TOL:g} relative: no timing is printed")
 
-    versions = {m: md.version(m) for m in ("cvxpy", "cvxpygen", "clarabel", "qoco", "numpy")}
+    versions = {m: md.version(m) for m in ("cvxpy", "cvxpygen", "qocogen", "clarabel", "qoco", "numpy")}
     cc = subprocess.run(["cc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
-    print(f"Peer: cvxpygen {versions['cvxpygen']} with {args.solver} (qoco {versions['qoco']}, tolerances "
-          f"{args.peer_tol:g}), C built with {cc} -O3; "
-          f"cvxpy {versions['cvxpy']} with Clarabel {versions['clarabel']} (Python {platform.python_version()}, "
-          f"numpy {versions['numpy']}). Medians over problems of each problem's median of {args.repeats} solves "
-          f"(harness, generated C); cvxpy one solve a problem, built anew on every {args.fresh_every}-th.")
-    print(f"Every eta checked against the harness's: worst relative difference "
+    print(f"Peers: qocogen {versions['qocogen']} (QOCO's generated custom solver, Ruiz equilibration on) and cvxpygen "
+          f"{versions['cvxpygen']} with QOCO {versions['qoco']}, both at tolerances {args.peer_tol:g}, built with {cc} "
+          f"-O3; cvxpy {versions['cvxpy']} with Clarabel {versions['clarabel']} (Python {platform.python_version()}, "
+          f"numpy {versions['numpy']}). The peers' cone problems: " + "; ".join(shapes) + ".")
+    print(f"Medians over the problems of each problem's median of {args.repeats} solves (harness, generated C: "
+          f"new data and solve); cvxpy one solve a problem, built anew on every {args.fresh_every}-th problem.")
+    print("Every eta checked against the harness's: worst relative difference "
           + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()) + f" (at most {REL_TOL:g}).")
     print()
-    print("| problems | harness solve | harness iterations | harness per iteration | generated C solve | C iterations "
-          "| C per iteration | harness / C per solve | harness / C per iteration | cvxpy `problem.solve` "
-          "| cvxpy built anew | cvxpy / harness | cvxpy built anew / harness |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print("| problems | solver | solve | iterations | per iteration | solve / harness's | per iteration / harness's |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |")
     groups["all"] = paths
+    def fmt(us):
+        return f"{us / 1e3:.2f} ms" if us >= 1e3 else f"{us:.1f} us"
     for label, ps in groups.items():
         h_us = med([harness[p]["us"] for p in ps])
-        h_it = med([harness[p]["iter"] for p in ps])
         h_per = med([harness[p]["us"] / harness[p]["iter"] for p in ps])
-        c_us = med([peer[p]["us"] for p in ps])
-        c_it = med([peer[p]["iter"] for p in ps])
-        c_per = med([peer[p]["us"] / peer[p]["iter"] for p in ps])
-        x_us = med([cvx[p]["us"] for p in ps])
+        solvers = [("harness", harness, "us"), ("qocogen (generated C)", qgen, "us"),
+                   ("cvxpygen + QOCO (generated C)", peer, "us"), ("cvxpy + Clarabel, `problem.solve`", cvx, "us")]
+        for name, rows, key in solvers:
+            us = med([rows[p][key] for p in ps])
+            it = med([rows[p]["iter"] for p in ps])
+            per = med([rows[p][key] / rows[p]["iter"] for p in ps])
+            print(f"| {label} ({len(ps)}) | {name} | {fmt(us)} | {it:g} | {fmt(per)} | {us / h_us:.2f} | {per / h_per:.2f} |")
         f_us = med([fresh[p]["us"] for p in ps if p in fresh])
-        print(f"| {label} ({len(ps)}) | {h_us:.1f} us | {h_it:g} | {h_per:.2f} us | {c_us:.1f} us | {c_it:g} | "
-              f"{c_per:.2f} us | {h_us / c_us:.2f} | {h_per / c_per:.2f} | {x_us / 1e3:.2f} ms | {f_us / 1e3:.1f} ms | "
-              f"{x_us / h_us:.0f}x | {f_us / h_us:.0f}x |")
-    solvers = collections.Counter(harness[p]["solver"] for p in paths)
+        print(f"| {label} ({len(ps)}) | cvxpy + Clarabel, built anew | {fmt(f_us)} | | | {f_us / h_us:.0f} | |")
     print()
     so = {label: med([peer[p]["solve_only_us"] for p in ps]) for label, ps in groups.items()}
-    print("Generated C, `cpg_solve` again on unchanged data (no canonicalization of new parameters): "
+    print("cvxpygen's `cpg_solve` again on unchanged data (no new parameters): "
           + ", ".join(f"{k} {v:.1f} us" for k, v in so.items()) + ".")
-    print("Harness solver used: " + ", ".join(f"{k} {v}" for k, v in solvers.items())
+    hs = collections.Counter(harness[p]["solver"] for p in paths)
+    print("Harness solver used: " + ", ".join(f"{k} {v}" for k, v in hs.items())
           + f"; Clarabel's own time inside cvxpy's solve: median {med([cvx[p]['clarabel_us'] for p in paths]):.0f} us.")
+
+
+
+
+QOCOGEN_DRIVER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "qoco_custom.h"
+
+static double now_us(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e6 + t.tv_nsec * 1e-3;
+}
+static int cmp(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+static int read_n(FILE *f, double *v, int n) {
+    for (int i = 0; i < n; i++) if (fscanf(f, "%lf", &v[i]) != 1) return 0;
+    return 1;
+}
+int main(int argc, char **argv) {
+    FILE *f = fopen(argv[1], "r");
+    int repeats = atoi(argv[2]);
+    double tol = atof(argv[3]);
+    int n_problems, na, ng, nb, nh;
+    if (!f || fscanf(f, "%d %d %d %d %d", &n_problems, &na, &ng, &nb, &nh) != 5) return 2;
+    double *a = malloc(sizeof(double) * (na + 1)), *g = malloc(sizeof(double) * (ng + 1));
+    double *b = malloc(sizeof(double) * (nb + 1)), *h = malloc(sizeof(double) * (nh + 1));
+    double *t = malloc(sizeof(double) * repeats);
+    static Workspace work;
+    load_data(&work);
+    set_default_settings(&work);
+    work.settings.abstol = tol;
+    work.settings.reltol = tol;
+    for (int p = 0; p < n_problems; p++) {
+        if (!read_n(f, a, na) || !read_n(f, g, ng) || !read_n(f, b, nb) || !read_n(f, h, nh)) return 2;
+        for (int r = 0; r < repeats; r++) {
+            double t0 = now_us();
+            update_A(&work, a);
+            update_G(&work, g);
+            update_b(&work, b);
+            update_h(&work, h);
+            qoco_custom_solve(&work);
+            t[r] = now_us() - t0;
+        }
+        qsort(t, repeats, sizeof(double), cmp);
+        printf("%.17e %d %d %.4f\n", -work.sol.obj, work.sol.iters, (int)work.sol.status, t[repeats / 2]);
+    }
+    return 0;
+}
+"""
+
+
+def qocogen_peer(family, problems, name, work, repeats, tol, ruiz=True):
+    """qocogen's custom solver for one family: the cone data of every problem (cvxpy's
+    canonicalization for Clarabel, A x + s = b, split into QOCO's A x = b and G x + s = h) on
+    the union of their sparsity patterns, the solver generated for it, compiled with cc, timed."""
+    import scipy.sparse as sp
+    import qocogen
+
+    datas = []
+    for p in problems:
+        family.set(p)
+        data, _, _ = family.problem.get_problem_data(cp.CLARABEL)
+        datas.append(data)
+    dims = datas[0]["dims"]
+    z, l, q = dims.zero, dims.nonneg, list(dims.soc)
+    c = datas[0]["c"]
+    pattern = sum(abs(d["A"]) for d in datas).tocsc()
+    pattern.data[:] = 1.0
+    pattern.sort_indices()
+
+    rows = pattern.indices
+    cols = np.repeat(np.arange(pattern.shape[1]), np.diff(pattern.indptr))
+
+    def on_pattern(m):
+        """m's values at every entry of the union's pattern (explicit zeros kept)."""
+        out = pattern.copy()
+        out.data = sp.csc_matrix(m).toarray()[rows, cols]
+        return out
+
+    split = []
+    for d in datas:
+        full = on_pattern(d["A"])
+        split.append((full[:z].tocsc(), full[z:].tocsc(), d["b"][:z], d["b"][z:]))
+    a0, g0, b0, h0 = split[0]
+    n = pattern.shape[1]
+    m = g0.shape[0]
+    out_dir = work / f"qocogen_{name}"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with contextlib.redirect_stdout(io.StringIO()):
+        qocogen.generate_solver(n, m, z, None, c, a0, b0, g0, h0, l, len(q), q, output_dir=str(out_dir), name="qoco_custom", generate_ruiz=ruiz)
+    src = out_dir / "qoco_custom"
+    (src / "peer_driver.c").write_text(QOCOGEN_DRIVER)
+    exe = out_dir / "peer_driver"
+    sources = [str(s) for s in src.glob("*.c") if s.name != "runtest.c"]
+    subprocess.run(["cc", "-O3", "-o", str(exe), "-I", str(src)] + sources + ["-lm"], check=True)
+    values = work / f"qocogen_values_{name}.txt"
+    with values.open("w") as f:
+        f.write(f"{len(split)} {a0.nnz} {g0.nnz} {len(b0)} {len(h0)}\n")
+        for a, g, b, h in split:
+            # the generated update_* take the CSC values in the pattern's order
+            for arr in (a.data, g.data, b, h):
+                f.write(" ".join(repr(float(x)) for x in arr) + "\n")
+    out = subprocess.run([str(exe), str(values), str(repeats), repr(tol)], check=True, capture_output=True, text=True).stdout
+    rows = []
+    for line in out.splitlines():
+        eta, it, status, us = line.split()
+        rows.append({"eta": float(eta), "iter": int(it), "status": int(status), "us": float(us)})
+    return rows, {"n": n, "m": m, "p": z}
 
 
 if __name__ == "__main__":

@@ -2,9 +2,9 @@
 # The harness's solver beside a code-generated peer and cvxpy, in one run
 # (docs/performance.md#a-code-generated-peer): `bash scripts/bench_peer.sh [--repeats N]`.
 # Makes its own virtual environment (~/.cache/grasp-harness/venv-peer) with cvxpy,
-# Clarabel, cvxpygen and QOCO from PyPI (and cmake, which cvxpygen's C code builds
-# with), dumps the paper's door handle, pivot and slide problems with
-# `harness run --dump-problems`, generates and compiles the C solver (cc), checks
+# Clarabel, qocogen, cvxpygen and QOCO from PyPI (and cmake, which cvxpygen's C code
+# builds with), dumps the paper's door handle, pivot and slide problems with
+# `harness run --dump-problems`, generates and compiles both C solvers (cc), checks
 # every eta against the harness's to 1e-6 relative and prints one Markdown table.
 # HARNESS: a harness binary to use (default: target/release/harness, built by cargo test).
 # Extra arguments go to scripts/bench_peer.py (--repeats, --fresh-every, --solver).
@@ -15,7 +15,7 @@ venv="${HOME}/.cache/grasp-harness/venv-peer"
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
-"$venv/bin/pip" install -q "cvxpy>=1.5" clarabel "cvxpygen>=1.0" qoco cmake >&2
+"$venv/bin/pip" install -q "cvxpy>=1.5" clarabel "cvxpygen>=1.0" qoco qocogen cmake >&2
 if [ -n "${HARNESS:-}" ]; then
     # a given binary: build the metric crate's example alone (no rapier, no Rerun)
     harness="$HARNESS"
