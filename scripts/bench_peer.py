@@ -343,6 +343,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=50, help="solves of each problem for the medians (C and Rust)")
     ap.add_argument("--fresh-every", type=int, default=10, help="cvxpy built anew on every N-th problem")
     ap.add_argument("--solver", default="QOCO", help="cvxpygen's solver (QOCO, ECOS, CLARABEL)")
+    ap.add_argument("--rounds", type=int, default=3, help="turns of the compiled solvers, one after another")
     ap.add_argument("--peer-tol", type=float, default=1e-9, help="QOCO's abstol and reltol")
     args = ap.parse_args()
     args.work.mkdir(parents=True, exist_ok=True)
@@ -355,28 +356,33 @@ def main():
     problems = {p: read(p) for p in paths}
     print(f"{len(paths)} problems: " + ", ".join(f"{k} {len(v)}" for k, v in groups.items()), file=sys.stderr)
 
-    harness = harness_times(args.harness_timing, paths, args.work, args.repeats)
-
     families = {}
     for p in paths:
         families.setdefault(structure(problems[p]), []).append(p)
-    peer = {}
-    qgen = {}
     shapes = []
-    cvx = {}
-    fresh = {}
+    built = []
     for fi, (key, members) in enumerate(families.items()):
         fam = Family(key)
         fam.set(problems[members[0]])
         name = f"family{fi}"
-        code = generate_peer(fam, name, args.work, args.solver, args.peer_tol)
-        exe = build_peer(code, name)
-        for path, row in zip(members, peer_times(exe, fam, [problems[m] for m in members], args.work, name, args.repeats)):
-            peer[path] = row
-        rows, dims = qocogen_peer(fam, [problems[m] for m in members], name, args.work, args.repeats, args.peer_tol)
+        exe = build_peer(generate_peer(fam, name, args.work, args.solver, args.peer_tol), name)
+        q_exe, q_values, dims = qocogen_build(fam, [problems[m] for m in members], name, args.work)
         shapes.append(f"{len(members)} problems: n = {dims['n']}, p = {dims['p']} equality rows, m = {dims['m']} cone rows")
-        for path, row in zip(members, rows):
-            qgen[path] = row
+        built.append((fam, members, name, exe, q_exe, q_values))
+    # The compiled solvers in turns, round after round, so that the machine's load drifts into all alike.
+    runs = {"harness": [], "qocogen": [], "cvxpygen": []}
+    for _ in range(args.rounds):
+        runs["harness"].append(harness_times(args.harness_timing, paths, args.work, args.repeats))
+        cpg_round, q_round = {}, {}
+        for fam, members, name, exe, q_exe, q_values in built:
+            cpg_round.update(zip(members, peer_times(exe, fam, [problems[m] for m in members], args.work, name, args.repeats)))
+            q_round.update(zip(members, qocogen_run(q_exe, q_values, args.repeats, args.peer_tol)))
+        runs["cvxpygen"].append(cpg_round)
+        runs["qocogen"].append(q_round)
+    harness, peer, qgen = combine(runs["harness"]), combine(runs["cvxpygen"]), combine(runs["qocogen"])
+    cvx = {}
+    fresh = {}
+    for fam, members, name, exe, q_exe, q_values in built:
         for j, path in enumerate(members):
             fam.set(problems[path])
             t0 = time.perf_counter()
@@ -413,8 +419,8 @@ def main():
           f"{versions['cvxpygen']} with QOCO {versions['qoco']}, both at tolerances {args.peer_tol:g}, built with {cc} "
           f"-O3; cvxpy {versions['cvxpy']} with Clarabel {versions['clarabel']} (Python {platform.python_version()}, "
           f"numpy {versions['numpy']}). The peers' cone problems: " + "; ".join(shapes) + ".")
-    print(f"Medians over the problems of each problem's median of {args.repeats} solves (harness, generated C: "
-          f"new data and solve); cvxpy one solve a problem, built anew on every {args.fresh_every}-th problem.")
+    print(f"Medians over the problems of each problem's median of {args.repeats} solves, the median of "
+          f"{args.rounds} rounds taken in turns (harness, generated C: new data and solve); cvxpy one solve a problem, built anew on every {args.fresh_every}-th problem.")
     print("Every eta checked against the harness's: worst relative difference "
           + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()) + f" (at most {REL_TOL:g}).")
     print()
@@ -498,10 +504,11 @@ int main(int argc, char **argv) {
 """
 
 
-def qocogen_peer(family, problems, name, work, repeats, tol, ruiz=True):
+def qocogen_build(family, problems, name, work, ruiz=True):
     """qocogen's custom solver for one family: the cone data of every problem (cvxpy's
     canonicalization for Clarabel, A x + s = b, split into QOCO's A x = b and G x + s = h) on
-    the union of their sparsity patterns, the solver generated for it, compiled with cc, timed."""
+    the union of their sparsity patterns, the solver generated for it and compiled with cc;
+    returns the driver, its data file and the cone problem's sizes."""
     import scipy.sparse as sp
     import qocogen
 
@@ -549,12 +556,28 @@ def qocogen_peer(family, problems, name, work, repeats, tol, ruiz=True):
             # the generated update_* take the CSC values in the pattern's order
             for arr in (a.data, g.data, b, h):
                 f.write(" ".join(repr(float(x)) for x in arr) + "\n")
+    return exe, values, {"n": n, "m": m, "p": z}
+
+
+def qocogen_run(exe, values, repeats, tol):
     out = subprocess.run([str(exe), str(values), str(repeats), repr(tol)], check=True, capture_output=True, text=True).stdout
     rows = []
     for line in out.splitlines():
         eta, it, status, us = line.split()
         rows.append({"eta": float(eta), "iter": int(it), "status": int(status), "us": float(us)})
-    return rows, {"n": n, "m": m, "p": z}
+    return rows
+
+
+def combine(rounds):
+    """Each problem's times: the median over the rounds (the rest from the last round)."""
+    out = {}
+    for path, row in rounds[-1].items():
+        row = dict(row)
+        for key in ("us", "solve_only_us"):
+            if key in row:
+                row[key] = statistics.median(r[path][key] for r in rounds)
+        out[path] = row
+    return out
 
 
 if __name__ == "__main__":
