@@ -277,8 +277,8 @@ def generate_peer(family, name, work, solver, tol):
     src = DRIVER.replace("@UPDATES@", "\n".join(updates))
     src = src.replace("@ETA@", "CPG_Result.prim->eta").replace("@ITER@", "CPG_Result.info->iter")
     src = src.replace("@STATUS@", "CPG_Result.info->status")
-    # QOCO's tolerances: at its default 1e-7, and at the harness's 1e-8, the door handle's pose nearest
-    # eta's zero crossing (eta = 0.0029 N m) misses the 1e-6 relative check; 1e-9 passes everywhere.
+    # QOCO's tolerances (its default 1e-7): at the harness's 1e-8 the door handle's pose nearest eta's
+    # zero crossing (eta = 0.0029 N m) misses the 1e-6 relative check; 1e-9 passes everywhere.
     settings = (f"    cpg_set_solver_abstol({tol!r});\n    cpg_set_solver_reltol({tol!r});" if solver == "QOCO" else "")
     src = src.replace("@SETTINGS@", settings)
     (code / "c" / "src" / "peer_driver.c").write_text(src)
