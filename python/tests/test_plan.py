@@ -55,7 +55,7 @@ def test_candidates_as_a_list():
     ]
     result = gh.plan(DOOR, candidates, variant=4, top=2)
     eta = result.candidates()["eta"][:, 0]
-    # SPEC: 20 N (x + mu H / 2) - k_t 60 degrees
+    # docs/paper-tasks.md: 20 N (x + mu H / 2) - k_t 60 degrees
     np.testing.assert_allclose(eta, [20 * (x + 0.004) - 0.6 * np.radians(60) for x in (0.2, 0.1)], atol=1e-6)
     assert result.ranking()["id"] == ["tip", "mid"]
 

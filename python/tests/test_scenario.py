@@ -60,7 +60,7 @@ def test_cases_parameters_and_wrenches():
     assert case is not None and evaluation[-1].id == "x_c=0.2/turn"
     theta = case.s
     np.testing.assert_allclose(theta, np.radians(np.arange(61.0)), atol=1e-12)
-    # SPEC's closed form: 20 (x_c + mu H / 2) - k_t theta for x_c > mu H / 2
+    # the closed form of docs/paper-tasks.md: 20 (x_c + mu H / 2) - k_t theta for x_c > mu H / 2
     np.testing.assert_allclose(case.eta, 20 * (0.05 + 0.004) - 0.6 * theta, atol=1e-6)
     assert case.argmin == 60 and case.eta_star == pytest.approx(case.eta[60])
     assert case.contacts == ["c1", "c2", "hinge"]
