@@ -48,6 +48,19 @@ impl Segment {
             Pitch::Infinite => 0.0,
         }
     }
+
+    /// The segment's step between two poses along the task coordinate of
+    /// `task` (rad for a pure moment on a rotation, m for a force on a
+    /// translation), where the two agree; `None` where they do not. A bracket
+    /// run that moves further leaves the pose (docs/simulation.md#the-loads).
+    #[must_use]
+    pub fn step_along(&self, task: &Screw) -> Option<f64> {
+        let step = (self.magnitude / self.steps.max(1) as f64).abs();
+        match (task.pitch, self.twist.pitch) {
+            (Pitch::Infinite, Pitch::Finite(_)) | (Pitch::Finite(_), Pitch::Infinite) => Some(step),
+            _ => None,
+        }
+    }
 }
 
 /// One pose of the motion.

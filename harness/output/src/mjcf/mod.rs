@@ -354,19 +354,6 @@ fn object_body(
     Ok(body)
 }
 
-/// The motion's step along the task coordinate (rad for a pure moment on a rotation, m for a force
-/// on a translation), where the two agree: a bracket run that moves further leaves the pose, and the
-/// harness shortens its horizon there (docs/simulation.md#the-loads).
-fn motion_step(model: &SceneModel, segment: usize, task: &grasp_metric::Screw) -> Option<f64> {
-    let seg = model.segments.get(segment)?;
-    let step = (seg.magnitude / seg.steps.max(1) as f64).abs();
-    match (task.pitch, seg.twist.pitch) {
-        (grasp_metric::Pitch::Infinite, grasp_metric::Pitch::Finite(_))
-        | (grasp_metric::Pitch::Finite(_), grasp_metric::Pitch::Infinite) => Some(step),
-        _ => None,
-    }
-}
-
 /// The whole model.
 fn build(p: &PoseInputs<'_>, stem: &str) -> Result<MjcfModel, OutputError> {
     let (model, w) = (p.model, &p.pose.world_from_body);
@@ -400,7 +387,7 @@ fn build(p: &PoseInputs<'_>, stem: &str) -> Result<MjcfModel, OutputError> {
         },
         "task": check::task_json(&task, constraint, motion.as_ref()),
         "timed": check::timed_json(p.pose, &task),
-        "motion_step": motion_step(model, p.pose.segment, &p.problem.task),
+        "motion_step": model.segments.get(p.pose.segment).and_then(|g| g.step_along(&p.problem.task)),
         "environment": check::environment_json(model, p.problem, p.solution, w),
         "supports": model.supports.iter().map(|s| s.name().to_string()).collect::<Vec<_>>(),
         "constant_actuators": constant,

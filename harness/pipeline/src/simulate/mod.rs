@@ -271,7 +271,7 @@ fn pose_check(
         );
     }
     check.expected = expected_kind(expect);
-    check.motion_step = motion_step(scene.model, pose.segment, &problem.task);
+    check.motion_step = scene.model.segments.get(pose.segment).and_then(|g| g.step_along(&problem.task));
     if let Some(t) = &pose.timing {
         // the pose's twist and the profile's acceleration along the task, world
         let twist = t.twist_body.transformed(&w);
@@ -287,18 +287,6 @@ fn pose_check(
         });
     }
     Ok(check)
-}
-
-/// The motion's step along the task coordinate (rad for a pure moment on a
-/// rotation, m for a force on a translation), where the two agree.
-fn motion_step(model: &SceneModel, segment: usize, task: &grasp_metric::Screw) -> Option<f64> {
-    let seg = model.segments.get(segment)?;
-    let step = (seg.magnitude / seg.steps.max(1) as f64).abs();
-    match (task.pitch, seg.twist.pitch) {
-        (grasp_metric::Pitch::Infinite, grasp_metric::Pitch::Finite(_))
-        | (grasp_metric::Pitch::Finite(_), grasp_metric::Pitch::Infinite) => Some(step),
-        _ => None,
-    }
 }
 
 /// The problem's environment contacts that are not joints, as the
