@@ -252,9 +252,35 @@ impl Planner<'_> {
             evaluations: 0,
             moves: 0,
             final_step_m: settings.initial_step_m,
-            stopped: String::new(),
+            stopped: "step below min_step_m".into(),
         };
         (current, refined)
+    }
+
+    /// Evaluates `trial` over the whole motion (one more of `refined`'s
+    /// evaluations) and, where its `eta*` for `refined`'s task is higher, makes
+    /// it `refined`'s placement (its `eta*`, pose of the minimum and fingers, one
+    /// more move). Whether it did.
+    pub(crate) fn try_move(
+        &self,
+        start: &Ranked,
+        trial: &[FingerPlacement],
+        refined: &mut Refined,
+        solver: &mut MetricSolver,
+    ) -> Result<bool, PlanError> {
+        let candidate = Candidate { id: format!("{}~refined", start.id), fingers: trial.to_vec() };
+        let outcome = self.evaluate(start.index, &candidate, solver)?;
+        refined.evaluations += 1;
+        let Some(t) = outcome.tasks.get(refined.task) else { return Ok(false) };
+        match t.eta {
+            Some(eta) if eta > refined.eta + 1e-12 * refined.eta.abs().max(1.0) => {
+                (refined.eta, refined.argmin, refined.argmin_s) = (eta, t.argmin, t.argmin_s);
+                refined.fingers = outcome.fingers;
+                refined.moves += 1;
+                Ok(true)
+            }
+            _ => Ok(false),
+        }
     }
 
     /// The compass search of the module doc.
@@ -268,7 +294,6 @@ impl Planner<'_> {
         let object = &self.model().object;
         let (mut current, mut refined) = Self::refine_start(start, task, settings);
         let mut h = settings.initial_step_m;
-        refined.stopped = "step below min_step_m".into();
         'search: while h >= settings.min_step_m {
             for i in 0..current.len() {
                 // every moved finger starts with the direction it was placed with
@@ -288,18 +313,8 @@ impl Planner<'_> {
                         if (trial[i].at_m - current[i].at_m).norm() < 1e-3 * h {
                             continue; // the finger's [plan] region ends there
                         }
-                        let candidate = Candidate { id: format!("{}~refined", start.id), fingers: trial.clone() };
-                        let outcome = self.evaluate(start.index, &candidate, solver)?;
-                        refined.evaluations += 1;
-                        let Some(t_out) = outcome.tasks.get(task) else { continue };
-                        let Some(eta) = t_out.eta else { continue };
-                        if eta > refined.eta + 1e-12 * refined.eta.abs().max(1.0) {
+                        if self.try_move(start, &trial, &mut refined, solver)? {
                             current = trial;
-                            refined.eta = eta;
-                            refined.argmin = t_out.argmin;
-                            refined.argmin_s = t_out.argmin_s;
-                            refined.fingers = outcome.fingers;
-                            refined.moves += 1;
                             continue 'search;
                         }
                     }

@@ -81,7 +81,6 @@ impl Planner<'_> {
         let (mut current, mut refined) = Self::refine_start(start, task, settings);
         let mut h = settings.initial_step_m;
         let mut direction: Option<Vec<Vector3<f64>>> = None;
-        refined.stopped = "step below min_step_m".into();
         while h >= settings.min_step_m {
             if refined.evaluations >= settings.max_evaluations {
                 refined.stopped = "budget".into();
@@ -130,24 +129,12 @@ impl Planner<'_> {
                 direction = Some(d);
                 continue;
             }
-            let candidate = Candidate { id: format!("{}~refined", start.id), fingers: trial.clone() };
-            let outcome = self.evaluate(start.index, &candidate, solver)?;
-            refined.evaluations += 1;
-            let better = outcome.tasks.get(task).and_then(|t| t.eta.map(|eta| (eta, t)));
-            match better {
-                Some((eta, t)) if eta > refined.eta + 1e-12 * refined.eta.abs().max(1.0) => {
-                    current = trial;
-                    refined.eta = eta;
-                    refined.argmin = t.argmin;
-                    refined.argmin_s = t.argmin_s;
-                    refined.fingers = outcome.fingers;
-                    refined.moves += 1;
-                    h = (2.0 * h).min(settings.initial_step_m);
-                }
-                _ => {
-                    h *= 0.5;
-                    direction = Some(d);
-                }
+            if self.try_move(start, &trial, &mut refined, solver)? {
+                current = trial;
+                h = (2.0 * h).min(settings.initial_step_m);
+            } else {
+                h *= 0.5;
+                direction = Some(d);
             }
         }
         refined.final_step_m = h;
