@@ -211,14 +211,8 @@ def rel_err(a, b):
     return abs(a - b) / max(abs(b), 1e-12)
 
 
-DRIVER = r"""
-#include <stdio.h>
-#include <stdlib.h>
-#include <time.h>
-#include "cpg_workspace.h"
-#include "cpg_solve.h"
-
-static double now_us(void) {
+# The C drivers' clock and the comparison their qsort of times uses.
+C_TIMING = r"""static double now_us(void) {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
     return t.tv_sec * 1e6 + t.tv_nsec * 1e-3;
@@ -227,7 +221,16 @@ static int cmp(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
 }
-int main(int argc, char **argv) {
+"""
+
+DRIVER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "cpg_workspace.h"
+#include "cpg_solve.h"
+
+""" + C_TIMING + r"""int main(int argc, char **argv) {
     FILE *f = fopen(argv[1], "r");
     int repeats = atoi(argv[2]);
     int n_problems, n_values;
@@ -458,16 +461,7 @@ QOCOGEN_DRIVER = r"""
 #include <time.h>
 #include "qoco_custom.h"
 
-static double now_us(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec * 1e6 + t.tv_nsec * 1e-3;
-}
-static int cmp(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-static int read_n(FILE *f, double *v, int n) {
+""" + C_TIMING + r"""static int read_n(FILE *f, double *v, int n) {
     for (int i = 0; i < n; i++) if (fscanf(f, "%lf", &v[i]) != 1) return 0;
     return 1;
 }
